@@ -1,0 +1,42 @@
+# Every dependency the project builds against, found once. A missing one fails at configure time
+# with the Debian package that provides it (scripts/setup.sh installs them all).
+
+macro(holo_require pkg debian)
+  find_package(${pkg} ${ARGN} QUIET)
+  if(NOT ${pkg}_FOUND)
+    message(FATAL_ERROR "HoloPyramid needs ${pkg}: apt-get install ${debian} (or run scripts/setup.sh)")
+  endif()
+endmacro()
+
+find_package(Threads REQUIRED)
+holo_require(OpenCV libopencv-dev 4.6 COMPONENTS core imgproc video videoio imgcodecs calib3d
+             objdetect tracking aruco)
+holo_require(embree libembree-dev 3.13)
+holo_require(yaml-cpp libyaml-cpp-dev)
+holo_require(fmt libfmt-dev)
+holo_require(Eigen3 libeigen3-dev)
+holo_require(OpenEXR libopenexr-dev)
+holo_require(glfw3 libglfw3-dev)
+holo_require(glm libglm-dev)
+holo_require(GTest libgtest-dev)
+holo_require(benchmark libbenchmark-dev)
+holo_require(assimp libassimp-dev)
+# Only these PCL components: io and visualization pull in VTK, whose Debian config needs MPI.
+holo_require(PCL libpcl-dev 1.13 COMPONENTS common filters kdtree search)
+holo_require(OpenGL libgl-dev)
+
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)
+pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+pkg_check_modules(FLANN REQUIRED IMPORTED_TARGET flann)
+
+# PCL exports plain variables; wrap them in one interface target so flags stay off the globals.
+add_library(holo_pcl INTERFACE)
+target_include_directories(holo_pcl SYSTEM INTERFACE ${PCL_INCLUDE_DIRS})
+target_link_libraries(holo_pcl INTERFACE ${PCL_LIBRARIES})
+target_compile_definitions(holo_pcl INTERFACE ${PCL_DEFINITIONS})
+
+add_library(holo_opencv INTERFACE)
+target_include_directories(holo_opencv SYSTEM INTERFACE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(holo_opencv INTERFACE ${OpenCV_LIBS})

@@ -1,0 +1,1 @@
+holo_add_library(core DEPS fmt::fmt Threads::Threads)

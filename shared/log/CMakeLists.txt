@@ -1,0 +1,1 @@
+holo_add_library(log SOURCES log.cpp DEPS fmt::fmt)
