@@ -25,6 +25,6 @@ enable_testing()
 
 # Every folder below these that has a CMakeLists.txt is a unit; no hand-kept list can drift.
 holo_add_units(shared)
-holo_add_units(msgs)
+add_subdirectory(msgs)
 holo_add_units(nodes)
 holo_add_units(tests)

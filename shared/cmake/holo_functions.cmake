@@ -11,7 +11,8 @@
 #       -> one gtest executable, discovered into CTest, every case carrying that one label.
 #   holo_add_benchmark(NAME SOURCES ... [DEPS ...])
 #       -> build/bin/bench_NAME (Google Benchmark or a small tool; never run by the tests).
-#   holo_add_units(DIR) -> add_subdirectory for every child of DIR holding a CMakeLists.txt.
+#   holo_add_units(DIR) -> add_subdirectory for every child of DIR holding a CMakeLists.txt
+#       (only those named in HOLO_UNITS when that is set).
 
 add_library(holo_warnings INTERFACE)
 target_compile_options(holo_warnings INTERFACE -Wall -Wextra -Wno-unused-parameter
@@ -88,6 +89,12 @@ function(holo_add_units dir)
   list(SORT children)
   foreach(child ${children})
     if(IS_DIRECTORY ${child} AND EXISTS ${child}/CMakeLists.txt)
+      file(RELATIVE_PATH rel ${CMAKE_SOURCE_DIR} ${child})
+      # HOLO_UNITS (a ;-list of unit paths such as shared/ring;nodes/compositor) builds a subset:
+      # for working on one part while another part of the tree is mid-change.
+      if(HOLO_UNITS AND NOT rel IN_LIST HOLO_UNITS)
+        continue()
+      endif()
       add_subdirectory(${child})
     endif()
   endforeach()

@@ -1,0 +1,1 @@
+holo_add_library(msgs SOURCES msgs.cpp)
