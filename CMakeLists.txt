@@ -15,7 +15,7 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 option(HOLO_BUILD_TESTS "Build the tests" ON)
 option(HOLO_BUILD_BENCHMARKS "Build the benchmark programs" ON)
 option(HOLO_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
-option(HOLO_SANITIZE "Sanitizer to build with: address, thread or empty" "")
+set(HOLO_SANITIZE "" CACHE STRING "Sanitizer to build with: address, thread or empty")
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_SOURCE_DIR}/shared/cmake)
 include(holo_dependencies)
