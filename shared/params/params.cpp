@@ -1,0 +1,2 @@
+#include "shared/params/params.hpp"
+// Implementation in progress.
