@@ -1,0 +1,1 @@
+holo_add_library(ring DEPS holo::shm holo::msgs holo::core)

@@ -1,0 +1,1 @@
+holo_add_library(shm DEPS holo::core)

@@ -1,0 +1,82 @@
+#pragma once
+// POSIX shared memory plumbing under the rings: named segments (shm_open + mmap), free space in
+// /dev/shm, process identity that survives pid reuse, and cross-process futexes. Knows nothing of
+// rings or message types (shared/ring does).
+// Failure policy: every resource failure is a Result naming the segment and errno text.
+
+#include <atomic>
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "shared/core/result.hpp"
+
+namespace holo::shm {
+
+/// Directory where POSIX shm objects appear on Linux.
+inline constexpr std::string_view kShmDir = "/dev/shm";
+
+/// A mapped shm object (read-write). Move-only; unmaps on destruction (the object stays).
+/// Thread-safety: the object is a handle; what is stored in the mapping is the caller's business.
+class Mapping {
+public:
+    /// Creates a new object of `bytes` (zero-filled) with O_EXCL. When it exists already, fails
+    /// and sets *existed = true (if given) so the caller can inspect and reclaim it.
+    static Result<Mapping> create(const std::string& name, size_t bytes, bool* existed = nullptr);
+    /// Maps an existing object whole (its size is taken from fstat).
+    static Result<Mapping> open(const std::string& name, bool writable = true);
+
+    Mapping() = default;
+    Mapping(Mapping&& o) noexcept;
+    Mapping& operator=(Mapping&& o) noexcept;
+    Mapping(const Mapping&) = delete;
+    Mapping& operator=(const Mapping&) = delete;
+    ~Mapping();
+
+    std::byte* data() const { return data_; }
+    size_t size() const { return size_; }
+    const std::string& name() const { return name_; }
+    bool valid() const { return data_ != nullptr; }
+
+private:
+    std::byte* data_ = nullptr;
+    size_t size_ = 0;
+    std::string name_;
+};
+
+/// shm_unlink; a missing object is not an error.
+Result<void> unlink(const std::string& name);
+/// Names (with leading '/') of the objects in /dev/shm that start with "/" + `name_prefix`.
+Result<std::vector<std::string>> list(std::string_view name_prefix);
+
+/// Free bytes for unprivileged users in `dir` (statvfs f_bavail * f_frsize).
+Result<uint64_t> free_bytes(std::string_view dir = kShmDir);
+
+/// A process as recorded in shared memory: pid plus its start time (clock ticks since boot,
+/// /proc/<pid>/stat field 22), so a reused pid is not mistaken for the recorded process.
+struct ProcessId {
+    int32_t pid = 0;
+    uint64_t start_ticks = 0;  ///< 0 = unknown: only the pid is checked
+};
+/// This process.
+ProcessId self();
+/// Start time of `pid`, 0 when it does not exist (or /proc is not readable).
+uint64_t start_ticks(int32_t pid);
+/// True while the process runs: it exists, is not a zombie, and (if known) started at start_ticks.
+bool alive(const ProcessId& p);
+bool alive(int32_t pid, uint64_t start_ticks);
+
+/// CLOCK_MONOTONIC in nanoseconds (the clock of msgs::Header::stamp_ns).
+int64_t now_ns();
+
+/// FUTEX_WAIT on a word in shared memory (not FUTEX_PRIVATE: works across processes): sleeps
+/// while *word == expected, at most `timeout` (negative = forever). Returns false on timeout,
+/// true when woken or when the word had changed already (also on EINTR: callers re-check).
+bool futex_wait(std::atomic<uint32_t>* word, uint32_t expected, std::chrono::nanoseconds timeout);
+/// FUTEX_WAKE up to `count` sleepers on `word`; returns how many were woken.
+int futex_wake(std::atomic<uint32_t>* word, int count = 0x7fffffff);
+
+}  // namespace holo::shm
