@@ -87,6 +87,7 @@ public:
     T get(std::string_view key, T def);
     template <typename T>
     T get(std::string_view key, T def, Range<T> range);
+    std::string get(std::string_view key, const char* def) { return get<std::string>(key, def); }
     /// A string that must be one of `allowed`.
     std::string get_choice(std::string_view key, std::string def,
                            std::initializer_list<std::string_view> allowed);
@@ -140,6 +141,7 @@ private:
     std::shared_ptr<params_detail::Tree> tree_;
     params_detail::Node* node_;  ///< owned by tree_
     std::string path_;           ///< dotted path of this map from the root ("" for the root)
+    std::shared_ptr<params_detail::Node> own_;  ///< a detached empty map (sub() of an absent key)
 };
 
 /// Parses a byte count with an optional unit ("2MiB", "512 KiB", "4096"); nullopt when malformed.
