@@ -15,8 +15,12 @@
 //       void spin_once() {                                          // called until SIGTERM
 //           auto s = in_.wait(std::chrono::milliseconds(100));      // block with a timeout
 //           if (!s) return;
+//           if (s->size() < s->msg().payload_offset) { ctx_.count_dropped(); return; }  // bad frame
 //           auto t = ctx_.step("copy");                             // timed until t dies
-//           ...
+//           msgs::Blob* m = out_.loan();                            // zero-copy slot, or nullptr
+//           if (!m) return;                                         // no free slot: dropped, counted
+//           ... fill *m and the bytes after it (out_.loaned_bytes()) ...
+//           out_.commit(total_bytes);
 //       }
 //   };
 //   int main(int argc, char** argv) { return holo::run_node<MyNode>(argc, argv); }
@@ -31,12 +35,14 @@
 //   holo_NODE [--name NAME] [--prefix SHM_PREFIX] [--params-file FILE] [--params-name SHOWN]
 //             [--origin FILE:LINE] [--param key:=value]... [key:=value]...
 //             [--remap port:=topic]... [--status SHM_NAME] [--log-level debug|info|warn|error]
+//             [--lockstep] [--timing-topic TOPIC]
 //   holo_NODE --describe      prints one line per port: "port NAME in|out TYPE VERSION HASH SIZE"
 //   holo_NODE --help
 // --name defaults to the executable name without "holo_"; --prefix defaults to $HOLO_SHM_PREFIX or
 // "holo". A port's topic defaults to "NAME/port" unless remapped. Every --param after an
 // --origin carries that location in errors (the launcher passes the launch file's line); a bare
-// key:=value is an override from the "command line". Exit codes: 0 clean stop, kExitConfig for
+// key:=value is an override from the "command line". --lockstep reads every input in lockstep
+// mode; --timing-topic publishes a msgs::NodeTiming per frame on TOPIC. Exit codes: 0 clean stop, kExitConfig for
 // bad configuration (the launcher does not respawn it), kExitResource when a ring cannot be opened.
 
 #include <chrono>
@@ -63,6 +69,10 @@ inline constexpr int kExitResource = 71;  ///< EX_OSERR: a ring or status segmen
 
 enum class PortDirection { kIn, kOut };
 
+/// How an input reads: kLive takes the newest frame and counts what it skipped; kLockstep
+/// reads every frame and makes the writer wait for it (offline runs, tests).
+enum class ReadMode { kLive, kLockstep };
+
 /// One port of a node, as ports() declares it and --describe prints it.
 struct PortDecl {
     std::string name;
@@ -71,22 +81,19 @@ struct PortDecl {
     uint32_t version = 0;    ///< M::kVersion
     uint64_t type_hash = 0;  ///< msgs::type_hash<M>()
     size_t fixed_size = 0;   ///< sizeof(M): the smallest sample a reader accepts
+    ReadMode mode = ReadMode::kLive;  ///< inputs only
 };
 
 template <msgs::Message M>
-PortDecl input(std::string name) {
+PortDecl input(std::string name, ReadMode mode = ReadMode::kLive) {
     return {std::move(name), PortDirection::kIn, std::string(M::kTypeName), M::kVersion,
-            msgs::type_hash<M>(), sizeof(M)};
+            msgs::type_hash<M>(), sizeof(M), mode};
 }
 template <msgs::Message M>
 PortDecl output(std::string name) {
     return {std::move(name), PortDirection::kOut, std::string(M::kTypeName), M::kVersion,
-            msgs::type_hash<M>(), sizeof(M)};
+            msgs::type_hash<M>(), sizeof(M), ReadMode::kLive};
 }
-
-/// How a subscriber reads: kLive takes the newest frame and counts what it skipped; kLockstep
-/// reads every frame and makes the writer wait for it (offline runs, tests).
-enum class ReadMode { kLive, kLockstep };
 
 namespace node_detail {
 class PortImpl;
@@ -161,13 +168,14 @@ public:
     using PublisherBase::PublisherBase;
     /// Zero-copy: a free slot (slot_size() bytes) with a zeroed M at its start; fill it (planes
     /// after the struct, see msgs::layout_planes) and commit(total bytes). Never blocks in live
-    /// mode. Call commit() once per loan before the next loan().
-    M& loan() {
+    /// mode; nullptr when no slot is free (the frame is dropped and counted by the ring) or a stop
+    /// was requested while a lockstep reader held the writer back. Calling it again before
+    /// commit() returns the same slot. run_node checked slot_size() >= sizeof(M) at open.
+    M* loan() {
         std::span<std::byte> s = acquire();
-        HOLO_CHECK(s.size() >= sizeof(M), "slot of %zu bytes is smaller than %s", s.size(),
-                   M::kTypeName.data());
+        if (s.size() < sizeof(M)) return nullptr;
         slot_ = s;
-        return *new (s.data()) M{};
+        return new (s.data()) M{};
     }
     /// The bytes of the current loan (the M at offset 0).
     std::span<std::byte> loaned_bytes() const { return slot_; }
@@ -233,11 +241,11 @@ public:
     Publisher<M> publisher(std::string_view port) {
         return Publisher<M>(port_impl(port, PortDirection::kOut, msgs::type_hash<M>()));
     }
-    /// The declared input port `port`, read in `mode` (kLive unless --lockstep-inputs / the launch
-    /// file's `lockstep: true` overrides it for all inputs).
+    /// The declared input port `port`, read in the mode its PortDecl gives (all inputs are
+    /// lockstep when the node runs with --lockstep, i.e. the launch file's `lockstep: true`).
     template <msgs::Message M>
-    Subscriber<M> subscriber(std::string_view port, ReadMode mode = ReadMode::kLive) {
-        return Subscriber<M>(port_impl(port, PortDirection::kIn, msgs::type_hash<M>(), mode));
+    Subscriber<M> subscriber(std::string_view port) {
+        return Subscriber<M>(port_impl(port, PortDirection::kIn, msgs::type_hash<M>()));
     }
     /// The topic a port is bound to.
     std::string topic_of(std::string_view port) const;
@@ -256,8 +264,7 @@ public:
 
 private:
     friend class ScopedStep;
-    node_detail::PortImpl* port_impl(std::string_view port, PortDirection dir, uint64_t hash,
-                                     ReadMode mode = ReadMode::kLive);
+    node_detail::PortImpl* port_impl(std::string_view port, PortDirection dir, uint64_t hash);
     void end_step(int index, int64_t start_ns);
     node_detail::Runtime* rt_;
 };
