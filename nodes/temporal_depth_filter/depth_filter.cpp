@@ -1,0 +1,99 @@
+#include "nodes/temporal_depth_filter/depth_filter.hpp"
+
+#include <opencv2/core/utility.hpp>
+#include <opencv2/imgproc.hpp>
+
+namespace holo::tdf {
+
+namespace {
+
+double ms_since(int64_t t0) {
+    return double(cv::getTickCount() - t0) * 1000.0 / cv::getTickFrequency();
+}
+
+}  // namespace
+
+std::string_view method_name(Method m) {
+    switch (m) {
+        case Method::kPullPush: return "pull_push";
+        case Method::kNone: return "none";
+        case Method::kMedian: return "median";
+        case Method::kTaa: return "taa";
+        case Method::kRealsenseTemporal: return "realsense_temporal";
+    }
+    return "?";
+}
+
+std::optional<Method> parse_method(std::string_view name) {
+    for (Method m : {Method::kPullPush, Method::kNone, Method::kMedian, Method::kTaa,
+                     Method::kRealsenseTemporal}) {
+        if (name == method_name(m)) return m;
+    }
+    return std::nullopt;
+}
+
+FlowEstimator::FlowEstimator(int preset) : dis_(cv::DISOpticalFlow::create(preset)) {}
+
+bool FlowEstimator::compute(const cv::Mat& color, cv::Mat& flow) {
+    cv::cvtColor(color, gray_, cv::COLOR_RGB2GRAY);
+    const bool ok = !prev_gray_.empty() && prev_gray_.size() == gray_.size();
+    if (ok) {
+        // DIS(I0, I1) gives I0(x) ~ I1(x + flow(x)); with I0 the current frame and I1 the previous
+        // one that is exactly the predecessor offset the filter needs.
+        dis_->calc(gray_, prev_gray_, flow);
+    } else {
+        flow.release();
+    }
+    std::swap(prev_gray_, gray_);
+    return ok;
+}
+
+DepthFilter::DepthFilter(const DepthFilterParams& params)
+    : params_(params),
+      guard_(params.max_seq_gap),
+      flow_(params.flow_preset),
+      pull_push_(params.pull_push),
+      median_(params.median_kernel, params.median_frames),
+      taa_(params.taa_blend),
+      realsense_(params.rs_alpha, params.rs_delta_m, params.rs_persistence) {}
+
+void DepthFilter::reset() {
+    flow_.reset();
+    pull_push_.reset();
+    median_.reset();
+    taa_.reset();
+    realsense_.reset();
+}
+
+DepthFilter::Output DepthFilter::process(const cv::Mat& color, const cv::Mat& depth,
+                                         const cv::Mat& mask, uint64_t seq, uint32_t flags) {
+    constexpr uint32_t kFlagRestart = 1u << 1;  // msgs::kFlagRestart; the kernel takes no msgs dependency
+    Output out;
+    out.reinit = guard_.check(depth.cols, depth.rows, seq, (flags & kFlagRestart) != 0);
+    if (out.reinit != Reinit::kNone) reset();
+
+    const bool uses_flow = params_.method == Method::kPullPush || params_.method == Method::kTaa;
+    int64_t t0 = cv::getTickCount();
+    if (uses_flow) flow_.compute(color, out.flow);
+    out.flow_ms = ms_since(t0);
+
+    t0 = cv::getTickCount();
+    cv::Mat d = depth.clone();
+    out.sanitized = sanitize_depth(d, params_.pull_push.min_depth_m, params_.pull_push.max_depth_m);
+    switch (params_.method) {
+        case Method::kPullPush:
+            pull_push_.process(color, d, mask, out.flow, out.depth, out.confidence);
+            break;
+        case Method::kNone:
+            out.depth = cv::Mat::zeros(d.size(), CV_32F);
+            d.copyTo(out.depth, mask);
+            break;
+        case Method::kMedian: median_.process(d, mask, out.depth); break;
+        case Method::kTaa: taa_.process(d, mask, out.flow, out.depth); break;
+        case Method::kRealsenseTemporal: realsense_.process(d, mask, out.depth); break;
+    }
+    out.filter_ms = ms_since(t0);
+    return out;
+}
+
+}  // namespace holo::tdf

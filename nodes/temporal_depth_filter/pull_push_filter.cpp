@@ -1,0 +1,334 @@
+#include "nodes/temporal_depth_filter/pull_push_filter.hpp"
+
+#include <algorithm>
+#include <limits>
+
+#include <opencv2/core/utility.hpp>
+
+#include "shared/core/check.hpp"
+
+namespace holo::tdf {
+
+namespace {
+
+double ms_since(int64_t t0) {
+    return double(cv::getTickCount() - t0) * 1000.0 / cv::getTickFrequency();
+}
+
+}  // namespace
+
+DiscretePdf::DiscretePdf(int bins, float max_value)
+    : hist_(size_t(std::max(bins, 1)), 0), cum_(size_t(std::max(bins, 1)), 0.0f),
+      max_(max_value), inv_width_(float(std::max(bins, 1)) / max_value) {
+    HOLO_CHECK(max_value > 0.0f, "DiscretePdf max %g must be > 0", double(max_value));
+}
+
+void DiscretePdf::add(float x) {
+    if (!(x >= 0.0f)) return;  // also drops NaN
+    const int b = std::min(int(x * inv_width_), int(hist_.size()) - 1);
+    ++hist_[size_t(b)];
+    ++count_;
+}
+
+void DiscretePdf::finalize() {
+    uint64_t run = 0;
+    for (size_t b = 0; b < hist_.size(); ++b) {
+        run += hist_[b];
+        cum_[b] = count_ > 0 ? float(double(run) / double(count_)) : 0.0f;
+    }
+}
+
+float DiscretePdf::cdf(float x) const {
+    if (count_ == 0 || hist_.empty()) return 0.0f;
+    if (!(x > 0.0f)) {
+        // P(X <= 0): the share of the first bin that sits at zero is unknown; interpolation gives 0.
+        return 0.0f;
+    }
+    const float pos = x * inv_width_;
+    const int b = int(pos);
+    if (b >= int(cum_.size())) return 1.0f;
+    const float lo = b > 0 ? cum_[size_t(b - 1)] : 0.0f;
+    return lo + (cum_[size_t(b)] - lo) * (pos - float(b));
+}
+
+void DiscretePdf::clear() {
+    std::fill(hist_.begin(), hist_.end(), 0);
+    std::fill(cum_.begin(), cum_.end(), 0.0f);
+    count_ = 0;
+}
+
+bool find_precursor(int u, int v, const cv::Mat& flow, const cv::Mat& prev_mask, int* pu, int* pv) {
+    const cv::Vec2f f = flow.at<cv::Vec2f>(v, u);
+    if (!std::isfinite(f[0]) || !std::isfinite(f[1])) return false;
+    // Nearest pixel, not bilinear: a precursor is one real pixel whose colour and depth are
+    // compared, and mixing depths across an edge would invent a depth no surface has (R1).
+    const float x = float(u) + f[0];
+    const float y = float(v) + f[1];
+    const int iu = int(std::lround(x));
+    const int iv = int(std::lround(y));
+    if (iu < 0 || iv < 0 || iu >= flow.cols || iv >= flow.rows) return false;
+    if (!prev_mask.empty() && prev_mask.at<uint8_t>(iv, iu) == 0) return false;
+    *pu = iu;
+    *pv = iv;
+    return true;
+}
+
+int sanitize_depth(cv::Mat& depth, float min_depth_m, float max_depth_m) {
+    HOLO_CHECK(depth.type() == CV_32F, "depth must be CV_32F, got type %d", depth.type());
+    int replaced = 0;
+    for (int v = 0; v < depth.rows; ++v) {
+        float* row = depth.ptr<float>(v);
+        for (int u = 0; u < depth.cols; ++u) {
+            const float d = row[u];
+            // NaN fails both comparisons, so it is caught by the negated form.
+            if (!(d >= min_depth_m && d <= max_depth_m)) {
+                if (d != 0.0f) ++replaced;
+                row[u] = 0.0f;
+            }
+        }
+    }
+    return replaced;
+}
+
+void pull_layer(const PairLayer& fine, PairLayer& coarse, float tolerance) {
+    const int w = (fine.depth.cols + 1) / 2;
+    const int h = (fine.depth.rows + 1) / 2;
+    coarse.depth.create(h, w, CV_32F);
+    coarse.confidence.create(h, w, CV_32F);
+    cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& rows) {
+        for (int y = rows.start; y < rows.end; ++y) {
+            float* cd = coarse.depth.ptr<float>(y);
+            float* cc = coarse.confidence.ptr<float>(y);
+            const int v0 = 2 * y;
+            const int v1 = std::min(v0 + 1, fine.depth.rows - 1);
+            for (int x = 0; x < w; ++x) {
+                const int u0 = 2 * x;
+                const int u1 = std::min(u0 + 1, fine.depth.cols - 1);
+                float d[4], c[4];
+                int n = 0;
+                auto take = [&](int u, int v) {
+                    const float dv = fine.depth.at<float>(v, u);
+                    if (dv > 0.0f) {
+                        d[n] = dv;
+                        c[n] = fine.confidence.at<float>(v, u);
+                        ++n;
+                    }
+                };
+                // A block at the right or bottom edge of an odd-sized layer has fewer pixels; the
+                // clamped index would repeat one, so it is taken only once.
+                take(u0, v0);
+                if (u1 != u0) take(u1, v0);
+                if (v1 != v0) {
+                    take(u0, v1);
+                    if (u1 != u0) take(u1, v1);
+                }
+                if (n == 0) {
+                    cd[x] = 0.0f;
+                    cc[x] = 1.0f;
+                    continue;
+                }
+                float cmin = c[0];
+                for (int k = 1; k < n; ++k) cmin = std::min(cmin, c[k]);
+                float sd = 0.0f, sc = 0.0f;
+                int m = 0;
+                for (int k = 0; k < n; ++k) {
+                    if (c[k] <= cmin + tolerance) {
+                        sd += d[k];
+                        sc += c[k];
+                        ++m;
+                    }
+                }
+                cd[x] = sd / float(m);
+                cc[x] = sc / float(m);
+            }
+        }
+    });
+}
+
+void push_layer(const PairLayer& coarse, PairLayer& fine, PushMode mode, const cv::Mat& mask) {
+    HOLO_CHECK(coarse.depth.cols == (fine.depth.cols + 1) / 2 &&
+                   coarse.depth.rows == (fine.depth.rows + 1) / 2,
+               "push: coarse %dx%d does not match fine %dx%d", coarse.depth.cols,
+               coarse.depth.rows, fine.depth.cols, fine.depth.rows);
+    cv::parallel_for_(cv::Range(0, fine.depth.rows), [&](const cv::Range& rows) {
+        for (int v = rows.start; v < rows.end; ++v) {
+            float* fd = fine.depth.ptr<float>(v);
+            float* fc = fine.confidence.ptr<float>(v);
+            const float* pd = coarse.depth.ptr<float>(v / 2);
+            const float* pc = coarse.confidence.ptr<float>(v / 2);
+            const uint8_t* m = mask.empty() ? nullptr : mask.ptr<uint8_t>(v);
+            for (int u = 0; u < fine.depth.cols; ++u) {
+                if (m != nullptr && m[u] == 0) continue;
+                const float parent = pd[u / 2];
+                if (parent <= 0.0f) continue;
+                if (fd[u] <= 0.0f) {
+                    fd[u] = parent;
+                    fc[u] = pc[u / 2];
+                } else if (mode == PushMode::kBlend) {
+                    const float p = fc[u];
+                    fd[u] = (1.0f - p) * fd[u] + p * parent;
+                }
+            }
+        }
+    });
+}
+
+PullPushFilter::PullPushFilter(const PullPushParams& params)
+    : params_(params),
+      pdf_alpha_(params.pdf_bins, kMaxColorDistance),
+      pdf_depth_(params.pdf_bins, params.depth_diff_max_m) {
+    HOLO_CHECK(params.levels >= 1, "levels %d must be >= 1", params.levels);
+    HOLO_CHECK(params.warmup_frames >= 1, "warmup_frames %d must be >= 1", params.warmup_frames);
+}
+
+void PullPushFilter::reset() {
+    pdf_alpha_.clear();
+    pdf_depth_.clear();
+    frame_index_ = 0;
+    warmup_done_ = 0;
+    prev_color_.release();
+    prev_depth_.release();
+    prev_mask_.release();
+}
+
+void PullPushFilter::build_layer1(const cv::Mat& color, const cv::Mat& depth, const cv::Mat& mask,
+                                  const cv::Mat& flow, bool gather, bool correct) {
+    PairLayer& l1 = pyramid_[0];
+    const bool have_prev = !flow.empty() && !prev_depth_.empty();
+    if (gather) {
+        alpha_samples_.create(depth.size(), CV_32F);
+        diff_samples_.create(depth.size(), CV_32F);
+    }
+    cv::parallel_for_(cv::Range(0, depth.rows), [&](const cv::Range& rows) {
+        for (int v = rows.start; v < rows.end; ++v) {
+            const float* dr = depth.ptr<float>(v);
+            const uint8_t* mr = mask.ptr<uint8_t>(v);
+            const uint8_t* cr = color.ptr<uint8_t>(v);
+            float* od = l1.depth.ptr<float>(v);
+            float* oc = l1.confidence.ptr<float>(v);
+            float* as = gather ? alpha_samples_.ptr<float>(v) : nullptr;
+            float* ds = gather ? diff_samples_.ptr<float>(v) : nullptr;
+            for (int u = 0; u < depth.cols; ++u) {
+                if (as != nullptr) as[u] = ds[u] = -1.0f;
+                // Only the foreground of phi_i enters the pyramid, so a hole is filled from the
+                // figure's own depth and never from the wall behind it (R5).
+                if (mr[u] == 0) {
+                    od[u] = 0.0f;
+                    oc[u] = 1.0f;
+                    continue;
+                }
+                const float d = dr[u];
+                od[u] = d;
+                oc[u] = 1.0f;
+                int pu = 0, pv = 0;
+                if (!have_prev || !find_precursor(u, v, flow, prev_mask_, &pu, &pv)) continue;
+                const float alpha = color_distance(cr + 3 * u, prev_color_.ptr<uint8_t>(pv) + 3 * pu);
+                const float d_pre = prev_depth_.at<float>(pv, pu);
+                if (as != nullptr) {
+                    as[u] = alpha;
+                    if (d > 0.0f && d_pre > 0.0f) ds[u] = std::fabs(d - d_pre);
+                }
+                if (!correct) continue;
+                oc[u] = pdf_alpha_.cdf(alpha);
+                if (d_pre <= 0.0f) continue;
+                if (d > 0.0f) {
+                    const float p = pdf_depth_.cdf(std::fabs(d - d_pre));
+                    od[u] = (1.0f - p) * d + p * d_pre;
+                } else {
+                    // A missing depth is treated as an infinitely large |d|: P_|d| = 1 and the
+                    // corrected depth is the precursor's (R4).
+                    od[u] = d_pre;
+                }
+            }
+        }
+    });
+}
+
+void PullPushFilter::process(const cv::Mat& color, const cv::Mat& depth, const cv::Mat& mask,
+                             const cv::Mat& flow, cv::Mat& out_depth, cv::Mat& out_confidence) {
+    HOLO_CHECK(color.type() == CV_8UC3 && depth.type() == CV_32F && mask.type() == CV_8U,
+               "types color %d depth %d mask %d", color.type(), depth.type(), mask.type());
+    HOLO_CHECK(color.size() == depth.size() && mask.size() == depth.size(),
+               "plane sizes differ: color %dx%d depth %dx%d mask %dx%d", color.cols, color.rows,
+               depth.cols, depth.rows, mask.cols, mask.rows);
+    HOLO_CHECK(flow.empty() || (flow.type() == CV_32FC2 && flow.size() == depth.size()),
+               "flow type %d size %dx%d", flow.type(), flow.cols, flow.rows);
+    if (!prev_depth_.empty() && prev_depth_.size() != depth.size()) reset();
+
+    int64_t t0 = cv::getTickCount();
+    cv::Mat d = depth.clone();
+    sanitize_depth(d, params_.min_depth_m, params_.max_depth_m);
+
+    // Levels beyond a 1x1 layer add nothing; cap them for tiny images.
+    int levels = 1;
+    for (int w = d.cols, h = d.rows; levels < params_.levels && (w > 1 || h > 1); ++levels) {
+        w = (w + 1) / 2;
+        h = (h + 1) / 2;
+    }
+    pyramid_.resize(size_t(levels));
+    pyramid_[0].depth.create(d.size(), CV_32F);
+    pyramid_[0].confidence.create(d.size(), CV_32F);
+
+    // Frame 0 has no precursor. Frames 1..C gather the distributions (R3); after that they are
+    // held and every frame is corrected with them.
+    const bool have_prev = !flow.empty() && !prev_depth_.empty();
+    const bool gather = have_prev && warmup_done_ < params_.warmup_frames;
+    const bool correct = have_prev && !gather;
+    build_layer1(color, d, mask, flow, gather, correct);
+    times_.layer1_ms = ms_since(t0);
+
+    t0 = cv::getTickCount();
+    if (gather) {
+        uint64_t before = pdf_alpha_.count() + pdf_depth_.count();
+        for (int v = 0; v < d.rows; ++v) {
+            const float* as = alpha_samples_.ptr<float>(v);
+            const float* ds = diff_samples_.ptr<float>(v);
+            for (int u = 0; u < d.cols; ++u) {
+                if (as[u] >= 0.0f) pdf_alpha_.add(as[u]);
+                if (ds[u] >= 0.0f) pdf_depth_.add(ds[u]);
+            }
+        }
+        pdf_alpha_.finalize();
+        pdf_depth_.finalize();
+        // A frame with an empty mask teaches nothing and does not count towards C.
+        if (pdf_alpha_.count() + pdf_depth_.count() > before) ++warmup_done_;
+    }
+    times_.pdf_ms = ms_since(t0);
+
+    t0 = cv::getTickCount();
+    for (int l = 1; l < levels; ++l) {
+        pull_layer(pyramid_[size_t(l - 1)], pyramid_[size_t(l)], params_.confidence_tolerance);
+    }
+    times_.pull_ms = ms_since(t0);
+
+    t0 = cv::getTickCount();
+    for (int l = levels - 2; l >= 0; --l) {
+        push_layer(pyramid_[size_t(l + 1)], pyramid_[size_t(l)], params_.push_mode,
+                   l == 0 ? mask : cv::Mat());
+    }
+    out_depth = pyramid_[0].depth.clone();
+    out_confidence = pyramid_[0].confidence.clone();
+    for (int v = 0; v < d.rows; ++v) {
+        const uint8_t* m = mask.ptr<uint8_t>(v);
+        float* od = out_depth.ptr<float>(v);
+        float* oc = out_confidence.ptr<float>(v);
+        for (int u = 0; u < d.cols; ++u) {
+            if (m[u] == 0 || od[u] <= 0.0f) {
+                od[u] = 0.0f;
+                oc[u] = 1.0f;
+            }
+        }
+    }
+    times_.push_ms = ms_since(t0);
+
+    color.copyTo(prev_color_);
+    mask.copyTo(prev_mask_);
+    if (params_.recursive) {
+        out_depth.copyTo(prev_depth_);
+    } else {
+        d.copyTo(prev_depth_);
+    }
+    ++frame_index_;
+}
+
+}  // namespace holo::tdf

@@ -1,0 +1,138 @@
+#pragma once
+// The paper's pull-push based temporal depth filter (Section 3.2, Algorithm 1, Eq. 1) as a pure
+// kernel: no shared memory, no YAML, no logging. The node shell feeds it one frame at a time.
+//
+// Per frame i it takes the colour, the raw depth, the foreground mask phi_i and the optical flow
+// lambda_i (predecessor offsets from frame i to frame i-1), and keeps frame i-1 (colour, depth,
+// mask) itself. The choices made where the paper's pseudo-code is ambiguous are listed and argued
+// in README.md ("Reading of Algorithm 1"); the comments below name them by number (R1..R9).
+
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+namespace holo::tdf {
+
+/// A discrete probability distribution over [0, max] with `bins` equal bins; samples beyond max
+/// land in the last bin. cdf(x) is P(X <= x), interpolated linearly inside a bin.
+class DiscretePdf {
+public:
+    DiscretePdf() = default;
+    DiscretePdf(int bins, float max_value);
+    void add(float x);
+    /// P(X <= x) in [0, 1]; 0 while the distribution holds no samples.
+    float cdf(float x) const;
+    /// Rebuilds the cumulative table after a batch of add() calls (cdf() reads only the table).
+    void finalize();
+    void clear();
+    uint64_t count() const { return count_; }
+    int bins() const { return static_cast<int>(hist_.size()); }
+    float max_value() const { return max_; }
+
+private:
+    std::vector<uint64_t> hist_;
+    std::vector<float> cum_;   // cum_[b] = P(X < upper edge of bin b)
+    float max_ = 1.0f;
+    float inv_width_ = 1.0f;
+    uint64_t count_ = 0;
+};
+
+/// How the push treats a pixel that already has a depth (R7).
+enum class PushMode : uint8_t {
+    kFill = 0,   ///< keep it; only holes take the coarser layer's depth
+    kBlend = 1,  ///< blend it with the coarser layer by its confidence: (1-P)*d + P*d_parent
+};
+
+struct PullPushParams {
+    int levels = 7;                       ///< l_max, layers of the pyramid including layer 1
+    int warmup_frames = 30;               ///< C, frames whose samples build PDF_alpha and PDF_|d|
+    int pdf_bins = 256;                   ///< discrete values per distribution
+    float depth_diff_max_m = 0.5f;        ///< domain of PDF_|d| (larger |d| land in the last bin)
+    float min_depth_m = 0.2f;             ///< nearer depth is invalid
+    float max_depth_m = 20.0f;            ///< farther depth is invalid
+    float confidence_tolerance = 0.02f;   ///< pairs within this of the block's minimum confidence are averaged (R6)
+    bool recursive = true;                ///< d_pre comes from the filtered frame i-1, not the raw one (R2)
+    PushMode push_mode = PushMode::kFill;
+};
+
+/// Eq. 1: Euclidean RGB distance of a pixel and its precursor, 8-bit channels (0 .. 441.67).
+inline float color_distance(const uint8_t* a, const uint8_t* b) {
+    const float dr = float(a[0]) - float(b[0]);
+    const float dg = float(a[1]) - float(b[1]);
+    const float db = float(a[2]) - float(b[2]);
+    return std::sqrt(dr * dr + dg * dg + db * db);
+}
+inline constexpr float kMaxColorDistance = 441.67296f;  // sqrt(3) * 255
+
+/// The precursor px_pre of pixel (u, v): (u + dx, v + dy) rounded to the nearest pixel (R1). It
+/// exists when the flow is finite, the position lies inside the image and phi_{i-1} marks it
+/// foreground. Returns false when there is none.
+bool find_precursor(int u, int v, const cv::Mat& flow, const cv::Mat& prev_mask, int* pu, int* pv);
+
+/// One layer of rho_pa: per pixel a pair (depth d, confidence). depth 0 marks an empty pair.
+struct PairLayer {
+    cv::Mat depth;       ///< CV_32F, metres
+    cv::Mat confidence;  ///< CV_32F, P_alpha in [0, 1], smaller = more reliable
+};
+
+/// Pull one layer up: each pair of `coarse` is the average of the pairs of its 2x2 block in `fine`
+/// whose confidence is within `tolerance` of the block's minimum (empty pairs take no part).
+/// coarse gets size ceil(w/2) x ceil(h/2).
+void pull_layer(const PairLayer& fine, PairLayer& coarse, float tolerance);
+
+/// Push one layer down: every pixel of `fine` takes the pair of its parent in `coarse` (each
+/// upper pixel divides into its four) when empty; in kBlend mode a valid pixel is blended with
+/// its parent by its own confidence. Pixels where `mask` (CV_8U, may be empty) is 0 are left alone.
+void push_layer(const PairLayer& coarse, PairLayer& fine, PushMode mode, const cv::Mat& mask);
+
+/// Replaces NaN, infinite and out-of-range depth by 0 (invalid). Returns how many were replaced.
+int sanitize_depth(cv::Mat& depth, float min_depth_m, float max_depth_m);
+
+/// The filter's state across frames. Thread-safety: one instance per camera stream, one thread
+/// at a time; process() itself runs its per-pixel loops through cv::parallel_for_.
+class PullPushFilter {
+public:
+    explicit PullPushFilter(const PullPushParams& params = {});
+
+    /// Forgets frame i-1 and the distributions (the next frame is frame 0 again).
+    void reset();
+
+    /// Filters one frame. color CV_8UC3, depth CV_32F (metres, 0 invalid; NaN tolerated), mask
+    /// CV_8U (non-zero foreground), flow CV_32FC2 predecessor offsets or empty for the first frame.
+    /// Writes out_depth (CV_32F, 0 outside the mask) and out_confidence (CV_32F).
+    void process(const cv::Mat& color, const cv::Mat& depth, const cv::Mat& mask,
+                 const cv::Mat& flow, cv::Mat& out_depth, cv::Mat& out_confidence);
+
+    /// Frames processed since reset().
+    int64_t frame_index() const { return frame_index_; }
+    /// Frames that contributed samples to the distributions (at most C).
+    int warmup_frames_done() const { return warmup_done_; }
+    bool distributions_held() const { return warmup_done_ >= params_.warmup_frames; }
+    const DiscretePdf& pdf_alpha() const { return pdf_alpha_; }
+    const DiscretePdf& pdf_depth_diff() const { return pdf_depth_; }
+    const PullPushParams& params() const { return params_; }
+
+    /// Per-step wall times of the last process() call, milliseconds.
+    struct StepTimes {
+        double layer1_ms = 0, pdf_ms = 0, pull_ms = 0, push_ms = 0;
+    };
+    const StepTimes& last_times() const { return times_; }
+
+private:
+    void build_layer1(const cv::Mat& color, const cv::Mat& depth, const cv::Mat& mask,
+                      const cv::Mat& flow, bool gather, bool correct);
+
+    PullPushParams params_;
+    DiscretePdf pdf_alpha_;
+    DiscretePdf pdf_depth_;
+    int64_t frame_index_ = 0;
+    int warmup_done_ = 0;
+    cv::Mat prev_color_, prev_depth_, prev_mask_;
+    std::vector<PairLayer> pyramid_;
+    cv::Mat alpha_samples_, diff_samples_;  // per pixel, -1 = no sample (warm-up only)
+    StepTimes times_;
+};
+
+}  // namespace holo::tdf

@@ -1,0 +1,328 @@
+#include "nodes/temporal_depth_filter/pull_push_filter.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include <gtest/gtest.h>
+#include <opencv2/core.hpp>
+
+namespace holo::tdf {
+namespace {
+
+cv::Mat textured_color(int w, int h, int seed = 1) {
+    cv::Mat c(h, w, CV_8UC3);
+    cv::RNG rng(seed);
+    rng.fill(c, cv::RNG::UNIFORM, 0, 256);
+    return c;
+}
+
+cv::Mat zero_flow(int w, int h) { return cv::Mat::zeros(h, w, CV_32FC2); }
+
+TEST(FindPrecursor, FollowsFlowToNearestPixel) {
+    cv::Mat flow = zero_flow(10, 8);
+    flow.at<cv::Vec2f>(4, 5) = {2.0f, -1.0f};
+    flow.at<cv::Vec2f>(2, 2) = {0.6f, 0.4f};
+    cv::Mat prev_mask(8, 10, CV_8U, cv::Scalar(255));
+    int pu = -1, pv = -1;
+    ASSERT_TRUE(find_precursor(5, 4, flow, prev_mask, &pu, &pv));
+    EXPECT_EQ(pu, 7);
+    EXPECT_EQ(pv, 3);
+    ASSERT_TRUE(find_precursor(2, 2, flow, prev_mask, &pu, &pv));
+    EXPECT_EQ(pu, 3);  // 2.6 rounds to 3
+    EXPECT_EQ(pv, 2);  // 2.4 rounds to 2
+}
+
+TEST(FindPrecursor, NoneOutsideImageOutsidePreviousMaskOrNonFiniteFlow) {
+    cv::Mat flow = zero_flow(10, 8);
+    cv::Mat prev_mask(8, 10, CV_8U, cv::Scalar(255));
+    int pu, pv;
+    flow.at<cv::Vec2f>(0, 0) = {-1.0f, 0.0f};
+    EXPECT_FALSE(find_precursor(0, 0, flow, prev_mask, &pu, &pv));
+    flow.at<cv::Vec2f>(7, 9) = {0.0f, 0.6f};
+    EXPECT_FALSE(find_precursor(9, 7, flow, prev_mask, &pu, &pv));
+    flow.at<cv::Vec2f>(3, 3) = {std::numeric_limits<float>::quiet_NaN(), 0.0f};
+    EXPECT_FALSE(find_precursor(3, 3, flow, prev_mask, &pu, &pv));
+    prev_mask.at<uint8_t>(5, 5) = 0;
+    EXPECT_FALSE(find_precursor(5, 5, flow, prev_mask, &pu, &pv));
+    EXPECT_TRUE(find_precursor(5, 4, flow, prev_mask, &pu, &pv));
+}
+
+TEST(ColorDistance, IsEquationOne) {
+    const uint8_t a[3] = {10, 20, 30};
+    const uint8_t b[3] = {13, 24, 30};
+    EXPECT_FLOAT_EQ(color_distance(a, b), 5.0f);
+    const uint8_t black[3] = {0, 0, 0};
+    const uint8_t white[3] = {255, 255, 255};
+    EXPECT_NEAR(color_distance(black, white), kMaxColorDistance, 1e-3);
+    EXPECT_FLOAT_EQ(color_distance(a, a), 0.0f);
+}
+
+TEST(DiscretePdf, CdfOfUniformSamples) {
+    DiscretePdf pdf(100, 100.0f);
+    EXPECT_EQ(pdf.cdf(50.0f), 0.0f);  // empty
+    for (int i = 0; i < 1000; ++i) pdf.add(float(i % 100) + 0.5f);
+    pdf.finalize();
+    EXPECT_EQ(pdf.count(), 1000u);
+    EXPECT_NEAR(pdf.cdf(50.0f), 0.5f, 0.011f);
+    EXPECT_NEAR(pdf.cdf(25.0f), 0.25f, 0.011f);
+    EXPECT_FLOAT_EQ(pdf.cdf(1000.0f), 1.0f);
+    EXPECT_FLOAT_EQ(pdf.cdf(0.0f), 0.0f);
+    // Monotone.
+    float last = 0.0f;
+    for (float x = 0.0f; x < 110.0f; x += 0.37f) {
+        const float c = pdf.cdf(x);
+        EXPECT_GE(c, last);
+        last = c;
+    }
+}
+
+TEST(DiscretePdf, SamplesBeyondTheDomainLandInTheLastBin) {
+    DiscretePdf pdf(10, 1.0f);
+    pdf.add(0.05f);
+    pdf.add(7.0f);
+    pdf.add(std::numeric_limits<float>::quiet_NaN());  // ignored
+    pdf.add(-1.0f);                                   // ignored
+    pdf.finalize();
+    EXPECT_EQ(pdf.count(), 2u);
+    EXPECT_NEAR(pdf.cdf(0.1f), 0.5f, 1e-6);
+    EXPECT_NEAR(pdf.cdf(0.95f), 0.75f, 1e-6);  // halfway through the last bin
+}
+
+TEST(PullLayer, AveragesTheMinimumConfidencePairsAndSkipsEmptyOnes) {
+    PairLayer fine{cv::Mat(2, 4, CV_32F), cv::Mat(2, 4, CV_32F)};
+    // Block 0: confidences 0.1, 0.1, 0.5 and one empty pair.
+    fine.depth.at<float>(0, 0) = 1.0f;  fine.confidence.at<float>(0, 0) = 0.1f;
+    fine.depth.at<float>(0, 1) = 2.0f;  fine.confidence.at<float>(0, 1) = 0.1f;
+    fine.depth.at<float>(1, 0) = 9.0f;  fine.confidence.at<float>(1, 0) = 0.5f;
+    fine.depth.at<float>(1, 1) = 0.0f;  fine.confidence.at<float>(1, 1) = 0.0f;
+    // Block 1: all empty.
+    for (int v = 0; v < 2; ++v)
+        for (int u = 2; u < 4; ++u) fine.depth.at<float>(v, u) = 0.0f, fine.confidence.at<float>(v, u) = 0.0f;
+    PairLayer coarse;
+    pull_layer(fine, coarse, 0.0f);
+    ASSERT_EQ(coarse.depth.cols, 2);
+    ASSERT_EQ(coarse.depth.rows, 1);
+    EXPECT_FLOAT_EQ(coarse.depth.at<float>(0, 0), 1.5f);
+    EXPECT_FLOAT_EQ(coarse.confidence.at<float>(0, 0), 0.1f);
+    EXPECT_EQ(coarse.depth.at<float>(0, 1), 0.0f);
+    // A wide tolerance averages all three valid pairs.
+    pull_layer(fine, coarse, 1.0f);
+    EXPECT_FLOAT_EQ(coarse.depth.at<float>(0, 0), 4.0f);
+}
+
+TEST(PullLayer, OddSizesTakeEachEdgePixelOnce) {
+    PairLayer fine{cv::Mat(3, 3, CV_32F, cv::Scalar(0.0f)), cv::Mat(3, 3, CV_32F, cv::Scalar(0.2f))};
+    fine.depth.at<float>(2, 2) = 3.0f;
+    fine.depth.at<float>(0, 2) = 1.0f;
+    fine.depth.at<float>(1, 2) = 2.0f;
+    PairLayer coarse;
+    pull_layer(fine, coarse, 0.0f);
+    ASSERT_EQ(coarse.depth.size(), cv::Size(2, 2));
+    EXPECT_FLOAT_EQ(coarse.depth.at<float>(1, 1), 3.0f);
+    EXPECT_FLOAT_EQ(coarse.depth.at<float>(0, 1), 1.5f);
+}
+
+TEST(PushLayer, FillsHolesFromTheParentOnlyInsideTheMask) {
+    PairLayer coarse{cv::Mat(1, 2, CV_32F), cv::Mat(1, 2, CV_32F, cv::Scalar(0.3f))};
+    coarse.depth.at<float>(0, 0) = 2.0f;
+    coarse.depth.at<float>(0, 1) = 5.0f;
+    PairLayer fine{cv::Mat(2, 4, CV_32F, cv::Scalar(0.0f)), cv::Mat(2, 4, CV_32F, cv::Scalar(1.0f))};
+    fine.depth.at<float>(0, 0) = 1.0f;
+    fine.confidence.at<float>(0, 0) = 0.5f;
+    cv::Mat mask(2, 4, CV_8U, cv::Scalar(255));
+    mask.at<uint8_t>(1, 3) = 0;
+    PairLayer f1{fine.depth.clone(), fine.confidence.clone()};
+    push_layer(coarse, f1, PushMode::kFill, mask);
+    EXPECT_FLOAT_EQ(f1.depth.at<float>(0, 0), 1.0f);  // kept
+    EXPECT_FLOAT_EQ(f1.depth.at<float>(1, 1), 2.0f);  // filled
+    EXPECT_FLOAT_EQ(f1.confidence.at<float>(1, 1), 0.3f);
+    EXPECT_FLOAT_EQ(f1.depth.at<float>(0, 3), 5.0f);
+    EXPECT_FLOAT_EQ(f1.depth.at<float>(1, 3), 0.0f);  // outside the mask: nothing invented
+    PairLayer f2{fine.depth.clone(), fine.confidence.clone()};
+    push_layer(coarse, f2, PushMode::kBlend, mask);
+    EXPECT_FLOAT_EQ(f2.depth.at<float>(0, 0), 0.5f * 1.0f + 0.5f * 2.0f);
+}
+
+TEST(SanitizeDepth, ReplacesNanInfAndOutOfRange) {
+    cv::Mat d(1, 6, CV_32F);
+    d.at<float>(0) = std::numeric_limits<float>::quiet_NaN();
+    d.at<float>(1) = std::numeric_limits<float>::infinity();
+    d.at<float>(2) = 0.1f;   // nearer than min
+    d.at<float>(3) = 25.0f;  // farther than max
+    d.at<float>(4) = 0.0f;   // already invalid, not counted
+    d.at<float>(5) = 1.5f;
+    EXPECT_EQ(sanitize_depth(d, 0.2f, 20.0f), 4);
+    for (int i = 0; i < 5; ++i) EXPECT_EQ(d.at<float>(i), 0.0f) << i;
+    EXPECT_EQ(d.at<float>(5), 1.5f);
+}
+
+// A foreground square at 1.5 m with a hole in the middle and a background outside the mask.
+struct HoleScene {
+    cv::Mat color, depth, mask;
+    HoleScene(int w = 64, int h = 48) {
+        color = textured_color(w, h);
+        depth = cv::Mat(h, w, CV_32F, cv::Scalar(3.0f));  // the wall
+        mask = cv::Mat::zeros(h, w, CV_8U);
+        cv::Rect fg(w / 4, h / 4, w / 2, h / 2);
+        depth(fg).setTo(1.5f);
+        mask(fg).setTo(255);
+        depth(cv::Rect(w / 2 - w / 16, h / 2 - h / 12, w / 8, h / 6)).setTo(0.0f);  // the hole inside the mask
+    }
+};
+
+TEST(PullPushFilter, FillsAHoleInsideTheMaskAndInventsNothingOutside) {
+    HoleScene s;
+    PullPushFilter f(PullPushParams{.levels = 6});
+    cv::Mat out, conf;
+    f.process(s.color, s.depth, s.mask, cv::Mat(), out, conf);
+    for (int v = 0; v < out.rows; ++v) {
+        for (int u = 0; u < out.cols; ++u) {
+            const float d = out.at<float>(v, u);
+            if (s.mask.at<uint8_t>(v, u) == 0) {
+                EXPECT_EQ(d, 0.0f) << u << "," << v;
+            } else {
+                // Every foreground pixel has the figure's depth, never the wall's.
+                EXPECT_NEAR(d, 1.5f, 1e-5) << u << "," << v;
+            }
+        }
+    }
+}
+
+TEST(PullPushFilter, MaskWithoutAnyValidDepthStaysEmpty) {
+    HoleScene s;
+    s.depth.setTo(0.0f, s.mask);
+    PullPushFilter f;
+    cv::Mat out, conf;
+    f.process(s.color, s.depth, s.mask, cv::Mat(), out, conf);
+    EXPECT_EQ(cv::countNonZero(out), 0);
+}
+
+TEST(PullPushFilter, NanZeroAndOutOfRangeDepthAreFilledNotPassedOn) {
+    HoleScene s;
+    s.depth.at<float>(14, 18) = std::numeric_limits<float>::quiet_NaN();
+    s.depth.at<float>(15, 40) = 0.05f;
+    s.depth.at<float>(30, 20) = 99.0f;
+    s.depth.at<float>(31, 21) = -std::numeric_limits<float>::infinity();
+    PullPushFilter f;
+    cv::Mat out, conf;
+    f.process(s.color, s.depth, s.mask, cv::Mat(), out, conf);
+    for (auto [u, v] : {std::pair{18, 14}, {40, 15}, {20, 30}, {21, 31}}) {
+        EXPECT_NEAR(out.at<float>(v, u), 1.5f, 1e-5) << u << "," << v;
+    }
+    EXPECT_EQ(cv::countNonZero(out != out), 0);  // no NaN anywhere
+    cv::Mat conf_ok = (conf >= 0.0f) & (conf <= 1.0f);
+    EXPECT_EQ(cv::countNonZero(conf_ok), conf.rows * conf.cols);
+}
+
+// Alternating depth 1.50 / 1.54 on a still figure with zero flow: frames 1..C only gather, then
+// every pixel is corrected with the held distributions exactly as line 17 says.
+TEST(PullPushFilter, DistributionsAreGatheredOverCFramesThenHeldAndUsed) {
+    const int w = 32, h = 24;
+    cv::Mat color = textured_color(w, h);
+    cv::Mat mask(h, w, CV_8U, cv::Scalar(255));
+    cv::Mat flow = zero_flow(w, h);
+    cv::RNG rng(7);
+    PullPushParams p;
+    p.warmup_frames = 3;
+    p.levels = 1;  // no push mixing: every output pixel is exactly its layer-1 pair
+    p.recursive = false;
+    PullPushFilter f(p);
+    cv::Mat out, conf, prev_raw;
+    uint64_t alpha_count_at_hold = 0, depth_count_at_hold = 0;
+    for (int i = 0; i < 8; ++i) {
+        cv::Mat depth(h, w, CV_32F);
+        rng.fill(depth, cv::RNG::UNIFORM, 1.45, 1.55);
+        f.process(color, depth, mask, i == 0 ? cv::Mat() : flow, out, conf);
+        if (i <= 3) {
+            EXPECT_EQ(f.warmup_frames_done(), i);
+            // Warm-up: depth passes unchanged.
+            EXPECT_EQ(cv::norm(out, depth, cv::NORM_INF), 0.0) << i;
+        }
+        if (i == 3) {
+            EXPECT_TRUE(f.distributions_held());
+            alpha_count_at_hold = f.pdf_alpha().count();
+            depth_count_at_hold = f.pdf_depth_diff().count();
+            EXPECT_EQ(alpha_count_at_hold, uint64_t(3 * w * h));
+            EXPECT_EQ(depth_count_at_hold, uint64_t(3 * w * h));
+        }
+        if (i > 3) {
+            EXPECT_EQ(f.pdf_alpha().count(), alpha_count_at_hold) << "held after C frames";
+            for (int v = 0; v < h; v += 5) {
+                for (int u = 0; u < w; u += 5) {
+                    const float d = depth.at<float>(v, u), dp = prev_raw.at<float>(v, u);
+                    const float pd = f.pdf_depth_diff().cdf(std::fabs(d - dp));
+                    EXPECT_NEAR(out.at<float>(v, u), (1 - pd) * d + pd * dp, 1e-5);
+                    // Same colour, alpha 0: P_alpha is the share of alpha <= 0.
+                    EXPECT_NEAR(conf.at<float>(v, u), f.pdf_alpha().cdf(0.0f), 1e-6);
+                }
+            }
+            EXPECT_GT(cv::norm(out, depth, cv::NORM_INF), 0.0);
+        }
+        prev_raw = depth;
+    }
+}
+
+// A missing depth with a valid precursor takes the precursor's depth (|d| -> infinity, P = 1).
+TEST(PullPushFilter, HoleWithPrecursorTakesPrecursorDepthAfterWarmup) {
+    const int w = 16, h = 16;
+    cv::Mat color = textured_color(w, h);
+    cv::Mat mask(h, w, CV_8U, cv::Scalar(255));
+    cv::Mat flow = zero_flow(w, h);
+    PullPushParams p;
+    p.warmup_frames = 1;
+    p.levels = 1;
+    PullPushFilter f(p);
+    cv::Mat out, conf;
+    cv::Mat depth(h, w, CV_32F, cv::Scalar(2.0f));
+    f.process(color, depth, mask, cv::Mat(), out, conf);
+    depth.at<float>(0, 0) = 2.02f;
+    f.process(color, depth, mask, flow, out, conf);  // gathers
+    cv::Mat holey = depth.clone();
+    holey.at<float>(5, 5) = 0.0f;
+    f.process(color, holey, mask, flow, out, conf);
+    EXPECT_FLOAT_EQ(out.at<float>(5, 5), 2.0f);
+}
+
+TEST(PullPushFilter, FlowSelectsThePrecursorPixel) {
+    // Frame 0 has depth 1.0 on its left half and 2.0 on its right half; frame 1 has 1.5 everywhere
+    // and a flow pointing every pixel at the right half: with |d| far beyond anything seen in the
+    // warm-up, P_|d| = 1 and the output is the precursor's depth, 2.0.
+    const int w = 16, h = 8;
+    cv::Mat color(h, w, CV_8UC3, cv::Scalar(100, 100, 100));
+    cv::Mat mask(h, w, CV_8U, cv::Scalar(255));
+    PullPushParams p;
+    p.warmup_frames = 1;
+    p.levels = 1;
+    p.recursive = false;
+    PullPushFilter f(p);
+    cv::Mat out, conf;
+    cv::Mat d0(h, w, CV_32F, cv::Scalar(1.0f));
+    f.process(color, d0, mask, cv::Mat(), out, conf);
+    f.process(color, d0, mask, zero_flow(w, h), out, conf);  // warm-up: |d| = 0 only
+    cv::Mat d1(h, w, CV_32F, cv::Scalar(1.0f));
+    d1(cv::Rect(w / 2, 0, w / 2, h)).setTo(2.0f);
+    f.process(color, d1, mask, zero_flow(w, h), out, conf);  // corrected toward d0 = 1.0
+    cv::Mat flow(h, w, CV_32FC2);
+    for (int v = 0; v < h; ++v)
+        for (int u = 0; u < w; ++u) flow.at<cv::Vec2f>(v, u) = {float(w - 1 - u), 0.0f};
+    cv::Mat d2(h, w, CV_32F, cv::Scalar(1.5f));
+    f.process(color, d2, mask, flow, out, conf);
+    EXPECT_NEAR(out.at<float>(3, 0), 2.0f, 1e-5);
+}
+
+TEST(PullPushFilter, ResetsOnSizeChange) {
+    PullPushFilter f(PullPushParams{.warmup_frames = 2});
+    HoleScene a(64, 48);
+    cv::Mat out, conf;
+    f.process(a.color, a.depth, a.mask, cv::Mat(), out, conf);
+    f.process(a.color, a.depth, a.mask, zero_flow(64, 48), out, conf);
+    EXPECT_EQ(f.warmup_frames_done(), 1);
+    HoleScene b(32, 24);
+    f.process(b.color, b.depth, b.mask, cv::Mat(), out, conf);
+    EXPECT_EQ(f.frame_index(), 1);
+    EXPECT_EQ(f.warmup_frames_done(), 0);
+    EXPECT_EQ(out.size(), cv::Size(32, 24));
+}
+
+}  // namespace
+}  // namespace holo::tdf
