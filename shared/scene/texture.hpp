@@ -18,13 +18,13 @@ struct Texture {
         kChecker,   ///< 3-D checker of cell scale_m
         kStripes,   ///< stripes of period scale_m along `axis`
         kNoise,     ///< value noise (4 octaves) of feature size scale_m, mixing color_a and color_b
-        kGradient,  ///< color_a at local z = 0 to color_b at z = scale_m, clamped
+        kGradient,  ///< color_a at p[axis] = -scale_m to color_b at p[axis] = +scale_m, clamped
     };
     Kind kind = Kind::kConstant;
     glm::vec3 color_a{0.5f};
     glm::vec3 color_b{0.2f};
     float scale_m = 0.25f;
-    int axis = 0;              ///< 0 x, 1 y, 2 z (stripes)
+    int axis = 0;              ///< 0 x, 1 y, 2 z (stripes, gradient)
     float intensity = 1.0f;    ///< multiplies the result (lamps > 1)
 
     glm::vec3 eval(const glm::vec3& p_local) const;
