@@ -1,0 +1,207 @@
+#include "nodes/background_subtractor/mask_kernel.hpp"
+
+#include <opencv2/core/utility.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "shared/core/check.hpp"
+
+namespace holo::bgs {
+
+namespace {
+
+double ms_since(int64_t t0) {
+    return double(cv::getTickCount() - t0) * 1000.0 / cv::getTickFrequency();
+}
+
+bool valid_depth(float d, float lo, float hi) { return d >= lo && d <= hi; }  // false for NaN
+
+cv::Mat ellipse(int px) {
+    return px > 0 ? cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(px, px)) : cv::Mat();
+}
+
+}  // namespace
+
+ForegroundMasker::ForegroundMasker(const MaskParams& params)
+    : params_(params), open_kernel_(ellipse(params.open_px)), close_kernel_(ellipse(params.close_px)) {
+    reset();
+}
+
+void ForegroundMasker::reset() {
+    mog2_ = cv::createBackgroundSubtractorMOG2(params_.history, params_.var_threshold,
+                                               params_.detect_shadows);
+    background_frames_ = 0;
+    size_ = {};
+    bg_sum_.release();
+    bg_count_.release();
+    bg_depth_.release();
+}
+
+void ForegroundMasker::train(const cv::Mat& color, const cv::Mat& depth) {
+    HOLO_CHECK(color.type() == CV_8UC3 && depth.type() == CV_32F && color.size() == depth.size(),
+               "train: color type %d depth type %d", color.type(), depth.type());
+    if (size_ != color.size()) {
+        reset();
+        size_ = color.size();
+    }
+    if (bg_sum_.empty()) {
+        bg_sum_ = cv::Mat::zeros(size_, CV_32F);
+        bg_count_ = cv::Mat::zeros(size_, CV_32F);
+        bg_depth_ = cv::Mat::zeros(size_, CV_32F);
+    }
+    // Every background frame counts fully: the automatic rate (1/n while n < history) makes MOG2
+    // the average of the frames it has seen, which is what a set of gamma_s frames is for.
+    cv::Mat ignored;
+    mog2_->apply(color, ignored, -1.0);
+    for (int v = 0; v < size_.height; ++v) {
+        const float* d = depth.ptr<float>(v);
+        float* s = bg_sum_.ptr<float>(v);
+        float* c = bg_count_.ptr<float>(v);
+        float* b = bg_depth_.ptr<float>(v);
+        for (int u = 0; u < size_.width; ++u) {
+            if (valid_depth(d[u], params_.min_depth_m, params_.max_depth_m)) {
+                s[u] += d[u];
+                c[u] += 1.0f;
+                b[u] = s[u] / c[u];
+            }
+        }
+    }
+    ++background_frames_;
+}
+
+void ForegroundMasker::depth_cue(const cv::Mat& depth, cv::Mat& mask) const {
+    cv::parallel_for_(cv::Range(0, mask.rows), [&](const cv::Range& rows) {
+        for (int v = rows.start; v < rows.end; ++v) {
+            const float* d = depth.ptr<float>(v);
+            const float* b = bg_depth_.ptr<float>(v);
+            uint8_t* m = mask.ptr<uint8_t>(v);
+            for (int u = 0; u < mask.cols; ++u) {
+                // MOG2's shadow label (127) is background; only 255 is colour foreground.
+                m[u] = m[u] == 255 ? 255 : 0;
+                // Invalid depth, either now or in the background, decides nothing.
+                if (!valid_depth(d[u], params_.min_depth_m, params_.max_depth_m) || b[u] <= 0.0f) {
+                    continue;
+                }
+                const float margin = params_.depth_margin_m + params_.depth_margin_per_m2 * b[u] * b[u];
+                if (d[u] < b[u] - margin) {
+                    m[u] = 255;  // clearly nearer than the wall: something stands there
+                } else if (d[u] <= b[u] + margin) {
+                    m[u] = 0;    // at the wall's depth: a shadow, a light change, a reflection
+                }
+                // Farther than the background (it was occluded while training): colour decides.
+            }
+        }
+    });
+}
+
+void ForegroundMasker::learn(const cv::Mat& color, const cv::Mat& depth, const cv::Mat& mask) {
+    cv::Mat ignored;
+    if (!params_.learn_background_only) {
+        mog2_->apply(color, ignored, params_.learning_rate);
+        return;
+    }
+    // MOG2 has no per-pixel learning mask: show it the live frame where phi_i is background and
+    // its own background image where phi_i is foreground, so the figure never leaks into it.
+    cv::Mat composite;
+    mog2_->getBackgroundImage(composite);
+    if (composite.size() != color.size() || composite.type() != color.type()) return;
+    color.copyTo(composite, mask == 0);
+    mog2_->apply(composite, ignored, params_.learning_rate);
+    if (bg_depth_.empty()) return;
+    const float rate = float(params_.learning_rate);
+    for (int v = 0; v < depth.rows; ++v) {
+        const float* d = depth.ptr<float>(v);
+        const uint8_t* m = mask.ptr<uint8_t>(v);
+        float* b = bg_depth_.ptr<float>(v);
+        for (int u = 0; u < depth.cols; ++u) {
+            if (m[u] != 0 || !valid_depth(d[u], params_.min_depth_m, params_.max_depth_m)) continue;
+            b[u] = b[u] > 0.0f ? (1.0f - rate) * b[u] + rate * d[u] : d[u];
+        }
+    }
+}
+
+int ForegroundMasker::segment(const cv::Mat& color, const cv::Mat& depth, cv::Mat& mask) {
+    HOLO_CHECK(color.type() == CV_8UC3 && depth.type() == CV_32F && color.size() == depth.size(),
+               "segment: color type %d depth type %d", color.type(), depth.type());
+    if (size_ != color.size()) {
+        // Nothing trained at this size: start an untrained model that learns as it goes.
+        reset();
+        size_ = color.size();
+    }
+    int64_t t0 = cv::getTickCount();
+    mog2_->apply(color, mask, trained() ? 0.0 : -1.0);
+    times_.mog2_ms = ms_since(t0);
+
+    t0 = cv::getTickCount();
+    if (params_.use_depth && !bg_depth_.empty()) {
+        depth_cue(depth, mask);
+    } else {
+        cv::threshold(mask, mask, 254, 255, cv::THRESH_BINARY);
+    }
+    times_.depth_ms = ms_since(t0);
+
+    t0 = cv::getTickCount();
+    if (!open_kernel_.empty()) cv::morphologyEx(mask, mask, cv::MORPH_OPEN, open_kernel_);
+    if (!close_kernel_.empty()) cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, close_kernel_);
+    times_.morph_ms = ms_since(t0);
+
+    t0 = cv::getTickCount();
+    int count = 0;
+    if (params_.min_blob_px > 1) {
+        const int n = cv::connectedComponentsWithStats(mask, labels_, stats_, centroids_, 8, CV_32S);
+        std::vector<uint8_t> keep(size_t(n), 0);
+        for (int i = 1; i < n; ++i) {
+            keep[size_t(i)] = stats_.at<int>(i, cv::CC_STAT_AREA) >= params_.min_blob_px ? 255 : 0;
+        }
+        for (int v = 0; v < mask.rows; ++v) {
+            const int* l = labels_.ptr<int>(v);
+            uint8_t* m = mask.ptr<uint8_t>(v);
+            for (int u = 0; u < mask.cols; ++u) {
+                m[u] = keep[size_t(l[u])];
+                count += m[u] != 0;
+            }
+        }
+    } else {
+        count = cv::countNonZero(mask);
+    }
+    times_.blobs_ms = ms_since(t0);
+
+    t0 = cv::getTickCount();
+    if (trained() && params_.learning_rate > 0.0) learn(color, depth, mask);
+    times_.learn_ms = ms_since(t0);
+    return count;
+}
+
+BackgroundSubtractor::BackgroundSubtractor(const MaskParams& params, uint64_t max_seq_gap)
+    : masker_(params), guard_(max_seq_gap) {}
+
+BackgroundSubtractor::Output BackgroundSubtractor::process(const cv::Mat& color,
+                                                           const cv::Mat& depth, uint64_t seq,
+                                                           uint32_t flags, cv::Mat& mask) {
+    constexpr uint32_t kFlagBackground = 1u << 0;  // msgs::kFlagBackground
+    constexpr uint32_t kFlagRestart = 1u << 1;     // msgs::kFlagRestart
+    Output out;
+    out.reinit = guard_.check(color.cols, color.rows, seq, (flags & kFlagRestart) != 0);
+    if (out.reinit == Reinit::kSize) {
+        masker_.reset();
+        retrain_ = false;
+    } else if (out.reinit == Reinit::kRestart || out.reinit == Reinit::kSeqJump) {
+        // The static background is the same room: keep the model until new gamma_s frames come,
+        // and then learn them from scratch (a bag that loops replays its background frames).
+        retrain_ = true;
+    }
+    if ((flags & kFlagBackground) != 0) {
+        if (retrain_) {
+            masker_.reset();
+            retrain_ = false;
+        }
+        masker_.train(color, depth);
+        mask = cv::Mat::zeros(color.size(), CV_8U);
+        out.background_frame = true;
+        return out;
+    }
+    retrain_ = false;  // live frames now: whatever model there is stays
+    out.foreground_pixels = masker_.segment(color, depth, mask);
+    return out;
+}
+
+}  // namespace holo::bgs

@@ -1,0 +1,92 @@
+#pragma once
+// The foreground mask phi_i (paper Section 3.2): OpenCV's MOG2 trained on the static background
+// frames gamma_s, plus depth as a second cue, morphological clean-up and a minimum blob size.
+// Pure kernel: no shm, no YAML, no logging.
+
+#include <cstdint>
+
+#include <opencv2/core.hpp>
+#include <opencv2/video/background_segm.hpp>
+
+#include "nodes/background_subtractor/sequence_guard.hpp"
+
+namespace holo::bgs {
+
+struct MaskParams {
+    int history = 200;                ///< MOG2 history (frames)
+    double var_threshold = 16.0;      ///< MOG2 squared Mahalanobis threshold
+    bool detect_shadows = true;       ///< MOG2 marks shadows, which count as background
+    double learning_rate = 0.0;       ///< after training; 0 = the model is frozen
+    bool learn_background_only = true;  ///< with learning_rate > 0: learn only where phi_i is 0
+    bool use_depth = true;            ///< depth as a second cue
+    float depth_margin_m = 0.05f;     ///< |d - d_bg| within margin = background
+    float depth_margin_per_m2 = 0.01f;  ///< margin grows with d_bg^2 (stereo noise ~ z^2)
+    float min_depth_m = 0.2f;         ///< nearer depth is invalid
+    float max_depth_m = 20.0f;        ///< farther depth is invalid
+    int open_px = 3;                  ///< opening kernel (removes specks), 0 = off
+    int close_px = 7;                 ///< closing kernel (closes gaps), 0 = off
+    int min_blob_px = 400;            ///< connected components smaller than this are dropped
+};
+
+/// MOG2 + depth cue + clean-up for one camera. Thread-safety: one thread at a time.
+class ForegroundMasker {
+public:
+    explicit ForegroundMasker(const MaskParams& params = {});
+
+    /// Forgets the trained model (MOG2 and the background depth).
+    void reset();
+    /// Learns one static background frame gamma_s (colour CV_8UC3, depth CV_32F metres).
+    void train(const cv::Mat& color, const cv::Mat& depth);
+    int background_frames() const { return background_frames_; }
+    bool trained() const { return background_frames_ > 0; }
+    cv::Size size() const { return size_; }
+
+    /// phi_i of a live frame into `mask` (CV_8U, 255 foreground). Untrained, MOG2 learns from the
+    /// live frames as it goes (its automatic rate) and depth decides nothing.
+    /// Returns the number of foreground pixels.
+    int segment(const cv::Mat& color, const cv::Mat& depth, cv::Mat& mask);
+
+    /// The mean depth of the background frames per pixel (0 where none was valid).
+    const cv::Mat& background_depth() const { return bg_depth_; }
+
+    struct StepTimes {
+        double mog2_ms = 0, depth_ms = 0, morph_ms = 0, blobs_ms = 0, learn_ms = 0;
+    };
+    const StepTimes& last_times() const { return times_; }
+
+private:
+    void depth_cue(const cv::Mat& depth, cv::Mat& mask) const;
+    void learn(const cv::Mat& color, const cv::Mat& depth, const cv::Mat& mask);
+
+    MaskParams params_;
+    cv::Ptr<cv::BackgroundSubtractorMOG2> mog2_;
+    cv::Size size_;
+    int background_frames_ = 0;
+    cv::Mat bg_sum_, bg_count_, bg_depth_;
+    cv::Mat raw_, labels_, stats_, centroids_, open_kernel_, close_kernel_;
+    StepTimes times_;
+};
+
+/// Mask-making for a stream: background frames train, live frames are segmented, and the model
+/// is re-initialised when the frame size changes, the camera restarts or the sequence jumps.
+class BackgroundSubtractor {
+public:
+    explicit BackgroundSubtractor(const MaskParams& params = {}, uint64_t max_seq_gap = 30);
+
+    struct Output {
+        Reinit reinit = Reinit::kNone;
+        bool background_frame = false;  ///< the frame was gamma_s: trained on, mask empty
+        int foreground_pixels = 0;
+    };
+    /// flags: msgs kFlagBackground / kFlagRestart of the RgbdFrame.
+    Output process(const cv::Mat& color, const cv::Mat& depth, uint64_t seq, uint32_t flags,
+                   cv::Mat& mask);
+    const ForegroundMasker& masker() const { return masker_; }
+
+private:
+    ForegroundMasker masker_;
+    SequenceGuard guard_;
+    bool retrain_ = false;  // the next background frame starts a fresh model
+};
+
+}  // namespace holo::bgs
