@@ -1,2 +1,1 @@
-# Implementation (node.cpp, on top of shared/ring) in progress: header-only until then.
-holo_add_library(node DEPS holo::params holo::msgs holo::log)
+holo_add_library(node SOURCES node.cpp DEPS holo::params holo::msgs holo::log holo::ring holo::shm)

@@ -481,6 +481,56 @@ std::vector<Params> Params::sub_list(std::string_view key) {
 
 bool Params::has(std::string_view key) const { return node_->find(key) != nullptr; }
 
+Params::Kind Params::kind(std::string_view key) const {
+    Node* n = node_->find(key);
+    if (!n) return Kind::kMissing;
+    switch (n->kind) {
+        case Node::kNull: return Kind::kNull;
+        case Node::kScalar: return Kind::kScalar;
+        case Node::kSeq: return Kind::kList;
+        case Node::kMap: return Kind::kMap;
+    }
+    return Kind::kMissing;
+}
+
+namespace {
+std::string quote(const std::string& s) {
+    std::string out = "\"";
+    for (char c : s) {
+        if (c == '"' || c == '\\') out += '\\';
+        if (c == '\n') { out += "\\n"; continue; }
+        out += c;
+    }
+    return out + "\"";
+}
+std::string flow_node(const Node& n, const std::function<std::string(const std::string&)>& f) {
+    switch (n.kind) {
+        case Node::kNull: return "~";
+        case Node::kScalar: return quote(f ? f(n.scalar) : n.scalar);
+        case Node::kSeq: {
+            std::string out = "[";
+            for (size_t i = 0; i < n.items.size(); ++i) out += (i ? ", " : "") + flow_node(*n.items[i], f);
+            return out + "]";
+        }
+        case Node::kMap: {
+            std::string out = "{";
+            for (size_t i = 0; i < n.map.size(); ++i)
+                out += (i ? ", " : "") + quote(n.map[i].first) + ": " + flow_node(*n.map[i].second, f);
+            return out + "}";
+        }
+    }
+    return "~";
+}
+}  // namespace
+
+std::string Params::flow(std::string_view key, const std::function<std::string(const std::string&)>& map_scalar) {
+    node_->queried.emplace_back(key);
+    Node* n = node_->find(key);
+    if (!n) return "~";
+    n->read = true;
+    return flow_node(*n, map_scalar);
+}
+
 std::vector<std::string> Params::keys() const {
     std::vector<std::string> out;
     for (const auto& [k, v] : node_->map) out.push_back(k);
@@ -491,6 +541,18 @@ Location Params::location(std::string_view key) const {
     if (!key.empty())
         if (Node* n = node_->find(key)) return n->loc;
     return node_->loc;
+}
+
+namespace {
+void map_node(Node& n, const std::function<std::string(const std::string&, const Location&)>& f) {
+    if (n.kind == Node::kScalar) n.scalar = f(n.scalar, n.loc);
+    for (auto& i : n.items) map_node(*i, f);
+    for (auto& [k, v] : n.map) map_node(*v, f);
+}
+}  // namespace
+
+void Params::map_scalars(const std::function<std::string(const std::string&, const Location&)>& f) {
+    map_node(*node_, f);
 }
 
 void Params::ignore(std::string_view key) {

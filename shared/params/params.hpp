@@ -24,6 +24,7 @@
 // Thread-safety: a Params and the sub-Params made from it share state; use from one thread.
 
 #include <cstdint>
+#include <functional>
 #include <initializer_list>
 #include <memory>
 #include <optional>
@@ -109,10 +110,22 @@ public:
 
     /// True when `key` is present in this map (does not count as reading it).
     bool has(std::string_view key) const;
+    enum class Kind { kMissing, kNull, kScalar, kList, kMap };
+    /// What `key` holds (does not count as reading it).
+    Kind kind(std::string_view key) const;
+    /// The value at `key` as one line of flow YAML with every scalar double-quoted
+    /// ("5" -> "\"5\"", [1, a] -> "[\"1\", \"a\"]"), marking it read; `map_scalar` is applied
+    /// to every scalar's text first (the launcher substitutes $(var ...) there). For passing a
+    /// value on to another process, which parses it back with set().
+    std::string flow(std::string_view key, const std::function<std::string(const std::string&)>& map_scalar = {});
     /// Keys of this map, in file order.
     std::vector<std::string> keys() const;
     /// Where `key` (or, with an empty key, this map) came from.
     Location location(std::string_view key = {}) const;
+
+    /// Replaces the text of every scalar in this map (recursively) by f(text, its location), e.g.
+    /// to substitute $(var ...) before the values are read.
+    void map_scalars(const std::function<std::string(const std::string&, const Location&)>& f);
 
     /// Marks `key` (and everything under it) read without converting it, for keys a node
     /// deliberately ignores.

@@ -1,0 +1,508 @@
+#include "shared/launch/model.hpp"
+
+#include <fcntl.h>
+#include <poll.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <set>
+#include <sstream>
+
+#include "msgs/render.hpp"
+#include "shared/ring/ring.hpp"
+
+extern char** environ;
+
+namespace holo::launch {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr int kMaxIncludeDepth = 8;
+
+bool valid_name(const std::string& s) {
+    if (s.empty()) return false;
+    for (char c : s)
+        if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-')) return false;
+    return true;
+}
+
+struct Scope {
+    std::map<std::string, std::string> vars;
+    std::string dirname;  ///< directory of the file being read
+};
+
+class Loader {
+public:
+    Loader(LaunchModel& m, const LoadOptions& o) : model_(m), options_(o) {}
+
+    void load_file(const std::string& path, const std::map<std::string, std::string>& given,
+                   const Location& from, int depth, bool top) {
+        if (depth > kMaxIncludeDepth) {
+            error(from, fmt::format("include nested deeper than {} (a cycle?)", kMaxIncludeDepth));
+            return;
+        }
+        const std::string canon = fs::weakly_canonical(path).string();
+        for (const auto& s : stack_)
+            if (s == canon) {
+                error(from, fmt::format("include cycle: {} includes itself", path));
+                return;
+            }
+        auto loaded = Params::from_file(path);
+        if (!loaded) {
+            errors_.push_back(from.file.empty() ? loaded.error().message
+                                                : fmt::format("{}: {}", from.str(), loaded.error().message));
+            return;
+        }
+        stack_.push_back(canon);
+        Params root = std::move(loaded).value();
+        Scope scope;
+        scope.dirname = fs::path(path).parent_path().string();
+        if (scope.dirname.empty()) scope.dirname = ".";
+        std::set<std::string> used_given;
+        if (!root.has("launch"))
+            error(root.location(), "expected a top-level `launch:` list of entries (arg, include, topic, node)");
+        for (Params entry : root.sub_list("launch")) {
+            const auto keys = entry.keys();
+            if (keys.size() != 1) {
+                entry.add_error("", fmt::format("each launch entry is a map with exactly one key (arg, include, topic "
+                                                "or node), found {} keys", keys.size()));
+                for (const auto& k : keys) entry.ignore(k);
+                continue;
+            }
+            const std::string& kind = keys[0];
+            if (kind == "arg") {
+                read_arg(entry.sub("arg"), scope, given, used_given, top);
+            } else if (kind == "include") {
+                read_include(entry.sub("include"), scope, depth);
+            } else if (kind == "topic") {
+                Params t = entry.sub("topic");
+                substitute(t, scope);
+                read_topic(t);
+            } else if (kind == "node") {
+                Params n = entry.sub("node");
+                substitute(n, scope);
+                read_node(n, scope);
+            } else {
+                entry.add_error(kind, "unknown entry; expected one of {arg, include, topic, node}");
+                entry.ignore(kind);
+            }
+        }
+        for (const auto& [k, v] : given)
+            if (!used_given.count(k)) {
+                std::string declared;
+                for (const auto& [dk, dv] : scope.vars) declared += (declared.empty() ? "" : ", ") + dk;
+                error(top ? Location{"command line"} : from,
+                      fmt::format("argument '{}' is not declared by {} (declared: {})", k, path,
+                                  declared.empty() ? "none" : declared));
+            }
+        if (top) model_.args = scope.vars;
+        if (auto r = root.finish(); !r) errors_.push_back(r.error().message);
+        stack_.pop_back();
+    }
+
+    std::vector<std::string>& errors() { return errors_; }
+
+private:
+    void error(const Location& loc, const std::string& msg) {
+        errors_.push_back(loc.file.empty() ? msg : fmt::format("{}: {}", loc.str(), msg));
+    }
+
+    /// $(var NAME), $(env NAME [DEFAULT]), $(dirname).
+    std::string expand(const std::string& text, const Location& loc, const Scope& scope) {
+        std::string out;
+        size_t i = 0;
+        while (i < text.size()) {
+            const size_t at = text.find("$(", i);
+            if (at == std::string::npos) {
+                out += text.substr(i);
+                break;
+            }
+            out += text.substr(i, at - i);
+            const size_t end = text.find(')', at);
+            if (end == std::string::npos) {
+                error(loc, fmt::format("unterminated substitution in '{}'", text));
+                return text;
+            }
+            std::istringstream words(text.substr(at + 2, end - at - 2));
+            std::string verb, a, b;
+            words >> verb >> a;
+            std::getline(words, b);
+            if (!b.empty() && b[0] == ' ') b.erase(0, 1);
+            if (verb == "var") {
+                auto it = scope.vars.find(a);
+                if (it == scope.vars.end()) {
+                    std::string declared;
+                    for (const auto& [k, v] : scope.vars) declared += (declared.empty() ? "" : ", ") + k;
+                    error(loc, fmt::format("$(var {}): no argument '{}' declared before this line (declared: {})",
+                                           a, a, declared.empty() ? "none" : declared));
+                } else {
+                    out += it->second;
+                }
+            } else if (verb == "env") {
+                const char* v = std::getenv(a.c_str());
+                if (v) out += v;
+                else if (!b.empty()) out += b;
+                else error(loc, fmt::format("$(env {}): environment variable not set and no default given", a));
+            } else if (verb == "dirname") {
+                out += scope.dirname;
+            } else {
+                error(loc, fmt::format("unknown substitution '$({} ...)'; expected $(var NAME), $(env NAME "
+                                       "[DEFAULT]) or $(dirname)", verb));
+            }
+            i = end + 1;
+        }
+        return out;
+    }
+
+    void substitute(Params& p, const Scope& scope) {
+        p.map_scalars([&](const std::string& s, const Location& loc) {
+            return s.find("$(") == std::string::npos ? s : expand(s, loc, scope);
+        });
+    }
+
+    std::string resolve(const std::string& file, const Scope& scope) {
+        fs::path p(file);
+        if (p.is_absolute()) return p.lexically_normal().string();
+        return (fs::path(scope.dirname) / p).lexically_normal().string();
+    }
+
+    void read_arg(Params a, Scope& scope, const std::map<std::string, std::string>& given,
+                  std::set<std::string>& used, bool top) {
+        substitute(a, scope);
+        const std::string name = a.get<std::string>("name", "");
+        const bool has_default = a.has("default");
+        const std::string def = a.get<std::string>("default", "");
+        (void)a.get<std::string>("description", "");
+        if (!valid_name(name)) {
+            a.add_error("name", fmt::format("expected an argument name of [A-Za-z0-9_-], found '{}'", name));
+            return;
+        }
+        auto it = given.find(name);
+        if (it != given.end()) {
+            scope.vars[name] = it->second;
+            used.insert(name);
+        } else if (has_default) {
+            scope.vars[name] = def;
+        } else {
+            error(a.location(), fmt::format("argument '{}' has no default and was not given (pass {}:=VALUE{})",
+                                            name, name, top ? " on the command line" : " in the include's args"));
+        }
+    }
+
+    void read_include(Params inc, const Scope& scope, int depth) {
+        substitute(inc, scope);
+        const std::string file = inc.get<std::string>("file", "");
+        std::map<std::string, std::string> args;
+        Params a = inc.sub("args");
+        for (const auto& k : a.keys()) args[k] = a.get<std::string>(k, "");
+        if (file.empty()) {
+            inc.add_error("file", "expected the path of the launch file to include");
+            return;
+        }
+        const std::string path = resolve(file, scope);
+        if (!fs::exists(path)) {
+            error(inc.location("file"), fmt::format("include: no such launch file '{}' (resolved to {})", file, path));
+            return;
+        }
+        load_file(path, args, inc.location("file"), depth + 1, false);
+    }
+
+    void read_topic(Params t) {
+        TopicDecl d;
+        d.loc = t.location();
+        d.name = t.get<std::string>("name", "");
+        d.type = t.get<std::string>("type", "");
+        d.type_loc = t.location("type");
+        d.slot_size = t.get_bytes("slot_size", 0, {1, uint64_t{1} << 34});
+        d.slots = t.get<uint32_t>("slots", 0, Range<uint32_t>{ring::kMinSlots, ring::kMaxSlots});
+        if (!t.has("slot_size")) t.add_error("", "topic needs slot_size (bytes per slot, e.g. 64KiB or 2MiB)");
+        if (d.type.empty()) t.add_error("", "topic needs a type (a message type name such as holo/Blob)");
+        if (auto n = ring::segment_name("check", d.name); !n)
+            t.add_error("name", fmt::format("bad topic name '{}': {}", d.name, n.error().message));
+        for (const auto& other : model_.topics)
+            if (other.name == d.name && !d.name.empty())
+                t.add_error("name", fmt::format("topic '{}' is declared twice (first at {})", d.name, other.loc.str()));
+        model_.topics.push_back(std::move(d));
+    }
+
+    void emit_params(Params m, const std::string& path, NodeDecl& n) {
+        for (const auto& key : m.keys()) {
+            if (m.kind(key) == Params::Kind::kMap) {
+                emit_params(m.sub(key), path + key + ".", n);
+                continue;
+            }
+            const Location loc = m.location(key);
+            n.param_args.push_back("--origin");
+            n.param_args.push_back(fmt::format("{}:{}", loc.file, loc.line));
+            n.param_args.push_back("--param");
+            n.param_args.push_back(path + key + ":=" + m.flow(key));
+        }
+    }
+
+    void read_node(Params p, const Scope& scope) {
+        NodeDecl n;
+        n.loc = p.location();
+        n.name = p.get<std::string>("name", "");
+        n.executable = p.get<std::string>("executable", "");
+        n.exe_loc = p.location("executable");
+        if (!valid_name(n.name))
+            p.add_error("name", fmt::format("expected a node name of [A-Za-z0-9_-], found '{}'", n.name));
+        if (n.executable.empty()) p.add_error("", "node needs an executable (e.g. demo_publisher for bin/holo_demo_publisher)");
+        for (const auto& other : model_.nodes)
+            if (other.name == n.name && !n.name.empty())
+                p.add_error("name", fmt::format("node '{}' is declared twice (first at {})", n.name, other.loc.str()));
+        const std::string bin = options_.bin_dir.empty() ? self_dir() : options_.bin_dir;
+        n.exe_path = bin + "/holo_" + n.executable;
+        n.params_file_shown = p.get<std::string>("params_file", "");
+        n.params_file_loc = p.location("params_file");
+        if (!n.params_file_shown.empty()) n.params_file = resolve(n.params_file_shown, scope);
+        if (p.kind("params") != Params::Kind::kMissing) {
+            if (p.kind("params") == Params::Kind::kMap) emit_params(p.sub("params"), "", n);
+            else if (p.kind("params") != Params::Kind::kNull) p.add_error("params", "expected a map of parameters");
+            p.ignore("params");
+        }
+        if (p.kind("remap") == Params::Kind::kList) {
+            for (const auto& s : p.get_list<std::string>("remap", {})) {
+                const size_t at = s.find(":=");
+                if (at == std::string::npos || at == 0 || at + 2 == s.size()) {
+                    p.add_error("remap", fmt::format("expected port:=topic, found '{}'", s));
+                    continue;
+                }
+                n.remaps.push_back({s.substr(0, at), s.substr(at + 2), p.location("remap")});
+            }
+        } else if (p.kind("remap") == Params::Kind::kMap) {
+            Params r = p.sub("remap");
+            for (const auto& k : r.keys()) n.remaps.push_back({k, r.get<std::string>(k, ""), r.location(k)});
+        } else if (p.has("remap")) {
+            p.add_error("remap", "expected a list of \"port:=topic\" or a map port: topic");
+            p.ignore("remap");
+        }
+        n.respawn.enabled = p.get("respawn", n.respawn.enabled);
+        n.respawn.delay_s = p.get("respawn_delay_s", n.respawn.delay_s, Range<double>{0.0, 3600.0});
+        n.respawn.max_delay_s = p.get("respawn_max_delay_s", n.respawn.max_delay_s, Range<double>{0.0, 3600.0});
+        n.respawn.max_restarts = p.get("respawn_max", n.respawn.max_restarts, Range<int>{0, 1000000});
+        n.respawn.window_s = p.get("respawn_window_s", n.respawn.window_s, Range<double>{0.1, 86400.0});
+        n.wait_ready = p.get("wait_ready", n.wait_ready);
+        n.ready_timeout_s = p.get("ready_timeout_s", n.ready_timeout_s, Range<double>{0.1, 3600.0});
+        n.lockstep = p.get("lockstep", n.lockstep);
+        n.log_level = p.get_choice("log_level", n.log_level, {"debug", "info", "warn", "error"});
+        n.timing_topic = p.get<std::string>("timing_topic", "");
+        n.extra_args = p.get_list<std::string>("args", {});
+        model_.nodes.push_back(std::move(n));
+    }
+
+    LaunchModel& model_;
+    const LoadOptions& options_;
+    std::vector<std::string> errors_;
+    std::vector<std::string> stack_;
+};
+
+std::string join_errors(const std::vector<std::string>& v) {
+    std::string out;
+    for (const auto& e : v) out += (out.empty() ? "" : "\n") + e;
+    return out;
+}
+
+}  // namespace
+
+std::string self_dir() {
+    std::error_code ec;
+    fs::path p = fs::read_symlink("/proc/self/exe", ec);
+    if (ec) return ".";
+    return p.parent_path().string();
+}
+
+Result<LaunchModel> load(const std::string& file, const LoadOptions& options) {
+    LaunchModel m;
+    m.file = file;
+    m.name = fs::path(file).stem().string();
+    std::map<std::string, std::string> given;
+    std::vector<std::string> errors;
+    for (const auto& a : options.arg_overrides) {
+        const size_t at = a.find(":=");
+        if (at == std::string::npos || at == 0) {
+            errors.push_back(fmt::format("command line: expected name:=value, found '{}'", a));
+            continue;
+        }
+        given[a.substr(0, at)] = a.substr(at + 2);
+    }
+    if (!fs::exists(file)) return make_error("{}: no such launch file", file);
+    Loader loader(m, options);
+    loader.load_file(file, given, Location{}, 0, true);
+    for (auto& e : loader.errors()) errors.push_back(std::move(e));
+    if (!errors.empty()) return Error{join_errors(errors)};
+    return m;
+}
+
+Result<std::vector<PortDecl>> describe(const std::string& exe_path) {
+    int fds[2];
+    if (pipe2(fds, O_CLOEXEC) != 0) return make_error("{}: pipe: {}", exe_path, std::strerror(errno));
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_adddup2(&fa, fds[1], 1);
+    std::string a0 = exe_path, a1 = "--describe";
+    char* argv[] = {a0.data(), a1.data(), nullptr};
+    pid_t pid = 0;
+    const int rc = posix_spawn(&pid, exe_path.c_str(), &fa, nullptr, argv, environ);
+    posix_spawn_file_actions_destroy(&fa);
+    close(fds[1]);
+    if (rc != 0) {
+        close(fds[0]);
+        return make_error("{}: cannot run --describe: {}", exe_path, std::strerror(rc));
+    }
+    std::string out;
+    char buf[4096];
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    while (true) {
+        pollfd pfd{fds[0], POLLIN, 0};
+        const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+        if (left.count() <= 0) break;
+        if (poll(&pfd, 1, static_cast<int>(left.count())) <= 0) break;
+        const ssize_t n = read(fds[0], buf, sizeof(buf));
+        if (n <= 0) break;
+        out.append(buf, static_cast<size_t>(n));
+    }
+    close(fds[0]);
+    int status = 0;
+    if (waitpid(pid, &status, WNOHANG) == 0) {
+        kill(pid, SIGKILL);
+        waitpid(pid, &status, 0);
+        return make_error("{} --describe did not finish within 10 s", exe_path);
+    }
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+        return make_error("{} --describe failed (status {})", exe_path, status);
+    std::vector<PortDecl> ports;
+    std::istringstream lines(out);
+    std::string line;
+    while (std::getline(lines, line)) {
+        std::istringstream w(line);
+        std::string tag, name, dir, type, hash, mode;
+        uint32_t version = 0;
+        size_t size = 0;
+        if (!(w >> tag) || tag != "port") continue;
+        if (!(w >> name >> dir >> type >> version >> hash >> size >> mode) || (dir != "in" && dir != "out"))
+            return make_error("{} --describe printed a malformed line: '{}'", exe_path, line);
+        PortDecl p;
+        p.name = name;
+        p.direction = dir == "in" ? PortDirection::kIn : PortDirection::kOut;
+        p.type_name = type;
+        p.version = version;
+        p.type_hash = std::strtoull(hash.c_str(), nullptr, 16);
+        p.fixed_size = size;
+        p.mode = mode == "lockstep" ? ReadMode::kLockstep : ReadMode::kLive;
+        ports.push_back(std::move(p));
+    }
+    return ports;
+}
+
+std::string topic_of(const NodeDecl& n, const std::string& port) {
+    for (const auto& r : n.remaps)
+        if (r.port == port) return r.topic;
+    return n.name + "/" + port;
+}
+
+Result<void> validate(LaunchModel& model) {
+    std::vector<std::string> errors;
+    auto err = [&](const Location& loc, const std::string& msg) { errors.push_back(fmt::format("{}: {}", loc.str(), msg)); };
+    std::map<std::string, Result<std::vector<PortDecl>>> described;
+    struct Binding {
+        std::string who;
+        Location loc;
+    };
+    std::map<std::string, std::vector<Binding>> writers, readers;
+    for (auto& n : model.nodes) {
+        bool runnable = true;
+        if (access(n.exe_path.c_str(), X_OK) != 0) {
+            err(n.exe_loc, fmt::format("node '{}': executable '{}' not found: no {} (build it, or check the name)",
+                                       n.name, n.executable, n.exe_path));
+            runnable = false;
+        }
+        if (!n.params_file.empty() && !fs::is_regular_file(n.params_file))
+            err(n.params_file_loc, fmt::format("node '{}': params_file '{}' not found (resolved to {})", n.name,
+                                               n.params_file_shown, n.params_file));
+        if (!runnable) continue;
+        auto it = described.find(n.exe_path);
+        if (it == described.end()) it = described.emplace(n.exe_path, describe(n.exe_path)).first;
+        if (!it->second) {
+            err(n.exe_loc, fmt::format("node '{}': {}", n.name, it->second.error().message));
+            continue;
+        }
+        n.ports = it->second.value();
+        for (const auto& r : n.remaps) {
+            bool found = false;
+            std::string names;
+            for (const auto& p : n.ports) {
+                found = found || p.name == r.port;
+                names += (names.empty() ? "" : ", ") + p.name;
+            }
+            if (!found)
+                err(r.loc, fmt::format("node '{}' ({}) has no port '{}' to remap (ports: {})", n.name, n.executable,
+                                       r.port, names.empty() ? "none" : names));
+        }
+        for (const auto& p : n.ports) {
+            const std::string topic = topic_of(n, p.name);
+            Location loc = n.loc;
+            for (const auto& r : n.remaps)
+                if (r.port == p.name) loc = r.loc;
+            (p.direction == PortDirection::kOut ? writers : readers)[topic].push_back(
+                {fmt::format("{}.{}", n.name, p.name), loc});
+            const TopicDecl* t = nullptr;
+            for (const auto& td : model.topics)
+                if (td.name == topic) t = &td;
+            if (!t) {
+                err(loc, fmt::format("node '{}' port '{}' ({} {}) is bound to topic '{}', which no `topic:` entry "
+                                     "declares", n.name, p.name, p.direction == PortDirection::kOut ? "output" : "input",
+                                     p.type_name, topic));
+                continue;
+            }
+            if (t->type != p.type_name)
+                err(loc, fmt::format("type mismatch: node '{}' port '{}' {} {}, but topic '{}' (declared at {}) "
+                                     "carries {}", n.name, p.name,
+                                     p.direction == PortDirection::kOut ? "writes" : "reads", p.type_name, topic,
+                                     t->type_loc.str(), t->type));
+            else if (t->slot_size < p.fixed_size)
+                err(t->loc, fmt::format("topic '{}': slot_size {} is smaller than {} ({} bytes)", topic, t->slot_size,
+                                        p.type_name, p.fixed_size));
+        }
+        if (!n.timing_topic.empty()) {
+            writers[n.timing_topic].push_back({fmt::format("{}.timing_topic", n.name), n.loc});
+            const TopicDecl* t = nullptr;
+            for (const auto& td : model.topics)
+                if (td.name == n.timing_topic) t = &td;
+            if (!t)
+                err(n.loc, fmt::format("node '{}': timing_topic '{}' is not declared by any `topic:` entry", n.name,
+                                       n.timing_topic));
+            else if (t->type != msgs::NodeTiming::kTypeName)
+                err(n.loc, fmt::format("node '{}': timing_topic '{}' must carry {}, it is declared as {}", n.name,
+                                       n.timing_topic, msgs::NodeTiming::kTypeName, t->type));
+        }
+    }
+    {
+        for (const auto& t : model.topics) {
+            const auto& w = writers[t.name];
+            if (w.empty()) {
+                bool unknown = false;  // a node we could not describe might be its writer
+                for (const auto& n : model.nodes) unknown = unknown || (n.ports.empty() && access(n.exe_path.c_str(), X_OK) != 0);
+                if (!unknown) {
+                    std::string rd;
+                    for (const auto& r : readers[t.name]) rd += (rd.empty() ? "" : ", ") + r.who;
+                    err(t.loc, fmt::format("topic '{}' has no writer (read by: {})", t.name, rd.empty() ? "nobody" : rd));
+                }
+            } else if (w.size() > 1) {
+                std::string ws;
+                for (const auto& b : w) ws += fmt::format("{}{} ({})", ws.empty() ? "" : ", ", b.who, b.loc.str());
+                err(t.loc, fmt::format("topic '{}' has {} writers: {}; a topic has exactly one", t.name, w.size(), ws));
+            }
+        }
+    }
+    if (!errors.empty()) return Error{join_errors(errors)};
+    return ok();
+}
+
+}  // namespace holo::launch

@@ -1,0 +1,64 @@
+#pragma once
+// A node's status segment: a small shm object the launcher creates per node
+// ("/holo-node.<prefix>.<node>") and the node fills: readiness, a heartbeat, frame and drop
+// counters, per-step timings and per-port counters. The launcher reads it for `holo node list`
+// and readiness waits; the node never reads it back.
+//
+// Every field the node updates while running is an atomic written with relaxed order (one
+// writer); step and port names are written before the count that makes them visible (release),
+// so a reader that loads the count with acquire sees whole names. Values of different fields may
+// come from different frames; that is fine for a status display.
+// Layout rule: bump kStatusVersion on any change below.
+
+#include <atomic>
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+#include "shared/core/result.hpp"
+
+namespace holo::node_status {
+
+inline constexpr uint32_t kStatusMagic = 0x484e5354;  // "HNST"
+inline constexpr uint32_t kStatusVersion = 1;
+inline constexpr int kMaxSteps = 12;
+inline constexpr int kMaxPorts = 16;
+
+enum class State : uint32_t { kStarting = 0, kReady = 1, kStopping = 2 };
+
+struct PortCounters {
+    char name[32];
+    char topic[96];
+    uint32_t direction;               ///< 0 in, 1 out
+    uint32_t reserved;
+    std::atomic<uint64_t> count;      ///< frames received (in) or published (out)
+    std::atomic<uint64_t> missed;     ///< in: skipped by newest-wins; out: no free slot
+    std::atomic<uint64_t> rejected;   ///< in: shorter than the fixed struct
+};
+
+struct Status {
+    uint32_t magic;
+    uint32_t version;
+    std::atomic<int32_t> pid;
+    std::atomic<uint32_t> state;          ///< State
+    std::atomic<int64_t> heartbeat_ns;    ///< CLOCK_MONOTONIC of the last loop iteration
+    std::atomic<int64_t> ready_ns;
+    std::atomic<uint64_t> frames;         ///< spin_once() calls that did work
+    std::atomic<uint64_t> dropped;        ///< NodeContext::count_dropped + rejected inputs
+    std::atomic<uint64_t> exceptions;     ///< exceptions that escaped spin_once()
+    std::atomic<uint32_t> step_count;
+    std::atomic<uint32_t> port_count;
+    char step_name[kMaxSteps][24];
+    std::atomic<double> step_last_ms[kMaxSteps];
+    std::atomic<double> step_mean_ms[kMaxSteps];  ///< exponential mean, alpha 0.1
+    std::atomic<double> total_last_ms;
+    std::atomic<double> total_mean_ms;
+    PortCounters ports[kMaxPorts];
+};
+
+/// "/holo-node.<prefix>.<node>"
+std::string segment_name(std::string_view prefix, std::string_view node);
+/// Bytes of the object (page-rounded sizeof(Status)).
+size_t segment_bytes();
+
+}  // namespace holo::node_status
