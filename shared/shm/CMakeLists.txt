@@ -1,1 +1,1 @@
-holo_add_library(shm DEPS holo::core)
+holo_add_library(shm SOURCES shm.cpp DEPS holo::core)

@@ -1,0 +1,230 @@
+#include "shared/shm/shm.hpp"
+
+#include <dirent.h>
+#include <fcntl.h>
+#include <linux/futex.h>
+#include <signal.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <sys/statvfs.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+
+namespace holo::shm {
+namespace {
+
+std::string errno_text(int e) { return std::strerror(e); }
+
+// /proc/<pid>/stat: "pid (comm) S ppid ... starttime(22) ...". comm may hold spaces and ')', so
+// parse from the last ')'.
+bool read_stat(int32_t pid, char* state, uint64_t* start) {
+    char path[64];
+    std::snprintf(path, sizeof(path), "/proc/%d/stat", pid);
+    int fd = ::open(path, O_RDONLY | O_CLOEXEC);
+    if (fd < 0) return false;
+    char buf[1024];
+    ssize_t n = ::read(fd, buf, sizeof(buf) - 1);
+    ::close(fd);
+    if (n <= 0) return false;
+    buf[n] = '\0';
+    char* p = std::strrchr(buf, ')');
+    if (!p || p[1] != ' ') return false;
+    p += 2;
+    *state = *p;
+    // After ')' come fields 3 (state) .. ; starttime is field 22, i.e. 19 fields after state.
+    for (int field = 3; field < 22; ++field) {
+        p = std::strchr(p, ' ');
+        if (!p) return false;
+        ++p;
+    }
+    *start = std::strtoull(p, nullptr, 10);
+    return true;
+}
+
+}  // namespace
+
+Result<Mapping> Mapping::create(const std::string& name, size_t bytes, bool* existed) {
+    if (existed) *existed = false;
+    int fd = ::shm_open(name.c_str(), O_RDWR | O_CREAT | O_EXCL | O_CLOEXEC, 0660);
+    if (fd < 0) {
+        int e = errno;
+        if (e == EEXIST && existed) *existed = true;
+        return make_error("shm segment {}: create failed: {}", name, errno_text(e));
+    }
+    if (::ftruncate(fd, static_cast<off_t>(bytes)) != 0) {
+        int e = errno;
+        ::close(fd);
+        ::shm_unlink(name.c_str());
+        return make_error("shm segment {}: cannot size to {} bytes: {}", name, bytes, errno_text(e));
+    }
+    void* p = ::mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_SHARED, fd, 0);
+    int e = errno;
+    ::close(fd);
+    if (p == MAP_FAILED) {
+        ::shm_unlink(name.c_str());
+        return make_error("shm segment {}: mmap of {} bytes failed: {}", name, bytes, errno_text(e));
+    }
+    Mapping m;
+    m.data_ = static_cast<std::byte*>(p);
+    m.size_ = bytes;
+    m.name_ = name;
+    return m;
+}
+
+Result<Mapping> Mapping::open(const std::string& name, bool writable) {
+    int fd = ::shm_open(name.c_str(), (writable ? O_RDWR : O_RDONLY) | O_CLOEXEC, 0);
+    if (fd < 0) {
+        int e = errno;
+        return make_error("shm segment {}: open failed: {}", name, errno_text(e));
+    }
+    struct stat st {};
+    if (::fstat(fd, &st) != 0) {
+        int e = errno;
+        ::close(fd);
+        return make_error("shm segment {}: fstat failed: {}", name, errno_text(e));
+    }
+    if (st.st_size <= 0) {
+        ::close(fd);
+        return make_error("shm segment {}: is empty (being created, or left by a crash)", name);
+    }
+    size_t bytes = static_cast<size_t>(st.st_size);
+    void* p = ::mmap(nullptr, bytes, writable ? PROT_READ | PROT_WRITE : PROT_READ, MAP_SHARED, fd, 0);
+    int e = errno;
+    ::close(fd);
+    if (p == MAP_FAILED)
+        return make_error("shm segment {}: mmap of {} bytes failed: {}", name, bytes, errno_text(e));
+    Mapping m;
+    m.data_ = static_cast<std::byte*>(p);
+    m.size_ = bytes;
+    m.name_ = name;
+    return m;
+}
+
+Mapping::Mapping(Mapping&& o) noexcept : data_(o.data_), size_(o.size_), name_(std::move(o.name_)) {
+    o.data_ = nullptr;
+    o.size_ = 0;
+}
+
+Mapping& Mapping::operator=(Mapping&& o) noexcept {
+    if (this != &o) {
+        if (data_) ::munmap(data_, size_);
+        data_ = o.data_;
+        size_ = o.size_;
+        name_ = std::move(o.name_);
+        o.data_ = nullptr;
+        o.size_ = 0;
+    }
+    return *this;
+}
+
+Mapping::~Mapping() {
+    if (data_) ::munmap(data_, size_);
+}
+
+Result<void> unlink(const std::string& name) {
+    if (::shm_unlink(name.c_str()) != 0 && errno != ENOENT) {
+        int e = errno;
+        return make_error("shm segment {}: unlink failed: {}", name, errno_text(e));
+    }
+    return ok();
+}
+
+Result<std::vector<std::string>> list(std::string_view name_prefix) {
+    std::string dir(kShmDir);
+    DIR* d = ::opendir(dir.c_str());
+    if (!d) {
+        int e = errno;
+        return make_error("cannot list {}: {}", dir, errno_text(e));
+    }
+    std::vector<std::string> out;
+    while (dirent* ent = ::readdir(d)) {
+        std::string_view n(ent->d_name);
+        if (n.substr(0, name_prefix.size()) != name_prefix) continue;
+        std::string full(1, '/');
+        full.append(n.data(), n.size());
+        out.push_back(std::move(full));
+    }
+    ::closedir(d);
+    std::sort(out.begin(), out.end());
+    return out;
+}
+
+Result<uint64_t> free_bytes(std::string_view dir) {
+    struct statvfs s {};
+    std::string d(dir);
+    if (::statvfs(d.c_str(), &s) != 0) {
+        int e = errno;
+        return make_error("statvfs({}) failed: {}", d, errno_text(e));
+    }
+    return uint64_t{s.f_bavail} * uint64_t{s.f_frsize};
+}
+
+uint64_t start_ticks(int32_t pid) {
+    char state = 0;
+    uint64_t start = 0;
+    if (!read_stat(pid, &state, &start)) return 0;
+    return start;
+}
+
+ProcessId self() {
+    static const ProcessId me = [] {
+        ProcessId p;
+        p.pid = static_cast<int32_t>(::getpid());
+        p.start_ticks = start_ticks(p.pid);
+        return p;
+    }();
+    // A fork()ed child inherits the static: refresh when the pid changed.
+    int32_t pid = static_cast<int32_t>(::getpid());
+    if (pid != me.pid) return ProcessId{pid, start_ticks(pid)};
+    return me;
+}
+
+bool alive(int32_t pid, uint64_t ticks) {
+    if (pid <= 0) return false;
+    char state = 0;
+    uint64_t start = 0;
+    if (read_stat(pid, &state, &start)) {
+        if (state == 'Z' || state == 'X' || state == 'x') return false;
+        return ticks == 0 || start == ticks;
+    }
+    // No /proc entry (or not readable): fall back to a signal probe.
+    if (::kill(pid, 0) == 0) return true;
+    return errno == EPERM;
+}
+
+bool alive(const ProcessId& p) { return alive(p.pid, p.start_ticks); }
+
+int64_t now_ns() {
+    timespec ts{};
+    ::clock_gettime(CLOCK_MONOTONIC, &ts);
+    return int64_t{ts.tv_sec} * 1'000'000'000 + ts.tv_nsec;
+}
+
+bool futex_wait(std::atomic<uint32_t>* word, uint32_t expected, std::chrono::nanoseconds timeout) {
+    static_assert(sizeof(std::atomic<uint32_t>) == sizeof(uint32_t));
+    timespec ts{};
+    timespec* tsp = nullptr;
+    if (timeout.count() >= 0) {
+        ts.tv_sec = static_cast<time_t>(timeout.count() / 1'000'000'000);
+        ts.tv_nsec = static_cast<long>(timeout.count() % 1'000'000'000);
+        tsp = &ts;
+    }
+    long r = ::syscall(SYS_futex, reinterpret_cast<uint32_t*>(word), FUTEX_WAIT, expected, tsp,
+                       nullptr, 0);
+    if (r == 0) return true;
+    return errno != ETIMEDOUT;
+}
+
+int futex_wake(std::atomic<uint32_t>* word, int count) {
+    long r = ::syscall(SYS_futex, reinterpret_cast<uint32_t*>(word), FUTEX_WAKE, count, nullptr,
+                       nullptr, 0);
+    return r < 0 ? 0 : static_cast<int>(r);
+}
+
+}  // namespace holo::shm
