@@ -33,10 +33,10 @@ public:
             r = Reinit::kFirst;
         } else if (width != width_ || height != height_) {
             r = Reinit::kSize;
-        } else if (restart_flag) {
-            r = Reinit::kRestart;
         } else if (seq <= seq_ || seq - seq_ > max_gap_) {
             r = Reinit::kSeqJump;
+        } else if (restart_flag) {
+            r = Reinit::kRestart;
         }
         started_ = true;
         width_ = width;

@@ -1,0 +1,43 @@
+#pragma once
+// background_subtractor: the foreground mask phi_i of each RGBD frame (paper Section 3.2).
+// Static background frames gamma_s (kFlagBackground) train the model; live frames are segmented
+// by MOG2 with depth as a second cue, cleaned up, and published with their colour and depth so
+// temporal_depth_filter needs a single input. The maths is in mask_kernel.hpp.
+
+#include <vector>
+
+#include "msgs/camera.hpp"
+#include "msgs/foreground.hpp"
+#include "nodes/background_subtractor/mask_kernel.hpp"
+#include "shared/log/log.hpp"
+#include "shared/node/node.hpp"
+
+namespace holo {
+
+class BackgroundSubtractorNode {
+public:
+    struct Config {
+        bgs::MaskParams mask;
+        uint64_t max_seq_gap = 30;
+        static Result<Config> parse(Params& p);
+    };
+    static std::vector<PortDecl> ports() {
+        return {input<msgs::RgbdFrame>("rgbd"), output<msgs::MaskFrame>("mask")};
+    }
+    BackgroundSubtractorNode(NodeContext& ctx, const Config& cfg);
+    void spin_once();
+
+private:
+    void drop(const char* why, uint64_t seq);
+
+    NodeContext& ctx_;
+    Config cfg_;
+    Subscriber<msgs::RgbdFrame> in_;
+    Publisher<msgs::MaskFrame> out_;
+    bgs::BackgroundSubtractor kernel_;
+    cv::Mat mask_;
+    uint64_t frames_ = 0;
+    log::Throttle drop_throttle_;
+};
+
+}  // namespace holo
