@@ -1,0 +1,65 @@
+#pragma once
+// Uniform voxel grid over the foreground point cloud omega_i and a one-bounce voxel walk
+// (Amanatides & Woo 1987), the structure of paper Section 3.3. A point is a ray-facing disc of its
+// own radius (the pixel footprint it came from); it is filed in every voxel its bounding box
+// touches, so a walk that visits voxels in ray order can stop at the first voxel that holds a hit
+// inside itself. Building is two counting passes, O(points), which is why it is rebuilt every
+// frame instead of a BVH (docs/perf/reflection.md has the measurement).
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+namespace holo::rt {
+
+struct Disc {
+    glm::vec3 p;
+    float radius;
+};
+
+struct GridHit {
+    float t = 0.0f;
+    uint32_t index = UINT32_MAX;  ///< into the points the grid was built from; UINT32_MAX = miss
+    explicit operator bool() const { return index != UINT32_MAX; }
+};
+
+class PointGrid {
+public:
+    /// target_per_cell sets the voxel size from the bounds' volume; cell_size_m > 0 overrides it.
+    void build(std::span<const Disc> points, float target_per_cell = 2.0f, float cell_size_m = 0.0f);
+
+    /// First disc along o + t d (d unit) with t in (t_min, t_max).
+    GridHit intersect(const glm::vec3& o, const glm::vec3& d, float t_min, float t_max) const;
+
+    /// Whether the ray can reach the grid's bounds at all (cheap pre-test for skipping the cloud).
+    bool ray_hits_bounds(const glm::vec3& o, const glm::vec3& d, float t_min, float t_max) const;
+
+    bool empty() const { return points_.empty(); }
+    glm::ivec3 dims() const { return dims_; }
+    float cell_size() const { return cell_; }
+    glm::vec3 lo() const { return lo_; }
+    glm::vec3 hi() const { return hi_; }
+    size_t references() const { return refs_.size(); }
+
+private:
+    bool clip(const glm::vec3& o, const glm::vec3& inv_d, float& t0, float& t1) const;
+
+    std::vector<Disc> points_;
+    glm::vec3 lo_{0.0f}, hi_{0.0f};
+    float cell_ = 1.0f;
+    glm::ivec3 dims_{0};
+    std::vector<uint32_t> start_;  ///< per cell, prefix sum into refs_ (size cells + 1)
+    std::vector<uint32_t> refs_;
+};
+
+/// Ray versus ray-facing disc: t of the closest approach, if within the radius.
+inline bool hit_disc(const Disc& s, const glm::vec3& o, const glm::vec3& d, float& t) {
+    glm::vec3 op = s.p - o;
+    t = glm::dot(op, d);
+    glm::vec3 q = op - t * d;
+    return glm::dot(q, q) <= s.radius * s.radius;
+}
+
+}  // namespace holo::rt

@@ -1,0 +1,318 @@
+#include "nodes/reflection_tracer/tracer.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "nodes/reflection_tracer/embree_backend.hpp"
+
+namespace holo::rt {
+namespace {
+
+glm::vec3 analytic_env(const glm::vec3& d) { return glm::vec3(0.5f) + 0.5f * d; }
+
+Image3 analytic_panorama(int w) {
+    Image3 p(w, w / 2);
+    for (int y = 0; y < p.height; ++y)
+        for (int x = 0; x < p.width; ++x)
+            p.at(x, y) = analytic_env(equirect_direction(x + 0.5f, y + 0.5f, p.width, p.height));
+    return p;
+}
+
+StaticScene mirror_scene(float roughness, int levels = 2) {
+    StaticScene s;
+    s.materials = {ggx::Material{{0.95f, 0.64f, 0.54f}, roughness}};
+    PrefilterOptions o;
+    o.levels = levels;
+    o.base_width = 64;
+    o.min_width = 16;
+    o.samples = 32;
+    s.environment = prefilter_environment(analytic_panorama(512), o);
+    s.lut = build_dfg_lut(32, 256);
+    return s;
+}
+
+ViewCamera side_view(int size = 64) {
+    ViewCamera c;
+    c.eye = {3.0f, 0.0f, 0.0f};
+    c.target = {0.0f, 0.0f, 0.0f};
+    c.fov_y_deg = 25.0f;
+    c.width = c.height = size;
+    return c;
+}
+
+TEST(Tracer, MirrorSphereReflectsThePanoramaInClosedForm) {
+    StaticScene scene = mirror_scene(0.0f);
+    ViewCamera cam = side_view(64);
+    HitBuffer hits;
+    hit_points_sphere(cam, {0, 0, 0}, 0.5f, 0, hits);
+    Foreground fg;  // none: IBL only
+    TraceOptions opt;
+    ViewBuffers v;
+    trace_foreground(hits, scene, fg, opt, v);
+    shade_static(hits, scene, opt, v);
+    composite_view(hits, scene, opt, v);
+    int checked = 0;
+    for (int y = 0; y < cam.height; ++y)
+        for (int x = 0; x < cam.width; ++x) {
+            // Closed form, computed here independently of psi_r.
+            glm::vec3 d = cam.ray_dir(x + 0.5f, y + 0.5f);
+            float b = glm::dot(cam.eye, d), c = glm::dot(cam.eye, cam.eye) - 0.25f;
+            size_t i = size_t(y) * cam.width + x;
+            if (b * b - c < 0) {
+                EXPECT_EQ(v.coverage[i], 0);
+                continue;
+            }
+            glm::vec3 p = cam.eye + d * (-b - std::sqrt(b * b - c));
+            glm::vec3 n = glm::normalize(p);
+            float nv = glm::dot(n, -d);
+            if (nv < 0.25f) continue;  // grazing: the LUT's n.v interpolation dominates
+            glm::vec3 r = d - 2.0f * glm::dot(d, n) * n;
+            glm::vec3 expect = analytic_env(r) * ggx::fresnel_schlick({0.95f, 0.64f, 0.54f}, nv);
+            EXPECT_EQ(v.coverage[i], 255);
+            EXPECT_EQ(v.phi_w.px[i], 0.0f);
+            for (int ch = 0; ch < 3; ++ch)
+                ASSERT_NEAR(v.psi_f.px[i][ch], expect[ch], 0.02f * expect[ch] + 2e-3f)
+                    << x << "," << y << " ch " << ch;
+            ++checked;
+        }
+    EXPECT_GT(checked, 1000);
+}
+
+// A wall of discs on the plane x = x_plane, spacing h.
+Foreground disc_wall(float h, float half_extent, float x_plane = -2.0f, int camera = 0) {
+    Foreground fg;
+    for (float y = -half_extent; y <= half_extent; y += h)
+        for (float z = -half_extent; z <= half_extent; z += h) {
+            fg.discs.push_back({{x_plane, y, z}, 0.75f * h});
+            fg.sources.push_back({uint8_t(camera), glm::vec3(1.0f, 0.0f, 0.0f)});
+        }
+    fg.grid.build(fg.discs);
+    return fg;
+}
+
+TEST(PointGrid, ReflectedRaysHitThePlaneAtTheAnalyticPoint) {
+    // Wall between the eye (x = 3) and the sphere: the rays reflected near the sphere's centre
+    // come back towards +x and meet it.
+    const float h = 0.01f, wall = 1.5f;
+    Foreground fg = disc_wall(h, 1.5f, wall);
+    ViewCamera cam = side_view(48);
+    HitBuffer hits;
+    hit_points_sphere(cam, {0, 0, 0}, 0.5f, 0, hits);
+    int hit_count = 0;
+    for (size_t i = 0; i < hits.valid.size(); ++i) {
+        if (!hits.valid[i]) continue;
+        glm::vec3 o = hits.position[i], d = hits.reflected[i];
+        GridHit g = fg.grid.intersect(o, d, 1e-4f, 100.0f);
+        bool expect_hit = false;
+        glm::vec3 q;
+        if (d.x > 1e-3f) {
+            float t = (wall - o.x) / d.x;
+            q = o + d * t;
+            expect_hit = std::abs(q.y) < 1.5f - 2 * h && std::abs(q.z) < 1.5f - 2 * h;
+        }
+        if (expect_hit) {
+            ASSERT_TRUE(g) << i;
+            glm::vec3 p = o + d * g.t;
+            // The disc hit is the closest approach to a disc within 0.75 h of the plane point.
+            EXPECT_NEAR(p.y, q.y, 2 * h);
+            EXPECT_NEAR(p.z, q.z, 2 * h);
+            EXPECT_NEAR(glm::length(fg.discs[g.index].p - q), 0.0f, 0.75f * h / std::abs(d.x) + h);
+            ++hit_count;
+        } else if (d.x <= 0.0f) {
+            EXPECT_FALSE(g) << i;
+        }
+    }
+    EXPECT_GT(hit_count, 100) << "valid " << std::count(hits.valid.begin(), hits.valid.end(), 1)
+                              << " grid " << fg.grid.dims().x << "x" << fg.grid.dims().y << "x"
+                              << fg.grid.dims().z << " cell " << fg.grid.cell_size();
+}
+
+TEST(PointGrid, FirstHitEqualsBruteForceAndEmbree) {
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+    std::vector<Disc> discs;
+    for (int i = 0; i < 5000; ++i)
+        discs.push_back({{u(rng), u(rng), u(rng)}, 0.01f + 0.02f * (u(rng) + 1.0f)});
+    PointGrid grid;
+    grid.build(discs);
+    DiscBvh bvh;
+    bvh.build(discs, BuildQuality::kLow);
+    int hits = 0;
+    for (int r = 0; r < 2000; ++r) {
+        glm::vec3 o(u(rng) * 3, u(rng) * 3, u(rng) * 3);
+        glm::vec3 d = glm::normalize(glm::vec3(u(rng), u(rng), u(rng)));
+        float best = 1e30f;
+        uint32_t idx = UINT32_MAX;
+        for (uint32_t i = 0; i < discs.size(); ++i) {
+            float t;
+            if (hit_disc(discs[i], o, d, t) && t > 1e-4f && t < best) { best = t; idx = i; }
+        }
+        GridHit g = grid.intersect(o, d, 1e-4f, 1e30f);
+        ASSERT_EQ(g.index, idx) << r;
+        if (g) {
+            EXPECT_NEAR(g.t, best, 1e-5f);
+            // Embree drops a few hits whose origin lies within a disc's radius (t of order r).
+            if (best < 0.1f) continue;
+            GridHit e = bvh.intersect(o, d, 1e-4f, 1e30f);
+            ASSERT_TRUE(e) << r << " t " << best << " idx " << idx;
+            EXPECT_NEAR(e.t, best, 2e-3f);
+            ++hits;
+        }
+    }
+    EXPECT_GT(hits, 100);
+}
+
+// A source camera at the origin looking along -x (towards the wall), 64x64, f = 32 px.
+FgCamera wall_camera(const Image3& color, const ImageF& mask, int levels) {
+    FgCamera c;
+    c.present = true;
+    c.width = color.width;
+    c.height = color.height;
+    c.fx = c.fy = 32.0f;
+    c.cx = c.cy = 32.0f;
+    // camera x = world -y ... camera z (forward) = world -x, camera y (down) = world -z.
+    glm::mat4 world_from_camera(glm::vec4(0, 1, 0, 0), glm::vec4(0, 0, -1, 0),
+                                glm::vec4(-1, 0, 0, 0), glm::vec4(0, 0, 0, 1));
+    c.camera_from_world = glm::inverse(world_from_camera);
+    build_foreground_pyramid(color, mask, levels, c.pyramid);
+    return c;
+}
+
+TEST(Tracer, ForegroundRadianceComesFromTheSourceCameraAndCompositesByWeight) {
+    StaticScene scene = mirror_scene(0.0f);
+    Foreground fg = disc_wall(0.01f, 1.5f);
+    Image3 color(64, 64, glm::vec3(0.2f, 0.8f, 0.1f));
+    ImageF mask(64, 64, 1.0f);
+    fg.cameras[0] = wall_camera(color, mask, 4);
+    TraceOptions opt;
+    opt.fg_radiance_scale = 2.0f;
+    ViewCamera cam = side_view(32);
+    HitBuffer hits;
+    hit_points_sphere(cam, {0, 0, 0}, 0.5f, 0, hits);
+    ViewBuffers v;
+    trace_foreground(hits, scene, fg, opt, v);
+    shade_static(hits, scene, opt, v);
+    composite_view(hits, scene, opt, v);
+    // The centre pixel looks straight back along -x... its reflection goes to +x and misses.
+    // A pixel near the rim reflects towards -x and sees the wall.
+    int seen = 0;
+    for (size_t i = 0; i < hits.valid.size(); ++i) {
+        if (!hits.valid[i]) continue;
+        glm::vec3 d = hits.reflected[i];
+        if (v.phi_w.px[i] > 0.0f) {
+            EXPECT_LT(d.x, 0.0f);
+            EXPECT_NEAR(v.phi_w.px[i], 1.0f, 1e-4f);
+            EXPECT_NEAR(v.psi_d.px[i].g, 1.6f, 1e-3f);
+            glm::vec3 refl = scene.lut.reflectance(scene.materials[0].f0, hits.n_dot_v[i], 0.0f);
+            EXPECT_NEAR(v.psi_f.px[i].g, 1.6f * refl.g, 1e-3f);
+            ++seen;
+        } else {
+            glm::vec3 refl = scene.lut.reflectance(scene.materials[0].f0, hits.n_dot_v[i], 0.0f);
+            EXPECT_NEAR(v.psi_f.px[i].r, v.psi_s.px[i].r * refl.r, 1e-5f);
+        }
+    }
+    EXPECT_GT(seen, 10);
+}
+
+TEST(Tracer, CompositeRule) {
+    glm::vec3 d(1.0f, 2.0f, 3.0f), s(0.5f, 0.25f, 0.0f);
+    EXPECT_EQ(composite(d, 1.0f, s), d);
+    EXPECT_EQ(composite(d, 0.0f, s), s);
+    glm::vec3 h = composite(d, 0.25f, s);
+    EXPECT_FLOAT_EQ(h.x, 0.25f * 1.0f + 0.75f * 0.5f);
+    EXPECT_FLOAT_EQ(h.z, 0.75f);
+}
+
+TEST(Tracer, RoughnessSelectsThePyramidLayer) {
+    // Mirror -> layer 0; the footprint of the lobe grows with roughness and distance and the
+    // chosen layer's Kawase sigma matches it.
+    EXPECT_EQ(layer_for_collision(0.0f, 2.0f, 2.0f, 500.0f, 6), 0.0f);
+    float prev = 0.0f;
+    for (float r = 0.05f; r <= 1.0f; r += 0.05f) {
+        float l = layer_for_collision(r, 1.0f, 2.0f, 500.0f, 8);
+        EXPECT_GE(l, prev);
+        prev = l;
+    }
+    EXPECT_GT(layer_for_collision(0.5f, 2.0f, 2.0f, 500.0f, 8),
+              layer_for_collision(0.5f, 0.5f, 2.0f, 500.0f, 8));
+    // roughness 0.2: alpha 0.04 rad, at t = 1 m and z = 2 m with f = 100 px: sigma 2 px.
+    float l = layer_for_collision(0.2f, 1.0f, 2.0f, 100.0f, 8);
+    int lo = int(l);
+    EXPECT_LE(kawase_sigma(lo), 2.0f + 1e-4f);
+    EXPECT_GE(kawase_sigma(lo + 1), 2.0f - 1e-4f);
+
+    // End to end: a striped source image; a rough material reads the blurred layer, so the
+    // colour at the collision is the layer's value, not the sharp one.
+    Image3 color(64, 64);
+    for (int y = 0; y < 64; ++y)
+        for (int x = 0; x < 64; ++x) color.at(x, y) = glm::vec3((x / 2) % 2 ? 1.0f : 0.0f);
+    ImageF mask(64, 64, 1.0f);
+    Foreground fg = disc_wall(0.01f, 1.5f);
+    fg.cameras[0] = wall_camera(color, mask, 6);
+    TraceOptions opt;
+    glm::vec3 x(-2.0f, 0.1f, 0.05f);
+    for (float rough : {0.0f, 0.6f}) {
+        float t = 1.5f;
+        FgSample s = foreground_radiance(fg, 0, x, -1.0f, t, rough, opt);
+        glm::vec3 c = fg.cameras[0].to_camera(x);
+        float expect_layer = layer_for_collision(rough, t, c.z, 32.0f, 6);
+        FgSample ref = sample_foreground(fg.cameras[0].pyramid, 32.0f * c.x / c.z + 32.0f,
+                                         32.0f * c.y / c.z + 32.0f, expect_layer);
+        EXPECT_NEAR(s.radiance.r, ref.radiance.r, 1e-5f);
+        if (rough > 0.0f) {
+            EXPECT_GT(expect_layer, 2.0f);
+            EXPECT_NEAR(s.radiance.r, 0.5f, 0.2f);  // stripes of 2 px are averaged away
+        }
+    }
+}
+
+TEST(Tracer, BaselinesAgreeWithOursWithoutForeground) {
+    // With no foreground every method sees only the panorama: mcpt at many spp converges to the
+    // split-sum result, and ibl's regenerated environment equals the panorama's.
+    StaticScene scene = mirror_scene(0.3f, 4);
+    ViewCamera cam = side_view(24);
+    HitBuffer hits;
+    hit_points_sphere(cam, {0, 0, 0}, 0.5f, 0, hits);
+    Foreground fg;
+    TraceOptions opt;
+    opt.spp = 256;
+    ViewBuffers ours, mc, ibl;
+    trace_foreground(hits, scene, fg, opt, ours);
+    shade_static(hits, scene, opt, ours);
+    composite_view(hits, scene, opt, ours);
+    shade_mcpt(hits, scene, fg, opt, mc);
+    BaselineCache cache;
+    opt.ibl_env_width = 128;
+    build_dynamic_environment(scene, fg, opt, cache);
+    shade_ibl(hits, scene, cache, opt, ibl);
+    double err_mc = 0, err_ibl = 0;
+    int n = 0;
+    for (size_t i = 0; i < hits.valid.size(); ++i) {
+        if (!hits.valid[i] || hits.n_dot_v[i] < 0.3f) continue;
+        err_mc += glm::length(mc.psi_f.px[i] - ours.psi_f.px[i]);
+        err_ibl += glm::length(ibl.psi_f.px[i] - ours.psi_f.px[i]);
+        ++n;
+    }
+    ASSERT_GT(n, 50);
+    EXPECT_LT(err_mc / n, 0.03);
+    EXPECT_LT(err_ibl / n, 0.03);
+}
+
+TEST(Tracer, IblBaselineSeesTheForegroundFromTheObjectCentre) {
+    StaticScene scene = mirror_scene(0.0f);
+    Foreground fg = disc_wall(0.01f, 1.5f);
+    Image3 color(64, 64, glm::vec3(0.0f, 1.0f, 0.0f));
+    ImageF mask(64, 64, 1.0f);
+    fg.cameras[0] = wall_camera(color, mask, 3);
+    TraceOptions opt;
+    opt.ibl_env_width = 64;
+    BaselineCache cache;
+    build_dynamic_environment(scene, fg, opt, cache);
+    EXPECT_NEAR(cache.dynamic_env.lookup({-1, 0, 0}, 0.0f).g, 1.0f, 1e-3f);
+    EXPECT_NEAR(cache.dynamic_env.lookup({-1, 0, 0}, 0.0f).r, 0.0f, 1e-3f);
+    EXPECT_NEAR(cache.dynamic_env.lookup({1, 0, 0}, 0.0f).r, 1.0f, 0.02f);  // panorama: 0.5+0.5
+}
+
+}  // namespace
+}  // namespace holo::rt

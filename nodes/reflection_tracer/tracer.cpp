@@ -1,0 +1,297 @@
+#include "nodes/reflection_tracer/tracer.hpp"
+
+#include <algorithm>
+
+#include "nodes/reflection_tracer/parallel.hpp"
+
+namespace holo::rt {
+
+void ViewBuffers::resize(int w, int h) {
+    if (psi_f.width == w && psi_f.height == h) return;
+    psi_d = Image3(w, h);
+    phi_w = ImageF(w, h);
+    psi_s = Image3(w, h);
+    psi_f = Image3(w, h);
+    coverage.assign(size_t(w) * size_t(h), 0);
+}
+
+void hit_points_sphere(const ViewCamera& cam, const glm::vec3& centre, float radius,
+                       uint16_t material, HitBuffer& out) {
+    out.resize(cam.width, cam.height);
+    for (int y = 0; y < cam.height; ++y)
+        for (int x = 0; x < cam.width; ++x) {
+            glm::vec3 d = cam.ray_dir(float(x) + 0.5f, float(y) + 0.5f);
+            glm::vec3 oc = cam.eye - centre;
+            float b = glm::dot(oc, d);
+            float c = glm::dot(oc, oc) - radius * radius;
+            float disc = b * b - c;
+            if (disc < 0.0f) continue;
+            float t = -b - std::sqrt(disc);
+            if (t <= 0.0f) continue;
+            glm::vec3 p = cam.eye + d * t;
+            out.set(size_t(y) * size_t(cam.width) + size_t(x), p, glm::normalize(p - centre), d,
+                    material);
+        }
+}
+
+namespace {
+
+const ggx::Material& material_of(const StaticScene& s, uint16_t id) {
+    return s.materials[std::min<size_t>(id, s.materials.size() - 1)];
+}
+
+// PCG-style hash to [0, 1) for the Monte Carlo baselines.
+inline float rand01(uint32_t& state) {
+    state = state * 747796405u + 2891336453u;
+    uint32_t w = ((state >> ((state >> 28u) + 4u)) ^ state) * 277803737u;
+    w = (w >> 22u) ^ w;
+    return float(w >> 8) * (1.0f / 16777216.0f);
+}
+
+inline uint32_t seed(size_t pixel, uint32_t frame) {
+    uint32_t s = uint32_t(pixel) * 9781u + frame * 6271u + 1u;
+    rand01(s);
+    return s;
+}
+
+// A GGX sample around the hit's normal: world direction and weight F G2 / G1.
+struct WorldSample {
+    glm::vec3 wi;
+    glm::vec3 weight;
+};
+inline WorldSample sample_world(const ggx::Material& m, const glm::vec3& n, const glm::vec3& refl,
+                                float u1, float u2) {
+    glm::vec3 t, b;
+    ggx::basis(n, t, b);
+    glm::vec3 wo_w = ggx::reflect_dir(refl, n);
+    glm::vec3 wo(glm::dot(wo_w, t), glm::dot(wo_w, b), glm::dot(wo_w, n));
+    ggx::Sample s = ggx::sample(m, wo, u1, u2);
+    return {t * s.wi.x + b * s.wi.y + n * s.wi.z, s.weight};
+}
+
+}  // namespace
+
+FgSample foreground_radiance(const Foreground& fg, uint32_t point, const glm::vec3& x,
+                             float layer, float t_m, float roughness, const TraceOptions& opt) {
+    FgSample out;
+    const FgCamera& cam = fg.cameras[fg.sources[point].camera & 3u];
+    if (!cam.present || cam.pyramid.levels() == 0) return out;
+    glm::vec3 c = cam.to_camera(x);
+    if (c.z <= 1e-4f) return out;
+    float u = cam.fx * c.x / c.z + cam.cx;
+    float v = cam.fy * c.y / c.z + cam.cy;
+    if (layer < 0.0f)
+        layer = layer_for_collision(roughness, t_m, c.z, cam.fx, cam.pyramid.levels(),
+                                    opt.lobe_scale);
+    out = sample_foreground(cam.pyramid, u, v, layer);
+    out.radiance *= opt.fg_radiance_scale;
+    return out;
+}
+
+void trace_foreground(const HitBuffer& hits, const StaticScene& scene, const Foreground& fg,
+                      const TraceOptions& opt, ViewBuffers& out) {
+    out.resize(hits.width, hits.height);
+    const bool any = !fg.grid.empty();
+    parallel_for(hits.height, opt.threads, [&](int y) {
+        for (int x = 0; x < hits.width; ++x) {
+            size_t i = size_t(y) * size_t(hits.width) + size_t(x);
+            out.psi_d.px[i] = glm::vec3(0.0f);
+            out.phi_w.px[i] = 0.0f;
+            if (!hits.valid[i] || !any) continue;
+            const glm::vec3& o = hits.position[i];
+            const glm::vec3& d = hits.reflected[i];
+            // Rays that cannot reach the cloud's bounds cost one slab test.
+            if (!fg.grid.ray_hits_bounds(o, d, 1e-4f, 1e4f)) continue;
+            GridHit h = fg.grid.intersect(o, d, 1e-4f, 1e4f);
+            if (!h) continue;
+            float rough = material_of(scene, hits.material[i]).roughness;
+            FgSample s = foreground_radiance(fg, h.index, o + d * h.t, -1.0f, h.t, rough, opt);
+            out.psi_d.px[i] = s.radiance;
+            out.phi_w.px[i] = s.weight;
+        }
+    });
+}
+
+void shade_static(const HitBuffer& hits, const StaticScene& scene, const TraceOptions& opt,
+                  ViewBuffers& out) {
+    out.resize(hits.width, hits.height);
+    parallel_for(hits.height, opt.threads, [&](int y) {
+        for (int x = 0; x < hits.width; ++x) {
+            size_t i = size_t(y) * size_t(hits.width) + size_t(x);
+            out.psi_s.px[i] = hits.valid[i]
+                ? scene.environment.lookup(hits.reflected[i],
+                                           material_of(scene, hits.material[i]).roughness)
+                : glm::vec3(0.0f);
+        }
+    });
+}
+
+void composite_view(const HitBuffer& hits, const StaticScene& scene, const TraceOptions& opt,
+                    ViewBuffers& out) {
+    out.resize(hits.width, hits.height);
+    parallel_for(hits.height, opt.threads, [&](int y) {
+        for (int x = 0; x < hits.width; ++x) {
+            size_t i = size_t(y) * size_t(hits.width) + size_t(x);
+            out.coverage[i] = hits.valid[i] ? 255 : 0;
+            if (!hits.valid[i]) {
+                out.psi_f.px[i] = glm::vec3(0.0f);
+                continue;
+            }
+            const ggx::Material& m = material_of(scene, hits.material[i]);
+            glm::vec3 refl = scene.lut.reflectance(m.f0, hits.n_dot_v[i], m.roughness);
+            out.psi_f.px[i] = composite(out.psi_d.px[i], out.phi_w.px[i], out.psi_s.px[i]) * refl;
+        }
+    }, 16);
+}
+
+void build_dynamic_environment(const StaticScene& scene, const Foreground& fg,
+                               const TraceOptions& opt, BaselineCache& cache) {
+    const int w = std::max(opt.ibl_env_width, 8);
+    Image3 env(w, w / 2);
+    const glm::vec3 c = opt.object_centre;
+    parallel_for(env.height, opt.threads, [&](int y) {
+        for (int x = 0; x < env.width; ++x) {
+            glm::vec3 d = equirect_direction(float(x) + 0.5f, float(y) + 0.5f, env.width, env.height);
+            glm::vec3 bg = scene.environment.lookup(d, 0.0f);
+            glm::vec3 col = bg;
+            if (!fg.grid.empty()) {
+                GridHit h = fg.grid.intersect(c, d, 1e-4f, 1e4f);
+                if (h) {
+                    FgSample s = foreground_radiance(fg, h.index, c + d * h.t, 0.0f, h.t, 0.0f, opt);
+                    col = composite(s.radiance, s.weight, bg);
+                }
+            }
+            env.at(x, y) = col;
+        }
+    });
+    PrefilterOptions po;
+    po.levels = int(std::max<size_t>(scene.environment.levels.size(), 2));
+    po.base_width = w / 2;
+    po.min_width = 16;
+    po.samples = opt.ibl_samples;
+    po.threads = opt.threads;
+    cache.dynamic_env = prefilter_environment(env, po);
+}
+
+void shade_ibl(const HitBuffer& hits, const StaticScene& scene, const BaselineCache& cache,
+               const TraceOptions& opt, ViewBuffers& out) {
+    out.resize(hits.width, hits.height);
+    parallel_for(hits.height, opt.threads, [&](int y) {
+        for (int x = 0; x < hits.width; ++x) {
+            size_t i = size_t(y) * size_t(hits.width) + size_t(x);
+            out.coverage[i] = hits.valid[i] ? 255 : 0;
+            out.psi_d.px[i] = glm::vec3(0.0f);
+            out.phi_w.px[i] = 0.0f;
+            if (!hits.valid[i]) {
+                out.psi_s.px[i] = out.psi_f.px[i] = glm::vec3(0.0f);
+                continue;
+            }
+            const ggx::Material& m = material_of(scene, hits.material[i]);
+            out.psi_s.px[i] = cache.dynamic_env.lookup(hits.reflected[i], m.roughness);
+            out.psi_f.px[i] =
+                out.psi_s.px[i] * scene.lut.reflectance(m.f0, hits.n_dot_v[i], m.roughness);
+        }
+    });
+}
+
+void build_ssrt_image(const Foreground& fg, const TraceOptions& opt, BaselineCache& cache) {
+    const int w = std::max(opt.ssrt_width, 8);
+    cache.ssrt_color = Image3(w, w / 2);
+    cache.ssrt_distance = ImageF(w, w / 2, 0.0f);
+    for (size_t i = 0; i < fg.discs.size(); ++i) {
+        glm::vec3 q = fg.discs[i].p;  // relative to O, the MR origin
+        float dist = glm::length(q);
+        if (dist < 1e-4f) continue;
+        glm::vec2 p = equirect_pixel(q / dist, w, w / 2);
+        int px = std::clamp(int(p.x), 0, w - 1), py = std::clamp(int(p.y), 0, w / 2 - 1);
+        float& stored = cache.ssrt_distance.at(px, py);
+        // Nearest point wins; the others are lost, which is where SSRT's holes come from.
+        if (stored == 0.0f || dist < stored) {
+            stored = dist;
+            cache.ssrt_color.at(px, py) = fg.sources[i].color_linear * opt.fg_radiance_scale;
+        }
+    }
+}
+
+namespace {
+bool ssrt_march(const BaselineCache& c, const TraceOptions& opt, const glm::vec3& o,
+                const glm::vec3& d, float jitter, glm::vec3& color) {
+    const int w = c.ssrt_distance.width, h = c.ssrt_distance.height;
+    const float step = opt.ssrt_max_distance_m / float(std::max(opt.ssrt_steps, 1));
+    for (int s = 0; s < opt.ssrt_steps; ++s) {
+        glm::vec3 x = o + d * (step * (float(s) + jitter));
+        float dist = glm::length(x);
+        if (dist < 1e-4f) continue;
+        glm::vec2 p = equirect_pixel(x / dist, w, h);
+        int px = std::clamp(int(p.x), 0, w - 1), py = std::clamp(int(p.y), 0, h - 1);
+        float stored = c.ssrt_distance.at(px, py);
+        if (stored > 0.0f && dist >= stored && dist - stored < opt.ssrt_thickness_m) {
+            color = c.ssrt_color.at(px, py);
+            return true;
+        }
+    }
+    return false;
+}
+}  // namespace
+
+void shade_ssrt(const HitBuffer& hits, const StaticScene& scene, const BaselineCache& cache,
+                const TraceOptions& opt, ViewBuffers& out) {
+    out.resize(hits.width, hits.height);
+    const int spp = std::max(opt.spp, 1);
+    parallel_for(hits.height, opt.threads, [&](int y) {
+        for (int x = 0; x < hits.width; ++x) {
+            size_t i = size_t(y) * size_t(hits.width) + size_t(x);
+            out.coverage[i] = hits.valid[i] ? 255 : 0;
+            out.psi_f.px[i] = glm::vec3(0.0f);
+            if (!hits.valid[i]) continue;
+            const ggx::Material& m = material_of(scene, hits.material[i]);
+            uint32_t st = seed(i, opt.frame);
+            glm::vec3 sum(0.0f);
+            for (int s = 0; s < spp; ++s) {
+                float u1 = rand01(st), u2 = rand01(st);
+                WorldSample ws = sample_world(m, hits.normal[i], hits.reflected[i], u1, u2);
+                if (ws.weight == glm::vec3(0.0f)) continue;
+                glm::vec3 col;
+                if (!ssrt_march(cache, opt, hits.position[i], ws.wi, rand01(st), col))
+                    col = scene.environment.lookup(ws.wi, 0.0f);
+                sum += col * ws.weight;
+            }
+            out.psi_f.px[i] = sum / float(spp);
+        }
+    });
+}
+
+void shade_mcpt(const HitBuffer& hits, const StaticScene& scene, const Foreground& fg,
+                const TraceOptions& opt, ViewBuffers& out) {
+    out.resize(hits.width, hits.height);
+    const int spp = std::max(opt.spp, 1);
+    parallel_for(hits.height, opt.threads, [&](int y) {
+        for (int x = 0; x < hits.width; ++x) {
+            size_t i = size_t(y) * size_t(hits.width) + size_t(x);
+            out.coverage[i] = hits.valid[i] ? 255 : 0;
+            out.psi_f.px[i] = glm::vec3(0.0f);
+            if (!hits.valid[i]) continue;
+            const ggx::Material& m = material_of(scene, hits.material[i]);
+            uint32_t st = seed(i, opt.frame);
+            glm::vec3 sum(0.0f);
+            for (int s = 0; s < spp; ++s) {
+                float u1 = rand01(st), u2 = rand01(st);
+                WorldSample ws = sample_world(m, hits.normal[i], hits.reflected[i], u1, u2);
+                if (ws.weight == glm::vec3(0.0f)) continue;
+                glm::vec3 bg = scene.environment.lookup(ws.wi, 0.0f);
+                glm::vec3 col = bg;
+                GridHit h = fg.grid.empty() ? GridHit{}
+                                            : fg.grid.intersect(hits.position[i], ws.wi, 1e-4f, 1e4f);
+                if (h) {
+                    FgSample f = foreground_radiance(fg, h.index, hits.position[i] + ws.wi * h.t,
+                                                     0.0f, h.t, 0.0f, opt);
+                    col = composite(f.radiance, f.weight, bg);
+                }
+                sum += col * ws.weight;
+            }
+            out.psi_f.px[i] = sum / float(spp);
+        }
+    });
+}
+
+}  // namespace holo::rt

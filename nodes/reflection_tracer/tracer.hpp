@@ -1,0 +1,143 @@
+#pragma once
+// The reflection tracer's per-view kernels (paper Section 3, steps 3-5, and the baselines of
+// Section 4). Pure: no shm, no logging, no configuration parsing.
+//
+//   ours: psi_r -> one mirror ray per pixel through the voxel grid of omega_i -> at a collision,
+//         rho_gamma / rho_g of the point's SOURCE camera at the layer whose Kawase width matches
+//         the GGX lobe's footprint there (psi_d, phi_w) -> psi_s from rho_theta by roughness ->
+//         psi_f = (psi_d w + psi_s (1 - w)) (F0 A + B).
+//   ibl:  an environment map rendered at the object's centre from the panorama and the cloud,
+//         prefiltered with the same GGX, looked up by direction for every reflection.
+//   ssrt: the cloud reprojected into one equirectangular RGBD image at the origin O (nearest point
+//         kept, so reprojection leaves holes), GGX-sampled rays marched against it at N spp.
+//   mcpt: GGX-sampled rays at N spp against the voxel grid and the panorama (one bounce).
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "nodes/reflection_tracer/ibl.hpp"
+#include "nodes/reflection_tracer/kawase.hpp"
+#include "nodes/reflection_tracer/point_grid.hpp"
+#include "nodes/reflection_tracer/scene_types.hpp"
+
+namespace holo::rt {
+
+enum class Method : uint32_t { kOurs = 0, kIbl = 1, kSsrt = 2, kMcpt = 3 };
+
+/// One source camera of the foreground: projection and its two pyramids.
+struct FgCamera {
+    bool present = false;
+    glm::mat4 camera_from_world{1.0f};
+    float fx = 0, fy = 0, cx = 0, cy = 0;
+    int width = 0, height = 0;
+    ForegroundPyramid pyramid;
+
+    /// Camera-frame position of a world point; .z is the depth along the optical axis.
+    glm::vec3 to_camera(const glm::vec3& w) const {
+        return glm::vec3(camera_from_world * glm::vec4(w, 1.0f));
+    }
+};
+
+/// One point of omega_i as the tracer needs it: where it came from.
+struct PointSource {
+    uint8_t camera = 0;
+    glm::vec3 color_linear{0.0f};  ///< the point's own colour (baselines; ours reads the pyramid)
+};
+
+/// The foreground of one frame: cameras, points and the voxel grid over them.
+struct Foreground {
+    std::array<FgCamera, 4> cameras;
+    std::vector<Disc> discs;
+    std::vector<PointSource> sources;
+    PointGrid grid;
+};
+
+/// The static inputs: materials, rho_theta of the panorama, the split-sum LUT.
+struct StaticScene {
+    std::vector<ggx::Material> materials{ggx::Material{}};
+    EnvPyramid environment;
+    DfgLut lut;
+};
+
+struct TraceOptions {
+    Method method = Method::kOurs;
+    int threads = 2;
+    float fg_radiance_scale = 1.0f;  ///< linear radiance of a camera pixel of value 1.0
+    float lobe_scale = 1.0f;         ///< footprint multiplier of the roughness -> layer mapping
+    int spp = 4;                     ///< ssrt, mcpt: samples per pixel
+    uint32_t frame = 0;              ///< seeds the per-pixel random numbers of ssrt and mcpt
+    int ibl_env_width = 256;         ///< ibl: environment map regenerated at the object centre
+    int ibl_samples = 32;
+    glm::vec3 object_centre{0.0f};
+    int ssrt_width = 1024;           ///< ssrt: equirectangular reprojection at O
+    int ssrt_steps = 64;
+    float ssrt_max_distance_m = 6.0f;
+    float ssrt_thickness_m = 0.15f;
+};
+
+/// Per-view outputs of the passes; separate buffers so each step is timed on its own.
+struct ViewBuffers {
+    Image3 psi_d;       ///< dynamic foreground radiance (ours)
+    ImageF phi_w;       ///< weight of psi_d (ours)
+    Image3 psi_s;       ///< static background radiance
+    Image3 psi_f;       ///< final HDR radiance
+    std::vector<uint8_t> coverage;
+    void resize(int w, int h);
+};
+
+/// Per-frame work shared by the views of the "ibl" and "ssrt" baselines.
+struct BaselineCache {
+    EnvPyramid dynamic_env;  ///< ibl
+    Image3 ssrt_color;       ///< ssrt: reprojected colour at O
+    ImageF ssrt_distance;    ///< ssrt: distance from O, 0 = hole
+};
+
+/// Standard deviation (radians, per axis) used for a GGX lobe of this roughness: the slope
+/// distribution's scale alpha (docs/material_model.md explains the choice).
+inline float lobe_sigma_rad(float roughness) { return ggx::alpha_from_roughness(roughness); }
+
+/// Pyramid layer for a collision at distance t_m from the hit point, depth z_m in its source
+/// camera of focal length f_px.
+inline float layer_for_collision(float roughness, float t_m, float z_m, float f_px, int levels,
+                                 float lobe_scale = 1.0f) {
+    if (roughness <= 0.0f || z_m <= 0.0f) return 0.0f;
+    return layer_for_sigma(lobe_scale * lobe_sigma_rad(roughness) * t_m * f_px / z_m, levels);
+}
+
+/// psi_f = psi_d * w + psi_s * (1 - w).
+inline glm::vec3 composite(const glm::vec3& psi_d, float w, const glm::vec3& psi_s) {
+    return psi_d * w + psi_s * (1.0f - w);
+}
+
+/// Step 3 (ours): psi_d and phi_w of one view.
+void trace_foreground(const HitBuffer& hits, const StaticScene& scene, const Foreground& fg,
+                      const TraceOptions& opt, ViewBuffers& out);
+/// Step 4: psi_s from rho_theta.
+void shade_static(const HitBuffer& hits, const StaticScene& scene, const TraceOptions& opt,
+                  ViewBuffers& out);
+/// Step 5: psi_f with the split-sum reflectance.
+void composite_view(const HitBuffer& hits, const StaticScene& scene, const TraceOptions& opt,
+                    ViewBuffers& out);
+
+/// ibl: regenerates the environment at opt.object_centre from the panorama and the cloud.
+void build_dynamic_environment(const StaticScene& scene, const Foreground& fg,
+                               const TraceOptions& opt, BaselineCache& cache);
+void shade_ibl(const HitBuffer& hits, const StaticScene& scene, const BaselineCache& cache,
+               const TraceOptions& opt, ViewBuffers& out);
+
+/// ssrt: reprojects the cloud into the equirectangular RGBD image at O.
+void build_ssrt_image(const Foreground& fg, const TraceOptions& opt, BaselineCache& cache);
+void shade_ssrt(const HitBuffer& hits, const StaticScene& scene, const BaselineCache& cache,
+                const TraceOptions& opt, ViewBuffers& out);
+
+/// mcpt: one bounce of GGX-sampled rays against the grid and the panorama.
+void shade_mcpt(const HitBuffer& hits, const StaticScene& scene, const Foreground& fg,
+                const TraceOptions& opt, ViewBuffers& out);
+
+/// Radiance of the foreground at a collision (ours: source camera's pyramid at `layer`).
+FgSample foreground_radiance(const Foreground& fg, uint32_t point, const glm::vec3& x,
+                             float layer, float t_m, float roughness, const TraceOptions& opt);
+
+}  // namespace holo::rt
