@@ -1,0 +1,185 @@
+#!/usr/bin/python3
+"""Charts of docs/results/ from the CSV files holo-eval writes (Debian's python3-matplotlib).
+
+    /usr/bin/python3 scripts/eval/plot_results.py --in docs/results --out docs/results
+
+Reads whichever of these exist in --in and writes one PNG per chart to --out:
+  speed_accuracy.csv  exhibit,object,method,knob,value,frame_ms,mse,on_front
+      -> speed_accuracy_<exhibit>.png: frame time (log x) vs fg-region MSE (log y), one marker
+         per method, the Pareto front (on_front = 1, computed by holo-eval) drawn as a step line.
+  step_scaling.csv    exhibit,method,step,fg_points,view_pixels,ms
+      -> step_time_vs_points.png, step_time_vs_pixels.png
+  stability.csv       scenario,method,frame,error,event_frame
+      -> stability_<scenario>.png: error over time per method, the event marked.
+Prints one line per chart ("wrote <file>: <n> points ...") and exits 1 on a malformed CSV,
+naming the file, the line and the column.
+"""
+import argparse
+import csv
+import math
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")  # no display on CI
+import matplotlib.pyplot as plt  # noqa: E402
+
+MARKERS = {"ours": "o", "ibl": "s", "ssrt": "^", "mcpt": "D"}
+COLORS = {"ours": "tab:red", "ibl": "tab:blue", "ssrt": "tab:green", "mcpt": "tab:purple"}
+
+
+class CsvError(Exception):
+    pass
+
+
+def read_csv(path, columns, numeric):
+    rows = []
+    with open(path, newline="") as f:
+        reader = csv.DictReader(f)
+        missing = [c for c in columns if c not in (reader.fieldnames or [])]
+        if missing:
+            raise CsvError(f"{path}:1: missing column(s) {', '.join(missing)} "
+                           f"(found: {', '.join(reader.fieldnames or [])})")
+        for row in reader:
+            for c in numeric:
+                try:
+                    row[c] = float(row[c]) if row[c] not in ("", "n/a", "nan") else math.nan
+                except ValueError:
+                    raise CsvError(f"{path}:{reader.line_num}: column {c}: not a number: {row[c]!r}")
+            rows.append(row)
+    return rows
+
+
+def finite(*xs):
+    return all(isinstance(x, float) and math.isfinite(x) and x > 0 for x in xs)
+
+
+def plot_speed_accuracy(rows, out_dir):
+    written = []
+    for exhibit in sorted({r["exhibit"] for r in rows}):
+        ex = [r for r in rows if r["exhibit"] == exhibit and finite(r["frame_ms"], r["mse"])]
+        fig, ax = plt.subplots(figsize=(7, 5))
+        for method in sorted({r["method"] for r in ex}):
+            pts = sorted((r for r in ex if r["method"] == method), key=lambda r: r["frame_ms"])
+            ax.plot([r["frame_ms"] for r in pts], [r["mse"] for r in pts],
+                    marker=MARKERS.get(method, "x"), color=COLORS.get(method), linestyle=":",
+                    label=method)
+            for r in pts:
+                ax.annotate(f'{r["knob"]}={r["value"]}', (r["frame_ms"], r["mse"]),
+                            fontsize=6, xytext=(3, 3), textcoords="offset points")
+        front = sorted((r for r in ex if r["on_front"] == 1.0), key=lambda r: r["frame_ms"])
+        if front:
+            xs, ys = [], []
+            for r in front:  # step line: the best error reachable at each frame time
+                if xs:
+                    xs.append(r["frame_ms"]); ys.append(ys[-1])
+                xs.append(r["frame_ms"]); ys.append(r["mse"])
+            ax.plot(xs, ys, color="black", linewidth=1.5, alpha=0.6, label="Pareto front")
+            ax.scatter([r["frame_ms"] for r in front], [r["mse"] for r in front], s=90,
+                       facecolors="none", edgecolors="black", zorder=5)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("frame time of the reflection step (ms, log)")
+        ax.set_ylabel("MSE in the dynamic foreground reflection region (log)")
+        ax.set_title(f"Speed vs accuracy: {exhibit}")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=8)
+        name = f"speed_accuracy_{exhibit}.png"
+        fig.tight_layout()
+        fig.savefig(os.path.join(out_dir, name), dpi=110)
+        plt.close(fig)
+        written.append(f"wrote {name}: {len(ex)} points, {len(front)} on the Pareto front")
+    return written
+
+
+def plot_step_scaling(rows, out_dir):
+    written = []
+    for xcol, name, label in (("fg_points", "step_time_vs_points.png", "foreground points"),
+                              ("view_pixels", "step_time_vs_pixels.png", "view pixels (4 views)")):
+        fig, ax = plt.subplots(figsize=(7, 5))
+        n = 0
+        for key in sorted({(r["method"], r["step"]) for r in rows}):
+            pts = sorted((r for r in rows if (r["method"], r["step"]) == key
+                          and finite(r[xcol], r["ms"])), key=lambda r: r[xcol])
+            if not pts:
+                continue
+            n += len(pts)
+            ax.plot([r[xcol] for r in pts], [r["ms"] for r in pts], marker=".",
+                    label=f"{key[0]}: {key[1]}")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel(label)
+        ax.set_ylabel("step time (ms)")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=7)
+        fig.tight_layout()
+        fig.savefig(os.path.join(out_dir, name), dpi=110)
+        plt.close(fig)
+        written.append(f"wrote {name}: {n} points")
+    return written
+
+
+def plot_stability(rows, out_dir):
+    written = []
+    for scenario in sorted({r["scenario"] for r in rows}):
+        sc = [r for r in rows if r["scenario"] == scenario]
+        fig, ax = plt.subplots(figsize=(7, 4))
+        n = 0
+        for method in sorted({r["method"] for r in sc}):
+            pts = sorted((r for r in sc if r["method"] == method), key=lambda r: r["frame"])
+            ax.plot([r["frame"] for r in pts], [r["error"] for r in pts], label=method,
+                    color=COLORS.get(method))
+            n += len(pts)
+        events = sorted({r["event_frame"] for r in sc if math.isfinite(r["event_frame"])})
+        for e in events:
+            ax.axvline(e, color="gray", linestyle="--", linewidth=1)
+        ax.set_xlabel("frame")
+        ax.set_ylabel("error")
+        ax.set_title(f"Stability: {scenario}")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8)
+        name = f"stability_{scenario}.png"
+        fig.tight_layout()
+        fig.savefig(os.path.join(out_dir, name), dpi=110)
+        plt.close(fig)
+        written.append(f"wrote {name}: {n} points, {len(events)} event(s)")
+    return written
+
+
+def main(argv):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--in", dest="inp", required=True, help="folder holding the CSV files")
+    ap.add_argument("--out", required=True, help="folder for the PNG files")
+    args = ap.parse_args(argv)
+    os.makedirs(args.out, exist_ok=True)
+    lines = []
+    try:
+        p = os.path.join(args.inp, "speed_accuracy.csv")
+        if os.path.exists(p):
+            lines += plot_speed_accuracy(read_csv(
+                p, ["exhibit", "object", "method", "knob", "value", "frame_ms", "mse", "on_front"],
+                ["frame_ms", "mse", "on_front"]), args.out)
+        p = os.path.join(args.inp, "step_scaling.csv")
+        if os.path.exists(p):
+            lines += plot_step_scaling(read_csv(
+                p, ["exhibit", "method", "step", "fg_points", "view_pixels", "ms"],
+                ["fg_points", "view_pixels", "ms"]), args.out)
+        p = os.path.join(args.inp, "stability.csv")
+        if os.path.exists(p):
+            lines += plot_stability(read_csv(
+                p, ["scenario", "method", "frame", "error", "event_frame"],
+                ["frame", "error", "event_frame"]), args.out)
+    except CsvError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 1
+    if not lines:
+        print(f"error: {args.inp}: none of speed_accuracy.csv, step_scaling.csv, stability.csv",
+              file=sys.stderr)
+        return 1
+    print("\n".join(lines))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
