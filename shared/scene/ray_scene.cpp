@@ -142,6 +142,7 @@ Result<std::unique_ptr<RayScene>> RayScene::build(const Exhibit& ex, SceneConten
     return rs;
 }
 
+RayScene::RayScene(const Exhibit& exhibit) : exhibit_(exhibit) {}
 RayScene::~RayScene() = default;
 
 void RayScene::set_time(double t_s) {

@@ -63,7 +63,7 @@ public:
     struct Impl;
 
 private:
-    RayScene(const Exhibit& exhibit) : exhibit_(exhibit) {}
+    explicit RayScene(const Exhibit& exhibit);
     const Exhibit& exhibit_;
     double time_s_ = 0.0;
     std::unique_ptr<Impl> impl_;

@@ -1,0 +1,348 @@
+// holo-scene: the `holo scene` verb. Renders synthetic exhibits (RGBD sequences, the panorama theta,
+// ground-truth views) and the documentation pictures.
+//
+//   holo scene render EXHIBIT --frames N -o DIR|FILE.mcap [--start K] [--ideal] [--threads T]
+//   holo scene gt EXHIBIT --frame K --spp S -o DIR [--bounces B] [--seed X] [--size W]
+//                 [--views 0,1,2,3] [--threads T] [--no-cache]
+//   holo scene panorama EXHIBIT -o theta.exr [--width W] [--height H] [--ss N]
+//   holo scene docs EXHIBIT... -o DIR [--spp S] [--frame K]
+//   holo scene check EXHIBIT...        (load and validate only)
+// Exit codes: 0 ok, 1 runtime failure, 2 usage or bad exhibit.
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <opencv2/imgproc.hpp>
+
+#include "shared/pathtracer/pathtracer.hpp"
+#include "shared/scene/scene.hpp"
+#include "shared/synth/image_io.hpp"
+#include "shared/synth/renderer.hpp"
+#include "shared/synth/synthetic_camera.hpp"
+
+namespace fs = std::filesystem;
+using namespace holo;
+
+namespace {
+
+struct Args {
+    std::vector<std::string> positional;
+    std::map<std::string, std::string> opts;
+    bool has(const std::string& k) const { return opts.count(k) != 0; }
+    std::string get(const std::string& k, const std::string& def = "") const {
+        auto it = opts.find(k);
+        return it == opts.end() ? def : it->second;
+    }
+    int get_int(const std::string& k, int def) const { return has(k) ? std::atoi(get(k).c_str()) : def; }
+};
+
+const std::vector<std::string> kFlags = {"--ideal", "--no-cache"};
+
+Args parse_args(int argc, char** argv, int first) {
+    Args a;
+    for (int i = first; i < argc; ++i) {
+        std::string s = argv[i];
+        if (s.rfind("--", 0) == 0 || s == "-o") {
+            bool flag = std::find(kFlags.begin(), kFlags.end(), s) != kFlags.end();
+            if (flag || i + 1 >= argc)
+                a.opts[s] = "1";
+            else
+                a.opts[s] = argv[++i];
+        } else {
+            a.positional.push_back(s);
+        }
+    }
+    return a;
+}
+
+int usage() {
+    std::fprintf(stderr,
+                 "usage:\n"
+                 "  holo scene render EXHIBIT --frames N -o DIR|FILE.mcap [--start K] [--ideal] [--threads T]\n"
+                 "  holo scene gt EXHIBIT --frame K --spp S -o DIR [--bounces B] [--seed X] [--size W]\n"
+                 "                [--views 0,1,2,3] [--threads T] [--no-cache]\n"
+                 "  holo scene panorama EXHIBIT -o theta.exr [--width W] [--height H] [--ss N]\n"
+                 "  holo scene docs EXHIBIT... -o DIR [--spp S] [--frame K] [--threads T]\n"
+                 "  holo scene check EXHIBIT...\n");
+    return 2;
+}
+
+Result<scene::Exhibit> load(const std::string& p) {
+    fs::path path(p);
+    if (!fs::exists(path) && fs::exists(fs::path(HOLO_SOURCE_DIR) / "configs/exhibits" / (p + ".yaml")))
+        path = fs::path(HOLO_SOURCE_DIR) / "configs/exhibits" / (p + ".yaml");
+    return scene::load_exhibit(path);
+}
+
+int fail(const Error& e) {
+    std::fprintf(stderr, "holo scene: %s\n", e.message.c_str());
+    return 1;
+}
+
+int cmd_render(const Args& a) {
+    if (a.positional.size() != 1 || !a.has("-o")) return usage();
+    auto ex = load(a.positional[0]);
+    if (!ex) return std::fprintf(stderr, "%s\n", ex.error().message.c_str()), 2;
+    if (a.has("--ideal")) ex->sensor.enabled = false;
+    fs::path out = a.get("-o");
+    if (out.extension() == ".mcap") {
+        std::fprintf(stderr, "holo scene render: MCAP output needs the bag writer (shared/bag), which this build "
+                             "does not have yet; give a directory instead\n");
+        return 2;
+    }
+    int frames = a.get_int("--frames", ex->timeline.frame_count());
+    int start = a.get_int("--start", 0);
+    int threads = a.get_int("--threads", 0);
+    for (int c = 0; c < scene::kSideCount; ++c) {
+        auto cam = synth::SyntheticCamera::create(*ex, c, threads);
+        if (!cam) return fail(cam.error());
+        synth::CameraFrame f;
+        (*cam)->render_background(f);
+        if (auto r = synth::write_cached_frame(out, c, synth::kBackgroundIndex, f.rgb8, f.depth); !r) return fail(r.error());
+        for (int k = start; k < start + frames; ++k) {
+            (*cam)->render(static_cast<uint64_t>(k), f);
+            if (auto r = synth::write_cached_frame(out, c, k, f.rgb8, f.depth); !r) return fail(r.error());
+            auto gt = synth::write_exr(out / fmt::format("cam{}", c) / fmt::format("gt_depth_{:05d}.exr", k), f.gt_depth);
+            if (!gt) return fail(gt.error());
+        }
+        std::fprintf(stderr, "cam%d: %d frames -> %s\n", c, frames, (out / fmt::format("cam{}", c)).c_str());
+    }
+    FILE* meta = std::fopen((out / "frames.yaml").c_str(), "w");
+    if (meta) {
+        std::fprintf(meta, "exhibit: %s\nsource: %s\ncontent_hash: %s\nstart: %d\nframes: %d\nframe_rate_hz: %g\n"
+                           "sensor: %s\n",
+                     ex->name.c_str(), ex->source.c_str(), ex->content_hash.c_str(), start, frames,
+                     ex->timeline.frame_rate_hz, ex->sensor.enabled ? "zed2_model" : "ideal");
+        std::fclose(meta);
+    }
+    return 0;
+}
+
+int cmd_panorama(const Args& a) {
+    if (a.positional.size() != 1 || !a.has("-o")) return usage();
+    auto ex = load(a.positional[0]);
+    if (!ex) return std::fprintf(stderr, "%s\n", ex.error().message.c_str()), 2;
+    auto rs = synth::background_scene(*ex);
+    if (!rs) return fail(rs.error());
+    int w = a.get_int("--width", static_cast<int>(ex->panorama.width));
+    int h = a.get_int("--height", static_cast<int>(ex->panorama.height));
+    cv::Mat pano = synth::render_panorama(**rs, ex->panorama.position, w, h, a.get_int("--ss", 2),
+                                          a.get_int("--threads", 0));
+    if (auto r = synth::write_exr(a.get("-o"), pano); !r) return fail(r.error());
+    std::fprintf(stderr, "panorama %dx%d -> %s\n", w, h, a.get("-o").c_str());
+    return 0;
+}
+
+uint64_t fnv(const std::string& s) {
+    uint64_t h = 1469598103934665603ull;
+    for (char c : s) h = (h ^ static_cast<uint8_t>(c)) * 1099511628211ull;
+    return h;
+}
+
+fs::path cache_root() {
+    if (const char* x = std::getenv("HOLO_CACHE_DIR")) return x;
+    if (const char* x = std::getenv("XDG_CACHE_HOME")) return fs::path(x) / "holopyramid";
+    if (const char* x = std::getenv("HOME")) return fs::path(x) / ".cache/holopyramid";
+    return fs::path(HOLO_BINARY_DIR) / "cache";
+}
+
+struct GtParams {
+    int frame = 0, spp = 256, bounces = 5, size = 0, threads = 0;
+    uint64_t seed = 1;
+    std::vector<int> views{0, 1, 2, 3};
+};
+
+/// Renders (or takes from the cache) the GT views of one frame into `dir`.
+Result<void> render_gt(const scene::Exhibit& ex_in, const GtParams& p, const fs::path& dir, bool use_cache) {
+    scene::Exhibit ex = ex_in;
+    if (p.size > 0) ex.views.width = ex.views.height = static_cast<uint32_t>(p.size);
+    // kGtCacheVersion: bump when the path tracer changes what it computes, so stale renders are not reused.
+    constexpr int kGtCacheVersion = 2;
+    std::string key = fmt::format("v{}:{}:{}:f{}:spp{}:b{}:s{}:{}x{}:v{}", kGtCacheVersion, ex.name, ex.content_hash, p.frame, p.spp,
+                                  p.bounces, p.seed, ex.views.width, ex.views.height, fmt::join(p.views, ","));
+    fs::path cached = cache_root() / "gt" / fmt::format("{}-{:016x}", ex.name, fnv(key));
+    std::error_code ec;
+    if (use_cache && fs::exists(cached / "gt.yaml")) {
+        fs::create_directories(dir, ec);
+        fs::copy(cached, dir, fs::copy_options::recursive | fs::copy_options::overwrite_existing, ec);
+        if (ec) return make_error("{}: cannot copy cached GT: {}", dir.string(), ec.message());
+        std::fprintf(stderr, "gt: cached %s\n", cached.c_str());
+        return ok();
+    }
+    fs::create_directories(cached, ec);
+    if (ec) return make_error("{}: cannot create cache directory: {}", cached.string(), ec.message());
+    auto full = scene::RayScene::build(ex, {});
+    if (!full) return full.error();
+    auto still = scene::RayScene::build(ex, {.background = true, .actors = false, .object = true});
+    if (!still) return still.error();
+    double t = ex.timeline.frame_time(p.frame);
+    (*full)->set_time(t);
+    pathtracer::Options opt;
+    opt.spp = p.spp;
+    opt.max_bounces = p.bounces;
+    opt.seed = p.seed;
+    opt.threads = p.threads;
+    opt.progress_bar = true;
+    std::string meta = fmt::format("exhibit: {}\ncontent_hash: {}\nframe: {}\ntime_s: {}\nspp: {}\nbounces: {}\n"
+                                   "seed: {}\nwidth: {}\nheight: {}\nregion_threshold: 0.2\nviews:\n",
+                                   ex.name, ex.content_hash, p.frame, t, p.spp, p.bounces, p.seed, ex.views.width,
+                                   ex.views.height);
+    for (int k : p.views) {
+        msgs::CameraInfo view = ex.view_info(k);
+        std::string l1 = fmt::format("view{} gt    ", k), l2 = fmt::format("view{} static", k);
+        opt.label = l1.c_str();
+        pathtracer::ViewImage a = pathtracer::render_view(**full, view, opt);
+        opt.label = l2.c_str();
+        pathtracer::ViewImage b = pathtracer::render_view(**still, view, opt);
+        cv::Mat region = pathtracer::foreground_region(a, b, 0.2f);
+        fs::path base = cached / fmt::format("view{}", k);
+        for (auto r : {synth::write_exr(base.string() + ".exr", a.radiance),
+                       synth::write_exr(base.string() + "_static.exr", b.radiance),
+                       synth::write_png(base.string() + "_coverage.png", a.coverage),
+                       synth::write_png(base.string() + "_region.png", region),
+                       synth::write_png(base.string() + ".png", synth::tonemap_srgb8(a.radiance)),
+                       synth::write_png(base.string() + "_static.png", synth::tonemap_srgb8(b.radiance))})
+            if (!r) return r.error();
+        meta += fmt::format("  - {{view: {}, rays: {}, seconds: {:.2f}, rays_per_s: {:.0f}, covered_px: {}, "
+                            "region_px: {}}}\n",
+                            k, a.rays + b.rays, a.seconds + b.seconds, (a.rays + b.rays) / (a.seconds + b.seconds),
+                            cv::countNonZero(a.coverage), cv::countNonZero(region));
+    }
+    FILE* f = std::fopen((cached / "gt.yaml").c_str(), "w");
+    if (!f) return make_error("{}: cannot write", (cached / "gt.yaml").string());
+    std::fputs(meta.c_str(), f);
+    std::fclose(f);
+    fs::create_directories(dir, ec);
+    fs::copy(cached, dir, fs::copy_options::recursive | fs::copy_options::overwrite_existing, ec);
+    if (ec) return make_error("{}: cannot copy GT: {}", dir.string(), ec.message());
+    return ok();
+}
+
+GtParams gt_params(const Args& a) {
+    GtParams p;
+    p.frame = a.get_int("--frame", 0);
+    p.spp = a.get_int("--spp", 256);
+    p.bounces = a.get_int("--bounces", 5);
+    p.seed = static_cast<uint64_t>(a.get_int("--seed", 1));
+    p.size = a.get_int("--size", 0);
+    p.threads = a.get_int("--threads", 0);
+    if (a.has("--views")) {
+        p.views.clear();
+        std::string s = a.get("--views");
+        for (size_t i = 0; i < s.size(); ++i)
+            if (s[i] >= '0' && s[i] <= '3') p.views.push_back(s[i] - '0');
+    }
+    return p;
+}
+
+int cmd_gt(const Args& a) {
+    if (a.positional.size() != 1 || !a.has("-o")) return usage();
+    auto ex = load(a.positional[0]);
+    if (!ex) return std::fprintf(stderr, "%s\n", ex.error().message.c_str()), 2;
+    GtParams p = gt_params(a);
+    if (p.spp < 1 || p.bounces < 1 || p.views.empty()) return usage();
+    if (auto r = render_gt(*ex, p, a.get("-o"), !a.has("--no-cache")); !r) return fail(r.error());
+    return 0;
+}
+
+cv::Mat depth_colormap(const cv::Mat& depth, float max_m) {
+    cv::Mat g(depth.size(), CV_8UC1);
+    for (int v = 0; v < depth.rows; ++v)
+        for (int u = 0; u < depth.cols; ++u) {
+            float z = depth.at<float>(v, u);
+            g.at<uint8_t>(v, u) = z > 0 ? static_cast<uint8_t>(std::clamp(255.0f * (1.0f - z / max_m), 1.0f, 255.0f)) : 0;
+        }
+    cv::Mat c;
+    cv::applyColorMap(g, c, cv::COLORMAP_TURBO);
+    cv::cvtColor(c, c, cv::COLOR_BGR2RGB);
+    for (int v = 0; v < depth.rows; ++v)
+        for (int u = 0; u < depth.cols; ++u)
+            if (g.at<uint8_t>(v, u) == 0) c.at<cv::Vec3b>(v, u) = cv::Vec3b(0, 0, 0);
+    return c;
+}
+
+int cmd_docs(const Args& a) {
+    if (a.positional.empty() || !a.has("-o")) return usage();
+    fs::path out = a.get("-o");
+    std::error_code ec;
+    fs::create_directories(out, ec);
+    for (const auto& name : a.positional) {
+        auto ex = load(name);
+        if (!ex) return std::fprintf(stderr, "%s\n", ex.error().message.c_str()), 2;
+        int frame = a.get_int("--frame", ex->timeline.frame_count() / 2);
+        int threads = a.get_int("--threads", 0);
+        for (int c = 0; c < scene::kSideCount; ++c) {
+            auto cam = synth::SyntheticCamera::create(*ex, c, threads);
+            if (!cam) return fail(cam.error());
+            synth::CameraFrame f;
+            (*cam)->render(static_cast<uint64_t>(frame), f);
+            cv::Mat small, dsmall;
+            cv::resize(f.rgb8, small, cv::Size(320, 180), 0, 0, cv::INTER_AREA);
+            cv::resize(depth_colormap(f.depth, 6.0f), dsmall, cv::Size(320, 180), 0, 0, cv::INTER_NEAREST);
+            if (auto r = synth::write_png(out / fmt::format("{}_cam{}.png", ex->name, c), small); !r) return fail(r.error());
+            if (auto r = synth::write_png(out / fmt::format("{}_cam{}_depth.png", ex->name, c), dsmall); !r)
+                return fail(r.error());
+        }
+        auto rs = synth::background_scene(*ex);
+        if (!rs) return fail(rs.error());
+        cv::Mat pano = synth::render_panorama(**rs, ex->panorama.position, 512, 256, 2, threads);
+        if (auto r = synth::write_png(out / fmt::format("{}_panorama.png", ex->name), synth::tonemap_srgb8(pano)); !r)
+            return fail(r.error());
+        GtParams p;
+        p.frame = frame;
+        p.spp = a.get_int("--spp", 64);
+        p.size = 192;
+        p.threads = threads;
+        fs::path gt_dir = fs::path(HOLO_BINARY_DIR) / "docs_gt" / ex->name;
+        if (auto r = render_gt(*ex, p, gt_dir, true); !r) return fail(r.error());
+        for (int k = 0; k < scene::kSideCount; ++k) {
+            for (const char* suffix : {"", "_region"}) {
+                fs::path from = gt_dir / fmt::format("view{}{}.png", k, suffix);
+                fs::copy_file(from, out / fmt::format("{}_view{}{}.png", ex->name, k, suffix),
+                              fs::copy_options::overwrite_existing, ec);
+                if (ec) return fail(make_error("{}: {}", from.string(), ec.message()));
+            }
+        }
+        std::fprintf(stderr, "%s: pictures of frame %d -> %s\n", ex->name.c_str(), frame, out.c_str());
+    }
+    return 0;
+}
+
+int cmd_check(const Args& a) {
+    if (a.positional.empty()) return usage();
+    int rc = 0;
+    for (const auto& name : a.positional) {
+        auto ex = load(name);
+        if (!ex) {
+            std::fprintf(stderr, "%s\n", ex.error().message.c_str());
+            rc = 2;
+            continue;
+        }
+        size_t tris = 0;
+        for (const auto& p : ex->object.parts) tris += p.mesh.triangle_count();
+        std::printf("%s: ok (%s), object %s: %zu parts %zu triangles, %zu background surfaces, %zu actors, "
+                    "hash %s\n",
+                    name.c_str(), ex->name.c_str(), ex->object.name.c_str(), ex->object.parts.size(), tris,
+                    ex->background.size(), ex->actors.size(), ex->content_hash.c_str());
+    }
+    return rc;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    if (argc < 2) return usage();
+    std::string verb = argv[1];
+    Args a = parse_args(argc, argv, 2);
+    if (verb == "render") return cmd_render(a);
+    if (verb == "gt") return cmd_gt(a);
+    if (verb == "panorama") return cmd_panorama(a);
+    if (verb == "docs") return cmd_docs(a);
+    if (verb == "check") return cmd_check(a);
+    return usage();
+}

@@ -1,0 +1,45 @@
+#pragma once
+// The ZED2-like sensor model: turns an ideal render (linear radiance, exact z-depth) into what a
+// stereo RGBD camera delivers (sRGB8 colour, metric depth with 0 = invalid). Every effect is
+// configured by scene::SensorModel and can be switched off; all randomness is a counter-based hash
+// of (seed, camera, frame, pixel, effect), so a frame is reproducible and independent of threads.
+//
+// Effects, in order:
+//   colour noise      Gaussian, sigma = color_sigma on linear radiance, per channel
+//   flying pixels     at a depth jump > edge_jump_m, with flying_probability the pixel takes a depth
+//                     uniformly mixed between its own and the neighbour's across the jump
+//   edge holes        pixels on the far side of a jump, within edge_width_px, are dropped (stereo
+//                     loses the strip the foreground occludes in the other eye)
+//   textureless holes where the luminance's local standard deviation (window textureless_window_px)
+//                     is below textureless_contrast, blobs of holes (value noise) cover a fraction
+//                     textureless_drop of the pixels, drifting from frame to frame
+//   depth noise       Gaussian, sigma_z = z^2 * disparity_sigma_px / (fx * baseline_m), new per frame
+//   flicker           each pixel drops out with flicker_dropout per frame
+//   range             depth outside [min_depth_m, max_depth_m] is 0
+// Thread-safety: reentrant.
+
+#include <cstdint>
+
+#include <opencv2/core.hpp>
+
+#include "msgs/camera.hpp"
+#include "shared/scene/scene.hpp"
+
+namespace holo::synth {
+
+struct SensorStats {
+    uint64_t flying = 0, edge_holes = 0, textureless_holes = 0, flicker = 0, out_of_range = 0;
+};
+
+/// radiance CV_32FC3, depth CV_32FC1 (0 = nothing) -> rgb8 CV_8UC3, depth_out CV_32FC1.
+void apply_sensor_model(const scene::SensorModel& model, const msgs::CameraInfo& info, int camera_index,
+                        uint64_t frame_index, const cv::Mat& radiance, const cv::Mat& depth, cv::Mat& rgb8,
+                        cv::Mat& depth_out, SensorStats* stats = nullptr);
+
+/// Standard deviation of the depth noise at z (metres) for a camera of focal length fx (pixels).
+float depth_sigma_m(const scene::SensorModel& model, double fx, float z);
+
+/// Uniform [0, 1) for one (seed, stream, index): the counter-based generator the model uses.
+float hash_uniform(uint64_t seed, uint64_t stream, uint64_t index);
+
+}  // namespace holo::synth
