@@ -1,1 +1,2 @@
-holo_add_library(launch SOURCES model.cpp DEPS holo::node holo::ring holo::params holo::log)
+holo_add_library(launch SOURCES model.cpp control.cpp supervisor.cpp DEPS holo::node holo::ring holo::params holo::log)
+holo_add_executable(holo-launch SOURCES launch_main.cpp DEPS holo::launch)

@@ -359,18 +359,26 @@ Result<std::vector<PortDecl>> describe(const std::string& exe_path) {
     std::string out;
     char buf[4096];
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    bool eof = false;
     while (true) {
         pollfd pfd{fds[0], POLLIN, 0};
         const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
         if (left.count() <= 0) break;
-        if (poll(&pfd, 1, static_cast<int>(left.count())) <= 0) break;
+        const int pr = poll(&pfd, 1, static_cast<int>(left.count()));
+        if (pr < 0 && errno == EINTR) continue;
+        if (pr <= 0) break;
         const ssize_t n = read(fds[0], buf, sizeof(buf));
-        if (n <= 0) break;
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) {
+            eof = n == 0;
+            break;
+        }
         out.append(buf, static_cast<size_t>(n));
     }
     close(fds[0]);
     int status = 0;
-    if (waitpid(pid, &status, WNOHANG) == 0) {
+    // After EOF the child is exiting; without it, it is stuck and gets killed.
+    if ((eof ? waitpid(pid, &status, 0) : waitpid(pid, &status, WNOHANG)) == 0) {
         kill(pid, SIGKILL);
         waitpid(pid, &status, 0);
         return make_error("{} --describe did not finish within 10 s", exe_path);
@@ -416,8 +424,16 @@ Result<void> validate(LaunchModel& model) {
         Location loc;
     };
     std::map<std::string, std::vector<Binding>> writers, readers;
+    bool any_incomplete = false;  // a node whose ports are unknown might be a topic's writer
     for (auto& n : model.nodes) {
+        bool incomplete = false;
+        struct Mark {
+            bool& node;
+            bool& any;
+            ~Mark() { any = any || node; }
+        } mark{incomplete, any_incomplete};
         bool runnable = true;
+        incomplete = true;  // until its ports are known
         if (access(n.exe_path.c_str(), X_OK) != 0) {
             err(n.exe_loc, fmt::format("node '{}': executable '{}' not found: no {} (build it, or check the name)",
                                        n.name, n.executable, n.exe_path));
@@ -434,6 +450,7 @@ Result<void> validate(LaunchModel& model) {
             continue;
         }
         n.ports = it->second.value();
+        incomplete = false;
         for (const auto& r : n.remaps) {
             bool found = false;
             std::string names;
@@ -487,9 +504,7 @@ Result<void> validate(LaunchModel& model) {
         for (const auto& t : model.topics) {
             const auto& w = writers[t.name];
             if (w.empty()) {
-                bool unknown = false;  // a node we could not describe might be its writer
-                for (const auto& n : model.nodes) unknown = unknown || (n.ports.empty() && access(n.exe_path.c_str(), X_OK) != 0);
-                if (!unknown) {
+                if (!any_incomplete) {
                     std::string rd;
                     for (const auto& r : readers[t.name]) rd += (rd.empty() ? "" : ", ") + r.who;
                     err(t.loc, fmt::format("topic '{}' has no writer (read by: {})", t.name, rd.empty() ? "nobody" : rd));

@@ -1,0 +1,1 @@
+holo_add_node(demo_relay SOURCES demo_relay.cpp DEPS holo::node)

@@ -1,0 +1,98 @@
+// holo-launch (`holo launch`): runs a launch file, or checks it with --check (docs/launch_format.md).
+
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "shared/launch/model.hpp"
+#include "shared/launch/supervisor.hpp"
+#include "shared/log/log.hpp"
+
+namespace {
+
+constexpr const char* kUsage =
+    "usage: holo launch FILE.yaml [arg:=value ...] [options]\n"
+    "       holo launch --check FILE.yaml [arg:=value ...]\n"
+    "options:\n"
+    "  --check            validate (keys, args, executables, params files, ports, topic types and\n"
+    "                     writers) without starting anything; errors name file:line\n"
+    "  --name NAME        launch name (default: the file's stem); selects it for `holo node`\n"
+    "  --prefix PREFIX    shm prefix of its rings (default: the launch name)\n"
+    "  --socket PATH      control socket (default: $XDG_RUNTIME_DIR/holo/NAME.sock or /tmp/holo-$UID/NAME.sock)\n"
+    "  --duration S       stop cleanly after S seconds\n"
+    "  --stop-timeout S   SIGTERM -> SIGKILL delay when stopping nodes (default 5)\n"
+    "  --bin-dir DIR      where holo_<executable> binaries are (default: this program's directory)\n";
+
+int usage(int code) {
+    std::fputs(kUsage, code == 0 ? stdout : stderr);
+    return code;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    holo::log::init("launch");
+    std::string file;
+    bool check = false;
+    std::string name;
+    holo::launch::SupervisorOptions so;
+    std::vector<std::string> args;
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        auto value = [&](std::string& out) {
+            if (i + 1 >= argc) {
+                std::fprintf(stderr, "holo launch: %s needs a value\n", a.c_str());
+                std::exit(2);
+            }
+            out = argv[++i];
+        };
+        auto number = [&](double& out) {
+            std::string v;
+            value(v);
+            char* end = nullptr;
+            out = std::strtod(v.c_str(), &end);
+            if (end == v.c_str() || *end || out < 0) {
+                std::fprintf(stderr, "holo launch: %s expects a non-negative number of seconds, found '%s'\n", a.c_str(), v.c_str());
+                std::exit(2);
+            }
+        };
+        if (a == "--help" || a == "-h") return usage(0);
+        else if (a == "--check") check = true;
+        else if (a == "--name") value(name);
+        else if (a == "--prefix") value(so.prefix);
+        else if (a == "--socket") value(so.socket_path);
+        else if (a == "--bin-dir") value(so.bin_dir);
+        else if (a == "--duration") number(so.duration_s);
+        else if (a == "--stop-timeout") number(so.stop_timeout_s);
+        else if (a.find(":=") != std::string::npos && a[0] != '-') args.push_back(a);
+        else if (a[0] == '-') {
+            std::fprintf(stderr, "holo launch: unknown option '%s'\n", a.c_str());
+            return usage(2);
+        } else if (file.empty()) file = a;
+        else {
+            std::fprintf(stderr, "holo launch: more than one launch file ('%s', '%s')\n", file.c_str(), a.c_str());
+            return usage(2);
+        }
+    }
+    if (file.empty()) return usage(2);
+    holo::launch::LoadOptions lo;
+    lo.arg_overrides = args;
+    lo.bin_dir = so.bin_dir;
+    auto model = holo::launch::load(file, lo);
+    if (!model) {
+        std::fprintf(stderr, "%s\n", model.error().message.c_str());
+        return 1;
+    }
+    if (!name.empty()) model->name = name;
+    if (auto r = holo::launch::validate(*model); !r) {
+        std::fprintf(stderr, "%s\n", r.error().message.c_str());
+        return 1;
+    }
+    if (check) {
+        std::printf("%s: ok (%zu nodes, %zu topics)\n", file.c_str(), model->nodes.size(), model->topics.size());
+        return 0;
+    }
+    so.arg_overrides = args;
+    return holo::launch::supervise(std::move(model).value(), so);
+}

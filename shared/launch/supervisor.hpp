@@ -1,0 +1,35 @@
+#pragma once
+// The supervisor behind `holo launch`: creates the rings, starts the nodes in file order (waiting
+// for each to report ready when asked), captures and prefixes their output, respawns crashed
+// nodes per policy, answers the control socket, and on SIGINT/SIGTERM (or after --duration)
+// stops every node (SIGTERM, then SIGKILL after stop_timeout_s) and removes what it created.
+//
+// Cleanliness: every node gets PR_SET_PDEATHSIG, so a SIGKILLed launcher takes its nodes along;
+// the segments it leaves are stale (owner dead) and the next start reclaims them (ring
+// create_segment), as it does a control socket nobody answers.
+// Thread-safety: one Supervisor per process, driven from its thread (run()).
+
+#include <string>
+
+#include "shared/core/result.hpp"
+#include "shared/launch/model.hpp"
+
+namespace holo::launch {
+
+struct SupervisorOptions {
+    std::string prefix;           ///< shm prefix (default: the launch name)
+    std::string socket_path;      ///< default: socket_path_for(launch name)
+    double duration_s = 0;        ///< > 0: stop cleanly after this long
+    double stop_timeout_s = 5.0;  ///< SIGTERM -> SIGKILL
+    std::vector<std::string> arg_overrides;  ///< kept for --reload-params (reloads the launch file)
+    std::string bin_dir;
+};
+
+/// Runs the launch until stopped. Returns the process exit code (0 after a clean stop, 1 when
+/// set-up failed, with the error logged).
+int supervise(LaunchModel model, const SupervisorOptions& options);
+
+/// "holo.<name>" made shm-safe (letters, digits, '_', '-').
+std::string default_prefix(const std::string& launch_name);
+
+}  // namespace holo::launch
