@@ -1,0 +1,74 @@
+#pragma once
+// Finding and following the visitor's head in one camera's colour image: a Haar cascade finds a
+// frontal face, a KCF tracker (OpenCV contrib, the paper's [17]) follows it frame to frame, and
+// a periodic re-detection near the track corrects drift and notices when the tracker has latched
+// onto something else (after an occlusion). Pure image kernel: no shm, no logging.
+
+#include <memory>
+#include <string>
+
+#include <opencv2/core.hpp>
+
+#include "shared/core/result.hpp"
+
+namespace cv {
+class CascadeClassifier;
+class Tracker;
+}  // namespace cv
+
+namespace holo::eye {
+
+/// Debian's opencv-data ships the cascades here.
+inline constexpr const char* kDefaultCascade =
+    "/usr/share/opencv4/haarcascades/haarcascade_frontalface_default.xml";
+
+struct HeadTrackerParams {
+    std::string cascade_path = kDefaultCascade;
+    double detect_scale = 0.5;     ///< detection runs on the image scaled by this (speed)
+    int min_face_px = 40;          ///< smallest face side at full resolution, pixels
+    int min_neighbors = 4;         ///< cascade's grouping threshold (higher = fewer false faces)
+    int verify_every = 10;         ///< frames between re-detections around the track (0 = never)
+    int max_failed_verifies = 2;   ///< consecutive re-detections without a face before dropping the track
+};
+
+enum class HeadState { kSearching, kTracking };
+
+struct HeadObservation {
+    bool found = false;
+    cv::Rect2d box;            ///< full-resolution pixels (x, y of the top-left pixel edge)
+    bool from_detection = false;  ///< true when this frame's box came from the cascade
+    double confidence = 0;     ///< 1 right after a detection, decaying while only tracked
+};
+
+/// Thread-safety: one thread.
+class HeadTracker {
+public:
+    /// Error when the cascade file is missing or unreadable (names the path and the package).
+    static Result<HeadTracker> create(const HeadTrackerParams& p);
+    HeadTracker(HeadTracker&&) noexcept;
+    HeadTracker& operator=(HeadTracker&&) noexcept;
+    ~HeadTracker();
+
+    /// `bgr`: the colour frame (CV_8UC3). Returns this frame's head box, if any.
+    HeadObservation update(const cv::Mat& bgr);
+    HeadState state() const { return state_; }
+    void reset();
+
+    /// Cascade detection on the whole frame (largest face first); exposed for tests and tools.
+    std::vector<cv::Rect> detect(const cv::Mat& bgr, const cv::Rect& roi = {}) const;
+
+private:
+    HeadTracker() = default;
+    bool start_track(const cv::Mat& bgr, const cv::Rect2d& box);
+
+    HeadTrackerParams p_;
+    std::unique_ptr<cv::CascadeClassifier> cascade_;
+    cv::Ptr<cv::Tracker> tracker_;
+    HeadState state_ = HeadState::kSearching;
+    cv::Rect2d box_;
+    int frames_since_verify_ = 0;
+    int failed_verifies_ = 0;
+    double confidence_ = 0;
+};
+
+}  // namespace holo::eye
