@@ -349,7 +349,7 @@ TEST_F(RingTest, WaitWakesOnPublishFromAnotherThread) {
 }
 
 TEST_F(RingTest, ConcurrentThreadsNeverSeeTornFrames) {
-    create(spec("torn", 16384, 6));
+    create(spec("torn", 16384, 5));  // readers + 2: the tightest legal ring
     auto w = Writer::open(prefix_, "torn", type_id<msgs::Blob>());
     ASSERT_TRUE(w.ok());
     std::atomic<bool> done{false};
@@ -371,7 +371,13 @@ TEST_F(RingTest, ConcurrentThreadsNeverSeeTornFrames) {
                 } else {
                     auto s = r->wait(10ms);
                     if (!s) continue;
-                    if (verify_frame(s->data(), &f, nullptr)) ++good; else ++bad;
+                    // Hold the pin across a yield and verify twice: a writer that ignored pins
+                    // would overwrite the slot in between.
+                    bool intact = verify_frame(s->data(), &f, nullptr);
+                    std::this_thread::yield();
+                    uint64_t again = ~f;
+                    intact = intact && verify_frame(s->data(), &again, nullptr) && again == f;
+                    if (intact) ++good; else ++bad;
                 }
             }
         });
