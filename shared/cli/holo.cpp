@@ -1,0 +1,70 @@
+// holo: the command-line entry point. `holo VERB args...` runs `holo-VERB args...` from the
+// directory this program lives in, so each component ships its own verb (holo-launch,
+// holo-node, holo-topic, ...) and nothing here lists them by hand.
+
+#include <dirent.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+namespace {
+
+std::string self_dir() {
+    char buf[4096];
+    const ssize_t n = readlink("/proc/self/exe", buf, sizeof(buf) - 1);
+    if (n <= 0) return ".";
+    std::string p(buf, static_cast<size_t>(n));
+    return p.substr(0, p.find_last_of('/'));
+}
+
+std::vector<std::string> verbs(const std::string& dir) {
+    std::vector<std::string> out;
+    if (DIR* d = opendir(dir.c_str())) {
+        while (dirent* e = readdir(d)) {
+            const std::string name = e->d_name;
+            if (name.rfind("holo-", 0) != 0 || name.size() <= 5) continue;
+            if (access((dir + "/" + name).c_str(), X_OK) == 0) out.push_back(name.substr(5));
+        }
+        closedir(d);
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+}
+
+int help(const std::string& dir, FILE* to, int code) {
+    std::fprintf(to, "usage: holo VERB [args...]   (runs %s/holo-VERB; `holo VERB --help` for its usage)\nverbs:\n",
+                 dir.c_str());
+    for (const auto& v : verbs(dir)) std::fprintf(to, "  %s\n", v.c_str());
+    return code;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    const std::string dir = self_dir();
+    if (argc < 2) return help(dir, stderr, 2);
+    const std::string verb = argv[1];
+    if (verb == "--help" || verb == "-h" || verb == "help") return help(dir, stdout, 0);
+    if (verb.find('/') != std::string::npos || verb[0] == '-') {
+        std::fprintf(stderr, "holo: '%s' is not a verb\n", verb.c_str());
+        return help(dir, stderr, 2);
+    }
+    const std::string exe = dir + "/holo-" + verb;
+    if (access(exe.c_str(), X_OK) != 0) {
+        std::fprintf(stderr, "holo: unknown verb '%s' (no %s)\n", verb.c_str(), exe.c_str());
+        return help(dir, stderr, 2);
+    }
+    std::vector<char*> args;
+    std::string a0 = "holo-" + verb;
+    args.push_back(a0.data());
+    for (int i = 2; i < argc; ++i) args.push_back(argv[i]);
+    args.push_back(nullptr);
+    execv(exe.c_str(), args.data());
+    std::fprintf(stderr, "holo: cannot run %s: %s\n", exe.c_str(), std::strerror(errno));
+    return 127;
+}
