@@ -7,28 +7,57 @@
 
 #include <glm/glm.hpp>
 
+#include "msgs/camera.hpp"
 #include "shared/material/ggx.hpp"
 
 namespace holo::rt {
 
-/// A pinhole view from the eye E towards the object (one pyramid face). Image y runs down.
+/// A pinhole view of one pyramid face (the exhibit's view_info(k)): OpenCV camera frame (x right,
+/// y down, z forward), pixel centres at +0.5 (shared/scene/projection.hpp).
 struct ViewCamera {
     glm::vec3 eye{2.0f, 0.0f, 0.3f};
-    glm::vec3 target{0.0f, 0.0f, 0.3f};
-    glm::vec3 up{0.0f, 0.0f, 1.0f};
-    float fov_y_deg = 30.0f;
+    glm::vec3 right{0.0f, 1.0f, 0.0f}, down{0.0f, 0.0f, -1.0f}, forward{-1.0f, 0.0f, 0.0f};
+    float fx = 512.0f, fy = 512.0f, cx = 256.0f, cy = 256.0f;
     int width = 512;
     int height = 512;
 
     /// Unit direction of the ray through continuous pixel (px, py).
     glm::vec3 ray_dir(float px, float py) const {
-        glm::vec3 f = glm::normalize(target - eye);
-        glm::vec3 r = glm::normalize(glm::cross(f, up));
-        glm::vec3 u = glm::cross(r, f);
-        float t = std::tan(glm::radians(fov_y_deg) * 0.5f);
-        float x = (2.0f * px / float(width) - 1.0f) * t * float(width) / float(height);
-        float y = (1.0f - 2.0f * py / float(height)) * t;
-        return glm::normalize(f + x * r + y * u);
+        return glm::normalize(right * ((px - cx) / fx) + down * ((py - cy) / fy) + forward);
+    }
+    /// The camera at `eye` looking at `target`, world +z up, square pixels of vertical fov.
+    static ViewCamera look_at(const glm::vec3& eye, const glm::vec3& target, float fov_deg, int w,
+                              int h) {
+        ViewCamera c;
+        c.eye = eye;
+        c.forward = glm::normalize(target - eye);
+        c.right = glm::normalize(glm::cross(c.forward, glm::vec3(0, 0, 1)));
+        c.down = glm::cross(c.forward, c.right);
+        c.width = w;
+        c.height = h;
+        c.fy = c.fx = 0.5f * float(h) / std::tan(glm::radians(fov_deg) * 0.5f);
+        c.cx = 0.5f * float(w);
+        c.cy = 0.5f * float(h);
+        return c;
+    }
+    /// From a CameraInfo (distortion ignored: views are ideal pinholes).
+    static ViewCamera from_info(const msgs::CameraInfo& c) {
+        ViewCamera v;
+        const double* m = c.world_from_camera;  // column-major
+        v.right = glm::normalize(glm::vec3(float(m[0]), float(m[1]), float(m[2])));
+        v.down = glm::normalize(glm::vec3(float(m[4]), float(m[5]), float(m[6])));
+        v.forward = glm::normalize(glm::vec3(float(m[8]), float(m[9]), float(m[10])));
+        v.eye = glm::vec3(float(m[12]), float(m[13]), float(m[14]));
+        v.fx = float(c.fx); v.fy = float(c.fy); v.cx = float(c.cx); v.cy = float(c.cy);
+        v.width = int(c.width);
+        v.height = int(c.height);
+        return v;
+    }
+    /// The same camera moved to another eye, still looking at `target` (eye tracking).
+    ViewCamera moved_to(const glm::vec3& new_eye, const glm::vec3& target) const {
+        ViewCamera c = look_at(new_eye, target, 30.0f, width, height);
+        c.fx = fx; c.fy = fy; c.cx = cx; c.cy = cy;
+        return c;
     }
 };
 

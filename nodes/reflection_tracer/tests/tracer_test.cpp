@@ -33,12 +33,7 @@ StaticScene mirror_scene(float roughness, int levels = 2) {
 }
 
 ViewCamera side_view(int size = 64) {
-    ViewCamera c;
-    c.eye = {3.0f, 0.0f, 0.0f};
-    c.target = {0.0f, 0.0f, 0.0f};
-    c.fov_y_deg = 25.0f;
-    c.width = c.height = size;
-    return c;
+    return ViewCamera::look_at({3.0f, 0.0f, 0.0f}, {0.0f, 0.0f, 0.0f}, 25.0f, size, size);
 }
 
 TEST(Tracer, MirrorSphereReflectsThePanoramaInClosedForm) {

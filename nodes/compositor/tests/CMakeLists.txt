@@ -1,0 +1,2 @@
+holo_add_gtest(compositor_kernels SOURCES display_kernels_test.cpp DEPS holo::compositor_kernels
+               LABEL unit TIMEOUT 30)

@@ -1,0 +1,143 @@
+#include "nodes/compositor/display_kernels.hpp"
+
+#include <gtest/gtest.h>
+
+#include <set>
+
+namespace holo::compositor {
+namespace {
+
+TEST(ToneMap, OperatorsAreMonotoneAndBounded) {
+    for (ToneOperator op : {ToneOperator::kAces, ToneOperator::kReinhard, ToneOperator::kClamp}) {
+        float prev = -1.0f;
+        for (float x = 0.0f; x < 20.0f; x += 0.05f) {
+            float y = tone_map(glm::vec3(x), 1.0f, op).g;
+            EXPECT_GE(y, prev);
+            EXPECT_LE(y, 1.0f);
+            prev = y;
+        }
+        EXPECT_NEAR(tone_map(glm::vec3(0.0f), 1.0f, op).r, 0.0f, 1e-6f);
+    }
+    EXPECT_NEAR(tone_map(glm::vec3(1.0f), 1.0f, ToneOperator::kReinhard).r, 0.5f, 1e-6f);
+    EXPECT_NEAR(tone_map(glm::vec3(0.5f), 2.0f, ToneOperator::kReinhard).r, 0.5f, 1e-6f);
+    EXPECT_NEAR(tone_map(glm::vec3(0.3f), 1.0f, ToneOperator::kClamp).r, 0.3f, 1e-6f);
+    // ACES fit at 0.18 (mid grey) is about 0.27 (Narkowicz 2015).
+    EXPECT_NEAR(tone_map(glm::vec3(0.18f), 1.0f, ToneOperator::kAces).r, 0.267f, 0.01f);
+    EXPECT_EQ(encode_srgb8(1.0f), 255);
+    EXPECT_EQ(encode_srgb8(0.0f), 0);
+    EXPECT_EQ(encode_srgb8(0.2158605f), 128);  // sRGB 128/255 is linear 0.21586
+}
+
+// Independent model of the glass: a visitor at side k looks at face k (apex down at the display
+// centre, 45 degrees); returns where the ray through view direction offsets (er right, eu up)
+// lands on the display plane z = 0, in world xy.
+glm::dvec2 landing(int side, double er, double eu) {
+    double a = side * 3.14159265358979 / 2;
+    glm::dvec3 s(std::cos(a), std::sin(a), 0), z(0, 0, 1);
+    glm::dvec3 r = glm::cross(-s, z);
+    glm::dvec3 eye = s * 3.0 + z * 0.15;
+    glm::dvec3 d = glm::normalize(-s + er * r + eu * z);
+    // Face plane: {p : dot(p, s) = p.z}, i.e. dot(p, n) = 0 with n = (s - z) / sqrt 2.
+    glm::dvec3 n = glm::normalize(s - z);
+    double t = -glm::dot(eye, n) / glm::dot(d, n);
+    glm::dvec3 p = eye + d * t;
+    glm::dvec3 refl = d - 2.0 * glm::dot(d, n) * n;
+    double t2 = -p.z / refl.z;
+    glm::dvec3 q = p + refl * t2;
+    return {q.x, q.y};
+}
+
+TEST(Layout, GlassTransformFollowsTheReflectedRays) {
+    for (int k = 0; k < 4; ++k) {
+        glm::dvec2 o = landing(k, 0, 0), right = landing(k, 0.01, 0) - o, up = landing(k, 0, 0.01) - o;
+        // Lands on side k's half of the display.
+        double a = k * 3.14159265358979 / 2;
+        EXPECT_GT(o.x * std::cos(a) + o.y * std::sin(a), 0.0) << k;
+        IMat2 m = glass_transform(k);
+        // World xy -> canvas (x, -y). View right is +x, view up is -y.
+        glm::dvec2 canvas_right(right.x, -right.y), canvas_up(up.x, -up.y);
+        glm::dvec2 mr(m[0]), mu(-glm::dvec2(m[1]));
+        EXPECT_GT(glm::dot(glm::normalize(canvas_right), mr), 0.999) << "side " << k;
+        EXPECT_GT(glm::dot(glm::normalize(canvas_up), mu), 0.999) << "side " << k;
+        EXPECT_EQ(m[0][0] * m[1][1] - m[1][0] * m[0][1], -1) << "a mirror, side " << k;
+    }
+}
+
+TEST(Layout, ViewTransformRotatesCounterClockwiseAndMirrors) {
+    IMat2 r90 = view_transform(90, false);
+    EXPECT_EQ(r90 * glm::ivec2(1, 0), glm::ivec2(0, -1));  // right -> up on the canvas
+    EXPECT_EQ(r90 * glm::ivec2(0, 1), glm::ivec2(1, 0));   // down -> right
+    EXPECT_EQ(view_transform(0, true) * glm::ivec2(1, 0), glm::ivec2(-1, 0));
+    EXPECT_EQ(view_transform(180, false) * glm::ivec2(1, 2), glm::ivec2(-1, -2));
+    EXPECT_EQ(view_transform(-90, false), view_transform(270, false));
+}
+
+TEST(Layout, CrossLayoutPlacesEveryViewOnItsSideWithoutOverlap) {
+    Layout l = cross_layout(64, 64);
+    ASSERT_EQ(l.width, 192);
+    std::set<std::pair<int, int>> used;
+    for (int k = 0; k < 4; ++k) {
+        glm::dvec2 sum(0.0);
+        for (int y = 0; y < 64; ++y)
+            for (int x = 0; x < 64; ++x) {
+                glm::ivec2 c = canvas_pixel(l, k, x, y);
+                ASSERT_GE(c.x, 0);
+                ASSERT_LT(c.x, l.width);
+                ASSERT_GE(c.y, 0);
+                ASSERT_LT(c.y, l.height);
+                EXPECT_TRUE(used.insert({c.x, c.y}).second) << "overlap at view " << k;
+                sum += glm::dvec2(c);
+            }
+        glm::dvec2 mean = sum / 4096.0 - glm::dvec2(95.5);
+        double a = k * 3.14159265358979 / 2;
+        EXPECT_NEAR(mean.x, 64 * std::cos(a), 1e-9) << k;
+        EXPECT_NEAR(mean.y, -64 * std::sin(a), 1e-9) << k;
+        // The top row of the view (the object's top) lies further out than the bottom row.
+        glm::dvec2 top(canvas_pixel(l, k, 32, 0)), bottom(canvas_pixel(l, k, 32, 63));
+        glm::dvec2 out(std::cos(a), -std::sin(a));
+        EXPECT_GT(glm::dot(top - bottom, out), 60.0) << k;
+    }
+}
+
+TEST(Layout, ComposeWritesTheToneMappedPixelWhereTheLayoutSays) {
+    Layout l = cross_layout(8, 8);
+    std::vector<glm::vec3> v[4];
+    const glm::vec3* ptrs[4];
+    for (int k = 0; k < 4; ++k) {
+        v[k].assign(64, glm::vec3(0.0f));
+        v[k][size_t(1 * 8 + 2)] = glm::vec3(1.0f, 0.5f, 0.25f * float(k));  // pixel (2, 1)
+        ptrs[k] = v[k].data();
+    }
+    std::vector<uint8_t> canvas(size_t(l.width) * l.height * 4, 7);
+    compose(l, ptrs, 1.0f, ToneOperator::kClamp, canvas.data(), size_t(l.width) * 4);
+    int lit = 0;
+    for (size_t i = 0; i < canvas.size(); i += 4) {
+        EXPECT_EQ(canvas[i + 3], 255);
+        if (canvas[i] > 0) ++lit;
+    }
+    EXPECT_EQ(lit, 4);
+    for (int k = 0; k < 4; ++k) {
+        glm::ivec2 c = canvas_pixel(l, k, 2, 1);
+        const uint8_t* p = &canvas[(size_t(c.y) * l.width + c.x) * 4];
+        EXPECT_EQ(p[0], 255);
+        EXPECT_EQ(p[1], encode_srgb8(0.5f));
+        EXPECT_EQ(p[2], encode_srgb8(0.25f * float(k)));
+    }
+}
+
+TEST(Layout, FourMonitorStripAppliesEachMonitorsTransform) {
+    std::array<IMat2, 4> t{view_transform(0, false), view_transform(0, true),
+                                view_transform(180, false), view_transform(90, true)};
+    Layout l = four_monitor_layout(16, 16, t);
+    EXPECT_EQ(l.width, 64);
+    EXPECT_EQ(l.height, 16);
+    EXPECT_EQ(canvas_pixel(l, 0, 0, 0), glm::ivec2(0, 0));
+    EXPECT_EQ(canvas_pixel(l, 1, 0, 0), glm::ivec2(16 + 15, 0));   // mirrored
+    EXPECT_EQ(canvas_pixel(l, 2, 0, 0), glm::ivec2(32 + 15, 15));  // upside down
+    // Mirror then 90 CCW: (x, y) -> (-x, y) -> (y, x): the view's top-left stays top-left.
+    EXPECT_EQ(canvas_pixel(l, 3, 0, 0), glm::ivec2(48, 0));
+    EXPECT_EQ(canvas_pixel(l, 3, 5, 0), glm::ivec2(48, 5));
+}
+
+}  // namespace
+}  // namespace holo::compositor
