@@ -192,6 +192,7 @@ private:
         } else {
             error(a.location(), fmt::format("argument '{}' has no default and was not given (pass {}:=VALUE{})",
                                             name, name, top ? " on the command line" : " in the include's args"));
+            scope.vars[name] = "missing_arg_" + name;  // a valid placeholder: no follow-on errors
         }
     }
 

@@ -28,6 +28,7 @@ struct Node {
     std::vector<std::unique_ptr<Node>> items;
     std::vector<std::pair<std::string, std::unique_ptr<Node>>> map;
     Location loc;
+    Location key_loc;      ///< where its key is, in a map (unknown-key errors point there)
     bool read = false;     ///< converted by a getter (the whole subtree counts as read)
     bool visited = false;  ///< entered by sub()/sub_list(); its children are checked one by one
     std::vector<std::string> queried;  ///< keys getters asked this map for (for "known keys")
@@ -42,6 +43,7 @@ struct Node {
         n->kind = kind;
         n->scalar = scalar;
         n->loc = loc;
+        n->key_loc = key_loc;
         for (const auto& i : items) n->items.push_back(i->clone());
         for (const auto& [k, v] : map) n->map.emplace_back(k, v->clone());
         return n;
@@ -83,6 +85,7 @@ std::unique_ptr<Node> convert(const YAML::Node& y, const std::string& file) {
                     child->loc = Location{file, km.line + 1, km.column + 1};
                 else if (child->kind != Node::kScalar)
                     child->loc = Location{file, km.line + 1, km.column + 1};
+                child->key_loc = Location{file, km.line + 1, km.column + 1};
                 n->map.emplace_back(kv.first.Scalar(), std::move(child));
             }
             break;
@@ -95,6 +98,7 @@ std::unique_ptr<Node> convert(const YAML::Node& y, const std::string& file) {
 
 void set_location(Node& n, const Location& loc) {
     n.loc = loc;
+    n.key_loc = loc;
     for (auto& i : n.items) set_location(*i, loc);
     for (auto& [k, v] : n.map) set_location(*v, loc);
 }
@@ -108,6 +112,7 @@ void merge_into(Node& dst, const Node& src) {
         dst.map.clear();
         for (const auto& [k, v] : src.map) dst.map.emplace_back(k, v->clone());
         dst.loc = src.loc;
+        if (!src.key_loc.file.empty()) dst.key_loc = src.key_loc;
         return;
     }
     for (const auto& [k, v] : src.map) {
@@ -197,9 +202,14 @@ void collect_unread(const Node& n, const std::string& path, std::vector<std::pai
                 continue;
             }
             std::string known;
-            for (const auto& q : n.queried) known += (known.empty() ? "" : ", ") + q;
-            out.emplace_back(v->loc, fmt::format("{}: {}: unknown key (nothing reads it){}",
-                                                 v->loc.str(), p,
+            std::vector<std::string> seen;
+            for (const auto& q : n.queried) {
+                if (std::find(seen.begin(), seen.end(), q) != seen.end()) continue;
+                seen.push_back(q);
+                known += (known.empty() ? "" : ", ") + q;
+            }
+            const Location& at = v->key_loc.file.empty() ? v->loc : v->key_loc;
+            out.emplace_back(at, fmt::format("{}: {}: unknown key (nothing reads it){}", at.str(), p,
                                                  known.empty() ? std::string(" here")
                                                                : fmt::format("; known keys here: {}", known)));
         }
@@ -294,6 +304,7 @@ Result<void> Params::set(std::string_view assignment, const Location& origin) {
         }
     }
     set_location(*v, origin);
+    v->key_loc = origin;
     Node* cur = node_;
     size_t start = 0;
     while (true) {

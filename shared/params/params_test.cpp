@@ -66,7 +66,7 @@ TEST(Params, NestedMapsReportDottedKeys) {
     EXPECT_EQ(absent.get("x", 9), 9);
     auto r = p.finish();
     ASSERT_FALSE(r.ok());
-    EXPECT_NE(r.error().message.find("cfg.yaml:3:11: filter.sigmaa: unknown key"), std::string::npos)
+    EXPECT_NE(r.error().message.find("cfg.yaml:3:3: filter.sigmaa: unknown key"), std::string::npos)
         << r.error().message;
 }
 
@@ -126,7 +126,7 @@ TEST(Params, ListOfMapsAndDumpRead) {
     EXPECT_EQ(items[1].get("a", 0), 2);
     auto r = p.finish();
     ASSERT_FALSE(r.ok());
-    EXPECT_NE(r.error().message.find("cfg.yaml:3:15: items[1].b: unknown key"), std::string::npos)
+    EXPECT_NE(r.error().message.find("cfg.yaml:3:12: items[1].b: unknown key"), std::string::npos)
         << r.error().message;
     EXPECT_NE(p.dump_read().find("items[0].a: 1  # cfg.yaml:2:9"), std::string::npos) << p.dump_read();
 }

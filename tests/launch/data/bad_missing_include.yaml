@@ -1,0 +1,2 @@
+launch:
+  - include: {file: no_such_launch.yaml}

@@ -1,0 +1,7 @@
+launch:
+  - topic: {name: t/pattern, type: holo/Blob, slot_size: 64KiB}
+  - node:
+      name: publisher
+      executable: demo_publisher
+      remap: ["out:=t/pattern"]
+      respwan: true

@@ -1,0 +1,2 @@
+payload_bytes: 4KiB
+rate_hzz: 10

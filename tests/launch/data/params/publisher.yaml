@@ -1,0 +1,3 @@
+# demo_publisher parameters for the launch tests
+payload_bytes: 4KiB
+frame_id: test
