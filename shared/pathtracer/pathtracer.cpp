@@ -144,9 +144,12 @@ ViewImage render_view(const scene::RayScene& rs, const msgs::CameraInfo& view, c
             for (int u = 0; u < w; ++u) {
                 if (!cov[u]) continue;
                 const uint64_t pix = splitmix(seed_key ^ (static_cast<uint64_t>(v) << 32 | static_cast<uint32_t>(u)));
-                glm::vec3 acc(0.0f);
+                // Added sample by sample (not per pass) so the sum's rounding does not depend on
+                // the pass size.
+                glm::vec3& acc = row[u];
                 for (int s = s0; s < s1; ++s) {
-                    Pcg32 rng(pix, static_cast<uint64_t>(s));
+                    // Hashed seed per sample: PCG streams that share a seed are correlated.
+                    Pcg32 rng(splitmix(pix + 0x9E3779B97F4A7C15ull * static_cast<uint64_t>(s + 1)), 0);
                     double jx = rng.uniform(), jy = rng.uniform();
                     glm::vec3 d = glm::normalize(rot * glm::vec3(scene::pinhole_ray(view, u + jx, v + jy)));
                     bool on_object = true;
@@ -154,7 +157,6 @@ ViewImage render_view(const scene::RayScene& rs, const msgs::CameraInfo& view, c
                     // A jittered sample that misses the object adds nothing: edge pixels average coverage.
                     if (on_object && std::isfinite(l.x + l.y + l.z)) acc += l;
                 }
-                row[u] += acc;
             }
             rays_per_row[v] += rays;
         });
