@@ -43,7 +43,7 @@ struct WriterState {
     uint64_t me = 0;
     int64_t cur = -1;          // acquired slot, -1 = none
     uint64_t cur_old_seq = 0;  // its seq before we marked it (restored if abandoned)
-    uint32_t next = 0;         // round-robin start of the slot search
+    int64_t last_commit_ns = 0;  // doubles as the clock of the periodic sweep (saves a clock read)
     int64_t next_sweep_ns = 0;
     uint64_t drops = 0;
     std::atomic<bool> stop{false};
@@ -112,17 +112,31 @@ int64_t pick_slot(WriterState& w) {
         }
     uint64_t latest = h->latest.load(std::memory_order_relaxed);
     int64_t latest_s = latest_seq(latest) != 0 ? latest_slot(latest) : -1;
-    for (uint32_t i = 0; i < n; ++i) {
-        uint32_t s = (w.next + i) % n;
-        if (s == latest_s || w.pinned[s]) continue;
+    // Prefer the free slot written most recently: with no reader holding anything the writer
+    // alternates between two slots, whose pages stay in cache (a 6 MiB frame ring of 4 slots
+    // would otherwise stream 24 MiB through the cache). Empty and abandoned slots count as old.
+    for (uint32_t tries = 0; tries < n; ++tries) {
+        int64_t best = -1;
+        uint64_t best_seq = 0;
+        for (uint32_t s = 0; s < n; ++s) {
+            if (s == latest_s || w.pinned[s]) continue;
+            uint64_t q = seg.meta[s].seq.load(std::memory_order_relaxed);
+            if (q == kWriting) q = 0;
+            if (best < 0 || q > best_seq) {
+                best = s;
+                best_seq = q;
+            }
+        }
+        if (best < 0) return -1;
+        const uint32_t s = static_cast<uint32_t>(best);
         uint64_t old = seg.meta[s].seq.load(std::memory_order_relaxed);
         seg.meta[s].seq.store(kWriting, std::memory_order_seq_cst);  // W1
         if (slot_pinned(h, s)) {                                     // W2
             seg.meta[s].seq.store(old, std::memory_order_release);
+            w.pinned[s] = 1;
             continue;
         }
         w.cur_old_seq = old == kWriting ? 0 : old;
-        w.next = (s + 1) % n;
         return s;
     }
     return -1;
@@ -225,8 +239,7 @@ Result<Writer> Writer::open(std::string_view prefix, std::string_view topic, con
     st->options = options;
     st->me = me;
     st->pinned.assign(st->seg.count(), 0);
-    uint64_t latest = h->latest.load();
-    if (latest_seq(latest) != 0) st->next = (latest_slot(latest) + 1) % st->seg.count();
+    st->last_commit_ns = shm::now_ns();
     return Writer(std::move(st));
 }
 
@@ -247,10 +260,9 @@ std::span<std::byte> Writer::acquire(std::chrono::nanoseconds lockstep_timeout) 
         return std::span<std::byte>{};
     };
     if (w.stop.load(std::memory_order_relaxed)) return drop();
-    int64_t now = shm::now_ns();
-    if (now >= w.next_sweep_ns) {
+    if (w.last_commit_ns >= w.next_sweep_ns) {
         sweep_dead_readers(h);
-        w.next_sweep_ns = now + kSweepPeriodNs;
+        w.next_sweep_ns = w.last_commit_ns + kSweepPeriodNs;
     }
     if (!wait_lockstep(w, lockstep_timeout)) return drop();
     int64_t s = pick_slot(w);
@@ -272,6 +284,7 @@ uint64_t Writer::commit(size_t bytes) {
     const uint32_t s = static_cast<uint32_t>(w.cur);
     const uint64_t seq = h->published.load(std::memory_order_relaxed) + 1;
     const int64_t t = shm::now_ns();
+    w.last_commit_ns = t;
     SlotMeta& m = w.seg.meta[s];
     m.size.store(bytes, std::memory_order_relaxed);
     m.publish_ns.store(t, std::memory_order_relaxed);

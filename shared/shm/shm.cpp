@@ -57,13 +57,16 @@ Result<Mapping> Mapping::create(const std::string& name, size_t bytes, bool* exi
         if (e == EEXIST && existed) *existed = true;
         return make_error("shm segment {}: create failed: {}", name, errno_text(e));
     }
-    if (::ftruncate(fd, static_cast<off_t>(bytes)) != 0) {
-        int e = errno;
+    // fallocate, not just ftruncate: tmpfs pages are reserved now, so a full /dev/shm fails here
+    // with ENOSPC instead of killing a node with SIGBUS in the middle of a frame later.
+    int fe = ::posix_fallocate(fd, 0, static_cast<off_t>(bytes));
+    if (fe != 0) {
         ::close(fd);
         ::shm_unlink(name.c_str());
-        return make_error("shm segment {}: cannot size to {} bytes: {}", name, bytes, errno_text(e));
+        return make_error("shm segment {}: cannot reserve {} bytes: {}", name, bytes,
+                          errno_text(fe));
     }
-    void* p = ::mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_SHARED, fd, 0);
+    void* p = ::mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_SHARED | MAP_POPULATE, fd, 0);
     int e = errno;
     ::close(fd);
     if (p == MAP_FAILED) {
@@ -94,7 +97,9 @@ Result<Mapping> Mapping::open(const std::string& name, bool writable) {
         return make_error("shm segment {}: is empty (being created, or left by a crash)", name);
     }
     size_t bytes = static_cast<size_t>(st.st_size);
-    void* p = ::mmap(nullptr, bytes, writable ? PROT_READ | PROT_WRITE : PROT_READ, MAP_SHARED, fd, 0);
+    // MAP_POPULATE: map every page now, so the first frames do not pay a page fault per 4 KiB.
+    void* p = ::mmap(nullptr, bytes, writable ? PROT_READ | PROT_WRITE : PROT_READ,
+                     MAP_SHARED | MAP_POPULATE, fd, 0);
     int e = errno;
     ::close(fd);
     if (p == MAP_FAILED)

@@ -23,7 +23,8 @@ inline constexpr std::string_view kShmDir = "/dev/shm";
 /// Thread-safety: the object is a handle; what is stored in the mapping is the caller's business.
 class Mapping {
 public:
-    /// Creates a new object of `bytes` (zero-filled) with O_EXCL. When it exists already, fails
+    /// Creates a new object of `bytes` (zero-filled, pages reserved with fallocate so a full
+    /// /dev/shm fails here, not later with SIGBUS) with O_EXCL. When it exists already, fails
     /// and sets *existed = true (if given) so the caller can inspect and reclaim it.
     static Result<Mapping> create(const std::string& name, size_t bytes, bool* existed = nullptr);
     /// Maps an existing object whole (its size is taken from fstat).

@@ -1,0 +1,292 @@
+// bench_ring: hand-off latency and throughput of the shm ring between two PROCESSES, for the
+// zero-copy and the copy path, with plain memcpy of the same size measured in the same run.
+//
+//   bench_ring [--sizes 1024,1048576,6291456] [--quick]
+//
+// Latency: the writer (parent) fills a frame, commits, then sleeps so the reader (a fork()ed
+// child) is asleep in its futex when the next frame comes. Latency = reader's clock right after
+// wait() (zero-copy) or wait_copy() (copy, so the copy-out is included) returns, minus the
+// commit time stamped in the slot; both CLOCK_MONOTONIC on one machine. The reader then touches
+// every byte (a 64-bit sum) so the payload is really read.
+// Throughput: lockstep, so every frame crosses: the writer writes the whole payload (memcpy from a
+// private buffer into the slot, or publish() for the copy path), the reader reads all of it in
+// place (zero-copy) or copies it out and reads the copy. frames/s and payload GB/s end to end.
+// memcpy: one process copying between two private buffers of the frame size.
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "msgs/test_pattern.hpp"
+#include "shared/ring/ring.hpp"
+#include "shared/shm/shm.hpp"
+
+namespace {
+
+using namespace holo;
+using namespace std::chrono_literals;
+
+volatile uint64_t g_sink;
+
+uint64_t touch(const std::byte* p, size_t n) {
+    uint64_t s = 0;
+    size_t i = 0;
+    for (; i + 8 <= n; i += 8) {
+        uint64_t w;
+        std::memcpy(&w, p + i, 8);
+        s += w;
+    }
+    for (; i < n; ++i) s += static_cast<uint8_t>(p[i]);
+    return s;
+}
+
+bool write_all(int fd, const void* p, size_t n) {
+    const char* c = static_cast<const char*>(p);
+    while (n > 0) {
+        ssize_t k = ::write(fd, c, n);
+        if (k <= 0) return false;
+        c += k;
+        n -= static_cast<size_t>(k);
+    }
+    return true;
+}
+bool read_all(int fd, void* p, size_t n) {
+    char* c = static_cast<char*>(p);
+    while (n > 0) {
+        ssize_t k = ::read(fd, c, n);
+        if (k <= 0) return false;
+        c += k;
+        n -= static_cast<size_t>(k);
+    }
+    return true;
+}
+
+struct Case {
+    size_t size;
+    bool copy;
+};
+
+enum class Phase { kLatency, kThroughput };
+
+// The reader process: receives `frames` frames, reports per-frame latencies (ns) on `fd`.
+[[noreturn]] void reader_main(const std::string& prefix, const std::string& topic, Case c,
+                              Phase phase, uint64_t frames, int ready_fd, int out_fd) {
+    auto r = ring::Reader::open(prefix, topic, ring::type_id<msgs::Blob>(),
+                                phase == Phase::kThroughput ? ring::Mode::kLockstep
+                                                            : ring::Mode::kLive);
+    if (!r) {
+        std::fprintf(stderr, "reader: %s\n", r.error().message.c_str());
+        ::_exit(2);
+    }
+    char one = 1;
+    write_all(ready_fd, &one, 1);
+    std::vector<int64_t> lat;
+    lat.reserve(frames);
+    std::vector<std::byte> buf(c.size);
+    uint64_t sum = 0;
+    for (uint64_t i = 0; i < frames; ++i) {
+        if (c.copy) {
+            auto info = r->wait_copy(buf, 5s);
+            int64_t t = shm::now_ns();
+            if (!info) break;
+            lat.push_back(t - info->publish_ns);
+            sum += touch(buf.data(), info->size);
+            if (info->seq >= frames) break;
+        } else {
+            auto s = r->wait(5s);
+            int64_t t = shm::now_ns();
+            if (!s) break;
+            lat.push_back(t - s->publish_ns());
+            sum += touch(s->data().data(), s->size());
+            if (s->seq() >= frames) break;
+        }
+    }
+    g_sink = sum;
+    uint64_t n = lat.size();
+    write_all(out_fd, &n, sizeof(n));
+    write_all(out_fd, lat.data(), n * sizeof(int64_t));
+    ::_exit(0);
+}
+
+struct Run {
+    std::vector<int64_t> lat;
+    double seconds = 0;
+    uint64_t frames = 0;
+};
+
+Run run(const std::string& prefix, Case c, Phase phase, uint64_t frames,
+        std::chrono::microseconds pace) {
+    const std::string topic = "bench/frames";
+    ring::TopicSpec spec{topic, ring::type_id<msgs::Blob>(), c.size, 4};
+    auto cr = ring::create_segment(prefix, spec);
+    if (!cr) {
+        std::fprintf(stderr, "create: %s\n", cr.error().message.c_str());
+        std::exit(1);
+    }
+    int ready[2], out[2];
+    if (::pipe(ready) != 0 || ::pipe(out) != 0) std::exit(1);
+    pid_t child = ::fork();
+    if (child == 0) {
+        ::close(ready[0]);
+        ::close(out[0]);
+        reader_main(prefix, topic, c, phase, frames, ready[1], out[1]);
+    }
+    ::close(ready[1]);
+    ::close(out[1]);
+    char one;
+    read_all(ready[0], &one, 1);
+    auto w = ring::Writer::open(prefix, topic, ring::type_id<msgs::Blob>());
+    if (!w) {
+        std::fprintf(stderr, "writer: %s\n", w.error().message.c_str());
+        std::exit(1);
+    }
+    std::vector<std::byte> src(c.size);
+    for (size_t i = 0; i < c.size; ++i) src[i] = static_cast<std::byte>(i * 31 + 7);
+    std::this_thread::sleep_for(20ms);  // let the reader reach its first wait
+    auto t0 = std::chrono::steady_clock::now();
+    for (uint64_t i = 0; i < frames; ++i) {
+        src[0] = static_cast<std::byte>(i);
+        if (c.copy) {
+            while (!w->publish(src.data(), c.size)) {
+            }
+        } else {
+            std::span<std::byte> slot;
+            while ((slot = w->acquire()).empty()) {
+            }
+            std::memcpy(slot.data(), src.data(), c.size);
+            w->commit(c.size);
+        }
+        if (pace.count() > 0) std::this_thread::sleep_for(pace);
+    }
+    Run res;
+    uint64_t n = 0;
+    read_all(out[0], &n, sizeof(n));
+    res.lat.resize(n);
+    read_all(out[0], res.lat.data(), n * sizeof(int64_t));
+    res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    res.frames = n;
+    int st = 0;
+    ::waitpid(child, &st, 0);
+    ::close(ready[0]);
+    ::close(out[0]);
+    (void)ring::remove_segment(prefix, topic);
+    return res;
+}
+
+double memcpy_gbps(size_t size, double seconds_budget) {
+    std::vector<std::byte> a(size), b(size);
+    for (size_t i = 0; i < size; ++i) a[i] = static_cast<std::byte>(i);
+    std::memcpy(b.data(), a.data(), size);
+    uint64_t iters = 0;
+    auto t0 = std::chrono::steady_clock::now();
+    double el = 0;
+    do {
+        for (int k = 0; k < 16; ++k) {
+            a[0] = static_cast<std::byte>(iters + k);
+            std::memcpy(b.data(), a.data(), size);
+            g_sink = g_sink + static_cast<uint64_t>(b[size / 2]);
+        }
+        iters += 16;
+        el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    } while (el < seconds_budget);
+    return iters * double(size) / el / 1e9;
+}
+
+// The copy path's own cost, writer side: publish() of `size` bytes, no reader (ns per frame).
+double publish_gbps(const std::string& prefix, size_t size, double seconds_budget) {
+    ring::TopicSpec spec{"bench/publish", ring::type_id<msgs::Blob>(), size, 4};
+    if (!ring::create_segment(prefix, spec)) std::exit(1);
+    auto w = ring::Writer::open(prefix, "bench/publish", ring::type_id<msgs::Blob>());
+    std::vector<std::byte> src(size, std::byte{1});
+    for (int k = 0; k < 8; ++k) w->publish(src.data(), size);  // fault the slots in
+    uint64_t iters = 0;
+    auto t0 = std::chrono::steady_clock::now();
+    double el = 0;
+    do {
+        for (int k = 0; k < 16; ++k) {
+            src[0] = static_cast<std::byte>(iters + k);
+            w->publish(src.data(), size);
+        }
+        iters += 16;
+        el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    } while (el < seconds_budget);
+    (void)ring::remove_segment(prefix, "bench/publish");
+    return iters * double(size) / el / 1e9;
+}
+
+double pct(std::vector<int64_t> v, double p) {
+    if (v.empty()) return 0;
+    std::sort(v.begin(), v.end());
+    size_t i = std::min(v.size() - 1, static_cast<size_t>(p * (v.size() - 1) + 0.5));
+    return v[i] / 1000.0;
+}
+
+std::string human(size_t n) {
+    if (n >= 1048576 && n % 1048576 == 0) return std::to_string(n / 1048576) + " MiB";
+    if (n >= 1024 && n % 1024 == 0) return std::to_string(n / 1024) + " KiB";
+    return std::to_string(n) + " B";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    std::vector<size_t> sizes{1024, 1048576, 6291456};
+    bool quick = false;
+    for (int i = 1; i < argc; ++i) {
+        std::string a = argv[i];
+        if (a == "--quick") quick = true;
+        if (a == "--sizes" && i + 1 < argc) {
+            sizes.clear();
+            std::string s = argv[++i];
+            for (size_t at = 0; at < s.size();) {
+                size_t c = s.find(',', at);
+                sizes.push_back(std::strtoull(s.substr(at, c - at).c_str(), nullptr, 10));
+                at = c == std::string::npos ? s.size() : c + 1;
+            }
+        }
+    }
+    const std::string prefix = "bench" + std::to_string(::getpid());
+    double load[3] = {0, 0, 0};
+    if (FILE* f = std::fopen("/proc/loadavg", "r")) {
+        if (std::fscanf(f, "%lf %lf %lf", &load[0], &load[1], &load[2]) != 3) load[0] = -1;
+        std::fclose(f);
+    }
+    std::printf("bench_ring: reader in a separate process (fork), %u cores, loadavg %.2f %.2f %.2f\n",
+                std::thread::hardware_concurrency(), load[0], load[1], load[2]);
+    std::printf("| size | path | latency p50 us | p99 us | max us | frames | lockstep frames/s | "
+                "GB/s | memcpy GB/s |\n|---|---|---|---|---|---|---|---|---|\n");
+    std::vector<std::string> copy_rows;
+    for (size_t size : sizes) {
+        const double mc = memcpy_gbps(size, quick ? 0.1 : 0.3);
+        const uint64_t lat_frames = quick ? 200 : size <= 4096 ? 5000 : size <= 2097152 ? 1000 : 300;
+        const auto pace = size <= 4096 ? 300us : size <= 2097152 ? 1500us : 8000us;
+        const uint64_t tp_frames = quick ? 200 : size <= 4096 ? 200000 : size <= 2097152 ? 2000 : 400;
+        for (bool copy : {false, true}) {
+            Case c{size, copy};
+            Run lat = run(prefix, c, Phase::kLatency, lat_frames, pace);
+            Run tp = run(prefix, c, Phase::kThroughput, tp_frames, 0us);
+            double fps = tp.frames / tp.seconds;
+            std::printf("| %s | %s | %.1f | %.1f | %.1f | %zu | %.0f | %.2f | %.2f |\n",
+                        human(size).c_str(), copy ? "copy" : "zero-copy", pct(lat.lat, 0.5),
+                        pct(lat.lat, 0.99), pct(lat.lat, 1.0), lat.lat.size(), fps,
+                        fps * size / 1e9, mc);
+            std::fflush(stdout);
+        }
+        double pub = publish_gbps(prefix, size, quick ? 0.1 : 0.3);
+        copy_rows.push_back(fmt::format("| {} | {:.2f} | {:.2f} | {:.2f} |", human(size), pub, mc,
+                                        mc / pub));
+    }
+    std::printf("\nCopy path, writer side alone: publish() vs memcpy of the same size\n");
+    std::printf("| size | publish() GB/s | memcpy GB/s | publish time / memcpy time |\n"
+                "|---|---|---|---|\n");
+    for (auto& r : copy_rows) std::printf("%s\n", r.c_str());
+    return 0;
+}
