@@ -232,7 +232,7 @@ void PullPushFilter::build_layer1(const cv::Mat& color, const cv::Mat& depth, co
                 oc[u] = pdf_alpha_.cdf(alpha);
                 if (d_pre <= 0.0f) continue;
                 if (d > 0.0f) {
-                    const float p = pdf_depth_.cdf(std::fabs(d - d_pre));
+                    const float p = std::min(pdf_depth_.cdf(std::fabs(d - d_pre)), params_.max_precursor_weight);
                     od[u] = (1.0f - p) * d + p * d_pre;
                 } else {
                     // A missing depth is treated as an infinitely large |d|: P_|d| = 1 and the

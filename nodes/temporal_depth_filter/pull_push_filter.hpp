@@ -54,7 +54,8 @@ struct PullPushParams {
     float max_depth_m = 20.0f;            ///< farther depth is invalid
     float confidence_tolerance = 0.02f;   ///< pairs within this of the block's minimum confidence are averaged (R6)
     bool recursive = true;                ///< d_pre comes from the filtered frame i-1, not the raw one (R2)
-    PushMode push_mode = PushMode::kFill;
+    float max_precursor_weight = 1.0f;    ///< cap on P_|d| in line 17 (1 = the paper; < 1 lets depth motion through, R8)
+    PushMode push_mode = PushMode::kBlend;
 };
 
 /// Eq. 1: Euclidean RGB distance of a pixel and its precursor, 8-bit channels (0 .. 441.67).

@@ -39,7 +39,8 @@ Result<TemporalDepthFilterNode::Config> TemporalDepthFilterNode::Config::parse(P
     pp.depth_diff_max_m = p.get("depth_diff_max_m", pp.depth_diff_max_m, Range<float>{0.001f, 20.0f});
     pp.confidence_tolerance = p.get("confidence_tolerance", pp.confidence_tolerance, Range<float>{0.0f, 1.0f});
     pp.recursive = p.get("recursive", pp.recursive);
-    const std::string push = p.get_choice("push_mode", "fill", {"fill", "blend"});
+    pp.max_precursor_weight = p.get("max_precursor_weight", pp.max_precursor_weight, Range<float>{0.0f, 1.0f});
+    const std::string push = p.get_choice("push_mode", "blend", {"fill", "blend"});
     pp.push_mode = push == "blend" ? tdf::PushMode::kBlend : tdf::PushMode::kFill;
     pp.min_depth_m = p.get("min_depth_m", pp.min_depth_m, Range<float>{0.0f, 100.0f});
     pp.max_depth_m = p.get("max_depth_m", pp.max_depth_m, Range<float>{0.0f, 100.0f});

@@ -1,0 +1,210 @@
+// bench_foreground_eval: the Table 2 reproduction (paper Section 4.1.3). Runs synthetic
+// sequences with known ground truth through background_subtractor's kernel and then through
+// temporal_depth_filter's kernel with every method, and prints per method:
+//   MSE'   Eq. 2: mean over adjacent frame pairs of the mean squared depth difference (cm^2) over
+//          the pixels that have a filtered depth in both frames
+//   RMSE   against the ground-truth depth (cm) over the pixels with a filtered depth that are
+//          truly the figure, and the share of them within 1 / 2 / 5 cm
+//   fill   share of the figure's true pixels that have a filtered depth
+// The first --skip live frames are not scored (the pull-push filter spends C = 30 gathering its
+// distributions, TAA and the realsense filter fill their history).
+//
+//   bench_foreground_eval [--width 640] [--height 360] [--frames 150] [--skip 40] [--threads 2]
+//                         [--sequences still,moving] [--seed 1]
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+#include <opencv2/core/utility.hpp>
+
+#include "nodes/background_subtractor/mask_kernel.hpp"
+#include "nodes/temporal_depth_filter/depth_filter.hpp"
+#include "tests/foreground/synthetic_sequence.hpp"
+
+namespace {
+
+using holo::tdf::Method;
+
+struct Scores {
+    double mse_sum = 0;  // sum over pairs of the pair's mean squared difference (cm^2)
+    int pairs = 0;
+    double sq_err = 0;
+    uint64_t scored = 0, within1 = 0, within2 = 0, within5 = 0;
+    uint64_t filled = 0, truth = 0;
+    double mse() const { return pairs ? mse_sum / pairs : 0.0; }
+    double rmse() const { return scored ? std::sqrt(sq_err / double(scored)) : 0.0; }
+    double share(uint64_t n) const { return scored ? double(n) / double(scored) : 0.0; }
+    double fill() const { return truth ? double(filled) / double(truth) : 0.0; }
+};
+
+// Mean squared difference (cm^2) between two depth maps over the pixels valid in both.
+bool pair_mse(const cv::Mat& a, const cv::Mat& b, double* mse) {
+    double sum = 0;
+    uint64_t n = 0;
+    for (int v = 0; v < a.rows; ++v) {
+        const float* pa = a.ptr<float>(v);
+        const float* pb = b.ptr<float>(v);
+        for (int u = 0; u < a.cols; ++u) {
+            if (pa[u] > 0.0f && pb[u] > 0.0f) {
+                const double d = (double(pa[u]) - double(pb[u])) * 100.0;
+                sum += d * d;
+                ++n;
+            }
+        }
+    }
+    if (n == 0) return false;
+    *mse = sum / double(n);
+    return true;
+}
+
+void score_frame(const cv::Mat& out, const cv::Mat& prev_out, const holo::fgeval::Frame& f,
+                 Scores& s) {
+    double m;
+    if (!prev_out.empty() && pair_mse(out, prev_out, &m)) {
+        s.mse_sum += m;
+        ++s.pairs;
+    }
+    for (int v = 0; v < out.rows; ++v) {
+        const float* o = out.ptr<float>(v);
+        const float* g = f.gt_depth.ptr<float>(v);
+        const uint8_t* gm = f.gt_mask.ptr<uint8_t>(v);
+        for (int u = 0; u < out.cols; ++u) {
+            if (gm[u] == 0) continue;
+            ++s.truth;
+            if (o[u] <= 0.0f) continue;
+            ++s.filled;
+            const double e = std::fabs(double(o[u]) - double(g[u])) * 100.0;
+            s.sq_err += e * e;
+            ++s.scored;
+            s.within1 += e <= 1.0;
+            s.within2 += e <= 2.0;
+            s.within5 += e <= 5.0;
+        }
+    }
+}
+
+std::vector<std::string> split(const std::string& s) {
+    std::vector<std::string> out;
+    size_t at = 0;
+    while (at <= s.size()) {
+        size_t c = s.find(',', at);
+        if (c == std::string::npos) c = s.size();
+        if (c > at) out.push_back(s.substr(at, c - at));
+        at = c + 1;
+    }
+    return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    holo::fgeval::SequenceParams base;
+    int skip = 40, threads = 2;
+    bool only_ours = false;
+    holo::tdf::DepthFilterParams tuned;  // pull-push settings under study (defaults = the node's)
+    std::string sequences = "still,moving";
+    for (int i = 1; i < argc; ++i) {
+        auto next = [&](const char* name) -> const char* {
+            if (i + 1 >= argc) {
+                std::fprintf(stderr, "%s needs a value\n", name);
+                std::exit(2);
+            }
+            return argv[++i];
+        };
+        if (!std::strcmp(argv[i], "--width")) base.width = std::atoi(next("--width"));
+        else if (!std::strcmp(argv[i], "--height")) base.height = std::atoi(next("--height"));
+        else if (!std::strcmp(argv[i], "--frames")) base.frames = std::atoi(next("--frames"));
+        else if (!std::strcmp(argv[i], "--skip")) skip = std::atoi(next("--skip"));
+        else if (!std::strcmp(argv[i], "--threads")) threads = std::atoi(next("--threads"));
+        else if (!std::strcmp(argv[i], "--seed")) base.seed = std::strtoull(next("--seed"), nullptr, 10);
+        else if (!std::strcmp(argv[i], "--sequences")) sequences = next("--sequences");
+        else if (!std::strcmp(argv[i], "--recursive")) tuned.pull_push.recursive = std::atoi(next("--recursive")) != 0;
+        else if (!std::strcmp(argv[i], "--push")) tuned.pull_push.push_mode = std::strcmp(next("--push"), "blend") ? holo::tdf::PushMode::kFill : holo::tdf::PushMode::kBlend;
+        else if (!std::strcmp(argv[i], "--tolerance")) tuned.pull_push.confidence_tolerance = float(std::atof(next("--tolerance")));
+        else if (!std::strcmp(argv[i], "--levels")) tuned.pull_push.levels = std::atoi(next("--levels"));
+        else if (!std::strcmp(argv[i], "--max-weight")) tuned.pull_push.max_precursor_weight = float(std::atof(next("--max-weight")));
+        else if (!std::strcmp(argv[i], "--only-ours")) only_ours = std::atoi(next("--only-ours")) != 0;
+        else if (!std::strcmp(argv[i], "--warmup")) tuned.pull_push.warmup_frames = std::atoi(next("--warmup"));
+        else {
+            std::fprintf(stderr,
+                         "usage: %s [--width W] [--height H] [--frames N] [--skip N] [--threads N] "
+                         "[--sequences still,moving] [--seed S]\n",
+                         argv[0]);
+            return 2;
+        }
+    }
+    cv::setNumThreads(threads);
+    const std::vector<Method> methods = {Method::kPullPush, Method::kNone, Method::kMedian,
+                                         Method::kTaa, Method::kRealsenseTemporal};
+    const char* paper_name[] = {"FPCG_ours", "FPC_ori", "FPCG_mf", "FPCG_taa", "-"};
+    std::printf("synthetic sequences %dx%d, %d live frames each (first %d not scored), seed %llu\n\n",
+                base.width, base.height, base.frames, skip, (unsigned long long)base.seed);
+    for (const std::string& name : split(sequences)) {
+        holo::fgeval::SequenceParams p = base;
+        if (name == "still") p.motion = holo::fgeval::Motion::kStill;
+        else if (name == "moving") p.motion = holo::fgeval::Motion::kMoving;
+        else {
+            std::fprintf(stderr, "unknown sequence '%s' (still, moving)\n", name.c_str());
+            return 2;
+        }
+        holo::fgeval::SyntheticSequence seq(p);
+        holo::bgs::BackgroundSubtractor subtractor;
+        std::vector<holo::tdf::DepthFilter> filters;
+        for (Method m : methods) {
+            holo::tdf::DepthFilterParams fp = tuned;
+            fp.method = m;
+            filters.emplace_back(fp);
+        }
+        std::vector<Scores> scores(methods.size());
+        std::vector<cv::Mat> prev(methods.size());
+        Scores gt_scores;
+        cv::Mat prev_gt;
+        double iou_sum = 0;
+        int iou_n = 0;
+        cv::Mat mask;
+        for (int k = 0; k < seq.frame_count(); ++k) {
+            holo::fgeval::Frame f = seq.frame(k);
+            subtractor.process(f.color, f.depth, f.seq, f.background ? 1u : 0u, mask);
+            const bool scored = !f.background && k - p.background_frames >= skip;
+            if (scored) {
+                const double inter = cv::countNonZero(mask & f.gt_mask);
+                const double uni = cv::countNonZero(mask | f.gt_mask);
+                iou_sum += uni > 0 ? inter / uni : 1.0;
+                ++iou_n;
+                cv::Mat gt_fg = cv::Mat::zeros(f.gt_depth.size(), CV_32F);
+                f.gt_depth.copyTo(gt_fg, f.gt_mask);
+                score_frame(gt_fg, prev_gt, f, gt_scores);
+                prev_gt = gt_fg;
+            }
+            for (size_t i = 0; i < (only_ours ? 1 : methods.size()); ++i) {
+                auto out = filters[i].process(f.color, f.depth, mask, f.seq, 0);
+                if (scored) {
+                    score_frame(out.depth, prev[i], f, scores[i]);
+                    prev[i] = out.depth;
+                }
+            }
+        }
+        std::printf("### sequence `%s` (figure %s; mask IoU vs truth %.3f)\n\n", name.c_str(),
+                    p.motion == holo::fgeval::Motion::kStill ? "holds still" : "moves ~0.4 m/s",
+                    iou_n ? iou_sum / iou_n : 0.0);
+        std::printf("| method | paper | MSE' (cm^2) | MSE' / ours | RMSE (cm) | <=1 cm | <=2 cm | <=5 cm | fill |\n");
+        std::printf("|---|---|---:|---:|---:|---:|---:|---:|---:|\n");
+        const double ours = scores[0].mse();
+        for (size_t i = 0; i < methods.size(); ++i) {
+            const Scores& s = scores[i];
+            std::printf("| %s | %s | %.3f | %.1fx | %.2f | %.1f%% | %.1f%% | %.1f%% | %.1f%% |\n",
+                        std::string(holo::tdf::method_name(methods[i])).c_str(), paper_name[i],
+                        s.mse(), ours > 0 ? s.mse() / ours : 0.0, s.rmse(), 100 * s.share(s.within1),
+                        100 * s.share(s.within2), 100 * s.share(s.within5), 100 * s.fill());
+        }
+        std::printf("| ground truth | - | %.3f | - | 0 | 100%% | 100%% | 100%% | 100%% |\n\n",
+                    gt_scores.mse());
+    }
+    return 0;
+}
