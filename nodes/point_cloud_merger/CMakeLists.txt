@@ -1,0 +1,17 @@
+# The expansion reads rho_g with the tracer's Kawase arithmetic (holo_rt_kawase), so the band it
+# adds is exactly the band the tracer blends over. Named without holo:: because that unit is
+# configured after this one.
+holo_add_library(merger_kernel SOURCES cloud_merge.cpp DEPS holo::msgs holo_rt_kawase holo_pcl)
+# holo_pcl carries FLANN's pkg-config link flags, which name -lhdf5 and -lmpi (Debian's flann.pc
+# requires hdf5, the OpenMPI flavour). Their directories are not on the default search path.
+find_path(HOLO_HDF5_LIBDIR NAMES libhdf5.so
+          PATHS /usr/lib/x86_64-linux-gnu/hdf5/openmpi/lib /usr/lib/x86_64-linux-gnu/hdf5/openmpi
+                /usr/lib/x86_64-linux-gnu/hdf5/serial/lib /usr/lib/x86_64-linux-gnu/hdf5/serial
+          NO_DEFAULT_PATH)
+find_path(HOLO_MPI_LIBDIR NAMES libmpi.so PATHS /usr/lib/x86_64-linux-gnu/openmpi/lib NO_DEFAULT_PATH)
+foreach(dir ${HOLO_HDF5_LIBDIR} ${HOLO_MPI_LIBDIR})
+  if(dir)
+    target_link_directories(holo_merger_kernel PUBLIC ${dir})
+  endif()
+endforeach()
+add_subdirectory(tests)

@@ -1,0 +1,67 @@
+#pragma once
+// The merger's kernel: lifts each camera's filtered foreground to the MR world frame, thins and
+// cleans it with PCL, and expands omega_i as paper Section 3.3 does: pixels whose weight in the top
+// layer of the blurred mask pyramid rho_g lies strictly between 0 and 1 are added at depth d_bor,
+// the mean depth of the mask's edge pixels. Pure: no rings, no logging, no YAML. PCL stays inside
+// cloud_merge.cpp.
+
+#include <cstdint>
+#include <span>
+#include <string_view>
+#include <vector>
+
+#include "msgs/camera.hpp"
+#include "msgs/point_cloud.hpp"
+
+namespace holo::merger {
+
+/// One camera's foreground frame as the kernel reads it (rows `*_step` bytes apart).
+struct CameraFrame {
+    msgs::CameraInfo info{};
+    uint8_t camera_index = 0;
+    int width = 0, height = 0;
+    const uint8_t* color = nullptr;  ///< rgb8
+    size_t color_step = 0;
+    const float* depth = nullptr;    ///< metres, 0 = invalid
+    size_t depth_step = 0;
+    const uint8_t* mask = nullptr;   ///< 0 background, > 0 foreground
+    size_t mask_step = 0;
+};
+
+enum class OutlierFilter { kNone, kStatistical, kRadius };
+
+struct MergeOptions {
+    float voxel_leaf_m = 0.01f;          ///< pcl::VoxelGrid leaf; 0 = no thinning
+    OutlierFilter outlier = OutlierFilter::kStatistical;
+    int sor_mean_k = 8;                  ///< StatisticalOutlierRemoval: neighbours
+    float sor_stddev_mul = 1.5f;         ///< StatisticalOutlierRemoval: threshold in std devs
+    float ror_radius_m = 0.03f;          ///< RadiusOutlierRemoval: radius
+    int ror_min_neighbors = 3;           ///< RadiusOutlierRemoval: neighbours within it
+    uint32_t max_points = 80000;         ///< point budget of the published cloud
+    int pixel_stride = 1;                ///< lift every n-th pixel in u and v
+    bool expand = true;                  ///< the d_bor expansion of Section 3.3
+    int expand_levels = 6;               ///< layers of rho_g (must equal the tracer's `levels`)
+    int expand_stride = 2;               ///< expansion samples every n-th pixel
+    float radius_scale = 0.71f;          ///< disc radius = scale * pixel footprint (0.71: covers the pixel square)
+};
+
+struct MergeStats {
+    uint32_t lifted = 0;        ///< measured foreground points before filtering
+    uint32_t after_voxel = 0;
+    uint32_t after_outlier = 0;
+    uint32_t expanded = 0;      ///< points added by the expansion
+    uint32_t budget_dropped = 0;
+    uint32_t output = 0;
+    float d_bor_m[4] = {0, 0, 0, 0};  ///< per camera (0 = no edge pixels)
+    double lift_ms = 0, voxel_ms = 0, outlier_ms = 0, expand_ms = 0;
+};
+
+/// Mean depth of the mask's edge pixels (foreground with a 4-neighbour outside the mask) that
+/// have valid depth; 0 when there are none.
+float border_depth(const CameraFrame& f);
+
+/// Merges the cameras into `out` (world frame). Points keep their source camera and pixel.
+void merge(std::span<const CameraFrame> frames, const MergeOptions& opt,
+           std::vector<msgs::CloudPoint>& out, MergeStats& stats);
+
+}  // namespace holo::merger
