@@ -1,0 +1,125 @@
+// `holo launch --check` on bad launch files (each error with its message and file:line) and on
+// every launch file shipped in launch/ (so the examples cannot rot).
+
+#include <filesystem>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "shared/launch/model.hpp"
+#include "tests/launch/launch_test_util.hpp"
+
+namespace holo {
+namespace {
+
+using test::data;
+
+/// load + validate as --check does; the error text ("" when the file is fine).
+std::string check(const std::string& file, std::vector<std::string> args = {}) {
+    launch::LoadOptions o;
+    o.bin_dir = std::string(HOLO_BINARY_DIR) + "/bin";
+    o.arg_overrides = std::move(args);
+    auto m = launch::load(file, o);
+    if (!m) return m.error().message;
+    if (auto r = launch::validate(*m); !r) return r.error().message;
+    return "";
+}
+
+void expect_error(const std::string& file, const std::string& where, const std::string& what) {
+    const std::string e = check(data(file));
+    EXPECT_NE(e.find(file + ":" + where + ": " + what), std::string::npos) << "got:\n" << e;
+}
+
+TEST(LaunchCheck, GoodFileWithIncludeArgsParamsFile) {
+    EXPECT_EQ(check(data("good_main.yaml")), "");
+    launch::LoadOptions o;
+    o.bin_dir = std::string(HOLO_BINARY_DIR) + "/bin";
+    o.arg_overrides = {"rate:=75"};
+    auto m = launch::load(data("good_main.yaml"), o);
+    ASSERT_TRUE(m.ok()) << m.error().message;
+    ASSERT_EQ(m->nodes.size(), 2u);
+    ASSERT_EQ(m->topics.size(), 1u);
+    EXPECT_EQ(m->topics[0].name, "t/pattern");  // from the include's args
+    EXPECT_EQ(m->topics[0].slot_size, 64u * 1024);
+    EXPECT_EQ(m->topics[0].slots, 4u);
+    const launch::NodeDecl& pub = m->nodes[1];
+    EXPECT_EQ(pub.name, "publisher");
+    EXPECT_TRUE(pub.respawn.enabled);
+    EXPECT_EQ(pub.respawn.max_restarts, 3);
+    EXPECT_DOUBLE_EQ(pub.respawn.delay_s, 0.2);
+    EXPECT_EQ(launch::topic_of(pub, "out"), "t/pattern");
+    // Inline params reach the node as --origin FILE:LINE --param key:=value, substituted.
+    ASSERT_EQ(pub.param_args.size(), 4u);
+    EXPECT_EQ(pub.param_args[1], data("good_main.yaml") + ":10");
+    EXPECT_EQ(pub.param_args[3], "rate_hz:=\"75\"");
+    EXPECT_EQ(pub.params_file, data("params/publisher.yaml"));
+}
+
+TEST(LaunchCheck, UnknownKey) { expect_error("bad_unknown_key.yaml", "7:7", "launch[1].node.respwan: unknown key"); }
+TEST(LaunchCheck, UnknownEntry) { expect_error("bad_entry.yaml", "3:5", "launch[1].nodes: unknown entry"); }
+TEST(LaunchCheck, TopicWithoutWriter) {
+    expect_error("bad_no_writer.yaml", "2:5", "topic 't/pattern' has no writer (read by: subscriber.in)");
+}
+TEST(LaunchCheck, TopicWithTwoWriters) {
+    expect_error("bad_two_writers.yaml", "2:5", "topic 't/pattern' has 2 writers: pub_a.out");
+}
+TEST(LaunchCheck, TypeMismatch) {
+    expect_error("bad_type_mismatch.yaml", "3:57",
+                 "type mismatch: node 'publisher' port 'out' writes holo/Blob, but topic 't/pattern'");
+    EXPECT_NE(check(data("bad_type_mismatch.yaml")).find("carries holo/MaskFrame"), std::string::npos);
+}
+TEST(LaunchCheck, MissingExecutable) {
+    expect_error("bad_missing_exe.yaml", "3:41", "node 'publisher': executable 'demo_publisherr' not found");
+}
+TEST(LaunchCheck, MissingParamsFile) {
+    expect_error("bad_missing_params.yaml", "6:20", "node 'publisher': params_file 'params/no_such_file.yaml' not found");
+}
+TEST(LaunchCheck, UndefinedArgument) {
+    expect_error("bad_undefined_arg.yaml", "7:25", "$(var rat): no argument 'rat' declared before this line (declared: rate)");
+}
+TEST(LaunchCheck, RequiredArgument) {
+    const std::string e = check(data("bad_required_arg.yaml"));
+    EXPECT_NE(e.find("bad_required_arg.yaml:2:5: argument 'topic' has no default and was not given"), std::string::npos) << e;
+    EXPECT_EQ(e.find('\n'), std::string::npos) << "one error, no follow-on errors:\n" << e;
+    EXPECT_EQ(check(data("bad_required_arg.yaml"), {"topic:=t/x"}), "");
+    EXPECT_NE(check(data("bad_required_arg.yaml"), {"topic:=t/x", "topik:=1"}).find("argument 'topik' is not declared"),
+              std::string::npos);
+}
+TEST(LaunchCheck, RemapOfUnknownPort) {
+    expect_error("bad_remap_port.yaml", "3:57", "node 'publisher' (demo_publisher) has no port 'output' to remap (ports: out)");
+}
+TEST(LaunchCheck, PortOnUndeclaredTopic) {
+    expect_error("bad_undeclared_topic.yaml", "4:59",
+                 "node 'subscriber' port 'in' (input holo/Blob) is bound to topic 't/patern', which no `topic:` entry declares");
+}
+TEST(LaunchCheck, BadSlotSize) {
+    expect_error("bad_slot_size.yaml", "2:58", "launch[0].topic.slot_size: expected a byte count");
+}
+TEST(LaunchCheck, MissingInclude) {
+    expect_error("bad_missing_include.yaml", "2:21", "include: no such launch file 'no_such_launch.yaml'");
+}
+
+TEST(LaunchCheck, BinaryExitCodes) {
+    auto [bad, out] = test::run(test::bin("holo-launch") + " --check " + data("bad_no_writer.yaml"));
+    EXPECT_EQ(bad, 1);
+    EXPECT_NE(out.find("has no writer"), std::string::npos) << out;
+    auto [good, out2] = test::run(test::bin("holo-launch") + " --check " + data("good_main.yaml"));
+    EXPECT_EQ(good, 0) << out2;
+}
+
+// Every launch file in launch/ must pass --check (files only meant to be included live in
+// launch/include/ and are checked through the files that include them).
+TEST(LaunchCheck, EveryShippedLaunchFile) {
+    const std::filesystem::path dir = std::filesystem::path(HOLO_SOURCE_DIR) / "launch";
+    int checked = 0;
+    for (const auto& e : std::filesystem::directory_iterator(dir)) {
+        if (e.path().extension() != ".yaml") continue;
+        auto [rc, out] = test::run(test::bin("holo-launch") + " --check " + e.path().string());
+        EXPECT_EQ(rc, 0) << e.path() << ":\n" << out;
+        ++checked;
+    }
+    EXPECT_GE(checked, 1) << "launch/demo.yaml at least";
+}
+
+}  // namespace
+}  // namespace holo

@@ -1,0 +1,197 @@
+// The launcher running real node processes: respawn policy, hot restart of one node in a 4-node
+// graph, node stop/start via the CLI, and /dev/shm cleanliness after a clean stop and after a
+// SIGKILLed launcher.
+
+#include <chrono>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "shared/node/status.hpp"
+#include "shared/ring/ring.hpp"
+#include "shared/shm/shm.hpp"
+#include "tests/launch/launch_test_util.hpp"
+
+namespace holo {
+namespace {
+
+using namespace std::chrono_literals;
+using test::data;
+using test::LaunchProcess;
+
+uint64_t published(const std::string& prefix, const std::string& topic) {
+    auto s = ring::topic_stats(prefix, topic);
+    return s ? s->published : 0;
+}
+
+TEST(LaunchRun, CleanStopLeavesShmAsItWas) {
+    const std::string name = test::unique_name("clean");
+    ASSERT_TRUE(test::shm_entries(name).empty());
+    {
+        LaunchProcess l(data("four_nodes.yaml"), name, {"--duration", "2.5"});
+        ASSERT_TRUE(l.wait_all("running", 4)) << l.log();
+        EXPECT_EQ(test::shm_entries(name).size(), 2u + 4u) << "2 rings and 4 status segments while running";
+        const int st = l.wait_exit(20);
+        ASSERT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << st << "\n" << l.log();
+        EXPECT_NE(l.log().find("[subscriber] INFO  subscriber: rate"), std::string::npos) << l.log();
+        EXPECT_NE(l.log().find("publisher stopped (exit code 0)"), std::string::npos) << l.log();
+    }
+    EXPECT_TRUE(test::shm_entries(name).empty());
+    EXPECT_FALSE(std::filesystem::exists("/tmp/holo-test-" + name + ".sock"));
+}
+
+TEST(LaunchRun, KilledLauncherLeavesNothingThatBlocksTheNextStart) {
+    const std::string name = test::unique_name("killed");
+    std::vector<int> pids;
+    {
+        LaunchProcess l(data("four_nodes.yaml"), name);
+        ASSERT_TRUE(l.wait_all("running", 4)) << l.log();
+        for (const auto& [n, row] : l.nodes()) pids.push_back(row.pid);
+        l.kill_hard();
+        // The nodes follow their launcher (PR_SET_PDEATHSIG).
+        const auto end = std::chrono::steady_clock::now() + 10s;
+        bool all_gone = false;
+        while (!all_gone && std::chrono::steady_clock::now() < end) {
+            all_gone = true;
+            for (int p : pids) all_gone = all_gone && !shm::alive(p, 0);
+            std::this_thread::sleep_for(20ms);
+        }
+        EXPECT_TRUE(all_gone);
+        EXPECT_FALSE(test::shm_entries(name).empty()) << "a SIGKILLed launcher cannot clean up";
+    }
+    {
+        LaunchProcess again(data("four_nodes.yaml"), name, {"--duration", "2"});
+        ASSERT_TRUE(again.wait_all("running", 4)) << again.log();
+        const int st = again.wait_exit(20);
+        ASSERT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << again.log();
+    }
+    EXPECT_TRUE(test::shm_entries(name).empty());
+}
+
+TEST(LaunchRun, RespawnWithBackoffThenGiveUp) {
+    const std::string name = test::unique_name("respawn");
+    LaunchProcess l(data("respawn.yaml"), name, {"--duration", "4"});
+    const int st = l.wait_exit(30);
+    ASSERT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << l.log();
+    const std::string log = l.log();
+    // Three crashes: respawned after 0.1 s, then 0.2 s (doubling), then the cap of 2 restarts.
+    EXPECT_NE(log.find("crashy died (signal 6 (Aborted)); respawning in 0.10 s (restart 1 of at most 2 per 60 s)"),
+              std::string::npos) << log;
+    EXPECT_NE(log.find("crashy died (signal 6 (Aborted)); respawning in 0.20 s (restart 2 of at most 2 per 60 s)"),
+              std::string::npos) << log;
+    EXPECT_NE(log.find("crashy died (signal 6 (Aborted)): 3 crashes within 60 s, more than respawn_max 2; giving up"),
+              std::string::npos) << log;
+    EXPECT_EQ(log.find("respawning in 0.40 s"), std::string::npos) << log;
+    // The other nodes ran on and stopped cleanly.
+    EXPECT_NE(log.find("steady stopped (exit code 0)"), std::string::npos) << log;
+    EXPECT_NE(log.find("listener stopped (exit code 0)"), std::string::npos) << log;
+    EXPECT_EQ(log.find("started steady (pid", log.find("started steady (pid") + 1), std::string::npos)
+        << "steady started once";
+}
+
+TEST(LaunchRun, GaveUpNodeShowsFailedAndConfigErrorsAreNotRespawned) {
+    const std::string name = test::unique_name("cfgerr");
+    LaunchProcess l(data("bad_params_file.yaml"), name, {"--duration", "2"});
+    const int st = l.wait_exit(30);
+    ASSERT_TRUE(WIFEXITED(st)) << l.log();
+    const std::string log = l.log();
+    EXPECT_NE(log.find("config: params/bad_publisher.yaml:2:1: rate_hzz: unknown key"), std::string::npos) << log;
+    EXPECT_NE(log.find("publisher exited with a configuration error; not respawning"), std::string::npos) << log;
+    EXPECT_EQ(log.find("started publisher", log.find("started publisher") + 1), std::string::npos) << "started once";
+}
+
+TEST(LaunchRun, HotRestartOfOneNodeKeepsTheOthersRunning) {
+    const std::string name = test::unique_name("hot");
+    LaunchProcess l(data("four_nodes.yaml"), name);
+    ASSERT_TRUE(l.wait_all("running", 4)) << l.log();
+    auto before = l.nodes();
+    std::this_thread::sleep_for(300ms);
+    const uint64_t relayed_before = published(name, "t/relayed");
+    ASSERT_GT(relayed_before, 0u) << l.log();
+
+    // Restart the relay from another thread while this one samples the publisher's ring and the
+    // monitor's status every 100 ms: neither may stand still at any point.
+    std::atomic<bool> done{false};
+    launch::Reply reply;
+    std::thread restarter([&] {
+        reply = l.request("restart relay verify:=false");
+        std::this_thread::sleep_for(300ms);
+        done = true;
+    });
+    auto monitor_status = shm::Mapping::open(node_status::segment_name(name, "monitor"), false);
+    ASSERT_TRUE(monitor_status.ok());
+    const auto* ms = reinterpret_cast<const node_status::Status*>(monitor_status->data());
+    uint64_t last_pub = published(name, "t/pattern");
+    uint64_t last_mon = ms->frames.load();
+    int samples = 0;
+    while (!done) {
+        std::this_thread::sleep_for(100ms);
+        const uint64_t pub = published(name, "t/pattern");
+        const uint64_t mon = ms->frames.load();
+        EXPECT_GT(pub, last_pub) << "publisher stalled during the relay's restart";
+        EXPECT_GT(mon, last_mon) << "monitor stalled during the relay's restart";
+        last_pub = pub;
+        last_mon = mon;
+        ++samples;
+    }
+    restarter.join();
+    EXPECT_GE(samples, 3);
+    ASSERT_TRUE(reply.ok) << reply.text << "\n" << l.log();
+    EXPECT_NE(reply.text.find("relay running"), std::string::npos) << reply.text;
+
+    auto after = l.nodes();
+    EXPECT_NE(after["relay"].pid, before["relay"].pid);
+    EXPECT_EQ(after["relay"].restarts, 1);
+    for (const char* other : {"publisher", "subscriber", "monitor"}) {
+        EXPECT_EQ(after[other].pid, before[other].pid) << other;
+        EXPECT_EQ(after[other].restarts, 0) << other;
+    }
+    // The ring survived: the relay's topic counts on from where it was, and the subscriber gets
+    // frames again.
+    std::this_thread::sleep_for(300ms);
+    EXPECT_GT(published(name, "t/relayed"), relayed_before + 5);
+    const uint64_t sub_frames = l.nodes()["subscriber"].frames;
+    std::this_thread::sleep_for(300ms);
+    EXPECT_GT(l.nodes()["subscriber"].frames, sub_frames);
+    EXPECT_NE(l.log().find("[relay] INFO  relay: ready"), std::string::npos);
+}
+
+TEST(LaunchRun, NodeStopAndStartViaCli) {
+    const std::string name = test::unique_name("stopstart");
+    LaunchProcess l(data("four_nodes.yaml"), name);
+    ASSERT_TRUE(l.wait_all("running", 4)) << l.log();
+    const std::string cli = test::bin("holo") + " node --socket " + l.socket();
+    auto [rc, out] = test::run(cli + " stop subscriber");
+    EXPECT_EQ(rc, 0) << out;
+    EXPECT_NE(out.find("subscriber stopped (exit code 0)"), std::string::npos) << out;
+    auto n = l.nodes();
+    EXPECT_EQ(n["subscriber"].state, "stopped");
+    EXPECT_EQ(n["subscriber"].pid, 0);
+    EXPECT_EQ(n["publisher"].state, "running");
+    std::tie(rc, out) = test::run(cli + " list");
+    EXPECT_EQ(rc, 0);
+    EXPECT_NE(out.find("stopped"), std::string::npos) << out;
+    std::tie(rc, out) = test::run(cli + " start subscriber");
+    EXPECT_EQ(rc, 0) << out;
+    EXPECT_NE(out.find("subscriber running (pid"), std::string::npos) << out;
+    EXPECT_EQ(l.nodes()["subscriber"].state, "running");
+    std::tie(rc, out) = test::run(cli + " restart nosuchnode");
+    EXPECT_EQ(rc, 1);
+    EXPECT_NE(out.find("no node 'nosuchnode'"), std::string::npos) << out;
+    // Topic introspection through the same launch.
+    const std::string topic = test::bin("holo") + " topic --socket " + l.socket();
+    std::tie(rc, out) = test::run(topic + " echo t/relayed --count 2");
+    EXPECT_EQ(rc, 0) << out;
+    EXPECT_NE(out.find("checksum"), std::string::npos) << out;
+    EXPECT_NE(out.find(" ok\n"), std::string::npos) << out;
+    std::tie(rc, out) = test::run(topic + " list");
+    EXPECT_NE(out.find("t/pattern"), std::string::npos) << out;
+    EXPECT_NE(out.find("holo/Blob"), std::string::npos) << out;
+    l.terminate();
+    const int st = l.wait_exit(20);
+    EXPECT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << l.log();
+    EXPECT_TRUE(test::shm_entries(name).empty());
+}
+
+}  // namespace
+}  // namespace holo
