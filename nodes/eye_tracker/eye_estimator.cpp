@@ -38,6 +38,18 @@ std::array<double, 3> camera_to_world(const msgs::CameraInfo& info, const std::a
     return w;
 }
 
+std::optional<EyeEstimate> EyeEstimator::hold() {
+    if (last_ && ++missing_ <= p_.hold_frames) {
+        EyeEstimate held = *last_;
+        held.held = true;
+        held.confidence *= 0.5;
+        return held;
+    }
+    last_.reset();
+    filter_.reset();
+    return std::nullopt;
+}
+
 Result<EyeEstimator> EyeEstimator::create(const EyeEstimatorParams& p) {
     auto t = HeadTracker::create(p.head);
     if (!t) return t.error();
@@ -46,27 +58,34 @@ Result<EyeEstimator> EyeEstimator::create(const EyeEstimatorParams& p) {
 
 std::optional<EyeEstimate> EyeEstimator::update(const cv::Mat& bgr, const cv::Mat& depth_m,
                                                 const msgs::CameraInfo& info, int64_t stamp_ns) {
-    last_obs_ = head_.update(bgr);
+    // A face has a physical size: a hit whose width at its measured depth is not a head's is a
+    // texture in the background (the cascade's typical false positive), not a visitor.
+    auto plausible = [&](const cv::Rect& r) {
+        auto x = lift_eye_camera(r, depth_m, info, p_.lift);
+        if (!x || (*x)[2] > p_.lift.max_distance_m) return false;
+        const double width_m = r.width * (*x)[2] / info.fx;
+        return width_m >= p_.lift.min_face_width_m && width_m <= p_.lift.max_face_width_m;
+    };
+    last_obs_ = head_.update(bgr, plausible);
     std::optional<std::array<double, 3>> cam;
     if (last_obs_.found) cam = lift_eye_camera(last_obs_.box, depth_m, info, p_.lift);
-    if (!cam) {
-        if (last_ && ++missing_ <= p_.hold_frames) {
-            EyeEstimate held = *last_;
-            held.held = true;
-            held.confidence *= 0.5;
-            return held;
-        }
-        last_.reset();
-        filter_.reset();
-        return std::nullopt;
-    }
-    missing_ = 0;
+    if (!cam) return hold();
     const auto world = camera_to_world(info, *cam);
     if (last_) {
         double d2 = 0;
         for (int i = 0; i < 3; ++i) d2 += (world[i] - last_->position_world[i]) * (world[i] - last_->position_world[i]);
-        if (std::sqrt(d2) > p_.max_jump_m) filter_.reset();
+        if (std::sqrt(d2) > p_.max_jump_m) {
+            if (!last_obs_.from_detection) {
+                // A head does not move half a metre in one frame: the tracker slid onto something
+                // else (an occluder, the background). Drop the track and hold until a face is found.
+                head_.reset();
+                last_obs_.found = false;
+                return hold();
+            }
+            filter_.reset();  // a fresh detection far away: another visitor
+        }
     }
+    missing_ = 0;
     EyeEstimate e;
     e.position_world = filter_.filter(world, static_cast<double>(stamp_ns) * 1e-9);
     e.confidence = last_obs_.confidence;

@@ -19,6 +19,9 @@ struct LiftParams {
     double depth_roi_frac = 0.5;    ///< central fraction of the box whose depths are pooled
     double depth_percentile = 0.5;  ///< of the pooled valid depths (0.5 = median)
     int min_valid_depths = 20;
+    double min_face_width_m = 0.10;  ///< a cascade hit narrower than this at its depth is no head
+    double max_face_width_m = 0.30;  ///< nor one wider (posters, textures far away)
+    double max_distance_m = 4.0;     ///< visitors farther from the camera are ignored
 };
 
 /// The eye point of a face box in camera coordinates (metres, OpenCV camera frame), or nullopt
@@ -40,7 +43,8 @@ struct EyeEstimatorParams {
     HeadTrackerParams head;
     LiftParams lift;
     OneEuroParams smoothing;
-    double max_jump_m = 0.5;     ///< a larger step between frames restarts the smoother (new visitor)
+    double max_jump_m = 0.3;     ///< larger step between frames: a tracked box is dropped (it slid
+                                 ///< off the head); a fresh detection restarts the smoother (new visitor)
     int hold_frames = 15;        ///< frames to keep the last position after the head is lost
 };
 
@@ -53,6 +57,7 @@ public:
     const HeadObservation& last_observation() const { return last_obs_; }
 
 private:
+    std::optional<EyeEstimate> hold();
     explicit EyeEstimator(const EyeEstimatorParams& p, HeadTracker t) : p_(p), head_(std::move(t)), filter_(p.smoothing) {}
     EyeEstimatorParams p_;
     HeadTracker head_;

@@ -71,7 +71,12 @@ bool HeadTracker::start_track(const cv::Mat& bgr, const cv::Rect2d& box) {
     return true;
 }
 
-HeadObservation HeadTracker::update(const cv::Mat& bgr) {
+HeadObservation HeadTracker::update(const cv::Mat& bgr, const Accept& accept) {
+    auto first_accepted = [&](const std::vector<cv::Rect>& faces) -> const cv::Rect* {
+        for (const auto& f : faces)
+            if (!accept || accept(f)) return &f;
+        return nullptr;
+    };
     HeadObservation obs;
     if (bgr.empty() || bgr.type() != CV_8UC3) return obs;
     if (state_ == HeadState::kTracking) {
@@ -88,8 +93,8 @@ HeadObservation HeadTracker::update(const cv::Mat& bgr) {
                 // Look for a face around the track; a hit re-centres the tracker on it.
                 cv::Rect around(box.x - box.width / 2, box.y - box.height / 2, box.width * 2, box.height * 2);
                 auto faces = detect(bgr, around);
-                if (!faces.empty()) {
-                    start_track(bgr, faces.front());
+                if (const cv::Rect* f = first_accepted(faces)) {
+                    start_track(bgr, *f);
                     obs.from_detection = true;
                 } else if (++failed_verifies_ > p_.max_failed_verifies) {
                     reset();
@@ -104,8 +109,9 @@ HeadObservation HeadTracker::update(const cv::Mat& bgr) {
         }
     }
     auto faces = detect(bgr);
-    if (faces.empty()) return obs;
-    start_track(bgr, faces.front());
+    const cv::Rect* f = first_accepted(faces);
+    if (!f) return obs;
+    start_track(bgr, *f);
     obs.found = true;
     obs.box = box_;
     obs.from_detection = true;

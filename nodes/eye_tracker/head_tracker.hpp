@@ -4,6 +4,7 @@
 // a periodic re-detection near the track corrects drift and notices when the tracker has latched
 // onto something else (after an occlusion). Pure image kernel: no shm, no logging.
 
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -49,8 +50,10 @@ public:
     HeadTracker& operator=(HeadTracker&&) noexcept;
     ~HeadTracker();
 
+    /// Decides whether a cascade hit can be a head (e.g. its metric size from depth); empty = all.
+    using Accept = std::function<bool(const cv::Rect&)>;
     /// `bgr`: the colour frame (CV_8UC3). Returns this frame's head box, if any.
-    HeadObservation update(const cv::Mat& bgr);
+    HeadObservation update(const cv::Mat& bgr, const Accept& accept = {});
     HeadState state() const { return state_; }
     void reset();
 
