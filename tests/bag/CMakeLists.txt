@@ -1,0 +1,26 @@
+# Bag tests across processes: the independent Python reader, record -> play through real rings,
+# lockstep replay determinism.
+
+holo_add_executable(bag_sample SOURCES bag_sample.cpp DEPS holo::bag)
+
+# The venv comes from scripts/setup.sh (python3 -m venv .venv && .venv/bin/pip install mcap
+# mcap-ros2-support). A missing interpreter fails the test: an independent check that silently
+# skips is no check.
+set(HOLO_PYTHON "${CMAKE_SOURCE_DIR}/.venv/bin/python" CACHE FILEPATH
+    "Python with the PyPI packages mcap and mcap-ros2-support (tests/bag/check_bag.py)")
+if(HOLO_BUILD_TESTS)
+  add_test(NAME bag.python_reader
+           COMMAND ${CMAKE_COMMAND} -DPY=${HOLO_PYTHON}
+                   -DSCRIPT=${CMAKE_CURRENT_SOURCE_DIR}/check_bag.py
+                   -DEXE=$<TARGET_FILE:bag_sample> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/python_reader
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/run_python_check.cmake)
+  set_tests_properties(bag.python_reader PROPERTIES LABELS integration TIMEOUT 60)
+endif()
+
+if(TARGET holo::ring AND TARGET holo::node)
+  holo_add_node(bag_test_relay SOURCES bag_test_relay.cpp DEPS holo::node)
+  holo_add_gtest(bag_integration SOURCES bag_integration_test.cpp
+                 DEPS holo::bag holo::ring LABEL integration TIMEOUT 60)
+  # The test runs the real node binaries.
+  add_dependencies(test_bag_integration holo_bag_recorder holo_bag_player holo_bag_test_relay)
+endif()

@@ -1,0 +1,288 @@
+// Bags through real rings and real node processes: holo_bag_recorder records what a writer
+// publishes, holo_bag_player publishes it again, byte for byte; and the same bag replayed twice in
+// lockstep through a stateful node gives byte-identical outputs.
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <functional>
+#include <thread>
+
+#include "msgs/camera.hpp"
+#include "msgs/test_pattern.hpp"
+#include "shared/bag/bag.hpp"
+#include "shared/bag/test_util.hpp"
+#include "shared/ring/ring.hpp"
+#include "shared/ring/test_frames.hpp"
+
+namespace holo {
+namespace {
+
+using bag::mcap::Bytes;
+using namespace std::chrono_literals;
+
+constexpr uint32_t kW = 32, kH = 24;
+
+std::string bin(const std::string& exe) { return std::string(HOLO_BINARY_DIR) + "/bin/" + exe; }
+
+pid_t spawn(std::vector<std::string> args) {
+    pid_t pid = ::fork();
+    if (pid == 0) {
+        std::vector<char*> argv;
+        for (auto& a : args) argv.push_back(a.data());
+        argv.push_back(nullptr);
+        ::execv(argv[0], argv.data());
+        ::_exit(127);
+    }
+    return pid;
+}
+
+/// Exit code, or -1 when it had to be killed after `timeout`.
+int wait_exit(pid_t pid, std::chrono::milliseconds timeout) {
+    auto deadline = std::chrono::steady_clock::now() + timeout;
+    int status = 0;
+    while (std::chrono::steady_clock::now() < deadline) {
+        if (::waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -2;
+        std::this_thread::sleep_for(5ms);
+    }
+    ::kill(pid, SIGKILL);
+    ::waitpid(pid, &status, 0);
+    return -1;
+}
+
+int stop(pid_t pid) {
+    ::kill(pid, SIGTERM);
+    return wait_exit(pid, 10s);
+}
+
+bool wait_until(const std::function<bool()>& pred, std::chrono::milliseconds timeout = 10s) {
+    auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (std::chrono::steady_clock::now() < deadline) {
+        if (pred()) return true;
+        std::this_thread::sleep_for(5ms);
+    }
+    return pred();
+}
+
+uint32_t lockstep_readers(const std::string& prefix, const std::string& topic) {
+    auto s = ring::topic_stats(prefix, topic);
+    return s ? s->lockstep_readers : 0;
+}
+
+/// RgbdFrame number i: colour and depth from a small LCG, so frames differ everywhere.
+Bytes rgbd_frame(uint32_t i) {
+    msgs::RgbdFrame f{};
+    size_t size = msgs::rgbd_frame_size(kW, kH, &f);
+    f.header.seq = i;
+    f.header.stamp_ns = 5'000'000'000 + int64_t{i} * 33'333'333;
+    msgs::set_frame_id(f.header, "cam0");
+    f.info.width = kW;
+    f.info.height = kH;
+    f.info.fx = f.info.fy = 300;
+    Bytes b(size);
+    std::memcpy(b.data(), &f, sizeof f);
+    uint32_t x = 12345u + i * 7919u;
+    for (uint32_t v = 0; v < kH; ++v)
+        for (uint32_t u = 0; u < kW; ++u) {
+            x = x * 1664525u + 1013904223u;
+            uint8_t* c = msgs::plane_row<uint8_t>(b.data(), f.color, v) + 3 * u;
+            c[0] = uint8_t(x >> 24), c[1] = uint8_t(x >> 16), c[2] = uint8_t(x >> 8);
+            msgs::plane_row<float>(b.data(), f.depth, v)[u] = 0.5f + float(x % 1000) * 0.003f;
+        }
+    return b;
+}
+
+Bytes blob_frame(uint32_t i) {
+    std::vector<std::byte> slot(128 + 100 + 53 * i);
+    size_t n = ring::testing::fill_frame(slot, i, slot.size());
+    Bytes b(n);
+    std::memcpy(b.data(), slot.data(), n);
+    return b;
+}
+
+void publish(ring::Writer& w, const Bytes& b) {
+    auto slot = w.acquire(5s);
+    ASSERT_FALSE(slot.empty()) << w.topic() << ": no slot";
+    ASSERT_LE(b.size(), slot.size());
+    std::memcpy(slot.data(), b.data(), b.size());
+    w.commit(b.size());
+}
+
+Bytes copy(const ring::Sample& s) {
+    auto d = s.data();
+    return Bytes(reinterpret_cast<const uint8_t*>(d.data()), reinterpret_cast<const uint8_t*>(d.data()) + d.size());
+}
+
+std::map<std::string, std::vector<Bytes>> slots_in(const std::string& path) {
+    std::map<std::string, std::vector<Bytes>> out;
+    auto r = bag::mcap::Reader::open(path);
+    EXPECT_TRUE(r.ok()) << (r.ok() ? "" : r.error().message);
+    if (!r) return out;
+    auto v = r->verify();
+    EXPECT_TRUE(v.ok()) << (v.ok() ? "" : v.error().message);
+    auto rs = bag::read_slots(*r, [&](const bag::SlotMessage& m) {
+        out[std::string(m.topic)].emplace_back(m.slot.begin(), m.slot.end());
+        return true;
+    });
+    EXPECT_TRUE(rs.ok());
+    return out;
+}
+
+const ring::TopicSpec kRgbdSpec{"cam0/rgbd", ring::type_id<msgs::RgbdFrame>(), msgs::rgbd_frame_size(kW, kH), 4};
+const ring::TopicSpec kBlobSpec{"demo/blob", ring::type_id<msgs::Blob>(), 8192, 4};
+
+TEST(BagRings, RecordThenPlayIsByteExact) {
+    constexpr uint32_t kFrames = 30;
+    const std::string prefix = fmt::format("bagrt{}", ::getpid());
+    ASSERT_TRUE(ring::create_segment(prefix, kRgbdSpec).ok());
+    ASSERT_TRUE(ring::create_segment(prefix, kBlobSpec).ok());
+    const std::string path = bag::testing::temp_path("record_play.mcap");
+
+    pid_t rec = spawn({bin("holo_bag_recorder"), "--name", "rec", "--prefix", prefix, "output:=" + path,
+                       "topics:=[cam0/rgbd, demo/blob]", "lockstep:=true", "compression:=lz4",
+                       "chunk_size:=64KiB"});
+    ASSERT_TRUE(wait_until([&] {
+        return lockstep_readers(prefix, "cam0/rgbd") == 1 && lockstep_readers(prefix, "demo/blob") == 1;
+    })) << "the recorder did not attach";
+    std::vector<Bytes> rgbd, blob;
+    {
+        auto wr = ring::Writer::open(prefix, "cam0/rgbd", kRgbdSpec.type);
+        auto wb = ring::Writer::open(prefix, "demo/blob", kBlobSpec.type);
+        ASSERT_TRUE(wr.ok() && wb.ok());
+        for (uint32_t i = 0; i < kFrames; ++i) {
+            rgbd.push_back(rgbd_frame(i));
+            blob.push_back(blob_frame(i));
+            publish(*wr, rgbd.back());
+            publish(*wb, blob.back());
+        }
+        // In lockstep the next acquire returns once the recorder took the last frame.
+        ASSERT_FALSE(wr->acquire(5s).empty());
+        ASSERT_FALSE(wb->acquire(5s).empty());
+    }
+    EXPECT_EQ(stop(rec), 0);
+
+    auto got = slots_in(path);
+    EXPECT_EQ(got["cam0/rgbd"], rgbd);
+    EXPECT_EQ(got["demo/blob"], blob);
+    auto r = bag::mcap::Reader::open(path);
+    ASSERT_TRUE(r.ok());
+    std::map<std::string, uint64_t> per_topic;
+    for (const auto& [id, ch] : r->summary().channels)
+        per_topic[ch.topic] = r->summary().statistics->channel_message_counts.count(id) ? r->summary().statistics->channel_message_counts.at(id) : 0;
+    EXPECT_EQ(per_topic["/cam0/rgbd/color"], kFrames);
+    EXPECT_EQ(per_topic["/cam0/rgbd/depth"], kFrames);
+    EXPECT_EQ(per_topic["/cam0/rgbd/camera_info"], kFrames);
+    auto md = r->metadata();
+    ASSERT_TRUE(md.ok());
+    ASSERT_EQ(md->size(), 1u);
+    EXPECT_EQ(md->at(0).metadata.at("cam0/rgbd.recorded"), std::to_string(kFrames));
+    EXPECT_EQ(md->at(0).metadata.at("cam0/rgbd.missed"), "0");
+
+    // Play into rings a launcher made, read them in lockstep: the slots come back exactly.
+    const std::string prefix2 = prefix + "p";
+    ASSERT_TRUE(ring::create_segment(prefix2, kRgbdSpec).ok());
+    ASSERT_TRUE(ring::create_segment(prefix2, kBlobSpec).ok());
+    auto rr = ring::Reader::open(prefix2, "cam0/rgbd", kRgbdSpec.type, ring::Mode::kLockstep);
+    auto rb = ring::Reader::open(prefix2, "demo/blob", kBlobSpec.type, ring::Mode::kLockstep);
+    ASSERT_TRUE(rr.ok() && rb.ok());
+    pid_t play = spawn({bin("holo_bag_player"), "--name", "play", "--prefix", prefix2, "input:=" + path,
+                        "lockstep:=true", "wait_for_readers:=1"});
+    std::vector<Bytes> rgbd2, blob2;
+    ASSERT_TRUE(wait_until([&] {
+        if (auto s = rr->wait(2ms)) rgbd2.push_back(copy(*s));
+        if (auto s = rb->wait(2ms)) blob2.push_back(copy(*s));
+        return rgbd2.size() == kFrames && blob2.size() == kFrames;
+    }, 20s)) << rgbd2.size() << " + " << blob2.size() << " frames played";
+    EXPECT_EQ(wait_exit(play, 10s), 0);
+    EXPECT_EQ(rgbd2, rgbd);
+    EXPECT_EQ(blob2, blob);
+    EXPECT_EQ(rr->missed(), 0u);
+
+    // Remapped, one topic only, into rings the player creates (and removes) itself.
+    const std::string prefix3 = prefix + "q";
+    pid_t play3 = spawn({bin("holo_bag_player"), "--name", "play3", "--prefix", prefix3, "input:=" + path,
+                         "lockstep:=true", "wait_for_readers:=1", "remap:=[\"cam0/rgbd:=replay/rgbd\"]",
+                         "topics:=[cam0/rgbd]"});
+    ASSERT_TRUE(wait_until([&] { return ring::topic_stats(prefix3, "replay/rgbd").ok(); }));
+    auto r3 = ring::Reader::open(prefix3, "replay/rgbd", kRgbdSpec.type, ring::Mode::kLockstep);
+    ASSERT_TRUE(r3.ok()) << r3.error().message;
+    std::vector<Bytes> rgbd3;
+    ASSERT_TRUE(wait_until([&] {
+        if (auto s = r3->wait(2ms)) rgbd3.push_back(copy(*s));
+        return rgbd3.size() == kFrames;
+    }, 20s)) << rgbd3.size();
+    EXPECT_EQ(wait_exit(play3, 10s), 0);
+    EXPECT_EQ(rgbd3, rgbd);
+    EXPECT_FALSE(ring::topic_stats(prefix3, "demo/blob").ok());
+    EXPECT_FALSE(ring::topic_stats(prefix3, "replay/rgbd").ok()) << "created ring left behind";
+
+    for (const auto& p : {prefix, prefix2})
+        for (const auto& t : {"cam0/rgbd", "demo/blob"}) (void)ring::remove_segment(p, t);
+}
+
+/// Replays `bag_path` through bag_test_relay in lockstep and returns what it published.
+std::vector<Bytes> replay_through_relay(const std::string& bag_path, int run, uint32_t frames) {
+    const std::string prefix = fmt::format("bagdet{}r{}", ::getpid(), run);
+    ring::TopicSpec out_spec = kRgbdSpec;
+    out_spec.topic = "relay/out";
+    EXPECT_TRUE(ring::create_segment(prefix, kRgbdSpec).ok());
+    EXPECT_TRUE(ring::create_segment(prefix, out_spec).ok());
+    const std::string out = bag::testing::temp_path(fmt::format("det_out{}.mcap", run));
+    pid_t rec = spawn({bin("holo_bag_recorder"), "--name", "rec", "--prefix", prefix, "output:=" + out,
+                       "topics:=[relay/out]", "lockstep:=true"});
+    pid_t relay = spawn({bin("holo_bag_test_relay"), "--name", "relay", "--prefix", prefix, "--lockstep",
+                         "--remap", "in:=cam0/rgbd", "--remap", "out:=relay/out"});
+    EXPECT_TRUE(wait_until([&] {
+        return lockstep_readers(prefix, "relay/out") == 1 && lockstep_readers(prefix, "cam0/rgbd") == 1;
+    })) << "graph did not attach";
+    pid_t play = spawn({bin("holo_bag_player"), "--name", "play", "--prefix", prefix, "input:=" + bag_path,
+                        "lockstep:=true", "wait_for_readers:=1"});
+    EXPECT_EQ(wait_exit(play, 30s), 0);
+    EXPECT_TRUE(wait_until([&] {
+        auto s = ring::topic_stats(prefix, "relay/out");
+        return s && s->published == frames && s->delivered == frames;
+    })) << "relay/out did not reach " << frames << " frames";
+    EXPECT_EQ(stop(relay), 0);
+    EXPECT_EQ(stop(rec), 0);
+    (void)ring::remove_segment(prefix, "cam0/rgbd");
+    (void)ring::remove_segment(prefix, "relay/out");
+    return slots_in(out)["relay/out"];
+}
+
+TEST(BagRings, LockstepReplayIsDeterministic) {
+    constexpr uint32_t kFrames = 25;
+    const std::string path = bag::testing::temp_path("det_in.mcap");
+    std::vector<Bytes> input;
+    {
+        bag::BagWriter::Options opt;
+        auto w = bag::BagWriter::create(path, opt);
+        ASSERT_TRUE(w.ok());
+        auto t = (*w)->add_topic("cam0/rgbd", bag::slot_type_of<msgs::RgbdFrame>(), kRgbdSpec.slot_size);
+        ASSERT_TRUE(t.ok());
+        for (uint32_t i = 0; i < kFrames; ++i) {
+            input.push_back(rgbd_frame(i));
+            ASSERT_TRUE((*w)->write_slot(t.value(), 1'000'000 * uint64_t(i + 1), input.back()).ok());
+        }
+        ASSERT_TRUE((*w)->close().ok());
+    }
+    auto a = replay_through_relay(path, 0, kFrames);
+    auto b = replay_through_relay(path, 1, kFrames);
+    ASSERT_EQ(a.size(), kFrames);
+    EXPECT_TRUE(a == b) << "two lockstep replays of one bag differ";
+    // The relay did its work on every frame, in order: the last depth is the mean of all inputs.
+    msgs::RgbdFrame f;
+    std::memcpy(&f, a.back().data(), sizeof f);
+    double mean = 0;
+    for (const Bytes& in : input) mean += msgs::plane_row<float>(in.data(), f.depth, 3)[5];
+    mean /= kFrames;
+    EXPECT_NEAR(msgs::plane_row<float>(a.back().data(), f.depth, 3)[5], mean, 1e-5);
+    EXPECT_EQ(msgs::plane_row<uint8_t>(a[0].data(), f.color, 0)[0],
+              uint8_t(255 - msgs::plane_row<uint8_t>(input[0].data(), f.color, 0)[0]));
+}
+
+}  // namespace
+}  // namespace holo
