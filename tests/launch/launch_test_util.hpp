@@ -25,14 +25,23 @@ inline std::string bin(const std::string& name) { return std::string(HOLO_BINARY
 inline std::string data(const std::string& name) { return std::string(HOLO_SOURCE_DIR) + "/tests/launch/data/" + name; }
 
 /// A name unique to this process and test, usable as shm prefix and socket name.
-inline std::string unique_name(const std::string& test) { return "t" + std::to_string(getpid()) + "_" + test; }
+inline std::string unique_name(const std::string& test) {
+    std::string s = "t";  // built piecewise: GCC 12 warns (-Wrestrict, a false positive) on "t" + ...
+    s += std::to_string(getpid());
+    s += '_';
+    s += test;
+    return s;
+}
 
 /// /dev/shm entries that mention `prefix` (ring segments and node status segments).
 inline std::vector<std::string> shm_entries(const std::string& prefix) {
     std::vector<std::string> out;
+    std::string needle = ".";
+    needle += prefix;
+    needle += '.';
     for (const auto& e : std::filesystem::directory_iterator("/dev/shm")) {
         const std::string n = e.path().filename().string();
-        if (n.find("." + prefix + ".") != std::string::npos) out.push_back(n);
+        if (n.find(needle) != std::string::npos) out.push_back(n);
     }
     return out;
 }
