@@ -35,6 +35,7 @@ Result<BackgroundSubtractorNode::Config> BackgroundSubtractorNode::Config::parse
     m.open_px = p.get("open_px", m.open_px, Range<int>{0, 51});
     m.close_px = p.get("close_px", m.close_px, Range<int>{0, 51});
     m.min_blob_px = p.get("min_blob_px", m.min_blob_px, Range<int>{0, 10000000});
+    m.process_scale = p.get("process_scale", m.process_scale, Range<float>{0.05f, 1.0f});
     c.max_seq_gap = p.get("max_seq_gap", c.max_seq_gap, Range<uint64_t>{1, 1000000});
     if (m.min_depth_m >= m.max_depth_m) {
         p.add_error("max_depth_m", fmt::format("must be greater than min_depth_m ({}), found {}",

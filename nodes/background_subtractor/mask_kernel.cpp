@@ -1,5 +1,8 @@
 #include "nodes/background_subtractor/mask_kernel.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -15,15 +18,37 @@ double ms_since(int64_t t0) {
 
 bool valid_depth(float d, float lo, float hi) { return d >= lo && d <= hi; }  // false for NaN
 
-cv::Mat ellipse(int px) {
-    return px > 0 ? cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(px, px)) : cv::Mat();
+cv::Mat ellipse(int px, float scale) {
+    if (px <= 0) return cv::Mat();
+    // Odd, so the kernel is centred: an even one shifts the mask by a pixel per operation.
+    const int k = std::max(1, int(std::lround(float(px) * scale))) | 1;
+    return cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(k, k));
 }
 
 }  // namespace
 
 ForegroundMasker::ForegroundMasker(const MaskParams& params)
-    : params_(params), open_kernel_(ellipse(params.open_px)), close_kernel_(ellipse(params.close_px)) {
+    : params_(params),
+      open_kernel_(ellipse(params.open_px, params.process_scale)),
+      close_kernel_(ellipse(params.close_px, params.process_scale)),
+      min_blob_work_px_(int(std::lround(double(params.min_blob_px) * params.process_scale *
+                                        params.process_scale))) {
+    HOLO_CHECK(params.process_scale > 0.0f && params.process_scale <= 1.0f,
+               "process_scale %g outside (0, 1]", double(params.process_scale));
     reset();
+}
+
+void ForegroundMasker::to_work(const cv::Mat& color, const cv::Mat& depth) {
+    work_size_ = cv::Size(std::max(1, int(std::lround(color.cols * params_.process_scale))),
+                          std::max(1, int(std::lround(color.rows * params_.process_scale))));
+    if (work_size_ == color.size()) {
+        work_color_ = color;
+        work_depth_ = depth;
+        return;
+    }
+    cv::resize(color, work_color_, work_size_, 0, 0, cv::INTER_AREA);
+    // Nearest, not area: averaging would mix invalid zeros and the two sides of an edge.
+    cv::resize(depth, work_depth_, work_size_, 0, 0, cv::INTER_NEAREST);
 }
 
 void ForegroundMasker::reset() {
@@ -43,21 +68,22 @@ void ForegroundMasker::train(const cv::Mat& color, const cv::Mat& depth) {
         reset();
         size_ = color.size();
     }
+    to_work(color, depth);
     if (bg_sum_.empty()) {
-        bg_sum_ = cv::Mat::zeros(size_, CV_32F);
-        bg_count_ = cv::Mat::zeros(size_, CV_32F);
-        bg_depth_ = cv::Mat::zeros(size_, CV_32F);
+        bg_sum_ = cv::Mat::zeros(work_size_, CV_32F);
+        bg_count_ = cv::Mat::zeros(work_size_, CV_32F);
+        bg_depth_ = cv::Mat::zeros(work_size_, CV_32F);
     }
     // Every background frame counts fully: the automatic rate (1/n while n < history) makes MOG2
     // the average of the frames it has seen, which is what a set of gamma_s frames is for.
     cv::Mat ignored;
-    mog2_->apply(color, ignored, -1.0);
-    for (int v = 0; v < size_.height; ++v) {
-        const float* d = depth.ptr<float>(v);
+    mog2_->apply(work_color_, ignored, -1.0);
+    for (int v = 0; v < work_size_.height; ++v) {
+        const float* d = work_depth_.ptr<float>(v);
         float* s = bg_sum_.ptr<float>(v);
         float* c = bg_count_.ptr<float>(v);
         float* b = bg_depth_.ptr<float>(v);
-        for (int u = 0; u < size_.width; ++u) {
+        for (int u = 0; u < work_size_.width; ++u) {
             if (valid_depth(d[u], params_.min_depth_m, params_.max_depth_m)) {
                 s[u] += d[u];
                 c[u] += 1.0f;
@@ -128,45 +154,56 @@ int ForegroundMasker::segment(const cv::Mat& color, const cv::Mat& depth, cv::Ma
         size_ = color.size();
     }
     int64_t t0 = cv::getTickCount();
-    mog2_->apply(color, mask, trained() ? 0.0 : -1.0);
+    to_work(color, depth);
+    times_.resize_ms = ms_since(t0);
+    t0 = cv::getTickCount();
+    cv::Mat& m = work_mask_;
+    mog2_->apply(work_color_, m, trained() ? 0.0 : -1.0);
     times_.mog2_ms = ms_since(t0);
 
     t0 = cv::getTickCount();
     if (params_.use_depth && !bg_depth_.empty()) {
-        depth_cue(depth, mask);
+        depth_cue(work_depth_, m);
     } else {
-        cv::threshold(mask, mask, 254, 255, cv::THRESH_BINARY);
+        cv::threshold(m, m, 254, 255, cv::THRESH_BINARY);
     }
     times_.depth_ms = ms_since(t0);
 
     t0 = cv::getTickCount();
-    if (!open_kernel_.empty()) cv::morphologyEx(mask, mask, cv::MORPH_OPEN, open_kernel_);
-    if (!close_kernel_.empty()) cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, close_kernel_);
+    if (!open_kernel_.empty()) cv::morphologyEx(m, m, cv::MORPH_OPEN, open_kernel_);
+    if (!close_kernel_.empty()) cv::morphologyEx(m, m, cv::MORPH_CLOSE, close_kernel_);
     times_.morph_ms = ms_since(t0);
 
     t0 = cv::getTickCount();
-    int count = 0;
-    if (params_.min_blob_px > 1) {
-        const int n = cv::connectedComponentsWithStats(mask, labels_, stats_, centroids_, 8, CV_32S);
+    if (min_blob_work_px_ > 1) {
+        const int n = cv::connectedComponentsWithStats(m, labels_, stats_, centroids_, 8, CV_32S);
         std::vector<uint8_t> keep(size_t(n), 0);
+        bool any_small = false;
         for (int i = 1; i < n; ++i) {
-            keep[size_t(i)] = stats_.at<int>(i, cv::CC_STAT_AREA) >= params_.min_blob_px ? 255 : 0;
+            const bool big = stats_.at<int>(i, cv::CC_STAT_AREA) >= min_blob_work_px_;
+            keep[size_t(i)] = big ? 255 : 0;
+            any_small |= !big;
         }
-        for (int v = 0; v < mask.rows; ++v) {
-            const int* l = labels_.ptr<int>(v);
-            uint8_t* m = mask.ptr<uint8_t>(v);
-            for (int u = 0; u < mask.cols; ++u) {
-                m[u] = keep[size_t(l[u])];
-                count += m[u] != 0;
+        if (any_small) {
+            for (int v = 0; v < m.rows; ++v) {
+                const int* l = labels_.ptr<int>(v);
+                uint8_t* r = m.ptr<uint8_t>(v);
+                for (int u = 0; u < m.cols; ++u) r[u] = keep[size_t(l[u])];
             }
         }
-    } else {
-        count = cv::countNonZero(mask);
     }
+    if (work_size_ != color.size()) {
+        // Linear then threshold: a smooth silhouette instead of a staircase of work pixels.
+        cv::resize(m, mask, color.size(), 0, 0, cv::INTER_LINEAR);
+        cv::threshold(mask, mask, 127, 255, cv::THRESH_BINARY);
+    } else {
+        m.copyTo(mask);
+    }
+    const int count = cv::countNonZero(mask);
     times_.blobs_ms = ms_since(t0);
 
     t0 = cv::getTickCount();
-    if (trained() && params_.learning_rate > 0.0) learn(color, depth, mask);
+    if (trained() && params_.learning_rate > 0.0) learn(work_color_, work_depth_, work_mask_);
     times_.learn_ms = ms_since(t0);
     return count;
 }

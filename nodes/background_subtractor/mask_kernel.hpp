@@ -26,6 +26,9 @@ struct MaskParams {
     int open_px = 3;                  ///< opening kernel (removes specks), 0 = off
     int close_px = 7;                 ///< closing kernel (closes gaps), 0 = off
     int min_blob_px = 400;            ///< connected components smaller than this are dropped
+    float process_scale = 0.5f;       ///< the model runs at this fraction of the frame size; the
+                                      ///< mask is scaled back (kernel sizes and min_blob_px stay
+                                      ///< in full-resolution pixels)
 };
 
 /// MOG2 + depth cue + clean-up for one camera. Thread-safety: one thread at a time.
@@ -46,11 +49,12 @@ public:
     /// Returns the number of foreground pixels.
     int segment(const cv::Mat& color, const cv::Mat& depth, cv::Mat& mask);
 
-    /// The mean depth of the background frames per pixel (0 where none was valid).
+    /// The mean depth of the background frames per pixel of the working resolution
+    /// (process_scale x the frame size; 0 where none was valid).
     const cv::Mat& background_depth() const { return bg_depth_; }
 
     struct StepTimes {
-        double mog2_ms = 0, depth_ms = 0, morph_ms = 0, blobs_ms = 0, learn_ms = 0;
+        double resize_ms = 0, mog2_ms = 0, depth_ms = 0, morph_ms = 0, blobs_ms = 0, learn_ms = 0;
     };
     const StepTimes& last_times() const { return times_; }
 
@@ -63,7 +67,12 @@ private:
     cv::Size size_;
     int background_frames_ = 0;
     cv::Mat bg_sum_, bg_count_, bg_depth_;
-    cv::Mat raw_, labels_, stats_, centroids_, open_kernel_, close_kernel_;
+    void to_work(const cv::Mat& color, const cv::Mat& depth);
+
+    cv::Mat work_color_, work_depth_, work_mask_;
+    cv::Mat labels_, stats_, centroids_, open_kernel_, close_kernel_;
+    cv::Size work_size_;
+    int min_blob_work_px_ = 0;
     StepTimes times_;
 };
 

@@ -3,6 +3,8 @@
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "shared/core/check.hpp"
+
 namespace holo::tdf {
 
 namespace {
@@ -32,15 +34,29 @@ std::optional<Method> parse_method(std::string_view name) {
     return std::nullopt;
 }
 
-FlowEstimator::FlowEstimator(int preset) : dis_(cv::DISOpticalFlow::create(preset)) {}
+FlowEstimator::FlowEstimator(int preset, float scale)
+    : dis_(cv::DISOpticalFlow::create(preset)), scale_(scale) {
+    HOLO_CHECK(scale > 0.0f && scale <= 1.0f, "flow scale %g outside (0, 1]", double(scale));
+}
 
 bool FlowEstimator::compute(const cv::Mat& color, cv::Mat& flow) {
-    cv::cvtColor(color, gray_, cv::COLOR_RGB2GRAY);
+    if (scale_ < 1.0f) {
+        cv::cvtColor(color, full_gray_, cv::COLOR_RGB2GRAY);
+        cv::resize(full_gray_, gray_, cv::Size(), scale_, scale_, cv::INTER_AREA);
+    } else {
+        cv::cvtColor(color, gray_, cv::COLOR_RGB2GRAY);
+    }
     const bool ok = !prev_gray_.empty() && prev_gray_.size() == gray_.size();
     if (ok) {
         // DIS(I0, I1) gives I0(x) ~ I1(x + flow(x)); with I0 the current frame and I1 the previous
         // one that is exactly the predecessor offset the filter needs.
-        dis_->calc(gray_, prev_gray_, flow);
+        if (scale_ < 1.0f) {
+            dis_->calc(gray_, prev_gray_, small_flow_);
+            cv::resize(small_flow_, flow, color.size(), 0, 0, cv::INTER_LINEAR);
+            flow *= 1.0 / double(scale_);
+        } else {
+            dis_->calc(gray_, prev_gray_, flow);
+        }
     } else {
         flow.release();
     }

@@ -32,20 +32,23 @@ inline constexpr std::string_view kMethodNames = "pull_push, none, median, taa, 
 /// in frame i was at (u + dx, v + dy) in frame i-1 (msgs::Encoding::kFlow32F).
 class FlowEstimator {
 public:
-    /// preset: cv::DISOpticalFlow::PRESET_ULTRAFAST/FAST/MEDIUM.
-    explicit FlowEstimator(int preset = cv::DISOpticalFlow::PRESET_ULTRAFAST);
+    /// preset: cv::DISOpticalFlow::PRESET_ULTRAFAST/FAST/MEDIUM. scale: the flow is computed on
+    /// images scaled by this (0 < scale <= 1) and scaled back, vectors included.
+    explicit FlowEstimator(int preset = cv::DISOpticalFlow::PRESET_ULTRAFAST, float scale = 0.5f);
     void reset() { prev_gray_.release(); }
     /// Returns false (flow left empty) on the first frame after reset or a size change.
     bool compute(const cv::Mat& color, cv::Mat& flow);
 
 private:
     cv::Ptr<cv::DISOpticalFlow> dis_;
-    cv::Mat prev_gray_, gray_;
+    float scale_;
+    cv::Mat prev_gray_, gray_, full_gray_, small_flow_;
 };
 
 struct DepthFilterParams {
     Method method = Method::kPullPush;
     int flow_preset = cv::DISOpticalFlow::PRESET_ULTRAFAST;
+    float flow_scale = 0.5f;
     PullPushParams pull_push;
     int median_kernel = 5;
     int median_frames = 1;

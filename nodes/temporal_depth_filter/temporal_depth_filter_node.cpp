@@ -32,6 +32,7 @@ Result<TemporalDepthFilterNode::Config> TemporalDepthFilterNode::Config::parse(P
     f.flow_preset = preset == "medium" ? cv::DISOpticalFlow::PRESET_MEDIUM
                     : preset == "fast" ? cv::DISOpticalFlow::PRESET_FAST
                                        : cv::DISOpticalFlow::PRESET_ULTRAFAST;
+    f.flow_scale = p.get("flow_scale", f.flow_scale, Range<float>{0.05f, 1.0f});
     tdf::PullPushParams& pp = f.pull_push;
     pp.levels = p.get("levels", pp.levels, Range<int>{1, 16});
     pp.warmup_frames = p.get("warmup_frames", pp.warmup_frames, Range<int>{1, 100000});

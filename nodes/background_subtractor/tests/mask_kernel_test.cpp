@@ -65,7 +65,9 @@ TEST(ForegroundMasker, FindsABoxInFrontOfTheTrainedWall) {
     Scene s;
     ForegroundMasker m = trained_masker(s);
     EXPECT_EQ(m.background_frames(), 20);
-    EXPECT_NEAR(m.background_depth().at<float>(60, 80), 3.0f, 0.02f);
+    const cv::Mat& bg = m.background_depth();
+    EXPECT_EQ(bg.size(), cv::Size(kW / 2, kH / 2));  // process_scale 0.5
+    EXPECT_NEAR(bg.at<float>(bg.rows / 2, bg.cols / 2), 3.0f, 0.02f);
     cv::Rect box(50, 30, 50, 60);
     cv::Mat c, d, mask;
     s.frame(c, d, &box);
@@ -75,6 +77,19 @@ TEST(ForegroundMasker, FindsABoxInFrontOfTheTrainedWall) {
     // The empty wall again: nothing.
     s.frame(c, d);
     EXPECT_EQ(m.segment(c, d, mask), 0);
+}
+
+TEST(ForegroundMasker, FullResolutionGivesTheSameAnswer) {
+    Scene s;
+    MaskParams p;
+    p.process_scale = 1.0f;
+    ForegroundMasker m = trained_masker(s, p);
+    EXPECT_EQ(m.background_depth().size(), cv::Size(kW, kH));
+    cv::Rect box(50, 30, 50, 60);
+    cv::Mat c, d, mask;
+    s.frame(c, d, &box);
+    m.segment(c, d, mask);
+    EXPECT_GT(iou(mask, box), 0.93);
 }
 
 TEST(ForegroundMasker, DepthFindsACamouflagedBoxColourAloneCannot) {

@@ -99,16 +99,19 @@ TEST(Flow, DisFindsThePredecessorOfAShiftedImage) {
     cv::Mat a = textured_color(w + 8, h);
     cv::Mat f0 = a(cv::Rect(4, 0, w, h)).clone();
     cv::Mat f1 = a(cv::Rect(1, 0, w, h)).clone();  // f1(u) = f0(u - 3): content moved 3 px right
-    FlowEstimator fe(cv::DISOpticalFlow::PRESET_MEDIUM);
-    cv::Mat flow;
-    EXPECT_FALSE(fe.compute(f0, flow));
-    EXPECT_TRUE(flow.empty());
-    ASSERT_TRUE(fe.compute(f1, flow));
-    ASSERT_EQ(flow.type(), CV_32FC2);
-    // Pixel (u, v) of frame 1 shows what was at (u - 3, v) in frame 0.
-    cv::Scalar mean = cv::mean(flow(cv::Rect(20, 20, w - 40, h - 40)));
-    EXPECT_NEAR(mean[0], -3.0, 0.3);
-    EXPECT_NEAR(mean[1], 0.0, 0.3);
+    for (float scale : {1.0f, 0.5f}) {
+        FlowEstimator fe(cv::DISOpticalFlow::PRESET_MEDIUM, scale);
+        cv::Mat flow;
+        EXPECT_FALSE(fe.compute(f0, flow));
+        EXPECT_TRUE(flow.empty());
+        ASSERT_TRUE(fe.compute(f1, flow));
+        ASSERT_EQ(flow.type(), CV_32FC2);
+        ASSERT_EQ(flow.size(), cv::Size(w, h));
+        // Pixel (u, v) of frame 1 shows what was at (u - 3, v) in frame 0.
+        cv::Scalar mean = cv::mean(flow(cv::Rect(20, 20, w - 40, h - 40)));
+        EXPECT_NEAR(mean[0], -3.0, 0.3) << "scale " << scale;
+        EXPECT_NEAR(mean[1], 0.0, 0.3) << "scale " << scale;
+    }
 }
 
 struct Stream {

@@ -1,0 +1,45 @@
+#include "nodes/background_subtractor/background_subtractor_node.hpp"
+
+#include <gtest/gtest.h>
+
+namespace holo {
+namespace {
+
+Result<BackgroundSubtractorNode::Config> parse(const char* yaml) {
+    auto p = Params::from_string(yaml, "launch/test.yaml");
+    EXPECT_TRUE(p.ok());
+    return BackgroundSubtractorNode::Config::parse(p.value());
+}
+
+TEST(BackgroundSubtractorConfig, DefaultsAndEveryKey) {
+    auto d = parse("");
+    ASSERT_TRUE(d.ok()) << d.error().message;
+    EXPECT_EQ(d->mask.learning_rate, 0.0);
+    EXPECT_TRUE(d->mask.use_depth);
+    auto c = parse("history: 100\nvar_threshold: 25\ndetect_shadows: false\nlearning_rate: 0.01\n"
+                   "learn_background_only: false\nuse_depth: false\ndepth_margin_m: 0.1\n"
+                   "depth_margin_per_m2: 0.02\nmin_depth_m: 0.3\nmax_depth_m: 8\nopen_px: 5\n"
+                   "close_px: 9\nmin_blob_px: 1000\nmax_seq_gap: 10\n");
+    ASSERT_TRUE(c.ok()) << c.error().message;
+    EXPECT_EQ(c->mask.history, 100);
+    EXPECT_FALSE(c->mask.detect_shadows);
+    EXPECT_DOUBLE_EQ(c->mask.learning_rate, 0.01);
+    EXPECT_FALSE(c->mask.use_depth);
+    EXPECT_EQ(c->mask.close_px, 9);
+    EXPECT_EQ(c->mask.min_blob_px, 1000);
+    EXPECT_EQ(c->max_seq_gap, 10u);
+}
+
+TEST(BackgroundSubtractorConfig, RejectsOutOfRangeAndUnknownKeys) {
+    auto c = parse("learning_rate: 2\n");
+    ASSERT_FALSE(c.ok());
+    EXPECT_NE(c.error().message.find("learning_rate"), std::string::npos) << c.error().message;
+    c = parse("min_blob: 5\n");
+    ASSERT_FALSE(c.ok());
+    EXPECT_NE(c.error().message.find("launch/test.yaml:1"), std::string::npos) << c.error().message;
+    c = parse("min_depth_m: 3\nmax_depth_m: 1\n");
+    ASSERT_FALSE(c.ok());
+}
+
+}  // namespace
+}  // namespace holo

@@ -1,0 +1,59 @@
+#include "nodes/temporal_depth_filter/temporal_depth_filter_node.hpp"
+
+#include <gtest/gtest.h>
+
+namespace holo {
+namespace {
+
+Result<TemporalDepthFilterNode::Config> parse(const char* yaml) {
+    auto p = Params::from_string(yaml, "launch/test.yaml");
+    EXPECT_TRUE(p.ok());
+    return TemporalDepthFilterNode::Config::parse(p.value());
+}
+
+TEST(TemporalDepthFilterConfig, DefaultsAreThePaperFilter) {
+    auto c = parse("");
+    ASSERT_TRUE(c.ok()) << c.error().message;
+    EXPECT_EQ(c->filter.method, tdf::Method::kPullPush);
+    EXPECT_EQ(c->filter.pull_push.warmup_frames, 30);
+    EXPECT_EQ(c->filter.pull_push.push_mode, tdf::PushMode::kBlend);
+    EXPECT_FLOAT_EQ(c->filter.pull_push.max_precursor_weight, 1.0f);
+}
+
+TEST(TemporalDepthFilterConfig, ReadsEveryKey) {
+    auto c = parse("method: taa\nflow_preset: medium\nlevels: 5\nwarmup_frames: 10\npdf_bins: 64\n"
+                   "depth_diff_max_m: 0.3\nconfidence_tolerance: 0.1\nrecursive: false\n"
+                   "max_precursor_weight: 0.9\npush_mode: fill\nmin_depth_m: 0.3\nmax_depth_m: 10\n"
+                   "median_kernel: 7\nmedian_frames: 3\ntaa_blend: 0.2\nrs_alpha: 0.5\n"
+                   "rs_delta_m: 0.05\nrs_persistence: 5\nmax_seq_gap: 60\n");
+    ASSERT_TRUE(c.ok()) << c.error().message;
+    EXPECT_EQ(c->filter.method, tdf::Method::kTaa);
+    EXPECT_EQ(c->filter.flow_preset, cv::DISOpticalFlow::PRESET_MEDIUM);
+    EXPECT_EQ(c->filter.pull_push.levels, 5);
+    EXPECT_FALSE(c->filter.pull_push.recursive);
+    EXPECT_EQ(c->filter.pull_push.push_mode, tdf::PushMode::kFill);
+    EXPECT_EQ(c->filter.median_kernel, 7);
+    EXPECT_EQ(c->filter.rs_persistence, 5);
+    EXPECT_EQ(c->filter.max_seq_gap, 60u);
+}
+
+TEST(TemporalDepthFilterConfig, BadValuesNameTheKeyAndWhatWasFound) {
+    auto c = parse("method: bilateral\n");
+    ASSERT_FALSE(c.ok());
+    EXPECT_NE(c.error().message.find("launch/test.yaml:1"), std::string::npos) << c.error().message;
+    EXPECT_NE(c.error().message.find("pull_push, none, median, taa, realsense_temporal"), std::string::npos)
+        << c.error().message;
+    c = parse("median_kernel: 4\n");
+    ASSERT_FALSE(c.ok());
+    EXPECT_NE(c.error().message.find("must be odd"), std::string::npos) << c.error().message;
+    c = parse("levels: 40\n");
+    ASSERT_FALSE(c.ok());
+    c = parse("min_depth_m: 5\nmax_depth_m: 2\n");
+    ASSERT_FALSE(c.ok());
+    c = parse("warmup: 3\n");
+    ASSERT_FALSE(c.ok());
+    EXPECT_NE(c.error().message.find("warmup"), std::string::npos) << c.error().message;
+}
+
+}  // namespace
+}  // namespace holo
