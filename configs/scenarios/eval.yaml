@@ -1,0 +1,72 @@
+# What `holo eval` runs (shared/eval/README.md). Paths are relative to the repository root.
+# `holo eval --quick` uses profiles.quick, `holo eval` profiles.full.
+
+# How the real graph is driven: one `holo launch` per (exhibit variant, method, knob setting), all
+# nodes in lockstep, the camera drivers playing the synthetic exhibit. The names on the right are
+# the launch file's arguments (launch/<file>.yaml, owned by the pipeline).
+graph:
+  launch: launch/synthetic.yaml
+  views_topic: tracer/views
+  tracer_node: reflection_tracer      # its NodeTiming total is the "frame time" of a method
+  args:                               # every run; {exhibit} {frames} {size} are substituted
+    - "exhibit:={exhibit}"
+    - "frames:={frames}"
+    - "view_size:={size}"
+    - "lockstep:=true"
+  method_args:                        # per method
+    ours: ["method:=ours"]
+    ibl: ["method:=ibl"]
+    ssrt: ["method:=ssrt"]
+    mcpt: ["method:=mcpt"]
+  knob_args:                          # sweep knob -> launch argument ({value} substituted)
+    view_size: "view_size:={value}"
+    layers: "pyramid_layers:={value}"
+    points: "point_budget:={value}"
+    voxel_m: "voxel_size_m:={value}"
+    ssrt_steps: "ssrt_steps:={value}"
+    spp: "spp:={value}"
+  # Table 3: which node steps make each paper step ("node" or "node:step", '*' at the end of a
+  # name matches any suffix, e.g. camera_driver* for the four drivers; their times are summed
+  # per frame, over parallel cameras too: the paper's steps ran one after the other on one GPU).
+  table3:
+    ours:
+      step1: ["camera_driver*"]
+      step2: ["background_subtractor*", "temporal_depth_filter*", "point_cloud_merger*"]
+      step3: ["reflection_tracer:trace*", "reflection_tracer:pyramid*", "reflection_tracer:grid*"]
+      step4: ["reflection_tracer:static*", "reflection_tracer:ibl*"]
+      step5: ["reflection_tracer:composite*", "compositor*"]
+    ibl:
+      step1: ["camera_driver*"]
+      step2: ["background_subtractor*", "temporal_depth_filter*", "point_cloud_merger*"]
+      step4: ["reflection_tracer*"]
+
+profiles:
+  quick:                  # CI: one exhibit, small views, few frames, low-spp ground truth
+    exhibits: [living_room]
+    objects: [vase]
+    methods: [ours, ibl]
+    frames: 12            # played through the graph
+    eval_frames: [11]     # frames scored against ground truth
+    view_size: 48
+    gt_spp: 64
+    mcpt_spp: [1, 4, 16]
+    sweeps: {}
+  full:
+    exhibits: [living_room]
+    objects: [vase, kettle, tripod]
+    methods: [ours, ibl, ssrt, mcpt]
+    frames: 136
+    eval_frames: [75, 135]
+    view_size: 128
+    gt_spp: 1024
+    mcpt_spp: [1, 2, 4, 8, 16, 32, 64, 128]
+    sweeps:
+      ours:
+        view_size: [64, 96, 192]
+        layers: [3, 6]
+        points: [20000, 80000]
+        voxel_m: [0.01, 0.04]
+      ssrt:
+        ssrt_steps: [16, 32, 128]
+      mcpt:
+        spp: [1, 4, 16, 64]

@@ -1,0 +1,75 @@
+#include "shared/eval/config.hpp"
+
+#include "shared/params/params.hpp"
+
+namespace holo::eval {
+
+std::string substitute(std::string text, const std::map<std::string, std::string>& vars) {
+    for (const auto& [k, v] : vars) {
+        const std::string key = "{" + k + "}";
+        for (size_t at = text.find(key); at != std::string::npos; at = text.find(key, at + v.size()))
+            text.replace(at, key.size(), v);
+    }
+    return text;
+}
+
+bool glob_match(const std::string& pattern, const std::string& name) {
+    if (!pattern.empty() && pattern.back() == '*')
+        return name.compare(0, pattern.size() - 1, pattern, 0, pattern.size() - 1) == 0;
+    return pattern == name;
+}
+
+Result<EvalConfig> load_eval_config(const std::string& path) {
+    auto p = Params::from_file(path);
+    if (!p) return p.error();
+    Params& root = *p;
+    EvalConfig c;
+    c.file = path;
+    Params g = root.sub("graph");
+    c.graph.launch = g.get<std::string>("launch", "");
+    c.graph.views_topic = g.get<std::string>("views_topic", c.graph.views_topic);
+    c.graph.tracer_node = g.get<std::string>("tracer_node", c.graph.tracer_node);
+    c.graph.args = g.get_list<std::string>("args", {});
+    Params ma = g.sub("method_args");
+    for (const auto& m : ma.keys()) c.graph.method_args[m] = ma.get_list<std::string>(m, {});
+    Params ka = g.sub("knob_args");
+    for (const auto& k : ka.keys()) c.graph.knob_args[k] = ka.get<std::string>(k, "");
+    Params t3 = g.sub("table3");
+    for (const auto& m : t3.keys()) {
+        Params steps = t3.sub(m);
+        for (const auto& s : steps.keys())
+            c.graph.table3[m].push_back({s, steps.get_list<std::string>(s, {})});
+    }
+    Params profiles = root.sub("profiles");
+    for (const auto& name : profiles.keys()) {
+        Params q = profiles.sub(name);
+        Profile pr;
+        pr.name = name;
+        pr.exhibits = q.get_list<std::string>("exhibits", {});
+        pr.objects = q.get_list<std::string>("objects", {});
+        pr.methods = q.get_list<std::string>("methods", {});
+        pr.frames = q.get<int>("frames", pr.frames, Range<int>{1, 100000});
+        pr.eval_frames = q.get_list<int>("eval_frames", {}, std::nullopt, Range<int>{0, 100000});
+        pr.view_size = q.get<int>("view_size", pr.view_size, Range<int>{8, 4096});
+        pr.gt_spp = q.get<int>("gt_spp", pr.gt_spp, Range<int>{1, 1 << 20});
+        pr.mcpt_spp = q.get_list<int>("mcpt_spp", {}, std::nullopt, Range<int>{1, 1 << 20});
+        Params sw = q.sub("sweeps");
+        for (const auto& m : sw.keys()) {
+            Params knobs = sw.sub(m);
+            for (const auto& k : knobs.keys()) {
+                if (!c.graph.knob_args.count(k))
+                    knobs.add_error(k, "no graph.knob_args entry for this knob");
+                pr.sweeps[m].push_back({k, knobs.get_list<std::string>(k, {})});
+            }
+        }
+        for (int f : pr.eval_frames)
+            if (f >= pr.frames) q.add_error("eval_frames", "every evaluated frame must be < frames");
+        for (const auto& m : pr.methods)
+            if (!c.graph.method_args.count(m))
+                q.add_error("methods", "method '" + m + "' has no graph.method_args entry");
+        c.profiles[name] = std::move(pr);
+    }
+    return root.result(std::move(c));
+}
+
+}  // namespace holo::eval

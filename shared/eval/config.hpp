@@ -1,0 +1,62 @@
+#pragma once
+// The evaluation plan, configs/scenarios/eval.yaml: how the graph is launched (launch file,
+// argument templates per method and sweep knob, the Table 3 step mapping) and the quick / full
+// profiles (exhibits x objects x methods, frames, view size, ground-truth spp, sweeps).
+// Parsed with holo::Params, so a typo is an error naming file:line and the key.
+//
+// Thread-safety: value types.
+
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "shared/core/result.hpp"
+
+namespace holo::eval {
+
+struct GraphConfig {
+    std::string launch;                 ///< relative to the repository root
+    std::string views_topic = "tracer/views";
+    std::string tracer_node = "reflection_tracer";
+    std::vector<std::string> args;      ///< templates: {exhibit} {frames} {size}
+    std::map<std::string, std::vector<std::string>> method_args;
+    std::map<std::string, std::string> knob_args;  ///< knob -> "arg:={value}"
+    /// method -> [(paper step, node[:step] patterns)], in file order.
+    std::map<std::string, std::vector<std::pair<std::string, std::vector<std::string>>>> table3;
+};
+
+struct Sweep {
+    std::string knob;
+    std::vector<std::string> values;
+};
+
+struct Profile {
+    std::string name;
+    std::vector<std::string> exhibits;  ///< names under configs/exhibits/ ("all" = every file)
+    std::vector<std::string> objects;   ///< names under configs/scenarios/objects/
+    std::vector<std::string> methods;
+    int frames = 12;
+    std::vector<int> eval_frames;
+    int view_size = 64;
+    int gt_spp = 64;
+    std::vector<int> mcpt_spp;
+    std::map<std::string, std::vector<Sweep>> sweeps;  ///< method -> knobs
+};
+
+struct EvalConfig {
+    std::string file;
+    GraphConfig graph;
+    std::map<std::string, Profile> profiles;
+};
+
+Result<EvalConfig> load_eval_config(const std::string& path);
+
+/// Replaces every "{key}" in `text` by vars[key] (unknown keys stay as they are).
+std::string substitute(std::string text, const std::map<std::string, std::string>& vars);
+
+/// True when `name` matches `pattern`: equal, or pattern ends with '*' and name starts with the
+/// rest.
+bool glob_match(const std::string& pattern, const std::string& name);
+
+}  // namespace holo::eval

@@ -1,0 +1,63 @@
+#pragma once
+// Runs the real node graph for the evaluation: starts `holo-launch FILE arg:=value ... --prefix P`
+// as a child, attaches to the tracer's views ring as a lockstep reader (so no frame is skipped and
+// the replay is deterministic), copies the views of the wanted source frames, and collects every
+// NodeTiming published on the launch's timing rings (found by type in /dev/shm). Stops the launch
+// (SIGINT, the launcher's clean stop) once the last wanted frame arrived or on timeout.
+//
+// Thread-safety: run_graph is reentrant (each run has its own prefix and child).
+
+#include <chrono>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "msgs/render.hpp"
+#include "shared/core/result.hpp"
+#include "shared/eval/views.hpp"
+
+namespace holo::eval {
+
+struct GraphRun {
+    std::filesystem::path holo_launch;       ///< path of the holo-launch executable
+    std::filesystem::path launch_file;
+    std::vector<std::string> args;           ///< "name:=value" launch arguments
+    std::string prefix;                      ///< unique shm prefix of this run
+    std::string views_topic = "tracer/views";
+    std::set<uint64_t> wanted;               ///< HdrViews header.seq values to copy
+    uint64_t last_seq = 0;                   ///< stop once a frame with seq >= this arrived
+    std::filesystem::path log;               ///< the launcher's output
+    std::chrono::seconds timeout{600};
+    std::chrono::seconds attach_timeout{60}; ///< until the views ring exists
+    /// Called for every HdrViews frame delivered (seq), for the progress bar.
+    std::function<void(uint64_t)> on_frame;
+    /// Called once after attaching with the launch's child pid, for scenario actions
+    /// (e.g. SIGKILL a node at some frame); may be empty.
+    std::function<void(uint64_t seq, const std::string& prefix)> on_frame_action;
+};
+
+/// One NodeTiming as collected (the message copied out of the ring).
+struct TimingRecord {
+    std::string topic;
+    msgs::NodeTiming timing;
+};
+
+struct GraphResult {
+    std::map<uint64_t, ViewSet> views;       ///< by HdrViews header.seq
+    std::vector<uint64_t> delivered;         ///< header.seq of every frame delivered, in order
+    std::vector<int64_t> publish_ns;         ///< ring publish time of each delivered frame
+    std::vector<TimingRecord> timings;
+    uint64_t views_missed = 0;               ///< frames the lockstep reader skipped (should be 0)
+    uint64_t timing_missed = 0;              ///< NodeTiming frames skipped by the live readers
+    int launch_exit = 0;
+};
+
+/// Runs the graph as described; a launcher that fails to start, a views ring that never appears or
+/// a timeout before last_seq is an error carrying the tail of the launcher's log.
+Result<GraphResult> run_graph(const GraphRun& run);
+
+}  // namespace holo::eval

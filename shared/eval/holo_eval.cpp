@@ -1,0 +1,417 @@
+// holo-eval: the `holo eval` verb. Runs every exhibit x virtual object x method of a profile of
+// configs/scenarios/eval.yaml through the real graph in lockstep (deterministic), scores the four
+// views against cached path-traced ground truth (`holo scene gt`), sweeps the quality knobs and
+// MCPT's samples per pixel, and writes Markdown tables, CSV and PNG charts.
+//
+//   holo eval [--quick] [--out DIR] [--work DIR] [--config FILE] [--profile NAME]
+//             [--exhibits a,b] [--objects a,b] [--methods a,b] [--no-graph] [--threads N]
+//
+// --quick: profile "quick", output in <build>/eval_quick (docs/results is only written by a full
+// run). --no-graph: skip the graph runs (ground truth and the path-traced MCPT sweep only).
+// Exit codes: 0 ok, 1 a stage failed (the summary names which and why), 2 usage or bad config.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include "shared/eval/config.hpp"
+#include "shared/eval/graph_runner.hpp"
+#include "shared/eval/ground_truth.hpp"
+#include "shared/eval/io.hpp"
+#include "shared/eval/metrics.hpp"
+#include "shared/eval/process.hpp"
+#include "shared/eval/progress.hpp"
+#include "shared/eval/report.hpp"
+#include "shared/eval/variants.hpp"
+#include "shared/pathtracer/pathtracer.hpp"
+#include "shared/scene/ray_scene.hpp"
+#include "shared/scene/scene.hpp"
+
+namespace fs = std::filesystem;
+using namespace holo;
+using namespace holo::eval;
+
+namespace {
+
+struct Cli {
+    std::string profile = "full";
+    std::string config;
+    fs::path out, work;
+    std::vector<std::string> exhibits, objects, methods;
+    bool no_graph = false;
+    int threads = 0;
+};
+
+std::vector<std::string> split(const std::string& s) {
+    std::vector<std::string> out;
+    size_t at = 0;
+    while (at <= s.size()) {
+        size_t c = s.find(',', at);
+        if (c == std::string::npos) c = s.size();
+        if (c > at) out.push_back(s.substr(at, c - at));
+        at = c + 1;
+    }
+    return out;
+}
+
+int usage() {
+    std::fprintf(stderr,
+                 "usage: holo eval [--quick] [--out DIR] [--work DIR] [--config FILE] [--profile NAME]\n"
+                 "                 [--exhibits a,b] [--objects a,b] [--methods a,b] [--no-graph] [--threads N]\n");
+    return 2;
+}
+
+fs::path bin_dir() {
+    std::error_code ec;
+    fs::path self = fs::read_symlink("/proc/self/exe", ec);
+    return ec ? fs::path(HOLO_BINARY_DIR) / "bin" : self.parent_path();
+}
+
+// A method's per-frame reflection time: the tracer node's NodeTiming total, mean over frames.
+TimingStats tracer_time(const GraphResult& g, const std::string& tracer_node) {
+    std::vector<double> ms;
+    for (const auto& t : g.timings)
+        if (glob_match(tracer_node + "*", t.timing.node)) ms.push_back(t.timing.total_ms);
+    return timing_stats(ms);
+}
+
+// Mean per-frame time of each paper step: per frame (seq), sum the matching steps of every
+// matching node, then average over frames that had any.
+std::map<std::string, double> paper_steps(
+    const GraphResult& g, const std::vector<std::pair<std::string, std::vector<std::string>>>& map) {
+    std::map<std::string, double> out;
+    for (const auto& [step, patterns] : map) {
+        std::map<uint64_t, double> per_frame;
+        for (const auto& rec : g.timings) {
+            const auto& t = rec.timing;
+            std::string node(t.node, strnlen(t.node, sizeof(t.node)));
+            for (const auto& pat : patterns) {
+                size_t colon = pat.find(':');
+                std::string np = pat.substr(0, colon);
+                if (!glob_match(np, node)) continue;
+                if (colon == std::string::npos) {
+                    per_frame[t.header.seq] += t.total_ms;
+                    continue;
+                }
+                std::string sp = pat.substr(colon + 1);
+                for (uint32_t s = 0; s < std::min<uint32_t>(t.step_count, msgs::NodeTiming::kMaxSteps); ++s) {
+                    std::string name(t.step_name[s], strnlen(t.step_name[s], sizeof(t.step_name[s])));
+                    if (glob_match(sp, name)) per_frame[t.header.seq] += t.step_ms[s];
+                }
+            }
+        }
+        double sum = 0.0;
+        for (const auto& [seq, ms] : per_frame) sum += ms;
+        out[step] = per_frame.empty() ? std::nan("") : sum / double(per_frame.size());
+    }
+    return out;
+}
+
+// Pooled region error of the four views of `vs` against the ground truth.
+Result<RegionError> score_views(const ViewSet& vs, const GtFrame& gt) {
+    std::vector<RegionError> parts;
+    for (size_t k = 0; k < 4; ++k) {
+        if (vs.radiance[k].size() != gt.radiance[k].size())
+            return make_error("view {} is {}x{}, ground truth {}x{}", k, vs.radiance[k].cols,
+                              vs.radiance[k].rows, gt.radiance[k].cols, gt.radiance[k].rows);
+        parts.push_back(mse_in_region(to_display(vs.radiance[k]), to_display(gt.radiance[k]),
+                                      gt.region[k]));
+    }
+    return pool(parts);
+}
+
+struct Variant {
+    std::string exhibit, object;
+    fs::path file;
+    std::map<int, GtFrame> gt;  // by frame
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    Cli cli;
+    for (int i = 1; i < argc; ++i) {
+        std::string a = argv[i];
+        auto value = [&]() -> std::string {
+            if (i + 1 >= argc) {
+                std::fprintf(stderr, "holo eval: %s needs a value\n", a.c_str());
+                std::exit(2);
+            }
+            return argv[++i];
+        };
+        if (a == "--quick") cli.profile = "quick";
+        else if (a == "--profile") cli.profile = value();
+        else if (a == "--config") cli.config = value();
+        else if (a == "--out") cli.out = value();
+        else if (a == "--work") cli.work = value();
+        else if (a == "--exhibits") cli.exhibits = split(value());
+        else if (a == "--objects") cli.objects = split(value());
+        else if (a == "--methods") cli.methods = split(value());
+        else if (a == "--no-graph") cli.no_graph = true;
+        else if (a == "--threads") cli.threads = std::atoi(value().c_str());
+        else if (a == "--help" || a == "-h") return usage(), 0;
+        else {
+            std::fprintf(stderr, "holo eval: unknown argument '%s'\n", a.c_str());
+            return usage();
+        }
+    }
+    const fs::path root = HOLO_SOURCE_DIR;
+    if (cli.config.empty()) cli.config = (root / "configs/scenarios/eval.yaml").string();
+    auto cfg = load_eval_config(cli.config);
+    if (!cfg) {
+        std::fprintf(stderr, "holo eval: %s\n", cfg.error().message.c_str());
+        return 2;
+    }
+    if (!cfg->profiles.count(cli.profile)) {
+        std::fprintf(stderr, "holo eval: %s: no profile '%s'\n", cli.config.c_str(), cli.profile.c_str());
+        return 2;
+    }
+    Profile prof = cfg->profiles[cli.profile];
+    if (!cli.exhibits.empty()) prof.exhibits = cli.exhibits;
+    if (!cli.objects.empty()) prof.objects = cli.objects;
+    if (!cli.methods.empty()) prof.methods = cli.methods;
+    if (prof.exhibits.size() == 1 && prof.exhibits[0] == "all") {
+        prof.exhibits.clear();
+        for (const auto& e : fs::directory_iterator(root / "configs/exhibits"))
+            if (e.path().extension() == ".yaml") prof.exhibits.push_back(e.path().stem().string());
+        std::sort(prof.exhibits.begin(), prof.exhibits.end());
+    }
+    if (cli.work.empty()) cli.work = fs::path(HOLO_BINARY_DIR) / ("eval_" + prof.name);
+    if (cli.out.empty())
+        cli.out = prof.name == "full" ? root / "docs/results" : fs::path(HOLO_BINARY_DIR) / ("eval_" + prof.name) / "results";
+    const fs::path bins = bin_dir();
+    const fs::path holo_scene = bins / "holo-scene", holo_launch = bins / "holo-launch";
+    const fs::path launch_file = root / cfg->graph.launch;
+
+    Report rep;
+    rep.profile = prof;
+    rep.config_file = cli.config;
+    rep.out = cli.out;
+    if (!fs::exists(holo_scene)) {
+        std::fprintf(stderr, "holo eval: %s not built (ground truth needs it)\n", holo_scene.c_str());
+        return 1;
+    }
+    bool graph = !cli.no_graph;
+    if (graph && (!fs::exists(holo_launch) || !fs::exists(launch_file))) {
+        rep.blocked.push_back(fmt::format("graph runs skipped: {} {}", fs::exists(holo_launch) ? "" : holo_launch.string() + " not built;",
+                                          fs::exists(launch_file) ? "" : launch_file.string() + " does not exist"));
+        graph = false;
+    }
+    if (cli.no_graph) rep.blocked.push_back("graph runs skipped (--no-graph)");
+
+    // The plan: variants, ground truth, the path-traced MCPT sweep, the graph runs.
+    std::vector<Variant> variants;
+    for (const auto& e : prof.exhibits)
+        for (const auto& o : prof.objects) {
+            Variant v{e, o, cli.work / "exhibits" / fmt::format("{}__{}.yaml", e, o), {}};
+            VariantSpec spec;
+            spec.exhibit = root / "configs/exhibits" / (e + ".yaml");
+            spec.object = root / "configs/scenarios/objects" / (o + ".yaml");
+            spec.overrides = {{"views.width", std::to_string(prof.view_size)},
+                              {"views.height", std::to_string(prof.view_size)}};
+            spec.name = e + "_" + o;
+            if (auto r = write_variant(spec, v.file); !r) {
+                std::fprintf(stderr, "holo eval: %s\n", r.error().message.c_str());
+                return 2;
+            }
+            variants.push_back(std::move(v));
+        }
+    struct GraphJob {
+        size_t variant;
+        std::string method, knob, value;
+    };
+    std::vector<GraphJob> graph_jobs;
+    for (size_t vi = 0; vi < variants.size(); ++vi)
+        for (const auto& m : prof.methods) {
+            graph_jobs.push_back({vi, m, "base", "-"});
+            // Sweeps on the first object of each exhibit only (the speed-accuracy chart's object).
+            if (variants[vi].object != prof.objects.front() || !prof.sweeps.count(m)) continue;
+            for (const auto& sw : prof.sweeps.at(m))
+                for (const auto& val : sw.values) graph_jobs.push_back({vi, m, sw.knob, val});
+        }
+
+    Progress progress;
+    const double px4 = 4.0 * prof.view_size * prof.view_size;
+    for (size_t i = 0; i < variants.size() * prof.eval_frames.size(); ++i)
+        progress.add_job("gt", px4 * prof.gt_spp * 2.0 * 1.5, 1.2e6);
+    for (size_t vi = 0; vi < variants.size(); ++vi) {
+        if (variants[vi].object != prof.objects.front()) continue;
+        for (int spp : prof.mcpt_spp) progress.add_job("pt", px4 * spp * 1.5 * prof.eval_frames.size(), 1.2e6);
+    }
+    if (graph)
+        for (size_t i = 0; i < graph_jobs.size(); ++i) progress.add_job("graph", prof.frames, 2.0);
+
+    int failures = 0;
+    for (auto& v : variants) {
+        for (int f : prof.eval_frames) {
+            progress.start("gt", px4 * prof.gt_spp * 3.0, fmt::format("gt {} {} f{}", v.exhibit, v.object, f));
+            GtRequest rq;
+            rq.exhibit = v.file;
+            rq.frame = f;
+            rq.spp = prof.gt_spp;
+            rq.threads = cli.threads;
+            fs::path dir = cli.work / "gt" / fmt::format("{}__{}", v.exhibit, v.object) / fmt::format("f{:05d}", f);
+            auto gt = ensure_gt(holo_scene, rq, dir, cli.work / "logs" / fmt::format("gt_{}__{}_f{}.log", v.exhibit, v.object, f));
+            progress.finish();
+            if (!gt) {
+                rep.failures.push_back(fmt::format("ground truth {} {} frame {}: {}", v.exhibit, v.object, f, gt.error().message));
+                ++failures;
+                continue;
+            }
+            v.gt[f] = std::move(gt).value();
+            size_t region = 0;
+            for (const auto& r : v.gt[f].region) region += size_t(cv::countNonZero(r));
+            rep.gt_region_px[{v.exhibit, v.object, f}] = region;
+        }
+    }
+
+    // MCPT over spp: the ground-truth path tracer itself at low spp with another seed (the same
+    // full scene geometry, CPU, 5 bounces), timed here, scored against the high-spp reference.
+    for (auto& v : variants) {
+        if (v.object != prof.objects.front() || v.gt.empty()) continue;
+        auto ex = scene::load_exhibit(v.file);
+        if (!ex) {
+            rep.failures.push_back(fmt::format("{}: {}", v.file.string(), ex.error().message));
+            ++failures;
+            continue;
+        }
+        auto rs = scene::RayScene::build(*ex, {});
+        if (!rs) {
+            rep.failures.push_back(fmt::format("{}: {}", v.file.string(), rs.error().message));
+            ++failures;
+            continue;
+        }
+        for (int spp : prof.mcpt_spp) {
+            progress.start("pt", px4 * spp * 1.5 * prof.eval_frames.size(), fmt::format("pt {} spp {}", v.exhibit, spp));
+            std::vector<RegionError> parts;
+            std::vector<double> frame_ms;
+            for (const auto& [f, gt] : v.gt) {
+                (*rs)->set_time(ex->timeline.frame_time(f));
+                pathtracer::Options opt;
+                opt.spp = spp;
+                opt.pass_spp = spp;
+                opt.seed = 1000003u + uint64_t(spp);  // independent of the reference's seed 1
+                opt.threads = cli.threads;
+                ViewSet vs;
+                double ms = 0.0;
+                for (int k = 0; k < 4; ++k) {
+                    auto img = pathtracer::render_view(**rs, ex->view_info(k), opt);
+                    ms += img.seconds * 1000.0;
+                    vs.radiance[size_t(k)] = img.radiance;
+                    vs.coverage[size_t(k)] = img.coverage;
+                }
+                frame_ms.push_back(ms);
+                auto e = score_views(vs, gt);
+                if (e) parts.push_back(*e);
+            }
+            progress.finish();
+            RunResult r;
+            r.exhibit = v.exhibit;
+            r.object = v.object;
+            r.method = "pt";
+            r.knob = "spp";
+            r.value = std::to_string(spp);
+            r.frame = timing_stats(frame_ms);
+            r.error = pool(parts);
+            rep.runs.push_back(r);
+        }
+    }
+
+    if (graph) {
+        int run_id = 0;
+        for (const auto& job : graph_jobs) {
+            const Variant& v = variants[job.variant];
+            progress.start("graph", prof.frames, fmt::format("graph {} {} {} {}={}", v.exhibit, v.object, job.method, job.knob, job.value));
+            GraphRun run;
+            run.holo_launch = holo_launch;
+            run.launch_file = launch_file;
+            run.views_topic = cfg->graph.views_topic;
+            std::map<std::string, std::string> vars = {{"exhibit", v.file.string()},
+                                                       {"frames", std::to_string(prof.frames)},
+                                                       {"size", std::to_string(prof.view_size)}};
+            std::string knob_arg;
+            if (job.knob != "base") knob_arg = substitute(cfg->graph.knob_args.at(job.knob), {{"value", job.value}});
+            std::string knob_name = knob_arg.substr(0, knob_arg.find(":="));
+            for (const auto& a : cfg->graph.args) {
+                std::string s = substitute(a, vars);
+                if (!knob_name.empty() && s.rfind(knob_name + ":=", 0) == 0) continue;  // the sweep overrides it
+                run.args.push_back(s);
+            }
+            for (const auto& a : cfg->graph.method_args.at(job.method)) run.args.push_back(substitute(a, vars));
+            if (!knob_arg.empty()) run.args.push_back(knob_arg);
+            run.prefix = fmt::format("ev{}_{}", ::getpid(), run_id++);
+            for (int f : prof.eval_frames) run.wanted.insert(uint64_t(f));
+            run.last_seq = uint64_t(*std::max_element(prof.eval_frames.begin(), prof.eval_frames.end()));
+            run.log = cli.work / "logs" / fmt::format("graph_{}.log", run.prefix);
+            run.on_frame = [&](uint64_t seq) { progress.update(double(seq + 1) / prof.frames); };
+            auto g = run_graph(run);
+            progress.finish();
+            RunResult r;
+            r.exhibit = v.exhibit;
+            r.object = v.object;
+            r.method = job.method;
+            r.knob = job.knob;
+            r.value = job.value;
+            if (!g) {
+                rep.failures.push_back(fmt::format("graph {} {} {} {}={}: {}", v.exhibit, v.object, job.method, job.knob, job.value, g.error().message));
+                ++failures;
+                continue;
+            }
+            std::vector<RegionError> parts;
+            for (const auto& [f, gt] : v.gt) {
+                auto it = g->views.find(uint64_t(f));
+                if (it == g->views.end()) {
+                    rep.failures.push_back(fmt::format("graph {} {} {}: frame {} never delivered", v.exhibit, v.object, job.method, f));
+                    continue;
+                }
+                auto e = score_views(it->second, gt);
+                if (!e) {
+                    rep.failures.push_back(fmt::format("graph {} {} {}: {}", v.exhibit, v.object, job.method, e.error().message));
+                    continue;
+                }
+                parts.push_back(*e);
+                if (job.knob == "base") {
+                    // The error images of the base runs, for the README.
+                    for (size_t k = 0; k < 1; ++k) {
+                        fs::path png = cli.out / "images" / fmt::format("{}_{}_{}_f{}_view{}.png", v.exhibit, v.object, job.method, f, k);
+                        (void)write_png(png, to_8bit(to_display(it->second.radiance[k])));
+                    }
+                }
+            }
+            r.error = pool(parts);
+            r.frame = tracer_time(*g, cfg->graph.tracer_node);
+            if (cfg->graph.table3.count(job.method)) r.steps = paper_steps(*g, cfg->graph.table3.at(job.method));
+            r.views_missed = g->views_missed;
+            r.frames_delivered = g->delivered.size();
+            if (g->publish_ns.size() > 1)
+                r.pipeline_fps = double(g->publish_ns.size() - 1) * 1e9 / double(g->publish_ns.back() - g->publish_ns.front());
+            rep.runs.push_back(r);
+        }
+    }
+
+    if (auto w = write_report(rep); !w) {
+        std::fprintf(stderr, "holo eval: %s\n", w.error().message.c_str());
+        return 1;
+    }
+    // Charts: the plotting script beside the sources (Debian's matplotlib).
+    fs::path plot = root / "scripts/eval/plot_results.py";
+    auto pr = run({"/usr/bin/python3", plot.string(), "--in", cli.out.string(), "--out", cli.out.string()},
+                  cli.work / "logs" / "plot.log", std::chrono::minutes(5));
+    if (!pr) {
+        rep.failures.push_back("charts: " + pr.error().message);
+        ++failures;
+    }
+    std::fprintf(stderr, "holo eval: %zu runs scored, %d failure(s); results in %s (%s)\n", rep.runs.size(),
+                 failures, cli.out.c_str(), format_duration(progress.elapsed_s()).c_str());
+    for (const auto& f : rep.failures) std::fprintf(stderr, "  FAILED %s\n", f.c_str());
+    for (const auto& b : rep.blocked) std::fprintf(stderr, "  SKIPPED %s\n", b.c_str());
+    return failures ? 1 : 0;
+}

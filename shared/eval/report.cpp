@@ -1,0 +1,181 @@
+#include "shared/eval/report.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include <fmt/format.h>
+
+#include "shared/eval/io.hpp"
+
+namespace holo::eval {
+namespace fs = std::filesystem;
+namespace {
+
+const RunResult* find(const Report& r, const std::string& e, const std::string& o, const std::string& m) {
+    for (const auto& x : r.runs)
+        if (x.exhibit == e && x.object == o && x.method == m && x.knob == "base") return &x;
+    return nullptr;
+}
+
+std::string e2(double mse) { return std::isfinite(mse) ? fmt::format("{:.2f}", mse * 100.0) : "n/a"; }
+
+std::vector<std::string> exhibits_of(const Report& r) {
+    std::vector<std::string> out;
+    for (const auto& x : r.runs)
+        if (std::find(out.begin(), out.end(), x.exhibit) == out.end()) out.push_back(x.exhibit);
+    return out;
+}
+
+std::string table1(const Report& r, CsvTable& csv) {
+    const std::vector<std::string> methods = {"ours", "ibl", "ssrt"};
+    std::vector<std::string> header = {"exhibit"};
+    for (const auto& o : r.profile.objects)
+        for (const auto& m : methods) header.push_back(o + " " + m);
+    std::vector<std::vector<std::string>> rows;
+    for (const auto& e : exhibits_of(r)) {
+        std::vector<std::string> row = {e};
+        for (const auto& o : r.profile.objects)
+            for (const auto& m : methods) {
+                const RunResult* x = find(r, e, o, m);
+                row.push_back(x ? e2(x->error.mse) : "not run");
+                if (x) csv.add_row({e, o, m, num(x->error.mse, 6), std::to_string(x->error.pixels)});
+            }
+        rows.push_back(row);
+    }
+    return "MSE (x 10^-2) of the four views in the dynamic foreground reflection region, display-"
+           "encoded RGB in [0, 1]:\n\n" + markdown_table(header, rows);
+}
+
+std::string table3(const Report& r) {
+    std::vector<std::vector<std::string>> rows;
+    const std::vector<std::string> steps = {"step1", "step2", "step3", "step4", "step5"};
+    for (const auto& e : exhibits_of(r))
+        for (const std::string m : {"ours", "ibl"}) {
+            const RunResult* x = find(r, e, r.profile.objects.front(), m);
+            if (!x) continue;
+            std::vector<std::string> row = {e, m};
+            double sum = 0.0;
+            for (const auto& s : steps) {
+                auto it = x->steps.find(s);
+                bool have = it != x->steps.end() && std::isfinite(it->second);
+                row.push_back(have ? fmt::format("{:.2f}", it->second) : "-");
+                if (have) sum += it->second;
+            }
+            row.push_back(sum > 0 ? fmt::format("{:.1f}", 1000.0 / sum) : "n/a");
+            row.push_back(x->pipeline_fps > 0 ? fmt::format("{:.1f}", x->pipeline_fps) : "n/a");
+            rows.push_back(row);
+        }
+    if (rows.empty()) return "No graph run of ours or ibl: Table 3 not produced.\n";
+    return "Per-step time (ms per frame, mean over the replay) and fps. `fps (sum)` = 1000 / sum of "
+           "the steps (the paper's steps ran one after another); `fps (graph)` = frames the lockstep "
+           "graph delivered per second (processes overlap, lockstep waits included).\n\n" +
+           markdown_table({"exhibit", "method", "step 1", "step 2", "step 3", "step 4", "step 5",
+                           "fps (sum)", "fps (graph)"}, rows);
+}
+
+std::string mcpt_table(const Report& r) {
+    std::vector<std::vector<std::string>> rows;
+    for (const auto& e : exhibits_of(r)) {
+        const std::string& o = r.profile.objects.front();
+        const RunResult* ours = find(r, e, o, "ours");
+        for (const std::string m : {"mcpt", "pt"}) {
+            std::vector<TradeoffPoint> curve;
+            for (const auto& x : r.runs)
+                if (x.exhibit == e && x.object == o && x.method == m && (m == "pt" || x.knob == "spp"))
+                    curve.push_back({x.frame.mean_ms, x.error.mse});
+            if (curve.empty()) continue;
+            if (!ours) {
+                rows.push_back({e, m, "ours not run", "", "", "", ""});
+                continue;
+            }
+            McptComparison c = compare_to_mcpt(ours->frame.mean_ms, ours->error.mse, curve);
+            auto opt = [](const std::optional<double>& v, int digits) {
+                return v ? fmt::format("{:.{}f}", *v, digits) : std::string("outside sweep");
+            };
+            rows.push_back({e, m, fmt::format("{:.1f} ms / {}", ours->frame.mean_ms, e2(ours->error.mse)),
+                            opt(c.mcpt_time_at_our_mse_ms, 1), opt(c.speedup(), 2),
+                            c.mcpt_mse_at_our_time ? e2(*c.mcpt_mse_at_our_time) : "outside sweep",
+                            opt(c.mse_ratio(), 2)});
+        }
+    }
+    if (rows.empty()) return "No MCPT sweep: comparison not produced.\n";
+    return "MCPT against ours (object " + r.profile.objects.front() +
+           "). `pt` = the ground-truth path tracer at low spp (full scene geometry, 5 bounces, CPU); "
+           "`mcpt` = the tracer node's one-bounce MCPT on the reconstructed foreground. MSE x 10^-2; "
+           "log-log interpolation inside the sweep, never extrapolated.\n\n" +
+           markdown_table({"exhibit", "mcpt kind", "ours (time / MSE)", "MCPT time at our MSE (ms)",
+                           "speed-up of ours", "MCPT MSE at our time", "MSE ratio"}, rows);
+}
+
+}  // namespace
+
+std::vector<bool> front_flags(const std::vector<const RunResult*>& runs) {
+    std::vector<TradeoffPoint> pts;
+    for (const auto* r : runs) pts.push_back({r->frame.mean_ms, r->error.mse});
+    std::vector<bool> flags(runs.size(), false);
+    for (size_t i : pareto_front(pts)) flags[i] = true;
+    return flags;
+}
+
+Result<void> write_report(const Report& r) {
+    CsvTable runs({"exhibit", "object", "method", "knob", "value", "mse", "region_px", "frame_ms_mean",
+                   "frame_ms_p95", "frames", "pipeline_fps", "views_missed", "steps"});
+    for (const auto& x : r.runs) {
+        std::string steps;
+        for (const auto& [k, v] : x.steps) steps += fmt::format("{}{}={:.3f}", steps.empty() ? "" : ";", k, v);
+        runs.add_row({x.exhibit, x.object, x.method, x.knob, x.value, num(x.error.mse, 6),
+                      std::to_string(x.error.pixels), num(x.frame.mean_ms, 5), num(x.frame.p95_ms, 5),
+                      std::to_string(x.frame.count), num(x.pipeline_fps, 4), std::to_string(x.views_missed), steps});
+    }
+    CsvTable t1({"exhibit", "object", "method", "mse", "region_px"});
+    std::string t1md = table1(r, t1);
+    CsvTable sa({"exhibit", "object", "method", "knob", "value", "frame_ms", "mse", "on_front"});
+    CsvTable sc({"exhibit", "method", "step", "fg_points", "view_pixels", "ms"});
+    for (const auto& e : exhibits_of(r)) {
+        std::vector<const RunResult*> rows;
+        for (const auto& x : r.runs)
+            if (x.exhibit == e && x.object == r.profile.objects.front() && x.frame.count > 0) rows.push_back(&x);
+        std::vector<bool> front = front_flags(rows);
+        for (size_t i = 0; i < rows.size(); ++i) {
+            const RunResult& x = *rows[i];
+            sa.add_row({e, x.object, x.method, x.knob, x.value, num(x.frame.mean_ms, 6), num(x.error.mse, 6),
+                        front[i] ? "1" : "0"});
+            double pixels = 4.0 * r.profile.view_size * r.profile.view_size;
+            double points = std::nan("");
+            if (x.knob == "view_size") pixels = 4.0 * std::pow(std::atof(x.value.c_str()), 2);
+            if (x.knob == "points") points = std::atof(x.value.c_str());
+            if (x.method != "pt" && (x.knob == "base" || x.knob == "view_size" || x.knob == "points"))
+                sc.add_row({e, x.method, "reflection (tracer node total)", num(points, 8), num(pixels, 8),
+                            num(x.frame.mean_ms, 6)});
+        }
+    }
+    std::string t3md = table3(r), mcmd = mcpt_table(r);
+    std::string summary = fmt::format("# holo eval: profile `{}`\n\nGenerated by `holo eval{}` from `{}`; "
+                                      "do not edit (rerun instead).\n\n",
+                                      r.profile.name, r.profile.name == "full" ? "" : " --profile " + r.profile.name,
+                                      fs::path(r.config_file).filename().string());
+    summary += fmt::format("Exhibits: {}. Objects: {}. Methods: {}. {} frames replayed, frames {} scored; "
+                           "views {}x{}; ground truth {} spp, 5 bounces.\n\n",
+                           fmt::join(r.profile.exhibits, ", "), fmt::join(r.profile.objects, ", "),
+                           fmt::join(r.profile.methods, ", "), r.profile.frames, fmt::join(r.profile.eval_frames, ", "),
+                           r.profile.view_size, r.profile.view_size, r.profile.gt_spp);
+    summary += "## Table 1\n\n" + t1md + "\n## Table 3\n\n" + t3md + "\n## MCPT comparison\n\n" + mcmd;
+    summary += "\n## Ground-truth dynamic region (pixels over the four views)\n\n";
+    std::vector<std::vector<std::string>> gtrows;
+    for (const auto& [key, px] : r.gt_region_px)
+        gtrows.push_back({std::get<0>(key), std::get<1>(key), std::to_string(std::get<2>(key)), std::to_string(px)});
+    summary += markdown_table({"exhibit", "object", "frame", "region px"}, gtrows);
+    if (!r.failures.empty() || !r.blocked.empty()) {
+        summary += "\n## Not produced\n\n";
+        for (const auto& f : r.failures) summary += "- FAILED: " + f + "\n";
+        for (const auto& b : r.blocked) summary += "- SKIPPED: " + b + "\n";
+    }
+    for (auto [name, text] : std::vector<std::pair<std::string, std::string>>{
+             {"runs.csv", runs.str()}, {"table1.csv", t1.str()}, {"speed_accuracy.csv", sa.str()},
+             {"step_scaling.csv", sc.str()}, {"summary.md", summary}})
+        if (auto w = write_text_file(r.out / name, text); !w) return w;
+    return ok();
+}
+
+}  // namespace holo::eval

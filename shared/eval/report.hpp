@@ -1,0 +1,48 @@
+#pragma once
+// The evaluation's outputs: every scored run, and the tables, CSV files and Markdown summary
+// written from them (docs/results/ for a full run).
+//
+// Thread-safety: value types; write_report is reentrant.
+
+#include <filesystem>
+#include <map>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include "shared/core/result.hpp"
+#include "shared/eval/config.hpp"
+#include "shared/eval/metrics.hpp"
+
+namespace holo::eval {
+
+/// One scored run: a method at one knob setting on one exhibit variant.
+struct RunResult {
+    std::string exhibit, object, method;
+    std::string knob = "base", value = "-";
+    RegionError error;                    ///< pooled over the four views and the evaluated frames
+    TimingStats frame;                    ///< per-frame time of the reflection step (ms)
+    std::map<std::string, double> steps;  ///< Table 3 paper steps (ms per frame)
+    double pipeline_fps = 0.0;            ///< frames delivered per second by the lockstep graph
+    size_t frames_delivered = 0;
+    uint64_t views_missed = 0;
+};
+
+struct Report {
+    Profile profile;
+    std::string config_file;
+    std::filesystem::path out;
+    std::vector<RunResult> runs;
+    std::map<std::tuple<std::string, std::string, int>, size_t> gt_region_px;
+    std::vector<std::string> failures;   ///< stages that failed (with reasons)
+    std::vector<std::string> blocked;    ///< stages not run (missing dependencies)
+};
+
+/// Writes runs.csv, table1.{md,csv}, table3.md, mcpt.md, speed_accuracy.csv, step_scaling.csv and
+/// summary.md into report.out.
+Result<void> write_report(const Report& report);
+
+/// The Pareto flags of the speed-accuracy rows of one exhibit (index-aligned with `runs`).
+std::vector<bool> front_flags(const std::vector<const RunResult*>& runs);
+
+}  // namespace holo::eval
