@@ -220,7 +220,7 @@ private:
         d.name = t.get<std::string>("name", "");
         d.type = t.get<std::string>("type", "");
         d.type_loc = t.location("type");
-        d.slot_size = t.get_bytes("slot_size", 0, {1, uint64_t{1} << 34});
+        d.slot_size = t.get_bytes("slot_size", 0, {1, uint64_t{1} << 30});  // the ring's limit
         d.slots = t.get<uint32_t>("slots", 0, Range<uint32_t>{ring::kMinSlots, ring::kMaxSlots});
         if (!t.has("slot_size")) t.add_error("", "topic needs slot_size (bytes per slot, e.g. 64KiB or 2MiB)");
         if (d.type.empty()) t.add_error("", "topic needs a type (a message type name such as holo/Blob)");

@@ -133,3 +133,32 @@ TEST(Params, ListOfMapsAndDumpRead) {
 
 }  // namespace
 }  // namespace holo
+
+namespace holo {
+namespace {
+
+TEST(Params, FlowRoundTripKeepsValuesAndQuotes) {
+    Params p = Params::from_string("a: 5\nb: [1, \"x: y\", 'q\"']\nc: {d: true}\ne:\n", "f.yaml").value();
+    const std::string a = p.flow("a"), b = p.flow("b"), c = p.flow("c"), e = p.flow("e");
+    EXPECT_EQ(a, "\"5\"");
+    EXPECT_EQ(e, "~");
+    Params q;
+    ASSERT_TRUE(q.set("a:=" + a, Location{"x"}).ok());
+    ASSERT_TRUE(q.set("b:=" + b, Location{"x"}).ok());
+    ASSERT_TRUE(q.set("c:=" + c, Location{"x"}).ok());
+    EXPECT_EQ(q.get("a", 0), 5);
+    EXPECT_EQ(q.get_list<std::string>("b", {}), (std::vector<std::string>{"1", "x: y", "q\""}));
+    EXPECT_TRUE(q.sub("c").get("d", false));
+    EXPECT_TRUE(q.finish().ok()) << q.finish().error().message;
+    EXPECT_TRUE(p.finish().ok());
+}
+
+TEST(Params, MapScalarsSubstitutes) {
+    Params p = Params::from_string("a: $(x)\nn: {b: [$(x), 2]}\n", "f.yaml").value();
+    p.map_scalars([](const std::string& s, const Location&) { return s == "$(x)" ? std::string("7") : s; });
+    EXPECT_EQ(p.get("a", 0), 7);
+    EXPECT_EQ(p.sub("n").get_list<int>("b", {}), (std::vector<int>{7, 2}));
+}
+
+}  // namespace
+}  // namespace holo
