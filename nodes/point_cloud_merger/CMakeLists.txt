@@ -14,4 +14,8 @@ foreach(dir ${HOLO_HDF5_LIBDIR} ${HOLO_MPI_LIBDIR})
     target_link_directories(holo_merger_kernel PUBLIC ${dir})
   endif()
 endforeach()
+if(TARGET holo::node)
+  holo_add_node(point_cloud_merger SOURCES main.cpp point_cloud_merger_node.cpp
+                DEPS holo::merger_kernel holo::node holo::log)
+endif()
 add_subdirectory(tests)

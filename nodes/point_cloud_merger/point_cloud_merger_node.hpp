@@ -1,0 +1,65 @@
+#pragma once
+// point_cloud_merger: merges the four cameras' filtered foreground frames into the foreground
+// point cloud omega_i in the MR world frame (paper Sections 3.2-3.3) and publishes it. It waits
+// for every expected camera's frame of the same capture seq up to `deadline_ms`, then merges what
+// is there (late and missing cameras are counted). The maths is in cloud_merge.hpp.
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "msgs/foreground.hpp"
+#include "msgs/point_cloud.hpp"
+#include "nodes/point_cloud_merger/cloud_merge.hpp"
+#include "shared/log/log.hpp"
+#include "shared/node/node.hpp"
+
+namespace holo {
+
+class PointCloudMergerNode {
+public:
+    struct Config {
+        std::vector<int> cameras{0, 1, 2, 3};
+        double deadline_ms = 25.0;
+        merger::MergeOptions merge;
+        static Result<Config> parse(Params& p);
+    };
+    static std::vector<PortDecl> ports() {
+        return {input<msgs::ForegroundFrame>("fg0"), input<msgs::ForegroundFrame>("fg1"),
+                input<msgs::ForegroundFrame>("fg2"), input<msgs::ForegroundFrame>("fg3"),
+                output<msgs::PointCloud>("cloud")};
+    }
+    PointCloudMergerNode(NodeContext& ctx, const Config& cfg);
+    void spin_once();
+
+private:
+    struct Stored {
+        bool valid = false;
+        uint64_t seq = 0;
+        int64_t stamp_ns = 0;
+        int64_t arrived_ns = 0;
+        std::vector<std::byte> bytes;
+    };
+    bool take(int camera, const Received<msgs::ForegroundFrame>& s);
+    void merge_and_publish(uint64_t seq);
+    void drop(int camera, uint64_t seq, const char* why);
+
+    NodeContext& ctx_;
+    Config cfg_;
+    std::array<Subscriber<msgs::ForegroundFrame>, 4> in_;
+    Publisher<msgs::PointCloud> out_;
+    std::array<bool, 4> expected_{};
+    std::array<Stored, 4> stored_;
+    uint64_t last_merged_ = 0;
+    bool merged_any_ = false;
+    uint64_t pending_seq_ = 0;
+    int64_t pending_since_ns_ = 0;
+    bool pending_ = false;
+    uint64_t late_or_missing_ = 0;
+    uint64_t clouds_ = 0;
+    std::vector<msgs::CloudPoint> points_;
+    log::Throttle drop_throttle_;
+    log::Throttle late_throttle_;
+};
+
+}  // namespace holo

@@ -1,0 +1,294 @@
+#include "nodes/reflection_tracer/reflection_tracer_node.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cstring>
+
+namespace holo {
+
+namespace {
+bool plane_ok(const msgs::Plane& p, msgs::Encoding e, uint32_t w, uint32_t h, size_t size) {
+    return p.offset != 0 && p.encoding == e && p.width == w && p.height == h && msgs::plane_fits(p, size);
+}
+
+glm::mat4 camera_from_world(const msgs::CameraInfo& c) {
+    glm::mat4 m;
+    for (int col = 0; col < 4; ++col)
+        for (int row = 0; row < 4; ++row) m[col][row] = float(c.world_from_camera[col * 4 + row]);
+    return glm::inverse(m);
+}
+}  // namespace
+
+Result<ReflectionTracerNode::Config> ReflectionTracerNode::Config::parse(Params& p) {
+    Config c;
+    rt::SetupOptions& s = c.setup;
+    s.exhibit = p.get<std::string>("exhibit", "");
+    if (s.exhibit.empty()) p.add_error("exhibit", "required: path of the exhibit YAML, found nothing");
+    s.panorama = p.get<std::string>("panorama", "");
+    if (s.panorama.empty()) p.add_error("panorama", "required: path of theta as EXR (holo scene panorama), found nothing");
+    s.cache_dir = p.get<std::string>("cache_dir", s.cache_dir);
+    s.prefilter.levels = p.get("env_levels", s.prefilter.levels, Range<int>{2, 12});
+    s.prefilter.base_width = p.get("env_base_width", s.prefilter.base_width, Range<int>{16, 8192});
+    s.prefilter.samples = p.get("env_samples", s.prefilter.samples, Range<int>{1, 4096});
+    s.lut_size = p.get("lut_size", s.lut_size, Range<int>{4, 256});
+    rt::TraceOptions& t = c.trace;
+    std::string method = p.get_choice("method", "ours", {"ours", "ibl", "ssrt", "mcpt"});
+    t.method = method == "ibl" ? rt::Method::kIbl : method == "ssrt" ? rt::Method::kSsrt
+             : method == "mcpt" ? rt::Method::kMcpt : rt::Method::kOurs;
+    t.threads = p.get("threads", t.threads, Range<int>{1, 64});
+    s.prefilter.threads = t.threads;
+    t.fg_radiance_scale = p.get("fg_radiance_scale", t.fg_radiance_scale, Range<float>{0.0f, 1e6f});
+    t.lobe_scale = p.get("lobe_scale", t.lobe_scale, Range<float>{0.0f, 100.0f});
+    t.spp = p.get("spp", t.spp, Range<int>{1, 65536});
+    t.ibl_env_width = p.get("ibl_env_width", t.ibl_env_width, Range<int>{16, 4096});
+    t.ibl_samples = p.get("ibl_samples", t.ibl_samples, Range<int>{1, 4096});
+    t.ssrt_width = p.get("ssrt_width", t.ssrt_width, Range<int>{16, 8192});
+    t.ssrt_steps = p.get("ssrt_steps", t.ssrt_steps, Range<int>{1, 4096});
+    t.ssrt_max_distance_m = p.get("ssrt_max_distance_m", t.ssrt_max_distance_m, Range<float>{0.01f, 100.0f});
+    t.ssrt_thickness_m = p.get("ssrt_thickness_m", t.ssrt_thickness_m, Range<float>{0.001f, 10.0f});
+    c.levels = p.get("levels", c.levels, Range<int>{1, 12});
+    c.grid_points_per_cell = p.get("grid_points_per_cell", c.grid_points_per_cell, Range<float>{0.1f, 100.0f});
+    c.eye_tracking = p.get("eye_tracking", c.eye_tracking);
+    c.eye_epsilon_m = p.get("eye_epsilon_m", c.eye_epsilon_m, Range<float>{0.0f, 1.0f});
+    return p.result(c);
+}
+
+ReflectionTracerNode::ReflectionTracerNode(NodeContext& ctx, const Config& cfg)
+    : ctx_(ctx),
+      cfg_(cfg),
+      cloud_(ctx.subscriber<msgs::PointCloud>("cloud")),
+      fg_{ctx.subscriber<msgs::ForegroundFrame>("fg0"), ctx.subscriber<msgs::ForegroundFrame>("fg1"),
+          ctx.subscriber<msgs::ForegroundFrame>("fg2"), ctx.subscriber<msgs::ForegroundFrame>("fg3")},
+      eye_{ctx.subscriber<msgs::EyePosition>("eye0"), ctx.subscriber<msgs::EyePosition>("eye1"),
+           ctx.subscriber<msgs::EyePosition>("eye2"), ctx.subscriber<msgs::EyePosition>("eye3")},
+      out_(ctx.publisher<msgs::HdrViews>("views")) {
+    // The constructor cannot fail: a missing exhibit or panorama (a file, i.e. a resource) is
+    // reported and the node idles, counting every cloud it cannot render.
+    auto s = rt::load_setup(cfg.setup);
+    if (!s) {
+        log::error("cannot start rendering: {}", s.error().message);
+        return;
+    }
+    setup_ = std::move(s.value());
+    setup_ok_ = true;
+    bvh_.build(setup_.mesh);
+    views_ = setup_.views;
+    cfg_.trace.object_centre = setup_.object_centre;
+    log::info("method {}, {} triangles, {} materials, rho_theta {} levels {} ({:.0f} ms), views {}x{}",
+              int(cfg.trace.method), setup_.mesh.triangles.size(), setup_.scene.materials.size(),
+              setup_.scene.environment.levels.size(),
+              setup_.prefilter_from_cache ? "from cache" : "prefiltered", setup_.prefilter_ms,
+              views_[0].width, views_[0].height);
+}
+
+void ReflectionTracerNode::drop(const char* what, uint64_t seq, const char* why) {
+    ctx_.count_dropped();
+    log::warn_throttled(drop_throttle_, "{}: dropped seq {}: {}", what, seq, why);
+}
+
+void ReflectionTracerNode::read_foreground_frames() {
+    for (int c = 0; c < 4; ++c) {
+        auto s = fg_[size_t(c)].latest();
+        if (!s) continue;
+        const msgs::ForegroundFrame& f = s->msg();
+        const uint32_t w = f.color.width, h = f.color.height;
+        if (w == 0 || h == 0 || !plane_ok(f.color, msgs::Encoding::kRgb8, w, h, s->size()) ||
+            !plane_ok(f.mask, msgs::Encoding::kMono8, w, h, s->size())) {
+            drop("fg", f.header.seq, "colour or mask plane missing, of the wrong encoding or size");
+            continue;
+        }
+        auto t = ctx_.step("pyramids");
+        rt::Image3 color{int(w), int(h)};
+        rt::ImageF mask{int(w), int(h)};
+        for (uint32_t y = 0; y < h; ++y) {
+            const uint8_t* rgb = msgs::plane_row<uint8_t>(s->data(), f.color, y);
+            const uint8_t* m = msgs::plane_row<uint8_t>(s->data(), f.mask, y);
+            for (uint32_t x = 0; x < w; ++x) {
+                size_t i = size_t(y) * w + x;
+                mask.px[i] = m[x] ? 1.0f : 0.0f;
+                if (m[x])
+                    color.px[i] = glm::vec3(rt::srgb_to_linear(rgb[3 * x]), rt::srgb_to_linear(rgb[3 * x + 1]),
+                                            rt::srgb_to_linear(rgb[3 * x + 2]));
+            }
+        }
+        std::deque<Pyramid>& q = pyramids_[size_t(c)];
+        Pyramid p;
+        p.seq = f.header.seq;
+        p.info = f.info;
+        rt::build_foreground_pyramid(color, mask, cfg_.levels, p.pyramid);
+        q.push_back(std::move(p));
+        while (q.size() > 4) q.pop_front();
+    }
+}
+
+void ReflectionTracerNode::read_eyes() {
+    if (!cfg_.eye_tracking) return;
+    for (int k = 0; k < 4; ++k) {
+        auto s = eye_[size_t(k)].latest();
+        if (!s) continue;
+        const msgs::EyePosition& e = s->msg();
+        glm::vec3 p(e.position_world[0], e.position_world[1], e.position_world[2]);
+        if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z) || e.view_index > 3) {
+            drop("eye", e.header.seq, "non-finite position or view index > 3");
+            continue;
+        }
+        rt::ViewCamera& v = views_[e.view_index];
+        if (glm::length(p - v.eye) < cfg_.eye_epsilon_m) continue;
+        v = setup_.views[e.view_index].moved_to(p, setup_.object_centre);
+        hits_dirty_[e.view_index] = true;
+    }
+}
+
+bool ReflectionTracerNode::build_foreground(const Received<msgs::PointCloud>& s) {
+    const msgs::PointCloud& m = s.msg();
+    if (m.points_offset < sizeof(msgs::PointCloud) ||
+        m.points_offset + uint64_t(m.count) * sizeof(msgs::CloudPoint) > s.size()) {
+        drop("cloud", m.header.seq, "points lie outside the message");
+        return false;
+    }
+    auto t = ctx_.step("grid");
+    rt::Foreground& fg = fg_now_;
+    fg.discs.clear();
+    fg.sources.clear();
+    for (int c = 0; c < 4; ++c) {
+        rt::FgCamera& cam = fg.cameras[size_t(c)];
+        cam.present = false;
+        if (!(m.camera_mask & (1u << c)) || m.cameras[c].width == 0) continue;
+        std::deque<Pyramid>& q = pyramids_[size_t(c)];
+        if (q.empty()) continue;
+        auto it = std::find_if(q.begin(), q.end(), [&](const Pyramid& p) { return p.seq == m.source_seq[c]; });
+        if (it == q.end()) {
+            ++pyramid_mismatch_;
+            log::warn_throttled(mismatch_throttle_,
+                                "cloud seq {}: no fg{} frame of seq {}; using seq {} ({} so far)",
+                                m.header.seq, c, m.source_seq[c], q.back().seq, pyramid_mismatch_);
+            it = std::prev(q.end());
+        }
+        const msgs::CameraInfo& info = m.cameras[c];
+        cam.present = true;
+        cam.camera_from_world = camera_from_world(info);
+        cam.fx = float(info.fx); cam.fy = float(info.fy);
+        cam.cx = float(info.cx); cam.cy = float(info.cy);
+        cam.width = int(info.width); cam.height = int(info.height);
+        cam.pyramid = it->pyramid;
+    }
+    const msgs::CloudPoint* pts = msgs::cloud_points(s.data(), m);
+    fg.discs.reserve(m.count);
+    fg.sources.reserve(m.count);
+    for (uint32_t i = 0; i < m.count; ++i) {
+        const msgs::CloudPoint& p = pts[i];
+        if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z) || !(p.radius > 0.0f) ||
+            p.camera > 3 || !fg.cameras[p.camera].present)
+            continue;
+        fg.discs.push_back({{p.x, p.y, p.z}, p.radius});
+        fg.sources.push_back({p.camera, glm::vec3(rt::srgb_to_linear(p.r), rt::srgb_to_linear(p.g),
+                                                  rt::srgb_to_linear(p.b))});
+    }
+    fg.grid.build(fg.discs, cfg_.grid_points_per_cell);
+    return true;
+}
+
+void ReflectionTracerNode::render() {
+    {
+        auto t = ctx_.step("hit_points");
+        for (int k = 0; k < 4; ++k) {
+            if (!hits_dirty_[size_t(k)]) continue;
+            bvh_.hit_points(views_[size_t(k)], hits_[size_t(k)], cfg_.trace.threads);
+            hits_dirty_[size_t(k)] = false;
+        }
+    }
+    rt::TraceOptions opt = cfg_.trace;
+    opt.frame = uint32_t(frames_);
+    const rt::StaticScene& sc = setup_.scene;
+    switch (opt.method) {
+        case rt::Method::kOurs: {
+            {
+                auto t = ctx_.step("fg_trace");  // paper step 3
+                for (int k = 0; k < 4; ++k) rt::trace_foreground(hits_[size_t(k)], sc, fg_now_, opt, buffers_[size_t(k)]);
+            }
+            {
+                auto t = ctx_.step("ibl_static");  // step 4
+                for (int k = 0; k < 4; ++k) rt::shade_static(hits_[size_t(k)], sc, opt, buffers_[size_t(k)]);
+            }
+            auto t = ctx_.step("composite");  // step 5
+            for (int k = 0; k < 4; ++k) rt::composite_view(hits_[size_t(k)], sc, opt, buffers_[size_t(k)]);
+            break;
+        }
+        case rt::Method::kIbl: {
+            {
+                auto t = ctx_.step("env_map");
+                rt::build_dynamic_environment(sc, fg_now_, opt, baseline_);
+            }
+            auto t = ctx_.step("ibl_all");
+            for (int k = 0; k < 4; ++k) rt::shade_ibl(hits_[size_t(k)], sc, baseline_, opt, buffers_[size_t(k)]);
+            break;
+        }
+        case rt::Method::kSsrt: {
+            {
+                auto t = ctx_.step("reproject");
+                rt::build_ssrt_image(fg_now_, opt, baseline_);
+            }
+            auto t = ctx_.step("ssrt");
+            for (int k = 0; k < 4; ++k) rt::shade_ssrt(hits_[size_t(k)], sc, baseline_, opt, buffers_[size_t(k)]);
+            break;
+        }
+        case rt::Method::kMcpt: {
+            auto t = ctx_.step("mcpt");
+            for (int k = 0; k < 4; ++k) rt::shade_mcpt(hits_[size_t(k)], sc, fg_now_, opt, buffers_[size_t(k)]);
+            break;
+        }
+    }
+}
+
+void ReflectionTracerNode::publish(const msgs::Header& header) {
+    auto t = ctx_.step("publish");
+    const int w = views_[0].width, h = views_[0].height;
+    const size_t bytes = msgs::hdr_views_size(uint32_t(w), uint32_t(h));
+    if (bytes > out_.slot_size()) {
+        drop("views", header.seq, "output slots are smaller than four views");
+        return;
+    }
+    msgs::HdrViews* m = out_.loan();
+    if (m == nullptr) return;
+    msgs::hdr_views_size(uint32_t(w), uint32_t(h), m);
+    m->header = header;
+    msgs::set_frame_id(m->header, "views");
+    m->method = uint32_t(cfg_.trace.method);
+    m->source_seq = uint32_t(header.seq);
+    for (int k = 0; k < 4; ++k) {
+        const rt::ViewBuffers& b = buffers_[size_t(k)];
+        for (int y = 0; y < h; ++y) {
+            std::memcpy(msgs::plane_row<float>(m, m->views[k], uint32_t(y)), &b.psi_f.px[size_t(y) * w],
+                        size_t(w) * sizeof(glm::vec3));
+            std::memcpy(msgs::plane_row<uint8_t>(m, m->coverage[k], uint32_t(y)), &b.coverage[size_t(y) * w],
+                        size_t(w));
+        }
+        m->eye_world[k][0] = views_[size_t(k)].eye.x;
+        m->eye_world[k][1] = views_[size_t(k)].eye.y;
+        m->eye_world[k][2] = views_[size_t(k)].eye.z;
+    }
+    out_.commit(bytes);
+}
+
+void ReflectionTracerNode::spin_once() {
+    read_foreground_frames();
+    auto s = cloud_.wait(std::chrono::milliseconds(5));
+    if (!s) return;
+    if (!setup_ok_) {
+        drop("cloud", s->msg().header.seq, "no scene (see the start-up error)");
+        return;
+    }
+    read_foreground_frames();  // the cloud's own frames may have landed while waiting
+    read_eyes();
+    msgs::Header header = s->msg().header;
+    if (!build_foreground(*s)) return;
+    s.reset();  // release the cloud's slot before the long part
+    render();
+    publish(header);
+    ++frames_;
+    if (frames_ == 1 || frames_ % 300 == 0)
+        log::info("frame {} seq {}: {} points, grid {}x{}x{}", frames_, header.seq, fg_now_.discs.size(),
+                  fg_now_.grid.dims().x, fg_now_.grid.dims().y, fg_now_.grid.dims().z);
+}
+
+}  // namespace holo

@@ -1,0 +1,80 @@
+#pragma once
+// reflection_tracer: renders the four HDR pyramid views of the virtual object (paper Section 3,
+// steps 3-5) from the merged foreground cloud omega_i, the source cameras' foreground frames (for
+// the Kawase pyramids rho_gamma and rho_g) and the prefiltered panorama rho_theta, or with one of
+// the baselines of Section 4 (`method`: ibl, ssrt, mcpt). One HdrViews per cloud. The maths is in
+// tracer.hpp; all Embree calls are in embree_backend.cpp.
+
+#include <array>
+#include <cstdint>
+#include <deque>
+#include <vector>
+
+#include "msgs/foreground.hpp"
+#include "msgs/point_cloud.hpp"
+#include "msgs/render.hpp"
+#include "nodes/reflection_tracer/embree_backend.hpp"
+#include "nodes/reflection_tracer/scene_setup.hpp"
+#include "nodes/reflection_tracer/tracer.hpp"
+#include "shared/log/log.hpp"
+#include "shared/node/node.hpp"
+
+namespace holo {
+
+class ReflectionTracerNode {
+public:
+    struct Config {
+        rt::SetupOptions setup;
+        rt::TraceOptions trace;
+        int levels = 6;                  ///< layers of rho_gamma / rho_g (the merger's `levels`)
+        float grid_points_per_cell = 2.0f;
+        bool eye_tracking = false;       ///< read eye0..eye3 and move the views
+        float eye_epsilon_m = 0.002f;    ///< eye motion below this keeps psi_r
+        static Result<Config> parse(Params& p);
+    };
+    static std::vector<PortDecl> ports() {
+        return {input<msgs::PointCloud>("cloud"),
+                input<msgs::ForegroundFrame>("fg0"), input<msgs::ForegroundFrame>("fg1"),
+                input<msgs::ForegroundFrame>("fg2"), input<msgs::ForegroundFrame>("fg3"),
+                input<msgs::EyePosition>("eye0"), input<msgs::EyePosition>("eye1"),
+                input<msgs::EyePosition>("eye2"), input<msgs::EyePosition>("eye3"),
+                output<msgs::HdrViews>("views")};
+    }
+    ReflectionTracerNode(NodeContext& ctx, const Config& cfg);
+    void spin_once();
+
+private:
+    struct Pyramid {
+        uint64_t seq = 0;
+        msgs::CameraInfo info{};
+        rt::ForegroundPyramid pyramid;
+    };
+    void read_foreground_frames();
+    void read_eyes();
+    bool build_foreground(const Received<msgs::PointCloud>& s);
+    void render();
+    void publish(const msgs::Header& header);
+    void drop(const char* what, uint64_t seq, const char* why);
+
+    NodeContext& ctx_;
+    Config cfg_;
+    Subscriber<msgs::PointCloud> cloud_;
+    std::array<Subscriber<msgs::ForegroundFrame>, 4> fg_;
+    std::array<Subscriber<msgs::EyePosition>, 4> eye_;
+    Publisher<msgs::HdrViews> out_;
+    rt::Setup setup_;
+    bool setup_ok_ = false;
+    rt::MeshBvh bvh_;
+    std::array<rt::ViewCamera, 4> views_;
+    std::array<rt::HitBuffer, 4> hits_;
+    std::array<bool, 4> hits_dirty_{true, true, true, true};
+    std::array<rt::ViewBuffers, 4> buffers_;
+    std::array<std::deque<Pyramid>, 4> pyramids_;
+    rt::Foreground fg_now_;
+    rt::BaselineCache baseline_;
+    uint64_t frames_ = 0, pyramid_mismatch_ = 0;
+    log::Throttle drop_throttle_;
+    log::Throttle mismatch_throttle_;
+};
+
+}  // namespace holo
