@@ -8,3 +8,16 @@ if(TARGET holo::background_subtractor_kernel AND TARGET holo::temporal_depth_fil
   holo_add_benchmark(foreground SOURCES foreground_bench.cpp
     DEPS holo::foreground_synth holo::background_subtractor_kernel holo::temporal_depth_filter_kernel)
 endif()
+if(TARGET bench_foreground_eval AND TARGET holo::synth)
+  target_link_libraries(bench_foreground_eval PRIVATE holo::synth)
+  target_compile_definitions(bench_foreground_eval PRIVATE HOLO_HAVE_SYNTH=1)
+endif()
+# The cross-node test: the real launcher runs camera_driver -> background_subtractor ->
+# temporal_depth_filter on a synthetic exhibit; it needs all of them built.
+if(TARGET holo::synth AND TARGET holo::ring AND TARGET holo-launch AND TARGET holo_camera_driver
+   AND TARGET holo_background_subtractor AND TARGET holo_temporal_depth_filter)
+  holo_add_gtest(foreground_pipeline SOURCES foreground_pipeline_test.cpp
+    DEPS holo::ring holo::synth holo::msgs LABEL integration TIMEOUT 180)
+  add_dependencies(test_foreground_pipeline holo-launch holo_camera_driver
+                   holo_background_subtractor holo_temporal_depth_filter)
+endif()

@@ -11,12 +11,18 @@
 //
 //   bench_foreground_eval [--width 640] [--height 360] [--frames 150] [--skip 40] [--threads 2]
 //                         [--sequences still,moving] [--seed 1]
+//                         [--exhibit configs/exhibits/X.yaml --camera 0 --start 0]
+// With --exhibit the sequence is frames start .. start+frames-1 of that exhibit's camera, rendered
+// by shared/synth with its ZED2-like sensor model (engineer H4's), after 10 background frames; the
+// figure's true mask is where the true depth is more than 2 cm nearer than the static room's.
 
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <functional>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -26,6 +32,11 @@
 #include "nodes/background_subtractor/mask_kernel.hpp"
 #include "nodes/temporal_depth_filter/depth_filter.hpp"
 #include "tests/foreground/synthetic_sequence.hpp"
+
+#ifdef HOLO_HAVE_SYNTH
+#include "shared/scene/scene.hpp"
+#include "shared/synth/synthetic_camera.hpp"
+#endif
 
 namespace {
 
@@ -101,12 +112,21 @@ std::vector<std::string> split(const std::string& s) {
     return out;
 }
 
+struct Source {
+    std::string name, description;
+    int background_frames = 0;
+    int count = 0;
+    std::function<holo::fgeval::Frame(int)> frame;
+};
+
 }  // namespace
 
 int main(int argc, char** argv) {
     holo::fgeval::SequenceParams base;
     int skip = 40, threads = 2;
     bool only_ours = false;
+    std::string exhibit;
+    int camera = 0, start = 0;
     holo::tdf::DepthFilterParams tuned;  // pull-push settings under study (defaults = the node's)
     std::string sequences = "still,moving";
     for (int i = 1; i < argc; ++i) {
@@ -130,6 +150,9 @@ int main(int argc, char** argv) {
         else if (!std::strcmp(argv[i], "--levels")) tuned.pull_push.levels = std::atoi(next("--levels"));
         else if (!std::strcmp(argv[i], "--max-weight")) tuned.pull_push.max_precursor_weight = float(std::atof(next("--max-weight")));
         else if (!std::strcmp(argv[i], "--only-ours")) only_ours = std::atoi(next("--only-ours")) != 0;
+        else if (!std::strcmp(argv[i], "--exhibit")) exhibit = next("--exhibit");
+        else if (!std::strcmp(argv[i], "--camera")) camera = std::atoi(next("--camera"));
+        else if (!std::strcmp(argv[i], "--start")) start = std::atoi(next("--start"));
         else if (!std::strcmp(argv[i], "--warmup")) tuned.pull_push.warmup_frames = std::atoi(next("--warmup"));
         else {
             std::fprintf(stderr,
@@ -145,7 +168,61 @@ int main(int argc, char** argv) {
     const char* paper_name[] = {"FPCG_ours", "FPC_ori", "FPCG_mf", "FPCG_taa", "-"};
     std::printf("synthetic sequences %dx%d, %d live frames each (first %d not scored), seed %llu\n\n",
                 base.width, base.height, base.frames, skip, (unsigned long long)base.seed);
-    for (const std::string& name : split(sequences)) {
+    std::vector<Source> sources;
+#ifdef HOLO_HAVE_SYNTH
+    holo::scene::Exhibit ex;
+    std::unique_ptr<holo::synth::SyntheticCamera> cam;
+    cv::Mat room_gt;
+    if (!exhibit.empty()) {
+        auto loaded = holo::scene::load_exhibit(exhibit);
+        if (!loaded) {
+            std::fprintf(stderr, "%s\n", loaded.error().message.c_str());
+            return 1;
+        }
+        ex = std::move(loaded).value();
+        auto created = holo::synth::SyntheticCamera::create(ex, camera, threads);
+        if (!created) {
+            std::fprintf(stderr, "%s\n", created.error().message.c_str());
+            return 1;
+        }
+        cam = std::move(created).value();
+        holo::synth::CameraFrame bg;
+        cam->render_background(bg, 0);
+        room_gt = bg.gt_depth.clone();
+        Source src;
+        src.name = ex.name + "/cam" + std::to_string(camera);
+        src.description = "exhibit " + exhibit + ", frames " + std::to_string(start) + ".." +
+                          std::to_string(start + base.frames - 1);
+        src.background_frames = 10;
+        src.count = src.background_frames + base.frames;
+        const int nb = src.background_frames;
+        src.frame = [&, nb](int k) {
+            holo::synth::CameraFrame cf;
+            holo::fgeval::Frame f;
+            f.seq = uint64_t(k);
+            f.background = k < nb;
+            if (f.background) {
+                cam->render_background(cf, uint64_t(k));
+            } else {
+                cam->render(uint64_t(start + k - nb), cf);
+            }
+            f.color = cf.rgb8;
+            f.depth = cf.depth;
+            f.gt_depth = cf.gt_depth;
+            f.gt_mask = (cf.gt_depth > 0.0f) & ((room_gt <= 0.0f) | (cf.gt_depth < room_gt - 0.02f));
+            if (f.background) f.gt_mask.setTo(0);
+            return f;
+        };
+        sources.push_back(std::move(src));
+    }
+#else
+    if (!exhibit.empty()) {
+        std::fprintf(stderr, "--exhibit needs the shared/synth unit in the build\n");
+        return 2;
+    }
+#endif
+    std::vector<std::unique_ptr<holo::fgeval::SyntheticSequence>> synthetic;
+    for (const std::string& name : exhibit.empty() ? split(sequences) : std::vector<std::string>{}) {
         holo::fgeval::SequenceParams p = base;
         if (name == "still") p.motion = holo::fgeval::Motion::kStill;
         else if (name == "moving") p.motion = holo::fgeval::Motion::kMoving;
@@ -153,7 +230,18 @@ int main(int argc, char** argv) {
             std::fprintf(stderr, "unknown sequence '%s' (still, moving)\n", name.c_str());
             return 2;
         }
-        holo::fgeval::SyntheticSequence seq(p);
+        synthetic.push_back(std::make_unique<holo::fgeval::SyntheticSequence>(p));
+        holo::fgeval::SyntheticSequence* sq = synthetic.back().get();
+        Source src;
+        src.name = name;
+        src.description = p.motion == holo::fgeval::Motion::kStill ? "figure holds still"
+                                                                   : "figure moves ~0.4 m/s";
+        src.background_frames = p.background_frames;
+        src.count = sq->frame_count();
+        src.frame = [sq](int k) { return sq->frame(k); };
+        sources.push_back(std::move(src));
+    }
+    for (const Source& source : sources) {
         holo::bgs::BackgroundSubtractor subtractor;
         std::vector<holo::tdf::DepthFilter> filters;
         for (Method m : methods) {
@@ -168,10 +256,10 @@ int main(int argc, char** argv) {
         double iou_sum = 0;
         int iou_n = 0;
         cv::Mat mask;
-        for (int k = 0; k < seq.frame_count(); ++k) {
-            holo::fgeval::Frame f = seq.frame(k);
+        for (int k = 0; k < source.count; ++k) {
+            holo::fgeval::Frame f = source.frame(k);
             subtractor.process(f.color, f.depth, f.seq, f.background ? 1u : 0u, mask);
-            const bool scored = !f.background && k - p.background_frames >= skip;
+            const bool scored = !f.background && k - source.background_frames >= skip;
             if (scored) {
                 const double inter = cv::countNonZero(mask & f.gt_mask);
                 const double uni = cv::countNonZero(mask | f.gt_mask);
@@ -190,9 +278,8 @@ int main(int argc, char** argv) {
                 }
             }
         }
-        std::printf("### sequence `%s` (figure %s; mask IoU vs truth %.3f)\n\n", name.c_str(),
-                    p.motion == holo::fgeval::Motion::kStill ? "holds still" : "moves ~0.4 m/s",
-                    iou_n ? iou_sum / iou_n : 0.0);
+        std::printf("### sequence `%s` (%s; mask IoU vs truth %.3f)\n\n", source.name.c_str(),
+                    source.description.c_str(), iou_n ? iou_sum / iou_n : 0.0);
         std::printf("| method | paper | MSE' (cm^2) | MSE' / ours | RMSE (cm) | <=1 cm | <=2 cm | <=5 cm | fill |\n");
         std::printf("|---|---|---:|---:|---:|---:|---:|---:|---:|\n");
         const double ours = scores[0].mse();
