@@ -1,0 +1,147 @@
+// holo-calibrate: a camera's pose in the MR world frame from views of a ChArUco or chessboard
+// target lying at a known world pose, written to configs/calibration/<exhibit>.yaml (the exhibit
+// file references it), then a hot restart of the point cloud merger so the pose takes effect.
+//
+//   holo calibrate --exhibit NAME --camera cam0 --board charuco:7x5:0.04:0.03:DICT_4X4_50
+//                  --board-pose x,y,z,rx,ry,rz --intrinsics fx,fy,cx,cy[,k1,k2,p1,p2,k3]
+//                  [--out configs/calibration] [--no-restart] IMAGE...
+//
+// --board-pose: world_from_board, metres and a Rodrigues vector in radians. --intrinsics in the
+// msgs::CameraInfo convention (pixel centre at +0.5), e.g. from the camera driver's CameraInfo.
+// Exit codes: 0 ok, 2 usage, 1 calibration failed, 3 written but the merger restart failed.
+
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <climits>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "shared/calib/board_pose.hpp"
+
+extern char** environ;
+
+namespace {
+
+using namespace holo::calib;
+
+std::vector<double> numbers(const std::string& s) {
+    std::vector<double> out;
+    size_t at = 0;
+    while (at < s.size()) {
+        size_t end = s.find(',', at);
+        if (end == std::string::npos) end = s.size();
+        try {
+            out.push_back(std::stod(s.substr(at, end - at)));
+        } catch (...) {
+            return {};
+        }
+        at = end + 1;
+    }
+    return out;
+}
+
+int usage(const char* why) {
+    std::fprintf(stderr,
+                 "holo-calibrate: %s\nusage: holo calibrate --exhibit NAME --camera camN --board SPEC "
+                 "--board-pose x,y,z,rx,ry,rz --intrinsics fx,fy,cx,cy[,k1,k2,p1,p2,k3] [--out DIR] "
+                 "[--no-restart] IMAGE...\n",
+                 why);
+    return 2;
+}
+
+// `holo node restart point_cloud_merger` through the dispatcher next to this executable.
+int restart_merger() {
+    char self[PATH_MAX] = {};
+    ssize_t n = ::readlink("/proc/self/exe", self, sizeof self - 1);
+    std::string holo = n > 0 ? (std::filesystem::path(std::string(self, static_cast<size_t>(n))).parent_path() / "holo").string()
+                             : std::string("holo");
+    if (::access(holo.c_str(), X_OK) != 0) holo = "holo";  // fall back to PATH
+    const char* argv[] = {holo.c_str(), "node", "restart", "point_cloud_merger", nullptr};
+    pid_t pid = 0;
+    if (posix_spawnp(&pid, holo.c_str(), nullptr, nullptr, const_cast<char* const*>(argv), environ) != 0) {
+        std::fprintf(stderr, "holo-calibrate: cannot run '%s node restart point_cloud_merger': %s\n",
+                     holo.c_str(), std::strerror(errno));
+        return 3;
+    }
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+        std::fprintf(stderr, "holo-calibrate: 'holo node restart point_cloud_merger' failed (status %d); "
+                     "restart it by hand for the new pose to take effect\n", status);
+        return 3;
+    }
+    return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    std::string exhibit, camera, board_spec, board_pose, intrinsics, out_dir = "configs/calibration";
+    bool restart = true;
+    std::vector<std::string> images;
+    for (int i = 1; i < argc; ++i) {
+        std::string a = argv[i];
+        auto next = [&](std::string& v) {
+            if (i + 1 >= argc) return false;
+            v = argv[++i];
+            return true;
+        };
+        if (a == "--help" || a == "-h") return usage("help");
+        if (a == "--no-restart") restart = false;
+        else if (a == "--exhibit") { if (!next(exhibit)) return usage("--exhibit needs a value"); }
+        else if (a == "--camera") { if (!next(camera)) return usage("--camera needs a value"); }
+        else if (a == "--board") { if (!next(board_spec)) return usage("--board needs a value"); }
+        else if (a == "--board-pose") { if (!next(board_pose)) return usage("--board-pose needs a value"); }
+        else if (a == "--intrinsics") { if (!next(intrinsics)) return usage("--intrinsics needs a value"); }
+        else if (a == "--out") { if (!next(out_dir)) return usage("--out needs a value"); }
+        else if (a.rfind("--", 0) == 0) return usage(("unknown option " + a).c_str());
+        else images.push_back(a);
+    }
+    if (exhibit.empty() || camera.empty() || board_spec.empty() || board_pose.empty() || intrinsics.empty())
+        return usage("--exhibit, --camera, --board, --board-pose and --intrinsics are required");
+    if (images.empty()) return usage("no images given");
+    auto board = parse_board(board_spec);
+    if (!board) return usage(board.error().message.c_str());
+    auto bp = numbers(board_pose);
+    if (bp.size() != 6) return usage("--board-pose needs 6 numbers x,y,z,rx,ry,rz");
+    auto kv = numbers(intrinsics);
+    if (kv.size() != 4 && kv.size() != 9) return usage("--intrinsics needs 4 or 9 numbers");
+    Intrinsics k{kv[0], kv[1], kv[2], kv[3], {}};
+    if (kv.size() == 9) k.distortion.assign(kv.begin() + 4, kv.end());
+    std::vector<cv::Mat> views;
+    for (const auto& p : images) {
+        cv::Mat m = cv::imread(p, cv::IMREAD_GRAYSCALE);
+        if (m.empty()) {
+            std::fprintf(stderr, "holo-calibrate: cannot read image %s\n", p.c_str());
+            return 1;
+        }
+        views.push_back(m);
+    }
+    auto est = estimate_board_pose(*board, views, k);
+    if (!est) {
+        std::fprintf(stderr, "holo-calibrate: %s\n", est.error().message.c_str());
+        return 1;
+    }
+    const Pose wfb = make_pose({bp[0], bp[1], bp[2]}, {bp[3], bp[4], bp[5]});
+    CameraCalibration cal{camera, world_from_camera(wfb, est->camera_from_board), est->rms_px, est->corners,
+                          est->views_used, board->str()};
+    std::error_code ec;
+    std::filesystem::create_directories(out_dir, ec);
+    const std::string path = out_dir + "/" + exhibit + ".yaml";
+    if (auto w = write_calibration(path, exhibit, cal); !w) {
+        std::fprintf(stderr, "holo-calibrate: %s\n", w.error().message.c_str());
+        return 1;
+    }
+    const auto& t = cal.world_from_camera;
+    std::printf("%s: %d corners in %d view(s), rms %.3f px; camera at (%.4f, %.4f, %.4f) m; wrote %s\n",
+                camera.c_str(), est->corners, est->views_used, est->rms_px, t(0, 3), t(1, 3), t(2, 3),
+                path.c_str());
+    return restart ? restart_merger() : 0;
+}
