@@ -81,7 +81,8 @@ public:
     /// as YAML (`[1, 2]` is a list). The error names `origin` and the malformed text.
     Result<void> set(std::string_view assignment, const Location& origin);
 
-    /// Typed getters. T: bool, int, int64_t, uint32_t, uint64_t, float, double, std::string.
+    /// Typed getters. T: bool, std::string, float, double and the integer types of 16 to 64 bits
+    /// (int16_t ... uint64_t; not the char types).
     /// A missing key yields `def`; a value of the wrong type or out of range records an error
     /// (naming location, key, the expected type or range and the text found) and yields `def`.
     template <typename T>
