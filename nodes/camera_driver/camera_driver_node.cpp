@@ -1,0 +1,168 @@
+// camera_driver: one process per RGBD camera; publishes msgs::RgbdFrame on port `rgbd` at the
+// configured rate from a backend (README.md): synthetic (an exhibit rendered by shared/synth),
+// bag (replay of a recorded topic) or zed2 (shared/zed2).
+
+#include <chrono>
+#include <memory>
+#include <thread>
+
+#include "nodes/camera_driver/bag_backend.hpp"
+#include "nodes/camera_driver/synthetic_backend.hpp"
+#include "nodes/camera_driver/zed2_adapter.hpp"
+#include "shared/log/log.hpp"
+#include "shared/node/node.hpp"
+
+namespace holo {
+
+class CameraDriver {
+public:
+    struct Config {
+        std::string backend = "synthetic";
+        uint32_t camera_index = 0;
+        double rate_hz = 30.0;
+        camera_driver::SyntheticConfig synthetic;
+        camera_driver::BagConfig bag;
+        camera_driver::Zed2Config zed2;
+
+        static Result<Config> parse(Params& p) {
+            Config c;
+            c.backend = camera_driver::zed2_available()
+                            ? p.get_choice("backend", c.backend, {"synthetic", "bag", "zed2"})
+                            : p.get_choice("backend", c.backend, {"synthetic", "bag"});
+            c.camera_index = p.get("camera_index", c.camera_index, Range<uint32_t>{0, 3});
+            c.rate_hz = p.get("rate_hz", c.rate_hz, Range<double>{0.1, 1000.0});
+            if (c.backend == "synthetic") {
+                Params s = p.sub("synthetic");
+                auto& y = c.synthetic;
+                y.camera_index = c.camera_index;
+                y.exhibit = s.get("exhibit", std::string());
+                if (y.exhibit.empty()) s.add_error("exhibit", "required: the exhibit YAML file");
+                y.mode = s.get_choice("mode", y.mode, {"live", "cache"});
+                y.cache_dir = s.get("cache_dir", y.cache_dir);
+                y.threads = s.get("threads", y.threads, Range<int>{0, 64});
+                y.start_frame = s.get("start_frame", y.start_frame, Range<int>{0, 1000000});
+                y.frames = s.get("frames", y.frames, Range<int>{0, 1000000});
+                y.background_frames = s.get("background_frames", y.background_frames, Range<int>{0, 1000});
+                y.loop = s.get("loop", y.loop);
+                y.sensor = s.get("sensor", y.sensor);
+            } else if (c.backend == "bag") {
+                Params b = p.sub("bag");
+                auto& g = c.bag;
+                g.path = b.get("path", std::string());
+                if (g.path.empty()) b.add_error("path", "required: the bag (.mcap) to replay");
+                g.topic = b.get("topic", fmt::format("cam{}/rgbd", c.camera_index));
+                g.loop = b.get("loop", g.loop);
+                g.realtime = b.get("realtime", g.realtime);
+                g.speed = b.get("speed", g.speed, Range<double>{0.01, 100.0});
+            } else {
+                Params z = p.sub("zed2");
+                auto& d = c.zed2;
+                d.camera_index = c.camera_index;
+                d.serial = z.get("serial", d.serial);
+                d.resolution = z.get_choice("resolution", d.resolution, {"2k", "fhd", "hd", "vga"});
+                d.fps = z.get("fps", d.fps, Range<int>{1, 100});
+                d.depth_scale = z.get("depth_scale", d.depth_scale, Range<double>{0.1, 1.0});
+                d.calibration_file = z.get("calibration_file", d.calibration_file);
+                auto m = z.get_list<double>("world_from_camera",
+                                            std::vector<double>(d.world_from_camera.begin(), d.world_from_camera.end()),
+                                            16, Range<double>{-1e3, 1e3});
+                std::copy(m.begin(), m.end(), d.world_from_camera.begin());
+            }
+            return p.result(c);
+        }
+    };
+
+    static std::vector<PortDecl> ports() { return {output<msgs::RgbdFrame>("rgbd")}; }
+
+    CameraDriver(NodeContext& ctx, const Config& cfg)
+        : ctx_(ctx), cfg_(cfg), out_(ctx.publisher<msgs::RgbdFrame>("rgbd")),
+          period_(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+              std::chrono::duration<double>(1.0 / cfg.rate_hz))),
+          next_(std::chrono::steady_clock::now()) {
+        if (cfg_.backend == "synthetic")
+            backend_ = std::make_unique<camera_driver::SyntheticBackend>(cfg_.synthetic);
+        else if (cfg_.backend == "bag")
+            backend_ = std::make_unique<camera_driver::BagBackend>(cfg_.bag);
+        else
+            backend_ = camera_driver::make_zed2_backend(cfg_.zed2);
+    }
+
+    void spin_once() {
+        if (!opened_) {
+            open_backend();
+            return;
+        }
+        if (ended_) {
+            std::this_thread::sleep_for(std::chrono::milliseconds(100));
+            return;
+        }
+        if (!backend_->self_paced()) {
+            // Sleep in short pieces so SIGTERM is seen within ~50 ms at any rate.
+            const auto now = std::chrono::steady_clock::now();
+            if (now < next_) {
+                std::this_thread::sleep_for(
+                    std::min<std::chrono::steady_clock::duration>(next_ - now, std::chrono::milliseconds(50)));
+                return;
+            }
+            next_ += period_;
+            if (next_ < now) next_ = now + period_;  // fell behind: skip, do not burst
+        }
+        msgs::RgbdFrame* m = out_.loan();
+        if (!m) return;  // no free slot: counted by the ring
+        camera_driver::GrabOutcome o;
+        {
+            auto t = ctx_.step("grab");
+            o = backend_->grab(out_.loaned_bytes(), std::chrono::milliseconds(100));
+        }
+        switch (o.status) {
+            case camera_driver::GrabStatus::kFrame: out_.commit(o.bytes); break;
+            case camera_driver::GrabStatus::kNoFrame:
+                if (!o.message.empty()) log::warn_throttled(warn_, "{}", o.message);
+                break;
+            case camera_driver::GrabStatus::kDropped:
+                ctx_.count_dropped();
+                log::warn_throttled(warn_, "dropped a frame: {}", o.message);
+                break;
+            case camera_driver::GrabStatus::kEnd:
+                ended_ = true;
+                log::info("{}: source ended{}{}; idle until stopped", backend_->describe(),
+                          o.message.empty() ? "" : ": ", o.message);
+                break;
+        }
+    }
+
+private:
+    void open_backend() {
+        // Opening may render a frame cache (minutes); it runs in spin_once so the node is already
+        // ready and stoppable, and a failure is logged and retried slowly instead of respawning.
+        auto r = backend_->open();
+        if (!r) {
+            log::warn_throttled(open_warn_, "cannot open the {} backend: {}", cfg_.backend, r.error().message);
+            std::this_thread::sleep_for(std::chrono::milliseconds(500));
+            return;
+        }
+        if (backend_->frame_bytes() > out_.slot_size()) {
+            log::error("topic {} has {}-byte slots; a {}x{} RgbdFrame needs {} (set the topic's slot_size)",
+                       out_.topic(), out_.slot_size(), backend_->camera_info().width,
+                       backend_->camera_info().height, backend_->frame_bytes());
+        }
+        opened_ = true;
+        next_ = std::chrono::steady_clock::now();
+        log::info("{} -> {} at {} Hz{}", backend_->describe(), out_.topic(), cfg_.rate_hz,
+                  backend_->self_paced() ? " (paced by the source)" : "");
+    }
+
+    NodeContext& ctx_;
+    Config cfg_;
+    Publisher<msgs::RgbdFrame> out_;
+    std::unique_ptr<camera_driver::CameraBackend> backend_;
+    std::chrono::steady_clock::duration period_;
+    std::chrono::steady_clock::time_point next_;
+    bool opened_ = false;
+    bool ended_ = false;
+    log::Throttle warn_, open_warn_{std::chrono::seconds(10)};
+};
+
+}  // namespace holo
+
+int main(int argc, char** argv) { return holo::run_node<holo::CameraDriver>(argc, argv); }

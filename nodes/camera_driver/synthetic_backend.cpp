@@ -1,0 +1,123 @@
+#include "nodes/camera_driver/synthetic_backend.hpp"
+
+#include <chrono>
+#include <cstdlib>
+#include <fstream>
+
+#include <fmt/format.h>
+
+#include "shared/log/log.hpp"
+#include "shared/synth/rgbd_pack.hpp"
+
+namespace holo::camera_driver {
+
+std::filesystem::path cache_root() {
+    if (const char* x = std::getenv("HOLO_CACHE_DIR")) return x;
+    if (const char* x = std::getenv("XDG_CACHE_HOME")) return std::filesystem::path(x) / "holopyramid";
+    if (const char* x = std::getenv("HOME")) return std::filesystem::path(x) / ".cache/holopyramid";
+    return std::filesystem::path(HOLO_BINARY_DIR) / "cache";
+}
+
+Result<void> SyntheticBackend::open() {
+    auto ex = scene::load_exhibit(cfg_.exhibit);
+    if (!ex) return ex.error();
+    exhibit_ = std::move(ex.value());
+    if (!cfg_.sensor) exhibit_.sensor.enabled = false;
+    auto cam = synth::SyntheticCamera::create(exhibit_, static_cast<int>(cfg_.camera_index), cfg_.threads);
+    if (!cam) return cam.error();
+    camera_ = std::move(cam.value());
+    info_ = camera_->info();
+    frames_ = cfg_.frames > 0 ? cfg_.frames : exhibit_.timeline.frame_count();
+    if (frames_ <= 0) return make_error("{}: the timeline has no frames (duration_s 0)", cfg_.exhibit);
+    position_ = -cfg_.background_frames;
+    if (cfg_.mode == "cache") {
+        cache_dir_ = cfg_.cache_dir.empty()
+                         ? cache_root() / "frames" /
+                               fmt::format("{}-{}-{}", exhibit_.name, exhibit_.content_hash,
+                                           exhibit_.sensor.enabled ? "zed2" : "ideal")
+                         : std::filesystem::path(cfg_.cache_dir);
+        return fill_cache();
+    }
+    return ok();
+}
+
+Result<void> SyntheticBackend::fill_cache() {
+    // A camera's cache is complete when its last frame exists (frames are written in order, and
+    // the marker last), so an interrupted fill is redone rather than played with gaps.
+    const auto marker = cache_dir_ / fmt::format("cam{}", cfg_.camera_index) /
+                        fmt::format("complete_{}_{}", cfg_.start_frame, frames_);
+    if (std::filesystem::exists(marker)) return ok();
+    log::info("cam{}: rendering {} frames into the cache {} (once)", cfg_.camera_index, frames_, cache_dir_.string());
+    auto t0 = std::chrono::steady_clock::now();
+    camera_->render_background(frame_);
+    if (auto r = synth::write_cached_frame(cache_dir_, static_cast<int>(cfg_.camera_index), synth::kBackgroundIndex,
+                                           frame_.rgb8, frame_.depth);
+        !r)
+        return r;
+    for (int k = 0; k < frames_; ++k) {
+        camera_->render(static_cast<uint64_t>(cfg_.start_frame + k), frame_);
+        if (auto r = synth::write_cached_frame(cache_dir_, static_cast<int>(cfg_.camera_index), cfg_.start_frame + k,
+                                               frame_.rgb8, frame_.depth);
+            !r)
+            return r;
+    }
+    std::ofstream(marker) << "ok\n";
+    log::info("cam{}: cache filled in {:.1f} s", cfg_.camera_index,
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    return ok();
+}
+
+size_t SyntheticBackend::frame_bytes() const { return msgs::rgbd_frame_size(info_.width, info_.height); }
+
+GrabOutcome SyntheticBackend::grab(std::span<std::byte> slot, std::chrono::milliseconds) {
+    GrabOutcome out;
+    if (position_ >= frames_) {
+        if (!cfg_.loop) {
+            out.status = GrabStatus::kEnd;
+            return out;
+        }
+        position_ = 0;
+        wrapped_ = true;
+    }
+    uint32_t flags = 0;
+    const bool background = position_ < 0;
+    if (background) flags |= msgs::kFlagBackground;
+    if (wrapped_ && position_ == 0) flags |= msgs::kFlagRestart;
+    const int64_t index = background ? synth::kBackgroundIndex : cfg_.start_frame + position_;
+    if (cfg_.mode == "cache") {
+        auto r = synth::read_cached_frame(cache_dir_, static_cast<int>(cfg_.camera_index), index, frame_.rgb8,
+                                          frame_.depth);
+        if (!r) {
+            ++position_;
+            out.status = GrabStatus::kDropped;
+            out.message = r.error().message;
+            return out;
+        }
+    } else if (background) {
+        camera_->render_background(frame_, emitted_);
+    } else {
+        camera_->render(static_cast<uint64_t>(index), frame_);
+    }
+    if (slot.size() < frame_bytes()) {
+        out.status = GrabStatus::kDropped;
+        out.message = fmt::format("ring slot of {} bytes is smaller than a {}x{} RgbdFrame ({} bytes)", slot.size(),
+                                  info_.width, info_.height, frame_bytes());
+        ++position_;
+        return out;
+    }
+    const int64_t now_ns =
+        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
+    out.bytes = synth::pack_rgbd_frame(slot, info_, frame_.rgb8, frame_.depth, emitted_, now_ns, cfg_.camera_index,
+                                       flags);
+    out.status = GrabStatus::kFrame;
+    ++emitted_;
+    ++position_;
+    return out;
+}
+
+std::string SyntheticBackend::describe() const {
+    return fmt::format("synthetic {} cam{} {} {} frames{}", exhibit_.name, cfg_.camera_index, cfg_.mode, frames_,
+                       cfg_.mode == "cache" ? " from " + cache_dir_.string() : "");
+}
+
+}  // namespace holo::camera_driver

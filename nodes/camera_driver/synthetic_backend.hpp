@@ -1,0 +1,62 @@
+#pragma once
+// The synthetic backend: frames of one camera of an exhibit (shared/synth). Two modes:
+//   live   renders each frame when grabbed (one Embree scene per process, `threads` threads);
+//   cache  plays a pre-rendered frame cache (PNG colour + EXR depth per frame, the layout of
+//          `holo scene render`), rendering it first when missing. Use it when live rendering
+//          cannot keep the rate (docs/perf/scene.md has the numbers).
+// The sequence starts with `background_frames` frames of the static background (gamma_s, flag
+// msgs::kFlagBackground), then frames start_frame .. start_frame + frames - 1, then loops (the
+// first frame after a wrap carries msgs::kFlagRestart) or ends.
+
+#include <filesystem>
+#include <memory>
+
+#include "nodes/camera_driver/camera_backend.hpp"
+#include "shared/scene/scene.hpp"
+#include "shared/synth/synthetic_camera.hpp"
+
+namespace holo::camera_driver {
+
+struct SyntheticConfig {
+    std::string exhibit;              ///< exhibit YAML path
+    uint32_t camera_index = 0;
+    std::string mode = "cache";       ///< live | cache
+    std::string cache_dir;            ///< "" = <cache root>/frames/<exhibit>-<hash>-<sensor>
+    int threads = 1;                  ///< render threads (live mode and cache filling)
+    int start_frame = 0;
+    int frames = 0;                   ///< 0 = the exhibit's timeline
+    int background_frames = 1;
+    bool loop = true;
+    bool sensor = true;               ///< false: ideal colour and depth (sensor model off)
+};
+
+class SyntheticBackend final : public CameraBackend {
+public:
+    explicit SyntheticBackend(SyntheticConfig cfg) : cfg_(std::move(cfg)) {}
+    Result<void> open() override;
+    msgs::CameraInfo camera_info() const override { return info_; }
+    size_t frame_bytes() const override;
+    bool self_paced() const override { return false; }
+    GrabOutcome grab(std::span<std::byte> slot, std::chrono::milliseconds timeout) override;
+    std::string describe() const override;
+    const std::filesystem::path& cache_dir() const { return cache_dir_; }
+
+private:
+    Result<void> fill_cache();
+    SyntheticConfig cfg_;
+    scene::Exhibit exhibit_;
+    std::unique_ptr<synth::SyntheticCamera> camera_;
+    msgs::CameraInfo info_{};
+    std::filesystem::path cache_dir_;
+    int frames_ = 0;
+    uint64_t emitted_ = 0;    ///< frames written so far (the seq)
+    int64_t position_ = 0;    ///< next position in the sequence (negative: background frames)
+    bool wrapped_ = false;
+    synth::CameraFrame frame_;
+};
+
+/// Where pre-rendered frames are kept: $HOLO_CACHE_DIR, $XDG_CACHE_HOME/holopyramid,
+/// ~/.cache/holopyramid, else <build>/cache.
+std::filesystem::path cache_root();
+
+}  // namespace holo::camera_driver

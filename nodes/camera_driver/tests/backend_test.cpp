@@ -1,0 +1,180 @@
+// camera_driver backends: the synthetic backend's frame sequence (background first, seq, flags,
+// calibration), cache playback equal to live rendering, and bag replay byte for byte with loop
+// restarts flagged.
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <unistd.h>
+
+#include "nodes/camera_driver/bag_backend.hpp"
+#include "nodes/camera_driver/synthetic_backend.hpp"
+#include "shared/bag/bag.hpp"
+#include "shared/synth/rgbd_pack.hpp"
+
+namespace holo::camera_driver {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path temp_dir(const std::string& name) {
+    fs::path p = fs::temp_directory_path() / fmt::format("holo_camdrv_{}_{}", name, getpid());
+    fs::remove_all(p);
+    fs::create_directories(p);
+    return p;
+}
+
+SyntheticConfig small_config(const std::string& mode, const fs::path& cache) {
+    SyntheticConfig c;
+    c.exhibit = std::string(HOLO_SOURCE_DIR) + "/configs/exhibits/living_room.yaml";
+    c.camera_index = 1;
+    c.mode = mode;
+    c.cache_dir = cache.string();
+    c.threads = 2;
+    c.start_frame = 60;
+    c.frames = 2;
+    c.background_frames = 1;
+    c.loop = false;
+    return c;
+}
+
+std::vector<std::vector<std::byte>> grab_all(CameraBackend& b) {
+    std::vector<std::vector<std::byte>> out;
+    std::vector<std::byte> slot(b.frame_bytes());
+    for (int i = 0; i < 20; ++i) {
+        GrabOutcome o = b.grab(slot, std::chrono::milliseconds(2000));
+        if (o.status == GrabStatus::kEnd) break;
+        EXPECT_EQ(o.status, GrabStatus::kFrame) << o.message;
+        if (o.status != GrabStatus::kFrame) break;
+        out.emplace_back(slot.begin(), slot.begin() + static_cast<long>(o.bytes));
+    }
+    return out;
+}
+
+msgs::RgbdFrame header_of(const std::vector<std::byte>& b) {
+    msgs::RgbdFrame f;
+    std::memcpy(&f, b.data(), sizeof(f));
+    return f;
+}
+
+TEST(SyntheticBackend, BackgroundFirstThenTheSequenceThenEnd) {
+    fs::path dir = temp_dir("live");
+    SyntheticBackend b(small_config("live", dir));
+    ASSERT_TRUE(b.open().ok());
+    auto frames = grab_all(b);
+    ASSERT_EQ(frames.size(), 3u);
+    auto ex = scene::load_exhibit(small_config("live", dir).exhibit);
+    ASSERT_TRUE(ex.ok());
+    msgs::CameraInfo expect = ex->camera_info(1);
+    for (size_t i = 0; i < frames.size(); ++i) {
+        msgs::RgbdFrame f = header_of(frames[i]);
+        EXPECT_EQ(f.header.seq, i);
+        EXPECT_EQ(f.camera_index, 1u);
+        EXPECT_STREQ(f.header.frame_id, "cam1");
+        EXPECT_EQ((f.flags & msgs::kFlagBackground) != 0, i == 0);
+        EXPECT_EQ(std::memcmp(&f.info, &expect, sizeof(expect)), 0) << "calibration is the exhibit's";
+        cv::Mat rgb, depth;
+        ASSERT_TRUE(synth::unpack_rgbd_frame(frames[i].data(), frames[i].size(), rgb, depth).ok());
+        EXPECT_EQ(rgb.cols, 640);
+        double lo, hi;
+        cv::minMaxLoc(depth, &lo, &hi);
+        EXPECT_EQ(lo, 0.0) << "the sensor model leaves holes";
+        EXPECT_LE(hi, expect.max_depth_m);
+        EXPECT_GT(cv::countNonZero(depth), depth.total() / 2);
+    }
+    fs::remove_all(dir);
+}
+
+TEST(SyntheticBackend, CachePlaysWhatLiveRenders) {
+    fs::path dir = temp_dir("cache");
+    SyntheticBackend live(small_config("live", dir));
+    ASSERT_TRUE(live.open().ok());
+    auto a = grab_all(live);
+    SyntheticBackend cached(small_config("cache", dir));
+    auto r = cached.open();
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    EXPECT_TRUE(fs::exists(dir / "cam1" / "color_00060.png"));
+    auto b = grab_all(cached);
+    ASSERT_EQ(a.size(), b.size());
+    for (size_t i = 0; i < a.size(); ++i) {
+        cv::Mat ca, da, cb, db;
+        ASSERT_TRUE(synth::unpack_rgbd_frame(a[i].data(), a[i].size(), ca, da).ok());
+        ASSERT_TRUE(synth::unpack_rgbd_frame(b[i].data(), b[i].size(), cb, db).ok());
+        EXPECT_EQ(cv::norm(ca, cb, cv::NORM_INF), 0.0) << "PNG is lossless";
+        EXPECT_EQ(cv::norm(da, db, cv::NORM_INF), 0.0) << "float EXR is lossless";
+        EXPECT_EQ(header_of(a[i]).flags, header_of(b[i]).flags);
+    }
+    fs::remove_all(dir);
+}
+
+TEST(SyntheticBackend, BadExhibitIsAnOpenError) {
+    SyntheticConfig c = small_config("live", "/nonexistent");
+    c.exhibit = "/nonexistent/exhibit.yaml";
+    SyntheticBackend b(c);
+    auto r = b.open();
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.error().message.find("/nonexistent/exhibit.yaml"), std::string::npos);
+}
+
+TEST(BagBackend, ReplaysSlotsByteForByteAndFlagsRestarts) {
+    fs::path dir = temp_dir("bag");
+    // Three small frames recorded on cam2/rgbd, plus another topic that must be skipped.
+    const std::string path = (dir / "t.mcap").string();
+    std::vector<std::vector<std::byte>> recorded;
+    {
+        auto w = bag::BagWriter::create(path, {});
+        ASSERT_TRUE(w.ok()) << w.error().message;
+        msgs::CameraInfo info = scene::make_camera_info("cam2", 16, 8, 90, 60, glm::mat4(1.0f), 0.2f, 20.0f);
+        size_t bytes = msgs::rgbd_frame_size(16, 8);
+        auto t = (*w)->add_topic("cam2/rgbd", bag::slot_type_of<msgs::RgbdFrame>(), bytes);
+        auto other = (*w)->add_topic("cam3/rgbd", bag::slot_type_of<msgs::RgbdFrame>(), bytes);
+        ASSERT_TRUE(t.ok() && other.ok());
+        for (int i = 0; i < 3; ++i) {
+            std::vector<std::byte> slot(bytes);
+            cv::Mat rgb(8, 16, CV_8UC3, cv::Scalar(i, 2 * i, 3 * i)), depth(8, 16, CV_32FC1, cv::Scalar(1.0 + i));
+            size_t n = synth::pack_rgbd_frame(slot, info, rgb, depth, 10 + i, 1000 + i, 2, 0);
+            slot.resize(n);
+            recorded.push_back(slot);
+            auto span = bag::mcap::ByteSpan(reinterpret_cast<const uint8_t*>(slot.data()), slot.size());
+            ASSERT_TRUE((*w)->write_slot(*t, 1'000'000 * (i + 1), span).ok());
+            ASSERT_TRUE((*w)->write_slot(*other, 1'000'000 * (i + 1) + 1, span).ok());
+        }
+        ASSERT_TRUE((*w)->close().ok());
+    }
+    BagConfig c;
+    c.path = path;
+    c.topic = "cam2/rgbd";
+    c.loop = false;
+    c.realtime = true;  // 1 ms apart: cheap to honour
+    {
+        BagBackend b(c);
+        auto r = b.open();
+        ASSERT_TRUE(r.ok()) << r.error().message;
+        EXPECT_EQ(b.camera_info().width, 16u);
+        auto frames = grab_all(b);
+        ASSERT_EQ(frames.size(), 3u);
+        for (int i = 0; i < 3; ++i) EXPECT_EQ(frames[i], recorded[i]) << "frame " << i;
+    }
+    c.loop = true;
+    c.realtime = false;
+    BagBackend b(c);
+    ASSERT_TRUE(b.open().ok());
+    std::vector<std::byte> slot(b.frame_bytes());
+    for (int i = 0; i < 7; ++i) {
+        GrabOutcome o = b.grab(slot, std::chrono::milliseconds(2000));
+        ASSERT_EQ(o.status, GrabStatus::kFrame);
+        msgs::RgbdFrame f;
+        std::memcpy(&f, slot.data(), sizeof(f));
+        EXPECT_EQ(f.header.seq, 10u + i % 3);
+        EXPECT_EQ((f.flags & msgs::kFlagRestart) != 0, i == 3 || i == 6) << i;
+    }
+    c.topic = "nope/rgbd";
+    BagBackend missing(c);
+    auto r = missing.open();
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.error().message.find("no RgbdFrame slots on topic nope/rgbd"), std::string::npos) << r.error().message;
+    fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace holo::camera_driver
