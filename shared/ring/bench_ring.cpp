@@ -1,7 +1,7 @@
 // bench_ring: hand-off latency and throughput of the shm ring between two PROCESSES, for the
 // zero-copy and the copy path, with plain memcpy of the same size measured in the same run.
 //
-//   bench_ring [--sizes 1024,1048576,6291456] [--quick]
+//   bench_ring [--sizes 1024,1048576,6291456] [--pace-us N] [--quick]
 //
 // Latency: the writer (parent) fills a frame, commits, then sleeps so the reader (a fork()ed
 // child) is asleep in its futex when the next frame comes. Latency = reader's clock right after
@@ -240,9 +240,11 @@ std::string human(size_t n) {
 int main(int argc, char** argv) {
     std::vector<size_t> sizes{1024, 1048576, 6291456};
     bool quick = false;
+    long pace_override = -1;
     for (int i = 1; i < argc; ++i) {
         std::string a = argv[i];
         if (a == "--quick") quick = true;
+        if (a == "--pace-us" && i + 1 < argc) pace_override = std::atol(argv[++i]);
         if (a == "--sizes" && i + 1 < argc) {
             sizes.clear();
             std::string s = argv[++i];
@@ -261,21 +263,23 @@ int main(int argc, char** argv) {
     }
     std::printf("bench_ring: reader in a separate process (fork), %u cores, loadavg %.2f %.2f %.2f\n",
                 std::thread::hardware_concurrency(), load[0], load[1], load[2]);
-    std::printf("| size | path | latency p50 us | p99 us | max us | frames | lockstep frames/s | "
-                "GB/s | memcpy GB/s |\n|---|---|---|---|---|---|---|---|---|\n");
+    std::printf("| size | path | frame gap us | latency p50 us | p99 us | max us | frames | "
+                "lockstep frames/s | GB/s | memcpy GB/s |\n|---|---|---|---|---|---|---|---|---|---|\n");
     std::vector<std::string> copy_rows;
     for (size_t size : sizes) {
         const double mc = memcpy_gbps(size, quick ? 0.1 : 0.3);
         const uint64_t lat_frames = quick ? 200 : size <= 4096 ? 5000 : size <= 2097152 ? 1000 : 300;
-        const auto pace = size <= 4096 ? 300us : size <= 2097152 ? 1500us : 8000us;
+        auto pace = size <= 4096 ? 300us : size <= 2097152 ? 1500us : 8000us;
+        if (pace_override >= 0) pace = std::chrono::microseconds(pace_override);
         const uint64_t tp_frames = quick ? 200 : size <= 4096 ? 200000 : size <= 2097152 ? 2000 : 400;
         for (bool copy : {false, true}) {
             Case c{size, copy};
             Run lat = run(prefix, c, Phase::kLatency, lat_frames, pace);
             Run tp = run(prefix, c, Phase::kThroughput, tp_frames, 0us);
             double fps = tp.frames / tp.seconds;
-            std::printf("| %s | %s | %.1f | %.1f | %.1f | %zu | %.0f | %.2f | %.2f |\n",
-                        human(size).c_str(), copy ? "copy" : "zero-copy", pct(lat.lat, 0.5),
+            std::printf("| %s | %s | %ld | %.1f | %.1f | %.1f | %zu | %.0f | %.2f | %.2f |\n",
+                        human(size).c_str(), copy ? "copy" : "zero-copy",
+                        static_cast<long>(pace.count()), pct(lat.lat, 0.5),
                         pct(lat.lat, 0.99), pct(lat.lat, 1.0), lat.lat.size(), fps,
                         fps * size / 1e9, mc);
             std::fflush(stdout);

@@ -52,7 +52,9 @@ struct alignas(64) ReaderEntry {
     std::atomic<uint32_t> waiting;  ///< 1 while asleep on Header::futex_word
     std::atomic<uint32_t> pins[kPinsPerReader];  ///< slot + 1 of a held Sample, 0 = unused
     std::atomic<uint64_t> taken;    ///< seq of the newest frame delivered (lockstep claim)
-    std::atomic<uint64_t> delivered;
+    // Statistics on their own cache line: the reader bumps them every frame, the writer never
+    // reads them, so they do not bounce the line the writer scans (pins, waiting, taken).
+    alignas(64) std::atomic<uint64_t> delivered;
     std::atomic<uint64_t> missed;
     std::atomic<uint64_t> torn;
 };

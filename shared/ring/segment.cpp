@@ -168,7 +168,8 @@ Result<Segment> attach(std::string_view prefix, std::string_view topic, const Ty
                           "and relaunch", *name, topic, h->layout_version, role, kLayoutVersion);
     Geometry g = geometry(h->slot_size, h->slot_count);
     if (h->slot_count < kMinSlots || h->slot_count > kMaxSlots || h->total_bytes != g.total ||
-        m->size() < g.total || h->data_offset != g.data_offset || h->slot_stride != g.stride)
+        m->size() < g.total || h->data_offset != g.data_offset || h->slot_stride != g.stride ||
+        h->meta_offset != g.meta_offset)
         return make_error("segment {} (topic {}): inconsistent header (slots {}, size {}, mapped "
                           "{})", *name, topic, h->slot_count, h->total_bytes, m->size());
     TypeId have = header_type(h);

@@ -28,6 +28,13 @@ namespace {
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 
+// Sanitizer builds run the helpers 20-50x slower; the counts shrink so the bounds still hold.
+#if defined(__SANITIZE_THREAD__) || defined(__SANITIZE_ADDRESS__)
+constexpr long kKillTestFrames = 100000;
+#else
+constexpr long kKillTestFrames = 1000000;
+#endif
+
 /// A ring_helper child whose stdout/stderr we capture.
 class Proc {
 public:
@@ -213,7 +220,7 @@ TEST_F(RingMp, TornFramesAreNeverDeliveredAcrossProcesses) {
 
 TEST_F(RingMp, SigkilledReadersNeverStallTheWriter) {
     create("kill/readers", 4096, 8);
-    Proc writer(args({"write", "kill/readers", "1000000", "512", "4096"}));
+    Proc writer(args({"write", "kill/readers", std::to_string(kKillTestFrames), "512", "4096"}));
     ASSERT_TRUE(writer.expect_line("ready", 5s));
     std::mt19937 rng(12345);
     int killed = 0;
@@ -242,7 +249,7 @@ TEST_F(RingMp, SigkilledReadersNeverStallTheWriter) {
     ASSERT_TRUE(rc.has_value()) << "writer did not finish its count in time: " << writer.output();
     EXPECT_EQ(*rc, 0) << writer.output();
     WriteResult w = parse_write(writer.result("published"));
-    EXPECT_EQ(w.published, 1000000);
+    EXPECT_EQ(w.published, kKillTestFrames);
     // Dead readers' pins were reclaimed: the writer never found the ring full.
     EXPECT_EQ(w.drops, 0) << writer.output();
     EXPECT_GT(killed, 3);
@@ -257,7 +264,7 @@ TEST_F(RingMp, SigkilledReadersNeverStallTheWriter) {
     uint64_t frame = 0;
     std::string why;
     EXPECT_TRUE(testing::verify_frame(s->data(), &frame, &why)) << why;
-    EXPECT_EQ(frame, 999999u);
+    EXPECT_EQ(frame, static_cast<uint64_t>(kKillTestFrames - 1));
 }
 
 TEST_F(RingMp, WriterKilledMidFrameNeverDeliversThePartialFrame) {
