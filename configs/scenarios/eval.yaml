@@ -8,8 +8,10 @@ graph:
   launch: launch/synthetic.yaml
   views_topic: tracer/views
   tracer_node: reflection_tracer      # its NodeTiming total is the "frame time" of a method
-  args:                               # every run; {exhibit} {frames} {size} are substituted
+  background_frames: 0                # gamma_s frames the drivers publish first (seq offset)
+  args:                               # every run; {exhibit} {start} {frames} {size} substituted
     - "exhibit:={exhibit}"
+    - "start_frame:={start}"
     - "frames:={frames}"
     - "view_size:={size}"
     - "lockstep:=true"
@@ -45,16 +47,18 @@ profiles:
     exhibits: [living_room]
     objects: [vase]
     methods: [ours, ibl]
-    frames: 12            # played through the graph
-    eval_frames: [11]     # frames scored against ground truth
+    start_frame: 124      # the ball passes the vase at frame 135 (t = 4.5 s)
+    frames: 12            # played through the graph: 124..135
+    eval_frames: [135]    # exhibit frames scored against ground truth
     view_size: 48
     gt_spp: 64
     mcpt_spp: [1, 4, 16]
     sweeps: {}
   full:
-    exhibits: [living_room]
+    exhibits: [living_room, kitchen, gallery]
     objects: [vase, kettle, tripod]
     methods: [ours, ibl, ssrt, mcpt]
+    start_frame: 0
     frames: 136
     eval_frames: [75, 135]
     view_size: 128

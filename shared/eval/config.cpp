@@ -30,6 +30,7 @@ Result<EvalConfig> load_eval_config(const std::string& path) {
     c.graph.views_topic = g.get<std::string>("views_topic", c.graph.views_topic);
     c.graph.tracer_node = g.get<std::string>("tracer_node", c.graph.tracer_node);
     c.graph.args = g.get_list<std::string>("args", {});
+    c.graph.background_frames = g.get<int>("background_frames", 0, Range<int>{0, 10000});
     Params ma = g.sub("method_args");
     for (const auto& m : ma.keys()) c.graph.method_args[m] = ma.get_list<std::string>(m, {});
     Params ka = g.sub("knob_args");
@@ -48,6 +49,7 @@ Result<EvalConfig> load_eval_config(const std::string& path) {
         pr.exhibits = q.get_list<std::string>("exhibits", {});
         pr.objects = q.get_list<std::string>("objects", {});
         pr.methods = q.get_list<std::string>("methods", {});
+        pr.start_frame = q.get<int>("start_frame", 0, Range<int>{0, 100000});
         pr.frames = q.get<int>("frames", pr.frames, Range<int>{1, 100000});
         pr.eval_frames = q.get_list<int>("eval_frames", {}, std::nullopt, Range<int>{0, 100000});
         pr.view_size = q.get<int>("view_size", pr.view_size, Range<int>{8, 4096});
@@ -63,7 +65,8 @@ Result<EvalConfig> load_eval_config(const std::string& path) {
             }
         }
         for (int f : pr.eval_frames)
-            if (f >= pr.frames) q.add_error("eval_frames", "every evaluated frame must be < frames");
+            if (f < pr.start_frame || f >= pr.start_frame + pr.frames)
+                q.add_error("eval_frames", "every evaluated frame must be in [start_frame, start_frame + frames)");
         for (const auto& m : pr.methods)
             if (!c.graph.method_args.count(m))
                 q.add_error("methods", "method '" + m + "' has no graph.method_args entry");

@@ -19,7 +19,10 @@ struct GraphConfig {
     std::string launch;                 ///< relative to the repository root
     std::string views_topic = "tracer/views";
     std::string tracer_node = "reflection_tracer";
-    std::vector<std::string> args;      ///< templates: {exhibit} {frames} {size}
+    std::vector<std::string> args;      ///< templates: {exhibit} {frames} {start} {size}
+    /// Frames the camera drivers publish before the first exhibit frame (the static background
+    /// gamma_s): a frame's Header.seq is background_frames + (frame - start_frame).
+    int background_frames = 0;
     std::map<std::string, std::vector<std::string>> method_args;
     std::map<std::string, std::string> knob_args;  ///< knob -> "arg:={value}"
     /// method -> [(paper step, node[:step] patterns)], in file order.
@@ -36,8 +39,9 @@ struct Profile {
     std::vector<std::string> exhibits;  ///< names under configs/exhibits/ ("all" = every file)
     std::vector<std::string> objects;   ///< names under configs/scenarios/objects/
     std::vector<std::string> methods;
-    int frames = 12;
-    std::vector<int> eval_frames;
+    int start_frame = 0;                ///< first exhibit frame the graph plays
+    int frames = 12;                    ///< frames played from start_frame
+    std::vector<int> eval_frames;       ///< exhibit frames scored (in [start, start + frames))
     int view_size = 64;
     int gt_spp = 64;
     std::vector<int> mcpt_spp;

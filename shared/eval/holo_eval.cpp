@@ -209,11 +209,15 @@ int main(int argc, char** argv) {
 
     // The plan: variants, ground truth, the path-traced MCPT sweep, the graph runs.
     std::vector<Variant> variants;
+    auto exhibit_file = [&](const std::string& e) {
+        fs::path a = root / "configs/exhibits" / (e + ".yaml");
+        return fs::exists(a) ? a : root / "configs/scenarios" / (e + ".yaml");
+    };
     for (const auto& e : prof.exhibits)
         for (const auto& o : prof.objects) {
             Variant v{e, o, cli.work / "exhibits" / fmt::format("{}__{}.yaml", e, o), {}};
             VariantSpec spec;
-            spec.exhibit = root / "configs/exhibits" / (e + ".yaml");
+            spec.exhibit = exhibit_file(e);
             spec.object = root / "configs/scenarios/objects" / (o + ".yaml");
             spec.overrides = {{"views.width", std::to_string(prof.view_size)},
                               {"views.height", std::to_string(prof.view_size)}};
@@ -336,6 +340,7 @@ int main(int argc, char** argv) {
             run.views_topic = cfg->graph.views_topic;
             std::map<std::string, std::string> vars = {{"exhibit", v.file.string()},
                                                        {"frames", std::to_string(prof.frames)},
+                                                       {"start", std::to_string(prof.start_frame)},
                                                        {"size", std::to_string(prof.view_size)}};
             std::string knob_arg;
             if (job.knob != "base") knob_arg = substitute(cfg->graph.knob_args.at(job.knob), {{"value", job.value}});
@@ -348,10 +353,13 @@ int main(int argc, char** argv) {
             for (const auto& a : cfg->graph.method_args.at(job.method)) run.args.push_back(substitute(a, vars));
             if (!knob_arg.empty()) run.args.push_back(knob_arg);
             run.prefix = fmt::format("ev{}_{}", ::getpid(), run_id++);
-            for (int f : prof.eval_frames) run.wanted.insert(uint64_t(f));
-            run.last_seq = uint64_t(*std::max_element(prof.eval_frames.begin(), prof.eval_frames.end()));
+            auto seq_of = [&](int f) { return uint64_t(cfg->graph.background_frames + f - prof.start_frame); };
+            for (int f : prof.eval_frames) run.wanted.insert(seq_of(f));
+            run.last_seq = seq_of(*std::max_element(prof.eval_frames.begin(), prof.eval_frames.end()));
             run.log = cli.work / "logs" / fmt::format("graph_{}.log", run.prefix);
-            run.on_frame = [&](uint64_t seq) { progress.update(double(seq + 1) / prof.frames); };
+            run.on_frame = [&](uint64_t seq) {
+                progress.update(double(seq + 1) / (prof.frames + cfg->graph.background_frames));
+            };
             auto g = run_graph(run);
             progress.finish();
             RunResult r;
@@ -367,7 +375,7 @@ int main(int argc, char** argv) {
             }
             std::vector<RegionError> parts;
             for (const auto& [f, gt] : v.gt) {
-                auto it = g->views.find(uint64_t(f));
+                auto it = g->views.find(seq_of(f));
                 if (it == g->views.end()) {
                     rep.failures.push_back(fmt::format("graph {} {} {}: frame {} never delivered", v.exhibit, v.object, job.method, f));
                     continue;

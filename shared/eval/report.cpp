@@ -155,10 +155,11 @@ Result<void> write_report(const Report& r) {
                                       "do not edit (rerun instead).\n\n",
                                       r.profile.name, r.profile.name == "full" ? "" : " --profile " + r.profile.name,
                                       fs::path(r.config_file).filename().string());
-    summary += fmt::format("Exhibits: {}. Objects: {}. Methods: {}. {} frames replayed, frames {} scored; "
+    summary += fmt::format("Exhibits: {}. Objects: {}. Methods: {}. Frames {}..{} replayed, frames {} scored; "
                            "views {}x{}; ground truth {} spp, 5 bounces.\n\n",
                            fmt::join(r.profile.exhibits, ", "), fmt::join(r.profile.objects, ", "),
-                           fmt::join(r.profile.methods, ", "), r.profile.frames, fmt::join(r.profile.eval_frames, ", "),
+                           fmt::join(r.profile.methods, ", "), r.profile.start_frame,
+                           r.profile.start_frame + r.profile.frames - 1, fmt::join(r.profile.eval_frames, ", "),
                            r.profile.view_size, r.profile.view_size, r.profile.gt_spp);
     summary += "## Table 1\n\n" + t1md + "\n## Table 3\n\n" + t3md + "\n## MCPT comparison\n\n" + mcmd;
     summary += "\n## Ground-truth dynamic region (pixels over the four views)\n\n";
