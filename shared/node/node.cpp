@@ -346,6 +346,8 @@ std::optional<int> Runtime::init(int argc, char** argv, std::vector<PortDecl> po
     }
     log::init(s.name, level);
     install_signal_handlers();
+    // stdout is the launcher's pipe: line-buffer it so a node's printf lines arrive as they happen.
+    std::setvbuf(stdout, nullptr, _IOLBF, 0);
 
     std::string errors;
     auto add = [&](const std::string& e) { errors += (errors.empty() ? "" : "\n") + e; };

@@ -195,3 +195,67 @@ TEST(LaunchRun, NodeStopAndStartViaCli) {
 
 }  // namespace
 }  // namespace holo
+
+namespace holo {
+namespace {
+
+// Two launches of the same file side by side, told apart by name; the CLI finds them through the
+// control directory ($XDG_RUNTIME_DIR/holo, private to this test).
+TEST(LaunchRun, SeveralLaunchesAtOnce) {
+    const std::string a = test::unique_name("multi_a"), b = test::unique_name("multi_b");
+    const std::string runtime = "/tmp/holo-test-xdg-" + test::unique_name("multi");
+    std::filesystem::create_directories(runtime);
+    std::filesystem::permissions(runtime, std::filesystem::perms::owner_all);
+    setenv("XDG_RUNTIME_DIR", runtime.c_str(), 1);
+    auto run_in = [&](const std::string& args) { return test::run("XDG_RUNTIME_DIR=" + runtime + " " + args); };
+    {
+        // Default sockets ($XDG_RUNTIME_DIR/holo/<name>.sock): pass the full path to LaunchProcess.
+        test::LaunchProcess la(data("four_nodes.yaml"), a, {"--socket", runtime + "/holo/" + a + ".sock"});
+        test::LaunchProcess lb(data("four_nodes.yaml"), b, {"--socket", runtime + "/holo/" + b + ".sock"});
+        const std::string node = test::bin("holo") + " node";
+        const auto deadline = std::chrono::steady_clock::now() + 20s;
+        std::string out;
+        int rc = 1;
+        while (std::chrono::steady_clock::now() < deadline) {
+            std::tie(rc, out) = run_in(node + " --launch " + a + " list");
+            const std::string others = run_in(node + " --launch " + b + " list").second;
+            if (rc == 0 && out.find("starting") == std::string::npos && out.find("relay") != std::string::npos &&
+                others.find("monitor") != std::string::npos && others.find("starting") == std::string::npos)
+                break;
+            std::this_thread::sleep_for(100ms);
+        }
+        EXPECT_EQ(rc, 0) << out;
+        EXPECT_NE(out.find("running"), std::string::npos) << out;
+        std::tie(rc, out) = run_in(node + " list");
+        EXPECT_EQ(rc, 1);
+        EXPECT_NE(out.find("2 launches are running; pick one with --launch NAME or --socket PATH"), std::string::npos) << out;
+        EXPECT_NE(out.find(a), std::string::npos) << out;
+        EXPECT_NE(out.find(b), std::string::npos) << out;
+        // Restarting a node of one launch leaves the other launch's node alone.
+        const int b_relay = [&] {
+            std::istringstream in(run_in(node + " --launch " + b + " list").second);
+            std::string line;
+            while (std::getline(in, line)) {
+                std::istringstream w(line);
+                std::string name, state;
+                int pid = 0;
+                if (w >> name >> state >> pid && name == "relay") return pid;
+            }
+            return 0;
+        }();
+        std::tie(rc, out) = run_in(node + " --launch " + a + " restart relay");
+        EXPECT_EQ(rc, 0) << out;
+        std::tie(rc, out) = run_in(node + " --launch " + b + " list");
+        ASSERT_GT(b_relay, 0);
+        EXPECT_NE(out.find(" " + std::to_string(b_relay) + " "), std::string::npos) << out;
+        EXPECT_EQ(test::shm_entries(a).size(), 6u);
+        EXPECT_EQ(test::shm_entries(b).size(), 6u);
+    }
+    EXPECT_TRUE(test::shm_entries(a).empty());
+    EXPECT_TRUE(test::shm_entries(b).empty());
+    unsetenv("XDG_RUNTIME_DIR");
+    std::filesystem::remove_all(runtime);
+}
+
+}  // namespace
+}  // namespace holo
