@@ -181,18 +181,22 @@ Run run(const std::string& prefix, Case c, Phase phase, uint64_t frames,
     return res;
 }
 
-double memcpy_gbps(size_t size, double seconds_budget) {
-    std::vector<std::byte> a(size), b(size);
+// memcpy from one private buffer into `dsts` destination buffers in turn (1 = plain memcpy; 2 =
+// the working set of a ring whose writer alternates between two slots).
+double memcpy_gbps(size_t size, double seconds_budget, int dsts = 1) {
+    std::vector<std::byte> a(size);
+    std::vector<std::vector<std::byte>> b(dsts, std::vector<std::byte>(size));
     for (size_t i = 0; i < size; ++i) a[i] = static_cast<std::byte>(i);
-    std::memcpy(b.data(), a.data(), size);
+    for (auto& d : b) std::memcpy(d.data(), a.data(), size);
     uint64_t iters = 0;
     auto t0 = std::chrono::steady_clock::now();
     double el = 0;
     do {
         for (int k = 0; k < 16; ++k) {
             a[0] = static_cast<std::byte>(iters + k);
-            std::memcpy(b.data(), a.data(), size);
-            g_sink = g_sink + static_cast<uint64_t>(b[size / 2]);
+            auto& d = b[(iters + k) % dsts];
+            std::memcpy(d.data(), a.data(), size);
+            g_sink = g_sink + static_cast<uint64_t>(d[size / 2]);
         }
         iters += 16;
         el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -284,13 +288,14 @@ int main(int argc, char** argv) {
                         fps * size / 1e9, mc);
             std::fflush(stdout);
         }
-        double pub = publish_gbps(prefix, size, quick ? 0.1 : 0.3);
-        copy_rows.push_back(fmt::format("| {} | {:.2f} | {:.2f} | {:.2f} |", human(size), pub, mc,
-                                        mc / pub));
+        const double mc2 = memcpy_gbps(size, quick ? 0.1 : 0.3, 2);
+        const double pub = publish_gbps(prefix, size, quick ? 0.1 : 0.3);
+        copy_rows.push_back(fmt::format("| {} | {:.2f} | {:.2f} | {:.2f} | {:.2f} |", human(size),
+                                        pub, mc, mc / pub, mc2));
     }
     std::printf("\nCopy path, writer side alone: publish() vs memcpy of the same size\n");
-    std::printf("| size | publish() GB/s | memcpy GB/s | publish time / memcpy time |\n"
-                "|---|---|---|---|\n");
+    std::printf("| size | publish() GB/s | memcpy GB/s | publish time / memcpy time | "
+                "memcpy into 2 alternating buffers GB/s |\n|---|---|---|---|---|\n");
     for (auto& r : copy_rows) std::printf("%s\n", r.c_str());
     return 0;
 }
