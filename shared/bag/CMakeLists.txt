@@ -33,3 +33,5 @@ if(HOLO_BUILD_FUZZERS AND HOLO_BUILD_TESTS)
                    -DSECONDS=20 -P ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzzer.cmake)
   set_tests_properties(bag.fuzz_reader PROPERTIES LABELS unit TIMEOUT 60)
 endif()
+
+holo_add_benchmark(bag SOURCES bag_bench.cpp DEPS holo::bag benchmark::benchmark)

@@ -224,6 +224,45 @@ TEST(BagRings, RecordThenPlayIsByteExact) {
         for (const auto& t : {"cam0/rgbd", "demo/blob"}) (void)ring::remove_segment(p, t);
 }
 
+TEST(BagRings, KilledRecorderIsRecoveredByTheCli) {
+    constexpr uint32_t kFrames = 120;
+    const std::string prefix = fmt::format("bagkill{}", ::getpid());
+    ASSERT_TRUE(ring::create_segment(prefix, kBlobSpec).ok());
+    const std::string path = bag::testing::temp_path("killed_rec.mcap");
+    const std::string fixed = bag::testing::temp_path("killed_rec_fixed.mcap");
+    // Through the CLI: `holo bag record` execs the recorder node, so this pid is the recorder.
+    pid_t rec = spawn({bin("holo-bag"), "record", "-o", path, "--lockstep", "--chunk-size", "64KiB",
+                       "--prefix", prefix, "demo/blob"});
+    ASSERT_TRUE(wait_until([&] { return lockstep_readers(prefix, "demo/blob") == 1; }));
+    std::vector<Bytes> sent;
+    size_t biggest = 0;
+    {
+        auto w = ring::Writer::open(prefix, "demo/blob", kBlobSpec.type);
+        ASSERT_TRUE(w.ok());
+        for (uint32_t i = 0; i < kFrames; ++i) {
+            std::vector<std::byte> slot(2000 + 37 * i);
+            size_t n = ring::testing::fill_frame(slot, i, slot.size());
+            sent.emplace_back(reinterpret_cast<uint8_t*>(slot.data()), reinterpret_cast<uint8_t*>(slot.data()) + n);
+            biggest = std::max(biggest, n);
+            publish(*w, sent.back());
+        }
+        ASSERT_FALSE(w->acquire(5s).empty());  // the recorder took the last frame
+    }
+    ::kill(rec, SIGKILL);
+    EXPECT_EQ(wait_exit(rec, 5s), -2);
+    (void)ring::remove_segment(prefix, "demo/blob");
+
+    EXPECT_EQ(wait_exit(spawn({bin("holo-bag"), "info", path}), 10s), 1) << "a cut-off bag must be refused";
+    EXPECT_EQ(wait_exit(spawn({bin("holo-bag"), "recover", path, "-o", fixed}), 10s), 0);
+    EXPECT_EQ(wait_exit(spawn({bin("holo-bag"), "info", "--verify", fixed}), 10s), 0);
+    auto got = slots_in(fixed)["demo/blob"];
+    // At most the open chunk is lost: 64 KiB of records, fewer than 64KiB / smallest frame + 1.
+    EXPECT_GE(got.size(), kFrames - (64 * 1024) / 2000 - 1);
+    EXPECT_LT(got.size(), kFrames);
+    ASSERT_LE(got.size(), sent.size());
+    for (size_t i = 0; i < got.size(); ++i) EXPECT_EQ(got[i], sent[i]) << "frame " << i;
+}
+
 /// Replays `bag_path` through bag_test_relay in lockstep and returns what it published.
 std::vector<Bytes> replay_through_relay(const std::string& bag_path, int run, uint32_t frames) {
     const std::string prefix = fmt::format("bagdet{}r{}", ::getpid(), run);

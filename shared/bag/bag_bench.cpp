@@ -1,0 +1,101 @@
+// Record throughput of the bag writer for ~1 MB RgbdFrame slots (384x384 rgb8 + 32FC1), per
+// compression, raw slot only and raw + ROS 2 mirror (what bag_recorder writes by default), with
+// memcpy of the same slot as the baseline. Writes to a file in $TMPDIR (page cache, no fsync).
+//   bench_bag [--benchmark_min_time=2]
+
+#include <benchmark/benchmark.h>
+
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+
+#include "msgs/camera.hpp"
+#include "shared/bag/bag.hpp"
+
+namespace {
+
+using namespace holo;
+
+constexpr uint32_t kW = 384, kH = 384;
+
+/// A camera-like frame: smooth colour with sensor noise, depth of a tilted plane with noise.
+bag::mcap::Bytes make_slot(uint32_t frame) {
+    msgs::RgbdFrame f{};
+    size_t size = msgs::rgbd_frame_size(kW, kH, &f);
+    f.header.seq = frame;
+    bag::mcap::Bytes b(size);
+    std::memcpy(b.data(), &f, sizeof f);
+    uint32_t x = 1u + frame;
+    for (uint32_t v = 0; v < kH; ++v)
+        for (uint32_t u = 0; u < kW; ++u) {
+            x = x * 1664525u + 1013904223u;
+            int noise = int(x >> 29) - 4;
+            uint8_t* c = msgs::plane_row<uint8_t>(b.data(), f.color, v) + 3 * u;
+            c[0] = uint8_t(std::clamp(int(u * 255 / kW) + noise, 0, 255));
+            c[1] = uint8_t(std::clamp(int(v * 255 / kH) + noise, 0, 255));
+            c[2] = uint8_t(std::clamp(128 + noise, 0, 255));
+            msgs::plane_row<float>(b.data(), f.depth, v)[u] = 1.5f + 0.002f * u + 0.001f * (x >> 24);
+        }
+    return b;
+}
+
+const std::vector<bag::mcap::Bytes>& slots() {
+    static std::vector<bag::mcap::Bytes> s = [] {
+        std::vector<bag::mcap::Bytes> v;
+        for (uint32_t i = 0; i < 8; ++i) v.push_back(make_slot(i));
+        return v;
+    }();
+    return s;
+}
+
+void BM_Memcpy(benchmark::State& state) {
+    const auto& s = slots();
+    bag::mcap::Bytes dst(s[0].size());
+    size_t i = 0;
+    for (auto _ : state) {
+        std::memcpy(dst.data(), s[i++ % s.size()].data(), dst.size());
+        benchmark::DoNotOptimize(dst.data());
+        benchmark::ClobberMemory();
+    }
+    state.SetBytesProcessed(int64_t(state.iterations()) * int64_t(dst.size()));
+}
+BENCHMARK(BM_Memcpy)->UseRealTime();
+
+void BM_Record(benchmark::State& state) {
+    const auto comp = static_cast<bag::mcap::Compression>(state.range(0));
+    const bool ros = state.range(1) != 0;
+    const auto& s = slots();
+    std::string path = (std::filesystem::temp_directory_path() / "holo_bench_bag.mcap").string();
+    bag::BagWriter::Options opt;
+    opt.mcap.compression = comp;
+    opt.ros_mirror = ros;
+    auto w = bag::BagWriter::create(path, opt);
+    if (!w) {
+        state.SkipWithError(w.error().message.c_str());
+        return;
+    }
+    auto t = (*w)->add_topic("cam0/rgbd", bag::slot_type_of<msgs::RgbdFrame>(), s[0].size()).value();
+    uint64_t i = 0;
+    for (auto _ : state) {
+        if (!(*w)->write_slot(t, i * 33'000'000, s[i % s.size()])) state.SkipWithError("write failed");
+        ++i;
+    }
+    (void)(*w)->close();
+    const double file = double((*w)->mcap().bytes_written());
+    state.SetBytesProcessed(int64_t(state.iterations()) * int64_t(s[0].size()));
+    state.counters["file_bytes_per_slot"] = file / double(state.iterations());
+    std::filesystem::remove(path);
+}
+BENCHMARK(BM_Record)
+    ->ArgNames({"compression", "ros_mirror"})
+    ->Args({int(bag::mcap::Compression::kNone), 0})
+    ->Args({int(bag::mcap::Compression::kLz4), 0})
+    ->Args({int(bag::mcap::Compression::kZstd), 0})
+    ->Args({int(bag::mcap::Compression::kNone), 1})
+    ->Args({int(bag::mcap::Compression::kLz4), 1})
+    ->Args({int(bag::mcap::Compression::kZstd), 1})
+    ->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();
