@@ -17,8 +17,9 @@
 //                        ^writer           ^free    ^free
 //     latest = (9 << 16) | 2
 //
-//   Writer (acquire): pick a slot that is neither `latest` nor pinned, store seq = W, then look at
-//   the pins again; if a reader pinned it in between, put the old seq back and try the next one.
+//   Writer (acquire): pick a slot that is neither `latest` nor pinned (the most recently written
+//   such slot, whose pages are still in cache), store seq = W, then look at the pins again; if a
+//   reader pinned it in between, put the old seq back and try another.
 //   commit: slot.seq = ++published; latest = (seq, slot); bump the futex word; wake sleepers.
 //   Reader: read latest (S, s), pin s, then check slot[s].seq == S. Pin-then-check on the reader
 //   and mark-then-check on the writer (both seq_cst) mean at least one side sees the other: the
@@ -28,8 +29,11 @@
 //
 // Slot count rule: slot_count >= 2 + (the number of Samples all readers hold at the same time).
 // One slot is `latest`, one is being written, every held Sample pins one. With a reader holding
-// one Sample at a time that is readers + 2 (recommended_slot_count()). If the rule is broken the
-// live writer still never blocks: acquire() returns an empty span and counts a drop.
+// one Sample at a time that is readers + 2 (recommended_slot_count()); note `s = r.wait(...)` on a
+// held `s` holds two while wait() runs (destroy or release() the old one first, or count it).
+// If the rule is broken the live writer still never blocks: acquire() returns an empty span and
+// counts a drop. A dead reader's pins cost a slot until the writer sweeps them (at once when it
+// finds no free slot, else every 250 ms).
 //
 // Live mode: the writer never waits for readers; a reader that falls behind gets the newest frame
 // and missed() counts the frames it skipped. Lockstep mode (deterministic replay): before the
