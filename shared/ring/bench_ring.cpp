@@ -1,7 +1,10 @@
 // bench_ring: hand-off latency and throughput of the shm ring between two PROCESSES, for the
 // zero-copy and the copy path, with plain memcpy of the same size measured in the same run.
 //
-//   bench_ring [--sizes 1024,1048576,6291456] [--pace-us N] [--quick]
+//   bench_ring [--sizes 1024,1048576,6291456] [--pace-us N] [--same-cpu] [--quick]
+//
+// --same-cpu pins writer and reader to CPU 0 (diagnostic: the wake-up then needs no idle CPU to
+// come out of its halt state, which isolates the ring's own cost from the machine's).
 //
 // Latency: the writer (parent) fills a frame, commits, then sleeps so the reader (a fork()ed
 // child) is asleep in its futex when the next frame comes. Latency = reader's clock right after
@@ -13,6 +16,7 @@
 // place (zero-copy) or copies it out and reads the copy. frames/s and payload GB/s end to end.
 // memcpy: one process copying between two private buffers of the frame size.
 
+#include <sched.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -245,9 +249,11 @@ int main(int argc, char** argv) {
     std::vector<size_t> sizes{1024, 1048576, 6291456};
     bool quick = false;
     long pace_override = -1;
+    bool same_cpu = false;
     for (int i = 1; i < argc; ++i) {
         std::string a = argv[i];
         if (a == "--quick") quick = true;
+        if (a == "--same-cpu") same_cpu = true;
         if (a == "--pace-us" && i + 1 < argc) pace_override = std::atol(argv[++i]);
         if (a == "--sizes" && i + 1 < argc) {
             sizes.clear();
@@ -260,13 +266,20 @@ int main(int argc, char** argv) {
         }
     }
     const std::string prefix = "bench" + std::to_string(::getpid());
+    if (same_cpu) {
+        cpu_set_t set;
+        CPU_ZERO(&set);
+        CPU_SET(0, &set);
+        if (sched_setaffinity(0, sizeof(set), &set) != 0) std::perror("sched_setaffinity");
+    }
     double load[3] = {0, 0, 0};
     if (FILE* f = std::fopen("/proc/loadavg", "r")) {
         if (std::fscanf(f, "%lf %lf %lf", &load[0], &load[1], &load[2]) != 3) load[0] = -1;
         std::fclose(f);
     }
-    std::printf("bench_ring: reader in a separate process (fork), %u cores, loadavg %.2f %.2f %.2f\n",
-                std::thread::hardware_concurrency(), load[0], load[1], load[2]);
+    std::printf("bench_ring: reader in a separate process (fork), %u cores%s, loadavg %.2f %.2f "
+                "%.2f\n", std::thread::hardware_concurrency(),
+                same_cpu ? ", writer and reader pinned to CPU 0" : "", load[0], load[1], load[2]);
     std::printf("| size | path | frame gap us | latency p50 us | p99 us | max us | frames | "
                 "lockstep frames/s | GB/s | memcpy GB/s |\n|---|---|---|---|---|---|---|---|---|---|\n");
     std::vector<std::string> copy_rows;
