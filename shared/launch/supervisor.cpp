@@ -247,7 +247,7 @@ private:
         std::vector<std::string> args = {n.exe_path, "--name", n.name, "--prefix", opt_.prefix, "--status",
                                          c.status_name, "--log-level", n.log_level};
         if (c.params_fd >= 0) {
-            args.insert(args.end(), {"--params-file", "/proc/self/fd/3", "--params-name", n.params_file_shown});
+            args.insert(args.end(), {"--params-file", "/proc/self/fd/3", "--params-name", n.params_file});
         }
         args.insert(args.end(), n.param_args.begin(), n.param_args.end());
         for (const auto& r : n.remaps) args.insert(args.end(), {"--remap", r.port + ":=" + r.topic});

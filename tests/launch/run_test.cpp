@@ -95,7 +95,7 @@ TEST(LaunchRun, GaveUpNodeShowsFailedAndConfigErrorsAreNotRespawned) {
     const int st = l.wait_exit(30);
     ASSERT_TRUE(WIFEXITED(st)) << l.log();
     const std::string log = l.log();
-    EXPECT_NE(log.find("config: params/bad_publisher.yaml:2:1: rate_hzz: unknown key"), std::string::npos) << log;
+    EXPECT_NE(log.find("tests/launch/data/params/bad_publisher.yaml:2:1: rate_hzz: unknown key"), std::string::npos) << log;
     EXPECT_NE(log.find("publisher exited with a configuration error; not respawning"), std::string::npos) << log;
     EXPECT_EQ(log.find("started publisher", log.find("started publisher") + 1), std::string::npos) << "started once";
 }
