@@ -1,0 +1,111 @@
+// The eye_tracker node as a process: the test owns the rings (as the launcher would), publishes a
+// synthetic visitor's RgbdFrames from camera 1 and reads the node's EyePositions back, checking
+// view index, frame id, seq and the position against the known trajectory.
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <thread>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include "msgs/camera.hpp"
+#include "msgs/render.hpp"
+#include "nodes/eye_tracker/eye_estimator.hpp"
+#include "shared/ring/ring.hpp"
+#include "tests/eye_tracker/synthetic_sequence.hpp"
+
+namespace holo {
+namespace {
+
+#ifdef HOLO_OPENCV_SAMPLES_DIR
+const std::string kSamples = HOLO_OPENCV_SAMPLES_DIR;
+#else
+const std::string kSamples;
+#endif
+
+TEST(EyeTrackerNode, PublishesWorldEyePositionsForItsView) {
+    auto visitor = eye::testing::SyntheticVisitor::load(kSamples);
+    if (!visitor) GTEST_SKIP() << "opencv-doc samples not installed (apt-get install opencv-doc)";
+    const std::string prefix = "eyenode" + std::to_string(getpid());
+    msgs::CameraInfo info = visitor->camera();
+    // Side-1 camera: looks along world +y from (0, 0.3, 0.05); camera x = world +x, y down = -z.
+    const double pose[16] = {1, 0, 0, 0, 0, 0, -1, 0, 0, 1, 0, 0, 0, 0.3, 0.05, 1};
+    std::copy(pose, pose + 16, info.world_from_camera);
+    const size_t frame_bytes = msgs::rgbd_frame_size(info.width, info.height);
+    ASSERT_TRUE(ring::create_segment(prefix, {"cam1/rgbd", ring::type_id<msgs::RgbdFrame>(), frame_bytes, 4}).ok());
+    ASSERT_TRUE(ring::create_segment(prefix, {"eye1/position", ring::type_id<msgs::EyePosition>(), 4096, 4}).ok());
+    auto writer = ring::Writer::open(prefix, "cam1/rgbd", ring::type_id<msgs::RgbdFrame>());
+    ASSERT_TRUE(writer.ok()) << writer.error().message;
+    auto reader = ring::TypedReader<msgs::EyePosition>::open(prefix, "eye1/position", ring::Mode::kLive);
+    ASSERT_TRUE(reader.ok()) << reader.error().message;
+
+    const std::string exe = std::string(HOLO_BINARY_DIR) + "/bin/holo_eye_tracker";
+    pid_t pid = fork();
+    if (pid == 0) {
+        execl(exe.c_str(), exe.c_str(), "--name", "eye_tracker1", "--prefix", prefix.c_str(), "--remap",
+              "rgbd:=cam1/rgbd", "--remap", "eye:=eye1/position", "--log-level", "warn", nullptr);
+        _exit(127);
+    }
+    ASSERT_GT(pid, 0);
+
+    std::map<uint64_t, std::array<double, 3>> truth;
+    std::map<uint64_t, msgs::EyePosition> got;
+    const int frames = 90;
+    for (int i = 0; i < frames; ++i) {
+        auto f = visitor->render(i);
+        auto slot = writer->acquire();
+        ASSERT_GE(slot.size(), frame_bytes);
+        msgs::RgbdFrame head{};
+        msgs::rgbd_frame_size(info.width, info.height, &head);
+        head.header.seq = static_cast<uint64_t>(i);
+        head.header.stamp_ns = static_cast<int64_t>(i * 1e9 / 30);
+        msgs::set_frame_id(head.header, "cam1");
+        head.info = info;
+        head.camera_index = 1;
+        std::memcpy(slot.data(), &head, sizeof head);
+        cv::Mat rgb(int(info.height), int(info.width), CV_8UC3, msgs::plane_row<uint8_t>(slot.data(), head.color, 0),
+                    head.color.step);
+        cv::cvtColor(f.bgr, rgb, cv::COLOR_BGR2RGB);
+        cv::Mat depth(int(info.height), int(info.width), CV_32F, msgs::plane_row<float>(slot.data(), head.depth, 0),
+                      head.depth.step);
+        f.depth.copyTo(depth);
+        writer->commit(frame_bytes);
+        truth[uint64_t(i)] = eye::camera_to_world(info, f.eye_camera);
+        const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(i == 0 ? 3000 : 60);
+        while (std::chrono::steady_clock::now() < until) {
+            auto s = reader->wait(std::chrono::milliseconds(10));
+            if (s) got[s->msg().header.seq] = s->msg();
+        }
+    }
+    kill(pid, SIGTERM);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "status " << status;
+    (void)ring::remove_segment(prefix, "cam1/rgbd");
+    (void)ring::remove_segment(prefix, "eye1/position");
+
+    ASSERT_GE(got.size(), 20u) << "the node published too few eye positions";
+    double worst_cm = 0;
+    for (const auto& [seq, e] : got) {
+        ASSERT_TRUE(truth.count(seq)) << "seq " << seq << " was never published";
+        EXPECT_EQ(e.view_index, 1u);
+        EXPECT_STREQ(e.header.frame_id, "world");
+        EXPECT_EQ(e.header.stamp_ns, static_cast<int64_t>(double(seq) * 1e9 / 30));
+        const auto& t = truth[seq];
+        const double d = 100 * std::sqrt(std::pow(e.position_world[0] - t[0], 2) + std::pow(e.position_world[1] - t[1], 2) +
+                                         std::pow(e.position_world[2] - t[2], 2));
+        worst_cm = std::max(worst_cm, d);
+    }
+    std::printf("node published %zu of %d frames, worst error %.2f cm\n", got.size(), frames, worst_cm);
+    EXPECT_LT(worst_cm, 6.0);
+}
+
+}  // namespace
+}  // namespace holo
