@@ -2,7 +2,15 @@ holo_add_library(synth
   SOURCES image_io.cpp renderer.cpp sensor_model.cpp rgbd_pack.cpp synthetic_camera.cpp
   DEPS holo::scene holo_opencv OpenEXR::OpenEXR)
 
-# The `holo scene` verb needs the path tracer (a unit processed before this one).
+# The `holo scene` verb needs the path tracer (a unit processed before this one); MCAP output
+# comes with shared/bag when it is part of the build.
 if(TARGET holo_pathtracer)
   holo_add_executable(holo-scene SOURCES holo_scene.cpp DEPS holo::synth holo::pathtracer)
+  if(TARGET holo_bag)
+    target_link_libraries(holo-scene PRIVATE holo::bag)
+    target_compile_definitions(holo-scene PRIVATE HOLO_HAVE_BAG=1)
+  endif()
+endif()
+if(TARGET holo_pathtracer)
+  holo_add_benchmark(scene SOURCES bench_scene.cpp DEPS holo::synth holo::pathtracer)
 endif()

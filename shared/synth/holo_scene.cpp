@@ -23,7 +23,11 @@
 #include "shared/scene/scene.hpp"
 #include "shared/synth/image_io.hpp"
 #include "shared/synth/renderer.hpp"
+#include "shared/synth/rgbd_pack.hpp"
 #include "shared/synth/synthetic_camera.hpp"
+#ifdef HOLO_HAVE_BAG
+#include "shared/bag/bag.hpp"
+#endif
 
 namespace fs = std::filesystem;
 using namespace holo;
@@ -41,7 +45,7 @@ struct Args {
     int get_int(const std::string& k, int def) const { return has(k) ? std::atoi(get(k).c_str()) : def; }
 };
 
-const std::vector<std::string> kFlags = {"--ideal", "--no-cache"};
+const std::vector<std::string> kFlags = {"--ideal", "--no-cache", "--no-ros-mirror"};
 
 Args parse_args(int argc, char** argv, int first) {
     Args a;
@@ -64,6 +68,7 @@ int usage() {
     std::fprintf(stderr,
                  "usage:\n"
                  "  holo scene render EXHIBIT --frames N -o DIR|FILE.mcap [--start K] [--ideal] [--threads T]\n"
+                 "                    [--no-ros-mirror]\n"
                  "  holo scene gt EXHIBIT --frame K --spp S -o DIR [--bounces B] [--seed X] [--size W]\n"
                  "                [--views 0,1,2,3] [--threads T] [--no-cache]\n"
                  "  holo scene panorama EXHIBIT -o theta.exr [--width W] [--height H] [--ss N]\n"
@@ -84,20 +89,69 @@ int fail(const Error& e) {
     return 1;
 }
 
+/// Writes the sequence as a holo bag: topic cam<k>/rgbd per camera, each starting with its
+/// background frame (seq 0, kFlagBackground, log time 0) and then frame start+i at log time
+/// (i + 1) / frame_rate, the stamps the camera_driver's bag backend replays.
+int render_mcap(const scene::Exhibit& ex, const fs::path& out, int start, int frames, int threads, bool ros_mirror) {
+#ifdef HOLO_HAVE_BAG
+    bag::BagWriter::Options options;
+    options.ros_mirror = ros_mirror;
+    auto w = bag::BagWriter::create(out.string(), options);
+    if (!w) return fail(w.error());
+    std::vector<std::unique_ptr<synth::SyntheticCamera>> cams;
+    std::vector<size_t> topics;
+    const msgs::CameraInfo info0 = ex.camera_info(0);
+    const size_t bytes = msgs::rgbd_frame_size(info0.width, info0.height);
+    for (int c = 0; c < scene::kSideCount; ++c) {
+        auto cam = synth::SyntheticCamera::create(ex, c, threads);
+        if (!cam) return fail(cam.error());
+        cams.push_back(std::move(cam.value()));
+        auto t = (*w)->add_topic(fmt::format("cam{}/rgbd", c), bag::slot_type_of<msgs::RgbdFrame>(), bytes);
+        if (!t) return fail(t.error());
+        topics.push_back(*t);
+    }
+    if (!ex.source.empty()) (void)(*w)->attach_file(ex.source.string(), "exhibit.yaml");
+    (void)(*w)->add_metadata("holo.scene", {{"exhibit", ex.name}, {"content_hash", ex.content_hash},
+                                            {"start", std::to_string(start)}, {"frames", std::to_string(frames)},
+                                            {"sensor", ex.sensor.enabled ? "zed2_model" : "ideal"}});
+    std::vector<std::byte> slot(bytes);
+    synth::CameraFrame f;
+    const double period_ns = 1e9 / ex.timeline.frame_rate_hz;
+    for (int i = -1; i < frames; ++i) {
+        for (int c = 0; c < scene::kSideCount; ++c) {
+            const bool bg = i < 0;
+            if (bg)
+                cams[c]->render_background(f);
+            else
+                cams[c]->render(static_cast<uint64_t>(start + i), f);
+            const auto t_ns = static_cast<int64_t>(bg ? 0.0 : (i + 1) * period_ns);
+            size_t n = synth::pack_rgbd_frame(slot, cams[c]->info(), f.rgb8, f.depth, static_cast<uint64_t>(i + 1), t_ns,
+                                              static_cast<uint32_t>(c), bg ? msgs::kFlagBackground : 0u);
+            auto span = bag::mcap::ByteSpan(reinterpret_cast<const uint8_t*>(slot.data()), n);
+            if (auto r = (*w)->write_slot(topics[c], static_cast<uint64_t>(t_ns), span); !r) return fail(r.error());
+        }
+        if (i >= 0 && (i + 1) % 10 == 0) std::fprintf(stderr, "\rframes %d/%d", i + 1, frames);
+    }
+    if (auto r = (*w)->close(); !r) return fail(r.error());
+    std::fprintf(stderr, "\n%d frames x 4 cameras -> %s\n", frames, out.c_str());
+    return 0;
+#else
+    std::fprintf(stderr, "holo scene render: this build has no shared/bag; give a directory instead of %s\n",
+                 out.c_str());
+    return 2;
+#endif
+}
+
 int cmd_render(const Args& a) {
     if (a.positional.size() != 1 || !a.has("-o")) return usage();
     auto ex = load(a.positional[0]);
     if (!ex) return std::fprintf(stderr, "%s\n", ex.error().message.c_str()), 2;
     if (a.has("--ideal")) ex->sensor.enabled = false;
     fs::path out = a.get("-o");
-    if (out.extension() == ".mcap") {
-        std::fprintf(stderr, "holo scene render: MCAP output needs the bag writer (shared/bag), which this build "
-                             "does not have yet; give a directory instead\n");
-        return 2;
-    }
     int frames = a.get_int("--frames", ex->timeline.frame_count());
     int start = a.get_int("--start", 0);
     int threads = a.get_int("--threads", 0);
+    if (out.extension() == ".mcap") return render_mcap(*ex, out, start, frames, threads, !a.has("--no-ros-mirror"));
     for (int c = 0; c < scene::kSideCount; ++c) {
         auto cam = synth::SyntheticCamera::create(*ex, c, threads);
         if (!cam) return fail(cam.error());

@@ -25,10 +25,13 @@ struct FrameRng {
     float uniform(uint64_t stream, uint64_t index) const {
         return static_cast<float>(splitmix(key ^ splitmix(stream * 0x100000001B3ull + index)) >> 40) * 0x1p-24f;
     }
+    /// Unit-variance, zero-mean noise from one hash: the sum of four 16-bit uniforms (Irwin-Hall,
+    /// n = 4) scaled to variance 1. Its tails stop at 3.46 sigma, which a sensor model does not
+    /// miss, and it costs no log/cos per sample (colour noise draws three per pixel per frame).
     float gaussian(uint64_t stream, uint64_t index) const {
-        float u1 = std::max(uniform(stream, 2 * index), 1e-7f);
-        float u2 = uniform(stream, 2 * index + 1);
-        return std::sqrt(-2.0f * std::log(u1)) * std::cos(6.28318530718f * u2);
+        uint64_t h = splitmix(key ^ splitmix(stream * 0x100000001B3ull + index));
+        float sum = static_cast<float>((h & 0xFFFF) + ((h >> 16) & 0xFFFF) + ((h >> 32) & 0xFFFF) + (h >> 48));
+        return (sum * (1.0f / 65536.0f) - 2.0f) * 1.7320508f;
     }
 };
 
@@ -75,10 +78,13 @@ void apply_sensor_model(const scene::SensorModel& m, const msgs::CameraInfo& inf
         return;
     }
     // Jump detection on the ideal depth (0 = nothing hit counts as infinitely far).
-    auto z_at = [&](int u, int v) {
-        float z = depth.at<float>(v, u);
-        return z > 0.0f ? z : 1e9f;
-    };
+    // Ideal depth with 0 (nothing hit) as "infinitely far", with a border of the same so the
+    // neighbour loops need no bounds checks.
+    const int pad = std::max(m.edge_width_px, 1);
+    cv::Mat zp;
+    cv::copyMakeBorder(depth, zp, pad, pad, pad, pad, cv::BORDER_CONSTANT, cv::Scalar(0));
+    zp.setTo(1e9f, zp == 0.0f);
+    auto z_at = [&](int u, int v) { return zp.at<float>(v + pad, u + pad); };
     const int du[4] = {1, -1, 0, 0}, dv[4] = {0, 0, 1, -1};
     if (m.flying_pixels && m.flying_probability > 0.0f) {
         for (int v = 0; v < h; ++v) {
@@ -87,7 +93,6 @@ void apply_sensor_model(const scene::SensorModel& m, const msgs::CameraInfo& inf
                 if (z >= 1e9f) continue;
                 for (int k = 0; k < 4; ++k) {
                     int uu = u + du[k], vv = v + dv[k];
-                    if (uu < 0 || vv < 0 || uu >= w || vv >= h) continue;
                     float zn = z_at(uu, vv);
                     if (zn >= 1e9f || std::abs(zn - z) <= m.edge_jump_m) continue;
                     uint64_t idx = static_cast<uint64_t>(v) * w + u;
@@ -102,28 +107,24 @@ void apply_sensor_model(const scene::SensorModel& m, const msgs::CameraInfo& inf
         }
     }
     if (m.edge_holes && m.edge_width_px > 0) {
-        cv::Mat drop(h, w, CV_8UC1, cv::Scalar(0));
+        // Far side of a jump: some pixel within edge_width_px along a row or column is nearer by
+        // more than edge_jump_m, i.e. the minimum over a plus-shaped window (an erosion) is.
         const int r = m.edge_width_px;
+        cv::Mat nearest;
+        cv::erode(zp(cv::Rect(pad, pad, w, h)), nearest,
+                  cv::getStructuringElement(cv::MORPH_CROSS, cv::Size(2 * r + 1, 2 * r + 1)), cv::Point(-1, -1), 1,
+                  cv::BORDER_CONSTANT, cv::Scalar(1e9f));
         for (int v = 0; v < h; ++v) {
+            const float* zr = zp.ptr<float>(v + pad) + pad;
+            const float* nr = nearest.ptr<float>(v);
+            float* dr = d.ptr<float>(v);
             for (int u = 0; u < w; ++u) {
-                float z = z_at(u, v);
-                bool far_side = false;
-                for (int k = 0; k < 4 && !far_side; ++k) {
-                    for (int s = 1; s <= r && !far_side; ++s) {
-                        int uu = u + du[k] * s, vv = v + dv[k] * s;
-                        if (uu < 0 || vv < 0 || uu >= w || vv >= h) break;
-                        if (z - z_at(uu, vv) > m.edge_jump_m) far_side = true;
-                    }
-                }
-                if (far_side) drop.at<uint8_t>(v, u) = 1;
-            }
-        }
-        for (int v = 0; v < h; ++v)
-            for (int u = 0; u < w; ++u)
-                if (drop.at<uint8_t>(v, u) && d.at<float>(v, u) > 0.0f) {
-                    d.at<float>(v, u) = 0.0f;
+                if (dr[u] > 0.0f && nr[u] < 1e9f && zr[u] - nr[u] > m.edge_jump_m) {
+                    dr[u] = 0.0f;
                     ++st.edge_holes;
                 }
+            }
+        }
     }
     if (m.textureless_holes && m.textureless_drop > 0.0f) {
         cv::Mat lum(h, w, CV_32FC1);
@@ -138,13 +139,23 @@ void apply_sensor_model(const scene::SensorModel& m, const msgs::CameraInfo& inf
         cv::boxFilter(lum.mul(lum), mean2, CV_32F, win, cv::Point(-1, -1), true, cv::BORDER_REFLECT);
         // Blobs of about 12 px that drift over ~10 frames; threshold so `drop` of the area is covered
         // (the value noise is roughly uniform after its contrast stretch; measured, not exact).
+        // The noise is smooth at that scale, so it is evaluated on a 4x coarser grid and
+        // interpolated (16x fewer evaluations, same blobs).
         const float t = static_cast<float>(frame_index) * 0.1f;
         const uint32_t nseed = static_cast<uint32_t>(m.seed * 7 + camera_index);
+        cv::Mat coarse((h + 3) / 4 + 1, (w + 3) / 4 + 1, CV_32FC1), noise;
+        for (int v = 0; v < coarse.rows; ++v)
+            for (int u = 0; u < coarse.cols; ++u)
+                coarse.at<float>(v, u) = scene::value_noise(glm::vec3(u * 4 / 12.0f, v * 4 / 12.0f, t), nseed);
+        cv::resize(coarse, noise, cv::Size(coarse.cols * 4, coarse.rows * 4), 0, 0, cv::INTER_LINEAR);
         for (int v = 0; v < h; ++v) {
+            const float* mr = mean.ptr<float>(v);
+            const float* m2 = mean2.ptr<float>(v);
+            const float* nr = noise.ptr<float>(v);
             for (int u = 0; u < w; ++u) {
-                float var = mean2.at<float>(v, u) - mean.at<float>(v, u) * mean.at<float>(v, u);
-                if (std::sqrt(std::max(var, 0.0f)) >= m.textureless_contrast) continue;
-                float n = scene::value_noise(glm::vec3(u / 12.0f, v / 12.0f, t), nseed);
+                float var = m2[u] - mr[u] * mr[u];
+                if (var >= m.textureless_contrast * m.textureless_contrast) continue;
+                float n = nr[u];
                 if (n < m.textureless_drop && d.at<float>(v, u) > 0.0f) {
                     d.at<float>(v, u) = 0.0f;
                     ++st.textureless_holes;

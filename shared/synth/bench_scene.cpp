@@ -1,0 +1,114 @@
+// bench_scene: timings of the synthetic renderer, the sensor model and the ground-truth path
+// tracer per thread count, with a raw Embree rtcIntersect1 throughput on the same scene as the
+// baseline (docs/perf/scene.md). Usage: bench_scene [EXHIBIT] [--quick]
+
+#include <chrono>
+#include <cstdio>
+#include <string>
+
+#include "shared/pathtracer/pathtracer.hpp"
+#include "shared/scene/ray_scene.hpp"
+#include "shared/synth/renderer.hpp"
+#include "shared/synth/sensor_model.hpp"
+
+using namespace holo;
+
+namespace {
+double now_s() {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+    std::string path = std::string(HOLO_SOURCE_DIR) + "/configs/exhibits/living_room.yaml";
+    bool quick = false;
+    for (int i = 1; i < argc; ++i) {
+        std::string a = argv[i];
+        if (a == "--quick")
+            quick = true;
+        else
+            path = a;
+    }
+    auto ex = scene::load_exhibit(path);
+    if (!ex) {
+        std::fprintf(stderr, "%s\n", ex.error().message.c_str());
+        return 2;
+    }
+    auto cams = synth::camera_scene(*ex);
+    auto full = scene::RayScene::build(*ex);
+    if (!cams || !full) return 1;
+    (*cams)->set_time(4.0);
+    (*full)->set_time(4.0);
+    const int reps = quick ? 3 : 10;
+    std::printf("exhibit %s, camera %ux%u, view %ux%u\n\n", ex->name.c_str(), ex->camera_model.width,
+                ex->camera_model.height, ex->views.width, ex->views.height);
+
+    std::printf("%-44s %8s %12s %14s\n", "measurement", "threads", "ms", "Mrays/s");
+    const glm::vec3 cam_pos = ex->cameras[0].position;
+    for (int t : {1, 2}) {
+        int rays = quick ? 200000 : 1000000;
+        double rps = scene::measure_raw_embree_rays_per_s(**cams, cam_pos, rays, t);
+        std::printf("%-44s %8d %12.2f %14.2f\n", "raw Embree rtcIntersect1, random directions", t, 1e3 * rays / rps,
+                    rps / 1e6);
+    }
+    msgs::CameraInfo info = ex->camera_info(0);
+    const double camera_rays = double(info.width) * info.height;
+    for (int t : {1, 2}) {
+        synth::RgbdImage img;
+        synth::render_camera(**cams, info, img, 1, t);  // warm-up
+        double t0 = now_s();
+        for (int r = 0; r < reps; ++r) synth::render_camera(**cams, info, img, 1, t);
+        double s = (now_s() - t0) / reps;
+        std::printf("%-44s %8d %12.2f %14.2f\n", "render_camera (1 ray/pixel + texture)", t, 1e3 * s,
+                    camera_rays / s / 1e6);
+    }
+    {
+        synth::RgbdImage img;
+        synth::render_camera(**cams, info, img, 1, 2);
+        cv::Mat rgb, depth;
+        double t0 = now_s();
+        for (int r = 0; r < reps; ++r)
+            synth::apply_sensor_model(ex->sensor, info, 0, static_cast<uint64_t>(r), img.radiance, img.depth, rgb, depth);
+        std::printf("%-44s %8d %12.2f %14s\n", "apply_sensor_model (all effects on)", 1, 1e3 * (now_s() - t0) / reps, "-");
+        const char* names[] = {"depth_noise", "edge_holes", "textureless_holes", "flying_pixels", "flicker",
+                               "color_noise"};
+        for (int e = 0; e < 6; ++e) {
+            scene::SensorModel one = ex->sensor;
+            bool* flags[] = {&one.depth_noise, &one.edge_holes, &one.textureless_holes, &one.flying_pixels,
+                             &one.flicker, &one.color_noise};
+            for (bool* f : flags) *f = false;
+            *flags[e] = true;
+            t0 = now_s();
+            for (int r = 0; r < reps; ++r)
+                synth::apply_sensor_model(one, info, 0, static_cast<uint64_t>(r), img.radiance, img.depth, rgb, depth);
+            std::string label = std::string("apply_sensor_model (only ") + names[e] + ")";
+            std::printf("%-44s %8d %12.2f %14s\n", label.c_str(), 1, 1e3 * (now_s() - t0) / reps, "-");
+        }
+        scene::SensorModel off = ex->sensor;
+        off.enabled = false;
+        t0 = now_s();
+        for (int r = 0; r < reps; ++r) synth::apply_sensor_model(off, info, 0, 0, img.radiance, img.depth, rgb, depth);
+        std::printf("%-44s %8d %12.2f %14s\n", "apply_sensor_model (off: sRGB + range only)", 1,
+                    1e3 * (now_s() - t0) / reps, "-");
+    }
+    {
+        auto bg = synth::background_scene(*ex);
+        double t0 = now_s();
+        cv::Mat pano = synth::render_panorama(**bg, ex->panorama.position, 1024, 512, 2, 2);
+        double s = now_s() - t0;
+        std::printf("%-44s %8d %12.2f %14.2f\n", "render_panorama 1024x512, 2x2 ss", 2, 1e3 * s, 1024 * 512 * 4 / s / 1e6);
+    }
+    std::printf("\n%-44s %8s %12s %14s\n", "path tracer (view 0, 5 bounces)", "threads", "s", "Mrays/s");
+    scene::Exhibit small = *ex;
+    small.views.width = small.views.height = quick ? 96 : 192;
+    for (int t : {1, 2}) {
+        pathtracer::Options o;
+        o.spp = quick ? 8 : 32;
+        o.threads = t;
+        pathtracer::ViewImage img = pathtracer::render_view(**full, small.view_info(0), o);
+        char label[64];
+        std::snprintf(label, sizeof label, "%ux%u, %d spp", small.views.width, small.views.height, o.spp);
+        std::printf("%-44s %8d %12.2f %14.2f\n", label, t, img.seconds, img.rays / img.seconds / 1e6);
+    }
+    return 0;
+}
