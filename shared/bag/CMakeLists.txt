@@ -1,7 +1,7 @@
 find_package(ZLIB REQUIRED)  # zlib1g-dev: crc32 for MCAP's CRCs
 
 holo_add_library(bag
-  SOURCES mcap.cpp mcap_writer.cpp mcap_reader.cpp recover.cpp ros2.cpp ros_mirror.cpp bag.cpp
+  SOURCES mcap.cpp compression.cpp mcap_writer.cpp mcap_reader.cpp recover.cpp ros2.cpp ros_mirror.cpp bag.cpp
   DEPS holo::core holo::msgs PkgConfig::LZ4 PkgConfig::ZSTD ZLIB::ZLIB)
 
 holo_add_gtest(bag

@@ -21,7 +21,7 @@ find_package(ZLIB REQUIRED)
 find_package(fmt REQUIRED)
 
 set(B ${HOLO_ROOT}/shared/bag)
-add_executable(fuzz_bag_reader bag_reader_fuzz.cpp ${B}/mcap.cpp ${B}/mcap_reader.cpp
+add_executable(fuzz_bag_reader bag_reader_fuzz.cpp ${B}/mcap.cpp ${B}/compression.cpp ${B}/mcap_reader.cpp
                ${B}/mcap_writer.cpp ${B}/ros2.cpp ${B}/ros_mirror.cpp ${B}/bag.cpp
                ${HOLO_ROOT}/msgs/msgs.cpp)
 target_include_directories(fuzz_bag_reader PRIVATE ${HOLO_ROOT})
