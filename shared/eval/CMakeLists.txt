@@ -10,7 +10,8 @@ function(_holo_eval_driver)
   get_property(dir GLOBAL PROPERTY HOLO_EVAL_DIR)
   if(TARGET holo_ring AND TARGET holo_params AND TARGET holo_pathtracer)
     holo_add_library(eval_driver SOURCES ${dir}/config.cpp ${dir}/report.cpp ${dir}/graph_runner.cpp
-      DEPS holo::eval holo::ring holo::params)
+      ${dir}/stability.cpp DEPS holo::eval holo::ring holo::params)
+    holo_add_gtest(eval_driver SOURCES ${dir}/driver_test.cpp DEPS holo::eval_driver LABEL unit TIMEOUT 60)
     holo_add_executable(holo-eval SOURCES ${dir}/holo_eval.cpp
       DEPS holo::eval_driver holo::pathtracer holo::scene)
   else()

@@ -45,6 +45,7 @@ Result<GraphResult> run_graph(const GraphRun& run) {
     auto child = Child::spawn(argv, run.log);
     if (!child) return child.error();
     auto fail = [&](const std::string& what) -> Error {
+        if (run.before_stop) run.before_stop(run.prefix);
         child->stop(SIGINT, 10s);
         return make_error("{} (launch {}); log {}:\n{}", what, run.launch_file.string(),
                           run.log.string(), tail_of(run.log, 12));
@@ -112,6 +113,7 @@ Result<GraphResult> run_graph(const GraphRun& run) {
     for (auto& t : timing) out.timing_missed += t.reader.raw().missed();
     views.reset();
     timing.clear();
+    if (run.before_stop) run.before_stop(run.prefix);
     out.launch_exit = child->stop(SIGINT, 15s);
     return out;
 }

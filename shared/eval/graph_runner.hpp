@@ -35,9 +35,11 @@ struct GraphRun {
     std::chrono::seconds attach_timeout{60}; ///< until the views ring exists
     /// Called for every HdrViews frame delivered (seq), for the progress bar.
     std::function<void(uint64_t)> on_frame;
-    /// Called once after attaching with the launch's child pid, for scenario actions
-    /// (e.g. SIGKILL a node at some frame); may be empty.
+    /// Called after every delivered frame with its seq and the run's prefix, for scenario actions
+    /// (e.g. SIGKILL the writer of a ring at some frame); may be empty.
     std::function<void(uint64_t seq, const std::string& prefix)> on_frame_action;
+    /// Called before the launch is stopped (e.g. to SIGCONT a node a scenario stopped).
+    std::function<void(const std::string& prefix)> before_stop;
 };
 
 /// One NodeTiming as collected (the message copied out of the ring).

@@ -5,6 +5,7 @@
 //
 //   holo eval [--quick] [--out DIR] [--work DIR] [--config FILE] [--profile NAME]
 //             [--exhibits a,b] [--objects a,b] [--methods a,b] [--no-graph] [--threads N]
+//   holo eval --stability [name,...]     the scenarios of configs/scenarios/stability.yaml
 //
 // --quick: profile "quick", output in <build>/eval_quick (docs/results is only written by a full
 // run). --no-graph: skip the graph runs (ground truth and the path-traced MCPT sweep only).
@@ -30,6 +31,7 @@
 #include "shared/eval/process.hpp"
 #include "shared/eval/progress.hpp"
 #include "shared/eval/report.hpp"
+#include "shared/eval/stability.hpp"
 #include "shared/eval/variants.hpp"
 #include "shared/pathtracer/pathtracer.hpp"
 #include "shared/scene/ray_scene.hpp"
@@ -47,6 +49,8 @@ struct Cli {
     fs::path out, work;
     std::vector<std::string> exhibits, objects, methods;
     bool no_graph = false;
+    bool stability = false;
+    std::vector<std::string> scenarios;
     int threads = 0;
 };
 
@@ -65,7 +69,8 @@ std::vector<std::string> split(const std::string& s) {
 int usage() {
     std::fprintf(stderr,
                  "usage: holo eval [--quick] [--out DIR] [--work DIR] [--config FILE] [--profile NAME]\n"
-                 "                 [--exhibits a,b] [--objects a,b] [--methods a,b] [--no-graph] [--threads N]\n");
+                 "                 [--exhibits a,b] [--objects a,b] [--methods a,b] [--no-graph] [--threads N]\n"
+                 "       holo eval --stability [name,...] [--out DIR] [--work DIR] [--no-graph]\n");
     return 2;
 }
 
@@ -156,6 +161,10 @@ int main(int argc, char** argv) {
         else if (a == "--objects") cli.objects = split(value());
         else if (a == "--methods") cli.methods = split(value());
         else if (a == "--no-graph") cli.no_graph = true;
+        else if (a == "--stability") {
+            cli.stability = true;
+            if (i + 1 < argc && argv[i + 1][0] != '-') cli.scenarios = split(argv[++i]);
+        }
         else if (a == "--threads") cli.threads = std::atoi(value().c_str());
         else if (a == "--help" || a == "-h") return usage(), 0;
         else {
@@ -206,6 +215,32 @@ int main(int argc, char** argv) {
         graph = false;
     }
     if (cli.no_graph) rep.blocked.push_back("graph runs skipped (--no-graph)");
+
+    if (cli.stability) {
+        auto sc = load_stability_config((root / "configs/scenarios/stability.yaml").string());
+        if (!sc) {
+            std::fprintf(stderr, "holo eval: %s\n", sc.error().message.c_str());
+            return 2;
+        }
+        StabilityContext ctx{root, cli.work, cli.out, holo_scene, holo_launch, cfg->graph, cli.threads, graph};
+        Progress progress;
+        std::vector<std::string> failures;
+        if (auto r = run_stability(ctx, *sc, cli.scenarios, progress, failures); !r) {
+            std::fprintf(stderr, "holo eval: %s\n", r.error().message.c_str());
+            return 1;
+        }
+        fs::path plot = root / "scripts/eval/plot_results.py";
+        if (graph) {
+            auto pr = run({"/usr/bin/python3", plot.string(), "--in", cli.out.string(), "--out", cli.out.string()},
+                          cli.work / "logs" / "plot_stability.log", std::chrono::minutes(5));
+            if (!pr) failures.push_back("charts: " + pr.error().message);
+        }
+        std::fprintf(stderr, "holo eval --stability: results in %s/stability.md (%s)\n", cli.out.c_str(),
+                     format_duration(progress.elapsed_s()).c_str());
+        for (const auto& f : failures) std::fprintf(stderr, "  FAILED %s\n", f.c_str());
+        for (const auto& b : rep.blocked) std::fprintf(stderr, "  SKIPPED %s\n", b.c_str());
+        return failures.empty() ? 0 : 1;
+    }
 
     // The plan: variants, ground truth, the path-traced MCPT sweep, the graph runs.
     std::vector<Variant> variants;

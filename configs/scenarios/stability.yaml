@@ -1,0 +1,62 @@
+# Stability scenarios of `holo eval --stability` (results: docs/results/stability.md). Each is a
+# short synthetic sequence (an exhibit file, configs/scenarios/<exhibit>.yaml or
+# configs/exhibits/<exhibit>.yaml) played through the real graph in lockstep and scored against
+# path-traced ground truth at EVERY frame. The per-frame error is the MSE over all pixels the
+# object covers in the four views (display-encoded RGB; defined at every frame, unlike the dynamic
+# region). `holds` says in words what the check asserts; `check` is what the suite computes:
+#   better_than: mean error of `method` over frames [from, to) < mean of `other` there
+#   settles:     within `within` frames of `from`, `method`'s error stays (3 frames in a row)
+#                <= factor x the reference level: the mean of `method` over [0, from) when
+#                `reference` is "before", or the mean of `other` over the last 15 frames when
+#                `reference` is "other_late" (IBL has no memory: its late error is the floor)
+#   no_spikes:   no frame of `method` exceeds factor x its own median
+#   continues:   at least `min_delivered` of the frames after `from` are delivered, and the
+#                method's mean error after `from` <= factor x its mean before
+# `action` acts on the running graph at frame `at`: the writer process of ring `topic` (a node the
+# launcher started) gets `signal` (KILL: the launcher respawns it; STOP: frozen until the end).
+defaults:
+  view_size: 48
+  gt_spp: 64
+  methods: [ours, ibl]
+
+scenarios:
+  lean_close:
+    exhibit: lean_close
+    frames: 75
+    event_frame: 24
+    holds: "while the visitor is within 5-20 cm of the base (frames 24-54), ours' error is below IBL's"
+    check: {kind: better_than, method: ours, other: ibl, from: 24, to: 54}
+  fast_turn:
+    exhibit: fast_turn
+    frames: 75
+    event_frame: 30
+    holds: "after the 180-degree turn and 1.7 m/s dash (frames 30-45) ours returns within 15 frames to 2x its error before the turn"
+    check: {kind: settles, method: ours, from: 45, within: 15, factor: 2.0, reference: before}
+  depth_dropout:
+    exhibit: depth_dropout
+    frames: 75
+    event_frame: -1
+    holds: "with 15% flicker and 95% textureless dropout, no frame of ours flashes above 3x its median error"
+    check: {kind: no_spikes, method: ours, factor: 3.0}
+  actor_leaves:
+    exhibit: actor_leaves
+    frames: 75
+    event_frame: 42
+    holds: "after the visitor has left (frame 42) ours' ghost fades within 10 frames to 1.25x IBL's late (memoryless) error"
+    check: {kind: settles, method: ours, other: ibl, from: 42, within: 10, factor: 1.25, reference: other_late}
+  camera_stop:
+    exhibit: lean_close
+    frames: 75
+    event_frame: 30
+    action: {at: 30, topic: cam2/rgbd, signal: STOP}
+    holds: "with camera 2 frozen from frame 30, at least 90% of later frames are still delivered and ours' error stays within 3x its error before"
+    check: {kind: continues, method: ours, from: 30, min_delivered: 0.9, factor: 3.0}
+  node_kill:
+    exhibit: lean_close
+    frames: 75
+    event_frame: 30
+    action: {at: 30, topic: cam0/foreground, signal: KILL}
+    holds: "after SIGKILL of camera 0's temporal_depth_filter at frame 30 (respawned by the launcher), ours is back within 30 frames to 1.5x its error before"
+    check: {kind: settles, method: ours, from: 30, within: 30, factor: 1.5, reference: before}
+# Not expressible yet: a sudden exposure / lighting change (the exhibit format has no time-varying
+# emission and camera_driver no exposure schedule); see docs/results/README.md.

@@ -1,0 +1,270 @@
+#include "shared/eval/stability.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <csignal>
+#include <numeric>
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include "shared/eval/graph_runner.hpp"
+#include "shared/eval/ground_truth.hpp"
+#include "shared/eval/io.hpp"
+#include "shared/eval/metrics.hpp"
+#include "shared/eval/variants.hpp"
+#include "shared/params/params.hpp"
+#include "shared/ring/ring.hpp"
+
+namespace holo::eval {
+namespace fs = std::filesystem;
+namespace {
+
+double mean_over(const std::vector<double>& s, int from, int to) {
+    double sum = 0.0;
+    int n = 0;
+    for (int i = std::max(0, from); i < std::min<int>(to, int(s.size())); ++i)
+        if (std::isfinite(s[size_t(i)])) sum += s[size_t(i)], ++n;
+    return n ? sum / n : std::nan("");
+}
+
+const std::vector<double>* get(const std::map<std::string, std::vector<double>>& m, const std::string& k) {
+    auto it = m.find(k);
+    return it == m.end() ? nullptr : &it->second;
+}
+
+int signal_number(const std::string& s) {
+    if (s == "KILL") return SIGKILL;
+    if (s == "STOP") return SIGSTOP;
+    if (s == "TERM") return SIGTERM;
+    return 0;
+}
+
+}  // namespace
+
+Result<StabilityConfig> load_stability_config(const std::string& path) {
+    auto p = Params::from_file(path);
+    if (!p) return p.error();
+    StabilityConfig c;
+    Params d = p->sub("defaults");
+    c.view_size = d.get<int>("view_size", c.view_size, Range<int>{8, 1024});
+    c.gt_spp = d.get<int>("gt_spp", c.gt_spp, Range<int>{1, 1 << 20});
+    c.methods = d.get_list<std::string>("methods", {"ours", "ibl"});
+    Params sc = p->sub("scenarios");
+    for (const auto& name : sc.keys()) {
+        Params s = sc.sub(name);
+        Scenario x;
+        x.name = name;
+        x.exhibit = s.get<std::string>("exhibit", name);
+        x.holds = s.get<std::string>("holds", "");
+        x.frames = s.get<int>("frames", x.frames, Range<int>{2, 10000});
+        x.event_frame = s.get<int>("event_frame", -1, Range<int>{-1, 10000});
+        Params ck = s.sub("check");
+        x.check.kind = ck.get_choice("kind", "settles", {"better_than", "settles", "no_spikes", "continues"});
+        x.check.method = ck.get<std::string>("method", "ours");
+        x.check.other = ck.get<std::string>("other", "ibl");
+        x.check.reference = ck.get_choice("reference", "before", {"before", "other_late"});
+        x.check.from = ck.get<int>("from", 0, Range<int>{0, 10000});
+        x.check.to = ck.get<int>("to", x.frames, Range<int>{0, 10000});
+        x.check.within = ck.get<int>("within", 10, Range<int>{1, 10000});
+        x.check.factor = ck.get<double>("factor", 1.0, Range<double>{0.0, 1000.0});
+        x.check.min_delivered = ck.get<double>("min_delivered", 0.9, Range<double>{0.0, 1.0});
+        Params a = s.sub("action");
+        x.action.at = a.get<int>("at", -1, Range<int>{-1, 10000});
+        x.action.topic = a.get<std::string>("topic", "");
+        x.action.signal = a.get_choice("signal", "KILL", {"KILL", "STOP", "TERM"});
+        c.scenarios.push_back(x);
+    }
+    return p->result(std::move(c));
+}
+
+CheckResult evaluate_check(const ScenarioCheck& c, const std::map<std::string, std::vector<double>>& series) {
+    CheckResult r;
+    const auto* m = get(series, c.method);
+    if (!m) {
+        r.detail = fmt::format("no series for {}", c.method);
+        return r;
+    }
+    const int n = int(m->size());
+    if (c.kind == "better_than") {
+        const auto* o = get(series, c.other);
+        if (!o) {
+            r.detail = fmt::format("no series for {}", c.other);
+            return r;
+        }
+        double a = mean_over(*m, c.from, c.to), b = mean_over(*o, c.from, c.to);
+        r.holds = std::isfinite(a) && std::isfinite(b) && a < b;
+        r.detail = fmt::format("mean over frames {}-{}: {} {:.5f}, {} {:.5f}", c.from, c.to - 1, c.method, a, c.other, b);
+    } else if (c.kind == "settles") {
+        double ref;
+        if (c.reference == "before") {
+            ref = mean_over(*m, 0, c.from);
+        } else {
+            const auto* o = get(series, c.other);
+            ref = o ? mean_over(*o, n - 15, n) : std::nan("");
+        }
+        double threshold = c.factor * ref;
+        auto after = frames_until_settled(*m, size_t(c.from), threshold, 3);
+        r.holds = std::isfinite(ref) && after && int(*after) <= c.within;
+        r.detail = fmt::format("reference {:.5f} ({}), threshold {:.5f}; settled {} frames after {} (allowed {})", ref,
+                               c.reference, threshold, after ? std::to_string(*after) : std::string("never"), c.from,
+                               c.within);
+    } else if (c.kind == "no_spikes") {
+        std::vector<double> v;
+        for (double x : *m)
+            if (std::isfinite(x)) v.push_back(x);
+        if (v.empty()) {
+            r.detail = "no finite frame";
+            return r;
+        }
+        std::vector<double> sorted = v;
+        std::sort(sorted.begin(), sorted.end());
+        const size_t h = sorted.size() / 2;
+        double median = sorted.size() % 2 ? sorted[h] : 0.5 * (sorted[h - 1] + sorted[h]);
+        double worst = *std::max_element(v.begin(), v.end());
+        r.holds = worst <= c.factor * median;
+        r.detail = fmt::format("median {:.5f}, max {:.5f} ({:.2f}x, allowed {:.2f}x)", median, worst,
+                               median > 0 ? worst / median : std::nan(""), c.factor);
+    } else if (c.kind == "continues") {
+        int delivered = 0, total = 0;
+        for (int i = c.from; i < n; ++i, ++total) delivered += std::isfinite((*m)[size_t(i)]);
+        double frac = total ? double(delivered) / total : 0.0;
+        double before = mean_over(*m, 0, c.from), after = mean_over(*m, c.from, n);
+        r.holds = frac >= c.min_delivered && std::isfinite(after) && after <= c.factor * before;
+        r.detail = fmt::format("{} of {} frames after {} delivered ({:.0f}%, need {:.0f}%); mean error before {:.5f}, "
+                               "after {:.5f} (allowed {:.2f}x)", delivered, total, c.from, 100 * frac,
+                               100 * c.min_delivered, before, after, c.factor);
+    }
+    return r;
+}
+
+Result<void> run_stability(const StabilityContext& ctx, const StabilityConfig& cfg,
+                           const std::vector<std::string>& only, Progress& progress,
+                           std::vector<std::string>& failures) {
+    std::vector<const Scenario*> todo;
+    for (const auto& s : cfg.scenarios)
+        if (only.empty() || std::find(only.begin(), only.end(), s.name) != only.end()) todo.push_back(&s);
+    const double px4 = 4.0 * cfg.view_size * cfg.view_size;
+    for (const auto* s : todo) {
+        progress.add_job("gt", px4 * cfg.gt_spp * 3.0 * s->frames, 1.2e6);
+        if (ctx.graph_available)
+            for (size_t m = 0; m < cfg.methods.size(); ++m) progress.add_job("graph", s->frames, 2.0);
+    }
+    CsvTable csv({"scenario", "method", "frame", "error", "event_frame"});
+    std::string md = "# Stability scenarios\n\nGenerated by `holo eval --stability` from "
+                     "`configs/scenarios/stability.yaml`; do not edit (rerun instead). Error per frame = MSE "
+                     "(display-encoded RGB) over every pixel the object covers in the four views, against "
+                     "path-traced ground truth of that frame. Charts: `stability_<scenario>.png`.\n\n";
+    std::vector<std::vector<std::string>> rows;
+    for (const auto* s : todo) {
+        fs::path exhibit = ctx.root / "configs/scenarios" / (s->exhibit + ".yaml");
+        if (!fs::exists(exhibit)) exhibit = ctx.root / "configs/exhibits" / (s->exhibit + ".yaml");
+        fs::path variant = ctx.work / "exhibits" / ("stability_" + s->name + ".yaml");
+        VariantSpec spec;
+        spec.exhibit = exhibit;
+        spec.overrides = {{"views.width", std::to_string(cfg.view_size)}, {"views.height", std::to_string(cfg.view_size)}};
+        if (auto w = write_variant(spec, variant); !w) return w;
+        std::vector<GtFrame> gt(size_t(s->frames));
+        bool gt_ok = true;
+        progress.start("gt", px4 * cfg.gt_spp * 3.0 * s->frames, fmt::format("gt {} ({} frames)", s->name, s->frames));
+        for (int f = 0; f < s->frames && gt_ok; ++f) {
+            GtRequest rq;
+            rq.exhibit = variant;
+            rq.frame = f;
+            rq.spp = cfg.gt_spp;
+            rq.threads = ctx.threads;
+            auto g = ensure_gt(ctx.holo_scene, rq, ctx.work / "gt" / ("stability_" + s->name) / fmt::format("f{:05d}", f),
+                               ctx.work / "logs" / fmt::format("gt_stability_{}.log", s->name));
+            if (!g) {
+                failures.push_back(fmt::format("stability {}: ground truth frame {}: {}", s->name, f, g.error().message));
+                gt_ok = false;
+                break;
+            }
+            gt[size_t(f)] = std::move(g).value();
+            progress.update(double(f + 1) / s->frames);
+        }
+        progress.finish();
+        if (!gt_ok) continue;
+        if (!ctx.graph_available) {
+            rows.push_back({s->name, s->holds, "not run", "graph not available"});
+            continue;
+        }
+        std::map<std::string, std::vector<double>> series;
+        std::map<std::string, std::string> run_notes;
+        for (const auto& method : cfg.methods) {
+            progress.start("graph", s->frames, fmt::format("stability {} {}", s->name, method));
+            GraphRun run;
+            run.holo_launch = ctx.holo_launch;
+            run.launch_file = ctx.root / ctx.graph.launch;
+            run.views_topic = ctx.graph.views_topic;
+            std::map<std::string, std::string> vars = {{"exhibit", variant.string()},
+                                                       {"frames", std::to_string(s->frames)},
+                                                       {"start", "0"},
+                                                       {"size", std::to_string(cfg.view_size)}};
+            for (const auto& a : ctx.graph.args) run.args.push_back(substitute(a, vars));
+            if (ctx.graph.method_args.count(method))
+                for (const auto& a : ctx.graph.method_args.at(method)) run.args.push_back(substitute(a, vars));
+            run.prefix = fmt::format("st{}_{}_{}", ::getpid(), s->name, method);
+            const uint64_t bg = uint64_t(ctx.graph.background_frames);
+            for (int f = 0; f < s->frames; ++f) run.wanted.insert(bg + uint64_t(f));
+            run.last_seq = bg + uint64_t(s->frames - 1);
+            run.log = ctx.work / "logs" / fmt::format("graph_{}.log", run.prefix);
+            run.on_frame = [&](uint64_t seq) { progress.update(double(seq + 1 - std::min(seq + 1, bg)) / s->frames); };
+            pid_t acted = 0;
+            std::string action_note;
+            if (s->action.at >= 0) {
+                run.on_frame_action = [&](uint64_t seq, const std::string& prefix) {
+                    if (acted || seq < bg + uint64_t(s->action.at)) return;
+                    auto st = ring::topic_stats(prefix, s->action.topic);
+                    if (!st || st->writer_pid <= 0) {
+                        action_note = fmt::format("no writer on {} at frame {}", s->action.topic, seq - bg);
+                        acted = -1;
+                        return;
+                    }
+                    acted = st->writer_pid;  // a node this run's launcher started
+                    ::kill(acted, signal_number(s->action.signal));
+                    action_note = fmt::format("SIG{} to pid {} (writer of {}) at frame {}", s->action.signal, acted,
+                                              s->action.topic, seq - bg);
+                };
+                run.before_stop = [&](const std::string&) {
+                    if (acted > 0 && s->action.signal == "STOP") ::kill(acted, SIGCONT);
+                };
+            }
+            auto g = run_graph(run);
+            progress.finish();
+            if (!g) {
+                failures.push_back(fmt::format("stability {} {}: {}", s->name, method, g.error().message));
+                continue;
+            }
+            std::vector<double> err(size_t(s->frames), std::nan(""));
+            for (int f = 0; f < s->frames; ++f) {
+                auto it = g->views.find(bg + uint64_t(f));
+                if (it == g->views.end()) continue;
+                std::vector<RegionError> parts;
+                for (size_t k = 0; k < 4; ++k)
+                    if (it->second.radiance[k].size() == gt[size_t(f)].radiance[k].size())
+                        parts.push_back(mse_in_region(to_display(it->second.radiance[k]),
+                                                      to_display(gt[size_t(f)].radiance[k]), gt[size_t(f)].coverage[k]));
+                if (parts.size() == 4) err[size_t(f)] = pool(parts).mse;
+            }
+            for (int f = 0; f < s->frames; ++f)
+                csv.add_row({s->name, method, std::to_string(f), num(err[size_t(f)], 6), std::to_string(s->event_frame)});
+            series[method] = err;
+            run_notes[method] = fmt::format("{} frames delivered, {} skipped by the lockstep reader{}",
+                                            g->delivered.size(), g->views_missed,
+                                            action_note.empty() ? "" : "; " + action_note);
+        }
+        CheckResult cr = evaluate_check(s->check, series);
+        std::string notes;
+        for (const auto& [m, n] : run_notes) notes += m + ": " + n + ". ";
+        rows.push_back({s->name, s->holds, cr.holds ? "holds" : "DOES NOT HOLD", cr.detail + ". " + notes});
+        if (!cr.holds) failures.push_back(fmt::format("stability {}: does not hold: {}", s->name, cr.detail));
+    }
+    md += markdown_table({"scenario", "what holds means", "verdict", "numbers"}, rows);
+    md += "\nScenarios not expressible yet: a sudden exposure / lighting change (the exhibit format has no "
+          "time-varying emission, camera_driver no exposure schedule).\n";
+    if (auto w = write_text_file(ctx.out / "stability.csv", csv.str()); !w) return w;
+    return write_text_file(ctx.out / "stability.md", md);
+}
+
+}  // namespace holo::eval

@@ -1,0 +1,69 @@
+#pragma once
+// Stability scenarios (configs/scenarios/stability.yaml): short synthetic sequences played through
+// the real graph in lockstep, scored against ground truth at every frame, each with a check that
+// states what "holds" means. Writes stability.csv and stability.md.
+//
+// Thread-safety: one thread.
+
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "shared/core/result.hpp"
+#include "shared/eval/config.hpp"
+#include "shared/eval/progress.hpp"
+
+namespace holo::eval {
+
+struct ScenarioCheck {
+    std::string kind;            ///< better_than | settles | no_spikes | continues
+    std::string method = "ours", other = "ibl", reference = "before";
+    int from = 0, to = 0, within = 0;
+    double factor = 1.0, min_delivered = 0.9;
+};
+
+struct ScenarioAction {
+    int at = -1;                 ///< exhibit frame; -1 = none
+    std::string topic;           ///< ring whose writer gets the signal
+    std::string signal;          ///< KILL | STOP | TERM
+};
+
+struct Scenario {
+    std::string name, exhibit, holds;
+    int frames = 60, event_frame = -1;
+    ScenarioCheck check;
+    ScenarioAction action;
+};
+
+struct StabilityConfig {
+    int view_size = 48, gt_spp = 64;
+    std::vector<std::string> methods;
+    std::vector<Scenario> scenarios;
+};
+
+Result<StabilityConfig> load_stability_config(const std::string& path);
+
+/// The verdict of one check on per-frame error series (index = frame, NaN = not delivered).
+struct CheckResult {
+    bool holds = false;
+    std::string detail;          ///< the numbers behind the verdict
+};
+CheckResult evaluate_check(const ScenarioCheck& check,
+                           const std::map<std::string, std::vector<double>>& series);
+
+struct StabilityContext {
+    std::filesystem::path root, work, out, holo_scene, holo_launch;
+    GraphConfig graph;
+    int threads = 0;
+    bool graph_available = true;
+};
+
+/// Runs the scenarios (all, or those named in `only`). Failures of a stage and checks that do not
+/// hold are listed in `failures`; returns an error only when nothing could be written.
+Result<void> run_stability(const StabilityContext& ctx, const StabilityConfig& cfg,
+                           const std::vector<std::string>& only, Progress& progress,
+                           std::vector<std::string>& failures);
+
+}  // namespace holo::eval
