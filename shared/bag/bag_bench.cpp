@@ -6,6 +6,9 @@
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
+#include <time.h>
+
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 
@@ -17,6 +20,19 @@ namespace {
 using namespace holo;
 
 constexpr uint32_t kW = 384, kH = 384;
+
+/// CPU seconds of this thread (user + system), for a throughput that a loaded machine does not
+/// distort as much as wall time does.
+double thread_cpu_s() {
+    struct timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
+void set_cpu_rate(benchmark::State& state, double cpu_s, double bytes) {
+    state.counters["cpu_MB_per_s"] = bytes / cpu_s / 1e6;
+    state.counters["wall_MB_per_s"] = benchmark::Counter(bytes / 1e6, benchmark::Counter::kIsRate);
+}
 
 /// A camera-like frame: smooth colour with sensor noise, depth of a tilted plane with noise.
 bag::mcap::Bytes make_slot(uint32_t frame) {
@@ -52,12 +68,13 @@ void BM_Memcpy(benchmark::State& state) {
     const auto& s = slots();
     bag::mcap::Bytes dst(s[0].size());
     size_t i = 0;
+    double cpu0 = thread_cpu_s();
     for (auto _ : state) {
         std::memcpy(dst.data(), s[i++ % s.size()].data(), dst.size());
         benchmark::DoNotOptimize(dst.data());
         benchmark::ClobberMemory();
     }
-    state.SetBytesProcessed(int64_t(state.iterations()) * int64_t(dst.size()));
+    set_cpu_rate(state, thread_cpu_s() - cpu0, double(state.iterations()) * double(dst.size()));
 }
 BENCHMARK(BM_Memcpy)->UseRealTime();
 
@@ -76,13 +93,15 @@ void BM_Record(benchmark::State& state) {
     }
     auto t = (*w)->add_topic("cam0/rgbd", bag::slot_type_of<msgs::RgbdFrame>(), s[0].size()).value();
     uint64_t i = 0;
+    double cpu0 = thread_cpu_s();
     for (auto _ : state) {
         if (!(*w)->write_slot(t, i * 33'000'000, s[i % s.size()])) state.SkipWithError("write failed");
         ++i;
     }
     (void)(*w)->close();
+    const double cpu = thread_cpu_s() - cpu0;
     const double file = double((*w)->mcap().bytes_written());
-    state.SetBytesProcessed(int64_t(state.iterations()) * int64_t(s[0].size()));
+    set_cpu_rate(state, cpu, double(state.iterations()) * double(s[0].size()));
     state.counters["file_bytes_per_slot"] = file / double(state.iterations());
     std::filesystem::remove(path);
 }
