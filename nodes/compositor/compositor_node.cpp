@@ -222,7 +222,7 @@ void CompositorNode::compose_and_emit(bool fresh) {
 
 void CompositorNode::spin_once() {
     for (int i = 0; i < 4; ++i)
-        if (auto t = timing_in_[size_t(i)].latest()) timings_[size_t(i)] = t->msg();
+        if (auto t = timing_in_[size_t(i)].wait(std::chrono::nanoseconds(0))) timings_[size_t(i)] = t->msg();
     auto s = in_.wait(std::chrono::milliseconds(10));
     bool fresh = s && take(*s);
     s.reset();

@@ -88,7 +88,7 @@ void PointCloudMergerNode::spin_once() {
     bool got = false;
     for (int c = 0; c < 4; ++c) {
         if (!expected_[size_t(c)]) continue;
-        auto s = in_[size_t(c)].latest();
+        auto s = in_[size_t(c)].wait(std::chrono::nanoseconds(0));
         if (!s) continue;
         if (!take(c, *s)) continue;
         got = true;

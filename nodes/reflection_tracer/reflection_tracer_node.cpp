@@ -25,12 +25,12 @@ Result<ReflectionTracerNode::Config> ReflectionTracerNode::Config::parse(Params&
     s.exhibit = p.get<std::string>("exhibit", "");
     if (s.exhibit.empty()) p.add_error("exhibit", "required: path of the exhibit YAML, found nothing");
     s.panorama = p.get<std::string>("panorama", "");
-    if (s.panorama.empty()) p.add_error("panorama", "required: path of theta as EXR (holo scene panorama), found nothing");
     s.cache_dir = p.get<std::string>("cache_dir", s.cache_dir);
     s.prefilter.levels = p.get("env_levels", s.prefilter.levels, Range<int>{2, 12});
     s.prefilter.base_width = p.get("env_base_width", s.prefilter.base_width, Range<int>{16, 8192});
     s.prefilter.samples = p.get("env_samples", s.prefilter.samples, Range<int>{1, 4096});
     s.lut_size = p.get("lut_size", s.lut_size, Range<int>{4, 256});
+    s.view_size = p.get("view_size", s.view_size, Range<int>{0, 8192});
     rt::TraceOptions& t = c.trace;
     std::string method = p.get_choice("method", "ours", {"ours", "ibl", "ssrt", "mcpt"});
     t.method = method == "ibl" ? rt::Method::kIbl : method == "ssrt" ? rt::Method::kSsrt
@@ -88,7 +88,7 @@ void ReflectionTracerNode::drop(const char* what, uint64_t seq, const char* why)
 
 void ReflectionTracerNode::read_foreground_frames() {
     for (int c = 0; c < 4; ++c) {
-        auto s = fg_[size_t(c)].latest();
+        auto s = fg_[size_t(c)].wait(std::chrono::nanoseconds(0));
         if (!s) continue;
         const msgs::ForegroundFrame& f = s->msg();
         const uint32_t w = f.color.width, h = f.color.height;
@@ -124,7 +124,7 @@ void ReflectionTracerNode::read_foreground_frames() {
 void ReflectionTracerNode::read_eyes() {
     if (!cfg_.eye_tracking) return;
     for (int k = 0; k < 4; ++k) {
-        auto s = eye_[size_t(k)].latest();
+        auto s = eye_[size_t(k)].wait(std::chrono::nanoseconds(0));
         if (!s) continue;
         const msgs::EyePosition& e = s->msg();
         glm::vec3 p(e.position_world[0], e.position_world[1], e.position_world[2]);
@@ -190,7 +190,7 @@ bool ReflectionTracerNode::build_foreground(const Received<msgs::PointCloud>& s)
 
 void ReflectionTracerNode::render() {
     {
-        auto t = ctx_.step("hit_points");
+        auto t = ctx_.step("trace_hit_points");
         for (int k = 0; k < 4; ++k) {
             if (!hits_dirty_[size_t(k)]) continue;
             bvh_.hit_points(views_[size_t(k)], hits_[size_t(k)], cfg_.trace.threads);
@@ -203,11 +203,11 @@ void ReflectionTracerNode::render() {
     switch (opt.method) {
         case rt::Method::kOurs: {
             {
-                auto t = ctx_.step("fg_trace");  // paper step 3
+                auto t = ctx_.step("trace_fg");  // paper step 3
                 for (int k = 0; k < 4; ++k) rt::trace_foreground(hits_[size_t(k)], sc, fg_now_, opt, buffers_[size_t(k)]);
             }
             {
-                auto t = ctx_.step("ibl_static");  // step 4
+                auto t = ctx_.step("static_ibl");  // step 4
                 for (int k = 0; k < 4; ++k) rt::shade_static(hits_[size_t(k)], sc, opt, buffers_[size_t(k)]);
             }
             auto t = ctx_.step("composite");  // step 5

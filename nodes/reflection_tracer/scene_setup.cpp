@@ -7,6 +7,7 @@
 
 #include "shared/scene/scene.hpp"
 #include "shared/synth/image_io.hpp"
+#include "shared/synth/renderer.hpp"
 
 namespace holo::rt {
 
@@ -32,17 +33,36 @@ Mesh object_mesh(const scene::Exhibit& ex, std::vector<ggx::Material>& materials
 Result<Setup> load_setup(const SetupOptions& opt) {
     auto ex = scene::load_exhibit(opt.exhibit);
     if (!ex) return ex.error();
+    if (opt.view_size > 0) ex->views.width = ex->views.height = uint32_t(opt.view_size);
     Setup s;
     s.mesh = object_mesh(*ex, s.scene.materials);
     if (s.mesh.triangles.empty()) return make_error("{}: the virtual object has no triangles", opt.exhibit);
     for (int k = 0; k < 4; ++k) s.views[size_t(k)] = ViewCamera::from_info(ex->view_info(k));
     s.object_centre = ex->object.center();
 
-    auto pano = synth::read_exr(opt.panorama);
+    // theta: the given EXR, or rendered once from the exhibit's static background (the same
+    // renderer `holo scene panorama` uses) and kept in the cache.
+    std::string pano_path = opt.panorama;
+    if (pano_path.empty()) {
+        pano_path = fmt::format("{}/theta_{}_{}x{}.exr", opt.cache_dir.empty() ? "/tmp" : opt.cache_dir,
+                                ex->content_hash, ex->panorama.width, ex->panorama.height);
+        if (!std::filesystem::exists(pano_path)) {
+            auto bg = synth::background_scene(*ex);
+            if (!bg) return bg.error();
+            cv::Mat theta = synth::render_panorama(**bg, ex->panorama_position(), int(ex->panorama.width),
+                                                   int(ex->panorama.height), 2, opt.prefilter.threads);
+            std::error_code ec;
+            std::filesystem::create_directories(std::filesystem::path(pano_path).parent_path(), ec);
+            if (auto w = synth::write_exr(pano_path + ".tmp.exr", theta); !w) return w.error();
+            std::filesystem::rename(pano_path + ".tmp.exr", pano_path, ec);
+            if (ec) return make_error("{}: {}", pano_path, ec.message());
+        }
+    }
+    auto pano = synth::read_exr(pano_path);
     if (!pano) return pano.error();
     const cv::Mat& m = *pano;
     if (m.type() != CV_32FC3 || m.cols < 8 || m.rows < 4)
-        return make_error("{}: panorama must be an RGB float EXR, found {}x{} type {}", opt.panorama,
+        return make_error("{}: panorama must be an RGB float EXR, found {}x{} type {}", pano_path,
                           m.cols, m.rows, m.type());
     Image3 theta(m.cols, m.rows);
     for (int y = 0; y < m.rows; ++y) {

@@ -23,6 +23,7 @@ struct SetupOptions {
     PrefilterOptions prefilter;
     int lut_size = 32;
     int lut_samples = 1024;
+    int view_size = 0;                ///< > 0: square views of this size (as `holo scene gt --size`)
 };
 
 struct Setup {

@@ -1,0 +1,65 @@
+# The back end of every exhibit: point_cloud_merger -> reflection_tracer -> compositor, reading
+# cam<k>/fg (k = 0..3) and writing merger/cloud, tracer/views and compositor/display.
+launch:
+  - arg: {name: exhibit}
+  - arg: {name: lockstep, default: "false"}
+  - arg: {name: method, default: "ours"}
+  - arg: {name: view_size, default: "0"}
+  - arg: {name: pyramid_layers, default: "6"}
+  - arg: {name: point_budget, default: "80000"}
+  - arg: {name: voxel_size_m, default: "0.01"}
+  - arg: {name: merge_deadline_ms, default: "25"}
+  - arg: {name: ssrt_steps, default: "64"}
+  - arg: {name: spp, default: "4"}
+  - arg: {name: threads, default: "2"}
+  - arg: {name: layout, default: "cross"}
+  - arg: {name: display, default: "headless"}
+  - arg: {name: output_dir, default: ""}
+  - arg: {name: views_slot, default: "16MiB"}
+  - arg: {name: display_slot, default: "12MiB"}
+
+  - topic: {name: merger/cloud, type: holo/PointCloud, slot_size: 4MiB}
+  - topic: {name: tracer/views, type: holo/HdrViews, slot_size: $(var views_slot)}
+  - topic: {name: compositor/display, type: holo/DisplayFrame, slot_size: $(var display_slot)}
+  - topic: {name: timing/point_cloud_merger, type: holo/NodeTiming, slot_size: 4KiB}
+  - topic: {name: timing/reflection_tracer, type: holo/NodeTiming, slot_size: 4KiB}
+  - topic: {name: timing/compositor, type: holo/NodeTiming, slot_size: 4KiB}
+
+  - node:
+      name: point_cloud_merger
+      executable: point_cloud_merger
+      params:
+        deadline_ms: $(var merge_deadline_ms)
+        voxel_leaf_m: $(var voxel_size_m)
+        max_points: $(var point_budget)
+        levels: $(var pyramid_layers)
+      remap: ["fg0:=cam0/fg", "fg1:=cam1/fg", "fg2:=cam2/fg", "fg3:=cam3/fg", "cloud:=merger/cloud"]
+      lockstep: $(var lockstep)
+      timing_topic: timing/point_cloud_merger
+  - node:
+      name: reflection_tracer
+      executable: reflection_tracer
+      params:
+        exhibit: "$(var exhibit)"
+        method: $(var method)
+        view_size: $(var view_size)
+        levels: $(var pyramid_layers)
+        ssrt_steps: $(var ssrt_steps)
+        spp: $(var spp)
+        threads: $(var threads)
+      remap: ["cloud:=merger/cloud", "fg0:=cam0/fg", "fg1:=cam1/fg", "fg2:=cam2/fg", "fg3:=cam3/fg",
+              "views:=tracer/views"]
+      lockstep: $(var lockstep)
+      timing_topic: timing/reflection_tracer
+      ready_timeout_s: 300
+  - node:
+      name: compositor
+      executable: compositor
+      params:
+        layout: $(var layout)
+        display: $(var display)
+        output_dir: "$(var output_dir)"
+      remap: ["views:=tracer/views", "display:=compositor/display", "timing0:=timing/point_cloud_merger",
+              "timing1:=timing/reflection_tracer"]
+      lockstep: $(var lockstep)
+      timing_topic: timing/compositor

@@ -1,0 +1,37 @@
+# The whole pipeline on a synthetic exhibit: four camera drivers playing the exhibit, four
+# background subtractors, four temporal depth filters, the merger, the reflection tracer and the
+# compositor. `holo eval` drives this file (configs/scenarios/eval.yaml); by hand:
+#   holo launch launch/synthetic.yaml --duration 20
+#   holo launch launch/synthetic.yaml method:=ibl display:=window
+#   holo launch launch/synthetic.yaml exhibit:=configs/exhibits/living_room.yaml output_dir:=/tmp/holo_out
+# Format: docs/launch_format.md. Per-node parameters: nodes/<node>/README.md.
+launch:
+  - arg: {name: exhibit, default: "$(dirname)/../configs/exhibits/living_room.yaml", description: "exhibit YAML"}
+  - arg: {name: start_frame, default: "0"}
+  - arg: {name: frames, default: "0", description: "frames to play (0 = the exhibit's timeline)"}
+  - arg: {name: background_frames, default: "0", description: "gamma_s frames each driver publishes first (seq offset)"}
+  - arg: {name: loop, default: "false"}
+  - arg: {name: camera_mode, default: "cache", description: "synthetic driver: cache (render once) or live"}
+  - arg: {name: rate_hz, default: "30"}
+  - arg: {name: lockstep, default: "false", description: "every node reads every frame (offline runs)"}
+  - arg: {name: method, default: "ours", description: "ours | ibl | ssrt | mcpt"}
+  - arg: {name: view_size, default: "0", description: "square views of this size (0 = the exhibit's)"}
+  - arg: {name: pyramid_layers, default: "6", description: "layers of rho_gamma / rho_g (merger and tracer)"}
+  - arg: {name: point_budget, default: "80000"}
+  - arg: {name: voxel_size_m, default: "0.01"}
+  - arg: {name: merge_deadline_ms, default: "2000", description: "synthetic cameras render slowly; live exhibits use ~25"}
+  - arg: {name: ssrt_steps, default: "64"}
+  - arg: {name: spp, default: "4", description: "ssrt / mcpt samples per pixel"}
+  - arg: {name: threads, default: "2"}
+  - arg: {name: layout, default: "cross", description: "cross | four_monitor"}
+  - arg: {name: display, default: "headless", description: "headless | window | fullscreen | per_monitor"}
+  - arg: {name: output_dir, default: "", description: "compositor PNGs ('' = none)"}
+  - arg: {name: views_slot, default: "16MiB", description: "tracer/views slot: 4 x view^2 x 13 bytes + 1 KiB"}
+  - arg: {name: display_slot, default: "12MiB", description: "compositor/display slot: canvas^2 x 4 bytes"}
+
+  - include: {file: include/synthetic_camera.yaml, args: {index: "0", exhibit: "$(var exhibit)", start_frame: "$(var start_frame)", frames: "$(var frames)", background_frames: "$(var background_frames)", loop: "$(var loop)", mode: "$(var camera_mode)", rate_hz: "$(var rate_hz)", lockstep: "$(var lockstep)"}}
+  - include: {file: include/synthetic_camera.yaml, args: {index: "1", exhibit: "$(var exhibit)", start_frame: "$(var start_frame)", frames: "$(var frames)", background_frames: "$(var background_frames)", loop: "$(var loop)", mode: "$(var camera_mode)", rate_hz: "$(var rate_hz)", lockstep: "$(var lockstep)"}}
+  - include: {file: include/synthetic_camera.yaml, args: {index: "2", exhibit: "$(var exhibit)", start_frame: "$(var start_frame)", frames: "$(var frames)", background_frames: "$(var background_frames)", loop: "$(var loop)", mode: "$(var camera_mode)", rate_hz: "$(var rate_hz)", lockstep: "$(var lockstep)"}}
+  - include: {file: include/synthetic_camera.yaml, args: {index: "3", exhibit: "$(var exhibit)", start_frame: "$(var start_frame)", frames: "$(var frames)", background_frames: "$(var background_frames)", loop: "$(var loop)", mode: "$(var camera_mode)", rate_hz: "$(var rate_hz)", lockstep: "$(var lockstep)"}}
+
+  - include: {file: include/reflection_back_end.yaml, args: {exhibit: "$(var exhibit)", lockstep: "$(var lockstep)", method: "$(var method)", view_size: "$(var view_size)", pyramid_layers: "$(var pyramid_layers)", point_budget: "$(var point_budget)", voxel_size_m: "$(var voxel_size_m)", merge_deadline_ms: "$(var merge_deadline_ms)", ssrt_steps: "$(var ssrt_steps)", spp: "$(var spp)", threads: "$(var threads)", layout: "$(var layout)", display: "$(var display)", output_dir: "$(var output_dir)", views_slot: "$(var views_slot)", display_slot: "$(var display_slot)"}}
