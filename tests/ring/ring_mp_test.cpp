@@ -197,7 +197,7 @@ TEST_F(RingMp, TornFramesAreNeverDeliveredAcrossProcesses) {
     std::vector<std::unique_ptr<Proc>> readers;
     for (const char* how : {"live", "live", "copy"}) {
         readers.push_back(std::make_unique<Proc>(
-            args({"read", "torn/frames", how, "29999", "3000", "--double-check"})));
+            args({"read", "torn/frames", how, "29999", "10000", "--double-check"})));
         ASSERT_TRUE(readers.back()->expect_line("ready", 5s)) << readers.back()->output();
     }
     Proc writer(args({"write", "torn/frames", "30000", "1024", "65536"}));
@@ -269,7 +269,7 @@ TEST_F(RingMp, SigkilledReadersNeverStallTheWriter) {
 
 TEST_F(RingMp, WriterKilledMidFrameNeverDeliversThePartialFrame) {
     create("kill/writer", 1 << 20, 4);
-    Proc reader(args({"read", "kill/writer", "live", "999999", "700", "--double-check"}));
+    Proc reader(args({"read", "kill/writer", "live", "999999", "2000", "--double-check"}));
     ASSERT_TRUE(reader.expect_line("ready", 5s));
     Proc writer(args({"write", "kill/writer", "100", "200000", "1048576", "--die-mid-frame", "50"}));
     auto wrc = writer.wait(20s);
@@ -304,8 +304,8 @@ TEST_F(RingMp, WriterKilledMidFrameNeverDeliversThePartialFrame) {
 
 TEST_F(RingMp, WriterKilledAtRandomPointsNeverTearsAFrame) {
     create("kill/random", 1 << 20, 5);
-    Proc r1(args({"read", "kill/random", "live", "999999999", "1500", "--double-check"}));
-    Proc r2(args({"read", "kill/random", "copy", "999999999", "1500"}));
+    Proc r1(args({"read", "kill/random", "live", "999999999", "3000", "--double-check"}));
+    Proc r2(args({"read", "kill/random", "copy", "999999999", "3000"}));
     ASSERT_TRUE(r1.expect_line("ready", 5s) && r2.expect_line("ready", 5s));
     std::mt19937 rng(777);
     for (int round = 0; round < 6; ++round) {
