@@ -239,6 +239,12 @@ TEST(McapWriter, MessageOnUnknownChannelIsAnError) {
     EXPECT_FALSE((*w)->write(MessageView{9, 0, 0, 0, ByteSpan(&b, 1)}).ok());
 }
 
+TEST(McapWriter, FullDiskIsAnErrorNotACrash) {
+    auto w = Writer::create("/dev/full", {});
+    ASSERT_FALSE(w.ok());
+    EXPECT_NE(w.error().message.find("write failed"), std::string::npos) << w.error().message;
+}
+
 TEST(McapCompression, RejectsUnknownNames) {
     auto c = parse_compression("brotli");
     ASSERT_FALSE(c.ok());

@@ -28,11 +28,15 @@ Writer::~Writer() {
 }
 
 Result<void> Writer::write_bytes(ByteSpan b, bool data_section) {
+    if (failed_)
+        return make_error("bag: an earlier write failed; the file ends there (`holo bag recover` "
+                          "keeps what was written before)");
     size_t done = 0;
     while (done < b.size()) {
         ssize_t n = ::write(fd_, b.data() + done, b.size() - done);
         if (n < 0) {
             if (errno == EINTR) continue;
+            failed_ = true;
             return make_error("bag: write failed after {} bytes: {}", offset_ + done,
                               std::strerror(errno));
         }

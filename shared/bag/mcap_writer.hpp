@@ -59,6 +59,7 @@ private:
     uint64_t offset_ = 0;
     uint32_t data_crc_ = 0;
     bool closed_ = false;
+    bool failed_ = false;  ///< a write failed: offsets are unknown, so every later call fails
     uint16_t next_schema_ = 1;
     uint16_t next_channel_ = 1;
     std::map<uint16_t, Schema> schemas_;

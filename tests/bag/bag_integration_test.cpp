@@ -292,22 +292,49 @@ std::vector<Bytes> replay_through_relay(const std::string& bag_path, int run, ui
     return slots_in(out)["relay/out"];
 }
 
+/// A bag of `frames` RgbdFrames on cam0/rgbd, frame i logged at (i + 1) ms.
+std::vector<Bytes> write_rgbd_bag(const std::string& path, uint32_t frames) {
+    std::vector<Bytes> input;
+    auto w = bag::BagWriter::create(path, {});
+    EXPECT_TRUE(w.ok());
+    auto t = (*w)->add_topic("cam0/rgbd", bag::slot_type_of<msgs::RgbdFrame>(), kRgbdSpec.slot_size);
+    EXPECT_TRUE(t.ok());
+    for (uint32_t i = 0; i < frames; ++i) {
+        input.push_back(rgbd_frame(i));
+        EXPECT_TRUE((*w)->write_slot(t.value(), 1'000'000 * uint64_t(i + 1), input.back()).ok());
+    }
+    EXPECT_TRUE((*w)->close().ok());
+    return input;
+}
+
+TEST(BagRings, PlayerStartsAtStartSeconds) {
+    constexpr uint32_t kFrames = 25;
+    const std::string path = bag::testing::temp_path("start_in.mcap");
+    auto input = write_rgbd_bag(path, kFrames);
+    const std::string prefix = fmt::format("bagstart{}", ::getpid());
+    ASSERT_TRUE(ring::create_segment(prefix, kRgbdSpec).ok());
+    auto r = ring::Reader::open(prefix, "cam0/rgbd", kRgbdSpec.type, ring::Mode::kLockstep);
+    ASSERT_TRUE(r.ok());
+    // Frame i is at (i + 1) ms: starting 10.5 ms after the first (1 ms) skips frames 0..10.
+    pid_t play = spawn({bin("holo_bag_player"), "--name", "play", "--prefix", prefix, "input:=" + path,
+                        "start_s:=0.0105", "rate:=10", "wait_for_readers:=1"});
+    std::vector<Bytes> got;
+    wait_until([&] {
+        if (auto s = r->wait(2ms)) got.push_back(copy(*s));
+        return got.size() == kFrames - 11;
+    });
+    EXPECT_EQ(wait_exit(play, 10s), 0);
+    while (auto s = r->wait(20ms)) got.push_back(copy(*s));
+    ASSERT_EQ(got.size(), kFrames - 11u);
+    EXPECT_EQ(got.front(), input[11]);
+    EXPECT_EQ(got.back(), input.back());
+    (void)ring::remove_segment(prefix, "cam0/rgbd");
+}
+
 TEST(BagRings, LockstepReplayIsDeterministic) {
     constexpr uint32_t kFrames = 25;
     const std::string path = bag::testing::temp_path("det_in.mcap");
-    std::vector<Bytes> input;
-    {
-        bag::BagWriter::Options opt;
-        auto w = bag::BagWriter::create(path, opt);
-        ASSERT_TRUE(w.ok());
-        auto t = (*w)->add_topic("cam0/rgbd", bag::slot_type_of<msgs::RgbdFrame>(), kRgbdSpec.slot_size);
-        ASSERT_TRUE(t.ok());
-        for (uint32_t i = 0; i < kFrames; ++i) {
-            input.push_back(rgbd_frame(i));
-            ASSERT_TRUE((*w)->write_slot(t.value(), 1'000'000 * uint64_t(i + 1), input.back()).ok());
-        }
-        ASSERT_TRUE((*w)->close().ok());
-    }
+    std::vector<Bytes> input = write_rgbd_bag(path, kFrames);
     auto a = replay_through_relay(path, 0, kFrames);
     auto b = replay_through_relay(path, 1, kFrames);
     ASSERT_EQ(a.size(), kFrames);
