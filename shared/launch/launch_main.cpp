@@ -17,6 +17,7 @@ constexpr const char* kUsage =
     "options:\n"
     "  --check            validate (keys, args, executables, params files, ports, topic types and\n"
     "                     writers) without starting anything; errors name file:line\n"
+    "  --print            with --check: also print the topics and each node's command line\n"
     "  --name NAME        launch name (default: the file's stem); selects it for `holo node`\n"
     "  --prefix PREFIX    shm prefix of its rings (default: the launch name)\n"
     "  --socket PATH      control socket (default: $XDG_RUNTIME_DIR/holo/NAME.sock or /tmp/holo-$UID/NAME.sock)\n"
@@ -35,6 +36,7 @@ int main(int argc, char** argv) {
     holo::log::init("launch");
     std::string file;
     bool check = false;
+    bool print = false;
     std::string name;
     holo::launch::SupervisorOptions so;
     std::vector<std::string> args;
@@ -59,6 +61,7 @@ int main(int argc, char** argv) {
         };
         if (a == "--help" || a == "-h") return usage(0);
         else if (a == "--check") check = true;
+        else if (a == "--print") print = true;
         else if (a == "--name") value(name);
         else if (a == "--prefix") value(so.prefix);
         else if (a == "--socket") value(so.socket_path);
@@ -88,6 +91,18 @@ int main(int argc, char** argv) {
     if (auto r = holo::launch::validate(*model); !r) {
         std::fprintf(stderr, "%s\n", r.error().message.c_str());
         return 1;
+    }
+    if (check && print) {
+        const std::string prefix = so.prefix.empty() ? holo::launch::default_prefix(model->name) : so.prefix;
+        for (const auto& t : model->topics)
+            std::printf("topic %s %s slot_size %llu slots %s\n", t.name.c_str(), t.type.c_str(),
+                        static_cast<unsigned long long>(t.slot_size), t.slots ? std::to_string(t.slots).c_str() : "auto");
+        for (const auto& n : model->nodes) {
+            std::string line = "node " + n.name + ":";
+            for (const auto& a : holo::launch::node_command(n, prefix, "", "", {}))
+                line += " " + (a.find_first_of(" \"'{}[]") == std::string::npos ? a : "'" + a + "'");
+            std::printf("%s\n", line.c_str());
+        }
     }
     if (check) {
         std::printf("%s: ok (%zu nodes, %zu topics)\n", file.c_str(), model->nodes.size(), model->topics.size());

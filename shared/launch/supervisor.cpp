@@ -244,17 +244,8 @@ private:
     void spawn(size_t i) {
         Child& c = *children_[i];
         const NodeDecl& n = c.decl;
-        std::vector<std::string> args = {n.exe_path, "--name", n.name, "--prefix", opt_.prefix, "--status",
-                                         c.status_name, "--log-level", n.log_level};
-        if (c.params_fd >= 0) {
-            args.insert(args.end(), {"--params-file", "/proc/self/fd/3", "--params-name", n.params_file});
-        }
-        args.insert(args.end(), n.param_args.begin(), n.param_args.end());
-        for (const auto& r : n.remaps) args.insert(args.end(), {"--remap", r.port + ":=" + r.topic});
-        if (n.lockstep) args.push_back("--lockstep");
-        if (!n.timing_topic.empty()) args.insert(args.end(), {"--timing-topic", n.timing_topic});
-        args.insert(args.end(), n.extra_args.begin(), n.extra_args.end());
-        args.insert(args.end(), c.overrides.begin(), c.overrides.end());
+        std::vector<std::string> args =
+            node_command(n, opt_.prefix, c.status_name, c.params_fd >= 0 ? "/proc/self/fd/3" : "", c.overrides);
         std::vector<char*> argv;
         for (auto& a : args) argv.push_back(a.data());
         argv.push_back(nullptr);
@@ -747,6 +738,13 @@ private:
                 while (true) {
                     const int cfd = accept4(listen_fd_, nullptr, nullptr, SOCK_CLOEXEC);
                     if (cfd < 0) break;
+                    // The 0700 directory already keeps other users out; check the peer anyway.
+                    ucred cred{};
+                    socklen_t len = sizeof(cred);
+                    if (getsockopt(cfd, SOL_SOCKET, SO_PEERCRED, &cred, &len) != 0 || cred.uid != getuid()) {
+                        answer(cfd, false, "permission denied: only the user who started the launch may control it");
+                        continue;
+                    }
                     handle_client(cfd);
                 }
             }
@@ -773,6 +771,23 @@ private:
 };
 
 }  // namespace
+
+std::vector<std::string> node_command(const NodeDecl& n, const std::string& prefix, const std::string& status_name,
+                                      const std::string& params_path, const std::vector<std::string>& overrides) {
+    std::vector<std::string> args = {n.exe_path, "--name", n.name, "--prefix", prefix};
+    if (!status_name.empty()) args.insert(args.end(), {"--status", status_name});
+    args.insert(args.end(), {"--log-level", n.log_level});
+    if (!n.params_file.empty())
+        args.insert(args.end(), {"--params-file", params_path.empty() ? n.params_file : params_path, "--params-name",
+                                 n.params_file});
+    args.insert(args.end(), n.param_args.begin(), n.param_args.end());
+    for (const auto& r : n.remaps) args.insert(args.end(), {"--remap", r.port + ":=" + r.topic});
+    if (n.lockstep) args.push_back("--lockstep");
+    if (!n.timing_topic.empty()) args.insert(args.end(), {"--timing-topic", n.timing_topic});
+    args.insert(args.end(), n.extra_args.begin(), n.extra_args.end());
+    args.insert(args.end(), overrides.begin(), overrides.end());
+    return args;
+}
 
 std::string default_prefix(const std::string& launch_name) {
     std::string p;

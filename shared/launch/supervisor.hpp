@@ -10,6 +10,7 @@
 // Thread-safety: one Supervisor per process, driven from its thread (run()).
 
 #include <string>
+#include <vector>
 
 #include "shared/core/result.hpp"
 #include "shared/launch/model.hpp"
@@ -29,7 +30,12 @@ struct SupervisorOptions {
 /// set-up failed, with the error logged).
 int supervise(LaunchModel model, const SupervisorOptions& options);
 
-/// "holo.<name>" made shm-safe (letters, digits, '_', '-').
+/// The launch name made shm-safe (letters, digits, '_', '-'): the default shm prefix.
 std::string default_prefix(const std::string& launch_name);
+
+/// The command line the supervisor runs node `n` with. `params_path` replaces the params file's
+/// path (the supervisor passes its snapshot, /proc/self/fd/3); `status_name` may be empty.
+std::vector<std::string> node_command(const NodeDecl& n, const std::string& prefix, const std::string& status_name,
+                                      const std::string& params_path, const std::vector<std::string>& overrides);
 
 }  // namespace holo::launch

@@ -2,6 +2,7 @@
 // every launch file shipped in launch/ (so the examples cannot rot).
 
 #include <filesystem>
+#include <sstream>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -112,13 +113,34 @@ TEST(LaunchCheck, BinaryExitCodes) {
 TEST(LaunchCheck, EveryShippedLaunchFile) {
     const std::filesystem::path dir = std::filesystem::path(HOLO_SOURCE_DIR) / "launch";
     int checked = 0;
+    std::vector<std::string> skipped;
     for (const auto& e : std::filesystem::directory_iterator(dir)) {
         if (e.path().extension() != ".yaml") continue;
         auto [rc, out] = test::run(test::bin("holo-launch") + " --check " + e.path().string());
-        EXPECT_EQ(rc, 0) << e.path() << ":\n" << out;
         ++checked;
+#ifdef HOLO_UNITS_SUBSET
+        // A build of some units only (HOLO_UNITS) lacks other areas' nodes: a file whose only
+        // errors are executables that were not built is skipped, any other error still fails.
+        if (rc != 0) {
+            bool only_missing = true;
+            std::istringstream lines(out);
+            for (std::string l; std::getline(lines, l);)
+                only_missing = only_missing && !l.empty() && l.find("executable '") != std::string::npos &&
+                               l.find("' not found: no ") != std::string::npos;
+            if (only_missing) {
+                skipped.push_back(e.path().filename().string());
+                continue;
+            }
+        }
+#endif
+        EXPECT_EQ(rc, 0) << e.path() << ":\n" << out;
     }
     EXPECT_GE(checked, 1) << "launch/demo.yaml at least";
+    if (!skipped.empty()) {
+        std::string names;
+        for (const auto& n : skipped) names += " " + n;
+        GTEST_SKIP() << "partial build (HOLO_UNITS): nodes not built for" << names;
+    }
 }
 
 }  // namespace
