@@ -17,6 +17,8 @@ Result<EyeTrackerNode::Config> EyeTrackerNode::Config::parse(Params& p) {
     e.head.detect_scale = d.get("detect_scale", e.head.detect_scale, Range<double>{0.1, 1.0});
     e.head.min_face_px = d.get("min_face_px", e.head.min_face_px, Range<int>{12, 1000});
     e.head.min_neighbors = d.get("min_neighbors", e.head.min_neighbors, Range<int>{1, 20});
+    e.head.scale_factor = d.get("scale_factor", e.head.scale_factor, Range<double>{1.01, 2.0});
+    e.head.max_face_frac = d.get("max_face_frac", e.head.max_face_frac, Range<double>{0.05, 1.0});
     e.head.verify_every = d.get("verify_every", e.head.verify_every, Range<int>{0, 1000});
     e.head.max_failed_verifies = d.get("max_failed_verifies", e.head.max_failed_verifies, Range<int>{0, 100});
     Params l = p.sub("lift");

@@ -16,6 +16,7 @@ Result<HeadTracker> HeadTracker::create(const HeadTrackerParams& p) {
         return make_error("face cascade {} not found (Debian: apt-get install opencv-data)", p.cascade_path);
     if (!(p.detect_scale > 0 && p.detect_scale <= 1))
         return make_error("detect_scale = {}: must be in (0, 1]", p.detect_scale);
+    if (!(p.scale_factor > 1.0)) return make_error("scale_factor = {}: must be > 1", p.scale_factor);
     HeadTracker t;
     t.p_ = p;
     t.cascade_ = std::make_unique<cv::CascadeClassifier>();
@@ -52,7 +53,9 @@ std::vector<cv::Rect> HeadTracker::detect(const cv::Mat& bgr, const cv::Rect& ro
     cv::equalizeHist(small, small);
     std::vector<cv::Rect> faces;
     const int min_px = std::max(12, static_cast<int>(p_.min_face_px * s));
-    cascade_->detectMultiScale(small, faces, 1.1, p_.min_neighbors, 0, cv::Size(min_px, min_px));
+    const int max_px = std::max(min_px + 1, static_cast<int>(p_.max_face_frac * bgr.rows * s));
+    cascade_->detectMultiScale(small, faces, p_.scale_factor, p_.min_neighbors, 0, cv::Size(min_px, min_px),
+                               cv::Size(max_px, max_px));
     for (auto& f : faces)
         f = cv::Rect(static_cast<int>(f.x / s) + roi.x, static_cast<int>(f.y / s) + roi.y,
                      static_cast<int>(f.width / s), static_cast<int>(f.height / s));

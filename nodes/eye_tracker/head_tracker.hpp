@@ -28,6 +28,8 @@ struct HeadTrackerParams {
     double detect_scale = 0.5;     ///< detection runs on the image scaled by this (speed)
     int min_face_px = 40;          ///< smallest face side at full resolution, pixels
     int min_neighbors = 4;         ///< cascade's grouping threshold (higher = fewer false faces)
+    double scale_factor = 1.2;     ///< cascade pyramid step (smaller = finer sizes, slower)
+    double max_face_frac = 0.6;    ///< largest face side searched, fraction of the image height
     int verify_every = 10;         ///< frames between re-detections around the track (0 = never)
     int max_failed_verifies = 2;   ///< consecutive re-detections without a face before dropping the track
 };

@@ -23,7 +23,7 @@ TEST(EyeTrackerConfig, Defaults) {
 TEST(EyeTrackerConfig, ReadsEveryKey) {
     auto c = parse("view_index: 2\nwait_timeout_s: 0.5\nmax_jump_m: 0.4\nhold_frames: 5\n"
                    "detector: {detect_scale: 0.75, min_face_px: 50, min_neighbors: 5, verify_every: 7,"
-                   " max_failed_verifies: 3}\n"
+                   " max_failed_verifies: 3, scale_factor: 1.1, max_face_frac: 0.5}\n"
                    "lift: {eye_height_frac: 0.38, depth_roi_frac: 0.4, depth_percentile: 0.3,"
                    " min_valid_depths: 10, min_face_width_m: 0.12, max_face_width_m: 0.25, max_distance_m: 3}\n"
                    "smoothing: {min_cutoff_hz: 0.5, beta: 2, d_cutoff_hz: 2}\n");
@@ -32,6 +32,8 @@ TEST(EyeTrackerConfig, ReadsEveryKey) {
     EXPECT_EQ(c->view_index, 2);
     EXPECT_EQ(c->estimator.head.min_face_px, 50);
     EXPECT_EQ(c->estimator.head.verify_every, 7);
+    EXPECT_DOUBLE_EQ(c->estimator.head.scale_factor, 1.1);
+    EXPECT_DOUBLE_EQ(c->estimator.head.max_face_frac, 0.5);
     EXPECT_DOUBLE_EQ(c->estimator.lift.depth_percentile, 0.3);
     EXPECT_DOUBLE_EQ(c->estimator.lift.max_distance_m, 3.0);
     EXPECT_DOUBLE_EQ(c->estimator.smoothing.min_cutoff_hz, 0.5);
