@@ -259,3 +259,58 @@ TEST(LaunchRun, SeveralLaunchesAtOnce) {
 
 }  // namespace
 }  // namespace holo
+
+namespace holo {
+namespace {
+
+// A restart keeps the params the node started with (the params file is snapshotted at launch) plus
+// the overrides it is given; --reload-params takes the files as they are now.
+TEST(LaunchRun, RestartOverridesAndReloadParams) {
+    const std::string name = test::unique_name("reload");
+    const std::filesystem::path dir = "/tmp/holo-test-" + name;
+    std::filesystem::create_directories(dir);
+    std::ofstream(dir / "pub.yaml") << "frame_id: v1\npayload_bytes: 1KiB\n";
+    std::ofstream(dir / "reload.yaml") << "launch:\n"
+                                          "  - topic: {name: t/pattern, type: holo/Blob, slot_size: 16KiB}\n"
+                                          "  - node:\n"
+                                          "      name: publisher\n"
+                                          "      executable: demo_publisher\n"
+                                          "      params_file: pub.yaml\n"
+                                          "      params: {rate_hz: 50}\n"
+                                          "      remap: [\"out:=t/pattern\"]\n";
+    LaunchProcess l((dir / "reload.yaml").string(), name);
+    ASSERT_TRUE(l.wait_all("running", 1)) << l.log();
+    const std::string echo = test::bin("holo-topic") + " --socket " + l.socket() + " echo t/pattern --count 3";
+    auto last_frame_id = [&] {
+        auto [rc, out] = test::run(echo);
+        const size_t at = out.rfind("frame_id '");
+        if (rc != 0 || at == std::string::npos) return "error: " + out;
+        return out.substr(at + 10, out.find('\'', at + 10) - at - 10);
+    };
+    EXPECT_EQ(last_frame_id(), "v1");
+    std::ofstream(dir / "pub.yaml") << "frame_id: v2\npayload_bytes: 1KiB\n";
+    auto r = l.request("restart publisher");
+    ASSERT_TRUE(r.ok) << r.text;
+    EXPECT_EQ(last_frame_id(), "v1") << "the snapshot from launch time";
+    r = l.request("restart publisher frame_id:=v3");
+    ASSERT_TRUE(r.ok) << r.text;
+    EXPECT_EQ(last_frame_id(), "v3");
+    r = l.request("restart publisher");
+    ASSERT_TRUE(r.ok) << r.text;
+    EXPECT_EQ(last_frame_id(), "v3") << "overrides stay";
+    r = l.request("restart publisher --reload-params");
+    ASSERT_TRUE(r.ok) << r.text;
+    EXPECT_EQ(last_frame_id(), "v2") << "current file, overrides dropped";
+    r = l.request("restart publisher rate_hz:=0");
+    EXPECT_FALSE(r.ok);
+    EXPECT_NE(r.text.find("configuration error"), std::string::npos) << r.text;
+    EXPECT_NE(l.log().find("command line: rate_hz: expected a value in [0.1, 10000], found '0'"), std::string::npos)
+        << l.log();
+    EXPECT_EQ(l.nodes()["publisher"].state, "failed");
+    l.terminate();
+    EXPECT_EQ(l.wait_exit(20), 0);
+    std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace holo
