@@ -8,6 +8,7 @@
 //
 // --board-pose: world_from_board, metres and a Rodrigues vector in radians. --intrinsics in the
 // msgs::CameraInfo convention (pixel centre at +0.5), e.g. from the camera driver's CameraInfo.
+// The restart runs `holo` from this executable's directory (else from PATH; $HOLO_CLI overrides).
 // Exit codes: 0 ok, 2 usage, 1 calibration failed, 3 written but the merger restart failed.
 
 #include <spawn.h>
@@ -16,6 +17,7 @@
 
 #include <climits>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <string>
@@ -63,6 +65,7 @@ int restart_merger() {
     std::string holo = n > 0 ? (std::filesystem::path(std::string(self, static_cast<size_t>(n))).parent_path() / "holo").string()
                              : std::string("holo");
     if (::access(holo.c_str(), X_OK) != 0) holo = "holo";  // fall back to PATH
+    if (const char* e = std::getenv("HOLO_CLI"); e && *e) holo = e;  // tests and odd installs
     const char* argv[] = {holo.c_str(), "node", "restart", "point_cloud_merger", nullptr};
     pid_t pid = 0;
     if (posix_spawnp(&pid, holo.c_str(), nullptr, nullptr, const_cast<char* const*>(argv), environ) != 0) {
