@@ -2,6 +2,15 @@
 # lockstep replay determinism.
 
 holo_add_executable(bag_sample SOURCES bag_sample.cpp DEPS holo::bag)
+# With the runtime present, bag_sample can also record through real rings and the real recorder.
+if(TARGET holo::ring AND TARGET holo_bag_recorder)
+  target_link_libraries(bag_sample PRIVATE holo::ring)
+  target_compile_definitions(bag_sample PRIVATE HOLO_BAG_SAMPLE_RINGS)
+  add_dependencies(bag_sample holo_bag_recorder)
+  set(HOLO_BAG_VIA_RINGS 1)
+else()
+  set(HOLO_BAG_VIA_RINGS 0)
+endif()
 
 # The venv comes from scripts/setup.sh (python3 -m venv .venv && .venv/bin/pip install mcap
 # mcap-ros2-support). A missing interpreter fails the test: an independent check that silently
@@ -13,14 +22,15 @@ if(HOLO_BUILD_TESTS)
            COMMAND ${CMAKE_COMMAND} -DPY=${HOLO_PYTHON}
                    -DSCRIPT=${CMAKE_CURRENT_SOURCE_DIR}/check_bag.py
                    -DEXE=$<TARGET_FILE:bag_sample> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/python_reader
+                   -DVIA_RINGS=${HOLO_BAG_VIA_RINGS}
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/run_python_check.cmake)
   set_tests_properties(bag.python_reader PROPERTIES LABELS integration TIMEOUT 60)
 endif()
 
-if(TARGET holo::ring AND TARGET holo::node)
+if(TARGET holo::ring AND TARGET holo::node AND TARGET holo_bag_recorder AND TARGET holo_bag_player)
   holo_add_node(bag_test_relay SOURCES bag_test_relay.cpp DEPS holo::node)
   holo_add_gtest(bag_integration SOURCES bag_integration_test.cpp
                  DEPS holo::bag holo::ring LABEL integration TIMEOUT 60)
   # The test runs the real node binaries.
-  add_dependencies(test_bag_integration holo_bag_recorder holo_bag_player holo_bag_test_relay)
+  add_dependencies(test_bag_integration holo_bag_recorder holo_bag_player holo_bag_test_relay holo-bag)
 endif()

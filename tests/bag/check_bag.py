@@ -3,7 +3,9 @@
 `mcap` and `mcap-ros2-support` and checks field values against the formulas of
 tests/bag/bag_sample.cpp. Exits non-zero on the first mismatch (or if a package is missing).
 
-usage: check_bag.py BAG_SAMPLE_EXE WORK_DIR
+usage: check_bag.py BAG_SAMPLE_EXE WORK_DIR [VIA_RINGS]
+With VIA_RINGS=1 one more bag is made by publishing the frames on real rings and recording them
+with holo_bag_recorder; its log times are then the rings' publish times, not a formula.
 """
 import os
 import struct
@@ -25,7 +27,7 @@ def check(cond, what):
         raise AssertionError(what)
 
 
-def check_bag(path):
+def check_bag(path, via_rings=False):
     with open(path, "rb") as f:
         reader = make_reader(f, decoder_factories=[DecoderFactory()])
         summary = reader.get_summary()
@@ -42,13 +44,15 @@ def check_bag(path):
         check(summary.statistics.message_count == FRAMES * (1 + 3 + 1 + 1 + 1),
               f"message count {summary.statistics.message_count}")
         check(counts[topics["/cam0/rgbd"].id] == FRAMES, "raw rgbd count")
-        check(len(summary.chunk_indexes) >= 2, "several chunks")
+        check(len(summary.chunk_indexes) >= (1 if via_rings else 2), "chunks")
 
         seen = {"color": 0, "depth": 0, "info": 0, "points": 0}
+        last_log = {}
         ros_topics = ["/cam0/rgbd/color", "/cam0/rgbd/depth", "/cam0/rgbd/camera_info",
                       "/merger/cloud/points"]
         for schema, channel, message, msg in reader.iter_decoded_messages(topics=ros_topics):
-            i = seen["color"] if channel.topic == "/cam0/rgbd/color" else None
+            check(message.log_time >= last_log.get(channel.topic, 0), "log_time goes backwards")
+            last_log[channel.topic] = message.log_time
             stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
             if channel.topic == "/cam0/rgbd/color":
                 i = seen["color"]
@@ -62,7 +66,8 @@ def check_bag(path):
                     px = data[(v * W + u) * 3:(v * W + u) * 3 + 3]
                     want = bytes([(u * 20 + i) % 256, (v * 30) % 256, (u + v + i) % 256])
                     check(px == want, f"frame {i} color({u},{v}) {px.hex()} != {want.hex()}")
-                check(message.log_time == stamp_ns(i) + 1000, "log_time")
+                check(via_rings or message.log_time == stamp_ns(i) + 1000, "log_time")
+                check(message.publish_time == stamp_ns(i), "publish_time is the capture stamp")
                 seen["color"] += 1
             elif channel.topic == "/cam0/rgbd/depth":
                 i = seen["depth"]
@@ -102,10 +107,16 @@ def check_bag(path):
         check(all(n == FRAMES for n in seen.values()), f"decoded counts {seen}")
 
         attachments = list(reader.iter_attachments())
-        check(len(attachments) == 1 and attachments[0].name == "configs/calib.yaml", "attachment")
+        check(len(attachments) == 1 and attachments[0].name.endswith("calib.yaml"), "attachment")
         check(attachments[0].data == b"fx: 525\n", "attachment data")
-        md = list(reader.iter_metadata())
-        check(any(m.name == "holo.sample" for m in md), "metadata")
+        md = {m.name: m.metadata for m in reader.iter_metadata()}
+        if via_rings:
+            rec = md["holo.recording"]
+            for t in ["cam0/rgbd", "merger/cloud", "demo/blob"]:
+                check(rec[t + ".recorded"] == str(FRAMES) and rec[t + ".missed"] == "0",
+                      f"recording metadata {rec}")
+        else:
+            check("holo.sample" in md, "metadata")
 
     # The stream reader validates every CRC (chunks and data section) as it goes.
     from mcap.stream_reader import StreamReader
@@ -116,13 +127,18 @@ def check_bag(path):
 
 def main():
     exe, work = sys.argv[1], sys.argv[2]
+    via_rings = len(sys.argv) > 3 and sys.argv[3] == "1"
     os.makedirs(work, exist_ok=True)
-    for comp in ["zstd", "lz4", "none"]:
-        path = os.path.join(work, f"sample_{comp}.mcap")
-        subprocess.run([exe, path, "--compression", comp, "--frames", str(FRAMES),
-                        "--width", str(W), "--height", str(H)], check=True)
-        check_bag(path)
+    runs = [(c, False) for c in ["zstd", "lz4", "none"]] + ([("lz4", True)] if via_rings else [])
+    for comp, rings in runs:
+        path = os.path.join(work, f"sample_{comp}{'_rings' if rings else ''}.mcap")
+        args = [exe, path, "--compression", comp, "--frames", str(FRAMES),
+                "--width", str(W), "--height", str(H)]
+        subprocess.run(args + (["--via-rings", "1"] if rings else []), check=True)
+        check_bag(path, rings)
         print(f"{path}: ok")
+    if not via_rings:
+        print("note: built without the ring runtime; the through-the-recorder bag was not checked")
 
 
 if __name__ == "__main__":
