@@ -149,10 +149,11 @@ FrameOutcome Zed2Backend::process(const RawStereoFrame& raw, std::span<std::byte
     cv::Mat depth(static_cast<int>(info_.height), static_cast<int>(info_.width), CV_32F,
                   msgs::plane_row<float>(base, head.depth, 0), head.depth.step);
     cv::cvtColor(left_rect_, color, cv::COLOR_BGR2RGB);
-    cv::Mat depth_tmp;
+    // Written in place: create() inside keeps the slot's buffer (same size and type).
     disparity_to_depth(disparity_px_, rectifier_->fx(), rectifier_->baseline_m(), cfg_.min_depth_m,
-                       cfg_.max_depth_m, depth_tmp);
-    depth_tmp.copyTo(depth);
+                       cfg_.max_depth_m, depth);
+    HOLO_CHECK(depth.data == reinterpret_cast<uchar*>(msgs::plane_row<float>(base, head.depth, 0)),
+               "depth plane was reallocated");
 
     head.header.seq = seq_++;
     head.header.stamp_ns = raw.stamp_ns;
