@@ -213,17 +213,9 @@ TEST(LaunchRun, SeveralLaunchesAtOnce) {
         test::LaunchProcess la(data("four_nodes.yaml"), a, {"--socket", runtime + "/holo/" + a + ".sock"});
         test::LaunchProcess lb(data("four_nodes.yaml"), b, {"--socket", runtime + "/holo/" + b + ".sock"});
         const std::string node = test::bin("holo") + " node";
-        const auto deadline = std::chrono::steady_clock::now() + 20s;
-        std::string out;
-        int rc = 1;
-        while (std::chrono::steady_clock::now() < deadline) {
-            std::tie(rc, out) = run_in(node + " --launch " + a + " list");
-            const std::string others = run_in(node + " --launch " + b + " list").second;
-            if (rc == 0 && out.find("starting") == std::string::npos && out.find("relay") != std::string::npos &&
-                others.find("monitor") != std::string::npos && others.find("starting") == std::string::npos)
-                break;
-            std::this_thread::sleep_for(100ms);
-        }
+        ASSERT_TRUE(la.wait_all("running", 4)) << la.log();
+        ASSERT_TRUE(lb.wait_all("running", 4)) << lb.log();
+        auto [rc, out] = run_in(node + " --launch " + a + " list");
         EXPECT_EQ(rc, 0) << out;
         EXPECT_NE(out.find("running"), std::string::npos) << out;
         std::tie(rc, out) = run_in(node + " list");
