@@ -1,8 +1,9 @@
-find_package(ZLIB REQUIRED)  # zlib1g-dev: crc32 for MCAP's CRCs
+# libdeflate-dev (CRC-32; Debian installs it with libtiff-dev/libgdal-dev, listed for setup.sh).
+pkg_check_modules(DEFLATE REQUIRED IMPORTED_TARGET libdeflate)
 
 holo_add_library(bag
   SOURCES mcap.cpp compression.cpp mcap_writer.cpp mcap_reader.cpp recover.cpp ros2.cpp ros_mirror.cpp bag.cpp
-  DEPS holo::core holo::msgs PkgConfig::LZ4 PkgConfig::ZSTD ZLIB::ZLIB)
+  DEPS holo::core holo::msgs PkgConfig::LZ4 PkgConfig::ZSTD PkgConfig::DEFLATE)
 
 holo_add_gtest(bag
   SOURCES mcap_test.cpp ros2_test.cpp recover_test.cpp
@@ -34,4 +35,7 @@ if(HOLO_BUILD_FUZZERS AND HOLO_BUILD_TESTS)
   set_tests_properties(bag.fuzz_reader PROPERTIES LABELS unit TIMEOUT 60)
 endif()
 
-holo_add_benchmark(bag SOURCES bag_bench.cpp DEPS holo::bag benchmark::benchmark)
+find_package(ZLIB)  # the benchmark compares the CRC with zlib's
+if(ZLIB_FOUND)
+  holo_add_benchmark(bag SOURCES bag_bench.cpp DEPS holo::bag benchmark::benchmark ZLIB::ZLIB)
+endif()

@@ -4,6 +4,7 @@
 //   bench_bag [--benchmark_min_time=2]
 
 #include <benchmark/benchmark.h>
+#include <zlib.h>
 
 #include <cstdio>
 #include <time.h>
@@ -77,6 +78,21 @@ void BM_Memcpy(benchmark::State& state) {
     set_cpu_rate(state, thread_cpu_s() - cpu0, double(state.iterations()) * double(dst.size()));
 }
 BENCHMARK(BM_Memcpy)->UseRealTime();
+
+/// The writer's CRC-32 (libdeflate) against zlib's on one slot: the writer checksums every byte
+/// twice, so this bounds the uncompressed recording rate.
+void BM_Crc32(benchmark::State& state) {
+    const auto& s = slots()[0];
+    const bool zlib = state.range(0) != 0;
+    uint32_t c = 0;
+    double cpu0 = thread_cpu_s();
+    for (auto _ : state) {
+        c = zlib ? uint32_t(crc32_z(0, s.data(), s.size())) : bag::mcap::crc32(s);
+        benchmark::DoNotOptimize(c);
+    }
+    set_cpu_rate(state, thread_cpu_s() - cpu0, double(state.iterations()) * double(s.size()));
+}
+BENCHMARK(BM_Crc32)->ArgName("zlib")->Arg(0)->Arg(1)->UseRealTime();
 
 void BM_Record(benchmark::State& state) {
     const auto comp = static_cast<bag::mcap::Compression>(state.range(0));

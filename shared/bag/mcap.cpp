@@ -1,6 +1,6 @@
 #include "shared/bag/mcap.hpp"
 
-#include <zlib.h>
+#include <libdeflate.h>
 
 namespace holo::bag::mcap {
 
@@ -21,7 +21,10 @@ Result<Compression> parse_compression(std::string_view name) {
 }
 
 uint32_t crc32(ByteSpan data, uint32_t crc) {
-    return static_cast<uint32_t>(::crc32_z(crc, data.data(), data.size()));
+    // libdeflate's CRC-32 is zlib's (same polynomial, init and final xor) but uses carry-less
+    // multiplication where the CPU has it; the writer checksums every recorded byte twice (chunk
+    // records and data section), so its speed matters (docs/perf/bag.md, BM_Crc32).
+    return libdeflate_crc32(crc, data.data(), data.size());
 }
 
 // ---- writing -----------------------------------------------------------------------------------
