@@ -1,6 +1,8 @@
 // Discovery against a mocked sysfs/udev/usbfs (umockdev). libusb enumerates the mocked devices
 // through the preload library, so CTest runs this binary under umockdev-wrapper.
 
+#include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 
@@ -95,6 +97,22 @@ TEST_F(Testbed, HandWrittenZed2IsEnumeratedPairedAndMapped) {
     auto sel = select_camera(*cams, "28345671");
     ASSERT_TRUE(sel.ok()) << sel.error().message;
     EXPECT_EQ(sel->video_node, "/dev/video0");
+}
+
+// The CLI in a child process inherits $UMOCKDEV_DIR and the preload, so it sees this testbed.
+TEST_F(Testbed, CliListsTheCamera) {
+    load(read_file(HOLO_SOURCE_DIR "/tests/zed2/data/zed2_usb.umockdev"));
+    setenv("HOLO_ZED_SETTINGS", HOLO_SOURCE_DIR "/tests/zed2/data", 1);
+    const std::string cmd = std::string(HOLO_BINARY_DIR) + "/bin/holo-zed2 list";
+    FILE* p = popen(cmd.c_str(), "r");
+    ASSERT_NE(p, nullptr);
+    std::string out;
+    char buf[512];
+    while (fgets(buf, sizeof buf, p)) out += buf;
+    EXPECT_EQ(pclose(p), 0) << out;
+    EXPECT_NE(out.find("ZED2 serial 28345671 video usb 2-1 sensors usb 1-3 node /dev/video0 calibration "),
+              std::string::npos) << out;
+    EXPECT_NE(out.find("SN28345671.conf"), std::string::npos) << out;
 }
 
 TEST_F(Testbed, TwoZed2iChosenBySerial) {
