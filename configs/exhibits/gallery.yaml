@@ -128,9 +128,9 @@ actors:
     loop: true
     path:
       - {t_s: 0.0, position: [-0.7, 2.4, -0.9], yaw_deg: -70}
-      - {t_s: 2.0, position: [-0.62, 0.3, -0.9], yaw_deg: -20}
-      - {t_s: 3.5, position: [-0.6, -0.2, -0.9], yaw_deg: 10}
-      - {t_s: 5.0, position: [-0.2, -0.62, -0.9], yaw_deg: 80}
+      - {t_s: 2.0, position: [-0.78, 0.3, -0.9], yaw_deg: -20}
+      - {t_s: 3.5, position: [-0.78, -0.2, -0.9], yaw_deg: 10}
+      - {t_s: 5.0, position: [-0.2, -0.8, -0.9], yaw_deg: 80}
       - {t_s: 8.0, position: [2.2, -2.2, -0.9], yaw_deg: 0}
     parts:
       - name: legs

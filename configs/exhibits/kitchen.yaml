@@ -116,9 +116,9 @@ actors:
     loop: true
     path:
       - {t_s: 0.0, position: [-0.4, -2.0, -0.9], yaw_deg: 70}
-      - {t_s: 2.5, position: [-0.15, -0.62, -0.9], yaw_deg: 85}
-      - {t_s: 4.5, position: [0.45, -0.6, -0.9], yaw_deg: 110}
-      - {t_s: 6.0, position: [0.7, -0.2, -0.9], yaw_deg: 170}
+      - {t_s: 2.5, position: [-0.15, -0.8, -0.9], yaw_deg: 85}
+      - {t_s: 4.5, position: [0.45, -0.68, -0.9], yaw_deg: 110}
+      - {t_s: 6.0, position: [0.78, -0.2, -0.9], yaw_deg: 170}
       - {t_s: 8.0, position: [1.9, 0.8, -0.9], yaw_deg: 30}
     parts:
       - name: legs

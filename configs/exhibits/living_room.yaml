@@ -113,9 +113,9 @@ actors:
     loop: true
     path:   # the actor frame stands on the floor; +x of the actor frame is where it faces
       - {t_s: 0.0, position: [2.2, -1.4, -0.9], yaw_deg: 150}
-      - {t_s: 2.5, position: [0.62, -0.2, -0.9], yaw_deg: 165}
-      - {t_s: 4.0, position: [0.6, 0.1, -0.9], yaw_deg: 190}
-      - {t_s: 5.5, position: [0.35, 0.58, -0.9], yaw_deg: 240}
+      - {t_s: 2.5, position: [0.8, -0.25, -0.9], yaw_deg: 165}
+      - {t_s: 4.0, position: [0.78, 0.1, -0.9], yaw_deg: 190}
+      - {t_s: 5.5, position: [0.45, 0.7, -0.9], yaw_deg: 240}
       - {t_s: 8.0, position: [1.8, 1.6, -0.9], yaw_deg: 300}
     parts:
       - name: legs
@@ -130,12 +130,12 @@ actors:
         pose: {position: [0, 0, 1.55]}
         texture: {type: noise, color_a: [0.8, 0.58, 0.45], color_b: [0.7, 0.48, 0.36], scale_m: 0.03}
       - name: arm
-        mesh: {type: box, size: [0.4, 0.08, 0.08]}
-        pose: {position: [0.2, -0.12, 1.0], rpy_deg: [0, 25, 0]}
+        mesh: {type: box, size: [0.45, 0.08, 0.08]}
+        pose: {position: [0.22, -0.12, 1.0], rpy_deg: [0, 25, 0]}
         texture: {type: stripes, color_a: [0.85, 0.08, 0.06], color_b: [0.6, 0.04, 0.04], scale_m: 0.06, axis: 0}
       - name: book
         mesh: {type: box, size: [0.04, 0.2, 0.27]}
-        pose: {position: [0.4, -0.12, 0.95], rpy_deg: [0, -10, 0]}
+        pose: {position: [0.45, -0.12, 0.92], rpy_deg: [0, -10, 0]}
         texture: {type: checker, color_a: [0.05, 0.2, 0.9], color_b: [0.1, 0.35, 0.95], scale_m: 0.05}
   - name: ball
     loop: true

@@ -150,7 +150,7 @@ struct SensorModel {
     bool textureless_holes = true;
     float textureless_contrast = 0.004f;
     int textureless_window_px = 7;
-    float textureless_drop = 0.7f;
+    float textureless_drop = 0.35f;
     // Flying pixels: at depth jumps, with this probability a pixel takes a depth mixed between
     // foreground and background.
     bool flying_pixels = true;

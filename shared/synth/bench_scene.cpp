@@ -3,6 +3,7 @@
 // baseline (docs/perf/scene.md). Usage: bench_scene [EXHIBIT] [--quick]
 
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <string>
 
@@ -17,6 +18,9 @@ namespace {
 double now_s() {
     return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
+/// Process CPU time (all threads): on a machine shared with other jobs, work per CPU-second is
+/// the number that does not depend on how much of the machine this process got.
+double cpu_s() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -43,24 +47,26 @@ int main(int argc, char** argv) {
     std::printf("exhibit %s, camera %ux%u, view %ux%u\n\n", ex->name.c_str(), ex->camera_model.width,
                 ex->camera_model.height, ex->views.width, ex->views.height);
 
-    std::printf("%-44s %8s %12s %14s\n", "measurement", "threads", "ms", "Mrays/s");
+    std::printf("%-44s %8s %12s %14s %14s\n", "measurement", "threads", "ms", "Mrays/s", "Mrays/cpu-s");
     const glm::vec3 cam_pos = ex->cameras[0].position;
     for (int t : {1, 2}) {
         int rays = quick ? 200000 : 1000000;
+        double c0 = cpu_s();
         double rps = scene::measure_raw_embree_rays_per_s(**cams, cam_pos, rays, t);
-        std::printf("%-44s %8d %12.2f %14.2f\n", "raw Embree rtcIntersect1, random directions", t, 1e3 * rays / rps,
-                    rps / 1e6);
+        double c = cpu_s() - c0;
+        std::printf("%-44s %8d %12.2f %14.2f %14.2f\n", "raw Embree rtcIntersect1, random directions", t,
+                    1e3 * rays / rps, rps / 1e6, rays / c / 1e6);
     }
     msgs::CameraInfo info = ex->camera_info(0);
     const double camera_rays = double(info.width) * info.height;
     for (int t : {1, 2}) {
         synth::RgbdImage img;
         synth::render_camera(**cams, info, img, 1, t);  // warm-up
-        double t0 = now_s();
+        double t0 = now_s(), c0 = cpu_s();
         for (int r = 0; r < reps; ++r) synth::render_camera(**cams, info, img, 1, t);
-        double s = (now_s() - t0) / reps;
-        std::printf("%-44s %8d %12.2f %14.2f\n", "render_camera (1 ray/pixel + texture)", t, 1e3 * s,
-                    camera_rays / s / 1e6);
+        double s = (now_s() - t0) / reps, c = (cpu_s() - c0) / reps;
+        std::printf("%-44s %8d %12.2f %14.2f %14.2f\n", "render_camera (1 ray/pixel + texture)", t, 1e3 * s,
+                    camera_rays / s / 1e6, camera_rays / c / 1e6);
     }
     {
         synth::RgbdImage img;
@@ -98,17 +104,21 @@ int main(int argc, char** argv) {
         double s = now_s() - t0;
         std::printf("%-44s %8d %12.2f %14.2f\n", "render_panorama 1024x512, 2x2 ss", 2, 1e3 * s, 1024 * 512 * 4 / s / 1e6);
     }
-    std::printf("\n%-44s %8s %12s %14s\n", "path tracer (view 0, 5 bounces)", "threads", "s", "Mrays/s");
+    std::printf("\n%-44s %8s %12s %14s %14s\n", "path tracer (view 0, 5 bounces)", "threads", "s", "Mrays/s",
+                "Mrays/cpu-s");
     scene::Exhibit small = *ex;
     small.views.width = small.views.height = quick ? 96 : 192;
     for (int t : {1, 2}) {
         pathtracer::Options o;
         o.spp = quick ? 8 : 32;
         o.threads = t;
+        double c0 = cpu_s();
         pathtracer::ViewImage img = pathtracer::render_view(**full, small.view_info(0), o);
+        double c = cpu_s() - c0;
         char label[64];
         std::snprintf(label, sizeof label, "%ux%u, %d spp", small.views.width, small.views.height, o.spp);
-        std::printf("%-44s %8d %12.2f %14.2f\n", label, t, img.seconds, img.rays / img.seconds / 1e6);
+        std::printf("%-44s %8d %12.2f %14.2f %14.2f\n", label, t, img.seconds, img.rays / img.seconds / 1e6,
+                    img.rays / c / 1e6);
     }
     return 0;
 }
