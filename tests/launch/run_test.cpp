@@ -204,8 +204,9 @@ namespace {
 TEST(LaunchRun, SeveralLaunchesAtOnce) {
     const std::string a = test::unique_name("multi_a"), b = test::unique_name("multi_b");
     const std::string runtime = "/tmp/holo-test-xdg-" + test::unique_name("multi");
-    std::filesystem::create_directories(runtime);
+    std::filesystem::create_directories(runtime + "/holo");
     std::filesystem::permissions(runtime, std::filesystem::perms::owner_all);
+    std::filesystem::permissions(runtime + "/holo", std::filesystem::perms::owner_all);
     setenv("XDG_RUNTIME_DIR", runtime.c_str(), 1);
     auto run_in = [&](const std::string& args) { return test::run("XDG_RUNTIME_DIR=" + runtime + " " + args); };
     {
