@@ -14,6 +14,8 @@
 // Throughput: lockstep, so every frame crosses: the writer writes the whole payload (memcpy from a
 // private buffer into the slot, or publish() for the copy path), the reader reads all of it in
 // place (zero-copy) or copies it out and reads the copy. frames/s and payload GB/s end to end.
+// Live: the same, but the writer never waits (live mode): writer frames/s, and how many of them
+// the reader managed to take (newest wins, the rest are counted as missed).
 // memcpy: one process copying between two private buffers of the frame size.
 
 #include <sched.h>
@@ -78,7 +80,7 @@ struct Case {
     bool copy;
 };
 
-enum class Phase { kLatency, kThroughput };
+enum class Phase { kLatency, kThroughput, kLive };
 
 // The reader process: receives `frames` frames, reports per-frame latencies (ns) on `fd`.
 [[noreturn]] void reader_main(const std::string& prefix, const std::string& topic, Case c,
@@ -122,7 +124,8 @@ enum class Phase { kLatency, kThroughput };
 
 struct Run {
     std::vector<int64_t> lat;
-    double seconds = 0;
+    double writer_seconds = 0;  // until the last commit
+    double seconds = 0;         // until the reader reported
     uint64_t frames = 0;
 };
 
@@ -171,6 +174,8 @@ Run run(const std::string& prefix, Case c, Phase phase, uint64_t frames,
         if (pace.count() > 0) std::this_thread::sleep_for(pace);
     }
     Run res;
+    res.writer_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     uint64_t n = 0;
     read_all(out[0], &n, sizeof(n));
     res.lat.resize(n);
@@ -281,7 +286,8 @@ int main(int argc, char** argv) {
                 "%.2f\n", std::thread::hardware_concurrency(),
                 same_cpu ? ", writer and reader pinned to CPU 0" : "", load[0], load[1], load[2]);
     std::printf("| size | path | frame gap us | latency p50 us | p99 us | max us | frames | "
-                "lockstep frames/s | GB/s | memcpy GB/s |\n|---|---|---|---|---|---|---|---|---|---|\n");
+                "lockstep frames/s | lockstep GB/s | live writer frames/s | live reader frames/s "
+                "| memcpy GB/s |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     std::vector<std::string> copy_rows;
     for (size_t size : sizes) {
         const double mc = memcpy_gbps(size, quick ? 0.1 : 0.3);
@@ -293,12 +299,16 @@ int main(int argc, char** argv) {
             Case c{size, copy};
             Run lat = run(prefix, c, Phase::kLatency, lat_frames, pace);
             Run tp = run(prefix, c, Phase::kThroughput, tp_frames, 0us);
+            Run live = run(prefix, c, Phase::kLive, tp_frames, 0us);
             double fps = tp.frames / tp.seconds;
-            std::printf("| %s | %s | %ld | %.1f | %.1f | %.1f | %zu | %.0f | %.2f | %.2f |\n",
+            double wfps = tp_frames / live.writer_seconds;
+            double rfps = live.frames / live.seconds;
+            std::printf("| %s | %s | %ld | %.1f | %.1f | %.1f | %zu | %.0f | %.2f | %.0f | %.0f | "
+                        "%.2f |\n",
                         human(size).c_str(), copy ? "copy" : "zero-copy",
                         static_cast<long>(pace.count()), pct(lat.lat, 0.5),
                         pct(lat.lat, 0.99), pct(lat.lat, 1.0), lat.lat.size(), fps,
-                        fps * size / 1e9, mc);
+                        fps * size / 1e9, wfps, rfps, mc);
             std::fflush(stdout);
         }
         const double mc2 = memcpy_gbps(size, quick ? 0.1 : 0.3, 2);
