@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
@@ -57,6 +58,16 @@ TEST(CalibrateCli, WritesExhibitCalibrationAndRestartsTheMerger) {
     std::string line;
     std::getline(l, line);
     EXPECT_EQ(line, "node restart point_cloud_merger");
+
+    // --restart replaces the default node list.
+    ASSERT_EQ(run("HOLO_CLI=" + fake + " " + common + " --restart camera_driver0 --restart point_cloud_merger" +
+                  images + " > /dev/null"), 0);
+    std::ifstream l2(log);
+    std::vector<std::string> lines;
+    while (std::getline(l2, line)) lines.push_back(line);
+    ASSERT_EQ(lines.size(), 3u);
+    EXPECT_EQ(lines[1], "node restart camera_driver0");
+    EXPECT_EQ(lines[2], "node restart point_cloud_merger");
 
     // A failing restart is reported with exit code 3, the file is still written.
     std::ofstream(fake) << "#!/bin/sh\nexit 4\n";

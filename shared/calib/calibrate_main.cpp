@@ -4,10 +4,13 @@
 //
 //   holo calibrate --exhibit NAME --camera cam0 --board charuco:7x5:0.04:0.03:DICT_4X4_50
 //                  --board-pose x,y,z,rx,ry,rz --intrinsics fx,fy,cx,cy[,k1,k2,p1,p2,k3]
-//                  [--out configs/calibration] [--no-restart] IMAGE...
+//                  [--out configs/calibration] [--restart NODE]... [--no-restart] IMAGE...
 //
 // --board-pose: world_from_board, metres and a Rodrigues vector in radians. --intrinsics in the
 // msgs::CameraInfo convention (pixel centre at +0.5), e.g. from the camera driver's CameraInfo.
+// --restart names a node to hot-restart afterwards (repeatable; default point_cloud_merger). Frames
+// carry the pose in their CameraInfo, so the node that reads this file (the camera driver, when it
+// takes its pose from here) is the one that must restart for the pose to take effect.
 // The restart runs `holo` from this executable's directory (else from PATH; $HOLO_CLI overrides).
 // Exit codes: 0 ok, 2 usage, 1 calibration failed, 3 written but the merger restart failed.
 
@@ -53,31 +56,31 @@ int usage(const char* why) {
     std::fprintf(stderr,
                  "holo-calibrate: %s\nusage: holo calibrate --exhibit NAME --camera camN --board SPEC "
                  "--board-pose x,y,z,rx,ry,rz --intrinsics fx,fy,cx,cy[,k1,k2,p1,p2,k3] [--out DIR] "
-                 "[--no-restart] IMAGE...\n",
+                 "[--restart NODE]... [--no-restart] IMAGE...\n",
                  why);
     return 2;
 }
 
-// `holo node restart point_cloud_merger` through the dispatcher next to this executable.
-int restart_merger() {
+// `holo node restart NODE` through the dispatcher next to this executable.
+int restart_node(const std::string& node) {
     char self[PATH_MAX] = {};
     ssize_t n = ::readlink("/proc/self/exe", self, sizeof self - 1);
     std::string holo = n > 0 ? (std::filesystem::path(std::string(self, static_cast<size_t>(n))).parent_path() / "holo").string()
                              : std::string("holo");
     if (::access(holo.c_str(), X_OK) != 0) holo = "holo";  // fall back to PATH
     if (const char* e = std::getenv("HOLO_CLI"); e && *e) holo = e;  // tests and odd installs
-    const char* argv[] = {holo.c_str(), "node", "restart", "point_cloud_merger", nullptr};
+    const char* argv[] = {holo.c_str(), "node", "restart", node.c_str(), nullptr};
     pid_t pid = 0;
     if (posix_spawnp(&pid, holo.c_str(), nullptr, nullptr, const_cast<char* const*>(argv), environ) != 0) {
-        std::fprintf(stderr, "holo-calibrate: cannot run '%s node restart point_cloud_merger': %s\n",
-                     holo.c_str(), std::strerror(errno));
+        std::fprintf(stderr, "holo-calibrate: cannot run '%s node restart %s': %s\n", holo.c_str(),
+                     node.c_str(), std::strerror(errno));
         return 3;
     }
     int status = 0;
     ::waitpid(pid, &status, 0);
     if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-        std::fprintf(stderr, "holo-calibrate: 'holo node restart point_cloud_merger' failed (status %d); "
-                     "restart it by hand for the new pose to take effect\n", status);
+        std::fprintf(stderr, "holo-calibrate: 'holo node restart %s' failed (status %d); "
+                     "restart it by hand for the new pose to take effect\n", node.c_str(), status);
         return 3;
     }
     return 0;
@@ -88,7 +91,7 @@ int restart_merger() {
 int main(int argc, char** argv) {
     std::string exhibit, camera, board_spec, board_pose, intrinsics, out_dir = "configs/calibration";
     bool restart = true;
-    std::vector<std::string> images;
+    std::vector<std::string> images, restarts;
     for (int i = 1; i < argc; ++i) {
         std::string a = argv[i];
         auto next = [&](std::string& v) {
@@ -104,6 +107,11 @@ int main(int argc, char** argv) {
         else if (a == "--board-pose") { if (!next(board_pose)) return usage("--board-pose needs a value"); }
         else if (a == "--intrinsics") { if (!next(intrinsics)) return usage("--intrinsics needs a value"); }
         else if (a == "--out") { if (!next(out_dir)) return usage("--out needs a value"); }
+        else if (a == "--restart") {
+            std::string n;
+            if (!next(n)) return usage("--restart needs a node name");
+            restarts.push_back(n);
+        }
         else if (a.rfind("--", 0) == 0) return usage(("unknown option " + a).c_str());
         else images.push_back(a);
     }
@@ -146,5 +154,10 @@ int main(int argc, char** argv) {
     std::printf("%s: %d corners in %d view(s), rms %.3f px; camera at (%.4f, %.4f, %.4f) m; wrote %s\n",
                 camera.c_str(), est->corners, est->views_used, est->rms_px, t(0, 3), t(1, 3), t(2, 3),
                 path.c_str());
-    return restart ? restart_merger() : 0;
+    if (!restart) return 0;
+    if (restarts.empty()) restarts.push_back("point_cloud_merger");
+    int rc = 0;
+    for (const auto& n : restarts)
+        if (restart_node(n) != 0) rc = 3;
+    return rc;
 }
