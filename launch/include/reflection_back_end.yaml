@@ -1,5 +1,6 @@
 # The back end of every exhibit: point_cloud_merger -> reflection_tracer -> compositor, reading
-# cam<k>/fg (k = 0..3) and writing merger/cloud, tracer/views and compositor/display.
+# cam<k>/fg (k = 0..3) and writing merger/cloud, tracer/views and compositor/display. The including
+# file declares cam<k>/fg, eye/<k> and the timing topics of camera 0 the compositor's overlay shows.
 launch:
   - arg: {name: exhibit}
   - arg: {name: lockstep, default: "false"}
@@ -17,6 +18,7 @@ launch:
   - arg: {name: output_dir, default: ""}
   - arg: {name: views_slot, default: "16MiB"}
   - arg: {name: display_slot, default: "12MiB"}
+  - arg: {name: eye_tracking, default: "false", description: "move the views to the tracked eyes"}
 
   - topic: {name: merger/cloud, type: holo/PointCloud, slot_size: 4MiB}
   - topic: {name: tracer/views, type: holo/HdrViews, slot_size: $(var views_slot)}
@@ -47,8 +49,9 @@ launch:
         ssrt_steps: $(var ssrt_steps)
         spp: $(var spp)
         threads: $(var threads)
+        eye_tracking: $(var eye_tracking)
       remap: ["cloud:=merger/cloud", "fg0:=cam0/fg", "fg1:=cam1/fg", "fg2:=cam2/fg", "fg3:=cam3/fg",
-              "views:=tracer/views"]
+              "views:=tracer/views", "eye0:=eye/0", "eye1:=eye/1", "eye2:=eye/2", "eye3:=eye/3"]
       lockstep: $(var lockstep)
       timing_topic: timing/reflection_tracer
       ready_timeout_s: 300
@@ -59,7 +62,8 @@ launch:
         layout: $(var layout)
         display: $(var display)
         output_dir: "$(var output_dir)"
+      # Never lockstep: the display must not hold the pipeline back (it shows the last good view).
       remap: ["views:=tracer/views", "display:=compositor/display", "timing0:=timing/point_cloud_merger",
-              "timing1:=timing/reflection_tracer"]
-      lockstep: $(var lockstep)
+              "timing1:=timing/reflection_tracer", "timing2:=timing/temporal_depth_filter0",
+              "timing3:=timing/camera_driver0"]
       timing_topic: timing/compositor

@@ -1,5 +1,6 @@
 # One side of the front end: a synthetic camera driver, its background subtractor and its temporal
-# depth filter (camera `index`), writing cam<index>/rgbd, cam<index>/mask and cam<index>/fg.
+# depth filter (camera `index`), writing cam<index>/rgbd, cam<index>/mask and cam<index>/fg, and the
+# eye tracker of that side (the visitor's eye for view <index>, on eye/<index>).
 launch:
   - arg: {name: index}
   - arg: {name: exhibit}
@@ -17,6 +18,7 @@ launch:
   - topic: {name: timing/camera_driver$(var index), type: holo/NodeTiming, slot_size: 4KiB}
   - topic: {name: timing/background_subtractor$(var index), type: holo/NodeTiming, slot_size: 4KiB}
   - topic: {name: timing/temporal_depth_filter$(var index), type: holo/NodeTiming, slot_size: 4KiB}
+  - topic: {name: eye/$(var index), type: holo/EyePosition, slot_size: 4KiB}
 
   - node:
       name: camera_driver$(var index)
@@ -41,3 +43,8 @@ launch:
       remap: ["mask:=cam$(var index)/mask", "foreground:=cam$(var index)/fg"]
       lockstep: $(var lockstep)
       timing_topic: timing/temporal_depth_filter$(var index)
+  - node:
+      name: eye_tracker$(var index)
+      executable: eye_tracker
+      params: {view_index: $(var index)}
+      remap: ["rgbd:=cam$(var index)/rgbd", "eye:=eye/$(var index)"]

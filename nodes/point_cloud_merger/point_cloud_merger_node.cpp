@@ -24,7 +24,7 @@ Result<PointCloudMergerNode::Config> PointCloudMergerNode::Config::parse(Params&
     Config c;
     c.cameras = p.get_list<int>("cameras", c.cameras, std::nullopt, Range<int>{0, 3});
     if (c.cameras.empty()) p.add_error("cameras", "must list at least one camera index 0..3, found []");
-    c.deadline_ms = p.get("deadline_ms", c.deadline_ms, Range<double>{0.0, 1000.0});
+    c.deadline_ms = p.get("deadline_ms", c.deadline_ms, Range<double>{0.0, 60000.0});
     merger::MergeOptions& m = c.merge;
     m.voxel_leaf_m = p.get("voxel_leaf_m", m.voxel_leaf_m, Range<float>{0.0f, 0.5f});
     std::string outlier = p.get_choice("outlier", "statistical", {"none", "statistical", "radius"});

@@ -29,9 +29,9 @@ struct EnvPyramid {
 
 struct PrefilterOptions {
     int levels = 6;             ///< roughness steps 0, 1/(levels-1), ..., 1
-    int base_width = 512;       ///< width of level 1 (level 0 keeps the panorama's resolution)
+    int base_width = 256;       ///< width of level 1 (level 0 keeps the panorama's resolution)
     int min_width = 32;
-    int samples = 128;          ///< GGX samples per texel (filtered importance sampling)
+    int samples = 64;           ///< GGX samples per texel (filtered importance sampling)
     int threads = 2;
 };
 
