@@ -57,6 +57,8 @@ class LaunchProcess {
 public:
     LaunchProcess(const std::string& file, const std::string& name, std::vector<std::string> extra = {})
         : name_(name), socket_("/tmp/holo-test-" + name + ".sock"), log_("/tmp/holo-test-" + name + ".log") {
+        for (size_t i = 0; i + 1 < extra.size(); ++i)
+            if (extra[i] == "--socket") socket_ = extra[i + 1];  // the caller's socket wins
         std::vector<std::string> args = {bin("holo-launch"), file, "--name", name, "--prefix", name, "--socket", socket_,
                                          "--stop-timeout", "3"};
         args.insert(args.end(), extra.begin(), extra.end());
