@@ -1,15 +1,9 @@
-# One side of the front end: a synthetic camera driver, its background subtractor and its temporal
-# depth filter (camera `index`), writing cam<index>/rgbd, cam<index>/mask and cam<index>/fg, and the
-# eye tracker of that side (the visitor's eye for view <index>, on eye/<index>).
+# One side of the front end (camera `index`): its topics, background subtractor, temporal depth
+# filter and eye tracker (the visitor's eye for view <index>, on eye/<index>). The camera driver that
+# writes cam<index>/rgbd is started separately (include/synthetic_driver.yaml) after every reader,
+# so a lockstep run loses no frame to a reader that has not attached yet.
 launch:
   - arg: {name: index}
-  - arg: {name: exhibit}
-  - arg: {name: start_frame, default: "0"}
-  - arg: {name: frames, default: "0"}
-  - arg: {name: background_frames, default: "0"}
-  - arg: {name: loop, default: "false"}
-  - arg: {name: mode, default: "cache"}
-  - arg: {name: rate_hz, default: "30"}
   - arg: {name: lockstep, default: "false"}
 
   - topic: {name: cam$(var index)/rgbd, type: holo/RgbdFrame, slot_size: 2MiB}
@@ -20,17 +14,6 @@ launch:
   - topic: {name: timing/temporal_depth_filter$(var index), type: holo/NodeTiming, slot_size: 4KiB}
   - topic: {name: eye/$(var index), type: holo/EyePosition, slot_size: 4KiB}
 
-  - node:
-      name: camera_driver$(var index)
-      executable: camera_driver
-      params:
-        backend: synthetic
-        camera_index: $(var index)
-        rate_hz: $(var rate_hz)
-        synthetic: {exhibit: "$(var exhibit)", mode: $(var mode), start_frame: $(var start_frame), frames: $(var frames), background_frames: $(var background_frames), loop: $(var loop)}
-      remap: ["rgbd:=cam$(var index)/rgbd"]
-      timing_topic: timing/camera_driver$(var index)
-      ready_timeout_s: 600
   - node:
       name: background_subtractor$(var index)
       executable: background_subtractor

@@ -1,0 +1,23 @@
+# The synthetic camera driver of side `index`: plays the exhibit's RGBD frames on cam<index>/rgbd
+# (declared by include/synthetic_camera.yaml).
+launch:
+  - arg: {name: index}
+  - arg: {name: exhibit}
+  - arg: {name: start_frame, default: "0"}
+  - arg: {name: frames, default: "0"}
+  - arg: {name: background_frames, default: "0"}
+  - arg: {name: loop, default: "false"}
+  - arg: {name: mode, default: "cache"}
+  - arg: {name: rate_hz, default: "30"}
+
+  - node:
+      name: camera_driver$(var index)
+      executable: camera_driver
+      params:
+        backend: synthetic
+        camera_index: $(var index)
+        rate_hz: $(var rate_hz)
+        synthetic: {exhibit: "$(var exhibit)", mode: $(var mode), start_frame: $(var start_frame), frames: $(var frames), background_frames: $(var background_frames), loop: $(var loop)}
+      remap: ["rgbd:=cam$(var index)/rgbd"]
+      timing_topic: timing/camera_driver$(var index)
+      ready_timeout_s: 600

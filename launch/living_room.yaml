@@ -1,0 +1,23 @@
+# The living-room exhibit (configs/exhibits/living_room.yaml) as it runs on the pyramid: the
+# synthetic cameras loop the exhibit's timeline live at 30 Hz, the views follow the tracked eyes,
+# and the compositor shows the cross layout in a window (fullscreen on the pyramid's screen with
+# display:=fullscreen). Headless with PNGs: display:=headless output_dir:=/tmp/holo_living_room
+#   holo launch launch/living_room.yaml
+#   holo launch launch/living_room.yaml method:=ibl display:=fullscreen
+launch:
+  - arg: {name: method, default: "ours", description: "ours | ibl | ssrt | mcpt"}
+  - arg: {name: display, default: "window", description: "headless | window | fullscreen | per_monitor"}
+  - arg: {name: layout, default: "cross", description: "cross (one screen) | four_monitor"}
+  - arg: {name: output_dir, default: ""}
+  - arg: {name: eye_tracking, default: "true"}
+  - include:
+      file: synthetic.yaml
+      args:
+        exhibit: "$(dirname)/../configs/exhibits/living_room.yaml"
+        loop: "true"
+        merge_deadline_ms: "40"
+        method: "$(var method)"
+        display: "$(var display)"
+        layout: "$(var layout)"
+        output_dir: "$(var output_dir)"
+        eye_tracking: "$(var eye_tracking)"
