@@ -10,6 +10,7 @@
 #include <random>
 
 #include <gtest/gtest.h>
+#include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "shared/zed2/calibration.hpp"
@@ -188,6 +189,85 @@ TEST(Stereo, PlaneAtKnownDepth) {
         cv::Scalar mean = cv::mean(roi, roi > 0);
         EXPECT_NEAR(mean[0], f * b / d, 0.02) << (m == Matcher::kBm ? "bm" : "sgbm");
     }
+}
+
+// Renders what a distorted, slightly rotated rig sees of a textured plane z = Z (left camera
+// frame), with the same R, T convention the rectifier uses, so rectification + matching must
+// recover the plane: pins the distortion handling and that both eyes' maps agree.
+cv::Mat render_eye(const EyeIntrinsics& e, int w, int h, const cv::Matx33d& r_lr, const cv::Vec3d& t_lr,
+                   double plane_z, const cv::Mat& texture, double tex_m_per_px) {
+    std::vector<cv::Point2f> raw;
+    raw.reserve(static_cast<size_t>(w) * h);
+    for (int v = 0; v < h; ++v)
+        for (int u = 0; u < w; ++u) raw.emplace_back(float(u), float(v));
+    std::vector<cv::Point2f> norm;
+    cv::Matx33d k(e.fx, 0, e.cx, 0, e.fy, e.cy, 0, 0, 1);
+    cv::undistortPoints(raw, norm, k, cv::Mat(e.distortion, true));
+    // Camera centre and ray directions of this eye in the left frame: x_l = R^T (x_eye - T).
+    const cv::Matx33d rt = r_lr.t();
+    const cv::Vec3d c = -(rt * t_lr);
+    cv::Mat mapx(h, w, CV_32F), mapy(h, w, CV_32F);
+    for (int v = 0; v < h; ++v)
+        for (int u = 0; u < w; ++u) {
+            const cv::Point2f n = norm[size_t(v) * w + u];
+            const cv::Vec3d d = rt * cv::Vec3d(n.x, n.y, 1.0);
+            const double s = (plane_z - c[2]) / d[2];
+            mapx.at<float>(v, u) = float((c[0] + s * d[0]) / tex_m_per_px + texture.cols / 2.0);
+            mapy.at<float>(v, u) = float((c[1] + s * d[1]) / tex_m_per_px + texture.rows / 2.0);
+        }
+    cv::Mat out;
+    cv::remap(texture, out, mapx, mapy, cv::INTER_LINEAR, cv::BORDER_REFLECT);
+    return out;
+}
+
+TEST(Stereo, RectifiesADistortedRotatedRig) {
+    auto calib = load_calibration(kConf, Resolution::kVGA);
+    ASSERT_TRUE(calib.ok()) << calib.error().message;
+    // Exaggerate the factory rotation tenfold (about 1 degree in all): unrectified, rows would be
+    // several pixels apart and block matching would fail.
+    for (double& a : calib->rotation_rodrigues) a *= 10;
+    calib->left.distortion[0] *= 3;  // and make the lens clearly barrel-distorted
+    cv::Matx33d r;
+    cv::Rodrigues(cv::Vec3d(calib->rotation_rodrigues[0], calib->rotation_rodrigues[1], calib->rotation_rodrigues[2]), r);
+    const cv::Vec3d t(-calib->baseline_m, -calib->ty_m, -calib->tz_m);
+    cv::Mat tex(1200, 2000, CV_8UC3);
+    cv::RNG rng(5);
+    rng.fill(tex, cv::RNG::UNIFORM, 0, 255);
+    cv::GaussianBlur(tex, tex, cv::Size(5, 5), 1.2);
+    const double z = 1.4;
+    cv::Mat left = render_eye(calib->left, calib->width, calib->height, cv::Matx33d::eye(), cv::Vec3d(0, 0, 0), z, tex,
+                              0.0012);
+    cv::Mat right = render_eye(calib->right, calib->width, calib->height, r, t, z, tex, 0.0012);
+    auto rect = StereoRectifier::create(*calib, 1.0);
+    ASSERT_TRUE(rect.ok());
+    MatcherParams p;
+    p.num_disparities = 64;
+    auto est = DisparityEstimator::create(p);
+    ASSERT_TRUE(est.ok());
+    cv::Mat lr, rr, lg, rg, disp, depth;
+    rect->rectify(left, right, lr, rr);
+    cv::cvtColor(lr, lg, cv::COLOR_BGR2GRAY);
+    cv::cvtColor(rr, rg, cv::COLOR_BGR2GRAY);
+    est->compute(lg, rg, disp);
+    disparity_to_depth(disp, rect->fx(), rect->baseline_m(), 0.2f, 20.f, depth);
+    cv::Mat roi = depth(cv::Rect(120, 60, calib->width - 200, calib->height - 120));
+    const double valid = double(cv::countNonZero(roi)) / double(roi.total());
+    const double mean = cv::mean(roi, roi > 0)[0];
+    std::printf("rotated + distorted rig: %.1f%% valid, mean depth %.4f m (plane at %.2f m)\n", 100 * valid, mean, z);
+    EXPECT_GT(valid, 0.9);
+    EXPECT_NEAR(mean, z, 0.03 * z);
+    // Without rectification the same pair matches poorly: the test can tell.
+    cv::Mat lg0, rg0, disp0;
+    cv::cvtColor(left, lg0, cv::COLOR_BGR2GRAY);
+    cv::cvtColor(right, rg0, cv::COLOR_BGR2GRAY);
+    est->compute(lg0, rg0, disp0);
+    cv::Mat depth0;
+    disparity_to_depth(disp0, rect->fx(), rect->baseline_m(), 0.2f, 20.f, depth0);
+    cv::Mat roi0 = depth0(cv::Rect(120, 60, calib->width - 200, calib->height - 120));
+    cv::Mat good0 = (roi0 > z * 0.97) & (roi0 < z * 1.03);
+    std::printf("unrectified: %.1f%% within 3%% of the plane\n", 100.0 * cv::countNonZero(good0) / double(roi0.total()));
+    cv::Mat good = (roi > z * 0.97) & (roi < z * 1.03);
+    EXPECT_GT(cv::countNonZero(good), 1.5 * cv::countNonZero(good0));
 }
 
 TEST(Stereo, RejectsBadParameters) {
