@@ -28,7 +28,9 @@ constexpr const char* kUsage =
     "  holo bag play FILE.mcap [--rate R] [--loop] [--start S] [--lockstep] [--remap from:=to]...\n"
     "                  [--topics T...] [--wait-for-readers N] [--prefix P]\n"
     "  holo bag info FILE.mcap [--verify]\n"
-    "  holo bag recover BROKEN.mcap -o FIXED.mcap [--compression none|lz4|zstd]\n";
+    "  holo bag recover BROKEN.mcap -o FIXED.mcap [--compression none|lz4|zstd]\n"
+    "--prefix: the shm prefix of the rings (default $HOLO_SHM_PREFIX, else \"holo\"); a running\n"
+    "launch uses its launch name (holo launch launch/demo.yaml -> --prefix demo).\n";
 
 int usage_error(const std::string& msg) {
     std::fprintf(stderr, "holo bag: %s\n%s", msg.c_str(), kUsage);
