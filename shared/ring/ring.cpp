@@ -27,8 +27,10 @@
 
 #include <algorithm>
 #include <cstring>
+#include <mutex>
 
 #include "shared/core/check.hpp"
+#include "shared/log/log.hpp"
 #include "shared/ring/layout.hpp"
 
 namespace holo::ring {
@@ -178,12 +180,22 @@ WriterState::~WriterState() {
 ReaderState::~ReaderState() {
     uint32_t held = 0;
     for (auto& p : e->pins) held += p.load(std::memory_order_relaxed) != 0;
-    HOLO_CHECK(held == 0, "ring %s: Reader destroyed while it holds %u Sample(s); release them first",
-               seg.topic.c_str(), held);
-    e->active.store(0, std::memory_order_seq_cst);
+    e->active.store(0, std::memory_order_seq_cst);  // no lockstep claim from here on
     e->waiting.store(0, std::memory_order_relaxed);
-    e->owner.store(0, std::memory_order_release);
     wake_writer_if_waiting(seg.h);
+    if (held > 0) {
+        // Samples outlive their Reader. Releasing them must stay valid, so the mapping is kept
+        // (leaked on purpose) and the table entry stays ours until this process exits, when the
+        // sweep of whoever looks next frees it. The slots they pin stay pinned until then.
+        log::warn("ring {}: Reader destroyed while {} Sample(s) are still held; keeping its "
+                  "mapping until they are released", seg.topic, held);
+        static std::mutex mu;
+        static std::vector<Segment>* kept = new std::vector<Segment>();
+        std::lock_guard lock(mu);
+        kept->push_back(std::move(seg));
+        return;
+    }
+    e->owner.store(0, std::memory_order_release);
 }
 
 }  // namespace detail

@@ -163,7 +163,9 @@ struct FrameInfo {
 };
 
 /// A delivered frame, read in place (zero-copy). The slot stays pinned, so the writer does not
-/// reuse it, until the Sample is destroyed or release()d. Move-only. Must not outlive its Reader.
+/// reuse it, until the Sample is destroyed or release()d. Move-only. Release Samples before
+/// their Reader; one that outlives it stays valid, but then the Reader's mapping and table entry
+/// are kept until the process exits (and a warning is logged).
 /// Thread-safety: a Sample may be read and released from any thread, one at a time.
 class Sample {
 public:
@@ -204,7 +206,7 @@ public:
                                Mode mode = Mode::kLive);
     Reader(Reader&&) noexcept;
     Reader& operator=(Reader&&) noexcept;
-    ~Reader();  ///< detaches (frees the table entry and any lockstep claim)
+    ~Reader();  ///< detaches (frees the table entry and any lockstep claim, see Sample)
 
     /// The next unread frame, sleeping (futex) up to `timeout` for one. If frames were published
     /// since the last delivery, the newest wins and missed() grows by the ones skipped. The first

@@ -459,6 +459,28 @@ TEST_F(RingTest, DetachingLockstepReaderReleasesTheWriter) {
     EXPECT_EQ(w->lockstep_readers(), 0u);
 }
 
+TEST_F(RingTest, SampleOutlivingItsReaderStaysValid) {
+    create(spec("outlive", 4096, 4));
+    auto w = Writer::open(prefix_, "outlive", type_id<msgs::Blob>());
+    ASSERT_TRUE(w.ok());
+    w->commit(fill_frame(w->acquire(), 5, 4096));
+    auto r = std::make_unique<Reader>(
+        std::move(Reader::open(prefix_, "outlive", type_id<msgs::Blob>(), Mode::kLockstep).value()));
+    auto s = r->latest();
+    ASSERT_TRUE(s.has_value());
+    r.reset();
+    EXPECT_EQ(topic_stats(prefix_, "outlive")->readers_attached, 0u);
+    for (uint64_t f = 6; f < 20; ++f) {  // no lockstep claim left; the held slot is skipped
+        auto slot = w->acquire(10ms);
+        ASSERT_FALSE(slot.empty());
+        w->commit(fill_frame(slot, f, 4096));
+    }
+    uint64_t frame = 0;
+    EXPECT_TRUE(verify_frame(s->data(), &frame, nullptr));
+    EXPECT_EQ(frame, 5u);
+    s->release();
+}
+
 TEST_F(RingTest, TypedWrappersCarryTheStruct) {
     create(spec("typed/eye", 256, 4, type_id<msgs::EyePosition>()));
     auto w = TypedWriter<msgs::EyePosition>::open(prefix_, "typed/eye");
