@@ -46,8 +46,8 @@ std::vector<std::string> list_sockets() {
     auto dir = control_dir();
     if (!dir) return out;
     std::error_code ec;
-    for (const auto& e : fs::directory_iterator(*dir, ec))
-        if (e.path().extension() == ".sock") out.push_back(e.path().string());
+    for (fs::directory_iterator it(*dir, ec), end; !ec && it != end; it.increment(ec))
+        if (it->path().extension() == ".sock") out.push_back(it->path().string());
     std::sort(out.begin(), out.end());
     return out;
 }

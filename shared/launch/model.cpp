@@ -47,7 +47,9 @@ public:
             error(from, fmt::format("include nested deeper than {} (a cycle?)", kMaxIncludeDepth));
             return;
         }
-        const std::string canon = fs::weakly_canonical(path).string();
+        std::error_code ec;  // the error_code overloads: nothing here throws
+        std::string canon = fs::weakly_canonical(path, ec).string();
+        if (ec) canon = path;
         for (const auto& s : stack_)
             if (s == canon) {
                 error(from, fmt::format("include cycle: {} includes itself", path));
@@ -207,7 +209,8 @@ private:
             return;
         }
         const std::string path = resolve(file, scope);
-        if (!fs::exists(path)) {
+        std::error_code ec;
+        if (!fs::exists(path, ec)) {
             error(inc.location("file"), fmt::format("include: no such launch file '{}' (resolved to {})", file, path));
             return;
         }
@@ -333,7 +336,8 @@ Result<LaunchModel> load(const std::string& file, const LoadOptions& options) {
         }
         given[a.substr(0, at)] = a.substr(at + 2);
     }
-    if (!fs::exists(file)) return make_error("{}: no such launch file", file);
+    std::error_code ec;
+    if (!fs::exists(file, ec)) return make_error("{}: no such launch file", file);
     Loader loader(m, options);
     loader.load_file(file, given, Location{}, 0, true);
     for (auto& e : loader.errors()) errors.push_back(std::move(e));
@@ -420,6 +424,7 @@ Result<void> validate(LaunchModel& model) {
     std::vector<std::string> errors;
     auto err = [&](const Location& loc, const std::string& msg) { errors.push_back(fmt::format("{}: {}", loc.str(), msg)); };
     std::map<std::string, Result<std::vector<PortDecl>>> described;
+    std::error_code ec;
     struct Binding {
         std::string who;
         Location loc;
@@ -440,7 +445,7 @@ Result<void> validate(LaunchModel& model) {
                                        n.name, n.executable, n.exe_path));
             runnable = false;
         }
-        if (!n.params_file.empty() && !fs::is_regular_file(n.params_file))
+        if (!n.params_file.empty() && !fs::is_regular_file(n.params_file, ec))
             err(n.params_file_loc, fmt::format("node '{}': params_file '{}' not found (resolved to {})", n.name,
                                                n.params_file_shown, n.params_file));
         if (!runnable) continue;
