@@ -15,10 +15,17 @@ namespace holo::zed2 {
 
 namespace {
 
-int xioctl(int fd, unsigned long req, void* arg) {
-    int r;
-    do r = ::ioctl(fd, req, arg);
-    while (r == -1 && errno == EINTR);
+int sys_open(const char* path, int flags) { return ::open(path, flags); }
+int sys_close(int fd) { return ::close(fd); }
+int sys_ioctl(int fd, unsigned long req, void* arg) { return ::ioctl(fd, req, arg); }
+void* sys_mmap(void* addr, size_t len, int prot, int flags, int fd, long off) {
+    return ::mmap(addr, len, prot, flags, fd, off);
+}
+int sys_munmap(void* addr, size_t len) { return ::munmap(addr, len); }
+int sys_poll(int fd, short events, short* revents, int timeout_ms) {
+    pollfd p{fd, events, 0};
+    int r = ::poll(&p, 1, timeout_ms);
+    *revents = p.revents;
     return r;
 }
 
@@ -31,14 +38,26 @@ std::string fourcc(uint32_t f) {
 
 }  // namespace
 
-V4l2Source::V4l2Source(std::string device, int buffer_count)
-    : device_(std::move(device)), buffer_count_(buffer_count) {}
+const V4l2Syscalls& real_v4l2_syscalls() {
+    static const V4l2Syscalls s{sys_open, sys_close, sys_ioctl, sys_mmap, sys_munmap, sys_poll};
+    return s;
+}
+
+V4l2Source::V4l2Source(std::string device, int buffer_count, const V4l2Syscalls& sys)
+    : device_(std::move(device)), buffer_count_(buffer_count), sys_(sys) {}
+
+int V4l2Source::xioctl(unsigned long req, void* arg) const {
+    int r;
+    do r = sys_.ioctl(fd_, req, arg);
+    while (r == -1 && errno == EINTR);
+    return r;
+}
 
 V4l2Source::~V4l2Source() { stop(); }
 
 Result<void> V4l2Source::start(const CaptureMode& mode) {
     stop();
-    fd_ = ::open(device_.c_str(), O_RDWR | O_NONBLOCK | O_CLOEXEC);
+    fd_ = sys_.open(device_.c_str(), O_RDWR | O_NONBLOCK | O_CLOEXEC);
     if (fd_ < 0) {
         int e = errno;
         if (e == ENOENT) return make_error("{}: no such device (camera unplugged?)", device_);
@@ -49,7 +68,7 @@ Result<void> V4l2Source::start(const CaptureMode& mode) {
         return make_error("{}: open failed: {}", device_, std::strerror(e));
     }
     v4l2_capability cap{};
-    if (xioctl(fd_, VIDIOC_QUERYCAP, &cap) < 0) {
+    if (xioctl(VIDIOC_QUERYCAP, &cap) < 0) {
         int e = errno;
         release();
         return make_error("{}: VIDIOC_QUERYCAP failed: {} (not a V4L2 device?)", device_, std::strerror(e));
@@ -66,7 +85,7 @@ Result<void> V4l2Source::start(const CaptureMode& mode) {
     fmt.fmt.pix.height = static_cast<uint32_t>(mode.height);
     fmt.fmt.pix.pixelformat = V4L2_PIX_FMT_YUYV;
     fmt.fmt.pix.field = V4L2_FIELD_NONE;
-    if (xioctl(fd_, VIDIOC_S_FMT, &fmt) < 0) {
+    if (xioctl(VIDIOC_S_FMT, &fmt) < 0) {
         int e = errno;
         release();
         if (e == EBUSY) return make_error("{}: device busy (another process is streaming)", device_);
@@ -89,7 +108,7 @@ Result<void> V4l2Source::start(const CaptureMode& mode) {
     parm.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
     parm.parm.capture.timeperframe.numerator = 1;
     parm.parm.capture.timeperframe.denominator = static_cast<uint32_t>(mode.fps);
-    if (xioctl(fd_, VIDIOC_S_PARM, &parm) == 0 && parm.parm.capture.timeperframe.numerator > 0)
+    if (xioctl(VIDIOC_S_PARM, &parm) == 0 && parm.parm.capture.timeperframe.numerator > 0)
         mode_.fps = static_cast<int>(parm.parm.capture.timeperframe.denominator /
                                      parm.parm.capture.timeperframe.numerator);
 
@@ -97,7 +116,7 @@ Result<void> V4l2Source::start(const CaptureMode& mode) {
     req.count = static_cast<uint32_t>(buffer_count_);
     req.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
     req.memory = V4L2_MEMORY_MMAP;
-    if (xioctl(fd_, VIDIOC_REQBUFS, &req) < 0 || req.count < 2) {
+    if (xioctl(VIDIOC_REQBUFS, &req) < 0 || req.count < 2) {
         int e = errno;
         release();
         return make_error("{}: VIDIOC_REQBUFS (mmap) failed: {}", device_, std::strerror(e));
@@ -108,26 +127,26 @@ Result<void> V4l2Source::start(const CaptureMode& mode) {
         b.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
         b.memory = V4L2_MEMORY_MMAP;
         b.index = i;
-        if (xioctl(fd_, VIDIOC_QUERYBUF, &b) < 0) {
+        if (xioctl(VIDIOC_QUERYBUF, &b) < 0) {
             int e = errno;
             release();
             return make_error("{}: VIDIOC_QUERYBUF failed: {}", device_, std::strerror(e));
         }
-        void* p = ::mmap(nullptr, b.length, PROT_READ | PROT_WRITE, MAP_SHARED, fd_, b.m.offset);
+        void* p = sys_.mmap(nullptr, b.length, PROT_READ | PROT_WRITE, MAP_SHARED, fd_, b.m.offset);
         if (p == MAP_FAILED) {
             int e = errno;
             release();
             return make_error("{}: mmap of buffer {} failed: {}", device_, i, std::strerror(e));
         }
         buffers_[i] = {p, b.length};
-        if (xioctl(fd_, VIDIOC_QBUF, &b) < 0) {
+        if (xioctl(VIDIOC_QBUF, &b) < 0) {
             int e = errno;
             release();
             return make_error("{}: VIDIOC_QBUF failed: {}", device_, std::strerror(e));
         }
     }
     v4l2_buf_type type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
-    if (xioctl(fd_, VIDIOC_STREAMON, &type) < 0) {
+    if (xioctl(VIDIOC_STREAMON, &type) < 0) {
         int e = errno;
         release();
         if (e == ENOSPC)
@@ -152,19 +171,19 @@ GrabResult V4l2Source::grab(std::chrono::milliseconds timeout) {
         b.memory = V4L2_MEMORY_MMAP;
         b.index = static_cast<uint32_t>(queued_out_);
         queued_out_ = -1;
-        if (xioctl(fd_, VIDIOC_QBUF, &b) < 0 && gone(errno)) {
+        if (xioctl(VIDIOC_QBUF, &b) < 0 && gone(errno)) {
             r.status = GrabStatus::kDisconnected;
             r.error = device_ + ": device gone";
             return r;
         }
     }
-    pollfd pfd{fd_, POLLIN, 0};
-    int pr = ::poll(&pfd, 1, static_cast<int>(timeout.count()));
+    short revents = 0;
+    int pr = sys_.poll(fd_, POLLIN, &revents, static_cast<int>(timeout.count()));
     if (pr == 0) {
         r.status = GrabStatus::kTimeout;
         return r;
     }
-    if (pr < 0 || (pfd.revents & (POLLERR | POLLHUP | POLLNVAL))) {
+    if (pr < 0 || (revents & (POLLERR | POLLHUP | POLLNVAL))) {
         // uvcvideo reports an unplugged camera as POLLERR and then ENODEV on DQBUF.
         r.status = GrabStatus::kDisconnected;
         r.error = device_ + ": poll error (camera unplugged?)";
@@ -173,7 +192,7 @@ GrabResult V4l2Source::grab(std::chrono::milliseconds timeout) {
     v4l2_buffer b{};
     b.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
     b.memory = V4L2_MEMORY_MMAP;
-    if (xioctl(fd_, VIDIOC_DQBUF, &b) < 0) {
+    if (xioctl(VIDIOC_DQBUF, &b) < 0) {
         int e = errno;
         if (e == EAGAIN) {
             r.status = GrabStatus::kTimeout;
@@ -204,16 +223,16 @@ GrabResult V4l2Source::grab(std::chrono::milliseconds timeout) {
 void V4l2Source::stop() {
     if (fd_ >= 0 && streaming_) {
         v4l2_buf_type type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
-        xioctl(fd_, VIDIOC_STREAMOFF, &type);
+        xioctl(VIDIOC_STREAMOFF, &type);
     }
     release();
 }
 
 void V4l2Source::release() {
     for (auto& b : buffers_)
-        if (b.start) ::munmap(b.start, b.length);
+        if (b.start) sys_.munmap(b.start, b.length);
     buffers_.clear();
-    if (fd_ >= 0) ::close(fd_);
+    if (fd_ >= 0) sys_.close(fd_);
     fd_ = -1;
     streaming_ = false;
     queued_out_ = -1;

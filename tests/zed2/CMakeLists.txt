@@ -20,7 +20,7 @@ elseif(HOLO_BUILD_TESTS)
                   "the USB discovery test is not built")
 endif()
 
-holo_add_gtest(zed2 SOURCES zed2_test.cpp DEPS holo::zed2 LABEL unit TIMEOUT 60)
+holo_add_gtest(zed2 SOURCES zed2_test.cpp v4l2_fake_test.cpp DEPS holo::zed2 LABEL unit TIMEOUT 60)
 
 # Accuracy on Middlebury "Aloe" from Debian's opencv-doc samples (installed by scripts/setup.sh);
 # skipped with a message when the package is absent.
