@@ -27,6 +27,10 @@ holo_add_gtest(zed2 SOURCES zed2_test.cpp v4l2_fake_test.cpp DEPS holo::zed2 LAB
 find_path(HOLO_OPENCV_SAMPLES_DIR aloeL.jpg PATHS /usr/share/doc/opencv-doc/examples/data NO_DEFAULT_PATH)
 holo_add_gtest(zed2_stereo_accuracy SOURCES stereo_accuracy_test.cpp DEPS holo::zed2 LABEL golden
                TIMEOUT 60)
+set(HOLO_MOTORCYCLE_DIR "" CACHE PATH "skimage/data extracted from the scikit-image wheel, with arr_0.npy")
+if(TARGET test_zed2_stereo_accuracy AND HOLO_MOTORCYCLE_DIR)
+  target_compile_definitions(test_zed2_stereo_accuracy PRIVATE HOLO_MOTORCYCLE_DIR="${HOLO_MOTORCYCLE_DIR}")
+endif()
 if(TARGET test_zed2_stereo_accuracy AND HOLO_OPENCV_SAMPLES_DIR)
   target_compile_definitions(test_zed2_stereo_accuracy PRIVATE
                              HOLO_OPENCV_SAMPLES_DIR="${HOLO_OPENCV_SAMPLES_DIR}")

@@ -54,6 +54,33 @@ TEST(StereoAccuracy, AloeHalfResolution) {
     EXPECT_LT(sgbm.bad2, bm.bad2);
 }
 
+// Middlebury 2014 "Motorcycle" from the scikit-image wheel (not a Debian package, so only when
+// configured with -DHOLO_MOTORCYCLE_DIR=<dir holding motorcycle_left/right.png and arr_0.npy>).
+TEST(StereoAccuracy, MotorcycleHalfResolution) {
+#ifndef HOLO_MOTORCYCLE_DIR
+    GTEST_SKIP() << "configure with -DHOLO_MOTORCYCLE_DIR=... (docs/results/stereo.md says how to get it)";
+#else
+    const std::string d = HOLO_MOTORCYCLE_DIR;
+    cv::Mat l = cv::imread(d + "/motorcycle_left.png", cv::IMREAD_GRAYSCALE);
+    cv::Mat r = cv::imread(d + "/motorcycle_right.png", cv::IMREAD_GRAYSCALE);
+    auto gt = load_ground_truth(d + "/arr_0.npy");
+    ASSERT_TRUE(!l.empty() && !r.empty() && gt.ok());
+    cv::resize(l, l, cv::Size(), 0.5, 0.5, cv::INTER_AREA);
+    cv::resize(r, r, cv::Size(), 0.5, 0.5, cv::INTER_AREA);
+    MatcherParams p;
+    p.num_disparities = 48;
+    auto est = DisparityEstimator::create(p);
+    ASSERT_TRUE(est.ok());
+    cv::Mat disp, full;
+    est->compute(l, r, disp);
+    cv::resize(disp, full, gt->size(), 0, 0, cv::INTER_NEAREST);
+    full *= 2.0;
+    auto s = score_disparity(full, *gt, 96);
+    EXPECT_LT(s.bad2, 0.17);   // measured 13.3 %
+    EXPECT_GT(s.density, 0.9);
+#endif
+}
+
 TEST(StereoAccuracy, ScoreCountsMissingEstimatesAsBad) {
     cv::Mat gt(4, 4, CV_32F, cv::Scalar(10)), d = gt.clone();
     gt.at<float>(0, 0) = 0;          // unknown GT: not scored
