@@ -240,7 +240,8 @@ TEST(LaunchRun, SeveralLaunchesAtOnce) {
         EXPECT_EQ(rc, 0) << out;
         std::tie(rc, out) = run_in(node + " --launch " + b + " list");
         ASSERT_GT(b_relay, 0);
-        EXPECT_NE(out.find(" " + std::to_string(b_relay) + " "), std::string::npos) << out;
+        const std::string pid_column = fmt::format(" {} ", b_relay);  // fmt: GCC 12 -Wrestrict false positive on " " + ...
+        EXPECT_NE(out.find(pid_column), std::string::npos) << out;
         EXPECT_EQ(test::shm_entries(a).size(), 6u);
         EXPECT_EQ(test::shm_entries(b).size(), 6u);
     }
