@@ -1,0 +1,159 @@
+// The real holo_camera_driver binary over real rings: the synthetic backend publishes the
+// background frame then the sequence, with the planes an in-process render gives; the bag backend
+// republishes recorded slots byte for byte; bad parameters end the process with kExitConfig.
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstring>
+#include <thread>
+
+#include "nodes/camera_driver/synthetic_backend.hpp"
+#include "shared/bag/bag.hpp"
+#include "shared/ring/ring.hpp"
+#include "shared/synth/rgbd_pack.hpp"
+
+namespace holo::camera_driver {
+namespace {
+
+using namespace std::chrono_literals;
+
+std::string bin(const std::string& exe) { return std::string(HOLO_BINARY_DIR) + "/bin/" + exe; }
+
+pid_t spawn(std::vector<std::string> args) {
+    pid_t pid = ::fork();
+    if (pid == 0) {
+        std::vector<char*> argv;
+        for (auto& a : args) argv.push_back(a.data());
+        argv.push_back(nullptr);
+        ::execv(argv[0], argv.data());
+        ::_exit(127);
+    }
+    return pid;
+}
+
+int wait_exit(pid_t pid, std::chrono::milliseconds timeout) {
+    auto deadline = std::chrono::steady_clock::now() + timeout;
+    int status = 0;
+    while (std::chrono::steady_clock::now() < deadline) {
+        if (::waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -2;
+        std::this_thread::sleep_for(5ms);
+    }
+    ::kill(pid, SIGKILL);
+    ::waitpid(pid, &status, 0);
+    return -1;
+}
+
+std::vector<std::vector<std::byte>> read_frames(ring::Reader& r, size_t n, std::chrono::seconds timeout) {
+    std::vector<std::vector<std::byte>> out;
+    auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (out.size() < n && std::chrono::steady_clock::now() < deadline) {
+        if (auto s = r.wait(50ms)) {
+            auto d = s->data();
+            out.emplace_back(d.begin(), d.end());
+        }
+    }
+    return out;
+}
+
+/// Unlinks the test's segment however the test ends.
+struct SegmentGuard {
+    std::string prefix, topic;
+    ~SegmentGuard() { (void)ring::remove_segment(prefix, topic); }
+};
+
+const std::string kExhibit = std::string(HOLO_SOURCE_DIR) + "/configs/exhibits/kitchen.yaml";
+
+TEST(CameraDriverNode, SyntheticPublishesBackgroundThenSequence) {
+    const std::string prefix = fmt::format("camdrv{}", ::getpid());
+    const size_t bytes = msgs::rgbd_frame_size(640, 360);
+    SegmentGuard guard{prefix, "cam2/rgbd"};
+    ASSERT_TRUE(ring::create_segment(prefix, {"cam2/rgbd", ring::type_id<msgs::RgbdFrame>(), bytes, 4}).ok());
+    auto reader = ring::Reader::open(prefix, "cam2/rgbd", ring::type_id<msgs::RgbdFrame>(), ring::Mode::kLockstep);
+    ASSERT_TRUE(reader.ok()) << reader.error().message;
+    pid_t pid = spawn({bin("holo_camera_driver"), "--name", "cam2", "--prefix", prefix, "--remap", "rgbd:=cam2/rgbd",
+                       "camera_index:=2", "rate_hz:=100", "synthetic.exhibit:=" + kExhibit, "synthetic.mode:=live",
+                       "synthetic.threads:=2", "synthetic.start_frame:=90", "synthetic.frames:=2",
+                       "synthetic.loop:=false"});
+    auto frames = read_frames(*reader, 3, 60s);
+    ::kill(pid, SIGTERM);
+    EXPECT_EQ(wait_exit(pid, 10s), 0);
+    ASSERT_EQ(frames.size(), 3u);
+
+    // The same frames rendered in this process: identical planes (rendering is deterministic).
+    SyntheticConfig c;
+    c.exhibit = kExhibit;
+    c.camera_index = 2;
+    c.mode = "live";
+    c.threads = 2;
+    c.start_frame = 90;
+    c.frames = 2;
+    c.loop = false;
+    SyntheticBackend local(c);
+    ASSERT_TRUE(local.open().ok());
+    std::vector<std::byte> slot(local.frame_bytes());
+    for (size_t i = 0; i < frames.size(); ++i) {
+        msgs::RgbdFrame f;
+        std::memcpy(&f, frames[i].data(), sizeof f);
+        EXPECT_EQ(f.header.seq, i);
+        EXPECT_STREQ(f.header.frame_id, "cam2");
+        EXPECT_EQ(f.camera_index, 2u);
+        EXPECT_EQ((f.flags & msgs::kFlagBackground) != 0, i == 0);
+        ASSERT_EQ(local.grab(slot, 1s).status, GrabStatus::kFrame);
+        cv::Mat ca, da, cb, db;
+        ASSERT_TRUE(synth::unpack_rgbd_frame(frames[i].data(), frames[i].size(), ca, da).ok());
+        ASSERT_TRUE(synth::unpack_rgbd_frame(slot.data(), slot.size(), cb, db).ok());
+        EXPECT_EQ(cv::norm(ca, cb, cv::NORM_INF), 0.0) << "frame " << i;
+        EXPECT_EQ(cv::norm(da, db, cv::NORM_INF), 0.0) << "frame " << i;
+    }
+}
+
+TEST(CameraDriverNode, BagBackendRepublishesRecordedSlots) {
+    const std::string prefix = fmt::format("camdrvb{}", ::getpid());
+    const std::string path = (std::filesystem::temp_directory_path() / fmt::format("camdrv_{}.mcap", ::getpid())).string();
+    const size_t bytes = msgs::rgbd_frame_size(16, 8);
+    std::vector<std::vector<std::byte>> recorded;
+    {
+        auto w = bag::BagWriter::create(path, {});
+        ASSERT_TRUE(w.ok());
+        auto t = (*w)->add_topic("cam0/rgbd", bag::slot_type_of<msgs::RgbdFrame>(), bytes);
+        ASSERT_TRUE(t.ok());
+        msgs::CameraInfo info = scene::make_camera_info("cam0", 16, 8, 90, 60, glm::mat4(1.0f), 0.2f, 20.0f);
+        for (int i = 0; i < 5; ++i) {
+            std::vector<std::byte> s(bytes);
+            cv::Mat rgb(8, 16, CV_8UC3, cv::Scalar(10 * i, 0, 255 - i)), depth(8, 16, CV_32FC1, cv::Scalar(0.5 + i));
+            s.resize(synth::pack_rgbd_frame(s, info, rgb, depth, 100 + i, 7000 + i, 0, 0));
+            recorded.push_back(s);
+            ASSERT_TRUE((*w)->write_slot(*t, 10'000'000ull * (i + 1),
+                                         {reinterpret_cast<const uint8_t*>(s.data()), s.size()}).ok());
+        }
+        ASSERT_TRUE((*w)->close().ok());
+    }
+    SegmentGuard guard{prefix, "cam0/rgbd"};
+    ASSERT_TRUE(ring::create_segment(prefix, {"cam0/rgbd", ring::type_id<msgs::RgbdFrame>(), bytes, 4}).ok());
+    auto reader = ring::Reader::open(prefix, "cam0/rgbd", ring::type_id<msgs::RgbdFrame>(), ring::Mode::kLockstep);
+    ASSERT_TRUE(reader.ok());
+    pid_t pid = spawn({bin("holo_camera_driver"), "--name", "cam0", "--prefix", prefix, "--remap", "rgbd:=cam0/rgbd",
+                       "backend:=bag", "bag.path:=" + path, "bag.loop:=false"});
+    auto frames = read_frames(*reader, 5, 30s);
+    ::kill(pid, SIGTERM);
+    EXPECT_EQ(wait_exit(pid, 10s), 0);
+    EXPECT_EQ(frames, recorded);
+    std::filesystem::remove(path);
+}
+
+TEST(CameraDriverNode, BadBackendIsAConfigError) {
+    pid_t pid = spawn({bin("holo_camera_driver"), "--name", "camx", "--prefix", fmt::format("camdrvx{}", ::getpid()),
+                       "backend:=webcam"});
+    EXPECT_EQ(wait_exit(pid, 10s), 78);  // kExitConfig: the launcher does not respawn it
+    pid = spawn({bin("holo_camera_driver"), "--name", "camx", "--prefix", fmt::format("camdrvx{}", ::getpid()),
+                 "synthetic.exhibit:=x.yaml", "synthetic.moed:=live"});
+    EXPECT_EQ(wait_exit(pid, 10s), 78) << "a misspelt key is an error";
+}
+
+}  // namespace
+}  // namespace holo::camera_driver
