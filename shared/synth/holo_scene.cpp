@@ -3,7 +3,7 @@
 //
 //   holo scene render EXHIBIT --frames N -o DIR|FILE.mcap [--start K] [--ideal] [--threads T]
 //   holo scene gt EXHIBIT --frame K --spp S -o DIR [--bounces B] [--seed X] [--size W]
-//                 [--views 0,1,2,3] [--threads T] [--no-cache]
+//                 [--views 0,1,2,3] [--threads T] [--no-cache] [--progressive]
 //   holo scene panorama EXHIBIT -o theta.exr [--width W] [--height H] [--ss N]
 //   holo scene docs EXHIBIT... -o DIR [--spp S] [--frame K]
 //   holo scene check EXHIBIT...        (load and validate only)
@@ -45,7 +45,7 @@ struct Args {
     int get_int(const std::string& k, int def) const { return has(k) ? std::atoi(get(k).c_str()) : def; }
 };
 
-const std::vector<std::string> kFlags = {"--ideal", "--no-cache", "--no-ros-mirror"};
+const std::vector<std::string> kFlags = {"--ideal", "--no-cache", "--no-ros-mirror", "--progressive"};
 
 Args parse_args(int argc, char** argv, int first) {
     Args a;
@@ -70,7 +70,7 @@ int usage() {
                  "  holo scene render EXHIBIT --frames N -o DIR|FILE.mcap [--start K] [--ideal] [--threads T]\n"
                  "                    [--no-ros-mirror]\n"
                  "  holo scene gt EXHIBIT --frame K --spp S -o DIR [--bounces B] [--seed X] [--size W]\n"
-                 "                [--views 0,1,2,3] [--threads T] [--no-cache]\n"
+                 "                [--views 0,1,2,3] [--threads T] [--no-cache] [--progressive]\n"
                  "  holo scene panorama EXHIBIT -o theta.exr [--width W] [--height H] [--ss N]\n"
                  "  holo scene docs EXHIBIT... -o DIR [--spp S] [--frame K] [--threads T]\n"
                  "  holo scene check EXHIBIT...\n");
@@ -207,6 +207,7 @@ fs::path cache_root() {
 
 struct GtParams {
     int frame = 0, spp = 256, bounces = 5, size = 0, threads = 0;
+    bool progressive = false;  ///< write <out>/view<k>_partial.exr after every pass
     uint64_t seed = 1;
     std::vector<int> views{0, 1, 2, 3};
 };
@@ -250,7 +251,14 @@ Result<void> render_gt(const scene::Exhibit& ex_in, const GtParams& p, const fs:
         msgs::CameraInfo view = ex.view_info(k);
         std::string l1 = fmt::format("view{} gt    ", k), l2 = fmt::format("view{} static", k);
         opt.label = l1.c_str();
-        pathtracer::ViewImage a = pathtracer::render_view(**full, view, opt);
+        pathtracer::PassCallback partial;
+        if (p.progressive) {
+            fs::create_directories(dir, ec);
+            partial = [&](const pathtracer::ViewImage& img, int) {
+                (void)synth::write_exr(dir / fmt::format("view{}_partial.exr", k), img.radiance);
+            };
+        }
+        pathtracer::ViewImage a = pathtracer::render_view(**full, view, opt, partial);
         opt.label = l2.c_str();
         pathtracer::ViewImage b = pathtracer::render_view(**still, view, opt);
         cv::Mat region = pathtracer::foreground_region(a, b, 0.2f);
@@ -285,6 +293,7 @@ GtParams gt_params(const Args& a) {
     p.seed = static_cast<uint64_t>(a.get_int("--seed", 1));
     p.size = a.get_int("--size", 0);
     p.threads = a.get_int("--threads", 0);
+    p.progressive = a.has("--progressive");
     if (a.has("--views")) {
         p.views.clear();
         std::string s = a.get("--views");
