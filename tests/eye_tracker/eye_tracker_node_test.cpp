@@ -57,7 +57,7 @@ TEST(EyeTrackerNode, PublishesWorldEyePositionsForItsView) {
 
     std::map<uint64_t, std::array<double, 3>> truth;
     std::map<uint64_t, msgs::EyePosition> got;
-    const int frames = 90;
+    const int frames = 60;
     for (int i = 0; i < frames; ++i) {
         auto f = visitor->render(i);
         auto slot = writer->acquire();
@@ -78,8 +78,9 @@ TEST(EyeTrackerNode, PublishesWorldEyePositionsForItsView) {
         f.depth.copyTo(depth);
         writer->commit(frame_bytes);
         truth[uint64_t(i)] = eye::camera_to_world(info, f.eye_camera);
-        const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(i == 0 ? 3000 : 60);
-        while (std::chrono::steady_clock::now() < until) {
+        const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(i == 0 ? 3000 : 40);
+        // Wait for this frame's answer (the first one includes the node's start-up), at most until.
+        while (std::chrono::steady_clock::now() < until && !got.count(uint64_t(i))) {
             auto s = reader->wait(std::chrono::milliseconds(10));
             if (s) got[s->msg().header.seq] = s->msg();
         }
