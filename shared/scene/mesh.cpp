@@ -122,8 +122,9 @@ Mesh make_revolution(std::span<const glm::vec2> profile, int segments) {
     auto idx = [&](int i, int j) { return static_cast<uint32_t>(i * (segments + 1) + j); };
     for (int i = 0; i < n - 1; ++i) {
         for (int j = 0; j < segments; ++j) {
-            m.triangles.push_back({idx(i, j), idx(i, j + 1), idx(i + 1, j + 1)});
-            m.triangles.push_back({idx(i, j), idx(i + 1, j + 1), idx(i + 1, j)});
+            // A ring of radius 0 (a closed end) collapses one of the two triangles: leave it out.
+            if (profile[i].x > 0.0f) m.triangles.push_back({idx(i, j), idx(i, j + 1), idx(i + 1, j + 1)});
+            if (profile[i + 1].x > 0.0f) m.triangles.push_back({idx(i, j), idx(i + 1, j + 1), idx(i + 1, j)});
         }
     }
     return m;

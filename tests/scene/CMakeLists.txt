@@ -1,4 +1,4 @@
-holo_add_gtest(scene_loader SOURCES loader_test.cpp DEPS holo::scene LABEL unit TIMEOUT 60)
+holo_add_gtest(scene_loader SOURCES loader_test.cpp mesh_test.cpp DEPS holo::scene LABEL unit TIMEOUT 60)
 holo_add_gtest(scene_ggx SOURCES ggx_test.cpp DEPS holo::material GTest::gtest LABEL unit TIMEOUT 60)
 if(TARGET holo_synth)
   holo_add_gtest(scene_render SOURCES render_test.cpp DEPS holo::synth LABEL unit TIMEOUT 60)
