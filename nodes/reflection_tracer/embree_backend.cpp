@@ -3,7 +3,8 @@
 #include <embree3/rtcore.h>
 
 #include <cfloat>
-#include <mutex>
+#include <algorithm>
+#include <string>
 
 #include "nodes/reflection_tracer/parallel.hpp"
 #include "shared/core/check.hpp"
@@ -11,16 +12,23 @@
 namespace holo::rt {
 
 namespace {
+int g_threads = 2;
 // One device per process: Embree's device owns its thread pool.
 RTCDevice shared_device() {
     static RTCDevice dev = [] {
-        RTCDevice d = rtcNewDevice("threads=2");
+        std::string cfg = "threads=" + std::to_string(g_threads);
+        RTCDevice d = rtcNewDevice(cfg.c_str());
         HOLO_CHECK(d != nullptr, "rtcNewDevice failed: error %d", int(rtcGetDeviceError(nullptr)));
         return d;
     }();
     return dev;
 }
 
+}  // namespace
+
+void set_embree_threads(int threads) { g_threads = std::max(threads, 1); }
+
+namespace {
 RTCRayHit make_ray(const glm::vec3& o, const glm::vec3& d, float t_min, float t_max) {
     RTCRayHit rh{};
     rh.ray.org_x = o.x; rh.ray.org_y = o.y; rh.ray.org_z = o.z;

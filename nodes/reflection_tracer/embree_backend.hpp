@@ -11,7 +11,9 @@
 
 namespace holo::rt {
 
-class EmbreeDevice;
+/// Threads of the process's one Embree device; effective only before the first BVH is built
+/// (the benchmark compares 1 and 2).
+void set_embree_threads(int threads);
 
 /// The virtual object's BVH. Thread-safety: hit_points may run while no rebuild is in progress.
 class MeshBvh {

@@ -53,6 +53,16 @@ void PointGrid::build(std::span<const Disc> points, float target_per_cell, float
     }
     for (size_t c = 0; c < cells; ++c) start_[c + 1] += start_[c];
     refs_.resize(start_[cells]);
+    mdims_ = (dims_ + kMacro - 1) / kMacro;
+    macro_.assign(size_t(mdims_.x) * size_t(mdims_.y) * size_t(mdims_.z), 0);
+    for (int z = 0; z < dims_.z; ++z)
+        for (int y = 0; y < dims_.y; ++y)
+            for (int x = 0; x < dims_.x; ++x) {
+                size_t c = cell_index(x, y, z);
+                if (start_[c + 1] > start_[c])
+                    macro_[(size_t(z / kMacro) * size_t(mdims_.y) + size_t(y / kMacro)) * size_t(mdims_.x) +
+                           size_t(x / kMacro)] = 1;
+            }
     std::vector<uint32_t> fill(start_.begin(), start_.end() - 1);
     for (uint32_t i = 0; i < points_.size(); ++i) {
         range(points_[i], a, b);
@@ -77,6 +87,45 @@ bool PointGrid::ray_hits_bounds(const glm::vec3& o, const glm::vec3& d, float t_
     return clip(o, inv, t_min, t_max);
 }
 
+namespace {
+
+// Amanatides-Woo over cells of size `cell` whose index range is [lo_idx, hi_idx] (inclusive),
+// from parameter t0 to t1. visit(cell, t_exit) returns true to stop.
+template <typename Visit>
+void dda(const glm::vec3& o, const glm::vec3& d, const glm::vec3& inv, const glm::vec3& origin, float cell,
+         glm::ivec3 lo_idx, glm::ivec3 hi_idx, float t0, float t1, Visit&& visit) {
+    glm::vec3 p = (o + d * t0 - origin) / cell;
+    glm::ivec3 c = glm::clamp(glm::ivec3(glm::floor(p)), lo_idx, hi_idx);
+    glm::ivec3 step;
+    glm::vec3 t_next, t_delta;
+    for (int a = 0; a < 3; ++a) {
+        if (d[a] > 0.0f) {
+            step[a] = 1;
+            t_next[a] = ((float(c[a]) + 1.0f) * cell + origin[a] - o[a]) * inv[a];
+            t_delta[a] = cell * inv[a];
+        } else if (d[a] < 0.0f) {
+            step[a] = -1;
+            t_next[a] = (float(c[a]) * cell + origin[a] - o[a]) * inv[a];
+            t_delta[a] = -cell * inv[a];
+        } else {
+            step[a] = 0;
+            t_next[a] = 1e30f;
+            t_delta[a] = 1e30f;
+        }
+    }
+    for (;;) {
+        float t_exit = std::min({t_next.x, t_next.y, t_next.z});
+        if (visit(c, std::min(t_exit, t1))) return;
+        if (t_exit >= t1) return;
+        int a = (t_next.x <= t_next.y && t_next.x <= t_next.z) ? 0 : (t_next.y <= t_next.z ? 1 : 2);
+        c[a] += step[a];
+        if (c[a] < lo_idx[a] || c[a] > hi_idx[a]) return;
+        t_next[a] += t_delta[a];
+    }
+}
+
+}  // namespace
+
 GridHit PointGrid::intersect(const glm::vec3& o, const glm::vec3& d, float t_min,
                              float t_max) const {
     GridHit best;
@@ -84,47 +133,34 @@ GridHit PointGrid::intersect(const glm::vec3& o, const glm::vec3& d, float t_min
     const glm::vec3 inv = 1.0f / d;
     float t0 = t_min, t1 = t_max;
     if (!clip(o, inv, t0, t1)) return best;
-    glm::vec3 p = (o + d * t0 - lo_) / cell_;
-    glm::ivec3 c = glm::clamp(glm::ivec3(glm::floor(p)), glm::ivec3(0), dims_ - 1);
-    glm::ivec3 step;
-    glm::vec3 t_next, t_delta;
-    for (int a = 0; a < 3; ++a) {
-        if (d[a] > 0.0f) {
-            step[a] = 1;
-            t_next[a] = ((float(c[a]) + 1.0f) * cell_ + lo_[a] - o[a]) * inv[a];
-            t_delta[a] = cell_ * inv[a];
-        } else if (d[a] < 0.0f) {
-            step[a] = -1;
-            t_next[a] = (float(c[a]) * cell_ + lo_[a] - o[a]) * inv[a];
-            t_delta[a] = -cell_ * inv[a];
-        } else {
-            step[a] = 0;
-            t_next[a] = 1e30f;
-            t_delta[a] = 1e30f;
-        }
-    }
     float best_t = t_max;
-    for (;;) {
-        size_t ci = (size_t(c.z) * size_t(dims_.y) + size_t(c.y)) * size_t(dims_.x) + size_t(c.x);
-        for (uint32_t r = start_[ci]; r < start_[ci + 1]; ++r) {
-            uint32_t i = refs_[r];
-            float t;
-            if (hit_disc(points_[i], o, d, t) && t > t_min && t < best_t) {
-                best_t = t;
-                best.index = i;
-                best.t = t;
+    const float macro_size = cell_ * float(kMacro);
+    float t_macro_in = t0;
+    dda(o, d, inv, lo_, macro_size, glm::ivec3(0), mdims_ - 1, t0, t1, [&](glm::ivec3 m, float t_macro_out) {
+        float t_in = t_macro_in;
+        t_macro_in = t_macro_out;
+        if (!macro_[(size_t(m.z) * size_t(mdims_.y) + size_t(m.y)) * size_t(mdims_.x) + size_t(m.x)]) return false;
+        glm::ivec3 a = m * kMacro, b = glm::min(a + kMacro - 1, dims_ - 1);
+        bool done = false;
+        dda(o, d, inv, lo_, cell_, a, b, t_in, t_macro_out, [&](glm::ivec3 c, float t_exit) {
+            size_t ci = (size_t(c.z) * size_t(dims_.y) + size_t(c.y)) * size_t(dims_.x) + size_t(c.x);
+            for (uint32_t r = start_[ci]; r < start_[ci + 1]; ++r) {
+                uint32_t i = refs_[r];
+                float t;
+                if (hit_disc(points_[i], o, d, t) && t > t_min && t < best_t) {
+                    best_t = t;
+                    best.index = i;
+                    best.t = t;
+                }
             }
-        }
-        float t_exit = std::min({t_next.x, t_next.y, t_next.z});
-        // A disc is filed in every voxel it touches, so a hit nearer than this voxel's exit
-        // cannot be beaten by anything further along.
-        if (best && best_t <= t_exit) return best;
-        if (t_exit > t1) return best;
-        int a = (t_next.x <= t_next.y && t_next.x <= t_next.z) ? 0 : (t_next.y <= t_next.z ? 1 : 2);
-        c[a] += step[a];
-        if (c[a] < 0 || c[a] >= dims_[a]) return best;
-        t_next[a] += t_delta[a];
-    }
+            // A disc is filed in every voxel it touches, so a hit nearer than this voxel's exit
+            // cannot be beaten by anything further along.
+            done = best && best_t <= t_exit;
+            return done;
+        });
+        return done;
+    });
+    return best;
 }
 
 }  // namespace holo::rt

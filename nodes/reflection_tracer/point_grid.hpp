@@ -4,7 +4,9 @@
 // own radius (the pixel footprint it came from); it is filed in every voxel its bounding box
 // touches, so a walk that visits voxels in ray order can stop at the first voxel that holds a hit
 // inside itself. Building is two counting passes, O(points), which is why it is rebuilt every
-// frame instead of a BVH (docs/perf/reflection.md has the measurement).
+// frame instead of a BVH (docs/perf/reflection.md has the measurement). The walk is two-level: a
+// DDA over macro cells skips empty space, a DDA over the fine cells of each occupied one finds the
+// discs.
 
 #include <cstdint>
 #include <span>
@@ -28,7 +30,7 @@ struct GridHit {
 class PointGrid {
 public:
     /// target_per_cell sets the voxel size from the bounds' volume; cell_size_m > 0 overrides it.
-    void build(std::span<const Disc> points, float target_per_cell = 2.0f, float cell_size_m = 0.0f);
+    void build(std::span<const Disc> points, float target_per_cell = 8.0f, float cell_size_m = 0.0f);
 
     /// First disc along o + t d (d unit) with t in (t_min, t_max).
     GridHit intersect(const glm::vec3& o, const glm::vec3& d, float t_min, float t_max) const;
@@ -52,6 +54,11 @@ private:
     glm::ivec3 dims_{0};
     std::vector<uint32_t> start_;  ///< per cell, prefix sum into refs_ (size cells + 1)
     std::vector<uint32_t> refs_;
+    // Empty-space skipping: macro cells of kMacro^3 cells, each flagged when any cell in it holds
+    // a disc. Most of the room around the pyramid is empty, and most reflected rays cross it.
+    static constexpr int kMacro = 4;
+    glm::ivec3 mdims_{0};
+    std::vector<uint8_t> macro_;
 };
 
 /// Ray versus ray-facing disc: t of the closest approach, if within the radius.

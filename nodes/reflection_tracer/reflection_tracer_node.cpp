@@ -195,6 +195,7 @@ void ReflectionTracerNode::render() {
             if (!hits_dirty_[size_t(k)]) continue;
             bvh_.hit_points(views_[size_t(k)], hits_[size_t(k)], cfg_.trace.threads);
             hits_dirty_[size_t(k)] = false;
+            static_dirty_[size_t(k)] = true;
         }
     }
     rt::TraceOptions opt = cfg_.trace;
@@ -207,8 +208,14 @@ void ReflectionTracerNode::render() {
                 for (int k = 0; k < 4; ++k) rt::trace_foreground(hits_[size_t(k)], sc, fg_now_, opt, buffers_[size_t(k)]);
             }
             {
+                // psi_s depends on psi_r only (the background is static), so it is recomputed
+                // with psi_r, i.e. when an eye moves.
                 auto t = ctx_.step("static_ibl");  // step 4
-                for (int k = 0; k < 4; ++k) rt::shade_static(hits_[size_t(k)], sc, opt, buffers_[size_t(k)]);
+                for (int k = 0; k < 4; ++k) {
+                    if (!static_dirty_[size_t(k)]) continue;
+                    rt::shade_static(hits_[size_t(k)], sc, opt, buffers_[size_t(k)]);
+                    static_dirty_[size_t(k)] = false;
+                }
             }
             auto t = ctx_.step("composite");  // step 5
             for (int k = 0; k < 4; ++k) rt::composite_view(hits_[size_t(k)], sc, opt, buffers_[size_t(k)]);

@@ -27,7 +27,7 @@ public:
         rt::SetupOptions setup;
         rt::TraceOptions trace;
         int levels = 6;                  ///< layers of rho_gamma / rho_g (the merger's `levels`)
-        float grid_points_per_cell = 2.0f;
+        float grid_points_per_cell = 8.0f;  ///< docs/perf/reflection.md: fastest walk measured
         bool eye_tracking = false;       ///< read eye0..eye3 and move the views
         float eye_epsilon_m = 0.002f;    ///< eye motion below this keeps psi_r
         static Result<Config> parse(Params& p);
@@ -68,6 +68,7 @@ private:
     std::array<rt::ViewCamera, 4> views_;
     std::array<rt::HitBuffer, 4> hits_;
     std::array<bool, 4> hits_dirty_{true, true, true, true};
+    std::array<bool, 4> static_dirty_{true, true, true, true};
     std::array<rt::ViewBuffers, 4> buffers_;
     std::array<std::deque<Pyramid>, 4> pyramids_;
     rt::Foreground fg_now_;

@@ -1,0 +1,176 @@
+// bench_reflection: the measurements behind docs/perf/reflection.md.
+//   1. Acceleration structure for the per-frame foreground cloud: the voxel grid (build + walk)
+//      against Embree 3 disc-point BVHs (low / medium quality build), 77k and 200k discs.
+//   2. Incoherent reflection rays per second and thread against each structure.
+//   3. One frame of four views (exhibit views, size from argv) per step, ours against ibl, with a
+//      memcpy of the four HDR views as the same-run baseline.
+// Usage: bench_reflection [EXHIBIT] [VIEW_SIZE] [EMBREE_THREADS]
+
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "nodes/reflection_tracer/embree_backend.hpp"
+#include "nodes/reflection_tracer/scene_setup.hpp"
+#include "nodes/reflection_tracer/tracer.hpp"
+
+using namespace holo::rt;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double ms(Clock::time_point a) { return std::chrono::duration<double, std::milli>(Clock::now() - a).count(); }
+
+// Standing "visitors": discs on vertical cylinders 1.0-1.6 m from the axis, the way four cameras
+// on the base see people around the pyramid. spacing_m sets the count.
+std::vector<Disc> visitors(float spacing_m, std::vector<PointSource>& src) {
+    std::vector<Disc> d;
+    src.clear();
+    const float cx[4] = {1.2f, 0.0f, -1.5f, 0.0f}, cy[4] = {0.0f, 1.0f, 0.0f, -1.3f};
+    for (int k = 0; k < 4; ++k)
+        for (float z = -0.9f; z < 0.8f; z += spacing_m)
+            for (float a = 0; a < 6.2831f; a += spacing_m / 0.2f) {
+                d.push_back({{cx[k] + 0.2f * std::cos(a), cy[k] + 0.2f * std::sin(a), z}, 0.75f * spacing_m});
+                src.push_back({uint8_t(k), glm::vec3(0.5f)});
+            }
+    return d;
+}
+
+template <typename F>
+double best_of(int n, F&& f) {
+    double best = 1e30;
+    for (int i = 0; i < n; ++i) {
+        auto t = Clock::now();
+        f();
+        best = std::min(best, ms(t));
+    }
+    return best;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    std::string exhibit = argc > 1 ? argv[1] : std::string(HOLO_SOURCE_DIR) + "/configs/exhibits/living_room.yaml";
+    int view_size = argc > 2 ? std::atoi(argv[2]) : 512;
+    int embree_threads = argc > 3 ? std::atoi(argv[3]) : 1;
+    set_embree_threads(embree_threads);
+    std::printf("bench_reflection: exhibit %s, views %dx%d, Embree device threads %d\n\n", exhibit.c_str(),
+                view_size, view_size, embree_threads);
+
+    // 1 + 2: structures and rays.
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+    std::vector<glm::vec3> orig, dir;
+    for (int i = 0; i < 400000; ++i) {
+        glm::vec3 n = glm::normalize(glm::vec3(u(rng), u(rng), u(rng)));
+        glm::vec3 d = glm::normalize(glm::vec3(u(rng), u(rng), 0.6f * u(rng)));
+        if (glm::dot(d, n) < 0) d = -d;
+        orig.push_back(glm::vec3(0, 0, 0.125f) + 0.08f * n);
+        dir.push_back(d);
+    }
+    std::printf("%-34s %9s %10s %12s %8s\n", "structure", "points", "build ms", "Mrays/s/thr", "hit %");
+    for (float spacing : {0.0105f, 0.0066f}) {
+        std::vector<PointSource> src;
+        std::vector<Disc> discs = visitors(spacing, src);
+        auto t = Clock::now();
+        for (float per_cell : {2.0f, 8.0f, 32.0f}) {
+            PointGrid grid;
+            double gb = best_of(5, [&] { grid.build(discs, per_cell); });
+            size_t hits = 0;
+            t = Clock::now();
+            for (size_t i = 0; i < orig.size(); ++i) hits += grid.intersect(orig[i], dir[i], 1e-4f, 1e4f) ? 1 : 0;
+            double gr = ms(t);
+            std::string name = "voxel grid (" + std::to_string(int(per_cell)) + " pts/cell) + walk";
+            std::printf("%-34s %9zu %10.2f %12.2f %8.1f   %dx%dx%d cells\n", name.c_str(), discs.size(), gb,
+                        orig.size() / gr * 1e-3, 100.0 * hits / orig.size(), grid.dims().x, grid.dims().y,
+                        grid.dims().z);
+        }
+        for (BuildQuality q : {BuildQuality::kLow, BuildQuality::kMedium}) {
+            DiscBvh bvh;
+            double bb = best_of(3, [&] { bvh.build(discs, q); });
+            size_t eh = 0;
+            t = Clock::now();
+            for (size_t i = 0; i < orig.size(); ++i) eh += bvh.intersect(orig[i], dir[i], 1e-4f, 1e4f) ? 1 : 0;
+            double er = ms(t);
+            std::printf("%-34s %9zu %10.2f %12.2f %8.1f\n",
+                        q == BuildQuality::kLow ? "embree disc BVH, low quality" : "embree disc BVH, medium quality",
+                        discs.size(), bb, orig.size() / er * 1e-3, 100.0 * eh / orig.size());
+        }
+    }
+
+    // 3: a frame of four views per step.
+    SetupOptions so;
+    so.exhibit = exhibit;
+    so.view_size = view_size;
+    auto setup = load_setup(so);
+    if (!setup) {
+        std::fprintf(stderr, "%s\n", setup.error().message.c_str());
+        return 1;
+    }
+    MeshBvh mesh;
+    mesh.build(setup->mesh);
+    std::array<HitBuffer, 4> hits;
+    std::array<ViewBuffers, 4> buf;
+    double t_hits = best_of(1, [&] { for (int k = 0; k < 4; ++k) mesh.hit_points(setup->views[k], hits[k], 2); });
+
+    Foreground fg;
+    fg.discs = visitors(0.0105f, fg.sources);
+    // Four 640x360 source cameras with a foreground block, for the pyramids and the lookups.
+    std::vector<Image3> colors(4, Image3(640, 360, glm::vec3(0.3f, 0.2f, 0.1f)));
+    std::vector<ImageF> masks(4, ImageF(640, 360, 0.0f));
+    for (int c = 0; c < 4; ++c)
+        for (int y = 40; y < 330; ++y)
+            for (int x = 200; x < 440; ++x) masks[size_t(c)].at(x, y) = 1.0f;
+    for (int c = 0; c < 4; ++c) {
+        FgCamera& cam = fg.cameras[size_t(c)];
+        cam.present = true;
+        cam.fx = cam.fy = 224.0f;
+        cam.cx = 320.0f;
+        cam.cy = 180.0f;
+        cam.width = 640;
+        cam.height = 360;
+        float a = c * 1.5707963f;
+        glm::vec3 f(std::cos(a), std::sin(a), 0.0f), r = glm::cross(f, glm::vec3(0, 0, 1)), dn = glm::cross(f, r);
+        glm::mat4 wfc(glm::vec4(r, 0), glm::vec4(dn, 0), glm::vec4(f, 0), glm::vec4(0.31f * f, 1));
+        cam.camera_from_world = glm::inverse(wfc);
+    }
+    TraceOptions opt;
+    opt.threads = 2;
+    opt.object_centre = setup->object_centre;
+    const StaticScene& sc = setup->scene;
+    const int reps = 5;
+    double t_pyr = best_of(reps, [&] {
+        for (int c = 0; c < 4; ++c) build_foreground_pyramid(colors[size_t(c)], masks[size_t(c)], 6, fg.cameras[size_t(c)].pyramid);
+    });
+    double t_grid = best_of(reps, [&] { fg.grid.build(fg.discs); });
+    double t_trace = best_of(reps, [&] { for (int k = 0; k < 4; ++k) trace_foreground(hits[k], sc, fg, opt, buf[k]); });
+    double t_static = best_of(reps, [&] { for (int k = 0; k < 4; ++k) shade_static(hits[k], sc, opt, buf[k]); });
+    double t_comp = best_of(reps, [&] { for (int k = 0; k < 4; ++k) composite_view(hits[k], sc, opt, buf[k]); });
+    BaselineCache cache;
+    double t_env = best_of(reps, [&] { build_dynamic_environment(sc, fg, opt, cache); });
+    double t_ibl = best_of(reps, [&] { for (int k = 0; k < 4; ++k) shade_ibl(hits[k], sc, cache, opt, buf[k]); });
+    std::vector<glm::vec3> dst(size_t(view_size) * view_size * 4);
+    double t_copy = best_of(reps, [&] {
+        for (int k = 0; k < 4; ++k)
+            std::memcpy(&dst[size_t(k) * view_size * view_size], buf[k].psi_f.px.data(), buf[k].psi_f.px.size() * 12);
+    });
+    size_t covered = 0;
+    for (auto& h : hits) for (uint8_t v : h.valid) covered += v;
+    std::printf("\nfour %dx%d views, %zu covered pixels, %zu foreground discs, 2 threads (best of %d)\n", view_size,
+                view_size, covered, fg.discs.size(), reps);
+    std::printf("  psi_r hit points (only when an eye moves)  %8.2f ms\n", t_hits);
+    std::printf("  ours  step 3a pyramids rho_gamma + rho_g   %8.2f ms  (4 cameras 640x360, 6 layers)\n", t_pyr);
+    std::printf("  ours  step 3b voxel grid build             %8.2f ms\n", t_grid);
+    std::printf("  ours  step 3c foreground trace             %8.2f ms\n", t_trace);
+    std::printf("  ours  step 4  static IBL (rho_theta)       %8.2f ms  (with psi_r: when an eye moves)\n", t_static);
+    std::printf("  ours  step 5  composite + split-sum        %8.2f ms\n", t_comp);
+    std::printf("  ours  total per frame, eyes still          %8.2f ms\n", t_pyr + t_grid + t_trace + t_comp);
+    std::printf("  ibl   env map at object centre + prefilter %8.2f ms\n", t_env);
+    std::printf("  ibl   lookups for all reflections          %8.2f ms\n", t_ibl);
+    std::printf("  ibl   total                                %8.2f ms\n", t_env + t_ibl);
+    std::printf("  baseline: memcpy of the four HDR views     %8.2f ms\n", t_copy);
+    return 0;
+}
