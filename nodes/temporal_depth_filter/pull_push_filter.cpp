@@ -234,9 +234,9 @@ void PullPushFilter::build_layer1(const cv::Mat& color, const cv::Mat& depth, co
                 if (d > 0.0f) {
                     const float p = std::min(pdf_depth_.cdf(std::fabs(d - d_pre)), params_.max_precursor_weight);
                     od[u] = (1.0f - p) * d + p * d_pre;
-                } else {
-                    // A missing depth is treated as an infinitely large |d|: P_|d| = 1 and the
-                    // corrected depth is the precursor's (R4).
+                } else if (params_.hole_from_precursor) {
+                    // A missing depth treated as an infinitely large |d|: P_|d| = 1 and the
+                    // corrected depth is the precursor's (R4, optional).
                     od[u] = d_pre;
                 }
             }

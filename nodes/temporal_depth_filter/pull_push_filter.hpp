@@ -54,6 +54,7 @@ struct PullPushParams {
     float max_depth_m = 20.0f;            ///< farther depth is invalid
     float confidence_tolerance = 0.02f;   ///< pairs within this of the block's minimum confidence are averaged (R6)
     bool recursive = true;                ///< d_pre comes from the filtered frame i-1, not the raw one (R2)
+    bool hole_from_precursor = false;     ///< a hole takes d_pre (|d| = inf) instead of waiting for the push (R4)
     float max_precursor_weight = 1.0f;    ///< cap on P_|d| in line 17 (1 = the paper; < 1 lets depth motion through, R8)
     PushMode push_mode = PushMode::kBlend;
 };

@@ -40,6 +40,7 @@ Result<TemporalDepthFilterNode::Config> TemporalDepthFilterNode::Config::parse(P
     pp.depth_diff_max_m = p.get("depth_diff_max_m", pp.depth_diff_max_m, Range<float>{0.001f, 20.0f});
     pp.confidence_tolerance = p.get("confidence_tolerance", pp.confidence_tolerance, Range<float>{0.0f, 1.0f});
     pp.recursive = p.get("recursive", pp.recursive);
+    pp.hole_from_precursor = p.get("hole_from_precursor", pp.hole_from_precursor);
     pp.max_precursor_weight = p.get("max_precursor_weight", pp.max_precursor_weight, Range<float>{0.0f, 1.0f});
     const std::string push = p.get_choice("push_mode", "blend", {"fill", "blend"});
     pp.push_mode = push == "blend" ? tdf::PushMode::kBlend : tdf::PushMode::kFill;

@@ -48,10 +48,14 @@ struct Scores {
     double sq_err = 0;
     uint64_t scored = 0, within1 = 0, within2 = 0, within5 = 0;
     uint64_t filled = 0, truth = 0;
+    double sq_measured = 0, sq_holes = 0;  // split by whether the raw depth was valid there
+    uint64_t n_measured = 0, n_holes = 0;
     double mse() const { return pairs ? mse_sum / pairs : 0.0; }
     double rmse() const { return scored ? std::sqrt(sq_err / double(scored)) : 0.0; }
     double share(uint64_t n) const { return scored ? double(n) / double(scored) : 0.0; }
     double fill() const { return truth ? double(filled) / double(truth) : 0.0; }
+    double rmse_measured() const { return n_measured ? std::sqrt(sq_measured / double(n_measured)) : 0.0; }
+    double rmse_holes() const { return n_holes ? std::sqrt(sq_holes / double(n_holes)) : 0.0; }
 };
 
 // Mean squared difference (cm^2) between two depth maps over the pixels valid in both.
@@ -85,6 +89,7 @@ void score_frame(const cv::Mat& out, const cv::Mat& prev_out, const holo::fgeval
         const float* o = out.ptr<float>(v);
         const float* g = f.gt_depth.ptr<float>(v);
         const uint8_t* gm = f.gt_mask.ptr<uint8_t>(v);
+        const float* raw = f.depth.ptr<float>(v);
         for (int u = 0; u < out.cols; ++u) {
             if (gm[u] == 0) continue;
             ++s.truth;
@@ -93,6 +98,13 @@ void score_frame(const cv::Mat& out, const cv::Mat& prev_out, const holo::fgeval
             const double e = std::fabs(double(o[u]) - double(g[u])) * 100.0;
             s.sq_err += e * e;
             ++s.scored;
+            if (raw[u] > 0.0f) {
+                s.sq_measured += e * e;
+                ++s.n_measured;
+            } else {
+                s.sq_holes += e * e;
+                ++s.n_holes;
+            }
             s.within1 += e <= 1.0;
             s.within2 += e <= 2.0;
             s.within5 += e <= 5.0;
@@ -150,6 +162,7 @@ int main(int argc, char** argv) {
         else if (!std::strcmp(argv[i], "--levels")) tuned.pull_push.levels = std::atoi(next("--levels"));
         else if (!std::strcmp(argv[i], "--max-weight")) tuned.pull_push.max_precursor_weight = float(std::atof(next("--max-weight")));
         else if (!std::strcmp(argv[i], "--only-ours")) only_ours = std::atoi(next("--only-ours")) != 0;
+        else if (!std::strcmp(argv[i], "--hole-from-precursor")) tuned.pull_push.hole_from_precursor = std::atoi(next("--hole-from-precursor")) != 0;
         else if (!std::strcmp(argv[i], "--exhibit")) exhibit = next("--exhibit");
         else if (!std::strcmp(argv[i], "--camera")) camera = std::atoi(next("--camera"));
         else if (!std::strcmp(argv[i], "--start")) start = std::atoi(next("--start"));
@@ -166,8 +179,14 @@ int main(int argc, char** argv) {
     const std::vector<Method> methods = {Method::kPullPush, Method::kNone, Method::kMedian,
                                          Method::kTaa, Method::kRealsenseTemporal};
     const char* paper_name[] = {"FPCG_ours", "FPC_ori", "FPCG_mf", "FPCG_taa", "-"};
-    std::printf("synthetic sequences %dx%d, %d live frames each (first %d not scored), seed %llu\n\n",
-                base.width, base.height, base.frames, skip, (unsigned long long)base.seed);
+    const holo::tdf::PullPushParams& pp = tuned.pull_push;
+    std::printf("%dx%d, %d live frames per sequence (first %d not scored), seed %llu; pull_push: "
+                "levels %d, C %d, push %s, recursive %d, hole_from_precursor %d, "
+                "max_precursor_weight %.2f, tolerance %.2f\n\n",
+                base.width, base.height, base.frames, skip, (unsigned long long)base.seed, pp.levels,
+                pp.warmup_frames, pp.push_mode == holo::tdf::PushMode::kBlend ? "blend" : "fill",
+                int(pp.recursive), int(pp.hole_from_precursor), double(pp.max_precursor_weight),
+                double(pp.confidence_tolerance));
     std::vector<Source> sources;
 #ifdef HOLO_HAVE_SYNTH
     holo::scene::Exhibit ex;
@@ -270,7 +289,7 @@ int main(int argc, char** argv) {
                 score_frame(gt_fg, prev_gt, f, gt_scores);
                 prev_gt = gt_fg;
             }
-            for (size_t i = 0; i < (only_ours ? 1 : methods.size()); ++i) {
+            for (size_t i = 0; i < (only_ours ? 1 : methods.size()); ++i) {  // ours is methods[0]
                 auto out = filters[i].process(f.color, f.depth, mask, f.seq, 0);
                 if (scored) {
                     score_frame(out.depth, prev[i], f, scores[i]);
@@ -280,17 +299,18 @@ int main(int argc, char** argv) {
         }
         std::printf("### sequence `%s` (%s; mask IoU vs truth %.3f)\n\n", source.name.c_str(),
                     source.description.c_str(), iou_n ? iou_sum / iou_n : 0.0);
-        std::printf("| method | paper | MSE' (cm^2) | MSE' / ours | RMSE (cm) | <=1 cm | <=2 cm | <=5 cm | fill |\n");
-        std::printf("|---|---|---:|---:|---:|---:|---:|---:|---:|\n");
+        std::printf("| method | paper | MSE' (cm^2) | MSE' / ours | RMSE (cm) | RMSE measured / hole px | <=1 cm | <=2 cm | <=5 cm | fill |\n");
+        std::printf("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
         const double ours = scores[0].mse();
-        for (size_t i = 0; i < methods.size(); ++i) {
+        for (size_t i = 0; i < (only_ours ? 1 : methods.size()); ++i) {
             const Scores& s = scores[i];
-            std::printf("| %s | %s | %.3f | %.1fx | %.2f | %.1f%% | %.1f%% | %.1f%% | %.1f%% |\n",
+            std::printf("| %s | %s | %.3f | %.1fx | %.2f | %.2f / %.2f | %.1f%% | %.1f%% | %.1f%% | %.1f%% |\n",
                         std::string(holo::tdf::method_name(methods[i])).c_str(), paper_name[i],
-                        s.mse(), ours > 0 ? s.mse() / ours : 0.0, s.rmse(), 100 * s.share(s.within1),
+                        s.mse(), ours > 0 ? s.mse() / ours : 0.0, s.rmse(), s.rmse_measured(),
+                        s.rmse_holes(), 100 * s.share(s.within1),
                         100 * s.share(s.within2), 100 * s.share(s.within5), 100 * s.fill());
         }
-        std::printf("| ground truth | - | %.3f | - | 0 | 100%% | 100%% | 100%% | 100%% |\n\n",
+        std::printf("| ground truth | - | %.3f | - | 0 | 0 / 0 | 100%% | 100%% | 100%% | 100%% |\n\n",
                     gt_scores.mse());
     }
     return 0;

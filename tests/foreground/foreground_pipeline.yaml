@@ -5,7 +5,7 @@
 # Every input is lockstep, so no frame is dropped and the run is deterministic.
 launch:
   - arg: {name: exhibit, default: "configs/exhibits/living_room.yaml", description: "exhibit YAML"}
-  - arg: {name: start_frame, default: "60", description: "first exhibit frame after the background frames"}
+  - arg: {name: start_frame, default: "0", description: "first exhibit frame after the background frames"}
   - arg: {name: frames, default: "90", description: "exhibit frames to play (then the camera ends)"}
   - arg: {name: rate_hz, default: "30", description: "camera rate"}
   - arg: {name: method, default: "pull_push", description: "temporal_depth_filter method"}

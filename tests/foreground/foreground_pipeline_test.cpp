@@ -28,7 +28,7 @@ namespace holo {
 namespace {
 
 constexpr int kBackgroundFrames = 10;  // foreground_pipeline.yaml
-constexpr int kStartFrame = 60;
+constexpr int kStartFrame = 0;  // the visitor walks up to camera 0 (frames 0..89)
 constexpr int kFrames = 90;
 constexpr int kWarmup = 30;  // temporal_depth_filter's default C
 
@@ -112,6 +112,12 @@ double pair_mse_cm2(const cv::Mat& a, const cv::Mat& b) {
     return n ? sum / double(n) : 0.0;
 }
 
+cv::Mat masked(const cv::Mat& depth, const cv::Mat& mask) {
+    cv::Mat m = cv::Mat::zeros(depth.size(), CV_32F);
+    depth.copyTo(m, mask);
+    return m;
+}
+
 TEST(ForegroundPipeline, CameraSubtractorFilterAsProcessesMeetTheMetricThresholds) {
     const std::string prefix = "fgpipe" + std::to_string(getpid());
     const std::string exhibit = std::string(HOLO_SOURCE_DIR) + "/configs/exhibits/living_room.yaml";
@@ -176,7 +182,7 @@ TEST(ForegroundPipeline, CameraSubtractorFilterAsProcessesMeetTheMetricThreshold
         raw_valid += cv::countNonZero((r.raw_depth > 0.0f) & (r.mask != 0));
         out_valid += cv::countNonZero((r.depth > 0.0f) & (r.mask != 0));
         if (prev != nullptr) {
-            mse_raw += pair_mse_cm2(r.raw_depth.mul(r.mask != 0, 1.0 / 255), prev->raw_depth.mul(prev->mask != 0, 1.0 / 255));
+            mse_raw += pair_mse_cm2(masked(r.raw_depth, r.mask), masked(prev->raw_depth, prev->mask));
             mse_out += pair_mse_cm2(r.depth, prev->depth);
             ++pairs;
         }

@@ -271,6 +271,7 @@ TEST(PullPushFilter, HoleWithPrecursorTakesPrecursorDepthAfterWarmup) {
     PullPushParams p;
     p.warmup_frames = 1;
     p.levels = 1;
+    p.hole_from_precursor = true;
     PullPushFilter f(p);
     cv::Mat out, conf;
     cv::Mat depth(h, w, CV_32F, cv::Scalar(2.0f));
@@ -281,6 +282,13 @@ TEST(PullPushFilter, HoleWithPrecursorTakesPrecursorDepthAfterWarmup) {
     holey.at<float>(5, 5) = 0.0f;
     f.process(color, holey, mask, flow, out, conf);
     EXPECT_FLOAT_EQ(out.at<float>(5, 5), 2.0f);
+    // Without the option the hole stays empty in layer 1 (with one layer there is no push).
+    p.hole_from_precursor = false;
+    PullPushFilter g(p);
+    g.process(color, depth, mask, cv::Mat(), out, conf);
+    g.process(color, depth, mask, flow, out, conf);
+    g.process(color, holey, mask, flow, out, conf);
+    EXPECT_EQ(out.at<float>(5, 5), 0.0f);
 }
 
 TEST(PullPushFilter, FlowSelectsThePrecursorPixel) {
