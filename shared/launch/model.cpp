@@ -297,6 +297,7 @@ private:
         n.lockstep = p.get("lockstep", n.lockstep);
         n.log_level = p.get_choice("log_level", n.log_level, {"debug", "info", "warn", "error"});
         n.timing_topic = p.get<std::string>("timing_topic", "");
+        n.shutdown_on_exit = p.get_choice("on_exit", "ignore", {"ignore", "shutdown"}) == "shutdown";
         n.extra_args = p.get_list<std::string>("args", {});
         model_.nodes.push_back(std::move(n));
     }

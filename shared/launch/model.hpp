@@ -64,6 +64,7 @@ struct NodeDecl {
     bool lockstep = false;
     std::string log_level = "info";
     std::string timing_topic;
+    bool shutdown_on_exit = false;  ///< `on_exit: shutdown`: the launch ends when this node ends
     std::vector<std::string> extra_args;  ///< `args:`, passed to the executable verbatim
     Location loc, exe_loc, params_file_loc;
     std::vector<PortDecl> ports;  ///< filled by validate() from --describe

@@ -132,8 +132,8 @@ public:
         if (opt_.duration_s > 0) stop_at_ = now_s() + opt_.duration_s;
         loop();
         cleanup();
-        log::info("launch '{}' stopped", model_.name);
-        return 0;
+        log::info("launch '{}' stopped{}", model_.name, exit_code_ ? " (a node with on_exit: shutdown failed)" : "");
+        return exit_code_;
     }
 
 private:
@@ -301,12 +301,22 @@ private:
         log::info("started {} (pid {})", n.name, pid);
     }
 
+    /// A node reached a final state (exited, failed or gave up): `on_exit: shutdown` ends the launch.
+    void finished(size_t i) {
+        Child& c = *children_[i];
+        if (!c.decl.shutdown_on_exit || shutting_down_) return;
+        if (c.state == ChildState::kFailed) exit_code_ = 1;
+        begin_shutdown(fmt::format("{} {} and has on_exit: shutdown", c.decl.name,
+                                   c.state == ChildState::kFailed ? "failed" : "exited"));
+    }
+
     void schedule_respawn_or_fail(size_t i, const std::string& why) {
         Child& c = *children_[i];
         const RespawnPolicy& p = c.decl.respawn;
         if (!p.enabled || shutting_down_) {
             c.state = ChildState::kFailed;
             answer_pending(i, false, fmt::format("{} {}", c.decl.name, why));
+            finished(i);
             return;
         }
         const double t = now_s();
@@ -317,6 +327,7 @@ private:
                        c.crash_times.size(), p.window_s, p.max_restarts);
             c.state = ChildState::kFailed;
             answer_pending(i, false, fmt::format("{} gave up after {} restarts", c.decl.name, c.restarts));
+            finished(i);
             return;
         }
         ++c.consecutive_crashes;
@@ -354,6 +365,7 @@ private:
             log::info("{} exited ({})", c.decl.name, how);
             c.state = ChildState::kExited;
             answer_pending(i, false, fmt::format("{} exited ({})", c.decl.name, how));
+            finished(i);
             return;
         }
         if (WIFEXITED(status) && WEXITSTATUS(status) == kExitConfig) {
@@ -361,6 +373,7 @@ private:
                        c.decl.name, c.decl.name);
             c.state = ChildState::kFailed;
             answer_pending(i, false, fmt::format("{} failed: configuration error (see the launch log)", c.decl.name));
+            finished(i);
             return;
         }
         // A node that ran a while before crashing starts its backoff over.
@@ -768,6 +781,7 @@ private:
     double last_rate_t_ = 0;
     size_t next_start_ = 0;
     int waiting_ = -1;
+    int exit_code_ = 0;
 };
 
 }  // namespace

@@ -26,8 +26,8 @@ struct SupervisorOptions {
     std::string bin_dir;
 };
 
-/// Runs the launch until stopped. Returns the process exit code (0 after a clean stop, 1 when
-/// set-up failed, with the error logged).
+/// Runs the launch until stopped. Returns the process exit code: 0 after a clean stop, 1 when
+/// set-up failed (the error is logged) or when a node with `on_exit: shutdown` failed.
 int supervise(LaunchModel model, const SupervisorOptions& options);
 
 /// The launch name made shm-safe (letters, digits, '_', '-'): the default shm prefix.

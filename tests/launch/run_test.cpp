@@ -308,3 +308,20 @@ TEST(LaunchRun, RestartOverridesAndReloadParams) {
 
 }  // namespace
 }  // namespace holo
+
+namespace holo {
+namespace {
+
+TEST(LaunchRun, OnExitShutdownEndsTheLaunch) {
+    const std::string name = test::unique_name("onexit");
+    LaunchProcess l(data("on_exit.yaml"), name, {"--duration", "30"});
+    const int st = l.wait_exit(20);
+    ASSERT_NE(st, -1) << "the launch should end long before --duration:\n" << l.log();
+    EXPECT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 1) << st << "\n" << l.log();
+    EXPECT_NE(l.log().find("stopping all nodes (crashy failed and has on_exit: shutdown)"), std::string::npos) << l.log();
+    EXPECT_NE(l.log().find("listener stopped (exit code 0)"), std::string::npos) << l.log();
+    EXPECT_TRUE(test::shm_entries(name).empty());
+}
+
+}  // namespace
+}  // namespace holo
