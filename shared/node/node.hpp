@@ -36,14 +36,15 @@
 //             [--origin FILE:LINE] [--param key:=value]... [key:=value]...
 //             [--remap port:=topic]... [--status SHM_NAME] [--log-level debug|info|warn|error]
 //             [--lockstep] [--timing-topic TOPIC]
-//   holo_NODE --describe      prints one line per port: "port NAME in|out TYPE VERSION HASH SIZE"
+//   holo_NODE --describe      one line per port: "port NAME in|out TYPE VERSION HASH SIZE live|lockstep"
 //   holo_NODE --help
 // --name defaults to the executable name without "holo_"; --prefix defaults to $HOLO_SHM_PREFIX or
 // "holo". A port's topic defaults to "NAME/port" unless remapped. Every --param after an
 // --origin carries that location in errors (the launcher passes the launch file's line); a bare
 // key:=value is an override from the "command line". --lockstep reads every input in lockstep
-// mode; --timing-topic publishes a msgs::NodeTiming per frame on TOPIC. Exit codes: 0 clean stop, kExitConfig for
-// bad configuration (the launcher does not respawn it), kExitResource when a ring cannot be opened.
+// mode; --timing-topic publishes a msgs::NodeTiming per frame on TOPIC. Exit codes: 0 clean stop,
+// kExitConfig for bad configuration (the launcher does not respawn it), kExitResource when a ring
+// cannot be opened. More in shared/node/README.md.
 
 #include <chrono>
 #include <cstddef>
