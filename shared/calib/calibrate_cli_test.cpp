@@ -69,6 +69,18 @@ TEST(CalibrateCli, WritesExhibitCalibrationAndRestartsTheMerger) {
     EXPECT_EQ(lines[1], "node restart camera_driver0");
     EXPECT_EQ(lines[2], "node restart point_cloud_merger");
 
+    // --driver restarts the camera driver first with the pose as an override, then the merger.
+    fs::remove(log);
+    ASSERT_EQ(run("HOLO_CLI=" + fake + " " + common + " --driver camera_driver0 --launch exhibit" + images +
+                  " > /dev/null"), 0);
+    std::ifstream l3(log);
+    lines.clear();
+    while (std::getline(l3, line)) lines.push_back(line);
+    ASSERT_EQ(lines.size(), 2u);
+    EXPECT_EQ(lines[0].rfind("node restart camera_driver0 zed2.world_from_camera:=[", 0), 0u) << lines[0];
+    EXPECT_NE(lines[0].find(", 1] --launch exhibit"), std::string::npos) << lines[0];
+    EXPECT_EQ(lines[1], "node restart point_cloud_merger --launch exhibit");
+
     // A failing restart is reported with exit code 3, the file is still written.
     std::ofstream(fake) << "#!/bin/sh\nexit 4\n";
     EXPECT_EQ(run("HOLO_CLI=" + fake + " " + common + images + " 2>/dev/null >/dev/null"), 3);

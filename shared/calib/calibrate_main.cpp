@@ -4,13 +4,16 @@
 //
 //   holo calibrate --exhibit NAME --camera cam0 --board charuco:7x5:0.04:0.03:DICT_4X4_50
 //                  --board-pose x,y,z,rx,ry,rz --intrinsics fx,fy,cx,cy[,k1,k2,p1,p2,k3]
-//                  [--out configs/calibration] [--restart NODE]... [--no-restart] IMAGE...
+//                  [--out configs/calibration] [--driver NODE] [--restart NODE]...
+//                  [--launch NAME] [--no-restart] IMAGE...
 //
 // --board-pose: world_from_board, metres and a Rodrigues vector in radians. --intrinsics in the
 // msgs::CameraInfo convention (pixel centre at +0.5), e.g. from the camera driver's CameraInfo.
 // --restart names a node to hot-restart afterwards (repeatable; default point_cloud_merger). Frames
-// carry the pose in their CameraInfo, so the node that reads this file (the camera driver, when it
-// takes its pose from here) is the one that must restart for the pose to take effect.
+// carry the pose in their CameraInfo, so the camera driver is the node that must restart for the
+// pose to take effect: --driver NODE restarts it first with the override
+// `zed2.world_from_camera:=[16 numbers]` (`holo node restart` keeps overrides across restarts).
+// --launch NAME picks the launch when several run.
 // The restart runs `holo` from this executable's directory (else from PATH; $HOLO_CLI overrides).
 // Exit codes: 0 ok, 2 usage, 1 calibration failed, 3 written but the merger restart failed.
 
@@ -56,22 +59,24 @@ int usage(const char* why) {
     std::fprintf(stderr,
                  "holo-calibrate: %s\nusage: holo calibrate --exhibit NAME --camera camN --board SPEC "
                  "--board-pose x,y,z,rx,ry,rz --intrinsics fx,fy,cx,cy[,k1,k2,p1,p2,k3] [--out DIR] "
-                 "[--restart NODE]... [--no-restart] IMAGE...\n",
+                 "[--driver NODE] [--restart NODE]... [--launch NAME] [--no-restart] IMAGE...\n",
                  why);
     return 2;
 }
 
-// `holo node restart NODE` through the dispatcher next to this executable.
-int restart_node(const std::string& node) {
+// `holo node restart NODE [extra...]` through the dispatcher next to this executable.
+int restart_node(const std::string& node, const std::vector<std::string>& extra) {
     char self[PATH_MAX] = {};
     ssize_t n = ::readlink("/proc/self/exe", self, sizeof self - 1);
     std::string holo = n > 0 ? (std::filesystem::path(std::string(self, static_cast<size_t>(n))).parent_path() / "holo").string()
                              : std::string("holo");
     if (::access(holo.c_str(), X_OK) != 0) holo = "holo";  // fall back to PATH
     if (const char* e = std::getenv("HOLO_CLI"); e && *e) holo = e;  // tests and odd installs
-    const char* argv[] = {holo.c_str(), "node", "restart", node.c_str(), nullptr};
+    std::vector<const char*> argv = {holo.c_str(), "node", "restart", node.c_str()};
+    for (const auto& e : extra) argv.push_back(e.c_str());
+    argv.push_back(nullptr);
     pid_t pid = 0;
-    if (posix_spawnp(&pid, holo.c_str(), nullptr, nullptr, const_cast<char* const*>(argv), environ) != 0) {
+    if (posix_spawnp(&pid, holo.c_str(), nullptr, nullptr, const_cast<char* const*>(argv.data()), environ) != 0) {
         std::fprintf(stderr, "holo-calibrate: cannot run '%s node restart %s': %s\n", holo.c_str(),
                      node.c_str(), std::strerror(errno));
         return 3;
@@ -90,6 +95,7 @@ int restart_node(const std::string& node) {
 
 int main(int argc, char** argv) {
     std::string exhibit, camera, board_spec, board_pose, intrinsics, out_dir = "configs/calibration";
+    std::string driver, launch;
     bool restart = true;
     std::vector<std::string> images, restarts;
     for (int i = 1; i < argc; ++i) {
@@ -107,6 +113,8 @@ int main(int argc, char** argv) {
         else if (a == "--board-pose") { if (!next(board_pose)) return usage("--board-pose needs a value"); }
         else if (a == "--intrinsics") { if (!next(intrinsics)) return usage("--intrinsics needs a value"); }
         else if (a == "--out") { if (!next(out_dir)) return usage("--out needs a value"); }
+        else if (a == "--driver") { if (!next(driver)) return usage("--driver needs a node name"); }
+        else if (a == "--launch") { if (!next(launch)) return usage("--launch needs a launch name"); }
         else if (a == "--restart") {
             std::string n;
             if (!next(n)) return usage("--restart needs a node name");
@@ -155,9 +163,21 @@ int main(int argc, char** argv) {
                 camera.c_str(), est->corners, est->views_used, est->rms_px, t(0, 3), t(1, 3), t(2, 3),
                 path.c_str());
     if (!restart) return 0;
-    if (restarts.empty()) restarts.push_back("point_cloud_merger");
+    std::vector<std::string> where;
+    if (!launch.empty()) where = {"--launch", launch};
     int rc = 0;
+    if (!driver.empty()) {
+        std::string list = "zed2.world_from_camera:=[";
+        for (int col = 0; col < 4; ++col)
+            for (int row = 0; row < 4; ++row)
+                list += fmt::format("{}{:.9g}", col + row ? ", " : "", t(row, col));
+        list += "]";
+        std::vector<std::string> extra = {list};
+        extra.insert(extra.end(), where.begin(), where.end());
+        if (restart_node(driver, extra) != 0) rc = 3;
+    }
+    if (restarts.empty()) restarts.push_back("point_cloud_merger");
     for (const auto& n : restarts)
-        if (restart_node(n) != 0) rc = 3;
+        if (restart_node(n, where) != 0) rc = 3;
     return rc;
 }
