@@ -145,3 +145,47 @@ TEST(LaunchCheck, EveryShippedLaunchFile) {
 
 }  // namespace
 }  // namespace holo
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "shared/launch/control.hpp"
+
+namespace holo {
+namespace {
+
+TEST(ControlSocket, PrivateDirectoryAndSocket) {
+    const std::string runtime = "/tmp/holo-test-ctl-" + test::unique_name("ctl");
+    std::filesystem::create_directories(runtime);
+    setenv("XDG_RUNTIME_DIR", runtime.c_str(), 1);
+    auto dir = launch::control_dir();
+    ASSERT_TRUE(dir.ok()) << dir.error().message;
+    EXPECT_EQ(*dir, runtime + "/holo");
+    struct stat st {};
+    ASSERT_EQ(stat(dir->c_str(), &st), 0);
+    EXPECT_EQ(st.st_mode & 0777, 0700u);
+
+    auto path = launch::socket_path_for("demo");
+    ASSERT_TRUE(path.ok());
+    auto fd = launch::listen_control(*path);
+    ASSERT_TRUE(fd.ok()) << fd.error().message;
+    ASSERT_EQ(stat(path->c_str(), &st), 0);
+    EXPECT_EQ(st.st_mode & 0777, 0600u);
+    auto again = launch::listen_control(*path);
+    ASSERT_FALSE(again.ok()) << "a live socket is not replaced";
+    EXPECT_NE(again.error().message.find("already running"), std::string::npos) << again.error().message;
+    close(*fd);  // now stale: the next listen replaces it
+    auto replaced = launch::listen_control(*path);
+    EXPECT_TRUE(replaced.ok()) << replaced.error().message;
+    if (replaced) close(*replaced);
+
+    chmod(dir->c_str(), 0755);
+    auto open_dir = launch::control_dir();
+    ASSERT_FALSE(open_dir.ok());
+    EXPECT_NE(open_dir.error().message.find("must be 0700"), std::string::npos) << open_dir.error().message;
+    unsetenv("XDG_RUNTIME_DIR");
+    std::filesystem::remove_all(runtime);
+}
+
+}  // namespace
+}  // namespace holo
