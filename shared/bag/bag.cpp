@@ -8,6 +8,9 @@
 namespace holo::bag {
 
 Result<std::unique_ptr<BagWriter>> BagWriter::create(const std::string& path, Options options) {
+    // Not "ros2": that profile says every channel is cdr/ros2msg, and the raw channels are not.
+    // The mirror channels follow the ros2 profile's channel rules (docs/bag_format.md).
+    options.mcap.profile = std::string(kProfile);
     auto w = mcap::Writer::create(path, options.mcap);
     if (!w) return w.error();
     auto b = std::unique_ptr<BagWriter>(new BagWriter);
@@ -62,7 +65,8 @@ Result<size_t> BagWriter::add_topic(const std::string& topic, const SlotType& ty
             c.schema_id = s.value();
             c.topic = root + std::string(p.suffix);
             c.message_encoding = "cdr";
-            c.metadata = {{std::string(kKeySource), topic}};
+            // The ros2 profile requires offered_qos_profiles; empty means "defaults" to rosbag2.
+            c.metadata = {{std::string(kKeySource), topic}, {"offered_qos_profiles", ""}};
             auto id = w_->add_channel(std::move(c));
             if (!id) return id.error();
             t.ros_channels.push_back(id.value());

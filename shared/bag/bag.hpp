@@ -19,6 +19,8 @@
 namespace holo::bag {
 
 inline constexpr std::string_view kSlotEncoding = "x-holo-slot";
+/// The MCAP header profile of a holo bag.
+inline constexpr std::string_view kProfile = "x-holo";
 /// Channel metadata keys of a raw channel.
 inline constexpr std::string_view kKeyTopic = "holo.topic";
 inline constexpr std::string_view kKeyType = "holo.type";

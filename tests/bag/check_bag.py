@@ -40,6 +40,8 @@ def check_bag(path, via_rings=False):
         check(summary.schemas[topics["/cam0/rgbd/color"].schema_id].name == "sensor_msgs/msg/Image",
               "Image schema")
         check(topics["/cam0/rgbd"].metadata.get("holo.type") == "holo/RgbdFrame", "raw channel type")
+        check(reader.get_header().profile == "x-holo", "profile")
+        check("offered_qos_profiles" in topics["/cam0/rgbd/depth"].metadata, "ros2 profile QoS key")
         counts = summary.statistics.channel_message_counts
         check(summary.statistics.message_count == FRAMES * (1 + 3 + 1 + 1 + 1),
               f"message count {summary.statistics.message_count}")
