@@ -39,7 +39,9 @@ void SyntheticCamera::render(uint64_t frame_index, CameraFrame& out) {
 void SyntheticCamera::render_background(CameraFrame& out, uint64_t frame_index) {
     RgbdImage img;
     render_camera(*static_, info_, img, 1, threads_);
-    finish(frame_index, img, out);
+    // Background frames draw sensor noise from their own range of frame numbers, so gamma_s and
+    // sequence frame 0 do not share one noise pattern (a real camera never repeats its noise).
+    finish(kBackgroundNoiseBase + frame_index, img, out);
 }
 
 namespace {

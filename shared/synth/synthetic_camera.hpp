@@ -31,8 +31,11 @@ public:
 
     /// Frame k at t = k / timeline.frame_rate_hz (actors with loop wrap around).
     void render(uint64_t frame_index, CameraFrame& out);
-    /// The static background frame gamma_s (no actors), sensor model applied as frame `frame_index`.
+    /// The static background frame gamma_s (no actors). `frame_index` numbers background frames
+    /// (their sensor noise comes from frame kBackgroundNoiseBase + frame_index, apart from the
+    /// sequence's frames).
     void render_background(CameraFrame& out, uint64_t frame_index = 0);
+    static constexpr uint64_t kBackgroundNoiseBase = uint64_t{1} << 40;
     const msgs::CameraInfo& info() const { return info_; }
     int index() const { return index_; }
 
