@@ -295,6 +295,52 @@ std::vector<Bytes> replay_through_relay(const std::string& bag_path, int run, ui
     return slots_in(out)["relay/out"];
 }
 
+TEST(BagRings, LiveRecorderCountsWhatTheRingSkipped) {
+    const std::string prefix = fmt::format("bagmiss{}", ::getpid());
+    ASSERT_TRUE(ring::create_segment(prefix, kBlobSpec).ok());
+    const std::string path = bag::testing::temp_path("missed.mcap");
+    pid_t rec = spawn({bin("holo_bag_recorder"), "--name", "rec", "--prefix", prefix, "output:=" + path,
+                       "topics:=[demo/blob]"});
+    auto delivered = [&] {
+        auto s = ring::topic_stats(prefix, "demo/blob");
+        return s ? s->delivered : 0;
+    };
+    ASSERT_TRUE(wait_until([&] {
+        auto s = ring::topic_stats(prefix, "demo/blob");
+        return s && s->readers_attached == 1;
+    }));
+    std::vector<Bytes> sent;
+    auto w = ring::Writer::open(prefix, "demo/blob", kBlobSpec.type);
+    ASSERT_TRUE(w.ok());
+    auto send = [&](uint32_t i) {
+        sent.push_back(blob_frame(i));
+        publish(*w, sent.back());
+    };
+    send(0);
+    ASSERT_TRUE(wait_until([&] { return delivered() == 1; }));
+    // A recorder that cannot keep up (here: stopped) gets the newest frame when it comes back;
+    // the ring counts the 19 it skipped, and the recorder must report them.
+    ::kill(rec, SIGSTOP);
+    for (uint32_t i = 1; i <= 20; ++i) send(i);
+    ::kill(rec, SIGCONT);
+    ASSERT_TRUE(wait_until([&] { return delivered() == 2; }));
+    send(21);
+    ASSERT_TRUE(wait_until([&] { return delivered() == 3; }));
+    EXPECT_EQ(stop(rec), 0);
+    (void)ring::remove_segment(prefix, "demo/blob");
+
+    auto got = slots_in(path)["demo/blob"];
+    ASSERT_EQ(got.size(), 3u);
+    EXPECT_EQ(got[0], sent[0]);
+    EXPECT_EQ(got[1], sent[20]);
+    EXPECT_EQ(got[2], sent[21]);
+    auto md = bag::mcap::Reader::open(path)->metadata();
+    ASSERT_TRUE(md.ok());
+    EXPECT_EQ(md->at(0).metadata.at("demo/blob.recorded"), "3");
+    EXPECT_EQ(md->at(0).metadata.at("demo/blob.missed"), "19");
+    EXPECT_EQ(md->at(0).metadata.at("mode"), "live");
+}
+
 /// A bag of `frames` RgbdFrames on cam0/rgbd, frame i logged at (i + 1) ms.
 std::vector<Bytes> write_rgbd_bag(const std::string& path, uint32_t frames) {
     std::vector<Bytes> input;
