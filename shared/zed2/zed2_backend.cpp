@@ -1,6 +1,7 @@
 #include "shared/zed2/zed2_backend.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <thread>
 
@@ -22,6 +23,11 @@ Zed2Backend::~Zed2Backend() {
     if (source_) source_->stop();
 }
 
+const MatcherParams& Zed2Backend::matcher() const {
+    HOLO_CHECK(disparity_ != nullptr, "Zed2Backend::matcher before a successful open()");
+    return disparity_->params();
+}
+
 size_t Zed2Backend::frame_bytes() const { return msgs::rgbd_frame_size(info_.width, info_.height); }
 
 Result<std::unique_ptr<StereoFrameSource>> Zed2Backend::make_source() {
@@ -37,7 +43,13 @@ Result<std::unique_ptr<StereoFrameSource>> Zed2Backend::make_source() {
 Result<void> Zed2Backend::setup_processing(const StereoCalibration& calib) {
     auto rect = StereoRectifier::create(calib, cfg_.depth_scale);
     if (!rect) return rect.error();
-    auto disp = DisparityEstimator::create(cfg_.matcher);
+    MatcherParams mp = cfg_.matcher;
+    if (mp.num_disparities == 0) {
+        if (!(cfg_.near_m > 0)) return make_error("near_m = {}: must be > 0", cfg_.near_m);
+        const double d = rect->fx() * rect->baseline_m() / cfg_.near_m;
+        mp.num_disparities = std::clamp(static_cast<int>(std::ceil(d / 16.0)) * 16, 16, 256);
+    }
+    auto disp = DisparityEstimator::create(mp);
     if (!disp) return disp.error();
     rectifier_ = std::make_unique<StereoRectifier>(std::move(*rect));
     disparity_ = std::make_unique<DisparityEstimator>(std::move(*disp));

@@ -67,7 +67,10 @@ struct Zed2BackendConfig {
     Resolution resolution = Resolution::kHD;  ///< per-eye capture resolution
     int fps = 30;
     double depth_scale = 0.5;                 ///< output (colour and depth) = eye size * scale
-    MatcherParams matcher;
+    /// matcher.num_disparities 0 (the default here) = derived from near_m: the disparity of a
+    /// point at near_m at the processing scale, rounded up to 16 (HD: 64 at 0.5, 128 at 1.0).
+    MatcherParams matcher = {Matcher::kSgbm, 0};
+    double near_m = 0.5;                      ///< closest depth the matcher searches when automatic
     std::string calibration_file;             ///< "" = SN<serial>.conf from calibration_dirs
     std::vector<std::string> calibration_dirs = default_calibration_dirs();
     std::string sysfs_root = "/sys";
@@ -108,6 +111,8 @@ public:
     const Zed2Stats& stats() const { return stats_; }
     /// Serial of the camera in use (after open()).
     const std::string& serial() const { return serial_; }
+    /// The matcher actually used (num_disparities resolved), after open().
+    const MatcherParams& matcher() const;
 
 private:
     Result<void> setup_processing(const StereoCalibration& calib);

@@ -349,6 +349,24 @@ TEST_F(Backend, StreamsRgbdFramesWithCameraInfo) {
     }
 }
 
+TEST(BackendMatcher, NumDisparitiesFollowsScaleAndNearLimit) {
+    auto rig = ideal_rig(672, 376, 266.5, 0.12);
+    auto pairs = std::vector<std::pair<cv::Mat, cv::Mat>>{plane_pair(672, 376, 20.0)};
+    auto factory = [pairs]() -> Result<std::unique_ptr<StereoFrameSource>> {
+        return std::unique_ptr<StereoFrameSource>(std::make_unique<FakeStereoSource>(pairs));
+    };
+    for (auto [scale, near, want] : {std::tuple{0.5, 0.5, 32}, std::tuple{1.0, 0.5, 64}, std::tuple{1.0, 0.3, 112}}) {
+        Zed2BackendConfig cfg;
+        cfg.resolution = Resolution::kVGA;
+        cfg.depth_scale = scale;
+        cfg.near_m = near;
+        Zed2Backend b(cfg, rig, factory);
+        ASSERT_TRUE(b.open().ok());
+        // f * B / near at the processing scale, rounded up to 16: 266.5 * s * 0.12 / near.
+        EXPECT_EQ(b.matcher().num_disparities, want) << scale << " " << near;
+    }
+}
+
 TEST_F(Backend, UnplugReconnectsWithBackoffAndFlagsRestart) {
     auto b = make(FakeScript{.disconnect_after = 2, .busy_starts = 0, .timeout_every = 0});
     ASSERT_TRUE(b.open().ok());
