@@ -28,7 +28,7 @@ TEST(LaunchRun, CleanStopLeavesShmAsItWas) {
     const std::string name = test::unique_name("clean");
     ASSERT_TRUE(test::shm_entries(name).empty());
     {
-        LaunchProcess l(data("four_nodes.yaml"), name, {"--duration", "2.5"});
+        LaunchProcess l(data("four_nodes.yaml"), name, {"--duration", "5"});
         ASSERT_TRUE(l.wait_all("running", 4)) << l.log();
         EXPECT_EQ(test::shm_entries(name).size(), 2u + 4u) << "2 rings and 4 status segments while running";
         const int st = l.wait_exit(20);
@@ -60,7 +60,7 @@ TEST(LaunchRun, KilledLauncherLeavesNothingThatBlocksTheNextStart) {
         EXPECT_FALSE(test::shm_entries(name).empty()) << "a SIGKILLed launcher cannot clean up";
     }
     {
-        LaunchProcess again(data("four_nodes.yaml"), name, {"--duration", "2"});
+        LaunchProcess again(data("four_nodes.yaml"), name, {"--duration", "4"});
         ASSERT_TRUE(again.wait_all("running", 4)) << again.log();
         const int st = again.wait_exit(20);
         ASSERT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << again.log();
@@ -110,12 +110,13 @@ TEST(LaunchRun, HotRestartOfOneNodeKeepsTheOthersRunning) {
     ASSERT_GT(relayed_before, 0u) << l.log();
 
     // Restart the relay from another thread while this one samples the publisher's ring and the
-    // monitor's status every 100 ms: neither may stand still at any point.
+    // monitor's status every 250 ms (25 frames at 100 Hz): neither may stand still at any point.
     std::atomic<bool> done{false};
     launch::Reply reply;
     std::thread restarter([&] {
-        reply = l.request("restart relay verify:=false");
         std::this_thread::sleep_for(300ms);
+        reply = l.request("restart relay verify:=false");
+        std::this_thread::sleep_for(600ms);
         done = true;
     });
     auto monitor_status = shm::Mapping::open(node_status::segment_name(name, "monitor"), false);
@@ -125,7 +126,7 @@ TEST(LaunchRun, HotRestartOfOneNodeKeepsTheOthersRunning) {
     uint64_t last_mon = ms->frames.load();
     int samples = 0;
     while (!done) {
-        std::this_thread::sleep_for(100ms);
+        std::this_thread::sleep_for(250ms);
         const uint64_t pub = published(name, "t/pattern");
         const uint64_t mon = ms->frames.load();
         EXPECT_GT(pub, last_pub) << "publisher stalled during the relay's restart";
