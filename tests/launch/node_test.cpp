@@ -91,7 +91,7 @@ TEST(NodeProcess, BadFramesAreDroppedCountedAndSurvived) {
         dup2(devnull, 2);
         execl(test::bin("holo_demo_relay").c_str(), "holo_demo_relay", "--name", "relay", "--prefix", prefix.c_str(),
               "--remap", "in:=t/in", "--remap", "out:=t/out", "--status", seg.status.c_str(), "--timing-topic",
-              "t/timing", static_cast<char*>(nullptr));
+              "t/timing", "--lockstep", static_cast<char*>(nullptr));
         _exit(127);
     }
     const auto deadline = std::chrono::steady_clock::now() + 10s;
@@ -111,8 +111,7 @@ TEST(NodeProcess, BadFramesAreDroppedCountedAndSurvived) {
         b.checksum = msgs::fnv1a({reinterpret_cast<const char*>(slot.data() + 128), 64});
         corrupt(b);
         std::memcpy(slot.data(), &b, sizeof(b));
-        writer->commit(bytes);
-        std::this_thread::sleep_for(30ms);  // let the relay take each frame (live mode)
+        writer->commit(bytes);  // the relay reads in lockstep: the next acquire() waits until it took this one
     };
     auto none = [](msgs::Blob&) {};
     send(1, 192, none);                                           // good
@@ -122,6 +121,7 @@ TEST(NodeProcess, BadFramesAreDroppedCountedAndSurvived) {
     send(5, 192, [](msgs::Blob& b) { b.payload_offset = 8; });    // offset inside the struct
     send(6, 192, none);                                           // good again
 
+    ASSERT_FALSE(writer->acquire().empty()) << "the relay took frame 6";
     std::vector<uint64_t> relayed;
     for (int i = 0; i < 10 && relayed.size() < 2; ++i) {
         auto s = out->wait(500ms);
