@@ -75,6 +75,17 @@ bool HeadTracker::start_track(const cv::Mat& bgr, const cv::Rect2d& box) {
 }
 
 HeadObservation HeadTracker::update(const cv::Mat& bgr, const Accept& accept) {
+    // KCF and the cascade can throw on degenerate input (a box collapsing at the border): treat
+    // it as a lost track for this frame rather than ending the node.
+    try {
+        return update_impl(bgr, accept);
+    } catch (const cv::Exception&) {
+        reset();
+        return {};
+    }
+}
+
+HeadObservation HeadTracker::update_impl(const cv::Mat& bgr, const Accept& accept) {
     auto first_accepted = [&](const std::vector<cv::Rect>& faces) -> const cv::Rect* {
         for (const auto& f : faces)
             if (!accept || accept(f)) return &f;

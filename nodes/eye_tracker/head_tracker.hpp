@@ -64,6 +64,7 @@ public:
 
 private:
     HeadTracker() = default;
+    HeadObservation update_impl(const cv::Mat& bgr, const Accept& accept);
     bool start_track(const cv::Mat& bgr, const cv::Rect2d& box);
 
     HeadTrackerParams p_;

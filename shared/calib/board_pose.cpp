@@ -180,7 +180,11 @@ Result<PoseEstimate> estimate_board_pose(const BoardSpec& board, const std::vect
     for (const auto& v : views) {
         if (v.empty()) continue;
         const size_t before = obj.size();
-        detect(board, v, &kcv, k.distortion, obj, img);
+        try {
+            detect(board, v, &kcv, k.distortion, obj, img);
+        } catch (const cv::Exception& ex) {
+            return make_error("target detection failed on a {}x{} view: {}", v.cols, v.rows, ex.what());
+        }
         e.views_used += obj.size() > before;
     }
     if (e.views_used == 0)
@@ -189,8 +193,12 @@ Result<PoseEstimate> estimate_board_pose(const BoardSpec& board, const std::vect
         return make_error("only {} target corners found; need at least 6 for a pose", obj.size());
     cv::Mat dist(k.distortion, true);
     cv::Vec3d rvec, tvec;
-    if (!cv::solvePnP(obj, img, kcv, dist, rvec, tvec, false, cv::SOLVEPNP_ITERATIVE))
-        return make_error("solvePnP did not converge on {} corners", obj.size());
+    try {
+        if (!cv::solvePnP(obj, img, kcv, dist, rvec, tvec, false, cv::SOLVEPNP_ITERATIVE))
+            return make_error("solvePnP did not converge on {} corners", obj.size());
+    } catch (const cv::Exception& ex) {
+        return make_error("solvePnP failed on {} corners: {}", obj.size(), ex.what());
+    }
     std::vector<cv::Point2f> reproj;
     cv::projectPoints(obj, rvec, tvec, kcv, dist, reproj);
     double se = 0;

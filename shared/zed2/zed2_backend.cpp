@@ -120,7 +120,14 @@ FrameOutcome Zed2Backend::grab(std::span<std::byte> slot, std::chrono::milliseco
     if (!source_) return try_reconnect(timeout);
     GrabResult g = source_->grab(timeout);
     switch (g.status) {
-        case GrabStatus::kOk: return process(g.frame, slot);
+        case GrabStatus::kOk:
+            // No exception crosses this API: an OpenCV error on one frame drops that frame.
+            try {
+                return process(g.frame, slot);
+            } catch (const cv::Exception& e) {
+                ++stats_.dropped;
+                return {FrameStatus::kDropped, 0, fmt::format("frame {} dropped: {}", g.frame.sequence, e.what())};
+            }
         case GrabStatus::kTimeout: ++stats_.timeouts; return {FrameStatus::kNoFrame, 0, {}};
         case GrabStatus::kError: ++stats_.dropped; return {FrameStatus::kDropped, 0, g.error};
         case GrabStatus::kDisconnected: break;
