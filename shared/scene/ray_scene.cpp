@@ -158,6 +158,41 @@ void RayScene::set_time(double t_s) {
     rtcCommitScene(im.top);
 }
 
+namespace {
+
+/// Turns an Embree hit record into a Hit (world position, normals, texture point, indices).
+void fill_hit(const RayScene::Impl& im, unsigned inst_id, unsigned geom_id, unsigned prim_id, float u, float v,
+              float tfar, const glm::vec3& org, const glm::vec3& dir, Hit& hit) {
+    const RayScene::Impl::Inst& inst = im.insts[inst_id];
+    const GeomData& gd = inst.geoms[geom_id];
+    const glm::uvec3 tri = gd.local->triangles[prim_id];
+    float w = 1.0f - u - v;
+    hit.kind = inst.kind;
+    hit.t = tfar;
+    hit.position = org + hit.t * dir;
+    glm::vec3 p0 = gd.child_pos[tri.x], p1 = gd.child_pos[tri.y], p2 = gd.child_pos[tri.z];
+    glm::vec3 ng = glm::cross(p1 - p0, p2 - p0);
+    glm::vec3 ns = w * gd.child_nrm[tri.x] + u * gd.child_nrm[tri.y] + v * gd.child_nrm[tri.z];
+    if (inst.kind == HitKind::kActor) {
+        ng = inst.normal_matrix * ng;
+        ns = inst.normal_matrix * ns;
+    }
+    float lg = glm::length(ng), ls = glm::length(ns);
+    hit.geometric_normal = lg > 0.0f ? ng / lg : glm::vec3(0, 0, 1);
+    hit.shading_normal = ls > 0.0f ? ns / ls : hit.geometric_normal;
+    const auto& lp = gd.local->positions;
+    hit.local_point = w * lp[tri.x] + u * lp[tri.y] + v * lp[tri.z];
+    if (inst.kind == HitKind::kActor) {
+        hit.index = inst.actor;
+        hit.part = static_cast<int>(geom_id);
+    } else {
+        hit.index = static_cast<int>(geom_id);
+        hit.part = -1;
+    }
+}
+
+}  // namespace
+
 bool RayScene::intersect(const glm::vec3& org, const glm::vec3& dir, float t_near, float t_far, Hit& hit) const {
     const Impl& im = *impl_;
     RTCIntersectContext ctx;
@@ -182,33 +217,44 @@ bool RayScene::intersect(const glm::vec3& org, const glm::vec3& dir, float t_nea
         hit.kind = HitKind::kNone;
         return false;
     }
-    const Impl::Inst& inst = im.insts[rh.hit.instID[0]];
-    const GeomData& gd = inst.geoms[rh.hit.geomID];
-    const glm::uvec3 tri = gd.local->triangles[rh.hit.primID];
-    float u = rh.hit.u, v = rh.hit.v, w = 1.0f - u - v;
-    hit.kind = inst.kind;
-    hit.t = rh.ray.tfar;
-    hit.position = org + hit.t * dir;
-    glm::vec3 p0 = gd.child_pos[tri.x], p1 = gd.child_pos[tri.y], p2 = gd.child_pos[tri.z];
-    glm::vec3 ng = glm::cross(p1 - p0, p2 - p0);
-    glm::vec3 ns = w * gd.child_nrm[tri.x] + u * gd.child_nrm[tri.y] + v * gd.child_nrm[tri.z];
-    if (inst.kind == HitKind::kActor) {
-        ng = inst.normal_matrix * ng;
-        ns = inst.normal_matrix * ns;
-    }
-    float lg = glm::length(ng), ls = glm::length(ns);
-    hit.geometric_normal = lg > 0.0f ? ng / lg : glm::vec3(0, 0, 1);
-    hit.shading_normal = ls > 0.0f ? ns / ls : hit.geometric_normal;
-    const auto& lp = gd.local->positions;
-    hit.local_point = w * lp[tri.x] + u * lp[tri.y] + v * lp[tri.z];
-    if (inst.kind == HitKind::kActor) {
-        hit.index = inst.actor;
-        hit.part = static_cast<int>(rh.hit.geomID);
-    } else {
-        hit.index = static_cast<int>(rh.hit.geomID);
-        hit.part = -1;
-    }
+    fill_hit(*impl_, rh.hit.instID[0], rh.hit.geomID, rh.hit.primID, rh.hit.u, rh.hit.v, rh.ray.tfar, org, dir, hit);
     return true;
+}
+
+void RayScene::intersect16(int n, const glm::vec3& org, const glm::vec3* dir, float t_near, float t_far,
+                           Hit* hits) const {
+    const Impl& im = *impl_;
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    alignas(64) RTCRayHit16 rh;
+    alignas(64) int valid[16];
+    for (int i = 0; i < 16; ++i) {
+        valid[i] = i < n ? -1 : 0;
+        const glm::vec3& d = dir[i < n ? i : 0];
+        rh.ray.org_x[i] = org.x;
+        rh.ray.org_y[i] = org.y;
+        rh.ray.org_z[i] = org.z;
+        rh.ray.dir_x[i] = d.x;
+        rh.ray.dir_y[i] = d.y;
+        rh.ray.dir_z[i] = d.z;
+        rh.ray.tnear[i] = t_near;
+        rh.ray.tfar[i] = t_far;
+        rh.ray.time[i] = 0.0f;
+        rh.ray.mask[i] = 0xFFFFFFFFu;
+        rh.ray.id[i] = static_cast<unsigned>(i);
+        rh.ray.flags[i] = 0;
+        rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+        rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+    }
+    rtcIntersect16(valid, im.top, &ctx, &rh);
+    for (int i = 0; i < n; ++i) {
+        if (rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID || rh.hit.instID[0][i] == RTC_INVALID_GEOMETRY_ID) {
+            hits[i].kind = HitKind::kNone;
+            continue;
+        }
+        fill_hit(im, rh.hit.instID[0][i], rh.hit.geomID[i], rh.hit.primID[i], rh.hit.u[i], rh.hit.v[i],
+                 rh.ray.tfar[i], org, dir[i], hits[i]);
+    }
 }
 
 glm::vec3 RayScene::emitted(const Hit& hit) const {

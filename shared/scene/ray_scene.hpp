@@ -52,6 +52,9 @@ public:
 
     /// Nearest hit along org + t * dir for t in (t_near, t_far); false when nothing is hit.
     bool intersect(const glm::vec3& org, const glm::vec3& dir, float t_near, float t_far, Hit& hit) const;
+    /// Up to 16 rays from one origin at once (coherent camera rays: Embree's packet path).
+    /// hits[i].kind is kNone where ray i hits nothing; n <= 16.
+    void intersect16(int n, const glm::vec3& org, const glm::vec3* dir, float t_near, float t_far, Hit* hits) const;
     /// Emitted radiance of a non-object hit (its texture); zero for the virtual object.
     glm::vec3 emitted(const Hit& hit) const;
     /// Material of an object hit.

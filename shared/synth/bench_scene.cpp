@@ -65,8 +65,17 @@ int main(int argc, char** argv) {
         double t0 = now_s(), c0 = cpu_s();
         for (int r = 0; r < reps; ++r) synth::render_camera(**cams, info, img, 1, t);
         double s = (now_s() - t0) / reps, c = (cpu_s() - c0) / reps;
-        std::printf("%-44s %8d %12.2f %14.2f %14.2f\n", "render_camera (1 ray/pixel + texture)", t, 1e3 * s,
+        std::printf("%-44s %8d %12.2f %14.2f %14.2f\n", "render_camera (1 ray/px, 16-ray packets)", t, 1e3 * s,
                     camera_rays / s / 1e6, camera_rays / c / 1e6);
+    }
+    {
+        // 2 x 2 samples per pixel take the single-ray path (rtcIntersect1): the packet gain.
+        synth::RgbdImage img;
+        double t0 = now_s(), c0 = cpu_s();
+        synth::render_camera(**cams, info, img, 2, 1);
+        double s = now_s() - t0, c = cpu_s() - c0;
+        std::printf("%-44s %8d %12.2f %14.2f %14.2f\n", "render_camera (2x2 ss, single rays)", 1, 1e3 * s,
+                    4 * camera_rays / s / 1e6, 4 * camera_rays / c / 1e6);
     }
     {
         synth::RgbdImage img;

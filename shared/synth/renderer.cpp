@@ -17,6 +17,39 @@ void render_camera(const scene::RayScene& rs, const msgs::CameraInfo& info, Rgbd
     glm::vec3 org(wfc[3]);
     ss = std::max(ss, 1);
     const float inf = std::numeric_limits<float>::infinity();
+    if (ss == 1) {
+        // One ray per pixel: strips of 16 pixels go through Embree's packet path.
+        scene::parallel_rows(h, threads, [&](int v) {
+            auto* rad = out.radiance.ptr<glm::vec3>(v);
+            auto* dep = out.depth.ptr<float>(v);
+            auto* kind = out.kind.ptr<uint8_t>(v);
+            glm::vec3 dirs[16];
+            float lens[16];
+            scene::Hit hits[16];
+            for (int u0 = 0; u0 < w; u0 += 16) {
+                const int n = std::min(16, w - u0);
+                for (int i = 0; i < n; ++i) {
+                    glm::vec3 d = rot * glm::vec3(scene::pinhole_ray(info, u0 + i + 0.5, v + 0.5));
+                    lens[i] = glm::length(d);
+                    dirs[i] = d / lens[i];
+                }
+                rs.intersect16(n, org, dirs, 0.0f, inf, hits);
+                for (int i = 0; i < n; ++i) {
+                    const int u = u0 + i;
+                    if (hits[i].kind == scene::HitKind::kNone) {
+                        rad[u] = glm::vec3(0.0f);
+                        dep[u] = 0.0f;
+                        kind[u] = 0;
+                        continue;
+                    }
+                    rad[u] = rs.emitted(hits[i]);
+                    dep[u] = hits[i].t / lens[i];  // z-depth: the camera-frame ray has z = 1
+                    kind[u] = static_cast<uint8_t>(hits[i].kind);
+                }
+            }
+        });
+        return;
+    }
     scene::parallel_rows(h, threads, [&](int v) {
         auto* rad = out.radiance.ptr<glm::vec3>(v);
         auto* dep = out.depth.ptr<float>(v);
