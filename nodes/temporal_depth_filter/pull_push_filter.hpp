@@ -46,7 +46,7 @@ enum class PushMode : uint8_t {
 };
 
 struct PullPushParams {
-    int levels = 7;                       ///< l_max, layers of the pyramid including layer 1
+    int levels = 10;                      ///< l_max, layers of the pyramid including layer 1 (capped at 1x1)
     int warmup_frames = 30;               ///< C, frames whose samples build PDF_alpha and PDF_|d|
     int pdf_bins = 256;                   ///< discrete values per distribution
     float depth_diff_max_m = 0.5f;        ///< domain of PDF_|d| (larger |d| land in the last bin)

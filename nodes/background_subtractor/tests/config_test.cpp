@@ -19,7 +19,7 @@ TEST(BackgroundSubtractorConfig, DefaultsAndEveryKey) {
     auto c = parse("history: 100\nvar_threshold: 25\ndetect_shadows: false\nlearning_rate: 0.01\n"
                    "learn_background_only: false\nuse_depth: false\ndepth_margin_m: 0.1\n"
                    "depth_margin_per_m2: 0.02\nmin_depth_m: 0.3\nmax_depth_m: 8\nopen_px: 5\n"
-                   "close_px: 9\nmin_blob_px: 1000\nmax_seq_gap: 10\n");
+                   "close_px: 9\nmin_blob_px: 1000\nmax_seq_gap: 10\nprocess_scale: 1.0\n");
     ASSERT_TRUE(c.ok()) << c.error().message;
     EXPECT_EQ(c->mask.history, 100);
     EXPECT_FALSE(c->mask.detect_shadows);
@@ -28,6 +28,7 @@ TEST(BackgroundSubtractorConfig, DefaultsAndEveryKey) {
     EXPECT_EQ(c->mask.close_px, 9);
     EXPECT_EQ(c->mask.min_blob_px, 1000);
     EXPECT_EQ(c->max_seq_gap, 10u);
+    EXPECT_FLOAT_EQ(c->mask.process_scale, 1.0f);
 }
 
 TEST(BackgroundSubtractorConfig, RejectsOutOfRangeAndUnknownKeys) {

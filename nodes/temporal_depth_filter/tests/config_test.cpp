@@ -23,7 +23,7 @@ TEST(TemporalDepthFilterConfig, DefaultsAreThePaperFilter) {
 TEST(TemporalDepthFilterConfig, ReadsEveryKey) {
     auto c = parse("method: taa\nflow_preset: medium\nlevels: 5\nwarmup_frames: 10\npdf_bins: 64\n"
                    "depth_diff_max_m: 0.3\nconfidence_tolerance: 0.1\nrecursive: false\n"
-                   "max_precursor_weight: 0.9\npush_mode: fill\nmin_depth_m: 0.3\nmax_depth_m: 10\n"
+                   "max_precursor_weight: 0.9\nhole_from_precursor: true\nflow_scale: 1.0\npush_mode: fill\nmin_depth_m: 0.3\nmax_depth_m: 10\n"
                    "median_kernel: 7\nmedian_frames: 3\ntaa_blend: 0.2\nrs_alpha: 0.5\n"
                    "rs_delta_m: 0.05\nrs_persistence: 5\nmax_seq_gap: 60\n");
     ASSERT_TRUE(c.ok()) << c.error().message;
@@ -31,6 +31,8 @@ TEST(TemporalDepthFilterConfig, ReadsEveryKey) {
     EXPECT_EQ(c->filter.flow_preset, cv::DISOpticalFlow::PRESET_MEDIUM);
     EXPECT_EQ(c->filter.pull_push.levels, 5);
     EXPECT_FALSE(c->filter.pull_push.recursive);
+    EXPECT_TRUE(c->filter.pull_push.hole_from_precursor);
+    EXPECT_FLOAT_EQ(c->filter.flow_scale, 1.0f);
     EXPECT_EQ(c->filter.pull_push.push_mode, tdf::PushMode::kFill);
     EXPECT_EQ(c->filter.median_kernel, 7);
     EXPECT_EQ(c->filter.rs_persistence, 5);
