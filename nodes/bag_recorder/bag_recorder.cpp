@@ -27,6 +27,7 @@ public:
         uint64_t chunk_size = 4u << 20;
         bool lockstep = false;
         bool ros_mirror = true;
+        bool background = false;
         std::vector<std::string> attach;
         std::string launch_file;
         double wait_timeout_s = 0.05;
@@ -41,6 +42,7 @@ public:
             c.chunk_size = p.get_bytes("chunk_size", c.chunk_size, {64u << 10, 1ull << 30});
             c.lockstep = p.get("lockstep", c.lockstep);
             c.ros_mirror = p.get("ros_mirror", c.ros_mirror);
+            c.background = p.get("background", c.background);
             c.attach = p.get_list<std::string>("attach", {});
             c.launch_file = p.get<std::string>("launch_file", "");
             c.wait_timeout_s = p.get("wait_timeout_s", c.wait_timeout_s, Range<double>{0.001, 10.0});
@@ -52,6 +54,7 @@ public:
             opt.mcap.compression = mcap_compression(c.compression);
             opt.mcap.chunk_size = c.chunk_size;
             opt.mcap.library = "holo bag_recorder";
+            opt.mcap.background = c.background;
             opt.ros_mirror = c.ros_mirror;
             auto w = bag::BagWriter::create(c.output, opt);
             if (!w) return make_error("{}: output: {}", p.location("output").str(), w.error().message);

@@ -97,11 +97,13 @@ BENCHMARK(BM_Crc32)->ArgName("zlib")->Arg(0)->Arg(1)->UseRealTime();
 void BM_Record(benchmark::State& state) {
     const auto comp = static_cast<bag::mcap::Compression>(state.range(0));
     const bool ros = state.range(1) != 0;
+    const bool background = state.range(2) != 0;
     const auto& s = slots();
     std::string path = (std::filesystem::temp_directory_path() / "holo_bench_bag.mcap").string();
     bag::BagWriter::Options opt;
     opt.mcap.compression = comp;
     opt.ros_mirror = ros;
+    opt.mcap.background = background;
     auto w = bag::BagWriter::create(path, opt);
     if (!w) {
         state.SkipWithError(w.error().message.c_str());
@@ -122,13 +124,15 @@ void BM_Record(benchmark::State& state) {
     std::filesystem::remove(path);
 }
 BENCHMARK(BM_Record)
-    ->ArgNames({"compression", "ros_mirror"})
-    ->Args({int(bag::mcap::Compression::kNone), 0})
-    ->Args({int(bag::mcap::Compression::kLz4), 0})
-    ->Args({int(bag::mcap::Compression::kZstd), 0})
-    ->Args({int(bag::mcap::Compression::kNone), 1})
-    ->Args({int(bag::mcap::Compression::kLz4), 1})
-    ->Args({int(bag::mcap::Compression::kZstd), 1})
+    ->ArgNames({"compression", "ros_mirror", "background"})
+    ->Args({int(bag::mcap::Compression::kNone), 0, 0})
+    ->Args({int(bag::mcap::Compression::kLz4), 0, 0})
+    ->Args({int(bag::mcap::Compression::kZstd), 0, 0})
+    ->Args({int(bag::mcap::Compression::kNone), 1, 0})
+    ->Args({int(bag::mcap::Compression::kLz4), 1, 0})
+    ->Args({int(bag::mcap::Compression::kZstd), 1, 0})
+    ->Args({int(bag::mcap::Compression::kLz4), 1, 1})
+    ->Args({int(bag::mcap::Compression::kZstd), 1, 1})
     ->UseRealTime();
 
 }  // namespace

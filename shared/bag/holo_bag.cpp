@@ -24,7 +24,8 @@ using namespace holo::bag;
 constexpr const char* kUsage =
     "usage:\n"
     "  holo bag record -o FILE.mcap [--compression none|lz4|zstd] [--chunk-size BYTES]\n"
-    "                  [--lockstep] [--no-ros] [--attach FILE]... [--launch FILE] [--prefix P] TOPIC...\n"
+    "                  [--lockstep] [--no-ros] [--background] [--attach FILE]... [--launch FILE]\n"
+    "                  [--prefix P] TOPIC...\n"
     "  holo bag play FILE.mcap [--rate R] [--loop] [--start S] [--lockstep] [--remap from:=to]...\n"
     "                  [--topics T...] [--wait-for-readers N] [--prefix P]\n"
     "  holo bag info FILE.mcap [--verify]\n"
@@ -75,6 +76,7 @@ int record(std::vector<std::string> a) {
         else if (a[i] == "--chunk-size") node.push_back("chunk_size:=" + next("--chunk-size"));
         else if (a[i] == "--lockstep") node.push_back("lockstep:=true");
         else if (a[i] == "--no-ros") node.push_back("ros_mirror:=false");
+        else if (a[i] == "--background") node.push_back("background:=true");
         else if (a[i] == "--attach") attach.push_back(next("--attach"));
         else if (a[i] == "--launch") node.push_back("launch_file:=" + next("--launch"));
         else if (a[i] == "--prefix") {

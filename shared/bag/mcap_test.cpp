@@ -14,10 +14,12 @@ using testing::temp_path;
 constexpr int kMessages = 600;
 
 /// Writes kMessages on two channels (even i on channel a, odd on b), an attachment and metadata.
-void write_sample(const std::string& path, Compression c, uint64_t chunk_size = 32 * 1024) {
+void write_sample(const std::string& path, Compression c, uint64_t chunk_size = 32 * 1024,
+                  bool background = false) {
     WriterOptions opt;
     opt.compression = c;
     opt.chunk_size = chunk_size;
+    opt.background = background;
     auto w = Writer::create(path, opt);
     ASSERT_TRUE(w.ok()) << w.error().message;
     auto s = (*w)->add_schema(Schema{0, "test/Bytes", "x-test", Bytes{'a', 'b'}});
@@ -115,6 +117,19 @@ INSTANTIATE_TEST_SUITE_P(Compressions, RoundTrip,
                              auto n = compression_name(info.param);
                              return n.empty() ? std::string("none") : std::string(n);
                          });
+
+TEST_P(RoundTrip, BackgroundWriterWritesTheSameBytes) {
+    std::string fg = temp_path(fmt::format("fg_{}.mcap", compression_name(GetParam())));
+    std::string bg = temp_path(fmt::format("bg_{}.mcap", compression_name(GetParam())));
+    write_sample(fg, GetParam(), 8 * 1024, false);
+    write_sample(bg, GetParam(), 8 * 1024, true);
+    Bytes a = testing::read_file(fg), b = testing::read_file(bg);
+    EXPECT_TRUE(a == b) << "background writing changed the file";
+    auto r = Reader::from_memory(b);
+    ASSERT_TRUE(r.ok());
+    EXPECT_GT(r->summary().chunk_indexes.size(), 10u);  // many chunks went through the worker
+    EXPECT_TRUE(r->verify().ok());
+}
 
 TEST(McapCrc, FlippedChunkByteIsDetected) {
     std::string path = temp_path("crc_chunk.mcap");
