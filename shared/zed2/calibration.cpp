@@ -123,6 +123,16 @@ std::array<int, 2> eye_size(Resolution r) {
     return {0, 0};
 }
 
+std::vector<int> frame_rates(Resolution r) {
+    switch (r) {
+        case Resolution::k2K: return {15};
+        case Resolution::kFHD: return {15, 30};
+        case Resolution::kHD: return {15, 30, 60};
+        case Resolution::kVGA: return {15, 30, 60, 100};
+    }
+    return {};
+}
+
 std::string_view resolution_name(Resolution r) {
     switch (r) {
         case Resolution::k2K: return "2K";

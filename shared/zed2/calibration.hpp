@@ -20,6 +20,8 @@ enum class Resolution { k2K, kFHD, kHD, kVGA };
 
 /// Width and height of one eye at a resolution (2K 2208x1242, FHD 1920x1080, HD 1280x720, VGA 672x376).
 std::array<int, 2> eye_size(Resolution r);
+/// Frame rates the ZED offers at a resolution (2K 15; FHD 15, 30; HD 15, 30, 60; VGA 15, 30, 60, 100).
+std::vector<int> frame_rates(Resolution r);
 /// "2K", "FHD", "HD", "VGA": the suffix of the calibration file's section and key names.
 std::string_view resolution_name(Resolution r);
 /// Parses "2k", "fhd", "hd", "vga" (any case); error lists the allowed values.

@@ -5,6 +5,7 @@
 #include <cstring>
 #include <thread>
 
+#include <fmt/ranges.h>
 #include <opencv2/imgproc.hpp>
 
 #include "shared/core/check.hpp"
@@ -62,6 +63,10 @@ Result<void> Zed2Backend::setup_processing(const StereoCalibration& calib) {
 }
 
 Result<void> Zed2Backend::open() {
+    const auto rates = frame_rates(cfg_.resolution);
+    if (std::find(rates.begin(), rates.end(), cfg_.fps) == rates.end())
+        return make_error("fps {} is not a ZED mode at {}; allowed: {}", cfg_.fps,
+                          resolution_name(cfg_.resolution), fmt::join(rates, ", "));
     auto src = make_source();
     if (!src) return src.error();
     if (!injected_calibration_) {

@@ -404,6 +404,18 @@ TEST_F(Backend, BusyAtStartIsAClearErrorAndTimeoutsAreNotFrames) {
     EXPECT_EQ(slow.stats().timeouts, 1u);
 }
 
+TEST(BackendConfig, FrameRateMustBeAZedMode) {
+    Zed2BackendConfig cfg;
+    cfg.resolution = Resolution::kFHD;
+    cfg.fps = 60;
+    Zed2Backend b(cfg, ideal_rig(1920, 1080, 1000, 0.12), [] {
+        return Result<std::unique_ptr<StereoFrameSource>>(make_error("not reached"));
+    });
+    auto r = b.open();
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.error().message.find("allowed: 15, 30"), std::string::npos) << r.error().message;
+}
+
 TEST(BackendHardware, NoCameraOrMissingCalibrationIsAnError) {
     Zed2BackendConfig cfg;
     cfg.sysfs_root = "/nonexistent";
