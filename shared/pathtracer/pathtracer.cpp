@@ -175,6 +175,14 @@ ViewImage render_view(const scene::RayScene& rs, const msgs::CameraInfo& view, c
     return img;
 }
 
+namespace {
+float display(float x) {
+    x = std::isfinite(x) ? std::clamp(x, 0.0f, 1.0f) : 0.0f;
+    return x <= 0.0031308f ? 12.92f * x : 1.055f * std::pow(x, 1.0f / 2.4f) - 0.055f;
+}
+glm::vec3 display(const glm::vec3& c) { return {display(c.x), display(c.y), display(c.z)}; }
+}  // namespace
+
 cv::Mat foreground_region(const ViewImage& a, const ViewImage& b, float threshold) {
     cv::Mat out(a.radiance.size(), CV_8UC1, cv::Scalar(0));
     for (int v = 0; v < out.rows; ++v) {
@@ -183,7 +191,7 @@ cv::Mat foreground_region(const ViewImage& a, const ViewImage& b, float threshol
         const uint8_t* cov = a.coverage.ptr<uint8_t>(v);
         uint8_t* o = out.ptr<uint8_t>(v);
         for (int u = 0; u < out.cols; ++u)
-            if (cov[u] && glm::length(pa[u] - pb[u]) >= threshold) o[u] = 255;
+            if (cov[u] && glm::length(display(pa[u]) - display(pb[u])) >= threshold) o[u] = 255;
     }
     return out;
 }

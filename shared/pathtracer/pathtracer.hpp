@@ -50,7 +50,9 @@ ViewImage render_view(const scene::RayScene& scene, const msgs::CameraInfo& view
                       const PassCallback& on_pass = {});
 
 /// The dynamic foreground reflection region (paper Table 1): covered pixels whose RGB differs by a
-/// Euclidean distance >= threshold between the render with actors and the one without. CV_8UC1 0/255.
+/// Euclidean distance >= threshold between the render with actors and the one without, measured
+/// on display values (linear radiance clamped to [0, 1] and sRGB-encoded, as the paper's images
+/// are; shared/eval's dynamic_region uses the same definition). CV_8UC1 0/255.
 cv::Mat foreground_region(const ViewImage& with_actors, const ViewImage& without_actors, float threshold = 0.2f);
 
 }  // namespace holo::pathtracer
