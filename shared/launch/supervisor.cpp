@@ -255,9 +255,11 @@ private:
         c.status->magic = node_status::kStatusMagic;
         c.status->version = node_status::kStatusVersion;
 
-        int out[2], err[2];
+        int out[2] = {-1, -1}, err[2] = {-1, -1};
         if (pipe2(out, O_CLOEXEC) != 0 || pipe2(err, O_CLOEXEC) != 0) {
             log::error("node {}: pipe: {}", n.name, std::strerror(errno));
+            for (int fd : {out[0], out[1], err[0], err[1]})
+                if (fd >= 0) close(fd);
             schedule_respawn_or_fail(i, "could not create pipes");
             return;
         }
