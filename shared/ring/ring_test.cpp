@@ -160,6 +160,20 @@ TEST_F(RingTest, LayoutVersionMismatchIsRefused) {
         << r.error().message;
 }
 
+TEST_F(RingTest, CorruptHeaderIsRefused) {
+    create(spec("corrupt"));
+    detail::Header* h = header("corrupt");
+    h->slot_count = 1000;  // would index past the mapping
+    auto r = Reader::open(prefix_, "corrupt", type_id<msgs::Blob>());
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.error().message.find("inconsistent header"), std::string::npos) << r.error().message;
+    h->slot_count = 4;
+    h->magic.store(0);
+    r = Reader::open(prefix_, "corrupt", type_id<msgs::Blob>());
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.error().message.find("bad magic"), std::string::npos) << r.error().message;
+}
+
 TEST_F(RingTest, MissingSegmentIsAnError) {
     auto r = Reader::open(prefix_, "nobody/here", type_id<msgs::Blob>());
     ASSERT_FALSE(r.ok());
