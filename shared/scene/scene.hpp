@@ -144,9 +144,10 @@ struct SensorModel {
     bool edge_holes = true;
     float edge_jump_m = 0.08f;
     int edge_width_px = 2;
-    // Holes on textureless surfaces: where the colour's local standard deviation (linear,
-    // window textureless_window_px) is below textureless_contrast, depth is dropped with
-    // probability textureless_drop.
+    // Holes on textureless surfaces: where the luminance's local standard deviation (linear,
+    // window textureless_window_px) is below textureless_contrast, depth is dropped inside blobs
+    // of about 12 px (value noise below textureless_drop, drifting from frame to frame), so
+    // roughly that fraction of a flat surface has no depth.
     bool textureless_holes = true;
     float textureless_contrast = 0.004f;
     int textureless_window_px = 7;
