@@ -8,9 +8,17 @@ graph:
   launch: launch/synthetic.yaml
   views_topic: tracer/views
   tracer_node: reflection_tracer      # its NodeTiming total is the "frame time" of a method
-  background_frames: 0                # gamma_s frames the drivers publish first (seq offset)
-  args:                               # every run; {exhibit} {start} {frames} {size} substituted
+  cloud_topic: merger/cloud           # points per frame (step time vs foreground points)
+  # The harness paces the four camera drivers in step (shared/eval/graph_runner.hpp, CameraGate):
+  # camera frame N+1 is let through once every camera's foreground frame N is out, so the merger,
+  # which keeps only the newest frame per camera, always sees the four frames of one capture.
+  gate:
+    cameras: [cam0/rgbd, cam1/rgbd, cam2/rgbd, cam3/rgbd]
+    after: [cam0/fg, cam1/fg, cam2/fg, cam3/fg]
+  background_frames: 5                # gamma_s frames the drivers publish first (seq offset)
+  args:                               # every run; {exhibit} {start} {frames} {size} {bg} substituted
     - "exhibit:={exhibit}"
+    - "background_frames:={bg}"
     - "start_frame:={start}"
     - "frames:={frames}"
     - "view_size:={size}"
@@ -34,13 +42,14 @@ graph:
     ours:
       step1: ["camera_driver*"]
       step2: ["background_subtractor*", "temporal_depth_filter*", "point_cloud_merger*"]
-      step3: ["reflection_tracer:trace*", "reflection_tracer:pyramid*", "reflection_tracer:grid*"]
-      step4: ["reflection_tracer:static*", "reflection_tracer:ibl*"]
-      step5: ["reflection_tracer:composite*", "compositor*"]
+      step3: ["reflection_tracer:trace_hit_points", "reflection_tracer:pyramids", "reflection_tracer:grid",
+              "reflection_tracer:trace_fg"]
+      step4: ["reflection_tracer:static_ibl"]
+      step5: ["reflection_tracer:composite"]
     ibl:
       step1: ["camera_driver*"]
       step2: ["background_subtractor*", "temporal_depth_filter*", "point_cloud_merger*"]
-      step4: ["reflection_tracer*"]
+      step4: ["reflection_tracer:trace_hit_points", "reflection_tracer:env_map", "reflection_tracer:ibl_all"]
 
 profiles:
   quick:                  # CI: one exhibit, small views, few frames, low-spp ground truth
@@ -54,23 +63,24 @@ profiles:
     gt_spp: 64
     mcpt_spp: [1, 4, 16]
     sweeps: {}
-  full:
+  full:                   # the documented results (docs/results/); about an hour on 2 cores
     exhibits: [living_room, kitchen, gallery]
     objects: [vase, kettle, tripod]
     methods: [ours, ibl, ssrt, mcpt]
-    start_frame: 0
-    frames: 136
-    eval_frames: [75, 135]
-    view_size: 128
-    gt_spp: 1024
-    mcpt_spp: [1, 2, 4, 8, 16, 32, 64, 128]
-    sweeps:
+    start_frame: 96       # the actors come closest to the object around frames 120-135
+    frames: 44            # 96..139: the pull-push filter's C = 30 warm-up frames, then scored frames
+    eval_frames: [125, 139]
+    view_size: 96
+    gt_spp: 256
+    mcpt_spp: [1, 2, 4, 8, 16, 32, 64]
+    sweep_exhibits: [living_room]
+    sweeps:               # on the first object of sweep_exhibits (the speed-accuracy chart)
       ours:
-        view_size: [64, 96, 192]
-        layers: [3, 6]
-        points: [20000, 80000]
-        voxel_m: [0.01, 0.04]
+        view_size: [64, 160]
+        layers: [3]
+        points: [20000]
+        voxel_m: [0.04]
       ssrt:
-        ssrt_steps: [16, 32, 128]
+        ssrt_steps: [16, 128]
       mcpt:
-        spp: [1, 4, 16, 64]
+        spp: [1, 16, 64]

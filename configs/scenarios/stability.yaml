@@ -55,7 +55,7 @@ scenarios:
     exhibit: lean_close
     frames: 75
     event_frame: 30
-    action: {at: 30, topic: cam0/foreground, signal: KILL}
+    action: {at: 30, topic: cam0/fg, signal: KILL}
     holds: "after SIGKILL of camera 0's temporal_depth_filter at frame 30 (respawned by the launcher), ours is back within 30 frames to 1.5x its error before"
     check: {kind: settles, method: ours, from: 30, within: 30, factor: 1.5, reference: before}
 # Not expressible yet: a sudden exposure / lighting change (the exhibit format has no time-varying

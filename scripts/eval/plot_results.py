@@ -25,8 +25,10 @@ import matplotlib
 matplotlib.use("Agg")  # no display on CI
 import matplotlib.pyplot as plt  # noqa: E402
 
-MARKERS = {"ours": "o", "ibl": "s", "ssrt": "^", "mcpt": "D"}
-COLORS = {"ours": "tab:red", "ibl": "tab:blue", "ssrt": "tab:green", "mcpt": "tab:purple"}
+MARKERS = {"ours": "o", "ibl": "s", "ssrt": "^", "mcpt": "D", "pt": "x"}
+COLORS = {"ours": "tab:red", "ibl": "tab:blue", "ssrt": "tab:green", "mcpt": "tab:purple",
+          "pt": "tab:gray"}
+LABELS = {"pt": "pt (ground-truth path tracer, spp sweep)", "mcpt": "mcpt (tracer node, on the cloud)"}
 
 
 class CsvError(Exception):
@@ -64,7 +66,7 @@ def plot_speed_accuracy(rows, out_dir):
             pts = sorted((r for r in ex if r["method"] == method), key=lambda r: r["frame_ms"])
             ax.plot([r["frame_ms"] for r in pts], [r["mse"] for r in pts],
                     marker=MARKERS.get(method, "x"), color=COLORS.get(method), linestyle=":",
-                    label=method)
+                    label=LABELS.get(method, method))
             for r in pts:
                 ax.annotate(f'{r["knob"]}={r["value"]}', (r["frame_ms"], r["mse"]),
                             fontsize=6, xytext=(3, 3), textcoords="offset points")

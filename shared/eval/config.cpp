@@ -29,8 +29,14 @@ Result<EvalConfig> load_eval_config(const std::string& path) {
     c.graph.launch = g.get<std::string>("launch", "");
     c.graph.views_topic = g.get<std::string>("views_topic", c.graph.views_topic);
     c.graph.tracer_node = g.get<std::string>("tracer_node", c.graph.tracer_node);
+    c.graph.cloud_topic = g.get<std::string>("cloud_topic", "");
     c.graph.args = g.get_list<std::string>("args", {});
     c.graph.background_frames = g.get<int>("background_frames", 0, Range<int>{0, 10000});
+    Params gate = g.sub("gate");
+    c.graph.gate_cameras = gate.get_list<std::string>("cameras", {});
+    c.graph.gate_after = gate.get_list<std::string>("after", {});
+    if (c.graph.gate_cameras.size() != c.graph.gate_after.size())
+        gate.add_error("after", "needs one ring per camera ring");
     Params ma = g.sub("method_args");
     for (const auto& m : ma.keys()) c.graph.method_args[m] = ma.get_list<std::string>(m, {});
     Params ka = g.sub("knob_args");
@@ -55,6 +61,8 @@ Result<EvalConfig> load_eval_config(const std::string& path) {
         pr.view_size = q.get<int>("view_size", pr.view_size, Range<int>{8, 4096});
         pr.gt_spp = q.get<int>("gt_spp", pr.gt_spp, Range<int>{1, 1 << 20});
         pr.mcpt_spp = q.get_list<int>("mcpt_spp", {}, std::nullopt, Range<int>{1, 1 << 20});
+        pr.sweep_exhibits = q.get_list<std::string>("sweep_exhibits", {});
+        if (pr.sweep_exhibits.empty() && !pr.exhibits.empty()) pr.sweep_exhibits = {pr.exhibits.front()};
         Params sw = q.sub("sweeps");
         for (const auto& m : sw.keys()) {
             Params knobs = sw.sub(m);

@@ -19,10 +19,12 @@ struct GraphConfig {
     std::string launch;                 ///< relative to the repository root
     std::string views_topic = "tracer/views";
     std::string tracer_node = "reflection_tracer";
+    std::string cloud_topic;            ///< merged PointCloud ring (points per frame), optional
     std::vector<std::string> args;      ///< templates: {exhibit} {frames} {start} {size}
     /// Frames the camera drivers publish before the first exhibit frame (the static background
     /// gamma_s): a frame's Header.seq is background_frames + (frame - start_frame).
     int background_frames = 0;
+    std::vector<std::string> gate_cameras, gate_after;  ///< CameraGate (graph_runner.hpp)
     std::map<std::string, std::vector<std::string>> method_args;
     std::map<std::string, std::string> knob_args;  ///< knob -> "arg:={value}"
     /// method -> [(paper step, node[:step] patterns)], in file order.
@@ -46,6 +48,7 @@ struct Profile {
     int gt_spp = 64;
     std::vector<int> mcpt_spp;
     std::map<std::string, std::vector<Sweep>> sweeps;  ///< method -> knobs
+    std::vector<std::string> sweep_exhibits;           ///< where the sweeps run (default: the first)
 };
 
 struct EvalConfig {

@@ -3,6 +3,8 @@
 #include <csignal>
 #include <thread>
 
+#include "msgs/camera.hpp"
+#include "msgs/point_cloud.hpp"
 #include "shared/eval/process.hpp"
 #include "shared/ring/ring.hpp"
 
@@ -36,6 +38,54 @@ void drain(std::vector<TimingReader>& readers, std::vector<TimingRecord>& out) {
     }
 }
 
+// The camera gate (see CameraGate): one lockstep reader per camera ring.
+class Gate {
+public:
+    Result<void> attach(const std::string& prefix, const CameraGate& cfg) {
+        cfg_ = cfg;
+        prefix_ = prefix;
+        for (const auto& t : cfg.cameras) {
+            auto r = ring::Reader::open(prefix, t, ring::type_id<msgs::RgbdFrame>(), ring::Mode::kLockstep);
+            if (!r) {
+                readers_.clear();
+                return r.error();
+            }
+            readers_.push_back(std::move(r).value());
+        }
+        since_ = std::chrono::steady_clock::now();
+        return ok();
+    }
+    bool active() const { return !readers_.empty(); }
+    /// Lets the next frame through when every chain finished the current one (or on timeout).
+    void poll(GraphResult& out) {
+        if (readers_.empty()) return;
+        // Frame N of every camera must have been published (a driver that ended stops the gate).
+        uint64_t min_out = UINT64_MAX;
+        for (const auto& t : cfg_.after) {
+            auto st = ring::topic_stats(prefix_, t);
+            min_out = std::min<uint64_t>(min_out, st ? st->published : 0);
+        }
+        const bool done = min_out >= taken_ + 1;
+        const bool late = std::chrono::steady_clock::now() - since_ > cfg_.timeout;
+        if (!done && !late) return;
+        for (auto& r : readers_) {
+            auto s = r.wait(std::chrono::nanoseconds(0));
+            (void)s;  // taking it is the permission; the pixels are not needed
+        }
+        ++taken_;
+        ++out.gate_frames;
+        if (!done) ++out.gate_timeouts;
+        since_ = std::chrono::steady_clock::now();
+    }
+
+private:
+    CameraGate cfg_;
+    std::string prefix_;
+    std::vector<ring::Reader> readers_;
+    uint64_t taken_ = 0;
+    std::chrono::steady_clock::time_point since_;
+};
+
 }  // namespace
 
 Result<GraphResult> run_graph(const GraphRun& run) {
@@ -52,8 +102,20 @@ Result<GraphResult> run_graph(const GraphRun& run) {
     };
 
     const auto start = std::chrono::steady_clock::now();
+    Gate gate;
     std::optional<ring::Reader> views;
     while (!views) {
+        if (run.gate.enabled() && !gate.active()) {
+            if (auto g = gate.attach(run.prefix, run.gate); !g) {
+                if (child->exited())
+                    return fail(fmt::format("holo-launch exited with {} before the camera rings appeared",
+                                            child->exit_code()));
+                if (std::chrono::steady_clock::now() - start > run.attach_timeout)
+                    return fail("camera gate: " + g.error().message);
+                std::this_thread::sleep_for(5ms);
+                continue;
+            }
+        }
         auto r = ring::Reader::open(run.prefix, run.views_topic, ring::type_id<msgs::HdrViews>(),
                                     ring::Mode::kLockstep);
         if (r) {
@@ -70,6 +132,7 @@ Result<GraphResult> run_graph(const GraphRun& run) {
 
     GraphResult out;
     std::vector<TimingReader> timing;
+    std::optional<ring::TypedReader<msgs::PointCloud>> cloud;
     auto last_scan = std::chrono::steady_clock::now() - 1h;
     uint64_t newest = 0;
     bool any = false;
@@ -80,10 +143,16 @@ Result<GraphResult> run_graph(const GraphRun& run) {
                                     newest, run.last_seq));
         if (now - last_scan > 500ms) {  // nodes create their timing rings as they start
             attach_timing_readers(run.prefix, timing);
+            if (!cloud && !run.cloud_topic.empty())
+                if (auto c = ring::TypedReader<msgs::PointCloud>::open(run.prefix, run.cloud_topic, ring::Mode::kLive); c)
+                    cloud.emplace(std::move(c).value());
             last_scan = now;
         }
         drain(timing, out.timings);
-        auto s = views->wait(50ms);
+        if (cloud)
+            while (auto c = cloud->wait(0ns)) out.cloud_points[c->msg().header.seq] = c->msg().count;
+        gate.poll(out);
+        auto s = views->wait(gate.active() ? 2ms : 50ms);
         if (!s) {
             if (child->exited())
                 return fail(fmt::format("holo-launch exited with {} at frame {} of {}",

@@ -22,6 +22,20 @@
 
 namespace holo::eval {
 
+/// Paces the camera drivers in step with each other: the harness attaches to each camera ring as
+/// one more lockstep reader and takes camera frame N (which lets every driver publish N + 1) only
+/// once every camera's chain has published its output for N on the `after` rings (counted from
+/// the segments, read-only). So all four cameras stay on the same frame and a node that reads
+/// every input eagerly (the merger keeps the newest frame per camera) still sees matching frames.
+/// A chain that drops a frame holds the gate for at most `timeout`, then the gate opens anyway
+/// (counted in GraphResult::gate_timeouts).
+struct CameraGate {
+    std::vector<std::string> cameras;       ///< e.g. cam0/rgbd .. cam3/rgbd
+    std::vector<std::string> after;         ///< e.g. cam0/fg .. cam3/fg
+    std::chrono::milliseconds timeout{4000};
+    bool enabled() const { return !cameras.empty(); }
+};
+
 struct GraphRun {
     std::filesystem::path holo_launch;       ///< path of the holo-launch executable
     std::filesystem::path launch_file;
@@ -33,6 +47,8 @@ struct GraphRun {
     std::filesystem::path log;               ///< the launcher's output
     std::chrono::seconds timeout{600};
     std::chrono::seconds attach_timeout{60}; ///< until the views ring exists
+    CameraGate gate;
+    std::string cloud_topic;                 ///< PointCloud ring to count points on ("" = none)
     /// Called for every HdrViews frame delivered (seq), for the progress bar.
     std::function<void(uint64_t)> on_frame;
     /// Called after every delivered frame with its seq and the run's prefix, for scenario actions
@@ -55,6 +71,9 @@ struct GraphResult {
     std::vector<TimingRecord> timings;
     uint64_t views_missed = 0;               ///< frames the lockstep reader skipped (should be 0)
     uint64_t timing_missed = 0;              ///< NodeTiming frames skipped by the live readers
+    std::map<uint64_t, uint32_t> cloud_points;  ///< PointCloud.count by header.seq (live reader)
+    uint64_t gate_frames = 0;                ///< camera frames the gate let through
+    uint64_t gate_timeouts = 0;              ///< of those, released by timeout (a chain dropped one)
     int launch_exit = 0;
 };
 

@@ -271,8 +271,11 @@ int main(int argc, char** argv) {
     for (size_t vi = 0; vi < variants.size(); ++vi)
         for (const auto& m : prof.methods) {
             graph_jobs.push_back({vi, m, "base", "-"});
-            // Sweeps on the first object of each exhibit only (the speed-accuracy chart's object).
+            // Sweeps on the first object of the first exhibit(s) (profile sweep_exhibits).
             if (variants[vi].object != prof.objects.front() || !prof.sweeps.count(m)) continue;
+            if (std::find(prof.sweep_exhibits.begin(), prof.sweep_exhibits.end(), variants[vi].exhibit) ==
+                prof.sweep_exhibits.end())
+                continue;
             for (const auto& sw : prof.sweeps.at(m))
                 for (const auto& val : sw.values) graph_jobs.push_back({vi, m, sw.knob, val});
         }
@@ -360,6 +363,10 @@ int main(int argc, char** argv) {
             r.value = std::to_string(spp);
             r.frame = timing_stats(frame_ms);
             r.error = pool(parts);
+            if (r.error.pixels == 0) {
+                rep.failures.push_back(fmt::format("pt {} spp {}: the ground truth has no dynamic region pixel", v.exhibit, spp));
+                ++failures;
+            }
             rep.runs.push_back(r);
         }
     }
@@ -369,13 +376,25 @@ int main(int argc, char** argv) {
         for (const auto& job : graph_jobs) {
             const Variant& v = variants[job.variant];
             progress.start("graph", prof.frames, fmt::format("graph {} {} {} {}={}", v.exhibit, v.object, job.method, job.knob, job.value));
+            if (auto pf = prefill_camera_cache(holo_scene, v.file, prof.start_frame, prof.frames,
+                                               cli.work / "logs" / fmt::format("cameras_{}__{}.log", v.exhibit, v.object));
+                !pf) {
+                progress.finish();
+                rep.failures.push_back(fmt::format("camera frames {} {}: {}", v.exhibit, v.object, pf.error().message));
+                ++failures;
+                continue;
+            }
             GraphRun run;
             run.holo_launch = holo_launch;
             run.launch_file = launch_file;
             run.views_topic = cfg->graph.views_topic;
+            run.cloud_topic = cfg->graph.cloud_topic;
+            run.gate.cameras = cfg->graph.gate_cameras;
+            run.gate.after = cfg->graph.gate_after;
             std::map<std::string, std::string> vars = {{"exhibit", v.file.string()},
                                                        {"frames", std::to_string(prof.frames)},
                                                        {"start", std::to_string(prof.start_frame)},
+                                                       {"bg", std::to_string(cfg->graph.background_frames)},
                                                        {"size", std::to_string(prof.view_size)}};
             std::string knob_arg;
             if (job.knob != "base") knob_arg = substitute(cfg->graph.knob_args.at(job.knob), {{"value", job.value}});
@@ -430,9 +449,27 @@ int main(int argc, char** argv) {
                 }
             }
             r.error = pool(parts);
+            if (r.error.pixels == 0) {
+                rep.failures.push_back(fmt::format("graph {} {} {} {}={}: no pixel of the dynamic region scored", v.exhibit,
+                                                   v.object, job.method, job.knob, job.value));
+                ++failures;
+            }
             r.frame = tracer_time(*g, cfg->graph.tracer_node);
+            if (r.frame.count == 0) {
+                rep.failures.push_back(fmt::format("graph {} {} {}: no NodeTiming from {}", v.exhibit, v.object,
+                                                   job.method, cfg->graph.tracer_node));
+                ++failures;
+            }
             if (cfg->graph.table3.count(job.method)) r.steps = paper_steps(*g, cfg->graph.table3.at(job.method));
             r.views_missed = g->views_missed;
+            r.gate_timeouts = g->gate_timeouts;
+            {
+                double sum = 0.0;
+                int n = 0;
+                for (int f : prof.eval_frames)
+                    if (auto it = g->cloud_points.find(seq_of(f)); it != g->cloud_points.end()) sum += it->second, ++n;
+                r.fg_points = n ? sum / n : std::nan("");
+            }
             r.frames_delivered = g->delivered.size();
             if (g->publish_ns.size() > 1)
                 r.pipeline_fps = double(g->publish_ns.size() - 1) * 1e9 / double(g->publish_ns.back() - g->publish_ns.front());

@@ -120,13 +120,13 @@ std::vector<bool> front_flags(const std::vector<const RunResult*>& runs) {
 
 Result<void> write_report(const Report& r) {
     CsvTable runs({"exhibit", "object", "method", "knob", "value", "mse", "region_px", "frame_ms_mean",
-                   "frame_ms_p95", "frames", "pipeline_fps", "views_missed", "steps"});
+                   "frame_ms_p95", "timed_frames", "delivered", "pipeline_fps", "views_missed", "gate_timeouts", "fg_points", "steps"});
     for (const auto& x : r.runs) {
         std::string steps;
         for (const auto& [k, v] : x.steps) steps += fmt::format("{}{}={:.3f}", steps.empty() ? "" : ";", k, v);
         runs.add_row({x.exhibit, x.object, x.method, x.knob, x.value, num(x.error.mse, 6),
                       std::to_string(x.error.pixels), num(x.frame.mean_ms, 5), num(x.frame.p95_ms, 5),
-                      std::to_string(x.frame.count), num(x.pipeline_fps, 4), std::to_string(x.views_missed), steps});
+                      std::to_string(x.frame.count), std::to_string(x.frames_delivered), num(x.pipeline_fps, 4), std::to_string(x.views_missed), std::to_string(x.gate_timeouts), num(x.fg_points, 6), steps});
     }
     CsvTable t1({"exhibit", "object", "method", "mse", "region_px"});
     std::string t1md = table1(r, t1);
@@ -144,7 +144,7 @@ Result<void> write_report(const Report& r) {
             double pixels = 4.0 * r.profile.view_size * r.profile.view_size;
             double points = std::nan("");
             if (x.knob == "view_size") pixels = 4.0 * std::pow(std::atof(x.value.c_str()), 2);
-            if (x.knob == "points") points = std::atof(x.value.c_str());
+            if (x.fg_points > 0) points = x.fg_points;
             if (x.method != "pt" && (x.knob == "base" || x.knob == "view_size" || x.knob == "points"))
                 sc.add_row({e, x.method, "reflection (tracer node total)", num(points, 8), num(pixels, 8),
                             num(x.frame.mean_ms, 6)});

@@ -26,6 +26,8 @@ struct RunResult {
     double pipeline_fps = 0.0;            ///< frames delivered per second by the lockstep graph
     size_t frames_delivered = 0;
     uint64_t views_missed = 0;
+    double fg_points = 0.0;               ///< mean PointCloud.count over the scored frames
+    uint64_t gate_timeouts = 0;           ///< camera frames the gate released by timeout
 };
 
 struct Report {

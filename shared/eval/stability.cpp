@@ -189,6 +189,12 @@ Result<void> run_stability(const StabilityContext& ctx, const StabilityConfig& c
             rows.push_back({s->name, s->holds, "not run", "graph not available"});
             continue;
         }
+        if (auto pf = prefill_camera_cache(ctx.holo_scene, variant, 0, s->frames,
+                                           ctx.work / "logs" / fmt::format("cameras_stability_{}.log", s->name));
+            !pf) {
+            failures.push_back(fmt::format("stability {}: camera frames: {}", s->name, pf.error().message));
+            continue;
+        }
         std::map<std::string, std::vector<double>> series;
         std::map<std::string, std::string> run_notes;
         for (const auto& method : cfg.methods) {
@@ -197,9 +203,12 @@ Result<void> run_stability(const StabilityContext& ctx, const StabilityConfig& c
             run.holo_launch = ctx.holo_launch;
             run.launch_file = ctx.root / ctx.graph.launch;
             run.views_topic = ctx.graph.views_topic;
+            run.gate.cameras = ctx.graph.gate_cameras;
+            run.gate.after = ctx.graph.gate_after;
             std::map<std::string, std::string> vars = {{"exhibit", variant.string()},
                                                        {"frames", std::to_string(s->frames)},
                                                        {"start", "0"},
+                                                       {"bg", std::to_string(ctx.graph.background_frames)},
                                                        {"size", std::to_string(cfg.view_size)}};
             for (const auto& a : ctx.graph.args) run.args.push_back(substitute(a, vars));
             if (ctx.graph.method_args.count(method))
