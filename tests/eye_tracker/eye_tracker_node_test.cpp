@@ -30,6 +30,24 @@ const std::string kSamples = HOLO_OPENCV_SAMPLES_DIR;
 const std::string kSamples;
 #endif
 
+// Ends the node and removes the segments however the test leaves (an ASSERT returns early).
+struct Cleanup {
+    std::string prefix;
+    pid_t pid = -1;
+    int status = -1;
+    void stop() {
+        if (pid <= 0) return;
+        kill(pid, SIGTERM);
+        waitpid(pid, &status, 0);
+        pid = -1;
+    }
+    ~Cleanup() {
+        stop();
+        (void)ring::remove_segment(prefix, "cam1/rgbd");
+        (void)ring::remove_segment(prefix, "eye1/position");
+    }
+};
+
 TEST(EyeTrackerNode, PublishesWorldEyePositionsForItsView) {
     auto visitor = eye::testing::SyntheticVisitor::load(kSamples);
     if (!visitor) GTEST_SKIP() << "opencv-doc samples not installed (apt-get install opencv-doc)";
@@ -39,6 +57,7 @@ TEST(EyeTrackerNode, PublishesWorldEyePositionsForItsView) {
     const double pose[16] = {1, 0, 0, 0, 0, 0, -1, 0, 0, 1, 0, 0, 0, 0.3, 0.05, 1};
     std::copy(pose, pose + 16, info.world_from_camera);
     const size_t frame_bytes = msgs::rgbd_frame_size(info.width, info.height);
+    Cleanup cleanup{prefix};
     ASSERT_TRUE(ring::create_segment(prefix, {"cam1/rgbd", ring::type_id<msgs::RgbdFrame>(), frame_bytes, 4}).ok());
     ASSERT_TRUE(ring::create_segment(prefix, {"eye1/position", ring::type_id<msgs::EyePosition>(), 4096, 4}).ok());
     auto writer = ring::Writer::open(prefix, "cam1/rgbd", ring::type_id<msgs::RgbdFrame>());
@@ -49,18 +68,24 @@ TEST(EyeTrackerNode, PublishesWorldEyePositionsForItsView) {
     const std::string exe = std::string(HOLO_BINARY_DIR) + "/bin/holo_eye_tracker";
     pid_t pid = fork();
     if (pid == 0) {
+        // Lockstep: the writer waits for the node to take each frame, so every frame is processed
+        // however loaded the machine is, and the test does not depend on timing.
         execl(exe.c_str(), exe.c_str(), "--name", "eye_tracker1", "--prefix", prefix.c_str(), "--remap",
-              "rgbd:=cam1/rgbd", "--remap", "eye:=eye1/position", "--log-level", "warn", nullptr);
+              "rgbd:=cam1/rgbd", "--remap", "eye:=eye1/position", "--log-level", "warn", "--lockstep", nullptr);
         _exit(127);
     }
     ASSERT_GT(pid, 0);
+    cleanup.pid = pid;
+    for (int i = 0; i < 500 && writer->lockstep_readers() == 0; ++i)
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    ASSERT_EQ(writer->lockstep_readers(), 1u) << "the node did not attach to cam1/rgbd";
 
     std::map<uint64_t, std::array<double, 3>> truth;
     std::map<uint64_t, msgs::EyePosition> got;
     const int frames = 60;
     for (int i = 0; i < frames; ++i) {
         auto f = visitor->render(i);
-        auto slot = writer->acquire();
+        auto slot = writer->acquire(std::chrono::seconds(5));
         ASSERT_GE(slot.size(), frame_bytes);
         msgs::RgbdFrame head{};
         msgs::rgbd_frame_size(info.width, info.height, &head);
@@ -78,21 +103,18 @@ TEST(EyeTrackerNode, PublishesWorldEyePositionsForItsView) {
         f.depth.copyTo(depth);
         writer->commit(frame_bytes);
         truth[uint64_t(i)] = eye::camera_to_world(info, f.eye_camera);
-        const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(i == 0 ? 3000 : 40);
-        // Wait for this frame's answer (the first one includes the node's start-up), at most until.
+        const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(3);
+        // Wait for this frame's answer before the next frame.
         while (std::chrono::steady_clock::now() < until && !got.count(uint64_t(i))) {
             auto s = reader->wait(std::chrono::milliseconds(10));
             if (s) got[s->msg().header.seq] = s->msg();
         }
     }
-    kill(pid, SIGTERM);
-    int status = 0;
-    waitpid(pid, &status, 0);
-    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "status " << status;
-    (void)ring::remove_segment(prefix, "cam1/rgbd");
-    (void)ring::remove_segment(prefix, "eye1/position");
+    cleanup.stop();
+    EXPECT_TRUE(WIFEXITED(cleanup.status) && WEXITSTATUS(cleanup.status) == 0) << "status " << cleanup.status;
 
-    ASSERT_GE(got.size(), 20u) << "the node published too few eye positions";
+    // Every frame shows the face; the estimator may need the first frame to find it.
+    ASSERT_GE(got.size(), size_t(frames - 1)) << "the node published too few eye positions";
     double worst_cm = 0;
     for (const auto& [seq, e] : got) {
         ASSERT_TRUE(truth.count(seq)) << "seq " << seq << " was never published";
