@@ -227,23 +227,45 @@ TEST_F(V4l2Fake, ShortFrameIsAnErrorAndStreamingGoesOn) {
     for (int i = 0; i < 6; ++i) EXPECT_EQ(src.grab(std::chrono::milliseconds(5)).status, GrabStatus::kOk);
 }
 
-TEST_F(V4l2Fake, BackendOverV4l2ReconnectsAfterUnplug) {
+StereoCalibration vga_rig() {
     StereoCalibration c;
     c.resolution = Resolution::kVGA;
     c.width = 672;
     c.height = 376;
     c.left = c.right = EyeIntrinsics{266.5, 266.5, 335.5, 187.5, {}};
     c.baseline_m = 0.12;
+    return c;
+}
+
+Zed2Backend::SourceFactory v4l2_factory() {
+    return [] {
+        return Result<std::unique_ptr<StereoFrameSource>>(
+            std::unique_ptr<StereoFrameSource>(std::make_unique<V4l2Source>("/dev/video0", 4, kFake)));
+    };
+}
+
+TEST_F(V4l2Fake, BackendOpenReportsBusyAndPermission) {
+    Zed2BackendConfig cfg;
+    cfg.resolution = Resolution::kVGA;
+    for (auto [err, text] : {std::pair{EBUSY, "device busy"}, std::pair{EACCES, "permission denied"},
+                             std::pair{ENOENT, "no such device"}}) {
+        drv_.open_errno = err;
+        Zed2Backend b(cfg, vga_rig(), v4l2_factory());
+        auto r = b.open();
+        ASSERT_FALSE(r.ok());
+        EXPECT_NE(r.error().message.find(text), std::string::npos) << r.error().message;
+    }
+}
+
+TEST_F(V4l2Fake, BackendOverV4l2ReconnectsAfterUnplug) {
+    StereoCalibration c = vga_rig();
     Zed2BackendConfig cfg;
     cfg.resolution = Resolution::kVGA;
     cfg.depth_scale = 0.5;
     cfg.matcher.num_disparities = 32;
     cfg.backoff_initial = std::chrono::milliseconds(2);
     cfg.backoff_max = std::chrono::milliseconds(8);
-    Zed2Backend b(cfg, c, [] {
-        return Result<std::unique_ptr<StereoFrameSource>>(
-            std::unique_ptr<StereoFrameSource>(std::make_unique<V4l2Source>("/dev/video0", 4, kFake)));
-    });
+    Zed2Backend b(cfg, c, v4l2_factory());
     ASSERT_TRUE(b.open().ok());
     std::vector<std::byte> slot(b.frame_bytes());
     for (int i = 0; i < 3; ++i) ASSERT_EQ(b.grab(slot, std::chrono::milliseconds(5)).status, FrameStatus::kFrame);
