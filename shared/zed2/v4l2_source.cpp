@@ -119,6 +119,7 @@ Result<void> V4l2Source::start(const CaptureMode& mode) {
     if (xioctl(VIDIOC_REQBUFS, &req) < 0 || req.count < 2) {
         int e = errno;
         release();
+        if (e == EBUSY) return make_error("{}: device busy (another process is streaming)", device_);
         return make_error("{}: VIDIOC_REQBUFS (mmap) failed: {}", device_, std::strerror(e));
     }
     buffers_.resize(req.count);
@@ -149,6 +150,7 @@ Result<void> V4l2Source::start(const CaptureMode& mode) {
     if (xioctl(VIDIOC_STREAMON, &type) < 0) {
         int e = errno;
         release();
+        if (e == EBUSY) return make_error("{}: device busy (another process is streaming)", device_);
         if (e == ENOSPC)
             return make_error("{}: not enough USB bandwidth for {}x{}@{} (share of the USB 3 bus?)",
                               device_, mode.width, mode.height, mode.fps);
