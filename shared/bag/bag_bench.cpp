@@ -135,6 +135,45 @@ BENCHMARK(BM_Record)
     ->Args({int(bag::mcap::Compression::kZstd), 1, 1})
     ->UseRealTime();
 
+/// Playback side: read_slots over a bag of 64 such frames recorded with the mirror (what
+/// bag_player does per pass, minus the ring publish): chunk decompression, CRC, record parsing.
+void BM_ReadSlots(benchmark::State& state) {
+    const auto comp = static_cast<bag::mcap::Compression>(state.range(0));
+    const auto& s = slots();
+    std::string path = (std::filesystem::temp_directory_path() / "holo_bench_read.mcap").string();
+    {
+        bag::BagWriter::Options opt;
+        opt.mcap.compression = comp;
+        auto w = bag::BagWriter::create(path, opt);
+        auto t = (*w)->add_topic("cam0/rgbd", bag::slot_type_of<msgs::RgbdFrame>(), s[0].size()).value();
+        for (uint64_t i = 0; i < 64; ++i) (void)(*w)->write_slot(t, i * 33'000'000, s[i % s.size()]);
+        (void)(*w)->close();
+    }
+    auto r = bag::mcap::Reader::open(path);
+    if (!r) {
+        state.SkipWithError(r.error().message.c_str());
+        return;
+    }
+    double bytes = 0;
+    double cpu0 = thread_cpu_s();
+    for (auto _ : state) {
+        auto ok = bag::read_slots(*r, [&](const bag::SlotMessage& m) {
+            bytes += double(m.slot.size());
+            benchmark::DoNotOptimize(m.slot.data());
+            return true;
+        });
+        if (!ok) state.SkipWithError("read failed");
+    }
+    set_cpu_rate(state, thread_cpu_s() - cpu0, bytes);
+    std::filesystem::remove(path);
+}
+BENCHMARK(BM_ReadSlots)
+    ->ArgName("compression")
+    ->Arg(int(bag::mcap::Compression::kNone))
+    ->Arg(int(bag::mcap::Compression::kLz4))
+    ->Arg(int(bag::mcap::Compression::kZstd))
+    ->UseRealTime();
+
 }  // namespace
 
 BENCHMARK_MAIN();
