@@ -12,11 +12,20 @@
 
 namespace holo::bag::testing {
 
-/// A fresh path under the temp dir, unique per process and name.
+/// A fresh path under the temp dir, unique per process and name. The directory is removed when
+/// the test process exits normally (forked children leave with _exit and do not remove it).
 inline std::string temp_path(const std::string& name) {
-    auto dir = std::filesystem::temp_directory_path() / ("holo_bag_test_" + std::to_string(::getpid()));
-    std::filesystem::create_directories(dir);
-    return (dir / name).string();
+    struct Dir {
+        std::filesystem::path path = std::filesystem::temp_directory_path() /
+                                     ("holo_bag_test_" + std::to_string(::getpid()));
+        Dir() { std::filesystem::create_directories(path); }
+        ~Dir() {
+            std::error_code ec;
+            std::filesystem::remove_all(path, ec);
+        }
+    };
+    static Dir dir;
+    return (dir.path / name).string();
 }
 
 /// Payload of message i: a size that varies with i and bytes that depend on i and position.
