@@ -115,7 +115,9 @@ ViewImage render_view(const scene::RayScene& rs, const msgs::CameraInfo& view, c
     const int w = static_cast<int>(view.width), h = static_cast<int>(view.height);
     const int spp = std::max(opt.spp, 1);
     const int pass = std::max(opt.pass_spp, 1);
-    cv::Mat sum(h, w, CV_32FC3, cv::Scalar::all(0));
+    // Double accumulators: at thousands of samples a float sum's rounding (~1e-7 x N relative)
+    // would reach the size of the Monte Carlo error the ground truth is meant to be below.
+    cv::Mat sum(h, w, CV_64FC3, cv::Scalar::all(0));
     ViewImage img;
     img.coverage = cv::Mat(h, w, CV_8UC1, cv::Scalar(0));
     glm::dmat4 wfc = scene::world_from_camera_d(view);
@@ -138,7 +140,7 @@ ViewImage render_view(const scene::RayScene& rs, const msgs::CameraInfo& view, c
     for (int s0 = 0; s0 < spp; s0 += pass) {
         const int s1 = std::min(spp, s0 + pass);
         scene::parallel_rows(h, threads, [&](int v) {
-            auto* row = sum.ptr<glm::vec3>(v);
+            auto* row = sum.ptr<glm::dvec3>(v);
             const uint8_t* cov = img.coverage.ptr<uint8_t>(v);
             uint64_t rays = 0;
             for (int u = 0; u < w; ++u) {
@@ -146,7 +148,7 @@ ViewImage render_view(const scene::RayScene& rs, const msgs::CameraInfo& view, c
                 const uint64_t pix = splitmix(seed_key ^ (static_cast<uint64_t>(v) << 32 | static_cast<uint32_t>(u)));
                 // Added sample by sample (not per pass) so the sum's rounding does not depend on
                 // the pass size.
-                glm::vec3& acc = row[u];
+                glm::dvec3& acc = row[u];
                 for (int s = s0; s < s1; ++s) {
                     // Hashed seed per sample: PCG streams that share a seed are correlated.
                     Pcg32 rng(splitmix(pix + 0x9E3779B97F4A7C15ull * static_cast<uint64_t>(s + 1)), 0);
@@ -155,7 +157,7 @@ ViewImage render_view(const scene::RayScene& rs, const msgs::CameraInfo& view, c
                     bool on_object = true;
                     glm::vec3 l = trace_path(rs, eye, d, opt, rng, rays, &on_object);
                     // A jittered sample that misses the object adds nothing: edge pixels average coverage.
-                    if (on_object && std::isfinite(l.x + l.y + l.z)) acc += l;
+                    if (on_object && std::isfinite(l.x + l.y + l.z)) acc += glm::dvec3(l);
                 }
             }
             rays_per_row[v] += rays;
@@ -164,13 +166,15 @@ ViewImage render_view(const scene::RayScene& rs, const msgs::CameraInfo& view, c
         if (opt.progress_bar) draw_progress(opt.label, s1, spp, img.seconds);
         if (on_pass) {
             ViewImage partial;
-            partial.radiance = sum / static_cast<double>(s1);
+            cv::Mat mean = sum / static_cast<double>(s1);
+            mean.convertTo(partial.radiance, CV_32FC3);
             partial.coverage = img.coverage;
             partial.seconds = img.seconds;
             on_pass(partial, s1);
         }
     }
-    img.radiance = sum / static_cast<double>(spp);
+    cv::Mat mean = sum / static_cast<double>(spp);
+    mean.convertTo(img.radiance, CV_32FC3);
     for (uint64_t r : rays_per_row) img.rays += r;
     return img;
 }

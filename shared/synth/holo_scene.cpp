@@ -217,7 +217,7 @@ Result<void> render_gt(const scene::Exhibit& ex_in, const GtParams& p, const fs:
     scene::Exhibit ex = ex_in;
     if (p.size > 0) ex.views.width = ex.views.height = static_cast<uint32_t>(p.size);
     // kGtCacheVersion: bump when the path tracer changes what it computes, so stale renders are not reused.
-    constexpr int kGtCacheVersion = 4;
+    constexpr int kGtCacheVersion = 5;
     std::string key = fmt::format("v{}:{}:{}:f{}:spp{}:b{}:s{}:{}x{}:v{}", kGtCacheVersion, ex.name, ex.content_hash, p.frame, p.spp,
                                   p.bounces, p.seed, ex.views.width, ex.views.height, fmt::join(p.views, ","));
     fs::path cached = cache_root() / "gt" / fmt::format("{}-{:016x}", ex.name, fnv(key));

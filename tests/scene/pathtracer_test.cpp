@@ -77,6 +77,41 @@ TEST(PathTracer, ErrorFallsLikeOneOverSqrtSpp) {
     EXPECT_GT(e[0], 1e-3) << "the sphere is glossy: there must be noise to converge";
 }
 
+TEST(PathTracer, MirrorSphereErrorFallsLikeOneOverSqrtSpp) {
+    // A mirror (roughness 0) in a constant environment: every path is deterministic given its
+    // position in the pixel, so the noise is that of the pixel-footprint integral (Fresnel varying
+    // over the pixel). Interior pixels: the silhouette's partial coverage is a Bernoulli variable
+    // of another scale whose few pixels would dominate the RMSE.
+    auto ex = sphere_object_exhibit(0.3f, {0, 0, 0}, {glm::vec3(0.6f, 0.5f, 0.4f), 0.0f});
+    auto rs = scene::RayScene::build(ex);
+    ASSERT_TRUE(rs.ok()) << rs.error().message;
+    Options o;
+    o.environment = glm::vec3(1.0f);
+    o.threads = 2;
+    o.spp = 4096;
+    o.seed = 99;
+    ViewImage ref = render_view(**rs, view(), o);
+    // Away from the rim too: near grazing angles Fresnel changes fast and a few pixels would
+    // dominate; the RMSE is pooled over three seeds for the same reason.
+    cv::Mat interior;
+    cv::erode(ref.coverage, interior, cv::Mat::ones(5, 5, CV_8U));
+    double e[3];
+    int spps[3] = {16, 64, 256};
+    for (int i = 0; i < 3; ++i) {
+        double mse = 0.0;
+        for (int k = 0; k < 3; ++k) {
+            o.spp = spps[i];
+            o.seed = 10 * i + k + 1;
+            double r = rmse(render_view(**rs, view(), o).radiance, ref.radiance, interior);
+            mse += r * r / 3.0;
+        }
+        e[i] = std::sqrt(mse);
+    }
+    EXPECT_NEAR(e[0] / e[1], 2.0, 0.45) << e[0] << " " << e[1];
+    EXPECT_NEAR(e[1] / e[2], 2.0, 0.5) << e[1] << " " << e[2];
+    EXPECT_GT(e[0], 1e-5) << "a mirror still has pixel-footprint noise";
+}
+
 TEST(PathTracer, SameSeedSameImageAnyThreadCount) {
     auto ex = sphere_object_exhibit(0.3f, {0, 0, 0}, {glm::vec3(0.9f), 0.3f});
     ex.background.push_back(scene::testing::surface("floor", scene::make_plane({4, 4}),
