@@ -21,6 +21,10 @@
 
 namespace holo {
 
+/// The launch file's `lockstep: true` (the node runtime's --lockstep flag) makes `lockstep` default
+/// to true; the runtime applies the flag only to declared ports, and this node has none.
+bool g_lockstep_flag = false;
+
 class BagPlayer {
 public:
     struct Config {
@@ -46,7 +50,7 @@ public:
             c.rate = p.get("rate", c.rate, Range<double>{0.01, 1000.0});
             c.loop = p.get("loop", c.loop);
             c.start_s = p.get("start_s", c.start_s, Range<double>{0.0, 1e7});
-            c.lockstep = p.get("lockstep", c.lockstep);
+            c.lockstep = p.get("lockstep", g_lockstep_flag);
             for (const auto& r : p.get_list<std::string>("remap", {})) {
                 size_t at = r.find(":=");
                 if (at == std::string::npos || at == 0 || at + 2 == r.size())
@@ -251,4 +255,7 @@ private:
 
 }  // namespace holo
 
-int main(int argc, char** argv) { return holo::run_node<holo::BagPlayer>(argc, argv); }
+int main(int argc, char** argv) {
+    for (int i = 1; i < argc; ++i) holo::g_lockstep_flag |= std::string_view(argv[i]) == "--lockstep";
+    return holo::run_node<holo::BagPlayer>(argc, argv);
+}

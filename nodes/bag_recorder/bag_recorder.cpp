@@ -18,6 +18,10 @@
 
 namespace holo {
 
+/// The launch file's `lockstep: true` (the node runtime's --lockstep flag) makes `lockstep` default
+/// to true; the runtime applies the flag only to declared ports, and this node has none.
+bool g_lockstep_flag = false;
+
 class BagRecorder {
 public:
     struct Config {
@@ -40,7 +44,7 @@ public:
             c.topics = p.get_list<std::string>("topics", {});
             c.compression = p.get_choice("compression", c.compression, {"none", "lz4", "zstd"});
             c.chunk_size = p.get_bytes("chunk_size", c.chunk_size, {64u << 10, 1ull << 30});
-            c.lockstep = p.get("lockstep", c.lockstep);
+            c.lockstep = p.get("lockstep", g_lockstep_flag);
             c.ros_mirror = p.get("ros_mirror", c.ros_mirror);
             c.background = p.get("background", c.background);
             c.attach = p.get_list<std::string>("attach", {});
@@ -207,4 +211,7 @@ private:
 
 }  // namespace holo
 
-int main(int argc, char** argv) { return holo::run_node<holo::BagRecorder>(argc, argv); }
+int main(int argc, char** argv) {
+    for (int i = 1; i < argc; ++i) holo::g_lockstep_flag |= std::string_view(argv[i]) == "--lockstep";
+    return holo::run_node<holo::BagRecorder>(argc, argv);
+}

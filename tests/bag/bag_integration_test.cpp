@@ -274,15 +274,16 @@ std::vector<Bytes> replay_through_relay(const std::string& bag_path, int run, ui
     EXPECT_TRUE(ring::create_segment(prefix, kRgbdSpec).ok());
     EXPECT_TRUE(ring::create_segment(prefix, out_spec).ok());
     const std::string out = bag::testing::temp_path(fmt::format("det_out{}.mcap", run));
-    pid_t rec = spawn({bin("holo_bag_recorder"), "--name", "rec", "--prefix", prefix, "output:=" + out,
-                       "topics:=[relay/out]", "lockstep:=true"});
+    // --lockstep is what a launch entry's `lockstep: true` passes; it sets the node's default.
+    pid_t rec = spawn({bin("holo_bag_recorder"), "--name", "rec", "--prefix", prefix, "--lockstep",
+                       "output:=" + out, "topics:=[relay/out]"});
     pid_t relay = spawn({bin("holo_bag_test_relay"), "--name", "relay", "--prefix", prefix, "--lockstep",
                          "--remap", "in:=cam0/rgbd", "--remap", "out:=relay/out"});
     EXPECT_TRUE(wait_until([&] {
         return lockstep_readers(prefix, "relay/out") == 1 && lockstep_readers(prefix, "cam0/rgbd") == 1;
     })) << "graph did not attach";
-    pid_t play = spawn({bin("holo_bag_player"), "--name", "play", "--prefix", prefix, "input:=" + bag_path,
-                        "lockstep:=true", "wait_for_readers:=1"});
+    pid_t play = spawn({bin("holo_bag_player"), "--name", "play", "--prefix", prefix, "--lockstep",
+                        "input:=" + bag_path, "wait_for_readers:=1"});
     EXPECT_EQ(wait_exit(play, 30s), 0);
     EXPECT_TRUE(wait_until([&] {
         auto s = ring::topic_stats(prefix, "relay/out");
