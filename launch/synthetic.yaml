@@ -19,7 +19,7 @@ launch:
   - arg: {name: pyramid_layers, default: "6", description: "layers of rho_gamma / rho_g (merger and tracer)"}
   - arg: {name: point_budget, default: "80000"}
   - arg: {name: voxel_size_m, default: "0.01"}
-  - arg: {name: merge_deadline_ms, default: "2000", description: "synthetic cameras render slowly; live exhibits use ~25"}
+  - arg: {name: merge_deadline_ms, default: "5000", description: "wait for late cameras (drivers start staggered); live exhibits use ~25-40"}
   - arg: {name: ssrt_steps, default: "64"}
   - arg: {name: spp, default: "4", description: "ssrt / mcpt samples per pixel"}
   - arg: {name: threads, default: "2"}

@@ -88,6 +88,10 @@ void PointCloudMergerNode::spin_once() {
     bool got = false;
     for (int c = 0; c < 4; ++c) {
         if (!expected_[size_t(c)]) continue;
+        // A camera that already holds the pending capture waits for the others: not reading on
+        // keeps its frame, and in lockstep runs holds its writer back, so the cameras stay aligned.
+        const Stored& held = stored_[size_t(c)];
+        if (pending_ && held.valid && held.seq == pending_seq_) continue;
         auto s = in_[size_t(c)].wait(std::chrono::nanoseconds(0));
         if (!s) continue;
         if (!take(c, *s)) continue;

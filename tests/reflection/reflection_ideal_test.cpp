@@ -1,0 +1,162 @@
+// The back end alone on ideal inputs: the four RGBD cameras of the living-room exhibit rendered
+// without the sensor model (exact depth, the actor mask from the renderer), merged by the merger's
+// kernel and traced by the tracer's kernels, against the path-traced ground truth over the
+// dynamic foreground reflection region. Separates the tracer's error from the front end's
+// (background subtraction and depth filtering), which reflection_graph_test includes.
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "nodes/point_cloud_merger/cloud_merge.hpp"
+#include "nodes/reflection_tracer/embree_backend.hpp"
+#include "nodes/reflection_tracer/scene_setup.hpp"
+#include "nodes/reflection_tracer/tracer.hpp"
+#include "shared/eval/metrics.hpp"
+#include "shared/pathtracer/pathtracer.hpp"
+#include "shared/scene/scene.hpp"
+#include "shared/synth/image_io.hpp"
+#include "shared/synth/renderer.hpp"
+
+using namespace holo;
+
+namespace {
+constexpr int kFrame = 30, kSize = 160, kSpp = 64;
+
+cv::Mat to_mat(const rt::Image3& img) {
+    cv::Mat m(img.height, img.width, CV_32FC3);
+    std::memcpy(m.data, img.px.data(), img.px.size() * 12);
+    return m;
+}
+}  // namespace
+
+TEST(ReflectionIdeal, IdealCamerasAgainstGroundTruth) {
+    const std::string path = std::string(HOLO_SOURCE_DIR) + "/configs/exhibits/living_room.yaml";
+    auto ex = scene::load_exhibit(path);
+    ASSERT_TRUE(ex.ok()) << ex.error().message;
+    ex->views.width = ex->views.height = kSize;
+    const double t = ex->timeline.frame_time(kFrame);
+
+    // Four ideal RGBD frames; colour as the driver sends it (sRGB8 of the radiance).
+    auto cams = synth::camera_scene(*ex);
+    ASSERT_TRUE(cams.ok());
+    (*cams)->set_time(t);
+    std::array<synth::RgbdImage, 4> img;
+    std::array<cv::Mat, 4> srgb, mask;
+    std::vector<merger::CameraFrame> frames;
+    for (int c = 0; c < 4; ++c) {
+        msgs::CameraInfo info = ex->camera_info(c);
+        synth::render_camera(**cams, info, img[size_t(c)], 1, 2);
+        srgb[size_t(c)] = synth::to_srgb8(img[size_t(c)].radiance);
+        mask[size_t(c)] = img[size_t(c)].kind == uint8_t(scene::HitKind::kActor);
+        merger::CameraFrame f;
+        f.info = info;
+        f.camera_index = uint8_t(c);
+        f.width = int(info.width);
+        f.height = int(info.height);
+        f.color = srgb[size_t(c)].data;
+        f.color_step = srgb[size_t(c)].step;
+        f.depth = reinterpret_cast<const float*>(img[size_t(c)].depth.data);
+        f.depth_step = img[size_t(c)].depth.step;
+        f.mask = mask[size_t(c)].data;
+        f.mask_step = mask[size_t(c)].step;
+        frames.push_back(f);
+    }
+    merger::MergeOptions mo;
+    mo.outlier = merger::OutlierFilter::kNone;
+    std::vector<msgs::CloudPoint> pts;
+    merger::MergeStats ms;
+    merger::merge(frames, mo, pts, ms);
+    ASSERT_GT(ms.lifted, 1000u);
+
+    rt::SetupOptions so;
+    so.exhibit = path;
+    so.view_size = kSize;
+    auto setup = rt::load_setup(so);
+    ASSERT_TRUE(setup.ok()) << setup.error().message;
+    rt::Foreground fg;
+    for (int c = 0; c < 4; ++c) {
+        const msgs::CameraInfo& info = frames[size_t(c)].info;
+        rt::FgCamera& cam = fg.cameras[size_t(c)];
+        cam.present = true;
+        glm::mat4 w;
+        for (int col = 0; col < 4; ++col)
+            for (int row = 0; row < 4; ++row) w[col][row] = float(info.world_from_camera[col * 4 + row]);
+        cam.camera_from_world = glm::inverse(w);
+        cam.fx = float(info.fx); cam.fy = float(info.fy); cam.cx = float(info.cx); cam.cy = float(info.cy);
+        cam.width = int(info.width); cam.height = int(info.height);
+        rt::Image3 col(cam.width, cam.height);
+        rt::ImageF m(cam.width, cam.height);
+        for (int y = 0; y < cam.height; ++y)
+            for (int x = 0; x < cam.width; ++x) {
+                const uint8_t* p = srgb[size_t(c)].ptr<uint8_t>(y) + 3 * x;
+                col.at(x, y) = glm::vec3(rt::srgb_to_linear(p[0]), rt::srgb_to_linear(p[1]), rt::srgb_to_linear(p[2]));
+                m.at(x, y) = mask[size_t(c)].at<uint8_t>(y, x) ? 1.0f : 0.0f;
+            }
+        rt::build_foreground_pyramid(col, m, 6, cam.pyramid);
+    }
+    for (const msgs::CloudPoint& p : pts) {
+        fg.discs.push_back({{p.x, p.y, p.z}, p.radius});
+        fg.sources.push_back({p.camera, glm::vec3(rt::srgb_to_linear(p.r), rt::srgb_to_linear(p.g), rt::srgb_to_linear(p.b))});
+    }
+    fg.grid.build(fg.discs);
+
+    rt::MeshBvh bvh;
+    bvh.build(setup->mesh);
+    rt::TraceOptions opt;
+    opt.object_centre = setup->object_centre;
+    rt::BaselineCache cache;
+    rt::build_dynamic_environment(setup->scene, fg, opt, cache);
+
+    auto full = scene::RayScene::build(*ex);
+    auto still = scene::RayScene::build(*ex, scene::SceneContents{.background = true, .actors = false, .object = true});
+    ASSERT_TRUE(full.ok() && still.ok());
+    (*full)->set_time(t);
+    pathtracer::Options po;
+    po.spp = kSpp;
+    po.threads = 2;
+    std::vector<eval::RegionError> e_ours, e_ibl;
+    for (int k = 0; k < 4; ++k) {
+        rt::HitBuffer hits;
+        bvh.hit_points(setup->views[size_t(k)], hits, 2);
+        rt::ViewBuffers ours, ibl;
+        rt::trace_foreground(hits, setup->scene, fg, opt, ours);
+        rt::shade_static(hits, setup->scene, opt, ours);
+        rt::composite_view(hits, setup->scene, opt, ours);
+        rt::shade_ibl(hits, setup->scene, cache, opt, ibl);
+        msgs::CameraInfo view = ex->view_info(k);
+        pathtracer::ViewImage gt = pathtracer::render_view(**full, view, po);
+        pathtracer::ViewImage gt_static = pathtracer::render_view(**still, view, po);
+        cv::Mat region = pathtracer::foreground_region(gt, gt_static);
+        cv::Mat g = eval::to_display(gt.radiance);
+        e_ours.push_back(eval::mse_in_region(eval::to_display(to_mat(ours.psi_f)), g, region));
+        if (const char* dump = std::getenv("HOLO_REFLECTION_DUMP")) {
+            cv::Mat reg, row, bgr, w(kSize, kSize, CV_32FC1, ours.phi_w.px.data());
+            cv::cvtColor(region, reg, cv::COLOR_GRAY2RGB);
+            cv::Mat wv;
+            cv::Mat w8;
+            w.convertTo(w8, CV_8U, 255.0);
+            cv::cvtColor(w8, wv, cv::COLOR_GRAY2RGB);
+            std::vector<cv::Mat> parts = {eval::to_8bit(eval::to_display(to_mat(ours.psi_f))),
+                                          eval::to_8bit(eval::to_display(to_mat(ibl.psi_f))), eval::to_8bit(g), reg, wv};
+            cv::hconcat(parts, row);
+            cv::cvtColor(row, bgr, cv::COLOR_RGB2BGR);
+            cv::imwrite(std::string(dump) + "/ideal_view" + std::to_string(k) + ".png", bgr);
+        }
+        e_ibl.push_back(eval::mse_in_region(eval::to_display(to_mat(ibl.psi_f)), g, region));
+    }
+    eval::RegionError o = eval::pool(e_ours), i = eval::pool(e_ibl);
+    std::printf("ideal cameras, frame %d, %dx%d views: %u points, region %zu px; MSE ours %.5f, ibl %.5f\n", kFrame,
+                kSize, kSize, ms.output, o.pixels, o.mse, i.mse);
+    ASSERT_GT(o.pixels, 50u) << "the dynamic region is empty: the test would prove nothing";
+    // Measured 2026-12-12: ours 0.0396, ibl 0.0307 (158 px). Ours does NOT beat IBL on this
+    // exhibit (docs/perf/reflection.md, "Quality"): the visitor stands 1.5-2 m away, where the
+    // environment map from the object's centre has almost no parallax, and what it gets wrong
+    // (the ball above the base) no camera sees. The bounds hold the measured values with a margin.
+    EXPECT_LT(o.mse, 0.06);
+    EXPECT_LT(o.mse, 1.6 * i.mse);
+}
