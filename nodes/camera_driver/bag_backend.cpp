@@ -90,13 +90,23 @@ void BagBackend::reader_loop() {
 GrabOutcome BagBackend::grab(std::span<std::byte> slot, std::chrono::milliseconds timeout) {
     GrabOutcome out;
     Item it;
-    {
+    if (pending_) {
+        it = std::move(*pending_);
+        pending_.reset();
+    } else {
         std::unique_lock lk(mu_);
         if (!cv_.wait_for(lk, timeout, [&] { return !queue_.empty(); })) return out;  // kNoFrame
         it = std::move(queue_.front());
         queue_.pop_front();
+        lk.unlock();
+        cv_.notify_all();
+        // A new pass (the first frame, or the first after a loop restart) re-anchors the pacing.
+        if (cfg_.realtime && (!have_origin_ || it.restart)) {
+            have_origin_ = true;
+            origin_log_ = it.log_time;
+            origin_wall_ = std::chrono::steady_clock::now();
+        }
     }
-    cv_.notify_all();
     if (it.end) {
         out.status = GrabStatus::kEnd;
         out.message = reader_error_;
@@ -109,13 +119,15 @@ GrabOutcome BagBackend::grab(std::span<std::byte> slot, std::chrono::millisecond
         return out;
     }
     if (cfg_.realtime) {
-        if (!have_origin_ || it.restart) {
-            have_origin_ = true;
-            origin_log_ = it.log_time;
-            origin_wall_ = std::chrono::steady_clock::now();
-        }
         auto due = origin_wall_ + std::chrono::nanoseconds(static_cast<int64_t>(
                                       static_cast<double>(it.log_time - origin_log_) / std::max(cfg_.speed, 1e-3)));
+        // Never sleep past the timeout: a long gap in the recording must not keep the node from
+        // seeing SIGTERM. The frame waits in pending_ for the next grab().
+        if (due > std::chrono::steady_clock::now() + timeout) {
+            std::this_thread::sleep_for(timeout);
+            pending_ = std::move(it);
+            return out;  // kNoFrame
+        }
         std::this_thread::sleep_until(due);
     }
     std::memcpy(slot.data(), it.bytes.data(), it.bytes.size());

@@ -8,6 +8,7 @@
 #include <condition_variable>
 #include <deque>
 #include <mutex>
+#include <optional>
 #include <thread>
 #include <vector>
 
@@ -51,6 +52,7 @@ private:
     std::deque<Item> queue_;
     bool stop_ = false;
     std::string reader_error_;
+    std::optional<Item> pending_;  ///< popped but not yet due (real-time pacing across grab() calls)
     // Pacing: the wall time that corresponds to the first frame of the current pass.
     bool have_origin_ = false;
     uint64_t origin_log_ = 0;

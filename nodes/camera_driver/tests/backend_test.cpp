@@ -176,5 +176,51 @@ TEST(BagBackend, ReplaysSlotsByteForByteAndFlagsRestarts) {
     fs::remove_all(dir);
 }
 
+TEST(BagBackend, LongGapsDoNotBlockPastTheTimeout) {
+    fs::path dir = temp_dir("gap");
+    const std::string path = (dir / "gap.mcap").string();
+    {
+        auto w = bag::BagWriter::create(path, {});
+        ASSERT_TRUE(w.ok());
+        msgs::CameraInfo info = scene::make_camera_info("cam0", 8, 4, 90, 60, glm::mat4(1.0f), 0.2f, 20.0f);
+        size_t bytes = msgs::rgbd_frame_size(8, 4);
+        auto t = (*w)->add_topic("cam0/rgbd", bag::slot_type_of<msgs::RgbdFrame>(), bytes);
+        ASSERT_TRUE(t.ok());
+        for (int i = 0; i < 2; ++i) {
+            std::vector<std::byte> slot(bytes);
+            cv::Mat rgb(4, 8, CV_8UC3, cv::Scalar::all(i)), depth(4, 8, CV_32FC1, cv::Scalar(1.0));
+            slot.resize(synth::pack_rgbd_frame(slot, info, rgb, depth, i, i, 0, 0));
+            // 400 ms between the two frames.
+            ASSERT_TRUE((*w)->write_slot(*t, 400'000'000ull * i,
+                                         {reinterpret_cast<const uint8_t*>(slot.data()), slot.size()}).ok());
+        }
+        ASSERT_TRUE((*w)->close().ok());
+    }
+    BagConfig c;
+    c.path = path;
+    c.topic = "cam0/rgbd";
+    c.loop = false;
+    BagBackend b(c);
+    ASSERT_TRUE(b.open().ok());
+    std::vector<std::byte> slot(b.frame_bytes());
+    ASSERT_EQ(b.grab(slot, std::chrono::milliseconds(1000)).status, GrabStatus::kFrame);
+    int waits = 0;
+    auto t0 = std::chrono::steady_clock::now();
+    GrabOutcome o;
+    while ((o = b.grab(slot, std::chrono::milliseconds(50))).status == GrabStatus::kNoFrame) {
+        ++waits;
+        ASSERT_LT(waits, 100);
+    }
+    double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ASSERT_EQ(o.status, GrabStatus::kFrame);
+    msgs::RgbdFrame f;
+    std::memcpy(&f, slot.data(), sizeof(f));
+    EXPECT_EQ(f.header.seq, 1u);
+    EXPECT_GE(waits, 4) << "each grab returned within its 50 ms timeout";
+    EXPECT_GE(s, 0.3) << "the recorded gap was kept";
+    EXPECT_EQ(b.grab(slot, std::chrono::milliseconds(1000)).status, GrabStatus::kEnd);
+    fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace holo::camera_driver
