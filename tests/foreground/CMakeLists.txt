@@ -17,7 +17,7 @@ endif()
 if(TARGET holo::synth AND TARGET holo::ring AND TARGET holo-launch AND TARGET holo_camera_driver
    AND TARGET holo_background_subtractor AND TARGET holo_temporal_depth_filter)
   holo_add_gtest(foreground_pipeline SOURCES foreground_pipeline_test.cpp
-    DEPS holo::ring holo::synth holo::msgs LABEL integration TIMEOUT 180)
+    DEPS holo::ring holo::synth holo::msgs holo::temporal_depth_filter_kernel LABEL integration TIMEOUT 180)
   add_dependencies(test_foreground_pipeline holo-launch holo_camera_driver
                    holo_background_subtractor holo_temporal_depth_filter)
 endif()
