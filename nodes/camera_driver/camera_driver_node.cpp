@@ -79,8 +79,11 @@ public:
           period_(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
               std::chrono::duration<double>(1.0 / cfg.rate_hz))),
           next_(std::chrono::steady_clock::now()) {
-        if (cfg_.backend == "synthetic")
-            backend_ = std::make_unique<camera_driver::SyntheticBackend>(cfg_.synthetic);
+        if (cfg_.backend == "synthetic") {
+            camera_driver::SyntheticConfig sc = cfg_.synthetic;
+            sc.should_stop = [this] { return ctx_.stop_requested(); };
+            backend_ = std::make_unique<camera_driver::SyntheticBackend>(std::move(sc));
+        }
         else if (cfg_.backend == "bag")
             backend_ = std::make_unique<camera_driver::BagBackend>(cfg_.bag);
         else
@@ -136,6 +139,7 @@ private:
         // Opening may render a frame cache (minutes); it runs in spin_once so the node is already
         // ready and stoppable, and a failure is logged and retried slowly instead of respawning.
         auto r = backend_->open();
+        if (!r && ctx_.stop_requested()) return;
         if (!r) {
             log::warn_throttled(open_warn_, "cannot open the {} backend: {}", cfg_.backend, r.error().message);
             std::this_thread::sleep_for(std::chrono::milliseconds(500));

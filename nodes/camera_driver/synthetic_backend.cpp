@@ -55,6 +55,8 @@ Result<void> SyntheticBackend::fill_cache() {
         !r)
         return r;
     for (int k = 0; k < frames_; ++k) {
+        if (cfg_.should_stop && cfg_.should_stop())
+            return make_error("cam{}: cache fill stopped after {} of {} frames", cfg_.camera_index, k, frames_);
         camera_->render(static_cast<uint64_t>(cfg_.start_frame + k), frame_);
         if (auto r = synth::write_cached_frame(cache_dir_, static_cast<int>(cfg_.camera_index), cfg_.start_frame + k,
                                                frame_.rgb8, frame_.depth);

@@ -9,6 +9,7 @@
 // first frame after a wrap carries msgs::kFlagRestart) or ends.
 
 #include <filesystem>
+#include <functional>
 #include <memory>
 
 #include "nodes/camera_driver/camera_backend.hpp"
@@ -28,6 +29,9 @@ struct SyntheticConfig {
     int background_frames = 1;
     bool loop = true;
     bool sensor = true;               ///< false: ideal colour and depth (sensor model off)
+    /// Polled between frames while the cache fills (minutes); true abandons the fill (no marker is
+    /// written, so the next start renders it again). The node passes its stop flag.
+    std::function<bool()> should_stop;
 };
 
 class SyntheticBackend final : public CameraBackend {
