@@ -11,6 +11,11 @@ function(_holo_reflection_tests)
     holo_add_gtest(reflection_ideal SOURCES ${dir}/reflection_ideal_test.cpp
                    DEPS holo::rt_setup holo::merger_kernel holo::pathtracer holo::eval LABEL integration TIMEOUT 300)
   endif()
+  find_package(X11 QUIET)
+  if(TARGET holo_compositor AND TARGET holo_ring AND X11_FOUND)
+    holo_add_gtest(compositor_window SOURCES ${dir}/compositor_window_test.cpp
+                   DEPS holo::ring holo::msgs holo_opencv X11::X11 LABEL integration TIMEOUT 120)
+  endif()
   if(NOT TARGET holo_eval_driver)
     message(STATUS "tests/reflection: reflection_graph needs holo_eval_driver (shared/eval + runtime units)")
   endif()
