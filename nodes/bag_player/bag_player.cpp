@@ -13,6 +13,7 @@
 #include <map>
 #include <memory>
 #include <set>
+#include <thread>
 
 #include "shared/bag/bag.hpp"
 #include "shared/log/log.hpp"
@@ -89,6 +90,15 @@ public:
     static std::vector<PortDecl> ports() { return {}; }
 
     BagPlayer(NodeContext& ctx, const Config& cfg) : ctx_(ctx), cfg_(cfg) {
+        // A lockstep publish can wait on a stalled reader for lockstep_timeout_s; the ring polls
+        // this flag while it waits, so SIGTERM still stops the node at once.
+        watcher_ = std::thread([this] {
+            while (!quit_) {
+                if (ctx_.stop_requested()) stop_ = true;
+                struct timespec ts{0, 20'000'000};
+                nanosleep(&ts, nullptr);
+            }
+        });
         const auto& st = cfg_.bag->summary().statistics;
         uint64_t first = st ? st->message_start_time : 0;
         start_time_ = first + static_cast<uint64_t>(cfg_.start_s * 1e9);
@@ -97,6 +107,8 @@ public:
     }
 
     ~BagPlayer() {
+        quit_ = true;
+        watcher_.join();
         for (auto& [id, out] : outputs_)
             if (out.writer)
                 log::info("{}: {} published, {} dropped", out.topic, out.published, out.dropped);
@@ -207,7 +219,9 @@ private:
             }
             created_.push_back(topic);
         }
-        auto w = ring::Writer::open(prefix, topic, type, {});
+        ring::WriterOptions wopt;
+        wopt.stop_flag = &stop_;
+        auto w = ring::Writer::open(prefix, topic, type, wopt);
         if (!w) {
             log::error("{}: {}; its frames are skipped", topic, w.error().message);
             return out;
@@ -251,6 +265,9 @@ private:
     uint64_t passes_ = 0;
     bool done_ = false;
     log::Throttle drop_log_;
+    std::atomic<bool> stop_{false};
+    std::atomic<bool> quit_{false};
+    std::thread watcher_;
 };
 
 }  // namespace holo

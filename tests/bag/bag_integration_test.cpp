@@ -357,6 +357,27 @@ std::vector<Bytes> write_rgbd_bag(const std::string& path, uint32_t frames) {
     return input;
 }
 
+TEST(BagRings, PlayerStopsWhileALockstepReaderStalls) {
+    const std::string path = bag::testing::temp_path("stall_in.mcap");
+    write_rgbd_bag(path, 5);
+    const std::string prefix = fmt::format("bagstall{}", ::getpid());
+    ASSERT_TRUE(ring::create_segment(prefix, kRgbdSpec).ok());
+    // A lockstep reader that takes one frame and then nothing: the player's second publish
+    // waits for it (for an hour, as configured) until SIGTERM.
+    auto r = ring::Reader::open(prefix, "cam0/rgbd", kRgbdSpec.type, ring::Mode::kLockstep);
+    ASSERT_TRUE(r.ok());
+    pid_t play = spawn({bin("holo_bag_player"), "--name", "play", "--prefix", prefix, "input:=" + path,
+                        "lockstep:=true", "wait_for_readers:=1", "lockstep_timeout_s:=3600"});
+    ASSERT_TRUE(r->wait(10s).has_value());
+    ASSERT_TRUE(wait_until([&] {
+        auto s = ring::topic_stats(prefix, "cam0/rgbd");
+        return s && s->published == 2;  // frame 2 is out; frame 3 now waits for us
+    }));
+    ::kill(play, SIGTERM);
+    EXPECT_EQ(wait_exit(play, 10s), 0) << "the player did not stop while blocked on a reader";
+    (void)ring::remove_segment(prefix, "cam0/rgbd");
+}
+
 TEST(BagRings, PlayerStartsAtStartSeconds) {
     constexpr uint32_t kFrames = 25;
     const std::string path = bag::testing::temp_path("start_in.mcap");
