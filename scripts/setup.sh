@@ -15,7 +15,7 @@ $SUDO apt-get install -y -q --no-install-recommends \
   libpcl-dev libembree-dev libglfw3-dev libglm-dev libusb-1.0-0-dev libopenexr-dev \
   libflann-dev libyaml-cpp-dev libgtest-dev libgmock-dev libbenchmark-dev \
   liblz4-dev libzstd-dev libassimp-dev libtinyobjloader-dev libfmt-dev libeigen3-dev libtbb-dev \
-  libgl-dev clang libclang-rt-14-dev \
+  libgl-dev libdeflate-dev zlib1g-dev clang libclang-rt-14-dev \
   python3 python3-venv python3-matplotlib python3-numpy \
   xvfb xauth libgl1-mesa-dri mesa-utils umockdev libumockdev-dev
 
