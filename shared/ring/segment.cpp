@@ -137,12 +137,7 @@ Existing judge_existing(const std::string& name, const TopicSpec& spec, Error* w
 
 bool owner_alive(uint64_t owner) {
     if (owner == 0 || owner == kReclaiming) return false;
-    int32_t pid = owner_pid(owner);
-    uint32_t start_low = static_cast<uint32_t>(owner >> 32);
-    if (!shm::alive(pid, 0)) return false;
-    if (start_low == 0) return true;
-    uint64_t now_start = shm::start_ticks(pid);
-    return now_start == 0 || static_cast<uint32_t>(now_start) == start_low;
+    return shm::alive_low32(owner_pid(owner), static_cast<uint32_t>(owner >> 32));
 }
 
 Result<Segment> attach(std::string_view prefix, std::string_view topic, const TypeId* expect,

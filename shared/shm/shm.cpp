@@ -205,6 +205,16 @@ bool alive(int32_t pid, uint64_t ticks) {
 
 bool alive(const ProcessId& p) { return alive(p.pid, p.start_ticks); }
 
+bool alive_low32(int32_t pid, uint32_t start_low) {
+    if (pid <= 0) return false;
+    if (::kill(pid, 0) != 0 && errno == ESRCH) return false;  // the common dead case, no /proc
+    char state = 0;
+    uint64_t start = 0;
+    if (!read_stat(pid, &state, &start)) return ::kill(pid, 0) == 0 || errno == EPERM;
+    if (state == 'Z' || state == 'X' || state == 'x') return false;
+    return start_low == 0 || static_cast<uint32_t>(start) == start_low;
+}
+
 int64_t now_ns() {
     timespec ts{};
     ::clock_gettime(CLOCK_MONOTONIC, &ts);

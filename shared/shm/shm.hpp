@@ -69,6 +69,9 @@ uint64_t start_ticks(int32_t pid);
 /// True while the process runs: it exists, is not a zombie, and (if known) started at start_ticks.
 bool alive(const ProcessId& p);
 bool alive(int32_t pid, uint64_t start_ticks);
+/// As alive(), comparing only the low 32 bits of the start time (0 = pid only), with one signal
+/// probe and at most one /proc read.
+bool alive_low32(int32_t pid, uint32_t start_ticks_low);
 
 /// CLOCK_MONOTONIC in nanoseconds (the clock of msgs::Header::stamp_ns).
 int64_t now_ns();

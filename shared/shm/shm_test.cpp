@@ -1,0 +1,101 @@
+#include "shared/shm/shm.hpp"
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <thread>
+
+namespace holo::shm {
+namespace {
+
+using namespace std::chrono_literals;
+
+std::string unique_name(const char* what) {
+    return "/holo_shmtest_" + std::to_string(::getpid()) + "_" + what;
+}
+
+TEST(Shm, CreateOpenExistedAndUnlink) {
+    const std::string name = unique_name("a");
+    auto m = Mapping::create(name, 10000);
+    ASSERT_TRUE(m.ok()) << m.error().message;
+    EXPECT_EQ(m->size(), 10000u);
+    EXPECT_EQ(m->data()[9999], std::byte{0});
+    m->data()[17] = std::byte{42};
+    bool existed = false;
+    auto again = Mapping::create(name, 10000, &existed);
+    EXPECT_FALSE(again.ok());
+    EXPECT_TRUE(existed);
+    auto o = Mapping::open(name);
+    ASSERT_TRUE(o.ok());
+    EXPECT_EQ(o->size(), 10000u);
+    EXPECT_EQ(o->data()[17], std::byte{42});
+    auto l = list("holo_shmtest_" + std::to_string(::getpid()));
+    ASSERT_TRUE(l.ok());
+    ASSERT_EQ(l->size(), 1u);
+    EXPECT_EQ((*l)[0], name);
+    EXPECT_TRUE(unlink(name).ok());
+    EXPECT_TRUE(unlink(name).ok());  // missing is fine
+    EXPECT_FALSE(Mapping::open(name).ok());
+    EXPECT_EQ(o->data()[17], std::byte{42});  // the mapping outlives the name
+}
+
+TEST(Shm, FreeBytes) {
+    auto f = free_bytes();
+    ASSERT_TRUE(f.ok()) << f.error().message;
+    EXPECT_GT(*f, 0u);
+    EXPECT_FALSE(free_bytes("/nonexistent_dir_for_holo").ok());
+}
+
+TEST(Shm, LivenessSeesDeathZombiesAndPidReuse) {
+    ProcessId me = self();
+    EXPECT_EQ(me.pid, ::getpid());
+    EXPECT_GT(me.start_ticks, 0u);
+    EXPECT_TRUE(alive(me));
+    EXPECT_FALSE(alive(ProcessId{me.pid, me.start_ticks + 1}));  // same pid, another process
+    EXPECT_TRUE(alive_low32(me.pid, static_cast<uint32_t>(me.start_ticks)));
+    EXPECT_FALSE(alive_low32(me.pid, static_cast<uint32_t>(me.start_ticks + 1)));
+    EXPECT_FALSE(alive(ProcessId{0x7ffffff0, 0}));
+    pid_t child = ::fork();
+    if (child == 0) ::_exit(0);
+    // Not reaped yet: a zombie is not alive.
+    for (int i = 0; i < 500; ++i) {
+        if (!alive(child, 0)) break;
+        std::this_thread::sleep_for(2ms);
+    }
+    EXPECT_FALSE(alive(child, 0));
+    EXPECT_FALSE(alive_low32(child, 0));
+    int st;
+    ::waitpid(child, &st, 0);
+    EXPECT_FALSE(alive(child, 0));
+}
+
+TEST(Shm, FutexTimesOutAndWakesAcrossProcesses) {
+    const std::string name = unique_name("futex");
+    auto m = Mapping::create(name, 4096);
+    ASSERT_TRUE(m.ok());
+    auto* word = reinterpret_cast<std::atomic<uint32_t>*>(m->data());
+    auto t0 = std::chrono::steady_clock::now();
+    EXPECT_FALSE(futex_wait(word, 0, 20ms));
+    EXPECT_GE(std::chrono::steady_clock::now() - t0, 15ms);
+    EXPECT_TRUE(futex_wait(word, 7, 1s));  // the word is not 7: returns at once
+    pid_t child = ::fork();
+    if (child == 0) {
+        // Wait for the parent's change, bounded; exit 0 only if it arrived.
+        auto deadline = std::chrono::steady_clock::now() + 10s;
+        while (word->load() == 0 && std::chrono::steady_clock::now() < deadline)
+            futex_wait(word, 0, 1s);
+        ::_exit(word->load() == 1 ? 0 : 1);
+    }
+    std::this_thread::sleep_for(30ms);
+    word->store(1);
+    futex_wake(word);
+    int st = 0;
+    ::waitpid(child, &st, 0);
+    EXPECT_TRUE(WIFEXITED(st));
+    EXPECT_EQ(WEXITSTATUS(st), 0);
+    (void)unlink(name);
+}
+
+}  // namespace
+}  // namespace holo::shm
