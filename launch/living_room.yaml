@@ -16,6 +16,7 @@ launch:
         exhibit: "$(dirname)/../configs/exhibits/living_room.yaml"
         loop: "true"
         merge_deadline_ms: "40"
+        merge_sync: "stamp"
         method: "$(var method)"
         display: "$(var display)"
         layout: "$(var layout)"

@@ -20,6 +20,7 @@ launch:
   - arg: {name: point_budget, default: "80000"}
   - arg: {name: voxel_size_m, default: "0.01"}
   - arg: {name: merge_deadline_ms, default: "5000", description: "wait for late cameras (drivers start staggered); live exhibits use ~25-40"}
+  - arg: {name: merge_sync, default: "seq", description: "seq: same capture seq (lockstep runs); stamp: live cameras started at different times"}
   - arg: {name: ssrt_steps, default: "64"}
   - arg: {name: spp, default: "4", description: "ssrt / mcpt samples per pixel"}
   - arg: {name: threads, default: "2"}
@@ -31,7 +32,7 @@ launch:
   - arg: {name: display_slot, default: "12MiB", description: "compositor/display slot: canvas^2 x 4 bytes"}
 
   # The back end starts first: the tracer prefilters theta before any camera streams.
-  - include: {file: include/reflection_back_end.yaml, args: {exhibit: "$(var exhibit)", lockstep: "$(var lockstep)", method: "$(var method)", view_size: "$(var view_size)", pyramid_layers: "$(var pyramid_layers)", point_budget: "$(var point_budget)", voxel_size_m: "$(var voxel_size_m)", merge_deadline_ms: "$(var merge_deadline_ms)", ssrt_steps: "$(var ssrt_steps)", spp: "$(var spp)", threads: "$(var threads)", layout: "$(var layout)", display: "$(var display)", output_dir: "$(var output_dir)", views_slot: "$(var views_slot)", display_slot: "$(var display_slot)", eye_tracking: "$(var eye_tracking)"}}
+  - include: {file: include/reflection_back_end.yaml, args: {exhibit: "$(var exhibit)", lockstep: "$(var lockstep)", method: "$(var method)", view_size: "$(var view_size)", pyramid_layers: "$(var pyramid_layers)", point_budget: "$(var point_budget)", voxel_size_m: "$(var voxel_size_m)", merge_deadline_ms: "$(var merge_deadline_ms)", merge_sync: "$(var merge_sync)", ssrt_steps: "$(var ssrt_steps)", spp: "$(var spp)", threads: "$(var threads)", layout: "$(var layout)", display: "$(var display)", output_dir: "$(var output_dir)", views_slot: "$(var views_slot)", display_slot: "$(var display_slot)", eye_tracking: "$(var eye_tracking)"}}
   - include: {file: include/synthetic_camera.yaml, args: {index: "0", lockstep: "$(var lockstep)"}}
   - include: {file: include/synthetic_camera.yaml, args: {index: "1", lockstep: "$(var lockstep)"}}
   - include: {file: include/synthetic_camera.yaml, args: {index: "2", lockstep: "$(var lockstep)"}}

@@ -10,6 +10,7 @@ launch:
   - arg: {name: point_budget, default: "80000"}
   - arg: {name: voxel_size_m, default: "0.01"}
   - arg: {name: merge_deadline_ms, default: "25"}
+  - arg: {name: merge_sync, default: "seq", description: "seq (lockstep, bags) | stamp (live cameras)"}
   - arg: {name: ssrt_steps, default: "64"}
   - arg: {name: spp, default: "4"}
   - arg: {name: threads, default: "2"}
@@ -32,6 +33,7 @@ launch:
       executable: point_cloud_merger
       params:
         deadline_ms: $(var merge_deadline_ms)
+        sync: $(var merge_sync)
         voxel_leaf_m: $(var voxel_size_m)
         max_points: $(var point_budget)
         levels: $(var pyramid_layers)

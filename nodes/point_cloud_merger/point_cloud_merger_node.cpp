@@ -24,6 +24,8 @@ Result<PointCloudMergerNode::Config> PointCloudMergerNode::Config::parse(Params&
     Config c;
     c.cameras = p.get_list<int>("cameras", c.cameras, std::nullopt, Range<int>{0, 3});
     if (c.cameras.empty()) p.add_error("cameras", "must list at least one camera index 0..3, found []");
+    c.sync = p.get_choice("sync", c.sync, {"seq", "stamp"});
+    c.stamp_tolerance_ms = p.get("stamp_tolerance_ms", c.stamp_tolerance_ms, Range<double>{0.0, 1000.0});
     c.deadline_ms = p.get("deadline_ms", c.deadline_ms, Range<double>{0.0, 60000.0});
     merger::MergeOptions& m = c.merge;
     m.voxel_leaf_m = p.get("voxel_leaf_m", m.voxel_leaf_m, Range<float>{0.0f, 0.5f});
@@ -85,6 +87,7 @@ bool PointCloudMergerNode::take(int camera, const Received<msgs::ForegroundFrame
 }
 
 void PointCloudMergerNode::spin_once() {
+    if (cfg_.sync == "stamp") return spin_stamp();
     bool got = false;
     for (int c = 0; c < 4; ++c) {
         if (!expected_[size_t(c)]) continue;
@@ -113,30 +116,76 @@ void PointCloudMergerNode::spin_once() {
         if (!got) std::this_thread::sleep_for(std::chrono::microseconds(500));
         return;
     }
+    std::array<bool, 4> chosen{};
     bool complete = true;
-    for (int c = 0; c < 4; ++c)
-        if (expected_[size_t(c)] && !(stored_[size_t(c)].valid && stored_[size_t(c)].seq == pending_seq_))
-            complete = false;
+    for (int c = 0; c < 4; ++c) {
+        if (!expected_[size_t(c)]) continue;
+        chosen[size_t(c)] = stored_[size_t(c)].valid && stored_[size_t(c)].seq == pending_seq_;
+        complete = complete && chosen[size_t(c)];
+    }
     const bool expired = double(now_ns() - pending_since_ns_) * 1e-6 >= cfg_.deadline_ms;
     if (complete || expired) {
-        merge_and_publish(pending_seq_);
+        pending_ = false;
+        last_merged_ = pending_seq_;
+        merged_any_ = true;
+        merge_and_publish(chosen, pending_seq_);
         return;
     }
     if (!got) std::this_thread::sleep_for(std::chrono::microseconds(300));
 }
 
-void PointCloudMergerNode::merge_and_publish(uint64_t seq) {
-    pending_ = false;
-    last_merged_ = seq;
-    merged_any_ = true;
+void PointCloudMergerNode::spin_stamp() {
+    // Live cameras count their own seq from their own start, so a capture is the set of newest
+    // frames whose stamps lie within stamp_tolerance_ms of each other.
+    bool got = false;
+    for (int c = 0; c < 4; ++c) {
+        if (!expected_[size_t(c)]) continue;
+        auto s = in_[size_t(c)].wait(std::chrono::nanoseconds(0));
+        if (!s || !take(c, *s)) continue;
+        got = true;
+        stored_[size_t(c)].used = false;
+    }
+    int64_t newest = INT64_MIN, first_arrival = INT64_MAX;
+    for (int c = 0; c < 4; ++c) {
+        const Stored& st = stored_[size_t(c)];
+        if (!expected_[size_t(c)] || !st.valid || st.used) continue;
+        newest = std::max(newest, st.stamp_ns);
+        first_arrival = std::min(first_arrival, st.arrived_ns);
+    }
+    if (newest == INT64_MIN) {
+        if (!got) std::this_thread::sleep_for(std::chrono::microseconds(500));
+        return;
+    }
+    std::array<bool, 4> chosen{};
+    bool complete = true;
+    uint64_t seq = 0;
+    for (int c = 0; c < 4; ++c) {
+        if (!expected_[size_t(c)]) continue;
+        const Stored& st = stored_[size_t(c)];
+        chosen[size_t(c)] = st.valid && !st.used && double(newest - st.stamp_ns) * 1e-6 <= cfg_.stamp_tolerance_ms;
+        complete = complete && chosen[size_t(c)];
+        if (chosen[size_t(c)]) seq = std::max(seq, st.seq);
+    }
+    const bool expired = double(now_ns() - first_arrival) * 1e-6 >= cfg_.deadline_ms;
+    if (complete || expired) {
+        for (int c = 0; c < 4; ++c)
+            if (chosen[size_t(c)]) stored_[size_t(c)].used = true;
+        merge_and_publish(chosen, seq);
+        return;
+    }
+    if (!got) std::this_thread::sleep_for(std::chrono::microseconds(300));
+}
+
+void PointCloudMergerNode::merge_and_publish(const std::array<bool, 4>& chosen, uint64_t seq) {
     std::vector<merger::CameraFrame> frames;
     uint32_t mask = 0;
     int64_t stamp = 0;
     int missing = 0;
+    std::array<uint64_t, 4> source_seq{};
     for (int c = 0; c < 4; ++c) {
         if (!expected_[size_t(c)]) continue;
         const Stored& st = stored_[size_t(c)];
-        if (!st.valid || st.seq != seq) {
+        if (!chosen[size_t(c)]) {
             ++missing;
             continue;
         }
@@ -155,6 +204,7 @@ void PointCloudMergerNode::merge_and_publish(uint64_t seq) {
         frames.push_back(cf);
         mask |= 1u << c;
         stamp = std::max(stamp, st.stamp_ns);
+        source_seq[size_t(c)] = st.seq;
     }
     if (missing > 0) {
         late_or_missing_ += uint64_t(missing);
@@ -184,7 +234,7 @@ void PointCloudMergerNode::merge_and_publish(uint64_t seq) {
     for (int c = 0; c < 4; ++c) m->source_seq[c] = UINT64_MAX;
     for (const merger::CameraFrame& f : frames) {
         m->cameras[f.camera_index] = f.info;
-        m->source_seq[f.camera_index] = seq;
+        m->source_seq[f.camera_index] = source_seq[f.camera_index];
     }
     m->camera_mask = mask;
     m->count = uint32_t(points_.size());

@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "msgs/foreground.hpp"
@@ -21,6 +22,8 @@ public:
     struct Config {
         std::vector<int> cameras{0, 1, 2, 3};
         double deadline_ms = 25.0;
+        std::string sync = "seq";          ///< seq: same capture seq (lockstep, bags); stamp: stamps within tolerance (live)
+        double stamp_tolerance_ms = 20.0;
         merger::MergeOptions merge;
         static Result<Config> parse(Params& p);
     };
@@ -38,10 +41,12 @@ private:
         uint64_t seq = 0;
         int64_t stamp_ns = 0;
         int64_t arrived_ns = 0;
+        bool used = false;  ///< stamp sync: already merged
         std::vector<std::byte> bytes;
     };
     bool take(int camera, const Received<msgs::ForegroundFrame>& s);
-    void merge_and_publish(uint64_t seq);
+    void spin_stamp();
+    void merge_and_publish(const std::array<bool, 4>& chosen, uint64_t seq);
     void drop(int camera, uint64_t seq, const char* why);
 
     NodeContext& ctx_;
