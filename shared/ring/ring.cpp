@@ -25,12 +25,13 @@
 
 #include "shared/ring/ring.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cstring>
 #include <mutex>
 
 #include "shared/core/check.hpp"
-#include "shared/log/log.hpp"
 #include "shared/ring/layout.hpp"
 
 namespace holo::ring {
@@ -187,8 +188,11 @@ ReaderState::~ReaderState() {
         // Samples outlive their Reader. Releasing them must stay valid, so the mapping is kept
         // (leaked on purpose) and the table entry stays ours until this process exits, when the
         // sweep of whoever looks next frees it. The slots they pin stay pinned until then.
-        log::warn("ring {}: Reader destroyed while {} Sample(s) are still held; keeping its "
-                  "mapping until they are released", seg.topic, held);
+        // One write(2), like holo::log (not linked here so that ring depends on core alone).
+        std::string line = fmt::format("WARN  ring {}: Reader destroyed while {} Sample(s) are "
+                                       "still held; keeping its mapping until they are released\n",
+                                       seg.topic, held);
+        (void)!::write(STDERR_FILENO, line.data(), line.size());
         static std::mutex mu;
         static std::vector<Segment>* kept = new std::vector<Segment>();
         std::lock_guard lock(mu);
