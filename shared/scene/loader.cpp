@@ -393,7 +393,7 @@ Result<Exhibit> parse_exhibit(std::string_view text, const std::string& source_n
     Ctx ctx;
     ctx.sink.source = source_name;
     ctx.base_dir = base_dir;
-    ctx.hash = fnv1a_bytes(text, ctx.hash);
+    ctx.hash = fnv1a_bytes(text, fnv1a_bytes(fmt::format("holo-render-v{}", kRenderVersion), ctx.hash));
     Exhibit ex;
     ex.source = source_name;
     try {

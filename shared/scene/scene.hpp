@@ -46,6 +46,10 @@ namespace holo::scene {
 
 inline constexpr int kSideCount = 4;
 
+/// Bump when the scene, renderer or sensor model changes what a rendered frame contains, so caches
+/// keyed by Exhibit::content_hash (camera frames, ground truth) are not reused across the change.
+inline constexpr int kRenderVersion = 1;
+
 /// A rigid pose. YAML: {position: [x, y, z], rpy_deg: [roll, pitch, yaw]} with
 /// R = Rz(yaw) * Ry(pitch) * Rx(roll), and optionally `scale` (uniform).
 struct Pose {
@@ -176,7 +180,8 @@ class Exhibit {
 public:
     std::string name;
     std::filesystem::path source;     ///< file it was loaded from
-    std::string content_hash;         ///< hex FNV-1a of the file text and every mesh file it names
+    std::string content_hash;         ///< hex FNV-1a of the file text, every mesh file it names and
+                                      ///< kRenderVersion: the key of every cache of rendered frames
     Pyramid pyramid;
     VirtualObject object;
     std::vector<Surface> background;  ///< includes the pyramid base pedestal (name "pyramid_base")
