@@ -94,11 +94,17 @@ DepthFilter::Output DepthFilter::process(const cv::Mat& color, const cv::Mat& de
     out.flow_ms = ms_since(t0);
 
     t0 = cv::getTickCount();
-    cv::Mat d = depth.clone();
-    out.sanitized = sanitize_depth(d, params_.pull_push.min_depth_m, params_.pull_push.max_depth_m);
+    cv::Mat d;
+    if (params_.method == Method::kPullPush) {
+        // The filter sanitises its own copy of the depth; no second copy here.
+        pull_push_.process(color, depth, mask, out.flow, out.depth, out.confidence);
+        out.sanitized = pull_push_.last_sanitized();
+    } else {
+        d = depth.clone();
+        out.sanitized = sanitize_depth(d, params_.pull_push.min_depth_m, params_.pull_push.max_depth_m);
+    }
     switch (params_.method) {
         case Method::kPullPush:
-            pull_push_.process(color, d, mask, out.flow, out.depth, out.confidence);
             break;
         case Method::kNone:
             out.depth = cv::Mat::zeros(d.size(), CV_32F);

@@ -257,7 +257,7 @@ void PullPushFilter::process(const cv::Mat& color, const cv::Mat& depth, const c
 
     int64_t t0 = cv::getTickCount();
     cv::Mat d = depth.clone();
-    sanitize_depth(d, params_.min_depth_m, params_.max_depth_m);
+    sanitized_ = sanitize_depth(d, params_.min_depth_m, params_.max_depth_m);
 
     // Levels beyond a 1x1 layer add nothing; cap them for tiny images.
     int levels = 1;

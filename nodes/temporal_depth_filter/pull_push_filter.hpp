@@ -107,6 +107,8 @@ public:
     void process(const cv::Mat& color, const cv::Mat& depth, const cv::Mat& mask,
                  const cv::Mat& flow, cv::Mat& out_depth, cv::Mat& out_confidence);
 
+    /// NaN / infinite / out-of-range depth values the last process() call treated as invalid.
+    int last_sanitized() const { return sanitized_; }
     /// Frames processed since reset().
     int64_t frame_index() const { return frame_index_; }
     /// Frames that contributed samples to the distributions (at most C).
@@ -131,6 +133,7 @@ private:
     DiscretePdf pdf_depth_;
     int64_t frame_index_ = 0;
     int warmup_done_ = 0;
+    int sanitized_ = 0;
     cv::Mat prev_color_, prev_depth_, prev_mask_;
     std::vector<PairLayer> pyramid_;
     cv::Mat alpha_samples_, diff_samples_;  // per pixel, -1 = no sample (warm-up only)
