@@ -97,9 +97,14 @@ void ReflectionTracerNode::read_foreground_frames() {
             drop("fg", f.header.seq, "colour or mask plane missing, of the wrong encoding or size");
             continue;
         }
-        auto t = ctx_.step("pyramids");
-        rt::Image3 color{int(w), int(h)};
-        rt::ImageF mask{int(w), int(h)};
+        auto t = ctx_.step("pyramid_input");
+        std::deque<Pyramid>& q = pyramids_[size_t(c)];
+        Pyramid p;
+        p.seq = f.header.seq;
+        p.color = rt::Image3(int(w), int(h));
+        p.mask = rt::ImageF(int(w), int(h));
+        rt::Image3& color = p.color;
+        rt::ImageF& mask = p.mask;
         for (uint32_t y = 0; y < h; ++y) {
             const uint8_t* rgb = msgs::plane_row<uint8_t>(s->data(), f.color, y);
             const uint8_t* m = msgs::plane_row<uint8_t>(s->data(), f.mask, y);
@@ -111,11 +116,6 @@ void ReflectionTracerNode::read_foreground_frames() {
                                             rt::srgb_to_linear(rgb[3 * x + 2]));
             }
         }
-        std::deque<Pyramid>& q = pyramids_[size_t(c)];
-        Pyramid p;
-        p.seq = f.header.seq;
-        p.info = f.info;
-        rt::build_foreground_pyramid(color, mask, cfg_.levels, p.pyramid);
         q.push_back(std::move(p));
         while (q.size() > 4) q.pop_front();
     }
@@ -146,7 +146,6 @@ bool ReflectionTracerNode::build_foreground(const Received<msgs::PointCloud>& s)
         drop("cloud", m.header.seq, "points lie outside the message");
         return false;
     }
-    auto t = ctx_.step("grid");
     rt::Foreground& fg = fg_now_;
     fg.discs.clear();
     fg.sources.clear();
@@ -164,14 +163,20 @@ bool ReflectionTracerNode::build_foreground(const Received<msgs::PointCloud>& s)
                                 m.header.seq, c, m.source_seq[c], q.back().seq, pyramid_mismatch_);
             it = std::prev(q.end());
         }
+        if (!it->built) {
+            auto tp = ctx_.step("pyramids");
+            rt::build_foreground_pyramid(it->color, it->mask, cfg_.levels, it->pyramid);
+            it->built = true;
+        }
         const msgs::CameraInfo& info = m.cameras[c];
         cam.present = true;
         cam.camera_from_world = camera_from_world(info);
         cam.fx = float(info.fx); cam.fy = float(info.fy);
         cam.cx = float(info.cx); cam.cy = float(info.cy);
         cam.width = int(info.width); cam.height = int(info.height);
-        cam.pyramid = it->pyramid;
+        cam.pyramid = it->pyramid;  // copied: the deque may drop the frame before the next cloud
     }
+    auto t = ctx_.step("grid");
     const msgs::CloudPoint* pts = msgs::cloud_points(s.data(), m);
     fg.discs.reserve(m.count);
     fg.sources.reserve(m.count);

@@ -44,9 +44,13 @@ public:
     void spin_once();
 
 private:
+    /// A received foreground frame, kept as linear colour + mask; its pyramids are built only
+    /// when a cloud uses it (most frames of a live camera are never merged).
     struct Pyramid {
         uint64_t seq = 0;
-        msgs::CameraInfo info{};
+        rt::Image3 color;
+        rt::ImageF mask;
+        bool built = false;
         rt::ForegroundPyramid pyramid;
     };
     void read_foreground_frames();
