@@ -63,14 +63,15 @@ profiles:
     gt_spp: 64
     mcpt_spp: [1, 4, 16]
     sweeps: {}
-  full:                   # the documented results (docs/results/); about an hour on 2 cores
+  full:                   # the documented results (docs/results/); about 40 min on 2 shared cores
     exhibits: [living_room, kitchen, gallery]
     objects: [vase, kettle, tripod]
-    methods: [ours, ibl, ssrt, mcpt]
-    start_frame: 96       # the actors come closest to the object around frames 120-135
-    frames: 44            # 96..139: the pull-push filter's C = 30 warm-up frames, then scored frames
+    methods: [ours, ibl, ssrt]  # Table 1 on every exhibit x object; mcpt only in the sweep
+    start_frame: 112      # the actors come closest to the object around frames 120-139
+    frames: 28            # 112..139
     eval_frames: [125, 139]
     view_size: 96
+    camera_size: [320, 180]   # the 2-core machine cannot run 4 x 640x360 chains at a useful rate
     gt_spp: 256
     mcpt_spp: [1, 2, 4, 8, 16, 32, 64]
     sweep_exhibits: [living_room]
@@ -79,8 +80,7 @@ profiles:
         view_size: [64, 160]
         layers: [3]
         points: [20000]
-        voxel_m: [0.04]
       ssrt:
-        ssrt_steps: [16, 128]
+        ssrt_steps: [16]
       mcpt:
-        spp: [1, 16, 64]
+        spp: [1, 4, 16]

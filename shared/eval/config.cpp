@@ -59,6 +59,9 @@ Result<EvalConfig> load_eval_config(const std::string& path) {
         pr.frames = q.get<int>("frames", pr.frames, Range<int>{1, 100000});
         pr.eval_frames = q.get_list<int>("eval_frames", {}, std::nullopt, Range<int>{0, 100000});
         pr.view_size = q.get<int>("view_size", pr.view_size, Range<int>{8, 4096});
+        std::vector<int> cam = q.get_list<int>("camera_size", {}, std::nullopt, Range<int>{16, 4096});
+        if (cam.size() == 2) pr.camera_width = cam[0], pr.camera_height = cam[1];
+        else if (!cam.empty()) q.add_error("camera_size", "expected [width, height]");
         pr.gt_spp = q.get<int>("gt_spp", pr.gt_spp, Range<int>{1, 1 << 20});
         pr.mcpt_spp = q.get_list<int>("mcpt_spp", {}, std::nullopt, Range<int>{1, 1 << 20});
         pr.sweep_exhibits = q.get_list<std::string>("sweep_exhibits", {});

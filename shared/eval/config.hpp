@@ -45,6 +45,7 @@ struct Profile {
     int frames = 12;                    ///< frames played from start_frame
     std::vector<int> eval_frames;       ///< exhibit frames scored (in [start, start + frames))
     int view_size = 64;
+    int camera_width = 0, camera_height = 0;  ///< RGBD camera size override (0 = the exhibit's)
     int gt_spp = 64;
     std::vector<int> mcpt_spp;
     std::map<std::string, std::vector<Sweep>> sweeps;  ///< method -> knobs

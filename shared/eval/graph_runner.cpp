@@ -138,6 +138,7 @@ Result<GraphResult> run_graph(const GraphRun& run) {
     bool any = false;
     while (!any || newest < run.last_seq) {
         auto now = std::chrono::steady_clock::now();
+        if (stop_requested()) return fail("stopped by a signal");
         if (now - start > run.timeout)
             return fail(fmt::format("timeout after {} s at frame {} of {}", run.timeout.count(),
                                     newest, run.last_seq));

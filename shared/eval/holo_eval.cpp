@@ -142,6 +142,7 @@ struct Variant {
 }  // namespace
 
 int main(int argc, char** argv) {
+    install_stop_handlers();
     Cli cli;
     for (int i = 1; i < argc; ++i) {
         std::string a = argv[i];
@@ -256,6 +257,10 @@ int main(int argc, char** argv) {
             spec.object = root / "configs/scenarios/objects" / (o + ".yaml");
             spec.overrides = {{"views.width", std::to_string(prof.view_size)},
                               {"views.height", std::to_string(prof.view_size)}};
+            if (prof.camera_width > 0) {
+                spec.overrides["cameras.width"] = std::to_string(prof.camera_width);
+                spec.overrides["cameras.height"] = std::to_string(prof.camera_height);
+            }
             spec.name = e + "_" + o;
             if (auto r = write_variant(spec, v.file); !r) {
                 std::fprintf(stderr, "holo eval: %s\n", r.error().message.c_str());
@@ -268,9 +273,13 @@ int main(int argc, char** argv) {
         std::string method, knob, value;
     };
     std::vector<GraphJob> graph_jobs;
-    for (size_t vi = 0; vi < variants.size(); ++vi)
-        for (const auto& m : prof.methods) {
-            graph_jobs.push_back({vi, m, "base", "-"});
+    for (size_t vi = 0; vi < variants.size(); ++vi) {
+        std::vector<std::string> methods = prof.methods;
+        for (const auto& [m, sw] : prof.sweeps)
+            if (std::find(methods.begin(), methods.end(), m) == methods.end()) methods.push_back(m);
+        for (const auto& m : methods) {
+            const bool base = std::find(prof.methods.begin(), prof.methods.end(), m) != prof.methods.end();
+            if (base) graph_jobs.push_back({vi, m, "base", "-"});
             // Sweeps on the first object of the first exhibit(s) (profile sweep_exhibits).
             if (variants[vi].object != prof.objects.front() || !prof.sweeps.count(m)) continue;
             if (std::find(prof.sweep_exhibits.begin(), prof.sweep_exhibits.end(), variants[vi].exhibit) ==
@@ -279,6 +288,7 @@ int main(int argc, char** argv) {
             for (const auto& sw : prof.sweeps.at(m))
                 for (const auto& val : sw.values) graph_jobs.push_back({vi, m, sw.knob, val});
         }
+    }
 
     Progress progress;
     const double px4 = 4.0 * prof.view_size * prof.view_size;

@@ -13,6 +13,20 @@
 
 namespace holo::eval {
 namespace fs = std::filesystem;
+namespace {
+volatile std::sig_atomic_t g_stop = 0;
+extern "C" void on_stop_signal(int) { g_stop = 1; }
+}  // namespace
+
+void install_stop_handlers() {
+    struct sigaction sa {};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    ::sigaction(SIGINT, &sa, nullptr);
+    ::sigaction(SIGTERM, &sa, nullptr);
+}
+
+bool stop_requested() { return g_stop != 0; }
 
 Child& Child::operator=(Child&& o) noexcept {
     if (this != &o) {
@@ -72,7 +86,7 @@ bool Child::exited() {
 Result<int> Child::wait(std::chrono::milliseconds timeout) {
     auto deadline = std::chrono::steady_clock::now() + timeout;
     while (!exited()) {
-        if (std::chrono::steady_clock::now() >= deadline)
+        if (std::chrono::steady_clock::now() >= deadline || (stop_requested() && timeout > std::chrono::seconds(30)))
             return make_error("{} (pid {}) still running after {} ms", argv0_, pid_, timeout.count());
         std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }

@@ -53,6 +53,11 @@ private:
 Result<void> run(const std::vector<std::string>& argv, const std::filesystem::path& log,
                  std::chrono::milliseconds timeout, const std::vector<std::string>& extra_env = {});
 
+/// Installs SIGINT/SIGTERM handlers that only set a flag, so the driver can stop the launches it
+/// started instead of leaving them running; stop_requested() reads it (async-signal-safe).
+void install_stop_handlers();
+bool stop_requested();
+
 /// The last `lines` lines of a text file (for error messages).
 std::string tail_of(const std::filesystem::path& file, int lines = 8);
 

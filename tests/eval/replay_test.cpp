@@ -47,6 +47,8 @@ GraphResult replay(const std::string& tag) {
     run.launch_file = kRoot / "tests/eval/replay_launch.yaml";
     run.args = {"bag:=" + (kData / "session.mcap").string(), "exhibit:=" + (kData / "exhibit.yaml").string()};
     run.prefix = fmt::format("evrp{}_{}", ::getpid(), tag);
+    run.gate.cameras = {"cam0/rgbd", "cam1/rgbd", "cam2/rgbd", "cam3/rgbd"};
+    run.gate.after = {"cam0/fg", "cam1/fg", "cam2/fg", "cam3/fg"};
     for (int s = 1; s <= kFrames; ++s) run.wanted.insert(uint64_t(s));
     run.last_seq = kFrames;
     run.log = fs::path(HOLO_BINARY_DIR) / "tests" / fmt::format("replay_{}.log", tag);
