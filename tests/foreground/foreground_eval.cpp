@@ -163,6 +163,8 @@ int main(int argc, char** argv) {
         else if (!std::strcmp(argv[i], "--max-weight")) tuned.pull_push.max_precursor_weight = float(std::atof(next("--max-weight")));
         else if (!std::strcmp(argv[i], "--only-ours")) only_ours = std::atoi(next("--only-ours")) != 0;
         else if (!std::strcmp(argv[i], "--hole-from-precursor")) tuned.pull_push.hole_from_precursor = std::atoi(next("--hole-from-precursor")) != 0;
+        else if (!std::strcmp(argv[i], "--flow-scale")) tuned.flow_scale = float(std::atof(next("--flow-scale")));
+        else if (!std::strcmp(argv[i], "--flow-preset")) tuned.flow_preset = std::atoi(next("--flow-preset"));
         else if (!std::strcmp(argv[i], "--exhibit")) exhibit = next("--exhibit");
         else if (!std::strcmp(argv[i], "--camera")) camera = std::atoi(next("--camera"));
         else if (!std::strcmp(argv[i], "--start")) start = std::atoi(next("--start"));
@@ -182,11 +184,11 @@ int main(int argc, char** argv) {
     const holo::tdf::PullPushParams& pp = tuned.pull_push;
     std::printf("%dx%d, %d live frames per sequence (first %d not scored), seed %llu; pull_push: "
                 "levels %d, C %d, push %s, recursive %d, hole_from_precursor %d, "
-                "max_precursor_weight %.2f, tolerance %.2f\n\n",
+                "max_precursor_weight %.2f, tolerance %.2f; DIS preset %d at scale %.2f\n\n",
                 base.width, base.height, base.frames, skip, (unsigned long long)base.seed, pp.levels,
                 pp.warmup_frames, pp.push_mode == holo::tdf::PushMode::kBlend ? "blend" : "fill",
                 int(pp.recursive), int(pp.hole_from_precursor), double(pp.max_precursor_weight),
-                double(pp.confidence_tolerance));
+                double(pp.confidence_tolerance), tuned.flow_preset, double(tuned.flow_scale));
     std::vector<Source> sources;
 #ifdef HOLO_HAVE_SYNTH
     holo::scene::Exhibit ex;
