@@ -311,3 +311,69 @@ TEST(Tracer, IblBaselineSeesTheForegroundFromTheObjectCentre) {
 
 }  // namespace
 }  // namespace holo::rt
+
+namespace holo::rt {
+namespace {
+
+TEST(Tracer, SsrtFindsTheReprojectedWallAndMcptTheGrid) {
+    // A blue wall of discs between the eye (x = 3) and the sphere, at x = 1.5, seen by a source
+    // camera at the origin looking along +x. At 16 spp a near-mirror sees it in the pixels whose
+    // reflection goes back to +x, through the reprojected image (ssrt) and the grid (mcpt), and the
+    // panorama elsewhere.
+    StaticScene scene = mirror_scene(0.05f, 2);
+    Foreground fg = disc_wall(0.01f, 1.5f, 1.5f);
+    for (auto& s : fg.sources) s.color_linear = glm::vec3(0.0f, 0.0f, 1.0f);
+    FgCamera c;
+    c.present = true;
+    c.width = c.height = 64;
+    c.fx = c.fy = 32.0f;
+    c.cx = c.cy = 32.0f;
+    glm::mat4 wfc(glm::vec4(0, -1, 0, 0), glm::vec4(0, 0, -1, 0), glm::vec4(1, 0, 0, 0), glm::vec4(0, 0, 0, 1));
+    c.camera_from_world = glm::inverse(wfc);
+    build_foreground_pyramid(Image3(64, 64, glm::vec3(0.0f, 0.0f, 1.0f)), ImageF(64, 64, 1.0f), 3, c.pyramid);
+    fg.cameras[0] = c;
+    ViewCamera cam = side_view(24);
+    HitBuffer hits;
+    hit_points_sphere(cam, {0, 0, 0}, 0.5f, 0, hits);
+    TraceOptions opt;
+    opt.spp = 16;
+    opt.ssrt_width = 512;
+    opt.ssrt_steps = 256;
+    opt.ssrt_max_distance_m = 4.0f;
+    opt.ssrt_thickness_m = 0.1f;
+    BaselineCache cache;
+    build_ssrt_image(fg, opt, cache);
+    size_t filled = 0;
+    for (float d : cache.ssrt_distance.px) filled += d > 0.0f;
+    EXPECT_GT(filled, 1000u);
+    ViewBuffers ss, mc;
+    shade_ssrt(hits, scene, cache, opt, ss);
+    shade_mcpt(hits, scene, fg, opt, mc);
+    int wall = 0, away = 0;
+    for (size_t i = 0; i < hits.valid.size(); ++i) {
+        if (!hits.valid[i]) continue;
+        glm::vec3 r = hits.reflected[i];
+        glm::vec3 o = hits.position[i];
+        float t = r.x > 0.05f ? (1.5f - o.x) / r.x : -1.0f;
+        glm::vec3 q = o + r * t;
+        if (t > 0 && std::abs(q.y) < 1.0f && std::abs(q.z) < 1.0f) {
+            // The panorama along +x is (1, 0.5, 0.5): blue over red means the wall was found.
+            EXPECT_GT(mc.psi_f.px[i].b, 2.0f * mc.psi_f.px[i].r) << i;
+            EXPECT_GT(ss.psi_f.px[i].b, 1.5f * ss.psi_f.px[i].r) << i;
+            ++wall;
+        } else if (r.x < -0.5f) {
+            // Away from the wall only the panorama, reflected by a near-mirror.
+            glm::vec3 expect = analytic_env(r) * ggx::fresnel_schlick(scene.materials[0].f0, hits.n_dot_v[i]);
+            for (int ch = 0; ch < 3; ++ch) {
+                EXPECT_NEAR(mc.psi_f.px[i][ch], expect[ch], 0.1f * expect[ch] + 0.02f) << i;
+                EXPECT_NEAR(ss.psi_f.px[i][ch], expect[ch], 0.1f * expect[ch] + 0.02f) << i;
+            }
+            ++away;
+        }
+    }
+    EXPECT_GT(wall, 10);
+    EXPECT_GT(away, 10);
+}
+
+}  // namespace
+}  // namespace holo::rt
