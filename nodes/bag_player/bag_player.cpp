@@ -13,7 +13,6 @@
 #include <map>
 #include <memory>
 #include <set>
-#include <thread>
 
 #include "shared/bag/bag.hpp"
 #include "shared/log/log.hpp"
@@ -22,10 +21,6 @@
 
 namespace holo {
 
-/// The launch file's `lockstep: true` (the node runtime's --lockstep flag) makes `lockstep` default
-/// to true; the runtime applies the flag only to declared ports, and this node has none.
-bool g_lockstep_flag = false;
-
 class BagPlayer {
 public:
     struct Config {
@@ -33,7 +28,9 @@ public:
         double rate = 1.0;
         bool loop = false;
         double start_s = 0.0;
-        bool lockstep = false;
+        /// `lockstep` when given; unset, the node runtime's --lockstep flag (the launch file's
+        /// `lockstep: true`, NodeContext::lockstep()) decides.
+        std::optional<bool> lockstep;
         std::map<std::string, std::string> remap;
         std::set<std::string> topics;  ///< empty = every recorded topic
         uint32_t slot_count = 0;       ///< for rings the player creates; 0 = recommended
@@ -51,7 +48,8 @@ public:
             c.rate = p.get("rate", c.rate, Range<double>{0.01, 1000.0});
             c.loop = p.get("loop", c.loop);
             c.start_s = p.get("start_s", c.start_s, Range<double>{0.0, 1e7});
-            c.lockstep = p.get("lockstep", g_lockstep_flag);
+            const bool lockstep = p.get("lockstep", false);  // read even when absent: the key is known
+            if (p.has("lockstep")) c.lockstep = lockstep;
             for (const auto& r : p.get_list<std::string>("remap", {})) {
                 size_t at = r.find(":=");
                 if (at == std::string::npos || at == 0 || at + 2 == r.size())
@@ -89,26 +87,16 @@ public:
 
     static std::vector<PortDecl> ports() { return {}; }
 
-    BagPlayer(NodeContext& ctx, const Config& cfg) : ctx_(ctx), cfg_(cfg) {
-        // A lockstep publish can wait on a stalled reader for lockstep_timeout_s; the ring polls
-        // this flag while it waits, so SIGTERM still stops the node at once.
-        watcher_ = std::thread([this] {
-            while (!quit_) {
-                if (ctx_.stop_requested()) stop_ = true;
-                struct timespec ts{0, 20'000'000};
-                nanosleep(&ts, nullptr);
-            }
-        });
+    BagPlayer(NodeContext& ctx, const Config& cfg)
+        : ctx_(ctx), cfg_(cfg), lockstep_(cfg.lockstep.value_or(ctx.lockstep())) {
         const auto& st = cfg_.bag->summary().statistics;
         uint64_t first = st ? st->message_start_time : 0;
         start_time_ = first + static_cast<uint64_t>(cfg_.start_s * 1e9);
         log::info("playing {} ({}, rate {}, from +{} s{})", cfg_.input,
-                  cfg_.lockstep ? "lockstep" : "live", cfg_.rate, cfg_.start_s, cfg_.loop ? ", looping" : "");
+                  lockstep_ ? "lockstep" : "live", cfg_.rate, cfg_.start_s, cfg_.loop ? ", looping" : "");
     }
 
     ~BagPlayer() {
-        quit_ = true;
-        watcher_.join();
         for (auto& [id, out] : outputs_)
             if (out.writer)
                 log::info("{}: {} published, {} dropped", out.topic, out.published, out.dropped);
@@ -155,7 +143,7 @@ private:
         if (!cfg_.topics.empty() && !cfg_.topics.count(std::string(m.topic))) return true;
         Output& out = output_for(m);
         if (!out.writer) return true;
-        if (!cfg_.lockstep && !pace(m.log_time)) return false;
+        if (!lockstep_ && !pace(m.log_time)) return false;
         auto step = ctx_.step("publish");
         if (m.slot.size() > out.writer->slot_size()) {
             ++out.dropped;
@@ -170,7 +158,7 @@ private:
             ++out.dropped;
             ctx_.count_dropped();
             log::warn_throttled(drop_log_, "{}: no free slot ({}); frame dropped", out.topic,
-                                cfg_.lockstep ? "lockstep readers timed out" : "all slots pinned");
+                                lockstep_ ? "lockstep readers timed out" : "all slots pinned");
             return true;
         }
         std::memcpy(slot.data(), m.slot.data(), m.slot.size());
@@ -220,7 +208,9 @@ private:
             created_.push_back(topic);
         }
         ring::WriterOptions wopt;
-        wopt.stop_flag = &stop_;
+        // A lockstep publish can wait on a stalled reader for lockstep_timeout_s; the ring polls
+        // the runtime's stop flag while it waits, so SIGTERM still stops the node at once.
+        wopt.stop_flag = ctx_.stop_flag();
         auto w = ring::Writer::open(prefix, topic, type, wopt);
         if (!w) {
             log::error("{}: {}; its frames are skipped", topic, w.error().message);
@@ -245,7 +235,7 @@ private:
     /// End of the bag: in lockstep, hand the last frames over before leaving; then stop.
     void finish() {
         done_ = true;
-        if (cfg_.lockstep)
+        if (lockstep_)
             for (auto& [id, out] : outputs_)
                 if (out.writer && out.published > 0 && out.writer->lockstep_readers() > 0)
                     (void)out.writer->acquire(seconds(cfg_.lockstep_timeout_s));
@@ -257,6 +247,7 @@ private:
 
     NodeContext& ctx_;
     Config cfg_;
+    bool lockstep_;
     uint64_t start_time_ = 0;
     int64_t base_log_ = -1;
     int64_t base_wall_ = 0;
@@ -265,14 +256,10 @@ private:
     uint64_t passes_ = 0;
     bool done_ = false;
     log::Throttle drop_log_;
-    std::atomic<bool> stop_{false};
-    std::atomic<bool> quit_{false};
-    std::thread watcher_;
 };
 
 }  // namespace holo
 
 int main(int argc, char** argv) {
-    for (int i = 1; i < argc; ++i) holo::g_lockstep_flag |= std::string_view(argv[i]) == "--lockstep";
     return holo::run_node<holo::BagPlayer>(argc, argv);
 }

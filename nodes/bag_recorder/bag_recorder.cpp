@@ -18,10 +18,6 @@
 
 namespace holo {
 
-/// The launch file's `lockstep: true` (the node runtime's --lockstep flag) makes `lockstep` default
-/// to true; the runtime applies the flag only to declared ports, and this node has none.
-bool g_lockstep_flag = false;
-
 class BagRecorder {
 public:
     struct Config {
@@ -29,7 +25,9 @@ public:
         std::vector<std::string> topics;
         std::string compression = "zstd";
         uint64_t chunk_size = 4u << 20;
-        bool lockstep = false;
+        /// `lockstep` when given; unset, the node runtime's --lockstep flag (the launch file's
+        /// `lockstep: true`, NodeContext::lockstep()) decides.
+        std::optional<bool> lockstep;
         bool ros_mirror = true;
         bool background = false;
         std::vector<std::string> attach;
@@ -44,7 +42,8 @@ public:
             c.topics = p.get_list<std::string>("topics", {});
             c.compression = p.get_choice("compression", c.compression, {"none", "lz4", "zstd"});
             c.chunk_size = p.get_bytes("chunk_size", c.chunk_size, {64u << 10, 1ull << 30});
-            c.lockstep = p.get("lockstep", g_lockstep_flag);
+            const bool lockstep = p.get("lockstep", false);  // read even when absent: the key is known
+            if (p.has("lockstep")) c.lockstep = lockstep;
             c.ros_mirror = p.get("ros_mirror", c.ros_mirror);
             c.background = p.get("background", c.background);
             c.attach = p.get_list<std::string>("attach", {});
@@ -74,16 +73,17 @@ public:
 
     static std::vector<PortDecl> ports() { return {}; }
 
-    BagRecorder(NodeContext& ctx, const Config& cfg) : ctx_(ctx), cfg_(cfg), bag_(cfg.writer) {
+    BagRecorder(NodeContext& ctx, const Config& cfg)
+        : ctx_(ctx), cfg_(cfg), lockstep_(cfg.lockstep.value_or(ctx.lockstep())), bag_(cfg.writer) {
         for (const auto& t : cfg_.topics) topics_.emplace_back().name = t;  // deque: Topic holds throttles, which do not move
         start_ns_ = now_ns();
         log::info("recording {} topic(s) to {} ({}, {})", topics_.size(), cfg_.output,
-                  cfg_.compression, cfg_.lockstep ? "lockstep" : "live");
+                  cfg_.compression, lockstep_ ? "lockstep" : "live");
     }
 
     ~BagRecorder() {
         bag::mcap::StringMap m{{"node", ctx_.name()},
-                          {"mode", cfg_.lockstep ? "lockstep" : "live"},
+                          {"mode", lockstep_ ? "lockstep" : "live"},
                           {"start_ns", std::to_string(start_ns_)},
                           {"end_ns", std::to_string(now_ns())}};
         uint64_t missed = 0;
@@ -157,7 +157,7 @@ private:
             return false;
         }
         auto r = ring::Reader::open(ctx_.shm_prefix(), t.name, st->type,
-                                    cfg_.lockstep ? ring::Mode::kLockstep : ring::Mode::kLive);
+                                    lockstep_ ? ring::Mode::kLockstep : ring::Mode::kLive);
         if (!r) {
             log::warn_throttled(t.waiting, "cannot read topic {}: {}", t.name, r.error().message);
             return false;
@@ -202,6 +202,7 @@ private:
 
     NodeContext& ctx_;
     Config cfg_;
+    bool lockstep_;
     std::shared_ptr<bag::BagWriter> bag_;
     std::deque<Topic> topics_;
     size_t next_wait_ = 0;
@@ -212,6 +213,5 @@ private:
 }  // namespace holo
 
 int main(int argc, char** argv) {
-    for (int i = 1; i < argc; ++i) holo::g_lockstep_flag |= std::string_view(argv[i]) == "--lockstep";
     return holo::run_node<holo::BagRecorder>(argc, argv);
 }

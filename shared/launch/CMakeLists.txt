@@ -1,3 +1,27 @@
 holo_add_library(launch SOURCES model.cpp control.cpp supervisor.cpp DEPS holo::node holo::ring holo::params holo::log)
 holo_add_executable(holo-launch SOURCES launch_main.cpp DEPS holo::launch)
 holo_add_benchmark(launch_restart SOURCES bench_restart.cpp DEPS holo::launch holo::ring holo::msgs)
+
+# Fuzzing the launch-file parser. The seed corpus (fuzz/corpus, plus every file in launch/ and
+# tests/launch/data) is replayed, with deterministic mutations, by a plain test on every build;
+# the libFuzzer target needs clang and lives in its own small CMake project (fuzz/CMakeLists.txt),
+# which -DHOLO_BUILD_FUZZERS=ON builds with clang++ and runs for a bounded time from CTest.
+holo_add_gtest(launch_fuzz_corpus SOURCES fuzz/corpus_test.cpp DEPS holo::launch LABEL unit TIMEOUT 60)
+if(HOLO_BUILD_FUZZERS AND HOLO_BUILD_TESTS)
+  find_program(HOLO_CLANGXX NAMES clang++ clang++-14)
+  if(NOT HOLO_CLANGXX)
+    message(FATAL_ERROR "HOLO_BUILD_FUZZERS needs clang++ (apt-get install clang)")
+  endif()
+  include(ExternalProject)
+  ExternalProject_Add(launch_fuzzer
+    SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/fuzz
+    BINARY_DIR ${CMAKE_BINARY_DIR}/launch_fuzz
+    CMAKE_ARGS -DCMAKE_CXX_COMPILER=${HOLO_CLANGXX} -DCMAKE_BUILD_TYPE=RelWithDebInfo
+    INSTALL_COMMAND "" BUILD_ALWAYS ON)
+  add_test(NAME launch.fuzz_parser
+           COMMAND ${CMAKE_COMMAND} -DFUZZER=${CMAKE_BINARY_DIR}/launch_fuzz/fuzz_launch_parser
+                   "-DSEEDS=${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus,${CMAKE_SOURCE_DIR}/launch,${CMAKE_SOURCE_DIR}/tests/launch/data"
+                   -DWORK=${CMAKE_BINARY_DIR}/launch_fuzz/work -DSECONDS=20
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzzer.cmake)
+  set_tests_properties(launch.fuzz_parser PROPERTIES LABELS unit TIMEOUT 60)
+endif()

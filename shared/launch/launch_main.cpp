@@ -14,6 +14,7 @@ namespace {
 constexpr const char* kUsage =
     "usage: holo launch FILE.yaml [arg:=value ...] [options]\n"
     "       holo launch --check FILE.yaml [arg:=value ...]\n"
+    "       holo launch --clean   remove what SIGKILLed launches left in /dev/shm (every start does it too)\n"
     "options:\n"
     "  --check            validate (keys, args, executables, params files, ports, topic types and\n"
     "                     writers) without starting anything; errors name file:line\n"
@@ -61,6 +62,12 @@ int main(int argc, char** argv) {
         };
         if (a == "--help" || a == "-h") return usage(0);
         else if (a == "--check") check = true;
+        else if (a == "--clean") {
+            const auto removed = holo::launch::reclaim_stale_launches();
+            for (const auto& n : removed) std::printf("removed %s\n", n.c_str());
+            std::printf("%zu stale segment(s) of dead launches removed\n", removed.size());
+            return 0;
+        }
         else if (a == "--print") print = true;
         else if (a == "--name") value(name);
         else if (a == "--prefix") value(so.prefix);

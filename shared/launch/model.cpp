@@ -9,10 +9,15 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <set>
 #include <sstream>
 
+#include "msgs/camera.hpp"
+#include "msgs/foreground.hpp"
+#include "msgs/point_cloud.hpp"
 #include "msgs/render.hpp"
+#include "msgs/test_pattern.hpp"
 #include "shared/ring/ring.hpp"
 
 extern char** environ;
@@ -24,6 +29,12 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr int kMaxIncludeDepth = 8;
+/// Files read per launch (the top file and every include, counted each time): an include tree
+/// fanning out 8 deep would otherwise read without end.
+constexpr int kMaxFileLoads = 1000;
+/// Longest value a substitution may produce: arguments defined from earlier ones could otherwise
+/// double with each line.
+constexpr size_t kMaxExpandedBytes = 64 * 1024;
 
 bool valid_name(const std::string& s) {
     if (s.empty()) return false;
@@ -41,10 +52,16 @@ class Loader {
 public:
     Loader(LaunchModel& m, const LoadOptions& o) : model_(m), options_(o) {}
 
-    void load_file(const std::string& path, const std::map<std::string, std::string>& given,
+    /// `shown`: the path as the including file wrote it ("" for the top file).
+    void load_file(const std::string& path, const std::string& shown, const std::map<std::string, std::string>& given,
                    const Location& from, int depth, bool top) {
         if (depth > kMaxIncludeDepth) {
             error(from, fmt::format("include nested deeper than {} (a cycle?)", kMaxIncludeDepth));
+            return;
+        }
+        if (++loads_ > kMaxFileLoads) {
+            if (loads_ == kMaxFileLoads + 1)
+                error(from, fmt::format("more than {} launch files read (includes fanning out?)", kMaxFileLoads));
             return;
         }
         std::error_code ec;  // the error_code overloads: nothing here throws
@@ -55,7 +72,13 @@ public:
                 error(from, fmt::format("include cycle: {} includes itself", path));
                 return;
             }
-        auto loaded = Params::from_file(path);
+        Result<std::string> text = read_text(path);
+        if (!text) {
+            if (top) errors_.push_back(fmt::format("{}: no such launch file", path));
+            else error(from, fmt::format("include: no such launch file '{}' (resolved to {})", shown, path));
+            return;
+        }
+        auto loaded = Params::from_string(*text, path);
         if (!loaded) {
             errors_.push_back(from.file.empty() ? loaded.error().message
                                                 : fmt::format("{}: {}", from.str(), loaded.error().message));
@@ -111,6 +134,17 @@ public:
     std::vector<std::string>& errors() { return errors_; }
 
 private:
+    Result<std::string> read_text(const std::string& path) {
+        if (options_.read_file) return options_.read_file(path);
+        std::error_code ec;
+        if (!fs::is_regular_file(path, ec)) return make_error("{}: no such file", path);
+        std::ifstream in(path, std::ios::binary);
+        if (!in) return make_error("{}: cannot read", path);
+        std::stringstream ss;
+        ss << in.rdbuf();
+        return ss.str();
+    }
+
     void error(const Location& loc, const std::string& msg) {
         errors_.push_back(loc.file.empty() ? msg : fmt::format("{}: {}", loc.str(), msg));
     }
@@ -158,6 +192,11 @@ private:
                                        "[DEFAULT]) or $(dirname)", verb));
             }
             i = end + 1;
+            if (out.size() > kMaxExpandedBytes) {
+                error(loc, fmt::format("substitutions in '{}' expand to more than {} bytes",
+                                       text.substr(0, 60), kMaxExpandedBytes));
+                return text;
+            }
         }
         return out;
     }
@@ -208,13 +247,7 @@ private:
             inc.add_error("file", "expected the path of the launch file to include");
             return;
         }
-        const std::string path = resolve(file, scope);
-        std::error_code ec;
-        if (!fs::exists(path, ec)) {
-            error(inc.location("file"), fmt::format("include: no such launch file '{}' (resolved to {})", file, path));
-            return;
-        }
-        load_file(path, args, inc.location("file"), depth + 1, false);
+        load_file(resolve(file, scope), file, args, inc.location("file"), depth + 1, false);
     }
 
     void read_topic(Params t) {
@@ -299,13 +332,42 @@ private:
         n.timing_topic = p.get<std::string>("timing_topic", "");
         n.shutdown_on_exit = p.get_choice("on_exit", "ignore", {"ignore", "shutdown"}) == "shutdown";
         n.extra_args = p.get_list<std::string>("args", {});
+        read_declared(p, "writes", PortDirection::kOut, n);
+        read_declared(p, "reads", PortDirection::kIn, n);
         model_.nodes.push_back(std::move(n));
+    }
+
+    /// `writes:` / `reads:`: a map `topic: type`, or a list of one-pair maps `[topic: type, ...]`.
+    void read_declared(Params& p, const char* key, PortDirection dir, NodeDecl& n) {
+        auto add = [&](Params m) {
+            for (const auto& topic : m.keys()) {
+                const std::string type = m.get<std::string>(topic, "");
+                if (type.empty()) {
+                    m.add_error(topic, "expected a message type name (e.g. holo/RgbdFrame) for this topic");
+                    continue;
+                }
+                n.declared.push_back({topic, type, dir, m.location(topic)});
+            }
+        };
+        switch (p.kind(key)) {
+            case Params::Kind::kMissing: return;
+            case Params::Kind::kNull: p.ignore(key); return;
+            case Params::Kind::kMap: add(p.sub(key)); return;
+            case Params::Kind::kList:
+                for (Params item : p.sub_list(key)) add(item);
+                return;
+            case Params::Kind::kScalar:
+                p.add_error(key, "expected a map `topic: type` or a list `[topic: type, ...]`");
+                p.ignore(key);
+                return;
+        }
     }
 
     LaunchModel& model_;
     const LoadOptions& options_;
     std::vector<std::string> errors_;
     std::vector<std::string> stack_;
+    int loads_ = 0;
 };
 
 std::string join_errors(const std::vector<std::string>& v) {
@@ -338,9 +400,8 @@ Result<LaunchModel> load(const std::string& file, const LoadOptions& options) {
         given[a.substr(0, at)] = a.substr(at + 2);
     }
     std::error_code ec;
-    if (!fs::exists(file, ec)) return make_error("{}: no such launch file", file);
     Loader loader(m, options);
-    loader.load_file(file, given, Location{}, 0, true);
+    loader.load_file(file, "", given, Location{}, 0, true);
     for (auto& e : loader.errors()) errors.push_back(std::move(e));
     if (!errors.empty()) return Error{join_errors(errors)};
     return m;
@@ -421,26 +482,154 @@ std::string topic_of(const NodeDecl& n, const std::string& port) {
     return n.name + "/" + port;
 }
 
+std::optional<PortDecl> message_type(std::string_view type_name) {
+    // Every message type in msgs/ (the launcher needs version, hash and size for topics that only
+    // `writes:`/`reads:` entries touch). A new message type goes here too.
+    const PortDecl all[] = {
+        output<msgs::Blob>(""),          output<msgs::RgbdFrame>(""),       output<msgs::MaskFrame>(""),
+        output<msgs::ForegroundFrame>(""), output<msgs::FlowFrame>(""),     output<msgs::PointCloud>(""),
+        output<msgs::HdrViews>(""),      output<msgs::DisplayFrame>(""),    output<msgs::EyePosition>(""),
+        output<msgs::NodeTiming>(""),
+    };
+    for (const auto& p : all)
+        if (p.type_name == type_name) return p;
+    return std::nullopt;
+}
+
+std::string known_message_types() {
+    return "holo/Blob, holo/RgbdFrame, holo/MaskFrame, holo/ForegroundFrame, holo/FlowFrame, holo/PointCloud, "
+           "holo/HdrViews, holo/DisplayFrame, holo/EyePosition, holo/NodeTiming";
+}
+
+std::vector<Binding> bindings(const NodeDecl& n) {
+    std::vector<Binding> out;
+    if (n.ports_known)
+        for (const auto& p : n.ports) {
+            Binding b;
+            b.topic = topic_of(n, p.name);
+            b.who = fmt::format("{}.{}", n.name, p.name);
+            b.port = p;
+            b.loc = n.loc;
+            for (const auto& r : n.remaps)
+                if (r.port == p.name) b.loc = r.loc;
+            out.push_back(std::move(b));
+        }
+    for (const auto& d : n.declared) {
+        Binding b;
+        b.topic = d.topic;
+        b.who = fmt::format("{}.{}[{}]", n.name, d.direction == PortDirection::kOut ? "writes" : "reads", d.topic);
+        b.declared = true;
+        b.loc = d.loc;
+        if (auto t = message_type(d.type)) {
+            b.port = *t;
+        } else {
+            b.known_type = false;
+            b.port.type_name = d.type;
+        }
+        b.port.name = d.topic;
+        b.port.direction = d.direction;
+        out.push_back(std::move(b));
+    }
+    return out;
+}
+
+void check_graph(const LaunchModel& model, std::vector<std::string>& errors) {
+    auto err = [&](const Location& loc, const std::string& msg) { errors.push_back(fmt::format("{}: {}", loc.str(), msg)); };
+    struct End {
+        std::string who;
+        Location loc;
+    };
+    std::map<std::string, std::vector<End>> writers, readers;
+    bool any_unknown = false;  // a node whose ports are unknown might be a topic's writer
+    for (const auto& n : model.nodes) {
+        any_unknown = any_unknown || !n.ports_known;
+        if (n.ports_known)
+            for (const auto& r : n.remaps) {
+                bool found = false;
+                std::string names;
+                for (const auto& p : n.ports) {
+                    found = found || p.name == r.port;
+                    names += (names.empty() ? "" : ", ") + p.name;
+                }
+                if (!found)
+                    err(r.loc, fmt::format("node '{}' ({}) has no port '{}' to remap (ports: {})", n.name, n.executable,
+                                           r.port, names.empty() ? "none" : names));
+            }
+        for (const auto& b : bindings(n)) {
+            const PortDecl& p = b.port;
+            const bool out = p.direction == PortDirection::kOut;
+            (out ? writers : readers)[b.topic].push_back({b.who, b.loc});
+            if (!b.known_type) {
+                err(b.loc, fmt::format("node '{}' {} topic '{}' as '{}', which is no message type (known: {})", n.name,
+                                       out ? "writes" : "reads", b.topic, p.type_name, known_message_types()));
+                continue;
+            }
+            const TopicDecl* t = nullptr;
+            for (const auto& td : model.topics)
+                if (td.name == b.topic) t = &td;
+            if (!t) {
+                if (b.declared)
+                    err(b.loc, fmt::format("node '{}' {}: {} {}, a topic no `topic:` entry declares", n.name,
+                                           out ? "writes" : "reads", b.topic, p.type_name));
+                else
+                    err(b.loc, fmt::format("node '{}' port '{}' ({} {}) is bound to topic '{}', which no `topic:` "
+                                           "entry declares", n.name, p.name, out ? "output" : "input", p.type_name,
+                                           b.topic));
+                continue;
+            }
+            if (t->type != p.type_name) {
+                if (b.declared)
+                    err(b.loc, fmt::format("type mismatch: node '{}' {} {} as {}, but topic '{}' (declared at {}) "
+                                           "carries {}", n.name, out ? "writes" : "reads", b.topic, p.type_name,
+                                           b.topic, t->type_loc.str(), t->type));
+                else
+                    err(b.loc, fmt::format("type mismatch: node '{}' port '{}' {} {}, but topic '{}' (declared at {}) "
+                                           "carries {}", n.name, p.name, out ? "writes" : "reads", p.type_name,
+                                           b.topic, t->type_loc.str(), t->type));
+            } else if (t->slot_size < p.fixed_size) {
+                err(t->loc, fmt::format("topic '{}': slot_size {} is smaller than {} ({} bytes)", b.topic, t->slot_size,
+                                        p.type_name, p.fixed_size));
+            }
+        }
+        if (!n.timing_topic.empty()) {
+            writers[n.timing_topic].push_back({fmt::format("{}.timing_topic", n.name), n.loc});
+            const TopicDecl* t = nullptr;
+            for (const auto& td : model.topics)
+                if (td.name == n.timing_topic) t = &td;
+            if (!t)
+                err(n.loc, fmt::format("node '{}': timing_topic '{}' is not declared by any `topic:` entry", n.name,
+                                       n.timing_topic));
+            else if (t->type != msgs::NodeTiming::kTypeName)
+                err(n.loc, fmt::format("node '{}': timing_topic '{}' must carry {}, it is declared as {}", n.name,
+                                       n.timing_topic, msgs::NodeTiming::kTypeName, t->type));
+        }
+    }
+    for (const auto& t : model.topics) {
+        const auto& w = writers[t.name];
+        if (w.empty()) {
+            if (!any_unknown) {
+                std::string rd;
+                for (const auto& r : readers[t.name]) rd += (rd.empty() ? "" : ", ") + r.who;
+                err(t.loc, fmt::format("topic '{}' has no writer (read by: {}){}", t.name, rd.empty() ? "nobody" : rd,
+                                       rd.empty() ? "" : "; a node that opens its rings itself (e.g. bag_player) "
+                                                         "declares them with `writes:`"));
+            }
+        } else if (w.size() > 1) {
+            std::string ws;
+            for (const auto& b : w) ws += fmt::format("{}{} ({})", ws.empty() ? "" : ", ", b.who, b.loc.str());
+            err(t.loc, fmt::format("topic '{}' has {} writers: {}; a topic has exactly one", t.name, w.size(), ws));
+        }
+    }
+}
+
 Result<void> validate(LaunchModel& model) {
     std::vector<std::string> errors;
     auto err = [&](const Location& loc, const std::string& msg) { errors.push_back(fmt::format("{}: {}", loc.str(), msg)); };
     std::map<std::string, Result<std::vector<PortDecl>>> described;
     std::error_code ec;
-    struct Binding {
-        std::string who;
-        Location loc;
-    };
-    std::map<std::string, std::vector<Binding>> writers, readers;
-    bool any_incomplete = false;  // a node whose ports are unknown might be a topic's writer
     for (auto& n : model.nodes) {
-        bool incomplete = false;
-        struct Mark {
-            bool& node;
-            bool& any;
-            ~Mark() { any = any || node; }
-        } mark{incomplete, any_incomplete};
+        n.ports_known = false;
         bool runnable = true;
-        incomplete = true;  // until its ports are known
         if (access(n.exe_path.c_str(), X_OK) != 0) {
             err(n.exe_loc, fmt::format("node '{}': executable '{}' not found: no {} (build it, or check the name)",
                                        n.name, n.executable, n.exe_path));
@@ -457,72 +646,9 @@ Result<void> validate(LaunchModel& model) {
             continue;
         }
         n.ports = it->second.value();
-        incomplete = false;
-        for (const auto& r : n.remaps) {
-            bool found = false;
-            std::string names;
-            for (const auto& p : n.ports) {
-                found = found || p.name == r.port;
-                names += (names.empty() ? "" : ", ") + p.name;
-            }
-            if (!found)
-                err(r.loc, fmt::format("node '{}' ({}) has no port '{}' to remap (ports: {})", n.name, n.executable,
-                                       r.port, names.empty() ? "none" : names));
-        }
-        for (const auto& p : n.ports) {
-            const std::string topic = topic_of(n, p.name);
-            Location loc = n.loc;
-            for (const auto& r : n.remaps)
-                if (r.port == p.name) loc = r.loc;
-            (p.direction == PortDirection::kOut ? writers : readers)[topic].push_back(
-                {fmt::format("{}.{}", n.name, p.name), loc});
-            const TopicDecl* t = nullptr;
-            for (const auto& td : model.topics)
-                if (td.name == topic) t = &td;
-            if (!t) {
-                err(loc, fmt::format("node '{}' port '{}' ({} {}) is bound to topic '{}', which no `topic:` entry "
-                                     "declares", n.name, p.name, p.direction == PortDirection::kOut ? "output" : "input",
-                                     p.type_name, topic));
-                continue;
-            }
-            if (t->type != p.type_name)
-                err(loc, fmt::format("type mismatch: node '{}' port '{}' {} {}, but topic '{}' (declared at {}) "
-                                     "carries {}", n.name, p.name,
-                                     p.direction == PortDirection::kOut ? "writes" : "reads", p.type_name, topic,
-                                     t->type_loc.str(), t->type));
-            else if (t->slot_size < p.fixed_size)
-                err(t->loc, fmt::format("topic '{}': slot_size {} is smaller than {} ({} bytes)", topic, t->slot_size,
-                                        p.type_name, p.fixed_size));
-        }
-        if (!n.timing_topic.empty()) {
-            writers[n.timing_topic].push_back({fmt::format("{}.timing_topic", n.name), n.loc});
-            const TopicDecl* t = nullptr;
-            for (const auto& td : model.topics)
-                if (td.name == n.timing_topic) t = &td;
-            if (!t)
-                err(n.loc, fmt::format("node '{}': timing_topic '{}' is not declared by any `topic:` entry", n.name,
-                                       n.timing_topic));
-            else if (t->type != msgs::NodeTiming::kTypeName)
-                err(n.loc, fmt::format("node '{}': timing_topic '{}' must carry {}, it is declared as {}", n.name,
-                                       n.timing_topic, msgs::NodeTiming::kTypeName, t->type));
-        }
+        n.ports_known = true;
     }
-    {
-        for (const auto& t : model.topics) {
-            const auto& w = writers[t.name];
-            if (w.empty()) {
-                if (!any_incomplete) {
-                    std::string rd;
-                    for (const auto& r : readers[t.name]) rd += (rd.empty() ? "" : ", ") + r.who;
-                    err(t.loc, fmt::format("topic '{}' has no writer (read by: {})", t.name, rd.empty() ? "nobody" : rd));
-                }
-            } else if (w.size() > 1) {
-                std::string ws;
-                for (const auto& b : w) ws += fmt::format("{}{} ({})", ws.empty() ? "" : ", ", b.who, b.loc.str());
-                err(t.loc, fmt::format("topic '{}' has {} writers: {}; a topic has exactly one", t.name, w.size(), ws));
-            }
-        }
-    }
+    check_graph(model, errors);
     if (!errors.empty()) return Error{join_errors(errors)};
     return ok();
 }

@@ -15,6 +15,7 @@
 // describe(), which runs `holo_X --describe` to learn a node's ports.
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <optional>
 #include <string>
@@ -50,6 +51,15 @@ struct Remap {
     Location loc;
 };
 
+/// A topic the node opens by itself, declared in the launch file (`writes:` / `reads:`) because
+/// its executable cannot know it from --describe (bag_player: the topics come from the bag).
+struct DeclaredTopic {
+    std::string topic;
+    std::string type;          ///< message type name as written
+    PortDirection direction = PortDirection::kOut;
+    Location loc;              ///< the `topic: type` pair
+};
+
 struct NodeDecl {
     std::string name;
     std::string executable;     ///< as written ("demo_publisher")
@@ -67,8 +77,28 @@ struct NodeDecl {
     bool shutdown_on_exit = false;  ///< `on_exit: shutdown`: the launch ends when this node ends
     std::vector<std::string> extra_args;  ///< `args:`, passed to the executable verbatim
     Location loc, exe_loc, params_file_loc;
+    std::vector<DeclaredTopic> declared;  ///< `writes:` then `reads:`
     std::vector<PortDecl> ports;  ///< filled by validate() from --describe
+    bool ports_known = false;     ///< set by validate() once `ports` is what the executable declares
 };
+
+/// One end of a topic: a described port (remapped or not) or a declared `writes:`/`reads:` entry.
+struct Binding {
+    std::string topic;
+    std::string who;   ///< "node.port", or "node.writes[topic]" / "node.reads[topic]"
+    PortDecl port;     ///< for a declared topic of an unknown type: only direction and type_name
+    bool declared = false;
+    bool known_type = true;  ///< false: a declared type name no message in msgs/ has
+    Location loc;
+};
+/// The bindings of node `n`: its ports (needs ports_known), then its declared topics.
+std::vector<Binding> bindings(const NodeDecl& n);
+
+/// The port description (type name, version, hash, fixed size) of message type `type_name`
+/// (every type in msgs/), or nullopt. The launcher needs it for topics only declared nodes touch.
+std::optional<PortDecl> message_type(std::string_view type_name);
+/// The type names message_type() knows, comma-separated (for error messages).
+std::string known_message_types();
 
 struct LaunchModel {
     std::string file;            ///< top launch file
@@ -81,6 +111,9 @@ struct LaunchModel {
 struct LoadOptions {
     std::vector<std::string> arg_overrides;  ///< "name:=value" from the command line
     std::string bin_dir;                     ///< where holo_<executable> lives
+    /// Reads a launch file (the top file and every include) given its resolved path; unset, from
+    /// disk. An error means "no such file". The fuzz target serves files from memory with it.
+    std::function<Result<std::string>(const std::string& path)> read_file;
 };
 
 /// Reads the launch file and its includes, substitutes arguments, checks keys and values.
@@ -91,6 +124,12 @@ Result<LaunchModel> load(const std::string& file, const LoadOptions& options);
 /// graph: missing executables and params files, remaps of unknown ports, ports bound to
 /// undeclared topics, type mismatches, topics with no writer or several, slots too small.
 Result<void> validate(LaunchModel& model);
+
+/// The graph half of validate(), on nodes whose `ports` are known (ports_known): remaps of
+/// unknown ports, undeclared topics, type mismatches, unknown declared types, slots too small,
+/// topics with no writer (only when every node's ports are known) or several. Starts nothing.
+/// Each error is appended to `errors` with its file:line:col.
+void check_graph(const LaunchModel& model, std::vector<std::string>& errors);
 
 /// The ports an executable declares (`EXE --describe`).
 Result<std::vector<PortDecl>> describe(const std::string& exe_path);

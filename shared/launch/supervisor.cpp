@@ -17,6 +17,7 @@
 #include <deque>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include "msgs/render.hpp"
@@ -115,6 +116,15 @@ Result<int> snapshot_params(const std::string& path) {
     return fd;
 }
 
+/// Magic, version and this launcher's identity (the mark reclaim_stale_launches reads).
+void init_status(node_status::Status& s) {
+    s.magic = node_status::kStatusMagic;
+    s.version = node_status::kStatusVersion;
+    const shm::ProcessId self = shm::self();
+    s.launcher_pid = self.pid;
+    s.launcher_start_ticks = self.start_ticks;
+}
+
 class Supervisor {
 public:
     Supervisor(LaunchModel model, const SupervisorOptions& o) : model_(std::move(model)), opt_(o) {
@@ -151,14 +161,9 @@ private:
         // Topics: slot count default from the readers, space check, then create.
         for (auto& t : model_.topics) {
             uint32_t readers = 0;
-            size_t fixed = 0;
             for (const auto& n : model_.nodes)
-                for (const auto& p : n.ports)
-                    if (topic_of(n, p.name) == t.name) {
-                        if (p.direction == PortDirection::kIn) ++readers;
-                        fixed = p.fixed_size;
-                    }
-            (void)fixed;
+                for (const auto& b : bindings(n))
+                    if (b.topic == t.name && b.port.direction == PortDirection::kIn) ++readers;
             ring::TopicSpec spec;
             spec.topic = t.name;
             spec.slot_size = t.slot_size;
@@ -167,6 +172,8 @@ private:
             spec.type = type_of(t);
             specs_.push_back(spec);
         }
+        // Status segments and rings of other launches whose launcher was SIGKILLed.
+        for (const auto& n : reclaim_stale_launches()) log::info("removed {}, left by a dead launch", n);
         if (auto r = ring::check_shm_space(specs_); !r) return r.error();
         // Segments of this prefix left by a dead launch that this launch does not declare.
         if (auto stale = ring::list_topics(opt_.prefix)) {
@@ -193,6 +200,7 @@ private:
             if (!m) return make_error("node {}: status segment: {}", n.name, m.error().message);
             c->status_map = std::move(m).value();
             c->status = reinterpret_cast<node_status::Status*>(c->status_map.data());
+            init_status(*c->status);
             if (!n.params_file.empty()) {
                 auto fd = snapshot_params(n.params_file);
                 if (!fd) return make_error("node {}: {}", n.name, fd.error().message);
@@ -213,10 +221,12 @@ private:
 
     ring::TypeId type_of(const TopicDecl& t) const {
         for (const auto& n : model_.nodes)
-            for (const auto& p : n.ports)
-                if (topic_of(n, p.name) == t.name && p.type_name == t.type) return {p.type_name, p.version, p.type_hash};
+            for (const auto& b : bindings(n))
+                if (b.topic == t.name && b.known_type && b.port.type_name == t.type)
+                    return {b.port.type_name, b.port.version, b.port.type_hash};
         for (const auto& n : model_.nodes)
             if (n.timing_topic == t.name) return ring::type_id<msgs::NodeTiming>();
+        if (auto m = message_type(t.type)) return {m->type_name, m->version, m->type_hash};
         return {t.type, 0, 0};
     }
 
@@ -252,8 +262,7 @@ private:
 
         // A fresh status record: the node fills it in.
         std::memset(static_cast<void*>(c.status), 0, sizeof(node_status::Status));
-        c.status->magic = node_status::kStatusMagic;
-        c.status->version = node_status::kStatusVersion;
+        init_status(*c.status);
 
         int out[2] = {-1, -1}, err[2] = {-1, -1};
         if (pipe2(out, O_CLOEXEC) != 0 || pipe2(err, O_CLOEXEC) != 0) {
@@ -803,6 +812,41 @@ std::vector<std::string> node_command(const NodeDecl& n, const std::string& pref
     args.insert(args.end(), n.extra_args.begin(), n.extra_args.end());
     args.insert(args.end(), overrides.begin(), overrides.end());
     return args;
+}
+
+std::vector<std::string> reclaim_stale_launches() {
+    std::vector<std::string> removed;
+    auto names = shm::list("holo-node.");
+    if (!names) return removed;
+    std::set<std::string> prefixes;
+    constexpr std::string_view kHead = "/holo-node.";
+    for (const auto& name : *names) {
+        {
+            auto m = shm::Mapping::open(name, false);
+            if (!m || m->size() < sizeof(node_status::Status)) continue;
+            const auto* st = reinterpret_cast<const node_status::Status*>(m->data());
+            // Another layout (an older build) or a segment still being set up: not ours to judge.
+            if (st->magic != node_status::kStatusMagic || st->version != node_status::kStatusVersion ||
+                st->launcher_pid <= 0)
+                continue;
+            if (shm::alive(st->launcher_pid, st->launcher_start_ticks)) continue;
+            const int32_t node_pid = st->pid.load(std::memory_order_relaxed);
+            if (node_pid > 0 && shm::alive(node_pid, 0)) continue;  // still stopping (it follows its launcher)
+        }
+        if (!shm::unlink(name)) continue;
+        removed.push_back(name);
+        if (name.size() <= kHead.size() || name.compare(0, kHead.size(), kHead) != 0) continue;
+        const std::string rest = name.substr(kHead.size());
+        const size_t dot = rest.rfind('.');
+        if (dot != std::string::npos && dot > 0) prefixes.insert(rest.substr(0, dot));
+    }
+    // The rings of those launches: created by the dead launcher, no writer left.
+    for (const auto& prefix : prefixes)
+        if (auto topics = ring::list_topics(prefix))
+            for (const auto& t : *topics)
+                if (!shm::alive(t.owner_pid, 0) && !t.writer_alive && ring::remove_segment(prefix, t.topic))
+                    removed.push_back(t.segment);
+    return removed;
 }
 
 std::string default_prefix(const std::string& launch_name) {

@@ -30,6 +30,12 @@ struct SupervisorOptions {
 /// set-up failed (the error is logged) or when a node with `on_exit: shutdown` failed.
 int supervise(LaunchModel model, const SupervisorOptions& options);
 
+/// Removes what SIGKILLed launches left in /dev/shm: every node status segment whose launcher
+/// is gone (and whose node has exited), then the rings of those launches' prefixes that have no
+/// live owner or writer. Every start of a launch calls it; `holo launch --clean` runs it alone.
+/// Returns the shm names removed.
+std::vector<std::string> reclaim_stale_launches();
+
 /// The launch name made shm-safe (letters, digits, '_', '-'): the default shm prefix.
 std::string default_prefix(const std::string& launch_name);
 

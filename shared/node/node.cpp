@@ -183,6 +183,8 @@ void ScopedStep::stop() {
 const std::string& NodeContext::name() const { return rt_->state().name; }
 const std::string& NodeContext::shm_prefix() const { return rt_->state().prefix; }
 bool NodeContext::stop_requested() const { return g_stop.load(std::memory_order_relaxed); }
+const std::atomic<bool>* NodeContext::stop_flag() const { return &g_stop; }
+bool NodeContext::lockstep() const { return rt_->state().lockstep; }
 
 std::string NodeContext::topic_of(std::string_view port) const {
     for (const auto& p : rt_->state().port_impls)
@@ -257,6 +259,9 @@ NodeContext& Runtime::context() { return ctx_; }
 bool Runtime::stop_requested() const { return g_stop.load(std::memory_order_relaxed); }
 
 std::optional<int> Runtime::init(int argc, char** argv, std::vector<PortDecl> ports) {
+    // First: a launcher that stops a node right after starting it (e.g. on_exit: shutdown of
+    // another) gets a clean exit 0, not death by the default SIGTERM action.
+    install_signal_handlers();
     State& s = *s_;
     s.ports = std::move(ports);
     s.exe = argc > 0 ? argv[0] : "holo_node";
@@ -345,7 +350,6 @@ std::optional<int> Runtime::init(int argc, char** argv, std::vector<PortDecl> po
         return kExitConfig;
     }
     log::init(s.name, level);
-    install_signal_handlers();
     // stdout is the launcher's pipe: line-buffer it so a node's printf lines arrive as they happen.
     std::setvbuf(stdout, nullptr, _IOLBF, 0);
 

@@ -46,6 +46,7 @@
 // kExitConfig for bad configuration (the launcher does not respawn it), kExitResource when a ring
 // cannot be opened. More in shared/node/README.md.
 
+#include <atomic>
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
@@ -235,6 +236,13 @@ public:
     const std::string& shm_prefix() const;
     /// True once SIGTERM/SIGINT arrived; spin_once() should return soon after.
     bool stop_requested() const;
+    /// The flag behind stop_requested(), set from the signal handler; for APIs that poll a flag
+    /// while they block (ring::WriterOptions::stop_flag). Valid for the life of the process.
+    const std::atomic<bool>* stop_flag() const;
+    /// True when the node runs with --lockstep (the launch file's `lockstep: true`). Declared
+    /// inputs then read in lockstep already; a node that opens rings itself (e.g. bag_player,
+    /// bag_recorder, whose topics come from their params) uses this as its lockstep default.
+    bool lockstep() const;
 
     /// The declared output port `port`. Aborts (HOLO_CHECK) if ports() did not declare it as an
     /// output of type M: that is a bug in the node, not a configuration error.

@@ -20,7 +20,7 @@
 namespace holo::node_status {
 
 inline constexpr uint32_t kStatusMagic = 0x484e5354;  // "HNST"
-inline constexpr uint32_t kStatusVersion = 1;
+inline constexpr uint32_t kStatusVersion = 2;
 inline constexpr int kMaxSteps = 12;
 inline constexpr int kMaxPorts = 16;
 
@@ -39,6 +39,12 @@ struct PortCounters {
 struct Status {
     uint32_t magic;
     uint32_t version;
+    /// The `holo launch` that created the segment (pid and shm::ProcessId start time), written
+    /// before any node starts: a segment whose launcher is gone is stale, and any later start
+    /// of a launch removes it (launch::reclaim_stale_launches).
+    int32_t launcher_pid;
+    uint32_t reserved0;
+    uint64_t launcher_start_ticks;
     std::atomic<int32_t> pid;
     std::atomic<uint32_t> state;          ///< State
     std::atomic<int64_t> heartbeat_ns;    ///< CLOCK_MONOTONIC of the last loop iteration

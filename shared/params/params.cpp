@@ -62,8 +62,15 @@ using params_detail::Tree;
 
 namespace {
 
-std::unique_ptr<Node> convert(const YAML::Node& y, const std::string& file) {
+/// Values a tree may hold once aliases are expanded (each alias is a copy here): a few hundred
+/// bytes of `&a [*b, *b, ...]` would otherwise expand to billions ("billion laughs").
+constexpr size_t kMaxNodes = 250'000;
+
+/// `budget`: nodes still allowed; at 0 the rest of the tree is left out (the caller reports it).
+std::unique_ptr<Node> convert(const YAML::Node& y, const std::string& file, size_t& budget) {
     auto n = std::make_unique<Node>();
+    if (budget == 0) return n;
+    --budget;
     const YAML::Mark m = y.Mark();
     n->loc = Location{file, m.line >= 0 ? m.line + 1 : 0, m.column >= 0 ? m.column + 1 : 0};
     switch (y.Type()) {
@@ -73,12 +80,16 @@ std::unique_ptr<Node> convert(const YAML::Node& y, const std::string& file) {
             break;
         case YAML::NodeType::Sequence:
             n->kind = Node::kSeq;
-            for (const auto& item : y) n->items.push_back(convert(item, file));
+            for (const auto& item : y) {
+                if (budget == 0) break;
+                n->items.push_back(convert(item, file, budget));
+            }
             break;
         case YAML::NodeType::Map:
             n->kind = Node::kMap;
             for (const auto& kv : y) {
-                auto child = convert(kv.second, file);
+                if (budget == 0) break;
+                auto child = convert(kv.second, file, budget);
                 // A null value has no useful mark of its own; point at its key.
                 const YAML::Mark km = kv.first.Mark();
                 if (child->kind == Node::kNull || child->loc.line == 0)
@@ -269,7 +280,11 @@ Result<Params> Params::from_string(std::string_view yaml, const std::string& sou
         return make_error("{}:{}:{}: expected a map of parameters at the top level, found {}",
                           source, y.Mark().line + 1, y.Mark().column + 1,
                           y.IsSequence() ? "a list" : "a scalar");
-    p.tree_->root = convert(y, source);
+    size_t budget = kMaxNodes;
+    p.tree_->root = convert(y, source, budget);
+    if (budget == 0)
+        return make_error("{}: more than {} values (aliases expanding?); a params or launch file holds fewer",
+                          source, kMaxNodes);
     p.node_ = p.tree_->root.get();
     p.node_->loc = Location{source, 0, 0};
     return p;
@@ -298,7 +313,11 @@ Result<void> Params::set(std::string_view assignment, const Location& origin) {
         v->kind = Node::kScalar;
     } else {
         try {
-            v = convert(YAML::Load(value), origin.file);
+            size_t budget = kMaxNodes;
+            v = convert(YAML::Load(value), origin.file, budget);
+            if (budget == 0)
+                return make_error("{}: {}: value has more than {} items (aliases expanding?)", origin.str(), key,
+                                  kMaxNodes);
         } catch (const YAML::Exception& e) {
             return make_error("{}: {}: cannot parse value '{}': {}", origin.str(), key, value, e.msg);
         }

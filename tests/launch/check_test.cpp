@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include "msgs/camera.hpp"
 #include "shared/launch/model.hpp"
 #include "tests/launch/launch_test_util.hpp"
 
@@ -98,6 +99,40 @@ TEST(LaunchCheck, BadSlotSize) {
 }
 TEST(LaunchCheck, MissingInclude) {
     expect_error("bad_missing_include.yaml", "2:21", "include: no such launch file 'no_such_launch.yaml'");
+}
+
+// bag_player declares no ports (its topics come from the bag): `writes:` says what it writes.
+TEST(LaunchCheck, BagPlayerStandsInForACameraDriver) {
+    EXPECT_EQ(check(data("good_bag_player.yaml")), "");
+    launch::LoadOptions o;
+    o.bin_dir = std::string(HOLO_BINARY_DIR) + "/bin";
+    auto m = launch::load(data("good_bag_player.yaml"), o);
+    ASSERT_TRUE(m.ok()) << m.error().message;
+    ASSERT_EQ(m->nodes[0].declared.size(), 1u);
+    EXPECT_EQ(m->nodes[0].declared[0].topic, "cam0/rgbd");
+    EXPECT_EQ(m->nodes[0].declared[0].type, "holo/RgbdFrame");
+    EXPECT_EQ(m->nodes[0].declared[0].direction, PortDirection::kOut);
+    // The declared end is a binding with the message's real type id (the launcher creates the
+    // ring with it when no typed port touches the topic).
+    auto b = launch::bindings(m->nodes[0]);
+    ASSERT_EQ(b.size(), 1u);
+    EXPECT_EQ(b[0].port.type_hash, msgs::type_hash<msgs::RgbdFrame>());
+    EXPECT_EQ(b[0].port.fixed_size, sizeof(msgs::RgbdFrame));
+    EXPECT_EQ(b[0].who, "player.writes[cam0/rgbd]");
+}
+TEST(LaunchCheck, BagPlayerWithTheWrongType) {
+    expect_error("bad_bag_player_type.yaml", "7:27",
+                 "type mismatch: node 'player' writes cam0/rgbd as holo/MaskFrame, but topic 'cam0/rgbd' (declared at");
+    EXPECT_NE(check(data("bad_bag_player_type.yaml")).find("carries holo/RgbdFrame"), std::string::npos);
+}
+TEST(LaunchCheck, BagPlayerWithoutWritesAndAnUnknownType) {
+    const std::string e = check(data("bad_bag_player_undeclared.yaml"));
+    EXPECT_NE(e.find("bad_bag_player_undeclared.yaml:2:5: topic 'cam0/rgbd' has no writer (read by: sink.rgbd); a node "
+                     "that opens its rings itself (e.g. bag_player) declares them with `writes:`"),
+              std::string::npos) << e;
+    EXPECT_NE(e.find("node 'recorder' reads topic 'cam1/rgbd' as 'holo/RgbFrame', which is no message type (known: "
+                     "holo/Blob, holo/RgbdFrame"),
+              std::string::npos) << e;
 }
 
 TEST(LaunchCheck, BinaryExitCodes) {

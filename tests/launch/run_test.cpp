@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include "shared/launch/supervisor.hpp"
 #include "shared/node/status.hpp"
 #include "shared/ring/ring.hpp"
 #include "shared/shm/shm.hpp"
@@ -57,7 +58,8 @@ TEST(LaunchRun, KilledLauncherLeavesNothingThatBlocksTheNextStart) {
             std::this_thread::sleep_for(20ms);
         }
         EXPECT_TRUE(all_gone);
-        EXPECT_FALSE(test::shm_entries(name).empty()) << "a SIGKILLed launcher cannot clean up";
+        // A SIGKILLed launcher cannot clean up; what it left may already be gone here, though:
+        // any other launch starting meanwhile reclaims it (StartReclaimsWhatAKilledLaunchLeft).
     }
     {
         LaunchProcess again(data("four_nodes.yaml"), name, {"--duration", "4"});
@@ -66,6 +68,80 @@ TEST(LaunchRun, KilledLauncherLeavesNothingThatBlocksTheNextStart) {
         ASSERT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << again.log();
     }
     EXPECT_TRUE(test::shm_entries(name).empty());
+}
+
+/// Waits until none of `pids` runs (nodes follow a killed launcher via PR_SET_PDEATHSIG).
+bool all_exited(const std::vector<int>& pids) {
+    const auto end = std::chrono::steady_clock::now() + 10s;
+    while (std::chrono::steady_clock::now() < end) {
+        bool gone = true;
+        for (int p : pids) gone = gone && !shm::alive(p, 0);
+        if (gone) return true;
+        std::this_thread::sleep_for(20ms);
+    }
+    return false;
+}
+
+// A launch of another prefix reclaims the status segments and rings a SIGKILLed launch left.
+TEST(LaunchRun, StartReclaimsWhatAKilledLaunchLeft) {
+    const std::string dead = test::unique_name("dead");
+    const std::string other = test::unique_name("other");
+    {
+        LaunchProcess l(data("four_nodes.yaml"), dead);
+        ASSERT_TRUE(l.wait_all("running", 4)) << l.log();
+        std::vector<int> pids;
+        for (const auto& [n, row] : l.nodes()) pids.push_back(row.pid);
+        l.kill_hard();
+        ASSERT_TRUE(all_exited(pids));
+    }
+    // (Any launch starting meanwhile, e.g. another test's, may reclaim them first.)
+    const bool left = !test::shm_entries(dead).empty();
+    {
+        LaunchProcess o(data("four_nodes.yaml"), other, {"--duration", "2"});
+        ASSERT_TRUE(o.wait_all("running", 4)) << o.log();
+        EXPECT_TRUE(test::shm_entries(dead).empty()) << "status segments and rings of the dead launch";
+        EXPECT_EQ(test::shm_entries(other).size(), 6u) << "its own 2 rings and 4 status segments are untouched";
+        const int st = o.wait_exit(20);
+        ASSERT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << o.log();
+        if (left) {
+            EXPECT_NE(o.log().find(dead + ".t.pattern, left by a dead launch"), std::string::npos) << o.log();
+        }
+    }
+    EXPECT_TRUE(test::shm_entries(other).empty());
+}
+
+/// A status segment as a launcher makes it, marked with launcher `pid` (start time unknown).
+void fake_status(const std::string& name, int32_t launcher_pid, uint32_t version = node_status::kStatusVersion) {
+    auto m = shm::Mapping::create(name, node_status::segment_bytes());
+    ASSERT_TRUE(m.ok()) << m.error().message;
+    auto* st = reinterpret_cast<node_status::Status*>(m->data());
+    st->magic = node_status::kStatusMagic;
+    st->version = version;
+    st->launcher_pid = launcher_pid;
+}
+
+TEST(LaunchClean, RemovesOnlySegmentsOfDeadLaunchers) {
+    const std::string p = test::unique_name("clean");
+    pid_t child = fork();
+    if (child == 0) _exit(0);
+    int st = 0;
+    ASSERT_EQ(waitpid(child, &st, 0), child);  // a pid that no longer runs
+    const std::string dead = "/holo-node." + p + ".gone", live = "/holo-node." + p + ".alive",
+                      old = "/holo-node." + p + ".v1";
+    fake_status(dead, child);
+    fake_status(live, getpid());
+    fake_status(old, child, 1);  // another layout: not judged
+    const auto removed = launch::reclaim_stale_launches();
+    (void)removed;  // a concurrent start elsewhere may have removed `dead` first: check /dev/shm
+    EXPECT_FALSE(shm::Mapping::open(dead).ok());
+    EXPECT_TRUE(shm::Mapping::open(live).ok());
+    EXPECT_TRUE(shm::Mapping::open(old).ok());
+    auto [rc, out] = test::run(test::bin("holo-launch") + " --clean");
+    EXPECT_EQ(rc, 0) << out;
+    EXPECT_NE(out.find("stale segment(s) of dead launches removed"), std::string::npos) << out;
+    EXPECT_TRUE(shm::Mapping::open(live).ok()) << "this process runs";
+    (void)shm::unlink(live);
+    (void)shm::unlink(old);
 }
 
 TEST(LaunchRun, RespawnWithBackoffThenGiveUp) {
