@@ -1,6 +1,6 @@
 holo_add_library(camera_driver_backends
-  SOURCES synthetic_backend.cpp bag_backend.cpp zed2_adapter.cpp
-  DEPS holo::synth holo::bag holo::log)
+  SOURCES synthetic_backend.cpp bag_backend.cpp zed2_adapter.cpp calibration_pose.cpp
+  DEPS holo::synth holo::bag holo::calib holo::log)
 # The zed2 backend comes with the shared/zed2 unit (a HOLO_UNITS build may leave it out).
 if(TARGET holo_zed2)
   target_link_libraries(holo_camera_driver_backends PUBLIC holo::zed2)

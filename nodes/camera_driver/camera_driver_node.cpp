@@ -1,6 +1,8 @@
 // camera_driver: one process per RGBD camera; publishes msgs::RgbdFrame on port `rgbd` at the
 // configured rate from a backend (README.md): synthetic (an exhibit rendered by shared/synth),
-// bag (replay of a recorded topic) or zed2 (shared/zed2).
+// bag (replay of a recorded topic) or zed2 (shared/zed2). The synthetic and zed2 backends take the
+// camera's pose from the calibration file (`calibration`, or the exhibit's `calibration:` key) when
+// it has one for the camera, read at every open, so `holo calibrate` + a restart applies it.
 
 #include <chrono>
 #include <memory>
@@ -31,6 +33,8 @@ public:
                             : p.get_choice("backend", c.backend, {"synthetic", "bag"});
             c.camera_index = p.get("camera_index", c.camera_index, Range<uint32_t>{0, 3});
             c.rate_hz = p.get("rate_hz", c.rate_hz, Range<double>{0.1, 1000.0});
+            // Camera-pose calibration (synthetic and zed2; a bag replays its recorded poses).
+            const std::string calibration = c.backend == "bag" ? std::string() : p.get("calibration", std::string());
             if (c.backend == "synthetic") {
                 Params s = p.sub("synthetic");
                 auto& y = c.synthetic;
@@ -45,6 +49,7 @@ public:
                 y.background_frames = s.get("background_frames", y.background_frames, Range<int>{0, 1000});
                 y.loop = s.get("loop", y.loop);
                 y.sensor = s.get("sensor", y.sensor);
+                y.calibration = calibration;
             } else if (c.backend == "bag") {
                 Params b = p.sub("bag");
                 auto& g = c.bag;
@@ -62,7 +67,26 @@ public:
                 d.resolution = z.get_choice("resolution", d.resolution, {"2k", "fhd", "hd", "vga"});
                 d.fps = z.get("fps", d.fps, Range<int>{1, 100});
                 d.depth_scale = z.get("depth_scale", d.depth_scale, Range<double>{0.1, 1.0});
+                d.matcher = z.get_choice("matcher", d.matcher, {"sgbm", "bm"});
+                d.num_disparities = z.get("num_disparities", d.num_disparities, Range<int>{0, 512});
+                if (d.num_disparities % 16 != 0)
+                    z.add_error("num_disparities",
+                                fmt::format("must be 0 (derive from near_m) or a multiple of 16 in [16, 512], found {}",
+                                            d.num_disparities));
+                d.block_size = z.get("block_size", d.block_size, Range<int>{1, 51});
+                if (d.block_size % 2 == 0 || (d.matcher == "bm" && d.block_size < 5))
+                    z.add_error("block_size", fmt::format("must be odd in [{}, 51] for {}, found {}",
+                                                          d.matcher == "bm" ? 5 : 1, d.matcher, d.block_size));
+                d.near_m = z.get("near_m", d.near_m, Range<double>{0.05, 20.0});
                 d.calibration_file = z.get("calibration_file", d.calibration_file);
+                d.calibration_dirs = z.get_list<std::string>("calibration_dirs", d.calibration_dirs);
+                d.backoff_initial_ms = z.get("backoff_initial_ms", d.backoff_initial_ms, Range<int>{1, 60000});
+                d.backoff_max_ms = z.get("backoff_max_ms", d.backoff_max_ms, Range<int>{1, 600000});
+                if (d.backoff_max_ms < d.backoff_initial_ms)
+                    z.add_error("backoff_max_ms", fmt::format("must be >= backoff_initial_ms ({}), found {}",
+                                                              d.backoff_initial_ms, d.backoff_max_ms));
+                d.exhibit = z.get("exhibit", d.exhibit);
+                d.calibration = calibration;
                 auto m = z.get_list<double>("world_from_camera",
                                             std::vector<double>(d.world_from_camera.begin(), d.world_from_camera.end()),
                                             16, Range<double>{-1e3, 1e3});

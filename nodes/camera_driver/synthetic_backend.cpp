@@ -27,6 +27,12 @@ Result<void> SyntheticBackend::open() {
     if (!cam) return cam.error();
     camera_ = std::move(cam.value());
     info_ = camera_->info();
+    const std::string file = calibration_file(cfg_.calibration, exhibit_.calibration.string());
+    auto pose = calibrated_pose(file, cfg_.camera_index);
+    if (!pose) return pose.error();
+    if (*pose) std::copy(pose->value().world_from_camera.begin(), pose->value().world_from_camera.end(),
+                         info_.world_from_camera);
+    pose_ = describe_pose(*pose, file, cfg_.camera_index, "the exhibit");
     frames_ = cfg_.frames > 0 ? cfg_.frames : exhibit_.timeline.frame_count();
     if (frames_ <= 0) return make_error("{}: the timeline has no frames (duration_s 0)", cfg_.exhibit);
     position_ = -cfg_.background_frames;
@@ -118,8 +124,8 @@ GrabOutcome SyntheticBackend::grab(std::span<std::byte> slot, std::chrono::milli
 }
 
 std::string SyntheticBackend::describe() const {
-    return fmt::format("synthetic {} cam{} {} {} frames{}", exhibit_.name, cfg_.camera_index, cfg_.mode, frames_,
-                       cfg_.mode == "cache" ? " from " + cache_dir_.string() : "");
+    return fmt::format("synthetic {} cam{} {} {} frames{}, {}", exhibit_.name, cfg_.camera_index, cfg_.mode, frames_,
+                       cfg_.mode == "cache" ? " from " + cache_dir_.string() : "", pose_);
 }
 
 }  // namespace holo::camera_driver

@@ -12,6 +12,7 @@
 #include <functional>
 #include <memory>
 
+#include "nodes/camera_driver/calibration_pose.hpp"
 #include "nodes/camera_driver/camera_backend.hpp"
 #include "shared/scene/scene.hpp"
 #include "shared/synth/synthetic_camera.hpp"
@@ -29,6 +30,11 @@ struct SyntheticConfig {
     int background_frames = 1;
     bool loop = true;
     bool sensor = true;               ///< false: ideal colour and depth (sensor model off)
+    /// Camera-pose calibration file: "" = the exhibit's `calibration:` key, "none" = the exhibit's
+    /// camera pose. An entry for cam<k> there sets CameraInfo.world_from_camera; the frames are
+    /// still rendered from the exhibit's pose (where the synthetic camera really is), so a
+    /// calibration error shows up downstream as it would with real cameras.
+    std::string calibration;
     /// Polled between frames while the cache fills (minutes); true abandons the fill (no marker is
     /// written, so the next start renders it again). The node passes its stop flag.
     std::function<bool()> should_stop;
@@ -52,6 +58,7 @@ private:
     std::unique_ptr<synth::SyntheticCamera> camera_;
     msgs::CameraInfo info_{};
     std::filesystem::path cache_dir_;
+    std::string pose_;        ///< where CameraInfo.world_from_camera came from (describe())
     int frames_ = 0;
     uint64_t emitted_ = 0;    ///< frames written so far (the seq)
     int64_t position_ = 0;    ///< next position in the sequence (negative: background frames)

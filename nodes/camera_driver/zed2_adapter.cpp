@@ -3,6 +3,8 @@
 #ifdef HOLO_HAVE_ZED2
 #include <fmt/format.h>
 
+#include "nodes/camera_driver/calibration_pose.hpp"
+#include "shared/scene/scene.hpp"
 #include "shared/zed2/zed2_backend.hpp"
 #endif
 
@@ -13,14 +15,31 @@ namespace {
 
 class Zed2Adapter final : public CameraBackend {
 public:
-    Zed2Adapter(zed2::Zed2BackendConfig cfg, std::string error)
-        : cfg_(cfg), error_(std::move(error)), impl_(std::make_unique<zed2::Zed2Backend>(std::move(cfg))) {}
+    Zed2Adapter(zed2::Zed2BackendConfig cfg, Zed2Config params, std::string error)
+        : cfg_(std::move(cfg)), params_(std::move(params)), error_(std::move(error)) {}
     Result<void> open() override {
         if (!error_.empty()) return Error{error_};
-        return impl_->open();
+        // The pose is resolved at every open (start, retry, restart), so a new calibration file
+        // takes effect with `holo node restart`.
+        std::string exhibit_calibration;
+        if (params_.calibration.empty() && !params_.exhibit.empty()) {
+            auto ex = scene::load_exhibit(params_.exhibit);
+            if (!ex) return ex.error();
+            exhibit_calibration = ex->calibration.string();
+        }
+        const std::string file = calibration_file(params_.calibration, exhibit_calibration);
+        auto pose = calibrated_pose(file, params_.camera_index);
+        if (!pose) return pose.error();
+        zed2::Zed2BackendConfig c = cfg_;
+        if (*pose) c.world_from_camera = pose->value().world_from_camera;
+        pose_ = describe_pose(*pose, file, params_.camera_index, "zed2.world_from_camera");
+        impl_ = std::make_unique<zed2::Zed2Backend>(std::move(c));
+        auto r = impl_->open();
+        if (!r) impl_.reset();
+        return r;
     }
-    msgs::CameraInfo camera_info() const override { return impl_->camera_info(); }
-    size_t frame_bytes() const override { return impl_->frame_bytes(); }
+    msgs::CameraInfo camera_info() const override { return impl_ ? impl_->camera_info() : msgs::CameraInfo{}; }
+    size_t frame_bytes() const override { return impl_ ? impl_->frame_bytes() : 0; }
     bool self_paced() const override { return true; }
     GrabOutcome grab(std::span<std::byte> slot, std::chrono::milliseconds timeout) override {
         zed2::FrameOutcome o = impl_->grab(slot, timeout);
@@ -36,13 +55,18 @@ public:
         return out;
     }
     std::string describe() const override {
-        return fmt::format("zed2 serial {} {}", impl_->serial().empty() ? cfg_.serial : impl_->serial(),
-                           cfg_.camera_id);
+        if (!impl_) return fmt::format("zed2 serial {} {}", cfg_.serial, cfg_.camera_id);
+        const auto& m = impl_->matcher();
+        return fmt::format("zed2 serial {} {} {} {} disparities block {}, {}",
+                           impl_->serial().empty() ? cfg_.serial : impl_->serial(), cfg_.camera_id,
+                           m.matcher == zed2::Matcher::kBm ? "bm" : "sgbm", m.num_disparities, m.block_size, pose_);
     }
 
 private:
     zed2::Zed2BackendConfig cfg_;
+    Zed2Config params_;
     std::string error_;
+    std::string pose_;
     std::unique_ptr<zed2::Zed2Backend> impl_;
 };
 
@@ -59,13 +83,24 @@ std::unique_ptr<CameraBackend> make_zed2_backend(const Zed2Config& c) {
         z.resolution = res.value();
     else
         error = res.error().message;
+    auto matcher = zed2::parse_matcher(c.matcher);
+    if (matcher)
+        z.matcher.matcher = matcher.value();
+    else if (error.empty())
+        error = matcher.error().message;
+    z.matcher.num_disparities = c.num_disparities;
+    z.matcher.block_size = c.block_size;
+    z.near_m = c.near_m;
     z.fps = c.fps;
     z.depth_scale = c.depth_scale;
     z.calibration_file = c.calibration_file;
+    if (!c.calibration_dirs.empty()) z.calibration_dirs = c.calibration_dirs;
+    z.backoff_initial = std::chrono::milliseconds(c.backoff_initial_ms);
+    z.backoff_max = std::chrono::milliseconds(c.backoff_max_ms);
     z.camera_index = c.camera_index;
     z.camera_id = fmt::format("cam{}", c.camera_index);
     z.world_from_camera = c.world_from_camera;
-    return std::make_unique<Zed2Adapter>(std::move(z), std::move(error));
+    return std::make_unique<Zed2Adapter>(std::move(z), c, std::move(error));
 }
 
 #else

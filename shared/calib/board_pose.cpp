@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstring>
 #include <ctime>
+#include <filesystem>
 #include <fstream>
 #include <map>
 
@@ -331,7 +332,34 @@ Result<CameraCalibration> read_calibration(const std::string& path, const std::s
     } catch (const YAML::Exception& e) {
         return make_error("{}:{}: cameras.{}: {}", path, e.mark.line + 1, camera_id, e.msg);
     }
+    const Pose& p = cam.world_from_camera;
+    const cv::Matx33d r(p(0, 0), p(0, 1), p(0, 2), p(1, 0), p(1, 1), p(1, 2), p(2, 0), p(2, 1), p(2, 2));
+    const double orth = cv::norm(r.t() * r - cv::Matx33d::eye(), cv::NORM_INF);
+    const double last = std::abs(p(3, 0)) + std::abs(p(3, 1)) + std::abs(p(3, 2)) + std::abs(p(3, 3) - 1.0);
+    if (!(orth < 1e-4) || !(last < 1e-9) || !(cv::determinant(r) > 0))
+        return make_error("{}:{}: cameras.{}.world_from_camera is not a rigid transform (column-major 4x4: "
+                          "orthonormal rotation, last row 0 0 0 1; found |R^T R - I| = {:.3g}, det R = {:.3g}, "
+                          "last row {} {} {} {})",
+                          path, m.Mark().line + 1, camera_id, orth, cv::determinant(r), p(3, 0), p(3, 1), p(3, 2),
+                          p(3, 3));
     return cam;
+}
+
+Result<std::optional<CameraCalibration>> read_calibration_if_present(const std::string& path,
+                                                                     const std::string& camera_id) {
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec)) return std::optional<CameraCalibration>();
+    try {
+        const YAML::Node root = YAML::LoadFile(path);
+        const YAML::Node cams = root.IsMap() ? root["cameras"] : YAML::Node();
+        if (!cams || (cams.IsMap() && !cams[camera_id])) return std::optional<CameraCalibration>();
+        if (!cams.IsMap()) return make_error("{}:{}: cameras: expected a map camN: {{...}}", path, cams.Mark().line + 1);
+    } catch (const YAML::Exception& e) {
+        return make_error("{}:{}: {}", path, e.mark.line + 1, e.msg);
+    }
+    auto c = read_calibration(path, camera_id);
+    if (!c) return c.error();
+    return std::optional<CameraCalibration>(std::move(c.value()));
 }
 
 }  // namespace holo::calib

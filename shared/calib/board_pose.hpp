@@ -5,6 +5,7 @@
 // measurements of the same pose), and compose with the target's world pose.
 // Kernels: no files except the YAML writer, no logging.
 
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -80,7 +81,13 @@ struct CameraCalibration {
 /// (msgs::CameraInfo's convention). Errors name the path.
 Result<void> write_calibration(const std::string& path, const std::string& exhibit,
                                const CameraCalibration& cam);
-/// Reads one camera's entry back (tests, and consumers of the file).
+/// Reads one camera's entry back (tests, and consumers of the file). Errors: the file is missing
+/// or malformed, has no entry for the camera, or its world_from_camera is not a rigid transform
+/// (last row 0 0 0 1, rotation orthonormal with determinant 1 within 1e-4).
 Result<CameraCalibration> read_calibration(const std::string& path, const std::string& camera_id);
+/// The same, for consumers for which "not calibrated yet" is normal (the camera driver): a missing
+/// file or a file without an entry for the camera is nullopt; anything else wrong is an error.
+Result<std::optional<CameraCalibration>> read_calibration_if_present(const std::string& path,
+                                                                     const std::string& camera_id);
 
 }  // namespace holo::calib

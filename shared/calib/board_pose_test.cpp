@@ -124,5 +124,37 @@ TEST(CalibrationFile, WritesColumnMajorAndKeepsOtherCameras) {
     fs::remove(path);
 }
 
+TEST(CalibrationFile, IfPresentAndRigidity) {
+    namespace fs = std::filesystem;
+    const fs::path dir = fs::temp_directory_path() / fmt::format("holo_calib_present_{}", ::getpid());
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    const std::string path = (dir / "x.yaml").string();
+    // No file, then a file without the camera: not calibrated yet, not an error.
+    auto none = read_calibration_if_present(path, "cam0");
+    ASSERT_TRUE(none.ok());
+    EXPECT_FALSE(none->has_value());
+    EXPECT_FALSE(read_calibration(path, "cam0").ok());
+    const Pose p = make_pose({0.1, 0.2, 0.3}, {0.2, -0.1, 1.2});
+    ASSERT_TRUE(write_calibration(path, "x", {"cam1", p, 0.2, 10, 1, "b"}).ok());
+    auto other = read_calibration_if_present(path, "cam0");
+    ASSERT_TRUE(other.ok());
+    EXPECT_FALSE(other->has_value());
+    auto one = read_calibration_if_present(path, "cam1");
+    ASSERT_TRUE(one.ok() && one->has_value());
+    EXPECT_LT(translation_error_m((*one)->world_from_camera, p), 1e-8);
+    // Malformed YAML, a scaled matrix, a mirror and a projective last row are errors naming the file.
+    for (const char* bad : {"cameras: {cam1: [",
+                            "cameras:\n  cam1:\n    world_from_camera: [2, 0, 0, 0, 0, 2, 0, 0, 0, 0, 2, 0, 0, 0, 0, 1]\n",
+                            "cameras:\n  cam1:\n    world_from_camera: [-1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]\n",
+                            "cameras:\n  cam1:\n    world_from_camera: [1, 0, 0, 0.5, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]\n"}) {
+        std::ofstream(path) << bad;
+        auto r = read_calibration_if_present(path, "cam1");
+        ASSERT_FALSE(r.ok()) << bad;
+        EXPECT_EQ(r.error().message.rfind(path + ":", 0), 0u) << r.error().message;
+    }
+    fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace holo::calib

@@ -54,32 +54,41 @@ TEST(CalibrateCli, WritesExhibitCalibrationAndRestartsTheMerger) {
     EXPECT_LT(1000 * translation_error_m(cal->world_from_camera, truth), 5.0);
     EXPECT_LT(rotation_error_deg(cal->world_from_camera, truth), 0.5);
     EXPECT_EQ(cal->views, 2);
-    std::ifstream l(log);
-    std::string line;
-    std::getline(l, line);
-    EXPECT_EQ(line, "node restart point_cloud_merger");
-
-    // --restart replaces the default node list.
-    ASSERT_EQ(run("HOLO_CLI=" + fake + " " + common + " --restart camera_driver0 --restart point_cloud_merger" +
-                  images + " > /dev/null"), 0);
-    std::ifstream l2(log);
-    std::vector<std::string> lines;
-    while (std::getline(l2, line)) lines.push_back(line);
-    ASSERT_EQ(lines.size(), 3u);
-    EXPECT_EQ(lines[1], "node restart camera_driver0");
-    EXPECT_EQ(lines[2], "node restart point_cloud_merger");
-
-    // --driver restarts the camera driver first with the pose as an override, then the merger.
-    fs::remove(log);
-    ASSERT_EQ(run("HOLO_CLI=" + fake + " " + common + " --driver camera_driver0 --launch exhibit" + images +
-                  " > /dev/null"), 0);
-    std::ifstream l3(log);
-    lines.clear();
-    while (std::getline(l3, line)) lines.push_back(line);
+    auto read_log = [&] {
+        std::ifstream l(log);
+        std::vector<std::string> lines;
+        for (std::string line; std::getline(l, line);) lines.push_back(line);
+        fs::remove(log);
+        return lines;
+    };
+    // Default: the driver of that camera (it reads the pose from the file), then the merger.
+    auto lines = read_log();
     ASSERT_EQ(lines.size(), 2u);
-    EXPECT_EQ(lines[0].rfind("node restart camera_driver0 zed2.world_from_camera:=[", 0), 0u) << lines[0];
+    EXPECT_EQ(lines[0], "node restart camera_driver0");
+    EXPECT_EQ(lines[1], "node restart point_cloud_merger");
+
+    // --restart replaces the default node list (the driver included).
+    ASSERT_EQ(run("HOLO_CLI=" + fake + " " + common + " --restart cam0_driver --restart point_cloud_merger" +
+                  images + " > /dev/null"), 0);
+    lines = read_log();
+    ASSERT_EQ(lines.size(), 2u);
+    EXPECT_EQ(lines[0], "node restart cam0_driver");
+    EXPECT_EQ(lines[1], "node restart point_cloud_merger");
+
+    // --driver names the driver; --override-pose passes the pose as a zed2 override; --launch and
+    // --socket are passed on to every restart.
+    ASSERT_EQ(run("HOLO_CLI=" + fake + " " + common + " --driver zed_left --override-pose --launch exhibit" + images +
+                  " > /dev/null"), 0);
+    lines = read_log();
+    ASSERT_EQ(lines.size(), 2u);
+    EXPECT_EQ(lines[0].rfind("node restart zed_left zed2.world_from_camera:=[", 0), 0u) << lines[0];
     EXPECT_NE(lines[0].find(", 1] --launch exhibit"), std::string::npos) << lines[0];
     EXPECT_EQ(lines[1], "node restart point_cloud_merger --launch exhibit");
+    ASSERT_EQ(run("HOLO_CLI=" + fake + " " + common + " --socket /tmp/x.sock" + images + " > /dev/null"), 0);
+    lines = read_log();
+    ASSERT_EQ(lines.size(), 2u);
+    EXPECT_EQ(lines[0], "node restart camera_driver0 --socket /tmp/x.sock");
+    EXPECT_EQ(lines[1], "node restart point_cloud_merger --socket /tmp/x.sock");
 
     // A failing restart is reported with exit code 3, the file is still written.
     std::ofstream(fake) << "#!/bin/sh\nexit 4\n";

@@ -1,21 +1,26 @@
 // holo-calibrate: a camera's pose in the MR world frame from views of a ChArUco or chessboard
 // target lying at a known world pose, written to configs/calibration/<exhibit>.yaml (the exhibit
-// file references it), then a hot restart of the point cloud merger so the pose takes effect.
+// file references it with `calibration:`), then a hot restart of that camera's driver and of the
+// point cloud merger so the pose takes effect while the rest of the graph keeps running.
 //
-//   holo calibrate --exhibit NAME --camera cam0 --board charuco:7x5:0.04:0.03:DICT_4X4_50
+//   holo calibrate --exhibit NAME --camera camN --board charuco:7x5:0.04:0.03:DICT_4X4_50
 //                  --board-pose x,y,z,rx,ry,rz --intrinsics fx,fy,cx,cy[,k1,k2,p1,p2,k3]
-//                  [--out configs/calibration] [--driver NODE] [--restart NODE]...
-//                  [--launch NAME] [--no-restart] IMAGE...
+//                  [--out configs/calibration] [--driver NODE] [--override-pose] [--restart NODE]...
+//                  [--launch NAME | --socket PATH] [--no-restart] IMAGE...
 //
 // --board-pose: world_from_board, metres and a Rodrigues vector in radians. --intrinsics in the
 // msgs::CameraInfo convention (pixel centre at +0.5), e.g. from the camera driver's CameraInfo.
-// --restart names a node to hot-restart afterwards (repeatable; default point_cloud_merger). Frames
-// carry the pose in their CameraInfo, so the camera driver is the node that must restart for the
-// pose to take effect: --driver NODE restarts it first with the override
-// `zed2.world_from_camera:=[16 numbers]` (`holo node restart` keeps overrides across restarts).
-// --launch NAME picks the launch when several run.
+// The camera driver reads the pose from the calibration file when it opens its camera and puts it
+// in every frame's CameraInfo, so the restarts are: the driver of that camera (`camera_driver<N>`
+// for camN, the node names of launch/synthetic.yaml and launch/zed2.yaml; --driver NODE names
+// another), then `point_cloud_merger` (it starts a new capture epoch for the restarted camera's
+// sequence). --restart NODE (repeatable) replaces that list (the driver is then restarted only
+// when --driver names it). --override-pose also passes `zed2.world_from_camera:=[16 numbers]` to
+// the driver restart (for a zed2 driver configured without an exhibit or calibration file; kept
+// by `holo node restart` across later restarts, and below a calibration file's pose).
+// --launch NAME / --socket PATH pick the launch when several run.
 // The restart runs `holo` from this executable's directory (else from PATH; $HOLO_CLI overrides).
-// Exit codes: 0 ok, 2 usage, 1 calibration failed, 3 written but the merger restart failed.
+// Exit codes: 0 ok, 2 usage, 1 calibration failed, 3 written but a restart failed.
 
 #include <spawn.h>
 #include <sys/wait.h>
@@ -59,7 +64,8 @@ int usage(const char* why) {
     std::fprintf(stderr,
                  "holo-calibrate: %s\nusage: holo calibrate --exhibit NAME --camera camN --board SPEC "
                  "--board-pose x,y,z,rx,ry,rz --intrinsics fx,fy,cx,cy[,k1,k2,p1,p2,k3] [--out DIR] "
-                 "[--driver NODE] [--restart NODE]... [--launch NAME] [--no-restart] IMAGE...\n",
+                 "[--driver NODE] [--override-pose] [--restart NODE]... [--launch NAME | --socket PATH] "
+                 "[--no-restart] IMAGE...\n",
                  why);
     return 2;
 }
@@ -95,8 +101,8 @@ int restart_node(const std::string& node, const std::vector<std::string>& extra)
 
 int main(int argc, char** argv) {
     std::string exhibit, camera, board_spec, board_pose, intrinsics, out_dir = "configs/calibration";
-    std::string driver, launch;
-    bool restart = true;
+    std::string driver, launch, socket;
+    bool restart = true, override_pose = false;
     std::vector<std::string> images, restarts;
     for (int i = 1; i < argc; ++i) {
         std::string a = argv[i];
@@ -107,6 +113,8 @@ int main(int argc, char** argv) {
         };
         if (a == "--help" || a == "-h") return usage("help");
         if (a == "--no-restart") restart = false;
+        else if (a == "--override-pose") override_pose = true;
+        else if (a == "--socket") { if (!next(socket)) return usage("--socket needs a path"); }
         else if (a == "--exhibit") { if (!next(exhibit)) return usage("--exhibit needs a value"); }
         else if (a == "--camera") { if (!next(camera)) return usage("--camera needs a value"); }
         else if (a == "--board") { if (!next(board_spec)) return usage("--board needs a value"); }
@@ -162,17 +170,32 @@ int main(int argc, char** argv) {
     std::printf("%s: %d corners in %d view(s), rms %.3f px; camera at (%.4f, %.4f, %.4f) m; wrote %s\n",
                 camera.c_str(), est->corners, est->views_used, est->rms_px, t(0, 3), t(1, 3), t(2, 3),
                 path.c_str());
+    std::fflush(stdout);  // before the restarts' output
     if (!restart) return 0;
     std::vector<std::string> where;
     if (!launch.empty()) where = {"--launch", launch};
+    if (!socket.empty()) where.insert(where.end(), {"--socket", socket});
+    // The driver of this camera: camera_driver<N> for camN unless --driver names it; with an
+    // explicit --restart list only when --driver is given.
+    if (driver.empty() && restarts.empty()) {
+        if (camera.size() > 3 && camera.rfind("cam", 0) == 0 &&
+            camera.find_first_not_of("0123456789", 3) == std::string::npos)
+            driver = "camera_driver" + camera.substr(3);
+        else
+            std::fprintf(stderr, "holo-calibrate: camera '%s' is not camN: not restarting a driver (use --driver)\n",
+                         camera.c_str());
+    }
     int rc = 0;
     if (!driver.empty()) {
-        std::string list = "zed2.world_from_camera:=[";
-        for (int col = 0; col < 4; ++col)
-            for (int row = 0; row < 4; ++row)
-                list += fmt::format("{}{:.9g}", col + row ? ", " : "", t(row, col));
-        list += "]";
-        std::vector<std::string> extra = {list};
+        std::vector<std::string> extra;
+        if (override_pose) {
+            std::string list = "zed2.world_from_camera:=[";
+            for (int col = 0; col < 4; ++col)
+                for (int row = 0; row < 4; ++row)
+                    list += fmt::format("{}{:.9g}", col + row ? ", " : "", t(row, col));
+            list += "]";
+            extra.push_back(list);
+        }
         extra.insert(extra.end(), where.begin(), where.end());
         if (restart_node(driver, extra) != 0) rc = 3;
     }

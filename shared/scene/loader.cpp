@@ -27,6 +27,21 @@ uint64_t fnv1a_bytes(std::string_view s, uint64_t h) {
     return h;
 }
 
+// The text the content hash covers: the file without its top-level `calibration:` line(s) (a block
+// mapping's top-level key starts in column 0), so referencing or recalibrating the camera poses
+// does not invalidate caches of rendered frames.
+uint64_t fnv1a_exhibit_text(std::string_view text, uint64_t h) {
+    size_t at = 0;
+    while (at < text.size()) {
+        size_t end = text.find('\n', at);
+        end = end == std::string_view::npos ? text.size() : end + 1;
+        std::string_view line = text.substr(at, end - at);
+        if (line.rfind("calibration:", 0) != 0) h = fnv1a_bytes(line, h);
+        at = end;
+    }
+    return h;
+}
+
 struct Ctx {
     ErrorSink sink;
     std::filesystem::path base_dir;
@@ -375,6 +390,10 @@ void read_exhibit(const YAML::Node& root, Exhibit& ex, Ctx& ctx) {
     }
     read_views(top, ex);
     read_sensor(top, ex);
+    if (top.has("calibration")) {
+        const std::string rel = top.string_required("calibration");
+        if (!rel.empty()) ex.calibration = (ctx.base_dir / rel).lexically_normal();
+    }
     Surface base;
     base.name = "pyramid_base";
     base.mesh = make_box({ex.pyramid.base_size_m, ex.pyramid.base_size_m, ex.pyramid.base_height_m});
@@ -393,7 +412,7 @@ Result<Exhibit> parse_exhibit(std::string_view text, const std::string& source_n
     Ctx ctx;
     ctx.sink.source = source_name;
     ctx.base_dir = base_dir;
-    ctx.hash = fnv1a_bytes(text, fnv1a_bytes(fmt::format("holo-render-v{}", kRenderVersion), ctx.hash));
+    ctx.hash = fnv1a_exhibit_text(text, fnv1a_bytes(fmt::format("holo-render-v{}", kRenderVersion), ctx.hash));
     Exhibit ex;
     ex.source = source_name;
     try {

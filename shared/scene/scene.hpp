@@ -192,6 +192,13 @@ public:
     ViewSpec views;
     SensorModel sensor;
     Timeline timeline;
+    /// The optional `calibration:` key: the camera-pose file `holo calibrate` writes
+    /// (configs/calibration/<exhibit>.yaml, read with holo::calib::read_calibration), resolved
+    /// against the exhibit file's directory; empty when the key is absent. A camera's pose in that
+    /// file overrides `cameras` for the CameraInfo the camera driver publishes (the renderer keeps
+    /// `cameras`: they are where the synthetic cameras really are). The file need not exist yet.
+    /// The key is not part of content_hash (it changes no rendered pixel).
+    std::filesystem::path calibration;
 
     /// RGBD camera k (0..3): intrinsics from camera_model, world_from_camera (OpenCV frame),
     /// camera_id "cam<k>".

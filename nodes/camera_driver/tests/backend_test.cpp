@@ -9,6 +9,8 @@
 
 #include "nodes/camera_driver/bag_backend.hpp"
 #include "nodes/camera_driver/synthetic_backend.hpp"
+#include "nodes/camera_driver/tests/tiny_exhibit.hpp"
+#include "shared/calib/board_pose.hpp"
 #include "shared/bag/bag.hpp"
 #include "shared/synth/rgbd_pack.hpp"
 
@@ -114,6 +116,89 @@ TEST(SyntheticBackend, BadExhibitIsAnOpenError) {
     auto r = b.open();
     ASSERT_FALSE(r.ok());
     EXPECT_NE(r.error().message.find("/nonexistent/exhibit.yaml"), std::string::npos);
+}
+
+// The exhibit's `calibration:` file sets CameraInfo.world_from_camera when it has the camera; the
+// pixels stay those rendered from the exhibit's pose.
+TEST(SyntheticBackend, PoseFromTheCalibrationFile) {
+    fs::path dir = temp_dir("calib");
+    const fs::path exhibit = test::write_tiny_exhibit(dir, "tiny");
+    SyntheticConfig c;
+    c.exhibit = exhibit.string();
+    c.camera_index = 2;
+    c.mode = "live";
+    c.frames = 1;
+    c.background_frames = 0;
+    c.loop = false;
+    auto ex = scene::load_exhibit(exhibit);
+    ASSERT_TRUE(ex.ok()) << ex.error().message;
+    EXPECT_EQ(fs::weakly_canonical(ex->calibration), fs::weakly_canonical(dir / "calibration/tiny.yaml"));
+    const msgs::CameraInfo truth = ex->camera_info(2);
+    auto first_frame = [&](const SyntheticConfig& cfg, std::string* describe = nullptr) {
+        SyntheticBackend b(cfg);
+        auto r = b.open();
+        EXPECT_TRUE(r.ok()) << r.error().message;
+        if (describe) *describe = b.describe();
+        auto frames = grab_all(b);
+        EXPECT_EQ(frames.size(), 1u);
+        return frames.empty() ? std::vector<std::byte>() : frames[0];
+    };
+    // Not calibrated yet (no file): the exhibit's pose.
+    std::string d;
+    const auto plain = first_frame(c, &d);
+    ASSERT_FALSE(plain.empty());
+    const msgs::CameraInfo plain_info = header_of(plain).info;
+    EXPECT_EQ(std::memcmp(&plain_info, &truth, sizeof truth), 0);
+    EXPECT_NE(d.find("has no cam2 yet"), std::string::npos) << d;
+
+    // A calibration of cam2 (and of cam0, which must not be taken).
+    fs::create_directories(dir / "calibration");
+    const std::string file = (dir / "calibration/tiny.yaml").string();
+    const calib::Pose moved = calib::make_pose({0.4, -0.05, 0.02}, {0.1, -1.4, 0.2});
+    ASSERT_TRUE(calib::write_calibration(file, "tiny", {"cam0", calib::Pose::eye(), 0.2, 24, 1, "b"}).ok());
+    ASSERT_TRUE(calib::write_calibration(file, "tiny", {"cam2", moved, 0.3, 24, 1, "b"}).ok());
+    auto back = calib::read_calibration(file, "cam2");
+    ASSERT_TRUE(back.ok());
+    const auto calibrated = first_frame(c, &d);
+    ASSERT_FALSE(calibrated.empty());
+    msgs::CameraInfo got = header_of(calibrated).info;
+    for (int col = 0; col < 4; ++col)
+        for (int row = 0; row < 4; ++row)
+            EXPECT_EQ(got.world_from_camera[col * 4 + row], back->world_from_camera(row, col)) << row << "," << col;
+    EXPECT_NE(d.find("pose from " + file), std::string::npos) << d;
+    msgs::CameraInfo rest = got;
+    std::copy(truth.world_from_camera, truth.world_from_camera + 16, rest.world_from_camera);
+    EXPECT_EQ(std::memcmp(&rest, &truth, sizeof truth), 0) << "only the pose changes";
+    cv::Mat ca, da, cb, db;
+    ASSERT_TRUE(synth::unpack_rgbd_frame(plain.data(), plain.size(), ca, da).ok());
+    ASSERT_TRUE(synth::unpack_rgbd_frame(calibrated.data(), calibrated.size(), cb, db).ok());
+    EXPECT_EQ(cv::norm(ca, cb, cv::NORM_INF), 0.0) << "rendered from where the camera really is";
+    EXPECT_EQ(cv::norm(da, db, cv::NORM_INF), 0.0);
+
+    // calibration: none ignores the file; an explicit file wins over the exhibit's key.
+    SyntheticConfig n = c;
+    n.calibration = "none";
+    const auto ignored = first_frame(n);
+    ASSERT_FALSE(ignored.empty());
+    const msgs::CameraInfo ignored_info = header_of(ignored).info;
+    EXPECT_EQ(std::memcmp(&ignored_info, &truth, sizeof truth), 0);
+    SyntheticConfig e = c;
+    e.calibration = (dir / "other.yaml").string();
+    ASSERT_TRUE(calib::write_calibration(e.calibration, "tiny", {"cam2", calib::Pose::eye(), 0.3, 24, 1, "b"}).ok());
+    const auto explicit_file = first_frame(e);
+    ASSERT_FALSE(explicit_file.empty());
+    EXPECT_EQ(header_of(explicit_file).info.world_from_camera[12], 0.0);
+    EXPECT_EQ(header_of(explicit_file).info.world_from_camera[0], 1.0);
+
+    // A matrix that is not rigid is an open error naming the file.
+    std::ofstream(file) << "exhibit: tiny\ncameras:\n  cam2:\n    world_from_camera: [2, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]\n";
+    SyntheticBackend bad(c);
+    auto r = bad.open();
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.error().message.find(file + ":4: cameras.cam2.world_from_camera is not a rigid transform"),
+              std::string::npos)
+        << r.error().message;
+    fs::remove_all(dir);
 }
 
 TEST(BagBackend, ReplaysSlotsByteForByteAndFlagsRestarts) {
