@@ -21,3 +21,8 @@ foreach(t test_launch_check test_launch_run)
     endif()
   endforeach()
 endforeach()
+# The bag_player run test needs a bag: written with shared/bag when that unit is in the build.
+if(TARGET holo_bag AND TARGET test_launch_run)
+  target_link_libraries(test_launch_run PRIVATE holo::bag)
+  target_compile_definitions(test_launch_run PRIVATE HOLO_TEST_HAVE_BAG=1)
+endif()

@@ -108,13 +108,14 @@ TEST(LaunchCheck, BagPlayerStandsInForACameraDriver) {
     o.bin_dir = std::string(HOLO_BINARY_DIR) + "/bin";
     auto m = launch::load(data("good_bag_player.yaml"), o);
     ASSERT_TRUE(m.ok()) << m.error().message;
-    ASSERT_EQ(m->nodes[0].declared.size(), 1u);
-    EXPECT_EQ(m->nodes[0].declared[0].topic, "cam0/rgbd");
-    EXPECT_EQ(m->nodes[0].declared[0].type, "holo/RgbdFrame");
-    EXPECT_EQ(m->nodes[0].declared[0].direction, PortDirection::kOut);
+    const launch::NodeDecl& player = m->nodes[1];
+    ASSERT_EQ(player.declared.size(), 1u);
+    EXPECT_EQ(player.declared[0].topic, "cam0/rgbd");
+    EXPECT_EQ(player.declared[0].type, "holo/RgbdFrame");
+    EXPECT_EQ(player.declared[0].direction, PortDirection::kOut);
     // The declared end is a binding with the message's real type id (the launcher creates the
     // ring with it when no typed port touches the topic).
-    auto b = launch::bindings(m->nodes[0]);
+    auto b = launch::bindings(player);
     ASSERT_EQ(b.size(), 1u);
     EXPECT_EQ(b[0].port.type_hash, msgs::type_hash<msgs::RgbdFrame>());
     EXPECT_EQ(b[0].port.fixed_size, sizeof(msgs::RgbdFrame));

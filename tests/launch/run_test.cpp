@@ -7,7 +7,11 @@
 
 #include <gtest/gtest.h>
 
+#include "msgs/camera.hpp"
 #include "shared/launch/supervisor.hpp"
+#ifdef HOLO_TEST_HAVE_BAG
+#include "shared/bag/bag.hpp"
+#endif
 #include "shared/node/status.hpp"
 #include "shared/ring/ring.hpp"
 #include "shared/shm/shm.hpp"
@@ -109,6 +113,49 @@ TEST(LaunchRun, StartReclaimsWhatAKilledLaunchLeft) {
     }
     EXPECT_TRUE(test::shm_entries(other).empty());
 }
+
+#ifdef HOLO_TEST_HAVE_BAG
+// bag_player in place of a camera driver (`writes:` in the launch file): the launcher creates the
+// ring, the player publishes every recorded frame into it in lockstep, the reader gets them all,
+// and the player's end stops the launch cleanly.
+TEST(LaunchRun, BagPlayerStandsInForACameraDriver) {
+    constexpr uint32_t kFrames = 7;
+    const std::string name = test::unique_name("bagcam");
+    const std::string path = "/tmp/holo-test-" + name + ".mcap";
+    {
+        bag::BagWriter::Options opt;
+        opt.ros_mirror = false;
+        auto w = bag::BagWriter::create(path, opt);
+        ASSERT_TRUE(w.ok()) << w.error().message;
+        msgs::RgbdFrame probe{};
+        const size_t size = msgs::rgbd_frame_size(8, 6, &probe);
+        const bag::SlotType type{std::string(msgs::RgbdFrame::kTypeName), msgs::RgbdFrame::kVersion,
+                                 msgs::type_hash<msgs::RgbdFrame>()};
+        auto h = (*w)->add_topic("cam0/rgbd", type, size);
+        ASSERT_TRUE(h.ok()) << h.error().message;
+        for (uint32_t i = 0; i < kFrames; ++i) {
+            msgs::RgbdFrame f{};
+            msgs::rgbd_frame_size(8, 6, &f);
+            f.header.seq = i;
+            f.header.stamp_ns = 1'000'000'000 + int64_t{i} * 1'000'000;
+            std::vector<uint8_t> bytes(size);
+            std::memcpy(bytes.data(), &f, sizeof f);
+            ASSERT_TRUE((*w)->write_slot(*h, static_cast<uint64_t>(f.header.stamp_ns), bytes).ok());
+        }
+        ASSERT_TRUE((*w)->close().ok());
+    }
+    {
+        LaunchProcess l(data("good_bag_player.yaml"), name, {"bag:=" + path});
+        const int st = l.wait_exit(30);
+        ASSERT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << st << "\n" << l.log();
+        EXPECT_NE(l.log().find(fmt::format("[sink] INFO  sink: received {} frames", kFrames)), std::string::npos)
+            << l.log();
+        EXPECT_NE(l.log().find("player exited (exit code 0)"), std::string::npos) << l.log();
+    }
+    EXPECT_TRUE(test::shm_entries(name).empty());
+    std::remove(path.c_str());
+}
+#endif
 
 /// A status segment as a launcher makes it, marked with launcher `pid` (start time unknown).
 void fake_status(const std::string& name, int32_t launcher_pid, uint32_t version = node_status::kStatusVersion) {
