@@ -1,10 +1,13 @@
 #include "nodes/camera_driver/zed2_adapter.hpp"
 
 #ifdef HOLO_HAVE_ZED2
+#include <optional>
+
 #include <fmt/format.h>
 
 #include "nodes/camera_driver/calibration_pose.hpp"
 #include "shared/scene/scene.hpp"
+#include "nodes/camera_driver/zed2_adapter_testing.hpp"
 #include "shared/zed2/zed2_backend.hpp"
 #endif
 
@@ -15,8 +18,10 @@ namespace {
 
 class Zed2Adapter final : public CameraBackend {
 public:
-    Zed2Adapter(zed2::Zed2BackendConfig cfg, Zed2Config params, std::string error)
-        : cfg_(std::move(cfg)), params_(std::move(params)), error_(std::move(error)) {}
+    Zed2Adapter(zed2::Zed2BackendConfig cfg, Zed2Config params, std::string error,
+                std::optional<zed2::StereoCalibration> rig = std::nullopt, zed2::Zed2Backend::SourceFactory factory = {})
+        : cfg_(std::move(cfg)), params_(std::move(params)), error_(std::move(error)), rig_(std::move(rig)),
+          factory_(std::move(factory)) {}
     Result<void> open() override {
         if (!error_.empty()) return Error{error_};
         // The pose is resolved at every open (start, retry, restart), so a new calibration file
@@ -33,7 +38,8 @@ public:
         zed2::Zed2BackendConfig c = cfg_;
         if (*pose) c.world_from_camera = pose->value().world_from_camera;
         pose_ = describe_pose(*pose, file, params_.camera_index, "zed2.world_from_camera");
-        impl_ = std::make_unique<zed2::Zed2Backend>(std::move(c));
+        impl_ = rig_ ? std::make_unique<zed2::Zed2Backend>(std::move(c), *rig_, factory_)
+                     : std::make_unique<zed2::Zed2Backend>(std::move(c));
         auto r = impl_->open();
         if (!r) impl_.reset();
         return r;
@@ -67,6 +73,8 @@ private:
     Zed2Config params_;
     std::string error_;
     std::string pose_;
+    std::optional<zed2::StereoCalibration> rig_;
+    zed2::Zed2Backend::SourceFactory factory_;
     std::unique_ptr<zed2::Zed2Backend> impl_;
 };
 
@@ -74,7 +82,8 @@ private:
 
 bool zed2_available() { return true; }
 
-std::unique_ptr<CameraBackend> make_zed2_backend(const Zed2Config& c) {
+namespace {
+std::pair<zed2::Zed2BackendConfig, std::string> backend_config(const Zed2Config& c) {
     zed2::Zed2BackendConfig z;
     z.serial = c.serial;
     std::string error;
@@ -100,7 +109,19 @@ std::unique_ptr<CameraBackend> make_zed2_backend(const Zed2Config& c) {
     z.camera_index = c.camera_index;
     z.camera_id = fmt::format("cam{}", c.camera_index);
     z.world_from_camera = c.world_from_camera;
+    return {std::move(z), std::move(error)};
+}
+}  // namespace
+
+std::unique_ptr<CameraBackend> make_zed2_backend(const Zed2Config& c) {
+    auto [z, error] = backend_config(c);
     return std::make_unique<Zed2Adapter>(std::move(z), c, std::move(error));
+}
+
+std::unique_ptr<CameraBackend> make_zed2_backend(const Zed2Config& c, zed2::StereoCalibration rig,
+                                                 zed2::Zed2Backend::SourceFactory factory) {
+    auto [z, error] = backend_config(c);
+    return std::make_unique<Zed2Adapter>(std::move(z), c, std::move(error), std::move(rig), std::move(factory));
 }
 
 #else

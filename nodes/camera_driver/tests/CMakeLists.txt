@@ -3,3 +3,7 @@ holo_add_gtest(camera_driver SOURCES backend_test.cpp DEPS holo::camera_driver_b
 holo_add_gtest(camera_driver_node SOURCES camera_driver_node_test.cpp
                DEPS holo::camera_driver_backends holo::ring LABEL integration TIMEOUT 120)
 add_dependencies(test_camera_driver_node holo_camera_driver)
+if(TARGET holo_zed2)
+  target_compile_definitions(test_camera_driver PRIVATE HOLO_HAVE_ZED2=1)
+  target_compile_definitions(test_camera_driver_node PRIVATE HOLO_HAVE_ZED2=1)
+endif()

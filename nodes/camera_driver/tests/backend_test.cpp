@@ -13,6 +13,10 @@
 #include "shared/calib/board_pose.hpp"
 #include "shared/bag/bag.hpp"
 #include "shared/synth/rgbd_pack.hpp"
+#ifdef HOLO_HAVE_ZED2
+#include "nodes/camera_driver/zed2_adapter_testing.hpp"
+#include "shared/zed2/fake_source.hpp"
+#endif
 
 namespace holo::camera_driver {
 namespace {
@@ -200,6 +204,77 @@ TEST(SyntheticBackend, PoseFromTheCalibrationFile) {
         << r.error().message;
     fs::remove_all(dir);
 }
+
+#ifdef HOLO_HAVE_ZED2
+// The zed2 path over a fake stereo source: the matcher parameters reach shared/zed2, and the pose
+// comes from the exhibit's calibration file when it has the camera, else from world_from_camera.
+TEST(Zed2Adapter, MatcherParamsAndPoseFromTheCalibrationFile) {
+    fs::path dir = temp_dir("zed2");
+    const fs::path exhibit = test::write_tiny_exhibit(dir, "tiny");
+    fs::create_directories(dir / "calibration");
+    const calib::Pose p = calib::make_pose({0.31, 0.0, -0.06}, {1.2, -1.2, 1.2});
+    ASSERT_TRUE(calib::write_calibration((dir / "calibration/tiny.yaml").string(), "tiny",
+                                         {"cam3", p, 0.2, 24, 1, "b"}).ok());
+    zed2::StereoCalibration rig;
+    rig.resolution = zed2::Resolution::kVGA;
+    rig.width = 672;
+    rig.height = 376;
+    rig.left = rig.right = zed2::EyeIntrinsics{266.5, 266.5, 335.5, 187.5, {}};
+    rig.baseline_m = 0.12;
+    cv::Mat tex(376, 672, CV_8UC3);
+    cv::randu(tex, 0, 255);
+    auto factory = [tex]() -> Result<std::unique_ptr<zed2::StereoFrameSource>> {
+        return std::unique_ptr<zed2::StereoFrameSource>(
+            std::make_unique<zed2::FakeStereoSource>(std::vector<std::pair<cv::Mat, cv::Mat>>{{tex, tex}}));
+    };
+    Zed2Config c;
+    c.resolution = "vga";
+    c.depth_scale = 0.5;
+    c.matcher = "bm";
+    c.num_disparities = 32;
+    c.block_size = 7;
+    c.camera_index = 3;
+    c.exhibit = exhibit.string();
+    c.world_from_camera = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 5, 6, 7, 1};
+    auto first = [&](const Zed2Config& cfg, std::string& describe) {
+        auto b = make_zed2_backend(cfg, rig, factory);
+        auto r = b->open();
+        EXPECT_TRUE(r.ok()) << r.error().message;
+        if (!r) return msgs::RgbdFrame{};
+        describe = b->describe();
+        std::vector<std::byte> slot(b->frame_bytes());
+        GrabOutcome o;
+        for (int i = 0; i < 20 && (o = b->grab(slot, std::chrono::milliseconds(200))).status != GrabStatus::kFrame; ++i) {}
+        EXPECT_EQ(o.status, GrabStatus::kFrame) << o.message;
+        return header_of(slot);
+    };
+    std::string d;
+    msgs::RgbdFrame f = first(c, d);
+    EXPECT_NE(d.find("bm 32 disparities block 7"), std::string::npos) << d;
+    EXPECT_EQ(f.info.width, 336u);
+    auto back = calib::read_calibration((dir / "calibration/tiny.yaml").string(), "cam3");
+    ASSERT_TRUE(back.ok());
+    for (int col = 0; col < 4; ++col)
+        for (int row = 0; row < 4; ++row)
+            EXPECT_EQ(f.info.world_from_camera[col * 4 + row], back->world_from_camera(row, col));
+    Zed2Config none = c;
+    none.calibration = "none";
+    none.matcher = "sgbm";
+    none.num_disparities = 0;  // derived from near_m: 133.25 px * 0.12 m / 0.5 m = 32 -> 32
+    none.block_size = 5;
+    f = first(none, d);
+    EXPECT_NE(d.find("sgbm 32 disparities block 5"), std::string::npos) << d;
+    EXPECT_EQ(f.info.world_from_camera[12], 5.0);
+    EXPECT_EQ(f.info.world_from_camera[14], 7.0);
+    Zed2Config bad = c;
+    bad.matcher = "census";
+    auto b = make_zed2_backend(bad, rig, factory);
+    auto r = b->open();
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.error().message.find("census"), std::string::npos) << r.error().message;
+    fs::remove_all(dir);
+}
+#endif
 
 TEST(BagBackend, ReplaysSlotsByteForByteAndFlagsRestarts) {
     fs::path dir = temp_dir("bag");

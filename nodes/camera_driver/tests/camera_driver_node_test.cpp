@@ -153,7 +153,45 @@ TEST(CameraDriverNode, BadBackendIsAConfigError) {
     pid = spawn({bin("holo_camera_driver"), "--name", "camx", "--prefix", fmt::format("camdrvx{}", ::getpid()),
                  "synthetic.exhibit:=x.yaml", "synthetic.moed:=live"});
     EXPECT_EQ(wait_exit(pid, 10s), 78) << "a misspelt key is an error";
+    pid = spawn({bin("holo_camera_driver"), "--name", "camx", "--prefix", fmt::format("camdrvx{}", ::getpid()),
+                 "backend:=bag", "bag.path:=x.mcap", "calibration:=cal.yaml"});
+    EXPECT_EQ(wait_exit(pid, 10s), 78) << "a bag replays its recorded poses: no calibration key";
 }
+
+#ifdef HOLO_HAVE_ZED2
+// The zed2 parameters are range-checked at start-up (exit 78 names the key); good ones start the
+// node, which then retries opening a camera that is not there instead of exiting.
+TEST(CameraDriverNode, Zed2ParametersAreRangeChecked) {
+    const std::string prefix = fmt::format("camdrvz{}", ::getpid());
+    auto driver = [&](std::vector<std::string> params) {
+        std::vector<std::string> args = {bin("holo_camera_driver"), "--name", "camz", "--prefix", prefix,
+                                         "backend:=zed2", "zed2.serial:=12345"};
+        args.insert(args.end(), params.begin(), params.end());
+        return spawn(args);
+    };
+    for (const auto& bad : std::vector<std::vector<std::string>>{{"zed2.matcher:=census"},
+                                                                 {"zed2.num_disparities:=20"},
+                                                                 {"zed2.num_disparities:=528"},
+                                                                 {"zed2.block_size:=4"},
+                                                                 {"zed2.matcher:=bm", "zed2.block_size:=3"},
+                                                                 {"zed2.near_m:=0"},
+                                                                 {"zed2.backoff_initial_ms:=0"},
+                                                                 {"zed2.backoff_initial_ms:=500", "zed2.backoff_max_ms:=100"},
+                                                                 {"zed2.calibration_dirs:=5"}}) {
+        EXPECT_EQ(wait_exit(driver(bad), 10s), 78) << bad.back();
+    }
+    SegmentGuard guard{prefix, "camz/rgbd"};
+    ASSERT_TRUE(ring::create_segment(prefix, {"camz/rgbd", ring::type_id<msgs::RgbdFrame>(), 4096, 4}).ok());
+    pid_t pid = driver({"zed2.matcher:=bm", "zed2.num_disparities:=0", "zed2.block_size:=9", "zed2.near_m:=0.8",
+                        "zed2.calibration_dirs:=[/nonexistent]", "zed2.backoff_initial_ms:=100",
+                        "zed2.backoff_max_ms:=1000", "calibration:=none", "--remap", "rgbd:=camz/rgbd"});
+    std::this_thread::sleep_for(1500ms);
+    int status = 0;
+    EXPECT_EQ(::waitpid(pid, &status, WNOHANG), 0) << "still running (retrying the camera)";
+    ::kill(pid, SIGTERM);
+    EXPECT_EQ(wait_exit(pid, 10s), 0);
+}
+#endif
 
 }  // namespace
 }  // namespace holo::camera_driver
