@@ -26,13 +26,13 @@ public:
         if (!error_.empty()) return Error{error_};
         // The pose is resolved at every open (start, retry, restart), so a new calibration file
         // takes effect with `holo node restart`.
-        std::string exhibit_calibration;
-        if (params_.calibration.empty() && !params_.exhibit.empty()) {
+        // The exhibit is loaded once per process (open() is retried while no camera is there).
+        if (params_.calibration.empty() && !params_.exhibit.empty() && !exhibit_calibration_) {
             auto ex = scene::load_exhibit(params_.exhibit);
             if (!ex) return ex.error();
-            exhibit_calibration = ex->calibration.string();
+            exhibit_calibration_ = ex->calibration.string();
         }
-        const std::string file = calibration_file(params_.calibration, exhibit_calibration);
+        const std::string file = calibration_file(params_.calibration, exhibit_calibration_.value_or(""));
         auto pose = calibrated_pose(file, params_.camera_index);
         if (!pose) return pose.error();
         zed2::Zed2BackendConfig c = cfg_;
@@ -73,6 +73,7 @@ private:
     Zed2Config params_;
     std::string error_;
     std::string pose_;
+    std::optional<std::string> exhibit_calibration_;
     std::optional<zed2::StereoCalibration> rig_;
     zed2::Zed2Backend::SourceFactory factory_;
     std::unique_ptr<zed2::Zed2Backend> impl_;
