@@ -26,3 +26,8 @@ if(TARGET holo::ring AND TARGET holo::node AND TARGET holo_temporal_depth_filter
     DEPS holo::ring holo::node holo::shm holo::msgs holo_opencv LABEL integration TIMEOUT 60)
   add_dependencies(test_temporal_depth_filter_process holo_temporal_depth_filter)
 endif()
+if(TARGET holo::ring AND TARGET holo::node AND TARGET holo_background_subtractor)
+  holo_add_gtest(background_subtractor_process SOURCES subtractor_node_test.cpp
+    DEPS holo::ring holo::node holo::shm holo::msgs holo_opencv LABEL integration TIMEOUT 60)
+  add_dependencies(test_background_subtractor_process holo_background_subtractor)
+endif()

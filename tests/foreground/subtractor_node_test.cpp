@@ -1,0 +1,174 @@
+// background_subtractor as a process, run by hand against rings this test creates: background
+// frames train it and come out with an empty mask, a box in front of the trained wall comes out
+// as the mask, bad frames (wrong encoding, a plane outside the message, planes of different
+// sizes) are dropped and counted without killing the node, a size change re-initialises it, and
+// SIGTERM ends it cleanly.
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <functional>
+#include <limits>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <opencv2/core.hpp>
+
+#include <opencv2/imgproc.hpp>
+
+#include "msgs/foreground.hpp"
+#include "shared/node/status.hpp"
+#include "shared/ring/ring.hpp"
+#include "shared/shm/shm.hpp"
+
+namespace holo {
+namespace {
+
+using namespace std::chrono_literals;
+
+// One RgbdFrame: a textured wall at 3 m; with `box`, a differently textured box at 1.5 m.
+size_t fill_rgbd_frame(std::span<std::byte> slot, uint32_t w, uint32_t h, uint64_t seq, uint32_t flags, bool box) {
+    msgs::RgbdFrame m{};
+    const size_t bytes = msgs::rgbd_frame_size(w, h, &m);
+    m.header.seq = seq;
+    m.info.width = w;
+    m.info.height = h;
+    m.flags = flags;
+    std::memcpy(slot.data(), &m, sizeof(m));
+    cv::Mat color(int(h), int(w), CV_8UC3, slot.data() + m.color.offset, m.color.step);
+    cv::Mat depth(int(h), int(w), CV_32F, slot.data() + m.depth.offset, m.depth.step);
+    cv::RNG rng(7);
+    cv::Mat small(int(h) / 4, int(w) / 4, CV_8UC3);
+    rng.fill(small, cv::RNG::UNIFORM, 30, 220);
+    cv::resize(small, color, color.size());
+    depth.setTo(3.0f);
+    if (box) {
+        const cv::Rect r(int(w) / 4, int(h) / 4, int(w) / 2, int(h) / 2);
+        color(r).setTo(cv::Scalar(250, 20, 20));
+        depth(r).setTo(1.5f);
+    }
+    return bytes;
+}
+
+TEST(SubtractorNodeProcess, TrainsSegmentsDropsBadFramesAndReinitialises) {
+    const std::string prefix = "bgsnode" + std::to_string(getpid());
+    const std::string status_name = node_status::segment_name(prefix, "subtractor");
+    struct Cleanup {
+        std::string prefix, status;
+        ~Cleanup() {
+            (void)ring::remove_segment(prefix, "t/rgbd");
+            (void)ring::remove_segment(prefix, "t/mask");
+            (void)shm::unlink(status);
+        }
+    } cleanup{prefix, status_name};
+    ASSERT_TRUE(ring::create_segment(prefix, {"t/rgbd", ring::type_id<msgs::RgbdFrame>(), 256 * 1024, 4}).ok());
+    ASSERT_TRUE(ring::create_segment(prefix, {"t/mask", ring::type_id<msgs::MaskFrame>(), 256 * 1024, 4}).ok());
+    auto status_map = shm::Mapping::create(status_name, node_status::segment_bytes());
+    ASSERT_TRUE(status_map.ok());
+    auto* status = reinterpret_cast<node_status::Status*>(status_map->data());
+    status->magic = node_status::kStatusMagic;
+    status->version = node_status::kStatusVersion;
+    auto writer = ring::Writer::open(prefix, "t/rgbd", ring::type_id<msgs::RgbdFrame>());
+    ASSERT_TRUE(writer.ok()) << writer.error().message;
+    auto out = ring::TypedReader<msgs::MaskFrame>::open(prefix, "t/mask", ring::Mode::kLockstep);
+    ASSERT_TRUE(out.ok());
+
+    const std::string log = "/tmp/" + prefix + ".log";
+    const pid_t pid = fork();
+    if (pid == 0) {
+        const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        dup2(fd, 2);
+        const std::string exe = std::string(HOLO_BINARY_DIR) + "/bin/holo_background_subtractor";
+        execl(exe.c_str(), "holo_background_subtractor", "--name", "subtractor", "--prefix", prefix.c_str(), "--remap",
+              "rgbd:=t/rgbd", "--remap", "mask:=t/mask", "--status", status_name.c_str(), "--lockstep",
+              "min_blob_px:=20", static_cast<char*>(nullptr));
+        _exit(127);
+    }
+    // Whatever fails below, the node does not outlive the test.
+    struct Reaper {
+        pid_t pid;
+        ~Reaper() {
+            if (pid > 0 && waitpid(pid, nullptr, WNOHANG) == 0) {
+                kill(pid, SIGKILL);
+                waitpid(pid, nullptr, 0);
+            }
+        }
+    } reaper{pid};
+    const auto deadline = std::chrono::steady_clock::now() + 10s;
+    while (status->state.load() != uint32_t(node_status::State::kReady) && std::chrono::steady_clock::now() < deadline)
+        std::this_thread::sleep_for(10ms);
+    ASSERT_EQ(status->state.load(), uint32_t(node_status::State::kReady));
+
+    auto send = [&](uint64_t seq, uint32_t w, uint32_t h, uint32_t flags, bool box,
+                    const std::function<void(msgs::RgbdFrame&)>& corrupt) {
+        std::span<std::byte> slot = writer->acquire();
+        ASSERT_FALSE(slot.empty());
+        const size_t bytes = fill_rgbd_frame(slot, w, h, seq, flags, box);
+        corrupt(*reinterpret_cast<msgs::RgbdFrame*>(slot.data()));
+        writer->commit(bytes);
+    };
+    std::vector<uint64_t> seqs;
+    std::vector<int> fg;
+    auto receive = [&]() {
+        auto s = out->wait(5s);
+        ASSERT_TRUE(s.has_value()) << "no output";
+        const msgs::MaskFrame& f = s->msg();
+        seqs.push_back(f.header.seq);
+        ASSERT_TRUE(msgs::plane_fits(f.mask, s->sample().size()));
+        const cv::Mat mask(int(f.mask.height), int(f.mask.width), CV_8U,
+                           const_cast<void*>(static_cast<const void*>(static_cast<const std::byte*>(s->base()) + f.mask.offset)),
+                           f.mask.step);
+        fg.push_back(cv::countNonZero(mask));
+        EXPECT_EQ(int(f.foreground_pixels), fg.back());
+        if (f.header.seq < 5) EXPECT_NE(f.flags & msgs::kFlagBackground, 0u);
+        if (f.header.seq == 0 || f.header.seq == 20) EXPECT_NE(f.flags & msgs::kFlagRestart, 0u) << f.header.seq;
+    };
+    auto none = [](msgs::RgbdFrame&) {};
+    for (uint64_t s = 0; s < 5; ++s) {
+        send(s, 64, 48, msgs::kFlagBackground, false, none);
+        receive();
+    }
+    send(5, 64, 48, 0, true, none);
+    receive();
+    send(6, 64, 48, 0, true, [](msgs::RgbdFrame& m) { m.color.encoding = msgs::Encoding::kRgba8; });
+    send(7, 64, 48, 0, true, [](msgs::RgbdFrame& m) { m.depth.offset += 1u << 20; });
+    send(8, 64, 48, 0, true, [](msgs::RgbdFrame& m) { m.depth.height = 10; });
+    send(9, 64, 48, 0, false, none);
+    receive();
+    send(20, 32, 24, 0, true, none);  // a new size: the model is gone, MOG2 learns from scratch
+    receive();
+    EXPECT_EQ(seqs, (std::vector<uint64_t>{0, 1, 2, 3, 4, 5, 9, 20}));
+    ASSERT_EQ(fg.size(), 8u);
+    for (int i = 0; i < 5; ++i) EXPECT_EQ(fg[size_t(i)], 0) << "background frame " << i;
+    EXPECT_NEAR(fg[5], 32 * 24, 32 * 24 / 10) << "the box (32x24 px)";
+    EXPECT_EQ(fg[6], 0) << "the empty wall again";
+    EXPECT_EQ(status->dropped.load(), 3u) << "encoding, plane outside, sizes";
+    EXPECT_EQ(status->exceptions.load(), 0u);
+
+    kill(pid, SIGTERM);
+    int st = 0;
+    waitpid(pid, &st, 0);
+    reaper.pid = -1;
+    EXPECT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << st;
+    std::string text;
+    if (FILE* fl = std::fopen(log.c_str(), "r")) {
+        char buf[4096];
+        size_t n;
+        while ((n = std::fread(buf, 1, sizeof buf, fl)) > 0) text.append(buf, n);
+        std::fclose(fl);
+    }
+    std::remove(log.c_str());
+    EXPECT_NE(text.find("training on static background frames from seq 0"), std::string::npos) << text;
+    EXPECT_NE(text.find("re-initialised at seq 20: frame size changed"), std::string::npos) << text;
+    EXPECT_NE(text.find("dropped frame seq 6"), std::string::npos) << text;
+}
+
+}  // namespace
+}  // namespace holo
