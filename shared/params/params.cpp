@@ -66,11 +66,25 @@ namespace {
 /// bytes of `&a [*b, *b, ...]` would otherwise expand to billions ("billion laughs").
 constexpr size_t kMaxNodes = 250'000;
 
-/// `budget`: nodes still allowed; at 0 the rest of the tree is left out (the caller reports it).
-std::unique_ptr<Node> convert(const YAML::Node& y, const std::string& file, size_t& budget) {
+/// Nesting a tree may have: an alias inside the anchor it names (`&n {a: [*n]}`) is a cycle that
+/// would recurse without end (found by the launch fuzzer: a stack overflow).
+constexpr int kMaxDepth = 200;
+
+struct Limits {
+    size_t nodes_left = kMaxNodes;
+    bool too_deep = false;
+    bool exceeded() const { return nodes_left == 0 || too_deep; }
+};
+
+/// Stops adding nodes once a limit is exceeded (the caller reports it).
+std::unique_ptr<Node> convert(const YAML::Node& y, const std::string& file, Limits& lim, int depth = 0) {
     auto n = std::make_unique<Node>();
-    if (budget == 0) return n;
-    --budget;
+    if (lim.exceeded()) return n;
+    if (depth > kMaxDepth) {
+        lim.too_deep = true;
+        return n;
+    }
+    --lim.nodes_left;
     const YAML::Mark m = y.Mark();
     n->loc = Location{file, m.line >= 0 ? m.line + 1 : 0, m.column >= 0 ? m.column + 1 : 0};
     switch (y.Type()) {
@@ -81,15 +95,15 @@ std::unique_ptr<Node> convert(const YAML::Node& y, const std::string& file, size
         case YAML::NodeType::Sequence:
             n->kind = Node::kSeq;
             for (const auto& item : y) {
-                if (budget == 0) break;
-                n->items.push_back(convert(item, file, budget));
+                if (lim.exceeded()) break;
+                n->items.push_back(convert(item, file, lim, depth + 1));
             }
             break;
         case YAML::NodeType::Map:
             n->kind = Node::kMap;
             for (const auto& kv : y) {
-                if (budget == 0) break;
-                auto child = convert(kv.second, file, budget);
+                if (lim.exceeded()) break;
+                auto child = convert(kv.second, file, lim, depth + 1);
                 // A null value has no useful mark of its own; point at its key.
                 const YAML::Mark km = kv.first.Mark();
                 if (child->kind == Node::kNull || child->loc.line == 0)
@@ -280,9 +294,11 @@ Result<Params> Params::from_string(std::string_view yaml, const std::string& sou
         return make_error("{}:{}:{}: expected a map of parameters at the top level, found {}",
                           source, y.Mark().line + 1, y.Mark().column + 1,
                           y.IsSequence() ? "a list" : "a scalar");
-    size_t budget = kMaxNodes;
-    p.tree_->root = convert(y, source, budget);
-    if (budget == 0)
+    Limits lim;
+    p.tree_->root = convert(y, source, lim);
+    if (lim.too_deep)
+        return make_error("{}: values nested more than {} deep (an alias inside its own anchor?)", source, kMaxDepth);
+    if (lim.nodes_left == 0)
         return make_error("{}: more than {} values (aliases expanding?); a params or launch file holds fewer",
                           source, kMaxNodes);
     p.node_ = p.tree_->root.get();
@@ -313,11 +329,11 @@ Result<void> Params::set(std::string_view assignment, const Location& origin) {
         v->kind = Node::kScalar;
     } else {
         try {
-            size_t budget = kMaxNodes;
-            v = convert(YAML::Load(value), origin.file, budget);
-            if (budget == 0)
-                return make_error("{}: {}: value has more than {} items (aliases expanding?)", origin.str(), key,
-                                  kMaxNodes);
+            Limits lim;
+            v = convert(YAML::Load(value), origin.file, lim);
+            if (lim.exceeded())
+                return make_error("{}: {}: value has more than {} items or is nested more than {} deep", origin.str(),
+                                  key, kMaxNodes, kMaxDepth);
         } catch (const YAML::Exception& e) {
             return make_error("{}: {}: cannot parse value '{}': {}", origin.str(), key, value, e.msg);
         }

@@ -95,6 +95,24 @@ TEST(LaunchFuzzCorpus, AliasExpansionIsBounded) {
     run("launch:\n  - node: {name: n, executable: demo_publisher, params: {" + y.substr(0, 0) + "}}\n" + y);
 }
 
+// Found by the libFuzzer target: an alias inside its own anchor (`&n {q: [*n]}`) is a cycle; the
+// tree conversion recursed until the stack overflowed (in holo launch and in any node whose
+// params file had one).
+TEST(LaunchFuzzCorpus, RecursiveAliasIsAnErrorNotAStackOverflow) {
+    auto p = Params::from_string("node: &n {name: x, q: [1, *n]}\n", "cycle.yaml");
+    ASSERT_FALSE(p.ok());
+    EXPECT_NE(p.error().message.find("cycle.yaml: values nested more than 200 deep (an alias inside its own anchor?)"),
+              std::string::npos)
+        << p.error().message;
+    std::ifstream in(std::string(HOLO_SOURCE_DIR) + "/shared/launch/fuzz/corpus/regress_recursive_alias.yaml");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    const std::string e = load_error(ss.str());
+    EXPECT_NE(e.find("nested more than 200 deep"), std::string::npos) << e;
+    Params q;
+    EXPECT_FALSE(q.set("k:=&a [*a]", Location{"command line"}).ok());
+}
+
 TEST(LaunchFuzzCorpus, DoublingArgumentsAreBounded) {
     std::string y = "launch:\n  - arg: {name: a0, default: \"xxxxxxxxxxxxxxxx\"}\n";
     for (int i = 1; i < 40; ++i) y += fmt::format("  - arg: {{name: a{}, default: \"$(var a{})$(var a{})\"}}\n", i, i - 1, i - 1);

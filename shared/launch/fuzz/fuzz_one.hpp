@@ -8,10 +8,13 @@
 // LoadOptions::read_file. The input is the main file, optionally followed by more files, each
 // starting at a line "#@file NAME" (NAME relative to the main file's directory), so includes are
 // fuzzed too; an include that resolves anywhere else is simply "no such file", it cannot escape.
-// No executable is run (validate() would spawn `--describe`; the stand-ins replace it).
+// No executable is run (validate() would spawn `--describe`; the stand-ins replace it). Each
+// node's inline params are parsed back the way the node does (Params::set), which must succeed.
 
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <string>
@@ -76,7 +79,18 @@ inline void fuzz_one(const uint8_t* data, size_t size) {
     for (auto& n : m->nodes) n.ports_known = stand_in_ports(n.executable, n.ports);
     std::vector<std::string> errors;
     check_graph(*m, errors);
-    for (const auto& n : m->nodes) (void)bindings(n);
+    for (const auto& n : m->nodes) {
+        (void)bindings(n);
+        // The node parses what the launcher passes it (--param key:=value, shared/node): every
+        // parameter of a launch file that loaded must come through, or the node would refuse it.
+        Params p;
+        for (size_t i = 0; i + 3 < n.param_args.size(); i += 4)
+            if (auto r = p.set(n.param_args[i + 3], Location{"fuzz"}); !r) {
+                std::fprintf(stderr, "launcher passes '%s', node rejects it: %s\n", n.param_args[i + 3].c_str(),
+                             r.error().message.c_str());
+                std::abort();
+            }
+    }
 }
 
 }  // namespace holo::launch::fuzz
