@@ -2,6 +2,7 @@
 # a visitor with a green bag walks round the pyramid, and an orange ball rolls along the base's edge.
 # Schema and conventions: docs/exhibits.md.
 name: gallery
+calibration: ../calibration/gallery.yaml   # camera poses from `holo calibrate`; no file = the poses below
 timeline: {duration_s: 8.0, frame_rate_hz: 30}
 
 pyramid:

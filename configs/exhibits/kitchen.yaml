@@ -2,6 +2,7 @@
 # yellow bag past, and a red apple is handed across the kettle a few centimetres from its lid.
 # Schema and conventions: docs/exhibits.md.
 name: kitchen
+calibration: ../calibration/kitchen.yaml   # camera poses from `holo calibrate`; no file = the poses below
 timeline: {duration_s: 8.0, frame_rate_hz: 30}
 
 pyramid:

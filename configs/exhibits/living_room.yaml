@@ -3,6 +3,7 @@
 # Schema and conventions: docs/exhibits.md. MR world frame: origin at the centre of the base's
 # top plane, z up, x towards side 0's camera. Floor at z = -base_height_m.
 name: living_room
+calibration: ../calibration/living_room.yaml   # camera poses from `holo calibrate`; no file = the poses below
 timeline: {duration_s: 8.0, frame_rate_hz: 30}
 
 pyramid:

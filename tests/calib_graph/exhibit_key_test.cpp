@@ -1,5 +1,6 @@
 // The exhibit's optional `calibration:` key: resolved against the exhibit file's directory, left
-// out of the content hash (recalibrating must not invalidate rendered-frame caches).
+// out of the content hash (recalibrating must not invalidate rendered-frame caches), and the
+// shipped exhibits point at configs/calibration/<name>.yaml.
 
 #include <gtest/gtest.h>
 
@@ -48,6 +49,21 @@ TEST(ExhibitCalibrationKey, WrongTypeIsLocated) {
     ASSERT_FALSE(bad.ok());
     EXPECT_NE(bad.error().message.find("keytest.yaml:8:"), std::string::npos) << bad.error().message;
     EXPECT_NE(bad.error().message.find("calibration"), std::string::npos) << bad.error().message;
+}
+
+TEST(ExhibitCalibrationKey, ShippedExhibitsReferenceTheirCalibrationFile) {
+    const fs::path dir = fs::path(HOLO_SOURCE_DIR) / "configs/exhibits";
+    int n = 0;
+    for (const auto& e : fs::directory_iterator(dir)) {
+        if (e.path().extension() != ".yaml") continue;
+        auto ex = load_exhibit(e.path());
+        ASSERT_TRUE(ex.ok()) << ex.error().message;
+        EXPECT_EQ(fs::weakly_canonical(ex->calibration),
+                  fs::weakly_canonical(fs::path(HOLO_SOURCE_DIR) / "configs/calibration" / (ex->name + ".yaml")))
+            << e.path();
+        ++n;
+    }
+    EXPECT_GE(n, 3);
 }
 
 }  // namespace
