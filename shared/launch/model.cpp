@@ -270,6 +270,14 @@ private:
 
     void emit_params(Params m, const std::string& path, NodeDecl& n) {
         for (const auto& key : m.keys()) {
+            // The node receives `dotted.path:=value` (found by the launch fuzzer: an empty key made
+            // the node refuse it, a key with ':=' split elsewhere and meant something else).
+            if (key.empty() || key.find('.') != std::string::npos || key.find(":=") != std::string::npos) {
+                m.add_error(key, fmt::format("parameter name '{}' cannot be passed to the node: it must be non-empty "
+                                             "and contain neither '.' (nested keys are maps) nor ':='", key));
+                m.ignore(key);
+                continue;
+            }
             if (m.kind(key) == Params::Kind::kMap) {
                 emit_params(m.sub(key), path + key + ".", n);
                 continue;

@@ -543,8 +543,12 @@ namespace {
 std::string quote(const std::string& s) {
     std::string out = "\"";
     for (char c : s) {
+        const auto u = static_cast<unsigned char>(c);
         if (c == '"' || c == '\\') out += '\\';
         if (c == '\n') { out += "\\n"; continue; }
+        // Control characters (a NUL would also end the argv string the value travels in) as
+        // YAML escapes; found by the launch fuzzer.
+        if (u < 0x20 || u == 0x7f) { out += fmt::format("\\x{:02x}", u); continue; }
         out += c;
     }
     return out + "\"";

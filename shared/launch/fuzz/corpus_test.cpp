@@ -113,6 +113,28 @@ TEST(LaunchFuzzCorpus, RecursiveAliasIsAnErrorNotAStackOverflow) {
     EXPECT_FALSE(q.set("k:=&a [*a]", Location{"command line"}).ok());
 }
 
+// Found by the libFuzzer target once it parsed each --param back as the node does: an empty
+// parameter name made the node refuse it, a name with ':=' changed meaning, a NUL or other
+// control character in a value did not survive the command line.
+TEST(LaunchFuzzCorpus, InlineParamsReachTheNodeUnchanged) {
+    for (const char* key : {"\"\"", "\"a:=b\"", "a.b"}) {
+        const std::string e =
+            load_error(fmt::format("launch:\n  - node: {{name: n, executable: x, params: {{{}: 1}}}}\n", key));
+        EXPECT_NE(e.find("cannot be passed to the node"), std::string::npos) << key << ": " << e;
+    }
+    const auto files = fuzz::split_files("launch:\n  - node: {name: n, executable: x, params: {a: \"\\0b\\tc\\x7f\"}}\n");
+    LoadOptions o;
+    o.read_file = [&](const std::string& path) -> Result<std::string> { return files.at(path); };
+    auto m = load(std::string(fuzz::kDir) + "/main.yaml", o);
+    ASSERT_TRUE(m.ok()) << m.error().message;
+    ASSERT_EQ(m->nodes[0].param_args.size(), 4u);
+    const std::string& arg = m->nodes[0].param_args[3];
+    EXPECT_EQ(arg, "a:=\"\\x00b\\x09c\\x7f\"");
+    Params p;
+    ASSERT_TRUE(p.set(arg, Location{"command line"}).ok());
+    EXPECT_EQ(p.get<std::string>("a", ""), std::string("\0b\tc\x7f", 5));
+}
+
 TEST(LaunchFuzzCorpus, DoublingArgumentsAreBounded) {
     std::string y = "launch:\n  - arg: {name: a0, default: \"xxxxxxxxxxxxxxxx\"}\n";
     for (int i = 1; i < 40; ++i) y += fmt::format("  - arg: {{name: a{}, default: \"$(var a{})$(var a{})\"}}\n", i, i - 1, i - 1);

@@ -83,13 +83,25 @@ inline void fuzz_one(const uint8_t* data, size_t size) {
         (void)bindings(n);
         // The node parses what the launcher passes it (--param key:=value, shared/node): every
         // parameter of a launch file that loaded must come through, or the node would refuse it.
+        // And it must mean the same there: read back, the value is what the launcher sent.
         Params p;
-        for (size_t i = 0; i + 3 < n.param_args.size(); i += 4)
-            if (auto r = p.set(n.param_args[i + 3], Location{"fuzz"}); !r) {
-                std::fprintf(stderr, "launcher passes '%s', node rejects it: %s\n", n.param_args[i + 3].c_str(),
-                             r.error().message.c_str());
+        for (size_t i = 0; i + 3 < n.param_args.size(); i += 4) {
+            const std::string& arg = n.param_args[i + 3];
+            auto fail = [&](const std::string& why) {
+                std::fprintf(stderr, "launcher passes '%s': %s\n", arg.c_str(), why.c_str());
                 std::abort();
-            }
+            };
+            if (arg.find('\0') != std::string::npos) fail("a NUL cannot travel in argv");
+            if (auto r = p.set(arg, Location{"fuzz"}); !r) fail("the node rejects it: " + r.error().message);
+            const size_t at = arg.find(":=");
+            const std::string path = arg.substr(0, at), value = arg.substr(at + 2);
+            Params cur = p;
+            size_t start = 0;
+            for (size_t dot; (dot = path.find('.', start)) != std::string::npos; start = dot + 1)
+                cur = cur.sub(path.substr(start, dot - start));
+            if (const std::string back = cur.flow(path.substr(start)); back != value)
+                fail("the node reads it back as '" + back + "'");
+        }
     }
 }
 
