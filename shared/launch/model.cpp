@@ -270,8 +270,9 @@ private:
 
     void emit_params(Params m, const std::string& path, NodeDecl& n) {
         for (const auto& key : m.keys()) {
-            // The node receives `dotted.path:=value` (found by the launch fuzzer: an empty key made
-            // the node refuse it, a key with ':=' split elsewhere and meant something else).
+            // The node receives `dotted.path:=value` (found with the fuzz target's read-back check,
+            // on hand-written inputs: an empty key made the node refuse it, a key with ':=' split
+            // elsewhere and meant something else).
             if (key.empty() || key.find('.') != std::string::npos || key.find(":=") != std::string::npos) {
                 m.add_error(key, fmt::format("parameter name '{}' cannot be passed to the node: it must be non-empty "
                                              "and contain neither '.' (nested keys are maps) nor ':='", key));

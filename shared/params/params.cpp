@@ -547,7 +547,7 @@ std::string quote(const std::string& s) {
         if (c == '"' || c == '\\') out += '\\';
         if (c == '\n') { out += "\\n"; continue; }
         // Control characters (a NUL would also end the argv string the value travels in) as
-        // YAML escapes; found by the launch fuzzer.
+        // YAML escapes; found with the launch fuzz target's read-back check (a hand-written input).
         if (u < 0x20 || u == 0x7f) { out += fmt::format("\\x{:02x}", u); continue; }
         out += c;
     }

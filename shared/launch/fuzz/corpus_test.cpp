@@ -113,9 +113,10 @@ TEST(LaunchFuzzCorpus, RecursiveAliasIsAnErrorNotAStackOverflow) {
     EXPECT_FALSE(q.set("k:=&a [*a]", Location{"command line"}).ok());
 }
 
-// Found by the libFuzzer target once it parsed each --param back as the node does: an empty
-// parameter name made the node refuse it, a name with ':=' changed meaning, a NUL or other
-// control character in a value did not survive the command line.
+// Found with the fuzz target's check that parses each --param back as the node does (on
+// hand-written inputs; 27k libFuzzer runs had not reached them): an empty parameter name made the
+// node refuse it, a name with ':=' changed meaning, a NUL or other control character in a value
+// did not survive the command line.
 TEST(LaunchFuzzCorpus, InlineParamsReachTheNodeUnchanged) {
     for (const char* key : {"\"\"", "\"a:=b\"", "a.b"}) {
         const std::string e =
