@@ -36,6 +36,16 @@ add_library(holo_pcl INTERFACE)
 target_include_directories(holo_pcl SYSTEM INTERFACE ${PCL_INCLUDE_DIRS})
 target_link_libraries(holo_pcl INTERFACE ${PCL_LIBRARIES})
 target_compile_definitions(holo_pcl INTERFACE ${PCL_DEFINITIONS})
+# PCL brings FLANN's pkg-config link flags, which name -lhdf5 and -lmpi (Debian's flann.pc requires
+# the OpenMPI flavour of hdf5); their directories are not on the default linker search path.
+find_path(HOLO_HDF5_LIBDIR NAMES libhdf5.so
+          PATHS /usr/lib/x86_64-linux-gnu/hdf5/openmpi/lib /usr/lib/x86_64-linux-gnu/hdf5/openmpi
+                /usr/lib/x86_64-linux-gnu/hdf5/serial/lib /usr/lib/x86_64-linux-gnu/hdf5/serial
+          NO_DEFAULT_PATH)
+find_path(HOLO_MPI_LIBDIR NAMES libmpi.so PATHS /usr/lib/x86_64-linux-gnu/openmpi/lib NO_DEFAULT_PATH)
+foreach(dir ${HOLO_HDF5_LIBDIR} ${HOLO_MPI_LIBDIR})
+  target_link_directories(holo_pcl INTERFACE ${dir})
+endforeach()
 
 add_library(holo_opencv INTERFACE)
 target_include_directories(holo_opencv SYSTEM INTERFACE ${OpenCV_INCLUDE_DIRS})
