@@ -44,7 +44,9 @@ find_path(HOLO_HDF5_LIBDIR NAMES libhdf5.so
           NO_DEFAULT_PATH)
 find_path(HOLO_MPI_LIBDIR NAMES libmpi.so PATHS /usr/lib/x86_64-linux-gnu/openmpi/lib NO_DEFAULT_PATH)
 foreach(dir ${HOLO_HDF5_LIBDIR} ${HOLO_MPI_LIBDIR})
-  target_link_directories(holo_pcl INTERFACE ${dir})
+  if(dir)
+    target_link_directories(holo_pcl INTERFACE ${dir})
+  endif()
 endforeach()
 
 add_library(holo_opencv INTERFACE)
