@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# The main job: the default exhibit (launch/synthetic.yaml: living_room with the vase; four
+# synthetic camera drivers, the foreground nodes, the merger, the reflection tracer and the
+# compositor, each its own process), headless, for RUN_SECONDS (default 60). Writes
+#   out/views/display_*.png   the four pyramid views, laid out for the screen under the pyramid
+#   out/timing.txt            per node: state, rate, frames, drops and per-step milliseconds
+#   out/launch.log            every node's log, prefixed with its name
+# Extra arguments go to the launch file, e.g. method:=ibl, exhibit:=configs/exhibits/kitchen.yaml,
+# display:=window. The first run renders the synthetic cameras' frames into a cache (a minute or
+# two on 2 cores); later runs start at once.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+out="${OUT_DIR:-out}"
+seconds="${RUN_SECONDS:-60}"
+name="main_job_$$"
+holo=build/bin/holo
+
+rm -rf "$out"
+mkdir -p "$out/views"
+"$holo" launch launch/synthetic.yaml output_dir:="$(pwd)/$out/views" frames:=90 "$@" \
+    --name "$name" --duration "$seconds" > "$out/launch.log" 2>&1 &
+launcher=$!
+trap 'kill -INT $launcher 2>/dev/null || true' INT TERM
+
+# Snapshot the timings shortly before the launcher stops the graph.
+sleep "$(( seconds > 8 ? seconds - 5 : seconds / 2 ))"
+"$holo" node list -v --launch "$name" > "$out/timing.txt" 2>&1 || true
+status=0
+wait "$launcher" || status=$?
+
+views=$(find "$out/views" -name '*.png' | wc -l)
+echo "views written: $views PNG in $out/views/ (launch exit $status)"
+echo "timing report: $out/timing.txt"
+grep -E '^[a-z_0-9]+ +(running|stopped|ready)' "$out/timing.txt" || true
+if [ "$status" -ne 0 ] || [ "$views" -eq 0 ]; then
+  echo "the exhibit did not produce its views; see $out/launch.log" >&2
+  exit 1
+fi
