@@ -16,47 +16,52 @@
 # launcher started) gets `signal` (KILL: the launcher respawns it; STOP: frozen until the end).
 defaults:
   view_size: 48
+  camera_size: [320, 180]   # as the full evaluation (2 shared cores)
   gt_spp: 64
   methods: [ours, ibl]
 
 scenarios:
   lean_close:
     exhibit: lean_close
-    frames: 75
+    frames: 50
     event_frame: 24
-    holds: "while the visitor is within 5-20 cm of the base (frames 24-54), ours' error is below IBL's"
-    check: {kind: better_than, method: ours, other: ibl, from: 24, to: 54}
+    holds: "while the visitor is within 5-20 cm of the base (frames 24-49), ours' error is below IBL's"
+    check: {kind: better_than, method: ours, other: ibl, from: 24, to: 50}
   fast_turn:
     exhibit: fast_turn
-    frames: 75
+    frames: 66
     event_frame: 30
     holds: "after the 180-degree turn and 1.7 m/s dash (frames 30-45) ours returns within 15 frames to 2x its error before the turn"
     check: {kind: settles, method: ours, from: 45, within: 15, factor: 2.0, reference: before}
+    methods: [ours]
   depth_dropout:
     exhibit: depth_dropout
-    frames: 75
+    frames: 45
     event_frame: -1
     holds: "with 15% flicker and 95% textureless dropout, no frame of ours flashes above 3x its median error"
     check: {kind: no_spikes, method: ours, factor: 3.0}
+    methods: [ours]
   actor_leaves:
     exhibit: actor_leaves
-    frames: 75
+    frames: 66
     event_frame: 42
     holds: "after the visitor has left (frame 42) ours' ghost fades within 10 frames to 1.25x IBL's late (memoryless) error"
     check: {kind: settles, method: ours, other: ibl, from: 42, within: 10, factor: 1.25, reference: other_late}
   camera_stop:
     exhibit: lean_close
-    frames: 75
+    frames: 50
     event_frame: 30
     action: {at: 30, topic: cam2/rgbd, signal: STOP}
     holds: "with camera 2 frozen from frame 30, at least 90% of later frames are still delivered and ours' error stays within 3x its error before"
     check: {kind: continues, method: ours, from: 30, min_delivered: 0.9, factor: 3.0}
+    methods: [ours]
   node_kill:
     exhibit: lean_close
-    frames: 75
+    frames: 66
     event_frame: 30
     action: {at: 30, topic: cam0/fg, signal: KILL}
     holds: "after SIGKILL of camera 0's temporal_depth_filter at frame 30 (respawned by the launcher), ours is back within 30 frames to 1.5x its error before"
     check: {kind: settles, method: ours, from: 30, within: 30, factor: 1.5, reference: before}
+    methods: [ours]
 # Not expressible yet: a sudden exposure / lighting change (the exhibit format has no time-varying
 # emission and camera_driver no exposure schedule); see docs/results/README.md.

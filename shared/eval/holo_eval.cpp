@@ -384,15 +384,21 @@ int main(int argc, char** argv) {
     if (graph) {
         int run_id = 0;
         for (const auto& job : graph_jobs) {
+            if (stop_requested()) {
+                rep.failures.push_back("stopped by a signal before the remaining graph runs");
+                ++failures;
+                break;
+            }
             const Variant& v = variants[job.variant];
             progress.start("graph", prof.frames, fmt::format("graph {} {} {} {}={}", v.exhibit, v.object, job.method, job.knob, job.value));
             if (auto pf = prefill_camera_cache(holo_scene, v.file, prof.start_frame, prof.frames,
                                                cli.work / "logs" / fmt::format("cameras_{}__{}.log", v.exhibit, v.object));
                 !pf) {
-                progress.finish();
-                rep.failures.push_back(fmt::format("camera frames {} {}: {}", v.exhibit, v.object, pf.error().message));
-                ++failures;
-                continue;
+                // Not fatal: the drivers then render their frames themselves (slower start, the
+                // camera gate still keeps them in step).
+                std::string note = fmt::format("camera frames of {} {} not pre-rendered: {}", v.exhibit, v.object,
+                                               pf.error().message.substr(0, pf.error().message.find('\n')));
+                if (std::find(rep.blocked.begin(), rep.blocked.end(), note) == rep.blocked.end()) rep.blocked.push_back(note);
             }
             GraphRun run;
             run.holo_launch = holo_launch;

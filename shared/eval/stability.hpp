@@ -35,10 +35,12 @@ struct Scenario {
     int frames = 60, event_frame = -1;
     ScenarioCheck check;
     ScenarioAction action;
+    std::vector<std::string> methods;  ///< empty = the defaults' methods
 };
 
 struct StabilityConfig {
     int view_size = 48, gt_spp = 64;
+    int camera_width = 0, camera_height = 0;  ///< RGBD camera size override (0 = the exhibit's)
     std::vector<std::string> methods;
     std::vector<Scenario> scenarios;
 };
