@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The main job: the default exhibit (launch/synthetic.yaml: living_room with the vase; four
 # synthetic camera drivers, the foreground nodes, the merger, the reflection tracer and the
-# compositor, each its own process), headless, for RUN_SECONDS (default 60). Writes
+# compositor, each its own process), headless, for RUN_SECONDS (default 20) after its first view
+# (at most FIRST_VIEW_TIMEOUT, default 900 s, for that). Writes
 #   out/views/display_*.png   the four pyramid views, laid out for the screen under the pyramid
 #   out/timing.txt            per node: state, rate, frames, drops and per-step milliseconds
 #   out/launch.log            every node's log, prefixed with its name
@@ -11,24 +12,33 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out="${OUT_DIR:-out}"
-seconds="${RUN_SECONDS:-60}"
+seconds="${RUN_SECONDS:-20}"
+first_view_timeout="${FIRST_VIEW_TIMEOUT:-900}"
 name="main_job_$$"
 holo=build/bin/holo
 
 rm -rf "$out"
 mkdir -p "$out/views"
 "$holo" launch launch/synthetic.yaml output_dir:="$(pwd)/$out/views" frames:=90 "$@" \
-    --name "$name" --duration "$seconds" > "$out/launch.log" 2>&1 &
+    --name "$name" > "$out/launch.log" 2>&1 &
 launcher=$!
-trap 'kill -INT $launcher 2>/dev/null || true' INT TERM
+trap 'kill -INT $launcher 2>/dev/null || true' INT TERM EXIT
 
-# Snapshot the timings shortly before the launcher stops the graph.
-sleep "$(( seconds > 8 ? seconds - 5 : seconds / 2 ))"
+views() { find "$out/views" -name '*.png' | wc -l; }
+waited=0
+while [ "$(views)" -eq 0 ] && kill -0 "$launcher" 2>/dev/null && [ "$waited" -lt "$first_view_timeout" ]; do
+  sleep 1
+  waited=$((waited + 1))
+done
+echo "first view after ${waited} s; running ${seconds} s more"
+sleep "$seconds"
 "$holo" node list -v --launch "$name" > "$out/timing.txt" 2>&1 || true
+kill -INT "$launcher" 2>/dev/null || true
 status=0
 wait "$launcher" || status=$?
+trap - INT TERM EXIT
 
-views=$(find "$out/views" -name '*.png' | wc -l)
+views=$(views)
 echo "views written: $views PNG in $out/views/ (launch exit $status)"
 echo "timing report: $out/timing.txt"
 grep -E '^[a-z_0-9]+ +(running|stopped|ready)' "$out/timing.txt" || true
