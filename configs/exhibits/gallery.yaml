@@ -1,5 +1,8 @@
 # Gallery: a bronze tripod vessel (bowl + three legs, one material each) in a hall with sculptures;
-# a visitor with a green bag walks round the pyramid, and an orange ball rolls along the base's edge.
+# a visitor in blue stands just behind view 2's eye holding a green bag out towards side 2, 0.6 m
+# from the axis, and an orange ball is bounced slowly in front of side 3, 0.55-0.65 m from the axis.
+# Everything that moves stays low and close, so it is reflected with real parallax and the facing
+# camera sees it (> 0.25 m deep, below the top edge of its view).
 # Schema and conventions: docs/exhibits.md.
 name: gallery
 calibration: ../calibration/gallery.yaml   # camera poses from `holo calibrate`; no file = the poses below
@@ -127,12 +130,12 @@ background:
 actors:
   - name: visitor
     loop: true
-    path:
-      - {t_s: 0.0, position: [-0.7, 2.4, -0.9], yaw_deg: -70}
-      - {t_s: 2.0, position: [-0.78, 0.3, -0.9], yaw_deg: -20}
-      - {t_s: 3.5, position: [-0.78, -0.2, -0.9], yaw_deg: 10}
-      - {t_s: 5.0, position: [-0.2, -0.8, -0.9], yaw_deg: 80}
-      - {t_s: 8.0, position: [2.2, -2.2, -0.9], yaw_deg: 0}
+    path:   # facing +x, towards side 2 of the pyramid
+      - {t_s: 0.0, position: [-1.12, 0.4, -0.9], yaw_deg: -8}
+      - {t_s: 2.5, position: [-1.1, 0.0, -0.9], yaw_deg: 0}
+      - {t_s: 4.5, position: [-1.14, -0.4, -0.9], yaw_deg: 10}
+      - {t_s: 6.5, position: [-1.1, 0.1, -0.9], yaw_deg: -2}
+      - {t_s: 8.0, position: [-1.12, 0.4, -0.9], yaw_deg: -8}
     parts:
       - name: legs
         mesh: {type: cylinder, radius: 0.13, height: 0.8}
@@ -145,17 +148,23 @@ actors:
         mesh: {type: sphere, radius: 0.11, segments: 20}
         pose: {position: [0, 0, 1.55]}
         texture: {type: noise, color_a: [0.85, 0.65, 0.5], color_b: [0.75, 0.55, 0.42], scale_m: 0.03}
-      - name: green_bag
-        mesh: {type: box, size: [0.3, 0.1, 0.25]}
-        pose: {position: [0.25, -0.2, 0.75]}
+      - name: arm
+        mesh: {type: box, size: [0.4, 0.08, 0.08]}
+        pose: {position: [0.3, -0.1, 1.04], rpy_deg: [0, 8, 0]}
+        texture: {type: stripes, color_a: [0.1, 0.25, 0.7], color_b: [0.2, 0.4, 0.85], scale_m: 0.08, axis: 0}
+      - name: green_bag   # 0.52 m in front of the visitor: ~0.6 m from the axis, z -0.055..0.195
+        mesh: {type: box, size: [0.08, 0.3, 0.25]}
+        pose: {position: [0.52, -0.1, 0.97]}
         texture: {type: noise, color_a: [0.1, 0.75, 0.2], color_b: [0.05, 0.55, 0.1], scale_m: 0.04}
   - name: orange_ball
     loop: true
-    path:
-      - {t_s: 0.0, position: [0.23, -0.5, 0.06]}
-      - {t_s: 4.0, position: [0.23, 0.5, 0.06]}
-      - {t_s: 8.0, position: [0.23, -0.5, 0.06]}
+    path:   # in front of side 3
+      - {t_s: 0.0, position: [-0.25, -0.6, 0.07]}
+      - {t_s: 2.0, position: [-0.05, -0.56, 0.17]}
+      - {t_s: 4.0, position: [0.2, -0.62, 0.08]}
+      - {t_s: 6.0, position: [0.0, -0.58, 0.16]}
+      - {t_s: 8.0, position: [-0.25, -0.6, 0.07]}
     parts:
       - name: ball
-        mesh: {type: sphere, radius: 0.06, segments: 24}
+        mesh: {type: sphere, radius: 0.07, segments: 24}
         texture: {type: checker, color_a: [1.0, 0.45, 0.0], color_b: [0.9, 0.25, 0.0], scale_m: 0.03}

@@ -1,5 +1,7 @@
-# Kitchen: a chrome kettle (the Utah teapot) on the pyramid; a visitor in a green apron carries a
-# yellow bag past, and a red apple is handed across the kettle a few centimetres from its lid.
+# Kitchen: a chrome kettle (the Utah teapot) on the pyramid; a visitor in a green apron stands
+# just behind view 3's eye and holds a yellow bag out towards side 3, 0.6 m from the axis; a red
+# apple is held up in front of side 0, 0.55-0.65 m from the axis. Everything that moves stays low
+# and close, so it is reflected with real parallax and the facing camera sees it (> 0.25 m deep).
 # Schema and conventions: docs/exhibits.md.
 name: kitchen
 calibration: ../calibration/kitchen.yaml   # camera poses from `holo calibrate`; no file = the poses below
@@ -115,12 +117,12 @@ background:
 actors:
   - name: visitor
     loop: true
-    path:
-      - {t_s: 0.0, position: [-0.4, -2.0, -0.9], yaw_deg: 70}
-      - {t_s: 2.5, position: [-0.15, -0.8, -0.9], yaw_deg: 85}
-      - {t_s: 4.5, position: [0.45, -0.68, -0.9], yaw_deg: 110}
-      - {t_s: 6.0, position: [0.78, -0.2, -0.9], yaw_deg: 170}
-      - {t_s: 8.0, position: [1.9, 0.8, -0.9], yaw_deg: 30}
+    path:   # facing +y, towards side 3 of the pyramid
+      - {t_s: 0.0, position: [0.4, -1.12, -0.9], yaw_deg: 98}
+      - {t_s: 2.5, position: [0.05, -1.1, -0.9], yaw_deg: 90}
+      - {t_s: 4.5, position: [-0.4, -1.14, -0.9], yaw_deg: 80}
+      - {t_s: 6.5, position: [0.1, -1.1, -0.9], yaw_deg: 92}
+      - {t_s: 8.0, position: [0.4, -1.12, -0.9], yaw_deg: 98}
     parts:
       - name: legs
         mesh: {type: cylinder, radius: 0.13, height: 0.8}
@@ -133,19 +135,23 @@ actors:
         mesh: {type: sphere, radius: 0.11, segments: 20}
         pose: {position: [0, 0, 1.55]}
         texture: {type: noise, color_a: [0.6, 0.42, 0.3], color_b: [0.5, 0.34, 0.24], scale_m: 0.03}
-      - name: yellow_bag
-        mesh: {type: box, size: [0.12, 0.32, 0.28]}
-        pose: {position: [0.05, 0.26, 0.72]}
-        texture: {type: noise, color_a: [0.95, 0.8, 0.05], color_b: [0.85, 0.65, 0.02], scale_m: 0.04}
+      - name: arm
+        mesh: {type: box, size: [0.4, 0.08, 0.08]}
+        pose: {position: [0.3, 0.1, 1.04], rpy_deg: [0, 8, 0]}
+        texture: {type: noise, color_a: [0.1, 0.6, 0.15], color_b: [0.05, 0.45, 0.1], scale_m: 0.05}
+      - name: yellow_bag   # 0.52 m in front of the visitor: ~0.6 m from the axis, z -0.07..0.21
+        mesh: {type: box, size: [0.08, 0.3, 0.28]}
+        pose: {position: [0.52, 0.1, 0.97]}
+        texture: {type: noise, color_a: [0.95, 0.8, 0.05], color_b: [0.85, 0.45, 0.02], scale_m: 0.04}
   - name: apple
     loop: true
-    path:
-      - {t_s: 0.0, position: [0.6, 0.9, 0.35]}
-      - {t_s: 3.0, position: [0.25, 0.3, 0.26]}
-      - {t_s: 4.0, position: [0.0, 0.0, 0.24]}
-      - {t_s: 5.0, position: [-0.25, -0.3, 0.26]}
-      - {t_s: 8.0, position: [0.6, 0.9, 0.35]}
+    path:   # held up and moved about in front of side 0
+      - {t_s: 0.0, position: [0.6, 0.25, 0.1]}
+      - {t_s: 2.0, position: [0.56, 0.05, 0.16]}
+      - {t_s: 4.0, position: [0.62, -0.2, 0.08]}
+      - {t_s: 6.0, position: [0.58, 0.05, 0.14]}
+      - {t_s: 8.0, position: [0.6, 0.25, 0.1]}
     parts:
       - name: apple
-        mesh: {type: sphere, radius: 0.045, segments: 24}
+        mesh: {type: sphere, radius: 0.065, segments: 24}
         texture: {type: noise, color_a: [0.9, 0.05, 0.03], color_b: [0.6, 0.02, 0.02], scale_m: 0.02}

@@ -1,5 +1,8 @@
-# Living room: a copper vase on the pyramid; a visitor in a red shirt walks up holding a blue
-# book, and a red-yellow ball swings past the vase a few centimetres from its surface.
+# Living room: a copper vase on the pyramid; a visitor in a red shirt stands just behind view 0's
+# eye and holds a blue book out towards side 0, 0.55-0.65 m from the axis; a red-yellow ball is
+# tossed in front of side 1, 0.55-0.65 m from the axis. Everything that moves stays low and close
+# enough to be reflected with real parallax (an environment map from the vase's centre misplaces
+# it by 7-9 degrees) and inside the facing camera's view (> 0.25 m deep, below its top edge).
 # Schema and conventions: docs/exhibits.md. MR world frame: origin at the centre of the base's
 # top plane, z up, x towards side 0's camera. Floor at z = -base_height_m.
 name: living_room
@@ -113,11 +116,11 @@ actors:
   - name: visitor
     loop: true
     path:   # the actor frame stands on the floor; +x of the actor frame is where it faces
-      - {t_s: 0.0, position: [2.2, -1.4, -0.9], yaw_deg: 150}
-      - {t_s: 2.5, position: [0.8, -0.25, -0.9], yaw_deg: 165}
-      - {t_s: 4.0, position: [0.78, 0.1, -0.9], yaw_deg: 190}
-      - {t_s: 5.5, position: [0.45, 0.7, -0.9], yaw_deg: 240}
-      - {t_s: 8.0, position: [1.8, 1.6, -0.9], yaw_deg: 300}
+      - {t_s: 0.0, position: [1.12, -0.4, -0.9], yaw_deg: 172}
+      - {t_s: 2.0, position: [1.1, -0.05, -0.9], yaw_deg: 180}
+      - {t_s: 4.0, position: [1.14, 0.4, -0.9], yaw_deg: 190}
+      - {t_s: 6.0, position: [1.1, 0.05, -0.9], yaw_deg: 182}
+      - {t_s: 8.0, position: [1.12, -0.4, -0.9], yaw_deg: 172}
     parts:
       - name: legs
         mesh: {type: cylinder, radius: 0.13, height: 0.8}
@@ -130,23 +133,26 @@ actors:
         mesh: {type: sphere, radius: 0.11, segments: 20}
         pose: {position: [0, 0, 1.55]}
         texture: {type: noise, color_a: [0.8, 0.58, 0.45], color_b: [0.7, 0.48, 0.36], scale_m: 0.03}
-      - name: arm
-        mesh: {type: box, size: [0.45, 0.08, 0.08]}
-        pose: {position: [0.22, -0.12, 1.0], rpy_deg: [0, 25, 0]}
+      - name: arm     # held out towards the pyramid at the height of the vase
+        mesh: {type: box, size: [0.4, 0.08, 0.08]}
+        pose: {position: [0.3, -0.1, 1.0], rpy_deg: [0, 8, 0]}
         texture: {type: stripes, color_a: [0.85, 0.08, 0.06], color_b: [0.6, 0.04, 0.04], scale_m: 0.06, axis: 0}
-      - name: book
-        mesh: {type: box, size: [0.04, 0.2, 0.27]}
-        pose: {position: [0.45, -0.12, 0.92], rpy_deg: [0, -10, 0]}
-        texture: {type: checker, color_a: [0.05, 0.2, 0.9], color_b: [0.1, 0.35, 0.95], scale_m: 0.05}
+      - name: book    # 0.52 m in front of the visitor: 0.58-0.62 m from the axis, z -0.05..0.21
+        mesh: {type: box, size: [0.04, 0.22, 0.26]}
+        pose: {position: [0.52, -0.1, 0.98], rpy_deg: [0, 0, 0]}
+        texture: {type: checker, color_a: [0.05, 0.2, 0.9], color_b: [0.1, 0.55, 0.95], scale_m: 0.05}
   - name: ball
     loop: true
-    path:
-      - {t_s: 0.0, position: [0.9, -1.2, 0.4]}
-      - {t_s: 3.0, position: [0.6, -0.6, 0.25]}
-      - {t_s: 4.5, position: [0.0, -0.19, 0.12]}
-      - {t_s: 6.0, position: [-0.6, -0.6, 0.25]}
-      - {t_s: 8.0, position: [0.9, -1.2, 0.4]}
+    path:   # tossed to and fro in front of side 1, below the top edge of camera 1's view
+      - {t_s: 0.0, position: [0.28, 0.6, 0.04]}
+      - {t_s: 1.0, position: [0.12, 0.56, 0.1]}
+      - {t_s: 2.0, position: [-0.05, 0.58, 0.07]}
+      - {t_s: 3.0, position: [-0.2, 0.62, 0.03]}
+      - {t_s: 4.0, position: [-0.05, 0.6, 0.09]}
+      - {t_s: 5.0, position: [0.12, 0.58, 0.05]}
+      - {t_s: 6.5, position: [0.3, 0.64, 0.1]}
+      - {t_s: 8.0, position: [0.28, 0.6, 0.04]}
     parts:
       - name: ball
-        mesh: {type: sphere, radius: 0.06, segments: 24}
+        mesh: {type: sphere, radius: 0.07, segments: 24}
         texture: {type: checker, color_a: [0.95, 0.1, 0.05], color_b: [0.95, 0.8, 0.05], scale_m: 0.04}
