@@ -285,7 +285,12 @@ private:
             setpgid(0, 0);  // terminal Ctrl-C goes to the launcher, which stops nodes in order
             prctl(PR_SET_PDEATHSIG, SIGTERM);
             if (getppid() != parent) _exit(127);
-            sigprocmask(SIG_SETMASK, &old_mask_, nullptr);
+            // SIGTERM/SIGINT stay blocked across exec: run_node unblocks them once its handlers
+            // are in place, so a stop during start-up is a clean stop, not death by default action.
+            sigset_t child_mask = old_mask_;
+            sigaddset(&child_mask, SIGTERM);
+            sigaddset(&child_mask, SIGINT);
+            sigprocmask(SIG_SETMASK, &child_mask, nullptr);
             signal(SIGPIPE, SIG_DFL);
             int devnull = open("/dev/null", O_RDONLY);
             if (devnull >= 0) dup2(devnull, 0);

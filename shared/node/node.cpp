@@ -31,6 +31,13 @@ void install_signal_handlers() {
     sigaction(SIGTERM, &sa, nullptr);
     sigaction(SIGINT, &sa, nullptr);
     signal(SIGPIPE, SIG_IGN);
+    // The launcher starts nodes with both blocked (shared/launch/supervisor.cpp): one that arrived
+    // during start-up is delivered to the handler now.
+    sigset_t stop;
+    sigemptyset(&stop);
+    sigaddset(&stop, SIGTERM);
+    sigaddset(&stop, SIGINT);
+    sigprocmask(SIG_UNBLOCK, &stop, nullptr);
 }
 
 void copy_name(char* dst, size_t n, std::string_view s) {
@@ -260,7 +267,8 @@ bool Runtime::stop_requested() const { return g_stop.load(std::memory_order_rela
 
 std::optional<int> Runtime::init(int argc, char** argv, std::vector<PortDecl> ports) {
     // First: a launcher that stops a node right after starting it (e.g. on_exit: shutdown of
-    // another) gets a clean exit 0, not death by the default SIGTERM action.
+    // another) gets a clean exit 0, not death by the default SIGTERM action (the launcher keeps
+    // SIGTERM blocked until here).
     install_signal_handlers();
     State& s = *s_;
     s.ports = std::move(ports);

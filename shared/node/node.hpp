@@ -25,7 +25,9 @@
 //   };
 //   int main(int argc, char** argv) { return holo::run_node<MyNode>(argc, argv); }
 //
-// run_node parses the command line, loads the params, calls Config::parse (then reports every key
+// run_node first installs its SIGTERM/SIGINT handlers and unblocks both (the launcher starts
+// nodes with them blocked, so a stop that arrives during start-up is a clean stop; an executable
+// the launcher runs must therefore use run_node). It then parses the command line, loads the params, calls Config::parse (then reports every key
 // nothing read), opens every declared port's ring (resource failures end the process with a
 // message before the node exists), constructs the node, reports ready, and calls spin_once() until
 // SIGTERM/SIGINT. An exception escaping spin_once() is a bad frame: counted, logged with a

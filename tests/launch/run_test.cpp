@@ -98,8 +98,8 @@ TEST(LaunchRun, StartReclaimsWhatAKilledLaunchLeft) {
         l.kill_hard();
         ASSERT_TRUE(all_exited(pids));
     }
-    // (Any launch starting meanwhile, e.g. another test's, may reclaim them first.)
-    const bool left = !test::shm_entries(dead).empty();
+    // (Any launch starting meanwhile, e.g. another test's under ctest -j, may reclaim them first,
+    // so which start removed them is not checked; LaunchClean checks the reclaim itself.)
     {
         LaunchProcess o(data("four_nodes.yaml"), other, {"--duration", "2"});
         ASSERT_TRUE(o.wait_all("running", 4)) << o.log();
@@ -107,9 +107,6 @@ TEST(LaunchRun, StartReclaimsWhatAKilledLaunchLeft) {
         EXPECT_EQ(test::shm_entries(other).size(), 6u) << "its own 2 rings and 4 status segments are untouched";
         const int st = o.wait_exit(20);
         ASSERT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << o.log();
-        if (left) {
-            EXPECT_NE(o.log().find(dead + ".t.pattern, left by a dead launch"), std::string::npos) << o.log();
-        }
     }
     EXPECT_TRUE(test::shm_entries(other).empty());
 }
@@ -443,7 +440,12 @@ TEST(LaunchRun, OnExitShutdownEndsTheLaunch) {
     ASSERT_NE(st, -1) << "the launch should end long before --duration:\n" << l.log();
     EXPECT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 1) << st << "\n" << l.log();
     EXPECT_NE(l.log().find("stopping all nodes (crashy failed and has on_exit: shutdown)"), std::string::npos) << l.log();
-    EXPECT_NE(l.log().find("listener stopped (exit code 0)"), std::string::npos) << l.log();
+    // On a loaded machine crashy may fail before the launcher got to start the listener; once
+    // started, the listener stops cleanly, however early the stop comes (SIGTERM stays blocked
+    // until the node runtime's handler is in place).
+    if (l.log().find("started listener") != std::string::npos) {
+        EXPECT_NE(l.log().find("listener stopped (exit code 0)"), std::string::npos) << l.log();
+    }
     EXPECT_TRUE(test::shm_entries(name).empty());
 }
 

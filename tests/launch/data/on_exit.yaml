@@ -4,7 +4,7 @@ launch:
   - node:
       name: crashy
       executable: demo_publisher
-      params: {rate_hz: 50, payload_bytes: 1KiB, crash_after_frames: 5}
+      params: {rate_hz: 50, payload_bytes: 1KiB, crash_after_frames: 25}
       remap: ["out:=t/crashy"]
       on_exit: shutdown
   - node: {name: listener, executable: demo_subscriber, remap: ["in:=t/crashy"]}
