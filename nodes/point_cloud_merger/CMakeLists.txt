@@ -1,7 +1,6 @@
-# The expansion reads rho_g with the tracer's Kawase arithmetic (holo_rt_kawase), so the band it
-# adds is exactly the band the tracer blends over. Named without holo:: because that unit is
-# configured after this one.
-holo_add_library(merger_kernel SOURCES cloud_merge.cpp DEPS holo::msgs holo_rt_kawase holo_pcl)
+# The expansion reads rho_g with the tracer's Kawase arithmetic (shared/image), so the band it adds
+# is exactly the band the tracer blends over.
+holo_add_library(merger_kernel SOURCES cloud_merge.cpp DEPS holo::msgs holo::image holo_pcl)
 # holo_pcl carries FLANN's pkg-config link flags, which name -lhdf5 and -lmpi (Debian's flann.pc
 # requires hdf5, the OpenMPI flavour). Their directories are not on the default search path.
 find_path(HOLO_HDF5_LIBDIR NAMES libhdf5.so

@@ -10,7 +10,7 @@
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
-#include "nodes/reflection_tracer/kawase.hpp"
+#include "shared/image/kawase.hpp"
 
 namespace holo::merger {
 
@@ -172,16 +172,16 @@ void merge(std::span<const CameraFrame> frames, const MergeOptions& opt,
             float d_bor = border_depth(f);
             if (f.camera_index < 4) stats.d_bor_m[f.camera_index] = d_bor;
             if (d_bor <= 0.0f) continue;
-            rt::ImageF mask(f.width, f.height, 0.0f);
+            image::ImageF mask(f.width, f.height, 0.0f);
             for (int v = 0; v < f.height; ++v)
                 for (int u = 0; u < f.width; ++u) mask.at(u, v) = fg_at(f, u, v) ? 1.0f : 0.0f;
-            std::vector<rt::ImageF> rho_g = rt::build_weight_pyramid(mask, opt.expand_levels);
+            std::vector<image::ImageF> rho_g = image::build_weight_pyramid(mask, opt.expand_levels);
             const int top = int(rho_g.size()) - 1;
             Pose pose;
             std::copy(f.info.world_from_camera, f.info.world_from_camera + 16, pose.m);
             for (int v = es / 2; v < f.height; v += es)
                 for (int u = es / 2; u < f.width; u += es) {
-                    float w = rt::sample_layer(rho_g[size_t(top)], top, u + 0.5f, v + 0.5f);
+                    float w = image::sample_layer(rho_g[size_t(top)], top, u + 0.5f, v + 0.5f);
                     if (!(w > 1e-4f && w < 1.0f - 1e-4f)) continue;
                     // Pixels already in the cloud keep their measured depth.
                     if (fg_at(f, u, v) && depth_ok(f, depth_at(f, u, v))) continue;

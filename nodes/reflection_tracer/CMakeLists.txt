@@ -1,7 +1,6 @@
-holo_add_library(rt_kawase SOURCES kawase.cpp DEPS glm::glm)
 holo_add_library(rt_kernels
   SOURCES ibl.cpp point_grid.cpp tracer.cpp embree_backend.cpp
-  DEPS holo::rt_kawase holo::material holo::core holo::msgs glm::glm embree Threads::Threads)
+  DEPS holo::image holo::material holo::core holo::msgs glm::glm embree Threads::Threads)
 if(TARGET holo::node AND TARGET holo::synth)
   holo_add_library(rt_setup SOURCES scene_setup.cpp DEPS holo::rt_kernels holo::scene holo::synth)
   holo_add_node(reflection_tracer SOURCES main.cpp reflection_tracer_node.cpp

@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "nodes/reflection_tracer/ibl.hpp"
-#include "nodes/reflection_tracer/kawase.hpp"
+#include "nodes/reflection_tracer/image.hpp"
 #include "nodes/reflection_tracer/point_grid.hpp"
 #include "nodes/reflection_tracer/scene_types.hpp"
 

@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "nodes/reflection_tracer/kawase.hpp"
+#include "shared/image/kawase.hpp"
 
 namespace holo::merger {
 namespace {
@@ -149,14 +149,14 @@ TEST(Merge, ExpansionAddsTheBlurBandAtTheBorderDepth) {
     ASSERT_GT(st.expanded, 100u);
     EXPECT_EQ(pts.size(), st.lifted + st.expanded);
     // The reference band, computed here from the same pyramid.
-    rt::ImageF mask(cam.w, cam.h, 0.0f);
+    image::ImageF mask(cam.w, cam.h, 0.0f);
     for (int v = 0; v < cam.h; ++v)
         for (int u = 0; u < cam.w; ++u) mask.at(u, v) = cam.mask[size_t(v) * cam.w + u] ? 1.0f : 0.0f;
-    auto rho = rt::build_weight_pyramid(mask, 4);
+    auto rho = image::build_weight_pyramid(mask, 4);
     uint32_t band = 0;
     for (int v = 0; v < cam.h; ++v)
         for (int u = 0; u < cam.w; ++u) {
-            float w = rt::sample_layer(rho[3], 3, u + 0.5f, v + 0.5f);
+            float w = image::sample_layer(rho[3], 3, u + 0.5f, v + 0.5f);
             if (w > 1e-4f && w < 1 - 1e-4f && !cam.mask[size_t(v) * cam.w + u]) ++band;
         }
     EXPECT_EQ(st.expanded, band);

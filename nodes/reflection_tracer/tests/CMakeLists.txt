@@ -1,3 +1,3 @@
 holo_add_gtest(reflection_tracer_kernels
-  SOURCES kawase_test.cpp ibl_test.cpp tracer_test.cpp
+  SOURCES ibl_test.cpp tracer_test.cpp
   DEPS holo::rt_kernels LABEL unit TIMEOUT 90)

@@ -1,10 +1,10 @@
-#include "nodes/reflection_tracer/kawase.hpp"
+#include "shared/image/kawase.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cstdio>
 
-namespace holo::rt {
+namespace holo::image {
 namespace {
 
 // Response of layer `level`, read at every source pixel centre, to an impulse at (px, px).
@@ -126,4 +126,4 @@ TEST(Kawase, EmptyMaskGivesZeroWeightEverywhere) {
 }
 
 }  // namespace
-}  // namespace holo::rt
+}  // namespace holo::image

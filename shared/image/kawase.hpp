@@ -19,9 +19,9 @@
 #include <span>
 #include <vector>
 
-#include "nodes/reflection_tracer/image.hpp"
+#include "shared/image/image.hpp"
 
-namespace holo::rt {
+namespace holo::image {
 
 /// Variance per axis (pixels^2) that layer `level` of a Kawase pyramid stands for.
 float kawase_variance(int level);
@@ -69,4 +69,4 @@ struct FgSample {
 };
 FgSample sample_foreground(const ForegroundPyramid& p, float x, float y, float layer);
 
-}  // namespace holo::rt
+}  // namespace holo::image

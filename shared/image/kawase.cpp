@@ -1,8 +1,8 @@
-#include "nodes/reflection_tracer/kawase.hpp"
+#include "shared/image/kawase.hpp"
 
 #include <algorithm>
 
-namespace holo::rt {
+namespace holo::image {
 
 float kawase_variance(int level) {
     if (level <= 0) return 0.0f;
@@ -136,4 +136,4 @@ FgSample sample_foreground(const ForegroundPyramid& p, float x, float y, float l
     return s;
 }
 
-}  // namespace holo::rt
+}  // namespace holo::image

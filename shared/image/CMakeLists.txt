@@ -1,0 +1,4 @@
+# Image kernels shared by the reflection tracer and the point-cloud merger: a small owning 2-D
+# array (image.hpp) and the Kawase blur pyramids rho_gamma / rho_g of the paper's Section 3.3.
+holo_add_library(image SOURCES kawase.cpp DEPS glm::glm)
+add_subdirectory(tests)
