@@ -1,3 +1,7 @@
+# shared/image (the Kawase pyramids) is configured here when a build's HOLO_UNITS does not list it.
+if(NOT TARGET holo_image)
+  add_subdirectory(${CMAKE_SOURCE_DIR}/shared/image ${CMAKE_BINARY_DIR}/shared/image)
+endif()
 # The expansion reads rho_g with the tracer's Kawase arithmetic (shared/image), so the band it adds
 # is exactly the band the tracer blends over.
 holo_add_library(merger_kernel SOURCES cloud_merge.cpp DEPS holo::msgs holo::image holo_pcl)

@@ -1,3 +1,7 @@
+# shared/image (the Kawase pyramids) is configured here when a build's HOLO_UNITS does not list it.
+if(NOT TARGET holo_image)
+  add_subdirectory(${CMAKE_SOURCE_DIR}/shared/image ${CMAKE_BINARY_DIR}/shared/image)
+endif()
 holo_add_library(rt_kernels
   SOURCES ibl.cpp point_grid.cpp tracer.cpp embree_backend.cpp
   DEPS holo::image holo::material holo::core holo::msgs glm::glm embree Threads::Threads)
