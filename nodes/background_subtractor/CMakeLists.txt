@@ -1,6 +1,6 @@
 holo_add_library(background_subtractor_kernel
   SOURCES mask_kernel.cpp
-  DEPS holo::core holo_opencv)
+  DEPS holo::core holo::seq holo_opencv)
 if(TARGET holo::node)
   holo_add_node(background_subtractor
     SOURCES main.cpp background_subtractor_node.cpp

@@ -8,9 +8,14 @@
 #include <opencv2/core.hpp>
 #include <opencv2/video/background_segm.hpp>
 
-#include "nodes/background_subtractor/sequence_guard.hpp"
+#include "shared/seq/sequence_guard.hpp"
 
 namespace holo::bgs {
+
+// The re-initialisation detector lives in shared/seq (one copy for every node).
+using seq::Reinit;
+using seq::reinit_name;
+using seq::SequenceGuard;
 
 struct MaskParams {
     int history = 200;                ///< MOG2 history (frames)

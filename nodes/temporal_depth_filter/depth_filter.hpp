@@ -12,9 +12,14 @@
 
 #include "nodes/temporal_depth_filter/baselines.hpp"
 #include "nodes/temporal_depth_filter/pull_push_filter.hpp"
-#include "nodes/temporal_depth_filter/sequence_guard.hpp"
+#include "shared/seq/sequence_guard.hpp"
 
 namespace holo::tdf {
+
+// The re-initialisation detector lives in shared/seq (one copy for every node).
+using seq::Reinit;
+using seq::reinit_name;
+using seq::SequenceGuard;
 
 /// Values match msgs::ForegroundFrame::method.
 enum class Method : uint32_t {

@@ -145,7 +145,8 @@ void pull_layer(const PairLayer& fine, PairLayer& coarse, float tolerance) {
     });
 }
 
-void push_layer(const PairLayer& coarse, PairLayer& fine, PushMode mode, const cv::Mat& mask) {
+void push_layer(const PairLayer& coarse, PairLayer& fine, PushMode mode, const cv::Mat& mask,
+                float keep_within) {
     HOLO_CHECK(coarse.depth.cols == (fine.depth.cols + 1) / 2 &&
                    coarse.depth.rows == (fine.depth.rows + 1) / 2,
                "push: coarse %dx%d does not match fine %dx%d", coarse.depth.cols,
@@ -166,6 +167,9 @@ void push_layer(const PairLayer& coarse, PairLayer& fine, PushMode mode, const c
                     fc[u] = pc[u / 2];
                 } else if (mode == PushMode::kBlend) {
                     const float p = fc[u];
+                    // R11: a pair without a usable precursor (confidence 1) keeps its own depth
+                    // unless it is an outlier against the coarser estimate (a flying pixel).
+                    if (keep_within > 0.0f && p >= 1.0f && std::fabs(fd[u] - parent) <= keep_within) continue;
                     fd[u] = (1.0f - p) * fd[u] + p * parent;
                 }
             }
@@ -224,6 +228,12 @@ void PullPushFilter::build_layer1(const cv::Mat& color, const cv::Mat& depth, co
                 if (!have_prev || !find_precursor(u, v, flow, prev_mask_, &pu, &pv)) continue;
                 const float alpha = color_distance(cr + 3 * u, prev_color_.ptr<uint8_t>(pv) + 3 * pu);
                 const float d_pre = prev_depth_.at<float>(pv, pu);
+                // R10: a depth jump larger than the surface can make between two frames means
+                // the flow matched another surface (or the figure moved in depth): no precursor.
+                if (params_.max_depth_jump_m > 0.0f && d > 0.0f &&
+                    (d_pre <= 0.0f || std::fabs(d - d_pre) > params_.max_depth_jump_m)) {
+                    continue;
+                }
                 if (as != nullptr) {
                     as[u] = alpha;
                     if (d > 0.0f && d_pre > 0.0f) ds[u] = std::fabs(d - d_pre);
@@ -304,7 +314,7 @@ void PullPushFilter::process(const cv::Mat& color, const cv::Mat& depth, const c
     t0 = cv::getTickCount();
     for (int l = levels - 2; l >= 0; --l) {
         push_layer(pyramid_[size_t(l + 1)], pyramid_[size_t(l)], params_.push_mode,
-                   l == 0 ? mask : cv::Mat());
+                   l == 0 ? mask : cv::Mat(), params_.push_keep_within_m);
     }
     out_depth = pyramid_[0].depth.clone();
     out_confidence = pyramid_[0].confidence.clone();

@@ -57,6 +57,13 @@ struct PullPushParams {
     bool hole_from_precursor = false;     ///< a hole takes d_pre (|d| = inf) instead of waiting for the push (R4)
     float max_precursor_weight = 1.0f;    ///< cap on P_|d| in line 17 (1 = the paper; < 1 lets depth motion through, R8)
     PushMode push_mode = PushMode::kBlend;
+    /// A precursor whose depth differs from the measured depth by more than this (metres) is not
+    /// the same surface: the pixel is treated as having no precursor (R10; 0 = off).
+    float max_depth_jump_m = 0.0f;
+    /// In the blend push a pair without a usable precursor (confidence 1) keeps its own depth when
+    /// it lies within this of its parent's (metres), instead of being replaced by the coarse
+    /// average; farther (a flying pixel) it takes the parent's (R11; 0 = off, the old reading).
+    float push_keep_within_m = 0.03f;
 };
 
 /// Eq. 1: Euclidean RGB distance of a pixel and its precursor, 8-bit channels (0 .. 441.67).
@@ -87,7 +94,9 @@ void pull_layer(const PairLayer& fine, PairLayer& coarse, float tolerance);
 /// Push one layer down: every pixel of `fine` takes the pair of its parent in `coarse` (each
 /// upper pixel divides into its four) when empty; in kBlend mode a valid pixel is blended with
 /// its parent by its own confidence. Pixels where `mask` (CV_8U, may be empty) is 0 are left alone.
-void push_layer(const PairLayer& coarse, PairLayer& fine, PushMode mode, const cv::Mat& mask);
+/// keep_within > 0: a valid pair of confidence 1 within keep_within of its parent is kept (R11).
+void push_layer(const PairLayer& coarse, PairLayer& fine, PushMode mode, const cv::Mat& mask,
+                float keep_within = 0.0f);
 
 /// Replaces NaN, infinite and out-of-range depth by 0 (invalid). Returns how many were replaced.
 int sanitize_depth(cv::Mat& depth, float min_depth_m, float max_depth_m);

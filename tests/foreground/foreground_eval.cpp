@@ -136,7 +136,7 @@ struct Source {
 int main(int argc, char** argv) {
     holo::fgeval::SequenceParams base;
     int skip = 40, threads = 2;
-    bool only_ours = false;
+    bool only_ours = false, per_frame = false;
     std::string exhibit;
     int camera = 0, start = 0;
     holo::tdf::DepthFilterParams tuned;  // pull-push settings under study (defaults = the node's)
@@ -168,6 +168,9 @@ int main(int argc, char** argv) {
         else if (!std::strcmp(argv[i], "--exhibit")) exhibit = next("--exhibit");
         else if (!std::strcmp(argv[i], "--camera")) camera = std::atoi(next("--camera"));
         else if (!std::strcmp(argv[i], "--start")) start = std::atoi(next("--start"));
+        else if (!std::strcmp(argv[i], "--max-jump")) tuned.pull_push.max_depth_jump_m = float(std::atof(next("--max-jump")));
+        else if (!std::strcmp(argv[i], "--keep-within")) tuned.pull_push.push_keep_within_m = float(std::atof(next("--keep-within")));
+        else if (!std::strcmp(argv[i], "--per-frame")) per_frame = std::atoi(next("--per-frame")) != 0;
         else if (!std::strcmp(argv[i], "--warmup")) tuned.pull_push.warmup_frames = std::atoi(next("--warmup"));
         else {
             std::fprintf(stderr,
@@ -184,11 +187,11 @@ int main(int argc, char** argv) {
     const holo::tdf::PullPushParams& pp = tuned.pull_push;
     std::printf("%dx%d, %d live frames per sequence (first %d not scored), seed %llu; pull_push: "
                 "levels %d, C %d, push %s, recursive %d, hole_from_precursor %d, "
-                "max_precursor_weight %.2f, tolerance %.2f; DIS preset %d at scale %.2f\n\n",
+                "max_precursor_weight %.2f, tolerance %.2f, max_depth_jump %.3f m, push_keep_within %.3f m; DIS preset %d at scale %.2f\n\n",
                 base.width, base.height, base.frames, skip, (unsigned long long)base.seed, pp.levels,
                 pp.warmup_frames, pp.push_mode == holo::tdf::PushMode::kBlend ? "blend" : "fill",
                 int(pp.recursive), int(pp.hole_from_precursor), double(pp.max_precursor_weight),
-                double(pp.confidence_tolerance), tuned.flow_preset, double(tuned.flow_scale));
+                double(pp.confidence_tolerance), double(pp.max_depth_jump_m), double(pp.push_keep_within_m), tuned.flow_preset, double(tuned.flow_scale));
     std::vector<Source> sources;
 #ifdef HOLO_HAVE_SYNTH
     holo::scene::Exhibit ex;
@@ -294,6 +297,20 @@ int main(int argc, char** argv) {
             for (size_t i = 0; i < (only_ours ? 1 : methods.size()); ++i) {  // ours is methods[0]
                 auto out = filters[i].process(f.color, f.depth, mask, f.seq, 0);
                 if (scored) {
+                    if (per_frame && i == 0) {
+                        // Diagnostics: this frame's error of ours, split measured / hole, the
+                        // raw depth's, and the figure's mean true depth.
+                        Scores one;
+                        score_frame(out.depth, cv::Mat(), f, one);
+                        Scores raw;
+                        cv::Mat raw_fg = cv::Mat::zeros(f.depth.size(), CV_32F);
+                        f.depth.copyTo(raw_fg, mask);
+                        score_frame(raw_fg, cv::Mat(), f, raw);
+                        std::printf("frame %3d: gt mean %.3f m, ours RMSE %.2f (measured %.2f / hole %.2f) cm, raw %.2f cm, fill %.1f%%\n",
+                                    k - source.background_frames, cv::mean(f.gt_depth, f.gt_mask)[0],
+                                    one.rmse(), one.rmse_measured(), one.rmse_holes(), raw.rmse(),
+                                    100 * one.fill());
+                    }
                     score_frame(out.depth, prev[i], f, scores[i]);
                     prev[i] = out.depth;
                 }

@@ -18,6 +18,8 @@ TEST(TemporalDepthFilterConfig, DefaultsAreThePaperFilter) {
     EXPECT_EQ(c->filter.pull_push.warmup_frames, 30);
     EXPECT_EQ(c->filter.pull_push.push_mode, tdf::PushMode::kBlend);
     EXPECT_FLOAT_EQ(c->filter.pull_push.max_precursor_weight, 1.0f);
+    EXPECT_FLOAT_EQ(c->filter.pull_push.push_keep_within_m, 0.03f);  // README R11
+    EXPECT_FLOAT_EQ(c->filter.pull_push.max_depth_jump_m, 0.0f);     // README R10: off
 }
 
 TEST(TemporalDepthFilterConfig, ReadsEveryKey) {
@@ -25,7 +27,8 @@ TEST(TemporalDepthFilterConfig, ReadsEveryKey) {
                    "depth_diff_max_m: 0.3\nconfidence_tolerance: 0.1\nrecursive: false\n"
                    "max_precursor_weight: 0.9\nhole_from_precursor: true\nflow_scale: 1.0\npush_mode: fill\nmin_depth_m: 0.3\nmax_depth_m: 10\n"
                    "median_kernel: 7\nmedian_frames: 3\ntaa_blend: 0.2\nrs_alpha: 0.5\n"
-                   "rs_delta_m: 0.05\nrs_persistence: 5\nmax_seq_gap: 60\n");
+                   "rs_delta_m: 0.05\nrs_persistence: 5\nmax_seq_gap: 60\nmax_depth_jump_m: 0.25\n"
+                   "push_keep_within_m: 0.07\n");
     ASSERT_TRUE(c.ok()) << c.error().message;
     EXPECT_EQ(c->filter.method, tdf::Method::kTaa);
     EXPECT_EQ(c->filter.flow_preset, cv::DISOpticalFlow::PRESET_MEDIUM);
@@ -37,6 +40,8 @@ TEST(TemporalDepthFilterConfig, ReadsEveryKey) {
     EXPECT_EQ(c->filter.median_kernel, 7);
     EXPECT_EQ(c->filter.rs_persistence, 5);
     EXPECT_EQ(c->filter.max_seq_gap, 60u);
+    EXPECT_FLOAT_EQ(c->filter.pull_push.max_depth_jump_m, 0.25f);
+    EXPECT_FLOAT_EQ(c->filter.pull_push.push_keep_within_m, 0.07f);
 }
 
 TEST(TemporalDepthFilterConfig, BadValuesNameTheKeyAndWhatWasFound) {

@@ -318,6 +318,81 @@ TEST(PullPushFilter, FlowSelectsThePrecursorPixel) {
     EXPECT_NEAR(out.at<float>(3, 0), 2.0f, 1e-5);
 }
 
+TEST(PushLayer, KeepWithinLeavesUnmatchedPairsNearTheirParentUnblended) {
+    PairLayer coarse{cv::Mat(1, 1, CV_32F, cv::Scalar(3.0f)), cv::Mat(1, 1, CV_32F, cv::Scalar(0.2f))};
+    PairLayer fine{cv::Mat(2, 2, CV_32F, cv::Scalar(2.96f)), cv::Mat(2, 2, CV_32F, cv::Scalar(1.0f))};
+    fine.depth.at<float>(0, 1) = 1.5f;        // confidence 1 but 1.5 m off its parent: a flying pixel
+    fine.depth.at<float>(1, 0) = 2.9f;
+    fine.confidence.at<float>(1, 0) = 0.5f;   // has a precursor: blended as before
+    fine.depth.at<float>(1, 1) = 0.0f;        // a hole
+    PairLayer old{fine.depth.clone(), fine.confidence.clone()};
+    push_layer(coarse, fine, PushMode::kBlend, cv::Mat(), 0.05f);
+    EXPECT_FLOAT_EQ(fine.depth.at<float>(0, 0), 2.96f);  // kept: confidence 1 would take 3.0
+    EXPECT_FLOAT_EQ(fine.depth.at<float>(0, 1), 3.0f);   // outlier: takes the parent
+    EXPECT_FLOAT_EQ(fine.depth.at<float>(1, 0), 0.5f * 2.9f + 0.5f * 3.0f);
+    EXPECT_FLOAT_EQ(fine.depth.at<float>(1, 1), 3.0f);   // a hole is filled either way
+    push_layer(coarse, old, PushMode::kBlend, cv::Mat(), 0.0f);  // off: the old reading
+    EXPECT_FLOAT_EQ(old.depth.at<float>(0, 0), 3.0f);
+}
+
+// R10: a precursor whose depth differs by more than max_depth_jump_m is another surface (or the
+// figure moved in depth): the pixel keeps its measured depth with confidence 1, where the paper's
+// line 17 alone would pin it to the precursor's depth (P_|d| = 1).
+TEST(PullPushFilter, DepthJumpBeyondTheLimitMeansNoPrecursor) {
+    const int w = 16, h = 8;
+    cv::Mat color = textured_color(w, h);
+    cv::Mat mask(h, w, CV_8U, cv::Scalar(255));
+    cv::Mat flow = zero_flow(w, h);
+    auto run = [&](float max_jump, cv::Mat& out, cv::Mat& conf) {
+        PullPushParams p;
+        p.warmup_frames = 1;
+        p.levels = 1;
+        p.max_depth_jump_m = max_jump;
+        PullPushFilter f(p);
+        cv::Mat d0(h, w, CV_32F, cv::Scalar(1.0f));
+        f.process(color, d0, mask, cv::Mat(), out, conf);
+        f.process(color, d0, mask, flow, out, conf);  // warm-up: |d| = 0 only
+        cv::Mat d2(h, w, CV_32F, cv::Scalar(1.05f));
+        d2(cv::Rect(w / 2, 0, w / 2, h)).setTo(1.5f);
+        f.process(color, d2, mask, flow, out, conf);
+    };
+    cv::Mat out, conf;
+    run(0.1f, out, conf);
+    EXPECT_NEAR(out.at<float>(3, 2), 1.0f, 1e-5);   // |d| 0.05 <= 0.1: line 17, P_|d| = 1
+    EXPECT_LT(conf.at<float>(3, 2), 1.0f);
+    EXPECT_NEAR(out.at<float>(3, 12), 1.5f, 1e-5);  // |d| 0.5 > 0.1: no precursor, raw depth
+    EXPECT_FLOAT_EQ(conf.at<float>(3, 12), 1.0f);
+    run(0.0f, out, conf);                            // off: the paper's line 17
+    EXPECT_NEAR(out.at<float>(3, 12), 1.0f, 1e-5);
+}
+
+// R11: measured pixels without a precursor (here: frame 0, all of them) keep their depth through
+// the push instead of being flattened to the coarse average; holes are still filled.
+TEST(PullPushFilter, UnmatchedMeasuredPixelsKeepTheirDepthInThePush) {
+    const int w = 16, h = 16;
+    cv::Mat color = textured_color(w, h);
+    cv::Mat mask(h, w, CV_8U, cv::Scalar(255));
+    cv::Mat depth(h, w, CV_32F);
+    for (int v = 0; v < h; ++v)
+        for (int u = 0; u < w; ++u) depth.at<float>(v, u) = 1.0f + 0.01f * float(u);  // a gentle slope
+    depth.at<float>(8, 8) = 0.0f;
+    depth.at<float>(3, 3) = 2.5f;  // a flying pixel
+    PullPushParams p;
+    p.levels = 5;
+    p.push_keep_within_m = 0.1f;
+    PullPushFilter f(p);
+    cv::Mat out, conf;
+    f.process(color, depth, mask, cv::Mat(), out, conf);
+    EXPECT_FLOAT_EQ(out.at<float>(5, 0), 1.0f);
+    EXPECT_FLOAT_EQ(out.at<float>(5, 15), 1.15f);
+    EXPECT_NEAR(out.at<float>(8, 8), 1.08f, 0.05f);  // the hole is filled from the figure
+    EXPECT_LT(out.at<float>(3, 3), 1.3f);            // the outlier is not kept
+    p.push_keep_within_m = 0.0f;                      // the old reading: the slope is flattened
+    PullPushFilter g(p);
+    g.process(color, depth, mask, cv::Mat(), out, conf);
+    EXPECT_GT(std::fabs(out.at<float>(5, 0) - 1.0f), 0.03f);
+}
+
 TEST(PullPushFilter, ResetsOnSizeChange) {
     PullPushFilter f(PullPushParams{.warmup_frames = 2});
     HoleScene a(64, 48);

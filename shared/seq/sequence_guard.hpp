@@ -3,12 +3,13 @@
 // restarted (msgs::kFlagRestart), or the sequence jumped (seq went backwards, as when a bag loops,
 // or skipped more than `max_gap` frames). A small skip is normal in live mode (a ring reader
 // that falls behind gets the newest frame) and keeps the state: the flow bridges it.
-// (temporal_depth_filter keeps an identical copy: nodes share no code but through shared/.)
+// Used by every node that keeps per-stream temporal state (background_subtractor,
+// temporal_depth_filter). Header-only, no logging: the caller logs the reason.
 
 #include <cstdint>
 #include <string_view>
 
-namespace holo::bgs {
+namespace holo::seq {
 
 enum class Reinit : uint8_t { kNone, kFirst, kSize, kRestart, kSeqJump };
 
@@ -44,6 +45,7 @@ public:
         seq_ = seq;
         return r;
     }
+    /// The next check() reports kFirst.
     void forget() { started_ = false; }
 
 private:
@@ -53,4 +55,4 @@ private:
     uint64_t seq_ = 0;
 };
 
-}  // namespace holo::bgs
+}  // namespace holo::seq
