@@ -63,7 +63,7 @@ struct PullPushParams {
     /// In the blend push a pair without a usable precursor (confidence 1) keeps its own depth when
     /// it lies within this of its parent's (metres), instead of being replaced by the coarse
     /// average; farther (a flying pixel) it takes the parent's (R11; 0 = off, the old reading).
-    float push_keep_within_m = 0.03f;
+    float push_keep_within_m = 0.0f;
 };
 
 /// Eq. 1: Euclidean RGB distance of a pixel and its precursor, 8-bit channels (0 .. 441.67).

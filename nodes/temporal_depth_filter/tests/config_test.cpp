@@ -18,7 +18,7 @@ TEST(TemporalDepthFilterConfig, DefaultsAreThePaperFilter) {
     EXPECT_EQ(c->filter.pull_push.warmup_frames, 30);
     EXPECT_EQ(c->filter.pull_push.push_mode, tdf::PushMode::kBlend);
     EXPECT_FLOAT_EQ(c->filter.pull_push.max_precursor_weight, 1.0f);
-    EXPECT_FLOAT_EQ(c->filter.pull_push.push_keep_within_m, 0.03f);  // README R11
+    EXPECT_FLOAT_EQ(c->filter.pull_push.push_keep_within_m, 0.0f);   // README R11: off
     EXPECT_FLOAT_EQ(c->filter.pull_push.max_depth_jump_m, 0.0f);     // README R10: off
 }
 
