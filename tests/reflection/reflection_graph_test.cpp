@@ -1,10 +1,9 @@
 // Whole graph from launch/synthetic.yaml against the ground truth of `holo scene gt` (H4's path
-// tracer): the living-room exhibit, frames 64..75 played in lockstep, frame 75 (the visitor in red
-// stands in front of side 0, t = 2.5 s) scored over the dynamic foreground reflection region
-// (paper Table 1). Frame 135 of the eval's quick profile is not used here: there the ball swings
-// above the base, where no RGBD camera (on the base's sides, looking outwards) can see it, so no
-// method that reads the cameras can reproduce its reflection. Ours must stay
-// below a stated MSE and below IBL in the same run. Small views (48 px) and a 64-spp reference
+// tracer): the living-room exhibit, five gamma_s frames and then frames 64..75 played in lockstep,
+// frame 75 (t = 2.5 s: the visitor in red stands behind view 0's eye holding the blue book 0.6 m
+// in front of side 0, the ball is 0.6 m in front of side 1, both inside the facing camera's view)
+// scored over the dynamic foreground reflection region (paper Table 1). Ours must stay below a
+// stated MSE and below IBL in the same run. Small views (48 px) and a 64-spp reference
 // keep it to about a minute; the thresholds were set from the measured values with a margin
 // (docs/perf/reflection.md records them).
 
@@ -29,12 +28,25 @@ using namespace holo;
 namespace {
 
 constexpr int kStart = 64, kFrames = 12, kEvalFrame = 75, kSize = 96, kGtSpp = 64;
-// Measured 2026-12-12 (96 px, 64 spp): ours 0.234, ibl 0.223 over 300 px. The region is dominated
-// by the ball swinging above the base, which no RGBD camera sees, so neither method can get it:
-// ours does NOT beat IBL on this exhibit (docs/perf/reflection.md). The bounds hold the measured
-// values with a margin, so a regression in either method fails the test.
-constexpr double kOursMseMax = 0.30;
-constexpr double kOursOverIblMax = 1.15;
+// gamma_s frames each driver sends first, as configs/scenarios/eval.yaml does: the subtractor's
+// MOG2 is trained on them and then frozen. Without them it trains on the first live frame, and a
+// visitor who is already standing there (as on the exhibits since 2026-12-13) is learnt as
+// background: the merger's first cloud had 0 points and neither method reflected the book.
+constexpr int kBackgroundFrames = 5;
+// Before the exhibit was redesigned (2026-12-12): ours 0.234, ibl 0.223, the region dominated by a
+// ball above the base that no camera sees. Now everything that moves is observable and 0.6 m from
+// the axis, where the environment map from the vase's centre misplaces it, and ours must beat IBL.
+// Measured 2026-12-13 (96 px, 64 spp, 250 px): ours 0.139, ibl 0.0875, so this test FAILS: ours
+// does NOT beat IBL through the whole graph yet, while on ideal cameras (exact mask and depth,
+// reflection_ideal_test.cpp) it does by 25 %. compare.png shows why: ours reflects the book larger
+// than the ground truth (blue at the vase's neck where the ground truth shows the window and the red
+// shirt), i.e. the front end's silhouette of the book (MOG2 mask, filtered depth, the merger's
+// d_bor band) is fatter than the book. docs/perf/reflection.md, section 4.
+//  - kOursMseMax: the absolute bound, the measured 0.139 with a margin for the front end's noise.
+//  - kOursOverIblMax: ours at most 0.9 x ibl, a 10 % gain at least: looser than the ideal
+//    cameras' 15 % because the front end's errors enter the foreground of both methods alike.
+constexpr double kOursMseMax = 0.20;
+constexpr double kOursOverIblMax = 0.9;
 
 fs::path bin(const char* name) { return fs::path(HOLO_BINARY_DIR) / "bin" / name; }
 fs::path exhibit() { return fs::path(HOLO_SOURCE_DIR) / "configs/exhibits/living_room.yaml"; }
@@ -51,9 +63,9 @@ Result<eval::ViewSet> run_method(const std::string& method, const fs::path& work
     run.launch_file = fs::path(HOLO_SOURCE_DIR) / "launch/synthetic.yaml";
     run.args = {"exhibit:=" + exhibit().string(), "start_frame:=" + std::to_string(kStart),
                 "frames:=" + std::to_string(kFrames), "view_size:=" + std::to_string(kSize),
-                "lockstep:=true", "method:=" + method};
+                "lockstep:=true", "background_frames:=" + std::to_string(kBackgroundFrames), "method:=" + method};
     run.prefix = "h6g" + std::to_string(getpid()) + method;
-    const uint64_t seq = uint64_t(kEvalFrame - kStart);  // background_frames 0
+    const uint64_t seq = uint64_t(kBackgroundFrames + kEvalFrame - kStart);  // Header.seq counts gamma_s too
     run.wanted = {seq};
     run.last_seq = seq;
     run.log = work / ("graph_" + method + ".log");

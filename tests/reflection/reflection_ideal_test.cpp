@@ -153,10 +153,16 @@ TEST(ReflectionIdeal, IdealCamerasAgainstGroundTruth) {
     std::printf("ideal cameras, frame %d, %dx%d views: %u points, region %zu px; MSE ours %.5f, ibl %.5f\n", kFrame,
                 kSize, kSize, ms.output, o.pixels, o.mse, i.mse);
     ASSERT_GT(o.pixels, 50u) << "the dynamic region is empty: the test would prove nothing";
-    // Measured 2026-12-12: ours 0.0396, ibl 0.0307 (158 px). Ours does NOT beat IBL on this
-    // exhibit (docs/perf/reflection.md, "Quality"): the visitor stands 1.5-2 m away, where the
-    // environment map from the object's centre has almost no parallax, and what it gets wrong
-    // (the ball above the base) no camera sees. The bounds hold the measured values with a margin.
-    EXPECT_LT(o.mse, 0.06);
-    EXPECT_LT(o.mse, 1.6 * i.mse);
+    // Measured 2026-12-13 on the redesigned exhibit (the visitor's blue book 0.6 m in front of
+    // side 0, the ball 0.6 m in front of side 1, both inside the facing camera's view): ours
+    // 0.0813, ibl 0.1077 over 446 px (ours / ibl = 0.75). The ground truth is seeded and
+    // thread-count independent, so the numbers repeat; the margins below only absorb compiler and
+    // library differences.
+    //  - ours < 0.10: the absolute bound, the measured 0.081 with a margin.
+    //  - ours < 0.85 x ibl: the paper's claim in this setting. The book and the ball are 0.6 m from
+    //    the axis, so the environment map from the vase's centre misplaces their reflections by
+    //    7-9 degrees while our rays start on the surface. The bound asks for a 15 % gain (measured
+    //    25 %), not the paper's 2-4x, which this exhibit does not reach (docs/perf/reflection.md).
+    EXPECT_LT(o.mse, 0.10);
+    EXPECT_LT(o.mse, 0.85 * i.mse) << "ours must beat IBL where the foreground is close to the object";
 }
