@@ -244,18 +244,18 @@ TEST(ForegroundPipeline, CameraSubtractorFilterAsProcessesMeetTheMetricThreshold
                 "true figure %.1f%%; valid in mask raw %.1f%% filtered %.1f%%; mask IoU %.3f\n",
                 mse_raw, mse_out, mse_raw / mse_out, rmse, 100 * share5, 100 * fill, 100 * mask_fill_raw,
                 100 * mask_fill_out, iou);
-    // Thresholds, against what this run measured (printed above; the same numbers as
-    // bench_foreground_eval on gallery/cam2 in docs/results/foreground.md: IoU 0.995, fill 100%,
-    // MSE' 1.4x below raw, RMSE 43 cm, 42% within 5 cm). This exhibit's visitor passes within
-    // 0.3..1 m with a third of its depth missing, where the paper's filter is far from its best;
-    // the bounds catch a broken mask, a filter that stops filling or stops stabilising, or depth
-    // that goes wrong wholesale, not a few percent of drift.
+    // Thresholds, against what this run measured (printed above; on the exhibit since H4 moved the
+    // visitor's book out of the cameras' minimum depth: MSE' raw 217.5, filtered 18.3 cm^2 (11.9x),
+    // RMSE 5.5 cm, 98% within 5 cm, IoU 0.992, fill 99.9%; bench_foreground_eval on gallery/cam2 in
+    // docs/results/foreground.md has the same MSE'). Tightened from 0.9x / 60 cm / 30% when the
+    // exhibit changed; the bounds leave about 2x headroom, so they catch a filter that stops
+    // stabilising or goes wrong wholesale, not a few percent of drift.
     EXPECT_GT(iou, 0.9);
     EXPECT_GT(mask_fill_out, 0.99);
     EXPECT_GT(mask_fill_out, mask_fill_raw);
-    EXPECT_LT(mse_out, mse_raw * 0.9);
-    EXPECT_LT(rmse, 60.0);
-    EXPECT_GT(share5, 0.3);
+    EXPECT_LT(mse_out, mse_raw * 0.2);
+    EXPECT_LT(rmse, 10.0);
+    EXPECT_GT(share5, 0.9);
     EXPECT_GT(fill, 0.95);
 }
 
