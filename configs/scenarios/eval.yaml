@@ -12,9 +12,10 @@ graph:
   # The harness paces the four camera drivers in step (shared/eval/graph_runner.hpp, CameraGate):
   # camera frame N+1 is let through once every camera's foreground frame N is out, so the merger,
   # which keeps only the newest frame per camera, always sees the four frames of one capture.
-  gate:
-    cameras: [cam0/rgbd, cam1/rgbd, cam2/rgbd, cam3/rgbd]
-    after: [cam0/fg, cam1/fg, cam2/fg, cam3/fg]
+  # Off since point_cloud_merger syncs by seq in lockstep itself (sync: seq); to turn it on:
+  #   cameras: [cam0/rgbd, cam1/rgbd, cam2/rgbd, cam3/rgbd]
+  #   after: [cam0/fg, cam1/fg, cam2/fg, cam3/fg]
+  gate: {cameras: [], after: []}
   background_frames: 5                # gamma_s frames the drivers publish first (seq offset)
   args:                               # every run; {exhibit} {start} {frames} {size} {bg} substituted
     - "exhibit:={exhibit}"
@@ -82,5 +83,23 @@ profiles:
         points: [20000]
       ssrt:
         ssrt_steps: [16]
+      mcpt:
+        spp: [1, 4, 16]
+  session:                # what the 2026-12-12 session could afford (docs/results/README.md): the
+                          # full profile with the vase only and a smaller sweep
+    exhibits: [living_room, kitchen, gallery]
+    objects: [vase]
+    methods: [ours, ibl, ssrt]
+    start_frame: 112
+    frames: 28
+    eval_frames: [125, 139]
+    view_size: 96
+    camera_size: [320, 180]
+    gt_spp: 256
+    mcpt_spp: [1, 2, 4, 8, 16, 32, 64]
+    sweep_exhibits: [living_room]
+    sweeps:
+      ours:
+        view_size: [64, 160]
       mcpt:
         spp: [1, 4, 16]
