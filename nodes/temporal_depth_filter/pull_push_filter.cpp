@@ -312,8 +312,9 @@ void PullPushFilter::process(const cv::Mat& color, const cv::Mat& depth, const c
     times_.pull_ms = ms_since(t0);
 
     t0 = cv::getTickCount();
+    const PushMode push_mode = (!correct && params_.warmup_fill_only) ? PushMode::kFill : params_.push_mode;
     for (int l = levels - 2; l >= 0; --l) {
-        push_layer(pyramid_[size_t(l + 1)], pyramid_[size_t(l)], params_.push_mode,
+        push_layer(pyramid_[size_t(l + 1)], pyramid_[size_t(l)], push_mode,
                    l == 0 ? mask : cv::Mat(), params_.push_keep_within_m);
     }
     out_depth = pyramid_[0].depth.clone();

@@ -64,6 +64,9 @@ struct PullPushParams {
     /// it lies within this of its parent's (metres), instead of being replaced by the coarse
     /// average; farther (a flying pixel) it takes the parent's (R11; 0 = off, the old reading).
     float push_keep_within_m = 0.0f;
+    /// Frames without correction (frame 0 and the C warm-up frames) are a plain pull-push that
+    /// only fills gaps; the blend push would flatten them, every pair having confidence 1 (R12).
+    bool warmup_fill_only = false;
 };
 
 /// Eq. 1: Euclidean RGB distance of a pixel and its precursor, 8-bit channels (0 .. 441.67).

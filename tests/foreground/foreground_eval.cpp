@@ -168,6 +168,7 @@ int main(int argc, char** argv) {
         else if (!std::strcmp(argv[i], "--exhibit")) exhibit = next("--exhibit");
         else if (!std::strcmp(argv[i], "--camera")) camera = std::atoi(next("--camera"));
         else if (!std::strcmp(argv[i], "--start")) start = std::atoi(next("--start"));
+        else if (!std::strcmp(argv[i], "--warmup-fill")) tuned.pull_push.warmup_fill_only = std::atoi(next("--warmup-fill")) != 0;
         else if (!std::strcmp(argv[i], "--max-jump")) tuned.pull_push.max_depth_jump_m = float(std::atof(next("--max-jump")));
         else if (!std::strcmp(argv[i], "--keep-within")) tuned.pull_push.push_keep_within_m = float(std::atof(next("--keep-within")));
         else if (!std::strcmp(argv[i], "--per-frame")) per_frame = std::atoi(next("--per-frame")) != 0;
@@ -187,11 +188,11 @@ int main(int argc, char** argv) {
     const holo::tdf::PullPushParams& pp = tuned.pull_push;
     std::printf("%dx%d, %d live frames per sequence (first %d not scored), seed %llu; pull_push: "
                 "levels %d, C %d, push %s, recursive %d, hole_from_precursor %d, "
-                "max_precursor_weight %.2f, tolerance %.2f, max_depth_jump %.3f m, push_keep_within %.3f m; DIS preset %d at scale %.2f\n\n",
+                "max_precursor_weight %.2f, tolerance %.2f, max_depth_jump %.3f m, push_keep_within %.3f m, warmup_fill_only %d; DIS preset %d at scale %.2f\n\n",
                 base.width, base.height, base.frames, skip, (unsigned long long)base.seed, pp.levels,
                 pp.warmup_frames, pp.push_mode == holo::tdf::PushMode::kBlend ? "blend" : "fill",
                 int(pp.recursive), int(pp.hole_from_precursor), double(pp.max_precursor_weight),
-                double(pp.confidence_tolerance), double(pp.max_depth_jump_m), double(pp.push_keep_within_m), tuned.flow_preset, double(tuned.flow_scale));
+                double(pp.confidence_tolerance), double(pp.max_depth_jump_m), double(pp.push_keep_within_m), int(pp.warmup_fill_only), tuned.flow_preset, double(tuned.flow_scale));
     std::vector<Source> sources;
 #ifdef HOLO_HAVE_SYNTH
     holo::scene::Exhibit ex;

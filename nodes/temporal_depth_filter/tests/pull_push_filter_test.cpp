@@ -393,6 +393,33 @@ TEST(PullPushFilter, UnmatchedMeasuredPixelsKeepTheirDepthInThePush) {
     EXPECT_GT(std::fabs(out.at<float>(5, 0) - 1.0f), 0.03f);
 }
 
+// R12: frame 0 and the warm-up frames (no correction, every confidence 1) are a plain pull-push:
+// measured pixels pass unchanged and only the gaps are filled; the blend push would flatten them.
+TEST(PullPushFilter, WarmupFramesAreAPlainFillingPullPush) {
+    const int w = 16, h = 16;
+    cv::Mat color = textured_color(w, h);
+    cv::Mat mask(h, w, CV_8U, cv::Scalar(255));
+    cv::Mat depth(h, w, CV_32F);
+    for (int v = 0; v < h; ++v)
+        for (int u = 0; u < w; ++u) depth.at<float>(v, u) = 0.3f + 0.02f * float(u);  // a close slope
+    depth.at<float>(8, 8) = 0.0f;
+    PullPushParams p;
+    p.levels = 5;
+    p.warmup_frames = 2;
+    p.warmup_fill_only = true;
+    PullPushFilter f(p);
+    cv::Mat out, conf, mask_measured = depth > 0.0f;
+    for (int i = 0; i < 3; ++i) {  // frame 0 and two warm-up frames
+        f.process(color, depth, mask, i == 0 ? cv::Mat() : zero_flow(w, h), out, conf);
+        EXPECT_EQ(cv::norm(out, depth, cv::NORM_INF, mask_measured), 0.0) << i;
+        EXPECT_NEAR(out.at<float>(8, 8), 0.46f, 0.03f) << i;
+    }
+    p.warmup_fill_only = false;  // the old reading: frame 0 comes out flat
+    PullPushFilter g(p);
+    g.process(color, depth, mask, cv::Mat(), out, conf);
+    EXPECT_GT(std::fabs(out.at<float>(5, 0) - 0.3f), 0.1f);
+}
+
 TEST(PullPushFilter, ResetsOnSizeChange) {
     PullPushFilter f(PullPushParams{.warmup_frames = 2});
     HoleScene a(64, 48);
