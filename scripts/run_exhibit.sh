@@ -19,7 +19,10 @@ holo=build/bin/holo
 
 rm -rf "$out"
 mkdir -p "$out/views"
-"$holo" launch launch/synthetic.yaml output_dir:="$(pwd)/$out/views" frames:=90 "$@" \
+views_dir="$(cd "$out/views" && pwd)"
+# Live run: the four synthetic drivers start their sequences at different moments, so the merger
+# pairs the cameras' frames by capture stamp (seq pairing is for lockstep replay).
+"$holo" launch launch/synthetic.yaml output_dir:="$views_dir" frames:=90 merge_sync:=stamp "$@" \
     --name "$name" > "$out/launch.log" 2>&1 &
 launcher=$!
 trap 'kill -INT $launcher 2>/dev/null || true' INT TERM EXIT
