@@ -8,7 +8,8 @@
 #   out/launch.log            every node's log, prefixed with its name
 # Extra arguments go to the launch file, e.g. method:=ibl, exhibit:=configs/exhibits/kitchen.yaml,
 # display:=window. The first run renders the synthetic cameras' frames into a cache (a minute or
-# two on 2 cores); later runs start at once.
+# two on 2 cores); later runs start at once. The cameras loop over the exhibit's timeline, so the
+# timing report is taken while every node is live.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out="${OUT_DIR:-out}"
@@ -22,7 +23,7 @@ mkdir -p "$out/views"
 views_dir="$(cd "$out/views" && pwd)"
 # Live run: the four synthetic drivers start their sequences at different moments, so the merger
 # pairs the cameras' frames by capture stamp (seq pairing is for lockstep replay).
-"$holo" launch launch/synthetic.yaml output_dir:="$views_dir" frames:=90 merge_sync:=stamp "$@" \
+"$holo" launch launch/synthetic.yaml output_dir:="$views_dir" loop:=true merge_sync:=stamp "$@" \
     --name "$name" > "$out/launch.log" 2>&1 &
 launcher=$!
 trap 'kill -INT $launcher 2>/dev/null || true' INT TERM EXIT
