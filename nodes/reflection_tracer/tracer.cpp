@@ -234,8 +234,12 @@ bool ssrt_march(const BaselineCache& c, const TraceOptions& opt, const glm::vec3
 }
 }  // namespace
 
-void shade_ssrt(const HitBuffer& hits, const StaticScene& scene, const BaselineCache& cache,
-                const TraceOptions& opt, ViewBuffers& out) {
+namespace {
+// The Monte Carlo loop both sampling baselines share: per covered pixel, `spp` GGX samples of the
+// reflected lobe, each weighted by the sample's F*G2/G1 and shaded by `radiance(pixel, wi, rng)`.
+template <typename Radiance>
+void shade_sampled(const HitBuffer& hits, const StaticScene& scene, const TraceOptions& opt,
+                   ViewBuffers& out, Radiance&& radiance) {
     out.resize(hits.width, hits.height);
     const int spp = std::max(opt.spp, 1);
     parallel_for(hits.height, opt.threads, [&](int y) {
@@ -251,46 +255,32 @@ void shade_ssrt(const HitBuffer& hits, const StaticScene& scene, const BaselineC
                 float u1 = rand01(st), u2 = rand01(st);
                 WorldSample ws = sample_world(m, hits.normal[i], hits.reflected[i], u1, u2);
                 if (ws.weight == glm::vec3(0.0f)) continue;
-                glm::vec3 col;
-                if (!ssrt_march(cache, opt, hits.position[i], ws.wi, rand01(st), col))
-                    col = scene.environment.lookup(ws.wi, 0.0f);
-                sum += col * ws.weight;
+                sum += radiance(i, ws.wi, st) * ws.weight;
             }
             out.psi_f.px[i] = sum / float(spp);
         }
     });
 }
+}  // namespace
+
+void shade_ssrt(const HitBuffer& hits, const StaticScene& scene, const BaselineCache& cache,
+                const TraceOptions& opt, ViewBuffers& out) {
+    shade_sampled(hits, scene, opt, out, [&](size_t i, const glm::vec3& wi, uint32_t& st) {
+        glm::vec3 col;
+        if (!ssrt_march(cache, opt, hits.position[i], wi, rand01(st), col))
+            col = scene.environment.lookup(wi, 0.0f);
+        return col;
+    });
+}
 
 void shade_mcpt(const HitBuffer& hits, const StaticScene& scene, const Foreground& fg,
                 const TraceOptions& opt, ViewBuffers& out) {
-    out.resize(hits.width, hits.height);
-    const int spp = std::max(opt.spp, 1);
-    parallel_for(hits.height, opt.threads, [&](int y) {
-        for (int x = 0; x < hits.width; ++x) {
-            size_t i = size_t(y) * size_t(hits.width) + size_t(x);
-            out.coverage[i] = hits.valid[i] ? 255 : 0;
-            out.psi_f.px[i] = glm::vec3(0.0f);
-            if (!hits.valid[i]) continue;
-            const ggx::Material& m = material_of(scene, hits.material[i]);
-            uint32_t st = seed(i, opt.frame);
-            glm::vec3 sum(0.0f);
-            for (int s = 0; s < spp; ++s) {
-                float u1 = rand01(st), u2 = rand01(st);
-                WorldSample ws = sample_world(m, hits.normal[i], hits.reflected[i], u1, u2);
-                if (ws.weight == glm::vec3(0.0f)) continue;
-                glm::vec3 bg = scene.environment.lookup(ws.wi, 0.0f);
-                glm::vec3 col = bg;
-                GridHit h = fg.grid.empty() ? GridHit{}
-                                            : fg.grid.intersect(hits.position[i], ws.wi, 1e-4f, 1e4f);
-                if (h) {
-                    FgSample f = foreground_radiance(fg, h.index, hits.position[i] + ws.wi * h.t,
-                                                     0.0f, h.t, 0.0f, opt);
-                    col = composite(f.radiance, f.weight, bg);
-                }
-                sum += col * ws.weight;
-            }
-            out.psi_f.px[i] = sum / float(spp);
-        }
+    shade_sampled(hits, scene, opt, out, [&](size_t i, const glm::vec3& wi, uint32_t&) {
+        glm::vec3 bg = scene.environment.lookup(wi, 0.0f);
+        GridHit h = fg.grid.empty() ? GridHit{} : fg.grid.intersect(hits.position[i], wi, 1e-4f, 1e4f);
+        if (!h) return bg;
+        FgSample f = foreground_radiance(fg, h.index, hits.position[i] + wi * h.t, 0.0f, h.t, 0.0f, opt);
+        return composite(f.radiance, f.weight, bg);
     });
 }
 
