@@ -1,0 +1,10 @@
+# Test harness for tests that run node binaries against rings the test creates: child processes
+# (spawn, wait, stop, reap), a unique shm prefix that removes every segment under it, status
+# segments as a launcher makes them, ring waits and temp dirs. Linked by tests only.
+if(TARGET holo::ring AND TARGET holo::node)
+  holo_add_library(testing SOURCES node_process.cpp shm_prefix.cpp ring_wait.cpp temp_dir.cpp
+    DEPS holo::core holo::shm holo::ring holo::node)
+  holo_add_gtest(testing SOURCES testing_test.cpp DEPS holo::testing LABEL unit TIMEOUT 60)
+else()
+  message(STATUS "holo::testing not built: needs the units shared/ring and shared/node")
+endif()

@@ -1,0 +1,126 @@
+#pragma once
+// A child process for tests that run real binaries (nodes, holo-launch, the CLI verbs): spawned
+// with fork + execve from argument vectors (no shell unless asked for), optional extra environment
+// and a log file, waited on with a timeout, stopped with a signal then SIGKILL, and always reaped.
+// The destructor stops a child that still runs, so a failed ASSERT never leaves a process behind.
+//
+// Not gtest-specific: the results are values (ExitStatus, Result<void>) that a test asserts on.
+// Thread-safety: a NodeProcess is owned by one thread; spawn() may run in several threads at once.
+
+#include <sys/types.h>
+
+#include <chrono>
+#include <csignal>
+#include <filesystem>
+#include <iosfwd>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "shared/core/result.hpp"
+
+namespace holo::testing {
+
+/// `HOLO_BINARY_DIR/bin/<exe>`: where the build puts nodes and CLI verbs.
+std::string bin(std::string_view exe);
+/// `HOLO_SOURCE_DIR/<relative>`.
+std::string source(std::string_view relative);
+
+/// How a child ended, or that it had not ended yet.
+struct ExitStatus {
+    enum class Kind { kRunning, kExited, kSignaled };
+    Kind kind = Kind::kRunning;
+    int code = 0;    ///< exit code (kExited) or signal number (kSignaled)
+    int raw = -1;    ///< the waitpid() status word, -1 while running
+
+    static ExitStatus exited(int code);
+    static ExitStatus signaled(int sig);
+    static ExitStatus from_wait_status(int status);
+
+    bool running() const { return kind == Kind::kRunning; }
+    /// Exited with code 0.
+    bool success() const { return kind == Kind::kExited && code == 0; }
+    /// "exit code 0", "signal 9 (Killed)", "still running".
+    std::string describe() const;
+    /// Compares kind and code (not `raw`).
+    bool operator==(const ExitStatus& o) const { return kind == o.kind && code == o.code; }
+};
+std::ostream& operator<<(std::ostream& os, const ExitStatus& s);
+
+struct SpawnOptions {
+    /// "KEY=value" entries added to (or replacing in) this process's environment.
+    std::vector<std::string> env;
+    /// stdout and stderr go here (created, truncated) when set; /dev/null with `quiet`; otherwise
+    /// they are this process's.
+    std::filesystem::path log;
+    bool quiet = false;
+    /// Sent to the child when the thread that spawned it ends (PR_SET_PDEATHSIG), so a test killed
+    /// by its timeout does not leave nodes running. SIGTERM lets a launcher clean its segments.
+    int parent_death_signal = SIGTERM;
+    /// How long the destructor waits after SIGTERM before SIGKILL.
+    std::chrono::milliseconds stop_grace{10'000};
+};
+
+class NodeProcess {
+public:
+    /// Starts argv[0] (a path; not searched in PATH). Fails (nothing runs) when the program
+    /// cannot be executed: the exec error is reported, not a mystery exit code 127.
+    static Result<NodeProcess> spawn(std::vector<std::string> argv, SpawnOptions options = {});
+    /// spawn({"/bin/sh", "-c", command}, options).
+    static Result<NodeProcess> spawn_shell(const std::string& command, SpawnOptions options = {});
+
+    NodeProcess() = default;
+    NodeProcess(NodeProcess&& o) noexcept;
+    NodeProcess& operator=(NodeProcess&& o) noexcept;
+    NodeProcess(const NodeProcess&) = delete;
+    NodeProcess& operator=(const NodeProcess&) = delete;
+    /// stop(SIGTERM, stop_grace) if the child still runs.
+    ~NodeProcess();
+
+    /// The child's pid; -1 once it was reaped (or for a default-constructed one).
+    pid_t pid() const { return pid_; }
+    const std::string& program() const { return program_; }
+    const std::filesystem::path& log_path() const { return options_.log; }
+
+    /// Non-blocking: reaps the child if it has exited.
+    bool running();
+    /// Waits up to `timeout` for the exit. kRunning when it still runs then (it is left running).
+    ExitStatus wait(std::chrono::milliseconds timeout);
+    /// The status once reaped (kRunning before).
+    const ExitStatus& status() const { return status_; }
+    /// Sends `sig` to this child only (never a group or a name); no-op once reaped.
+    void signal(int sig);
+    /// Sends `first_signal`, waits `grace`, then SIGKILL; always reaps. The status it ended with.
+    ExitStatus stop(int first_signal = SIGTERM, std::chrono::milliseconds grace = std::chrono::seconds(10));
+    /// SIGKILL and reap.
+    ExitStatus kill();
+
+    /// The log file's text so far ("" without a log).
+    std::string log() const;
+    /// Waits until the log contains `needle`; fails early, with the log's tail, if the child exits.
+    Result<void> wait_for_log(std::string_view needle, std::chrono::milliseconds timeout);
+
+private:
+    pid_t pid_ = -1;
+    ExitStatus status_;
+    std::string program_;
+    SpawnOptions options_;
+};
+
+/// A finished command: how it ended and what it printed (stdout and stderr together).
+struct CommandOutput {
+    ExitStatus status;
+    std::string text;
+};
+/// Runs `argv` to the end (killed after `timeout`) with its output captured in a temporary file.
+CommandOutput run(std::vector<std::string> argv, std::chrono::milliseconds timeout = std::chrono::seconds(60),
+                  std::vector<std::string> env = {});
+/// The same through /bin/sh -c (for commands written as one line, with redirections or VAR=...).
+CommandOutput run_shell(const std::string& command, std::chrono::milliseconds timeout = std::chrono::seconds(60));
+
+/// The text of a file ("" when it cannot be read).
+std::string read_text(const std::filesystem::path& file);
+/// The last `lines` lines of `text`.
+std::string tail(const std::string& text, int lines = 20);
+
+}  // namespace holo::testing
