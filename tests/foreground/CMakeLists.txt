@@ -21,13 +21,13 @@ if(TARGET holo::synth AND TARGET holo::ring AND TARGET holo-launch AND TARGET ho
   add_dependencies(test_foreground_pipeline holo-launch holo_camera_driver
                    holo_background_subtractor holo_temporal_depth_filter)
 endif()
-if(TARGET holo::ring AND TARGET holo::node AND TARGET holo_temporal_depth_filter)
+if(TARGET holo::testing AND TARGET holo_temporal_depth_filter)
   holo_add_gtest(temporal_depth_filter_process SOURCES filter_node_test.cpp
-    DEPS holo::ring holo::node holo::shm holo::msgs holo_opencv LABEL integration TIMEOUT 60)
+    DEPS holo::testing holo::msgs holo_opencv LABEL integration TIMEOUT 60)
   add_dependencies(test_temporal_depth_filter_process holo_temporal_depth_filter)
 endif()
-if(TARGET holo::ring AND TARGET holo::node AND TARGET holo_background_subtractor)
+if(TARGET holo::testing AND TARGET holo_background_subtractor)
   holo_add_gtest(background_subtractor_process SOURCES subtractor_node_test.cpp
-    DEPS holo::ring holo::node holo::shm holo::msgs holo_opencv LABEL integration TIMEOUT 60)
+    DEPS holo::testing holo::msgs holo_opencv LABEL integration TIMEOUT 60)
   add_dependencies(test_background_subtractor_process holo_background_subtractor)
 endif()

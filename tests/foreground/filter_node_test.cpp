@@ -3,10 +3,7 @@
 // outside the message, planes of different sizes) are dropped and counted without killing the
 // node, a frame-size change re-initialises it, and SIGTERM ends it cleanly.
 
-#include <fcntl.h>
 #include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
@@ -14,16 +11,16 @@
 #include <functional>
 #include <limits>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
 
 #include "msgs/foreground.hpp"
-#include "shared/node/status.hpp"
 #include "shared/ring/ring.hpp"
-#include "shared/shm/shm.hpp"
+#include "shared/testing/node_process.hpp"
+#include "shared/testing/shm_prefix.hpp"
+#include "shared/testing/temp_dir.hpp"
 
 namespace holo {
 namespace {
@@ -54,53 +51,22 @@ size_t fill_mask_frame(std::span<std::byte> slot, uint32_t w, uint32_t h, uint64
 }
 
 TEST(FilterNodeProcess, BadFramesAreDroppedGoodOnesFilteredAndSizeChangesReinitialise) {
-    const std::string prefix = "tdfnode" + std::to_string(getpid());
-    const std::string status_name = node_status::segment_name(prefix, "filter");
-    struct Cleanup {
-        std::string prefix, status;
-        ~Cleanup() {
-            (void)ring::remove_segment(prefix, "t/mask");
-            (void)ring::remove_segment(prefix, "t/fg");
-            (void)shm::unlink(status);
-        }
-    } cleanup{prefix, status_name};
-    ASSERT_TRUE(ring::create_segment(prefix, {"t/mask", ring::type_id<msgs::MaskFrame>(), 64 * 1024, 4}).ok());
-    ASSERT_TRUE(ring::create_segment(prefix, {"t/fg", ring::type_id<msgs::ForegroundFrame>(), 96 * 1024, 4}).ok());
-    auto status_map = shm::Mapping::create(status_name, node_status::segment_bytes());
-    ASSERT_TRUE(status_map.ok());
-    auto* status = reinterpret_cast<node_status::Status*>(status_map->data());
-    status->magic = node_status::kStatusMagic;
-    status->version = node_status::kStatusVersion;
-    auto writer = ring::Writer::open(prefix, "t/mask", ring::type_id<msgs::MaskFrame>());
+    testing::ShmPrefix prefix("tdfnode");
+    testing::TempDir dir("tdfnode");
+    ASSERT_TRUE(prefix.create_ring({"t/mask", ring::type_id<msgs::MaskFrame>(), 64 * 1024, 4}).ok());
+    ASSERT_TRUE(prefix.create_ring({"t/fg", ring::type_id<msgs::ForegroundFrame>(), 96 * 1024, 4}).ok());
+    auto writer = ring::Writer::open(prefix.str(), "t/mask", ring::type_id<msgs::MaskFrame>());
     ASSERT_TRUE(writer.ok()) << writer.error().message;
-    auto out = ring::TypedReader<msgs::ForegroundFrame>::open(prefix, "t/fg", ring::Mode::kLockstep);
+    auto out = ring::TypedReader<msgs::ForegroundFrame>::open(prefix.str(), "t/fg", ring::Mode::kLockstep);
     ASSERT_TRUE(out.ok());
 
-    const std::string log = "/tmp/" + prefix + ".log";
-    const pid_t pid = fork();
-    if (pid == 0) {
-        const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-        dup2(fd, 2);
-        const std::string exe = std::string(HOLO_BINARY_DIR) + "/bin/holo_temporal_depth_filter";
-        execl(exe.c_str(), "holo_temporal_depth_filter", "--name", "filter", "--prefix", prefix.c_str(), "--remap",
-              "mask:=t/mask", "--remap", "foreground:=t/fg", "--status", status_name.c_str(), "--lockstep",
-              "warmup_frames:=2", static_cast<char*>(nullptr));
-        _exit(127);
-    }
-    // Whatever fails below, the node does not outlive the test.
-    struct Reaper {
-        pid_t pid;
-        ~Reaper() {
-            if (pid > 0 && waitpid(pid, nullptr, WNOHANG) == 0) {
-                kill(pid, SIGKILL);
-                waitpid(pid, nullptr, 0);
-            }
-        }
-    } reaper{pid};
-    const auto deadline = std::chrono::steady_clock::now() + 10s;
-    while (status->state.load() != uint32_t(node_status::State::kReady) && std::chrono::steady_clock::now() < deadline)
-        std::this_thread::sleep_for(10ms);
-    ASSERT_EQ(status->state.load(), uint32_t(node_status::State::kReady));
+    testing::SpawnOptions options;
+    options.log = dir.file("filter.log");
+    auto node = testing::RunningNode::start(
+        prefix, "holo_temporal_depth_filter", "filter",
+        {"--remap", "mask:=t/mask", "--remap", "foreground:=t/fg", "--lockstep", "warmup_frames:=2"}, options);
+    ASSERT_TRUE(node.ok()) << node.error().message;
+    const testing::NodeStatus& status = node->status();
 
     auto send = [&](uint64_t seq, uint32_t w, uint32_t h, const std::function<void(msgs::MaskFrame&)>& corrupt) {
         std::span<std::byte> slot = writer->acquire();
@@ -151,19 +117,8 @@ TEST(FilterNodeProcess, BadFramesAreDroppedGoodOnesFilteredAndSizeChangesReiniti
     EXPECT_EQ(status->dropped.load(), 3u) << "encoding, plane outside, sizes";
     EXPECT_EQ(status->exceptions.load(), 0u);
 
-    kill(pid, SIGTERM);
-    int st = 0;
-    waitpid(pid, &st, 0);
-    reaper.pid = -1;
-    EXPECT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << st;
-    std::string text;
-    if (FILE* fl = std::fopen(log.c_str(), "r")) {
-        char buf[4096];
-        size_t n;
-        while ((n = std::fread(buf, 1, sizeof buf, fl)) > 0) text.append(buf, n);
-        std::fclose(fl);
-    }
-    std::remove(log.c_str());
+    EXPECT_EQ(node->process().stop(SIGTERM, 10s), testing::ExitStatus::exited(0));
+    const std::string text = node->process().log();
     EXPECT_EQ(text.find("re-initialised at seq 5"), std::string::npos) << "a skip of 3 frames is no jump: " << text;
     EXPECT_NE(text.find("re-initialised at seq 9: frame size changed"), std::string::npos) << text;
     EXPECT_NE(text.find("dropped frame seq 2"), std::string::npos) << text;

@@ -4,10 +4,7 @@
 // sizes) are dropped and counted without killing the node, a size change re-initialises it, and
 // SIGTERM ends it cleanly.
 
-#include <fcntl.h>
 #include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
@@ -15,7 +12,6 @@
 #include <functional>
 #include <limits>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -24,9 +20,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include "msgs/foreground.hpp"
-#include "shared/node/status.hpp"
 #include "shared/ring/ring.hpp"
-#include "shared/shm/shm.hpp"
+#include "shared/testing/node_process.hpp"
+#include "shared/testing/shm_prefix.hpp"
+#include "shared/testing/temp_dir.hpp"
 
 namespace holo {
 namespace {
@@ -58,53 +55,22 @@ size_t fill_rgbd_frame(std::span<std::byte> slot, uint32_t w, uint32_t h, uint64
 }
 
 TEST(SubtractorNodeProcess, TrainsSegmentsDropsBadFramesAndReinitialises) {
-    const std::string prefix = "bgsnode" + std::to_string(getpid());
-    const std::string status_name = node_status::segment_name(prefix, "subtractor");
-    struct Cleanup {
-        std::string prefix, status;
-        ~Cleanup() {
-            (void)ring::remove_segment(prefix, "t/rgbd");
-            (void)ring::remove_segment(prefix, "t/mask");
-            (void)shm::unlink(status);
-        }
-    } cleanup{prefix, status_name};
-    ASSERT_TRUE(ring::create_segment(prefix, {"t/rgbd", ring::type_id<msgs::RgbdFrame>(), 256 * 1024, 4}).ok());
-    ASSERT_TRUE(ring::create_segment(prefix, {"t/mask", ring::type_id<msgs::MaskFrame>(), 256 * 1024, 4}).ok());
-    auto status_map = shm::Mapping::create(status_name, node_status::segment_bytes());
-    ASSERT_TRUE(status_map.ok());
-    auto* status = reinterpret_cast<node_status::Status*>(status_map->data());
-    status->magic = node_status::kStatusMagic;
-    status->version = node_status::kStatusVersion;
-    auto writer = ring::Writer::open(prefix, "t/rgbd", ring::type_id<msgs::RgbdFrame>());
+    testing::ShmPrefix prefix("bgsnode");
+    testing::TempDir dir("bgsnode");
+    ASSERT_TRUE(prefix.create_ring({"t/rgbd", ring::type_id<msgs::RgbdFrame>(), 256 * 1024, 4}).ok());
+    ASSERT_TRUE(prefix.create_ring({"t/mask", ring::type_id<msgs::MaskFrame>(), 256 * 1024, 4}).ok());
+    auto writer = ring::Writer::open(prefix.str(), "t/rgbd", ring::type_id<msgs::RgbdFrame>());
     ASSERT_TRUE(writer.ok()) << writer.error().message;
-    auto out = ring::TypedReader<msgs::MaskFrame>::open(prefix, "t/mask", ring::Mode::kLockstep);
+    auto out = ring::TypedReader<msgs::MaskFrame>::open(prefix.str(), "t/mask", ring::Mode::kLockstep);
     ASSERT_TRUE(out.ok());
 
-    const std::string log = "/tmp/" + prefix + ".log";
-    const pid_t pid = fork();
-    if (pid == 0) {
-        const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-        dup2(fd, 2);
-        const std::string exe = std::string(HOLO_BINARY_DIR) + "/bin/holo_background_subtractor";
-        execl(exe.c_str(), "holo_background_subtractor", "--name", "subtractor", "--prefix", prefix.c_str(), "--remap",
-              "rgbd:=t/rgbd", "--remap", "mask:=t/mask", "--status", status_name.c_str(), "--lockstep",
-              "min_blob_px:=20", static_cast<char*>(nullptr));
-        _exit(127);
-    }
-    // Whatever fails below, the node does not outlive the test.
-    struct Reaper {
-        pid_t pid;
-        ~Reaper() {
-            if (pid > 0 && waitpid(pid, nullptr, WNOHANG) == 0) {
-                kill(pid, SIGKILL);
-                waitpid(pid, nullptr, 0);
-            }
-        }
-    } reaper{pid};
-    const auto deadline = std::chrono::steady_clock::now() + 10s;
-    while (status->state.load() != uint32_t(node_status::State::kReady) && std::chrono::steady_clock::now() < deadline)
-        std::this_thread::sleep_for(10ms);
-    ASSERT_EQ(status->state.load(), uint32_t(node_status::State::kReady));
+    testing::SpawnOptions options;
+    options.log = dir.file("subtractor.log");
+    auto node = testing::RunningNode::start(
+        prefix, "holo_background_subtractor", "subtractor",
+        {"--remap", "rgbd:=t/rgbd", "--remap", "mask:=t/mask", "--lockstep", "min_blob_px:=20"}, options);
+    ASSERT_TRUE(node.ok()) << node.error().message;
+    const testing::NodeStatus& status = node->status();
 
     auto send = [&](uint64_t seq, uint32_t w, uint32_t h, uint32_t flags, bool box,
                     const std::function<void(msgs::RgbdFrame&)>& corrupt) {
@@ -152,19 +118,8 @@ TEST(SubtractorNodeProcess, TrainsSegmentsDropsBadFramesAndReinitialises) {
     EXPECT_EQ(status->dropped.load(), 3u) << "encoding, plane outside, sizes";
     EXPECT_EQ(status->exceptions.load(), 0u);
 
-    kill(pid, SIGTERM);
-    int st = 0;
-    waitpid(pid, &st, 0);
-    reaper.pid = -1;
-    EXPECT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << st;
-    std::string text;
-    if (FILE* fl = std::fopen(log.c_str(), "r")) {
-        char buf[4096];
-        size_t n;
-        while ((n = std::fread(buf, 1, sizeof buf, fl)) > 0) text.append(buf, n);
-        std::fclose(fl);
-    }
-    std::remove(log.c_str());
+    EXPECT_EQ(node->process().stop(SIGTERM, 10s), testing::ExitStatus::exited(0));
+    const std::string text = node->process().log();
     EXPECT_NE(text.find("training on static background frames from seq 0"), std::string::npos) << text;
     EXPECT_NE(text.find("re-initialised at seq 20: frame size changed"), std::string::npos) << text;
     EXPECT_NE(text.find("dropped frame seq 6"), std::string::npos) << text;
