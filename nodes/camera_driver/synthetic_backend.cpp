@@ -124,8 +124,13 @@ GrabOutcome SyntheticBackend::grab(std::span<std::byte> slot, std::chrono::milli
 }
 
 std::string SyntheticBackend::describe() const {
-    return fmt::format("synthetic {} cam{} {} {} frames{}, {}", exhibit_.name, cfg_.camera_index, cfg_.mode, frames_,
-                       cfg_.mode == "cache" ? " from " + cache_dir_.string() : "", pose_);
+    // The exposure steps this camera takes, e.g. ", exposure 1.8x at 2 s, 1x at 3.5 s".
+    std::string exposure;
+    for (const scene::ExposureStep& s : exhibit_.sensor.exposure_steps)
+        if (s.applies_to(static_cast<int>(cfg_.camera_index)))
+            exposure += fmt::format("{} {}x at {} s", exposure.empty() ? ", exposure" : ",", s.gain, s.at_s);
+    return fmt::format("synthetic {} cam{} {} {} frames{}, {}{}", exhibit_.name, cfg_.camera_index, cfg_.mode, frames_,
+                       cfg_.mode == "cache" ? " from " + cache_dir_.string() : "", pose_, exposure);
 }
 
 }  // namespace holo::camera_driver

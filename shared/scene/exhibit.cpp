@@ -23,6 +23,20 @@ glm::mat4 Pose::matrix() const {
     return glm::scale(m, glm::vec3(scale));
 }
 
+bool ExposureStep::applies_to(int camera) const {
+    return cameras.empty() || std::find(cameras.begin(), cameras.end(), camera) != cameras.end();
+}
+
+float SensorModel::exposure_gain(int camera, double t_s) const {
+    constexpr double kTimeEpsilonS = 1e-9;
+    float gain = 1.0f;
+    for (const ExposureStep& s : exposure_steps) {
+        if (s.at_s > t_s + kTimeEpsilonS) break;  // sorted by at_s
+        if (s.applies_to(camera)) gain = s.gain;
+    }
+    return gain;
+}
+
 glm::mat4 Actor::world_from_actor(double t_s) const {
     if (path.empty()) return glm::mat4(1.0f);
     double t0 = path.front().t_s, t1 = path.back().t_s;

@@ -2,6 +2,7 @@
 // error with file:line:col, and every number is range-checked. yaml-cpp throws on syntax errors;
 // they are caught here and returned as located errors (nothing throws across the API).
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -335,6 +336,99 @@ void read_views(MapReader& top, Exhibit& ex) {
     }
 }
 
+std::string found_text(const YAML::Node& n) {
+    if (n.IsScalar()) return "'" + n.Scalar() + "'";
+    if (n.IsSequence()) return "a list";
+    if (n.IsMap()) return "a mapping";
+    return "nothing";
+}
+
+/// A required number in the half-open range (0, hi] (MapReader's ranges are closed).
+float read_positive(MapReader& r, const std::string& key, double hi) {
+    YAML::Node n = r.node(key);
+    const std::string allowed = fmt::format("a number in (0, {}]", hi);
+    if (!n) {
+        r.sink().add(r.yaml().Mark(), fmt::format("{}: required key missing (allowed: {})", r.key_path(key), allowed));
+        return 1.0f;
+    }
+    double v = 0.0;
+    if (!n.IsScalar() || !YAML::convert<double>::decode(n, v) || !std::isfinite(v) || v <= 0.0 || v > hi) {
+        r.sink().add(n.Mark(), fmt::format("{}: out of range (allowed: {}, found: {})", r.key_path(key), allowed,
+                                           found_text(n)));
+        return 1.0f;
+    }
+    return static_cast<float>(v);
+}
+
+std::vector<int> read_camera_indices(MapReader& r, const std::string& key) {
+    std::vector<int> out;
+    YAML::Node n = r.node(key);
+    if (!n) return out;
+    const std::string path = r.key_path(key);
+    if (!n.IsSequence() || n.size() == 0) {
+        r.sink().add(n.Mark(), fmt::format("{}: expected a non-empty list of camera indices (allowed: 0, 1, 2, 3; "
+                                           "leave the key out for every camera), found: {}",
+                                           path, n.IsSequence() ? "an empty list" : found_text(n)));
+        return out;
+    }
+    for (size_t i = 0; i < n.size(); ++i) {
+        int c = -1;
+        if (!n[i].IsScalar() || !YAML::convert<int>::decode(n[i], c) || c < 0 || c >= kSideCount) {
+            r.sink().add(n[i].Mark(), fmt::format("{}[{}]: not a camera index (allowed: 0, 1, 2, 3, found: {})", path,
+                                                  i, found_text(n[i])));
+            continue;
+        }
+        if (std::find(out.begin(), out.end(), c) != out.end())
+            r.sink().add(n[i].Mark(), fmt::format("{}[{}]: camera {} is listed twice", path, i, c));
+        out.push_back(c);
+    }
+    return out;
+}
+
+/// A camera that `step` and an earlier step at the same at_s both apply to, else -1.
+int shared_camera_at_same_time(const std::vector<ExposureStep>& earlier, const ExposureStep& step) {
+    for (auto it = earlier.rbegin(); it != earlier.rend() && it->at_s == step.at_s; ++it)
+        for (int c = 0; c < kSideCount; ++c)
+            if (it->applies_to(c) && step.applies_to(c)) return c;
+    return -1;
+}
+
+/// sensor.exposure_steps: [{at_s, gain, cameras}], sorted by at_s; two steps at one time must not
+/// share a camera (which one would win is not obvious from the file).
+std::vector<ExposureStep> read_exposure_steps(MapReader& sensor) {
+    std::vector<ExposureStep> out;
+    YAML::Node n = sensor.node("exposure_steps");
+    if (!n) return out;
+    const std::string path = sensor.key_path("exposure_steps");
+    if (!n.IsSequence()) {
+        sensor.sink().add(n.Mark(), fmt::format("{}: expected a list of {{at_s, gain, cameras}} (found: {})", path,
+                                                found_text(n)));
+        return out;
+    }
+    for (size_t i = 0; i < n.size(); ++i) {
+        MapReader r(n[i], fmt::format("{}[{}]", path, i), sensor.sink());
+        ExposureStep step;
+        step.at_s = r.number_required("at_s", 0.0, 3600.0);
+        step.gain = read_positive(r, "gain", 16.0);
+        step.cameras = read_camera_indices(r, "cameras");
+        r.finish();
+        if (!out.empty() && r.yaml().IsMap() && r.yaml()["at_s"]) {
+            const ExposureStep& prev = out.back();
+            if (step.at_s < prev.at_s) {
+                sensor.sink().add(r.yaml()["at_s"].Mark(),
+                                  fmt::format("{}[{}].at_s: steps must be sorted by at_s (allowed: >= {}, found: {})",
+                                              path, i, prev.at_s, step.at_s));
+            } else if (int c = shared_camera_at_same_time(out, step); c >= 0) {
+                sensor.sink().add(r.yaml()["at_s"].Mark(),
+                                  fmt::format("{}[{}].at_s: a second step for camera {} at {} s (allowed: one step "
+                                              "per camera and time, found: two)", path, i, c, step.at_s));
+            }
+        }
+        out.push_back(std::move(step));
+    }
+    return out;
+}
+
 void read_sensor(MapReader& top, Exhibit& ex) {
     YAML::Node n = top.node("sensor");
     if (!n) return;
@@ -358,6 +452,7 @@ void read_sensor(MapReader& top, Exhibit& ex) {
     s.flicker_dropout = static_cast<float>(r.number("flicker_dropout", s.flicker_dropout, 0.0, 1.0));
     s.color_noise = r.boolean("color_noise", s.color_noise);
     s.color_sigma = static_cast<float>(r.number("color_sigma", s.color_sigma, 0.0, 1.0));
+    s.exposure_steps = read_exposure_steps(r);
     r.finish();
 }
 

@@ -135,6 +135,16 @@ struct ViewSpec {
     glm::vec3 target{0.0f};
 };
 
+/// One step of the camera exposure schedule (YAML `sensor.exposure_steps`), an auto-exposure jump:
+/// from t = at_s on, the cameras it applies to see the scene `gain` times brighter (the gain
+/// multiplies the linear radiance before the sensor's noise and 8-bit quantisation, colour only).
+struct ExposureStep {
+    double at_s = 0.0;
+    float gain = 1.0f;                ///< in (0, 16]
+    std::vector<int> cameras;         ///< camera indices 0..3; empty = every camera
+    bool applies_to(int camera) const;
+};
+
 /// The ZED2-like sensor model (shared/synth/sensor_model.hpp). Each effect can be switched off.
 struct SensorModel {
     bool enabled = true;              ///< false: ideal depth and colour
@@ -166,6 +176,15 @@ struct SensorModel {
     // Colour noise: Gaussian, linear radiance units, per channel.
     bool color_noise = true;
     float color_sigma = 0.01f;
+    /// Piecewise-constant camera gain over the timeline, sorted by at_s (no two steps at one time
+    /// for one camera). It models the camera, not the room: the static background frames gamma_s,
+    /// the panorama theta and the ground truth never see it, and it applies with `enabled: false`
+    /// too (an ideal sensor still has an exposure).
+    std::vector<ExposureStep> exposure_steps;
+    /// Gain of camera `camera` at timeline time t_s: that of the last step at or before t_s that
+    /// applies to the camera (1 before the first). A step at_s counts from t >= at_s - 1 ns, so a
+    /// frame time k / rate that rounds just below at_s still takes the step.
+    float exposure_gain(int camera, double t_s) const;
 };
 
 struct Timeline {

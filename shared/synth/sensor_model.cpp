@@ -47,7 +47,7 @@ float depth_sigma_m(const scene::SensorModel& m, double fx, float z) {
 
 void apply_sensor_model(const scene::SensorModel& m, const msgs::CameraInfo& info, int camera_index,
                         uint64_t frame_index, const cv::Mat& radiance, const cv::Mat& depth, cv::Mat& rgb8,
-                        cv::Mat& depth_out, SensorStats* stats) {
+                        cv::Mat& depth_out, SensorStats* stats, float gain) {
     const int w = radiance.cols, h = radiance.rows;
     SensorStats st;
     FrameRng rng{splitmix(splitmix(m.seed) ^ splitmix(static_cast<uint64_t>(camera_index) << 48 ^ frame_index))};
@@ -59,11 +59,11 @@ void apply_sensor_model(const scene::SensorModel& m, const msgs::CameraInfo& inf
             const float* in = radiance.ptr<float>(v);
             float* o = noisy.ptr<float>(v);
             for (int i = 0; i < w * 3; ++i)
-                o[i] = in[i] + m.color_sigma * rng.gaussian(kColor, static_cast<uint64_t>(v) * w * 3 + i);
+                o[i] = gain * in[i] + m.color_sigma * rng.gaussian(kColor, static_cast<uint64_t>(v) * w * 3 + i);
         }
         rgb8 = to_srgb8(noisy);
     } else {
-        rgb8 = to_srgb8(radiance);
+        rgb8 = to_srgb8(radiance, gain);
     }
 
     cv::Mat d = depth.clone();

@@ -5,7 +5,11 @@
 // of (seed, camera, frame, pixel, effect), so a frame is reproducible and independent of threads.
 //
 // Effects, in order:
-//   colour noise      Gaussian, sigma = color_sigma on linear radiance, per channel
+//   exposure gain     the linear radiance times `exposure_gain` (the camera's gain at the frame's
+//                     time, scene::SensorModel::exposure_gain; 1 = as rendered), colour only and
+//                     also with the model disabled; the depth effects below see the radiance as
+//                     rendered, so an exposure jump changes no depth
+//   colour noise      Gaussian, sigma = color_sigma on linear radiance, per channel (after the gain)
 //   flying pixels     at a depth jump > edge_jump_m, with flying_probability the pixel takes a depth
 //                     uniformly mixed between its own and the neighbour's across the jump
 //   edge holes        pixels on the far side of a jump, within edge_width_px, are dropped (stereo
@@ -32,9 +36,11 @@ struct SensorStats {
 };
 
 /// radiance CV_32FC3, depth CV_32FC1 (0 = nothing) -> rgb8 CV_8UC3, depth_out CV_32FC1.
+/// `exposure_gain` (> 0) multiplies the radiance before colour noise and quantisation (values
+/// above 1 after it saturate at 255); depth_out does not depend on it.
 void apply_sensor_model(const scene::SensorModel& model, const msgs::CameraInfo& info, int camera_index,
                         uint64_t frame_index, const cv::Mat& radiance, const cv::Mat& depth, cv::Mat& rgb8,
-                        cv::Mat& depth_out, SensorStats* stats = nullptr);
+                        cv::Mat& depth_out, SensorStats* stats = nullptr, float exposure_gain = 1.0f);
 
 /// Standard deviation of the depth noise at z (metres) for a camera of focal length fx (pixels).
 float depth_sigma_m(const scene::SensorModel& model, double fx, float z);

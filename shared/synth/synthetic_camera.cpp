@@ -22,18 +22,20 @@ Result<std::unique_ptr<SyntheticCamera>> SyntheticCamera::create(const scene::Ex
     return cam;
 }
 
-void SyntheticCamera::finish(uint64_t frame_index, RgbdImage& img, CameraFrame& out) {
+void SyntheticCamera::finish(uint64_t frame_index, float gain, RgbdImage& img, CameraFrame& out) {
     out.radiance = img.radiance;
     out.gt_depth = img.depth;
+    out.exposure_gain = gain;
     apply_sensor_model(ex_.sensor, info_, index_, frame_index, img.radiance, img.depth, out.rgb8, out.depth,
-                       &out.stats);
+                       &out.stats, gain);
 }
 
 void SyntheticCamera::render(uint64_t frame_index, CameraFrame& out) {
-    live_->set_time(ex_.timeline.frame_time(static_cast<int>(frame_index)));
+    const double t = ex_.timeline.frame_time(static_cast<int>(frame_index));
+    live_->set_time(t);
     RgbdImage img;
     render_camera(*live_, info_, img, 1, threads_);
-    finish(frame_index, img, out);
+    finish(frame_index, ex_.sensor.exposure_gain(index_, t), img, out);
 }
 
 void SyntheticCamera::render_background(CameraFrame& out, uint64_t frame_index) {
@@ -41,7 +43,7 @@ void SyntheticCamera::render_background(CameraFrame& out, uint64_t frame_index) 
     render_camera(*static_, info_, img, 1, threads_);
     // Background frames draw sensor noise from their own range of frame numbers, so gamma_s and
     // sequence frame 0 do not share one noise pattern (a real camera never repeats its noise).
-    finish(kBackgroundNoiseBase + frame_index, img, out);
+    finish(kBackgroundNoiseBase + frame_index, 1.0f, img, out);
 }
 
 namespace {

@@ -20,7 +20,8 @@ struct CameraFrame {
     cv::Mat rgb8;        ///< CV_8UC3 sRGB, RGB order (sensor colour)
     cv::Mat depth;       ///< CV_32FC1 metres, 0 invalid (sensor depth)
     cv::Mat gt_depth;    ///< CV_32FC1 ideal z-depth, 0 where nothing is hit (not range clipped)
-    cv::Mat radiance;    ///< CV_32FC3 ideal linear radiance
+    cv::Mat radiance;    ///< CV_32FC3 ideal linear radiance of the scene (before the exposure gain)
+    float exposure_gain = 1.0f;  ///< the camera's gain for this frame (sensor.exposure_steps)
     SensorStats stats;
 };
 
@@ -29,11 +30,12 @@ public:
     /// The exhibit must outlive the camera. threads 0 = all cores.
     static Result<std::unique_ptr<SyntheticCamera>> create(const scene::Exhibit& ex, int camera_index, int threads = 1);
 
-    /// Frame k at t = k / timeline.frame_rate_hz (actors with loop wrap around).
+    /// Frame k at t = k / timeline.frame_rate_hz (actors with loop wrap around), colour at the
+    /// camera's exposure gain at t (sensor.exposure_steps).
     void render(uint64_t frame_index, CameraFrame& out);
     /// The static background frame gamma_s (no actors). `frame_index` numbers background frames
     /// (their sensor noise comes from frame kBackgroundNoiseBase + frame_index, apart from the
-    /// sequence's frames).
+    /// sequence's frames). gamma_s is captured before the sequence: always gain 1.
     void render_background(CameraFrame& out, uint64_t frame_index = 0);
     static constexpr uint64_t kBackgroundNoiseBase = uint64_t{1} << 40;
     const msgs::CameraInfo& info() const { return info_; }
@@ -41,7 +43,7 @@ public:
 
 private:
     SyntheticCamera(const scene::Exhibit& ex, int index) : ex_(ex), index_(index) {}
-    void finish(uint64_t frame_index, RgbdImage& img, CameraFrame& out);
+    void finish(uint64_t frame_index, float gain, RgbdImage& img, CameraFrame& out);
     const scene::Exhibit& ex_;
     int index_;
     int threads_ = 1;

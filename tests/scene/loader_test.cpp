@@ -127,5 +127,126 @@ TEST(ExhibitLoader, NonIncreasingKeyframesRejected) {
     EXPECT_NE(e.find("bad.yaml:13:"), std::string::npos) << e;
 }
 
+
+// --- sensor.exposure_steps (the camera's auto-exposure jumps) ---------------------------------
+
+/// kMinimal (10 lines) + a sensor block whose step list starts on line 13.
+std::string with_steps(const std::string& steps) {
+    return std::string(kMinimal) + "sensor:\n  exposure_steps:\n" + steps;
+}
+
+Result<Exhibit> parse_steps(const std::string& steps) { return parse_exhibit(with_steps(steps), "bad.yaml", kExhibits); }
+
+TEST(ExposureSteps, AbsentMeansGainOneEverywhere) {
+    auto ex = parse_exhibit(kMinimal, "ok.yaml", kExhibits);
+    ASSERT_TRUE(ex.ok()) << ex.error().message;
+    EXPECT_TRUE(ex->sensor.exposure_steps.empty());
+    for (int c = 0; c < kSideCount; ++c)
+        for (double t : {0.0, 1.0, 100.0}) EXPECT_EQ(ex->sensor.exposure_gain(c, t), 1.0f);
+}
+
+TEST(ExposureSteps, PiecewiseConstantPerCamera) {
+    auto ex = parse_steps("    - {at_s: 2.0, gain: 1.8}\n"
+                          "    - {at_s: 3.5, gain: 1.0, cameras: [0, 2]}\n"
+                          "    - {at_s: 3.5, gain: 0.5, cameras: [3]}\n");
+    ASSERT_TRUE(ex.ok()) << ex.error().message;
+    const SensorModel& s = ex->sensor;
+    ASSERT_EQ(s.exposure_steps.size(), 3u);
+    EXPECT_EQ(s.exposure_steps[1].cameras, (std::vector<int>{0, 2}));
+    EXPECT_TRUE(s.exposure_steps[0].cameras.empty());
+    for (int c = 0; c < kSideCount; ++c) {
+        EXPECT_EQ(s.exposure_gain(c, 0.0), 1.0f) << c;
+        EXPECT_EQ(s.exposure_gain(c, 1.999), 1.0f) << c;
+        EXPECT_EQ(s.exposure_gain(c, 2.0), 1.8f) << "from at_s on, camera " << c;
+        EXPECT_EQ(s.exposure_gain(c, 3.49), 1.8f) << c;
+    }
+    EXPECT_EQ(s.exposure_gain(0, 3.5), 1.0f);
+    EXPECT_EQ(s.exposure_gain(1, 3.5), 1.8f) << "camera 1 is in no later step";
+    EXPECT_EQ(s.exposure_gain(2, 10.0), 1.0f);
+    EXPECT_EQ(s.exposure_gain(3, 3.5), 0.5f);
+    // Frame 60 at 30 Hz is at 2.0 s whatever the rounding of 60 / 30.
+    EXPECT_EQ(s.exposure_gain(1, 60 / 30.0), 1.8f);
+    EXPECT_EQ(s.exposure_gain(1, 2.0 - 1e-12), 1.8f) << "round-off just below at_s still counts";
+}
+
+TEST(ExposureSteps, ScheduleIsPartOfTheContentHash) {
+    auto none = parse_exhibit(kMinimal, "a.yaml", kExhibits);
+    auto a = parse_steps("    - {at_s: 2.0, gain: 1.8}\n");
+    auto b = parse_steps("    - {at_s: 2.0, gain: 1.9}\n");
+    auto c = parse_steps("    - {at_s: 2.0, gain: 1.8, cameras: [1]}\n");
+    auto a2 = parse_steps("    - {at_s: 2.0, gain: 1.8}\n");
+    ASSERT_TRUE(none.ok() && a.ok() && b.ok() && c.ok() && a2.ok());
+    EXPECT_NE(none->content_hash, a->content_hash);
+    EXPECT_NE(a->content_hash, b->content_hash);
+    EXPECT_NE(a->content_hash, c->content_hash);
+    EXPECT_EQ(a->content_hash, a2->content_hash);
+}
+
+struct BadSteps {
+    const char* steps;
+    const char* location;  ///< "bad.yaml:line:col"
+    const char* message;   ///< a piece of the message: key, allowed, found
+};
+
+TEST(ExposureSteps, EveryBadValueIsLocated) {
+    const BadSteps cases[] = {
+        {"    bright\n", "bad.yaml:13:5", "sensor.exposure_steps: expected a list of {at_s, gain, cameras} (found: 'bright')"},
+        {"    - 2.0\n", "bad.yaml:13:7", "sensor.exposure_steps[0]: expected a mapping"},
+        {"    - {gain: 1.8}\n", "bad.yaml:13:7", "sensor.exposure_steps[0].at_s: required key missing (a number in [0, 3600])"},
+        {"    - {at_s: -1, gain: 1.8}\n", "bad.yaml:13:14", "sensor.exposure_steps[0].at_s: -1 is out of range [0, 3600]"},
+        {"    - {at_s: soon, gain: 1.8}\n", "bad.yaml:13:14", "at_s: expected a number in [0, 3600], found 'soon'"},
+        {"    - {at_s: 1}\n", "bad.yaml:13:7", "sensor.exposure_steps[0].gain: required key missing (allowed: a number in (0, 16])"},
+        {"    - {at_s: 1, gain: 0}\n", "bad.yaml:13:23", "sensor.exposure_steps[0].gain: out of range (allowed: a number in (0, 16], found: '0')"},
+        {"    - {at_s: 1, gain: -2}\n", "bad.yaml:13:23", "gain: out of range (allowed: a number in (0, 16], found: '-2')"},
+        {"    - {at_s: 1, gain: 16.5}\n", "bad.yaml:13:23", "found: '16.5'"},
+        {"    - {at_s: 1, gain: bright}\n", "bad.yaml:13:23", "found: 'bright'"},
+        {"    - {at_s: 1, gain: [2]}\n", "bad.yaml:13:23", "found: a list"},
+        {"    - {at_s: 1, gain: 2, cameras: [4]}\n", "bad.yaml:13:36",
+         "sensor.exposure_steps[0].cameras[0]: not a camera index (allowed: 0, 1, 2, 3, found: '4')"},
+        {"    - {at_s: 1, gain: 2, cameras: [0, two]}\n", "bad.yaml:13:39", "cameras[1]: not a camera index (allowed: 0, 1, 2, 3, found: 'two')"},
+        {"    - {at_s: 1, gain: 2, cameras: []}\n", "bad.yaml:13:35",
+         "sensor.exposure_steps[0].cameras: expected a non-empty list of camera indices (allowed: 0, 1, 2, 3; leave the "
+         "key out for every camera), found: an empty list"},
+        {"    - {at_s: 1, gain: 2, cameras: 2}\n", "bad.yaml:13:35", "found: '2'"},
+        {"    - {at_s: 1, gain: 2, cameras: [1, 1]}\n", "bad.yaml:13:39", "sensor.exposure_steps[0].cameras[1]: camera 1 is listed twice"},
+        {"    - {at_s: 1, gain: 2, camera: [1]}\n", "bad.yaml:13:26", "sensor.exposure_steps[0].camera: unknown key (known here: at_s, cameras, gain)"},
+        {"    - {at_s: 2, gain: 2}\n    - {at_s: 1.5, gain: 1}\n", "bad.yaml:14:14",
+         "sensor.exposure_steps[1].at_s: steps must be sorted by at_s (allowed: >= 2, found: 1.5)"},
+        {"    - {at_s: 2, gain: 2, cameras: [0, 1]}\n    - {at_s: 2, gain: 1, cameras: [1]}\n", "bad.yaml:14:14",
+         "sensor.exposure_steps[1].at_s: a second step for camera 1 at 2 s (allowed: one step per camera and time, found: two)"},
+        {"    - {at_s: 2, gain: 2}\n    - {at_s: 2, gain: 1, cameras: [3]}\n", "bad.yaml:14:14", "a second step for camera 3 at 2 s"},
+    };
+    for (const BadSteps& c : cases) {
+        auto ex = parse_steps(c.steps);
+        ASSERT_FALSE(ex.ok()) << c.steps;
+        const std::string& e = ex.error().message;
+        EXPECT_EQ(e.rfind(std::string(c.location) + ":", 0), 0u) << c.steps << " -> " << e;
+        EXPECT_NE(e.find(c.message), std::string::npos) << c.steps << " -> " << e;
+    }
+}
+
+TEST(ExposureSteps, SameTimeForDisjointCamerasIsAllowed) {
+    auto ex = parse_steps("    - {at_s: 2, gain: 2, cameras: [0]}\n    - {at_s: 2, gain: 0.5, cameras: [1, 2]}\n");
+    ASSERT_TRUE(ex.ok()) << ex.error().message;
+    EXPECT_EQ(ex->sensor.exposure_gain(0, 2.0), 2.0f);
+    EXPECT_EQ(ex->sensor.exposure_gain(2, 2.0), 0.5f);
+    EXPECT_EQ(ex->sensor.exposure_gain(3, 2.0), 1.0f);
+}
+
+TEST(ExposureSteps, BlockStyleAsInTheDocs) {
+    auto ex = parse_exhibit(std::string(kMinimal) +
+                                "sensor:\n"
+                                "  exposure_steps:            # optional\n"
+                                "    - at_s: 2.0\n"
+                                "      gain: 1.8\n"
+                                "    - at_s: 3.5\n"
+                                "      gain: 1.0\n"
+                                "      cameras: [0, 2]\n",
+                            "ok.yaml", kExhibits);
+    ASSERT_TRUE(ex.ok()) << ex.error().message;
+    EXPECT_EQ(ex->sensor.exposure_gain(1, 5.0), 1.8f);
+    EXPECT_EQ(ex->sensor.exposure_gain(2, 5.0), 1.0f);
+}
+
 }  // namespace
 }  // namespace holo::scene

@@ -5,6 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <fstream>
+#include <optional>
+#include <sstream>
 #include <unistd.h>
 
 #include "nodes/camera_driver/bag_backend.hpp"
@@ -12,6 +15,7 @@
 #include "nodes/camera_driver/tests/tiny_exhibit.hpp"
 #include "shared/calib/board_pose.hpp"
 #include "shared/bag/bag.hpp"
+#include "shared/synth/image_io.hpp"
 #include "shared/synth/rgbd_pack.hpp"
 #ifdef HOLO_HAVE_ZED2
 #include "nodes/camera_driver/zed2_adapter_testing.hpp"
@@ -110,6 +114,101 @@ TEST(SyntheticBackend, CachePlaysWhatLiveRenders) {
         EXPECT_EQ(cv::norm(da, db, cv::NORM_INF), 0.0) << "float EXR is lossless";
         EXPECT_EQ(header_of(a[i]).flags, header_of(b[i]).flags);
     }
+    fs::remove_all(dir);
+}
+
+/// Sets an environment variable for one scope and puts the old value back.
+class ScopedEnv {
+public:
+    ScopedEnv(const char* name, const std::string& value) : name_(name) {
+        if (const char* old = std::getenv(name)) old_ = old;
+        setenv(name, value.c_str(), 1);
+    }
+    ~ScopedEnv() {
+        if (old_)
+            setenv(name_, old_->c_str(), 1);
+        else
+            unsetenv(name_);
+    }
+
+private:
+    const char* name_;
+    std::optional<std::string> old_;
+};
+
+/// The tiny exhibit (3 frames at 30 Hz) with `sensor` replacing its ideal-sensor line.
+fs::path tiny_with_sensor(const fs::path& dir, const std::string& name, const std::string& sensor) {
+    const fs::path p = test::write_tiny_exhibit(dir, name, false);
+    std::ifstream in(p);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    std::string text = ss.str();
+    const std::string ideal = "sensor: {enabled: false}";
+    EXPECT_NE(text.find(ideal), std::string::npos);
+    text.replace(text.find(ideal), ideal.size(), sensor);
+    std::ofstream(p) << text;
+    return p;
+}
+
+std::vector<cv::Mat> colours(const std::vector<std::vector<std::byte>>& frames) {
+    std::vector<cv::Mat> out;
+    for (const auto& f : frames) {
+        cv::Mat rgb, depth;
+        EXPECT_TRUE(synth::unpack_rgbd_frame(f.data(), f.size(), rgb, depth).ok());
+        out.push_back(rgb);
+    }
+    return out;
+}
+
+TEST(SyntheticBackend, ExposureScheduleIsPartOfTheCacheKeyAndIsPlayedBack) {
+    const fs::path dir = temp_dir("exposure");
+    ScopedEnv env("HOLO_CACHE_DIR", (dir / "cache").string());
+    // Frames at 0, 1/30, 2/30 s; from 0.05 s camera 1 doubles its gain (frame 2), camera 2 does not.
+    const fs::path plain = tiny_with_sensor(dir / "a", "tiny", "sensor: {enabled: false}");
+    const fs::path stepped = tiny_with_sensor(
+        dir / "b", "tiny", "sensor: {enabled: false, exposure_steps: [{at_s: 0.05, gain: 2.0, cameras: [1]}]}");
+    auto config = [](const fs::path& exhibit, uint32_t camera, const std::string& mode) {
+        SyntheticConfig c;
+        c.exhibit = exhibit.string();
+        c.camera_index = camera;
+        c.mode = mode;
+        c.calibration = "none";
+        c.loop = false;
+        return c;
+    };
+    SyntheticBackend a(config(plain, 1, "cache")), b(config(stepped, 1, "cache"));
+    ASSERT_TRUE(a.open().ok());
+    ASSERT_TRUE(b.open().ok());
+    EXPECT_NE(a.cache_dir(), b.cache_dir()) << "a schedule renders other frames: another cache";
+    EXPECT_EQ(a.cache_dir().parent_path(), dir / "cache" / "frames");
+    const auto fa = colours(grab_all(a)), fb = colours(grab_all(b));
+    ASSERT_EQ(fa.size(), 4u);  // gamma_s + 3 frames
+    ASSERT_EQ(fb.size(), 4u);
+    for (size_t i : {0u, 1u, 2u}) EXPECT_EQ(cv::norm(fa[i], fb[i], cv::NORM_INF), 0.0) << "frame " << i;
+    // Frame 2 (t 0.067 s): the checker's dark squares (0.2 -> 0.4 linear) are twice as bright.
+    cv::Mat la = synth::from_srgb8(fa[3]), lb = synth::from_srgb8(fb[3]);
+    double num = 0.0, den = 0.0;
+    for (int v = 0; v < la.rows; ++v)
+        for (int u = 0; u < la.cols; ++u)
+            if (la.at<cv::Vec3f>(v, u)[1] < 0.45f) {
+                num += lb.at<cv::Vec3f>(v, u)[1];
+                den += la.at<cv::Vec3f>(v, u)[1];
+            }
+    ASSERT_GT(den, 0.0);
+    EXPECT_NEAR(num / den, 2.0, 0.02) << "unsaturated pixels";
+    // Live rendering agrees with the cache; camera 2 is not in the step.
+    SyntheticBackend live(config(stepped, 1, "live"));
+    ASSERT_TRUE(live.open().ok());
+    const auto fl = colours(grab_all(live));
+    ASSERT_EQ(fl.size(), 4u);
+    EXPECT_EQ(cv::norm(fl[3], fb[3], cv::NORM_INF), 0.0);
+    SyntheticBackend other(config(stepped, 2, "live")), other_plain(config(plain, 2, "live"));
+    ASSERT_TRUE(other.open().ok());
+    ASSERT_TRUE(other_plain.open().ok());
+    const auto fo = colours(grab_all(other)), fop = colours(grab_all(other_plain));
+    ASSERT_EQ(fo.size(), fop.size());
+    for (size_t i = 0; i < fo.size(); ++i) EXPECT_EQ(cv::norm(fo[i], fop[i], cv::NORM_INF), 0.0) << "camera 2 frame " << i;
+    EXPECT_NE(b.describe().find("exposure"), std::string::npos) << b.describe();
     fs::remove_all(dir);
 }
 
