@@ -6,9 +6,13 @@
 //                 [--views 0,1,2,3] [--threads T] [--no-cache] [--progressive]
 //   holo scene panorama EXHIBIT -o theta.exr [--width W] [--height H] [--ss N]
 //   holo scene docs EXHIBIT... -o DIR [--spp S] [--frame K]
+//   holo scene actors EXHIBIT... [--samples N] [--scale F] [--threads T]
+//                                      (which camera sees which actor: a Markdown table)
 //   holo scene check EXHIBIT...        (load and validate only)
 // Exit codes: 0 ok, 1 runtime failure, 2 usage or bad exhibit.
 
+#include <array>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -21,6 +25,7 @@
 
 #include "shared/pathtracer/pathtracer.hpp"
 #include "shared/scene/scene.hpp"
+#include "shared/synth/coverage.hpp"
 #include "shared/synth/image_io.hpp"
 #include "shared/synth/renderer.hpp"
 #include "shared/synth/rgbd_pack.hpp"
@@ -73,6 +78,7 @@ int usage() {
                  "                [--views 0,1,2,3] [--threads T] [--no-cache] [--progressive]\n"
                  "  holo scene panorama EXHIBIT -o theta.exr [--width W] [--height H] [--ss N]\n"
                  "  holo scene docs EXHIBIT... -o DIR [--spp S] [--frame K] [--threads T]\n"
+                 "  holo scene actors EXHIBIT... [--samples N] [--scale F] [--threads T]\n"
                  "  holo scene check EXHIBIT...\n");
     return 2;
 }
@@ -376,6 +382,118 @@ int cmd_docs(const Args& a) {
     return 0;
 }
 
+/// Where a part's centre goes over the sampled times: distance from the z axis, height, sides.
+struct PartTrack {
+    float r_min = 1e9f, r_max = 0.0f, z_min = 1e9f, z_max = -1e9f;
+    std::array<int, scene::kSideCount> side_count{};  ///< samples nearest to each side's direction
+};
+
+std::string side_list(const PartTrack& t, int samples) {
+    std::string s;
+    for (int k = 0; k < scene::kSideCount; ++k)
+        if (t.side_count[k] > 0)
+            s += fmt::format("{}{}{}", s.empty() ? "" : ", ", k,
+                             t.side_count[k] == samples ? "" : fmt::format(" ({}/{})", t.side_count[k], samples));
+    return s;
+}
+
+/// The actor table of docs/exhibits.md: per actor (and per part), where it moves and, per camera,
+/// in how many of the sampled frames it covers at least one pixel and its mean share of the image.
+int cmd_actors(const Args& a) {
+    if (a.positional.empty()) return usage();
+    const int samples = std::max(1, a.get_int("--samples", 16));
+    const double scale = a.has("--scale") ? std::atof(a.get("--scale").c_str()) : 0.25;
+    const int threads = a.get_int("--threads", 0);
+    if (!(scale > 0.0 && scale <= 1.0)) return usage();
+    std::printf("| exhibit | actor / part | centre: distance from axis, height (m) | nearest side | cam0 | cam1 | cam2 | "
+                "cam3 |\n|---|---|---|---|---|---|---|---|\n");
+    for (const auto& name : a.positional) {
+        auto ex = load(name);
+        if (!ex) return std::fprintf(stderr, "%s\n", ex.error().message.c_str()), 2;
+        auto rs = synth::camera_scene(*ex);
+        if (!rs) return fail(rs.error());
+        const size_t na = ex->actors.size();
+        // seen[a][p][c]: samples with >= 1 pixel; share[a][p][c]: summed fraction of the image.
+        std::vector<std::vector<std::array<int, 4>>> seen(na);
+        std::vector<std::vector<std::array<double, 4>>> share(na);
+        std::vector<std::vector<PartTrack>> track(na);
+        for (size_t i = 0; i < na; ++i) {
+            seen[i].assign(ex->actors[i].parts.size() + 1, {});  // last entry: the whole actor
+            share[i].assign(ex->actors[i].parts.size() + 1, {});
+            track[i].assign(ex->actors[i].parts.size() + 1, {});
+        }
+        const int frames = std::max(1, ex->timeline.frame_count());
+        for (int s = 0; s < samples; ++s) {
+            const int k = static_cast<int>(static_cast<long>(s) * frames / samples);
+            const double t = ex->timeline.frame_time(k);
+            (*rs)->set_time(t);
+            for (int c = 0; c < scene::kSideCount; ++c) {
+                synth::ActorCoverage cov = synth::actor_coverage(**rs, synth::scaled_camera(ex->camera_info(c), scale),
+                                                                 threads);
+                for (size_t i = 0; i < na; ++i) {
+                    const size_t np = ex->actors[i].parts.size();
+                    for (size_t p = 0; p <= np; ++p) {
+                        const long px = p < np ? cov.pixels[i][p] : cov.actor_pixels(i);
+                        seen[i][p][c] += px > 0;
+                        share[i][p][c] += static_cast<double>(px) / cov.total;
+                    }
+                }
+            }
+            for (size_t i = 0; i < na; ++i) {
+                const scene::Actor& actor = ex->actors[i];
+                const glm::mat4 wfa = actor.world_from_actor(t);
+                glm::vec3 sum(0.0f);
+                for (size_t p = 0; p <= actor.parts.size(); ++p) {
+                    glm::vec3 centre;
+                    if (p < actor.parts.size()) {
+                        glm::vec3 lo, hi;
+                        if (!actor.parts[p].mesh.bounds(lo, hi)) lo = hi = glm::vec3(0.0f);
+                        centre = glm::vec3(wfa * actor.parts[p].parent_from_local * glm::vec4(0.5f * (lo + hi), 1.0f));
+                        sum += centre;
+                    } else {
+                        centre = sum / static_cast<float>(std::max<size_t>(actor.parts.size(), 1));
+                    }
+                    PartTrack& tr = track[i][p];
+                    const float r = glm::length(glm::vec2(centre));
+                    tr.r_min = std::min(tr.r_min, r);
+                    tr.r_max = std::max(tr.r_max, r);
+                    tr.z_min = std::min(tr.z_min, centre.z);
+                    tr.z_max = std::max(tr.z_max, centre.z);
+                    int best = 0;
+                    for (int side = 1; side < scene::kSideCount; ++side) {
+                        const float ang = side * 1.5707963f, best_ang = best * 1.5707963f;
+                        if (centre.x * std::cos(ang) + centre.y * std::sin(ang) >
+                            centre.x * std::cos(best_ang) + centre.y * std::sin(best_ang))
+                            best = side;
+                    }
+                    ++tr.side_count[best];
+                }
+            }
+        }
+        for (size_t i = 0; i < na; ++i) {
+            const scene::Actor& actor = ex->actors[i];
+            const size_t np = actor.parts.size();
+            for (size_t p = np + 1; p-- > 0;) {  // the whole actor first, then its parts
+                if (p == np && np == 1) continue;  // a one-part actor: its part row says it all
+                const std::string label = p == np ? "**" + actor.name + "**" : actor.name + " / " + actor.parts[p].name;
+                const PartTrack& tr = track[i][p];
+                std::string cells;
+                for (int c = 0; c < scene::kSideCount; ++c)
+                    cells += seen[i][p][c] == 0
+                                 ? " - |"
+                                 : fmt::format(" {}/{}, {:.1f} % |", seen[i][p][c], samples,
+                                               100.0 * share[i][p][c] / samples);
+                std::printf("| %s | %s | %.2f-%.2f, %.2f-%.2f | %s |%s\n", ex->name.c_str(), label.c_str(), tr.r_min,
+                            tr.r_max, tr.z_min, tr.z_max, side_list(tr, samples).c_str(), cells.c_str());
+            }
+        }
+    }
+    std::printf("\nCamera cells: sampled frames (of %d, evenly over the timeline) in which the actor covers at least "
+                "one pixel, and its mean share of the image over all of them (one ray per pixel at %.2fx the "
+                "camera resolution).\n", samples, scale);
+    return 0;
+}
+
 int cmd_check(const Args& a) {
     if (a.positional.empty()) return usage();
     int rc = 0;
@@ -392,6 +510,8 @@ int cmd_check(const Args& a) {
                     "hash %s\n",
                     name.c_str(), ex->name.c_str(), ex->object.name.c_str(), ex->object.parts.size(), tris,
                     ex->background.size(), ex->actors.size(), ex->content_hash.c_str());
+        if (!ex->sensor.exposure_steps.empty())
+            std::printf("  %zu exposure steps (sensor.exposure_steps)\n", ex->sensor.exposure_steps.size());
     }
     return rc;
 }
@@ -406,6 +526,7 @@ int main(int argc, char** argv) {
     if (verb == "gt") return cmd_gt(a);
     if (verb == "panorama") return cmd_panorama(a);
     if (verb == "docs") return cmd_docs(a);
+    if (verb == "actors") return cmd_actors(a);
     if (verb == "check") return cmd_check(a);
     return usage();
 }
