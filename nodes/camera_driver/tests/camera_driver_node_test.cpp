@@ -3,85 +3,46 @@
 // republishes recorded slots byte for byte; bad parameters end the process with kExitConfig.
 
 #include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <gtest/gtest.h>
 
 #include <chrono>
 #include <cstring>
-#include <thread>
 
 #include "nodes/camera_driver/synthetic_backend.hpp"
 #include "shared/bag/bag.hpp"
 #include "shared/ring/ring.hpp"
 #include "shared/synth/rgbd_pack.hpp"
+#include "shared/testing/node_process.hpp"
+#include "shared/testing/ring_wait.hpp"
+#include "shared/testing/shm_prefix.hpp"
+#include "shared/testing/temp_dir.hpp"
 
 namespace holo::camera_driver {
 namespace {
 
 using namespace std::chrono_literals;
 
-std::string bin(const std::string& exe) { return std::string(HOLO_BINARY_DIR) + "/bin/" + exe; }
-
-pid_t spawn(std::vector<std::string> args) {
-    pid_t pid = ::fork();
-    if (pid == 0) {
-        std::vector<char*> argv;
-        for (auto& a : args) argv.push_back(a.data());
-        argv.push_back(nullptr);
-        ::execv(argv[0], argv.data());
-        ::_exit(127);
-    }
-    return pid;
-}
-
-int wait_exit(pid_t pid, std::chrono::milliseconds timeout) {
-    auto deadline = std::chrono::steady_clock::now() + timeout;
-    int status = 0;
-    while (std::chrono::steady_clock::now() < deadline) {
-        if (::waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -2;
-        std::this_thread::sleep_for(5ms);
-    }
-    ::kill(pid, SIGKILL);
-    ::waitpid(pid, &status, 0);
-    return -1;
-}
-
-std::vector<std::vector<std::byte>> read_frames(ring::Reader& r, size_t n, std::chrono::seconds timeout) {
-    std::vector<std::vector<std::byte>> out;
-    auto deadline = std::chrono::steady_clock::now() + timeout;
-    while (out.size() < n && std::chrono::steady_clock::now() < deadline) {
-        if (auto s = r.wait(50ms)) {
-            auto d = s->data();
-            out.emplace_back(d.begin(), d.end());
-        }
-    }
-    return out;
-}
-
-/// Unlinks the test's segment however the test ends.
-struct SegmentGuard {
-    std::string prefix, topic;
-    ~SegmentGuard() { (void)ring::remove_segment(prefix, topic); }
-};
+using testing::bin;
+using testing::ExitStatus;
+using testing::NodeProcess;
 
 const std::string kExhibit = std::string(HOLO_SOURCE_DIR) + "/configs/exhibits/kitchen.yaml";
 
 TEST(CameraDriverNode, SyntheticPublishesBackgroundThenSequence) {
-    const std::string prefix = fmt::format("camdrv{}", ::getpid());
+    testing::ShmPrefix prefix("camdrv");
     const size_t bytes = msgs::rgbd_frame_size(640, 360);
-    SegmentGuard guard{prefix, "cam2/rgbd"};
-    ASSERT_TRUE(ring::create_segment(prefix, {"cam2/rgbd", ring::type_id<msgs::RgbdFrame>(), bytes, 4}).ok());
-    auto reader = ring::Reader::open(prefix, "cam2/rgbd", ring::type_id<msgs::RgbdFrame>(), ring::Mode::kLockstep);
+    ASSERT_TRUE(prefix.create_ring({"cam2/rgbd", ring::type_id<msgs::RgbdFrame>(), bytes, 4}).ok());
+    auto reader =
+        ring::Reader::open(prefix.str(), "cam2/rgbd", ring::type_id<msgs::RgbdFrame>(), ring::Mode::kLockstep);
     ASSERT_TRUE(reader.ok()) << reader.error().message;
-    pid_t pid = spawn({bin("holo_camera_driver"), "--name", "cam2", "--prefix", prefix, "--remap", "rgbd:=cam2/rgbd",
-                       "camera_index:=2", "rate_hz:=100", "synthetic.exhibit:=" + kExhibit, "synthetic.mode:=live",
-                       "synthetic.threads:=2", "synthetic.start_frame:=90", "synthetic.frames:=2",
-                       "synthetic.loop:=false"});
-    auto frames = read_frames(*reader, 3, 60s);
-    ::kill(pid, SIGTERM);
-    EXPECT_EQ(wait_exit(pid, 10s), 0);
+    auto driver = NodeProcess::spawn({bin("holo_camera_driver"), "--name", "cam2", "--prefix", prefix.str(), "--remap",
+                                      "rgbd:=cam2/rgbd", "camera_index:=2", "rate_hz:=100",
+                                      "synthetic.exhibit:=" + kExhibit, "synthetic.mode:=live", "synthetic.threads:=2",
+                                      "synthetic.start_frame:=90", "synthetic.frames:=2", "synthetic.loop:=false"});
+    ASSERT_TRUE(driver.ok()) << driver.error().message;
+    auto frames = testing::read_samples(*reader, 3, 60s);
+    EXPECT_EQ(driver->stop(SIGTERM, 10s), ExitStatus::exited(0));
     ASSERT_EQ(frames.size(), 3u);
 
     // The same frames rendered in this process: identical planes (rendering is deterministic).
@@ -113,8 +74,9 @@ TEST(CameraDriverNode, SyntheticPublishesBackgroundThenSequence) {
 }
 
 TEST(CameraDriverNode, BagBackendRepublishesRecordedSlots) {
-    const std::string prefix = fmt::format("camdrvb{}", ::getpid());
-    const std::string path = (std::filesystem::temp_directory_path() / fmt::format("camdrv_{}.mcap", ::getpid())).string();
+    testing::ShmPrefix prefix("camdrvb");
+    testing::TempDir dir("camdrv");
+    const std::string path = dir.file("camdrv.mcap");
     const size_t bytes = msgs::rgbd_frame_size(16, 8);
     std::vector<std::vector<std::byte>> recorded;
     {
@@ -133,41 +95,43 @@ TEST(CameraDriverNode, BagBackendRepublishesRecordedSlots) {
         }
         ASSERT_TRUE((*w)->close().ok());
     }
-    SegmentGuard guard{prefix, "cam0/rgbd"};
-    ASSERT_TRUE(ring::create_segment(prefix, {"cam0/rgbd", ring::type_id<msgs::RgbdFrame>(), bytes, 4}).ok());
-    auto reader = ring::Reader::open(prefix, "cam0/rgbd", ring::type_id<msgs::RgbdFrame>(), ring::Mode::kLockstep);
+    ASSERT_TRUE(prefix.create_ring({"cam0/rgbd", ring::type_id<msgs::RgbdFrame>(), bytes, 4}).ok());
+    auto reader =
+        ring::Reader::open(prefix.str(), "cam0/rgbd", ring::type_id<msgs::RgbdFrame>(), ring::Mode::kLockstep);
     ASSERT_TRUE(reader.ok());
-    pid_t pid = spawn({bin("holo_camera_driver"), "--name", "cam0", "--prefix", prefix, "--remap", "rgbd:=cam0/rgbd",
-                       "backend:=bag", "bag.path:=" + path, "bag.loop:=false"});
-    auto frames = read_frames(*reader, 5, 30s);
-    ::kill(pid, SIGTERM);
-    EXPECT_EQ(wait_exit(pid, 10s), 0);
+    auto driver = NodeProcess::spawn({bin("holo_camera_driver"), "--name", "cam0", "--prefix", prefix.str(), "--remap",
+                                      "rgbd:=cam0/rgbd", "backend:=bag", "bag.path:=" + path, "bag.loop:=false"});
+    ASSERT_TRUE(driver.ok()) << driver.error().message;
+    auto frames = testing::read_samples(*reader, 5, 30s);
+    EXPECT_EQ(driver->stop(SIGTERM, 10s), ExitStatus::exited(0));
     EXPECT_EQ(frames, recorded);
-    std::filesystem::remove(path);
 }
 
 TEST(CameraDriverNode, BadBackendIsAConfigError) {
-    pid_t pid = spawn({bin("holo_camera_driver"), "--name", "camx", "--prefix", fmt::format("camdrvx{}", ::getpid()),
-                       "backend:=webcam"});
-    EXPECT_EQ(wait_exit(pid, 10s), 78);  // kExitConfig: the launcher does not respawn it
-    pid = spawn({bin("holo_camera_driver"), "--name", "camx", "--prefix", fmt::format("camdrvx{}", ::getpid()),
-                 "synthetic.exhibit:=x.yaml", "synthetic.moed:=live"});
-    EXPECT_EQ(wait_exit(pid, 10s), 78) << "a misspelt key is an error";
-    pid = spawn({bin("holo_camera_driver"), "--name", "camx", "--prefix", fmt::format("camdrvx{}", ::getpid()),
-                 "backend:=bag", "bag.path:=x.mcap", "calibration:=cal.yaml"});
-    EXPECT_EQ(wait_exit(pid, 10s), 78) << "a bag replays its recorded poses: no calibration key";
+    const std::string prefix = testing::unique_name("camdrvx");
+    auto driver = [&](std::vector<std::string> params) {
+        std::vector<std::string> args = {bin("holo_camera_driver"), "--name", "camx", "--prefix", prefix};
+        args.insert(args.end(), params.begin(), params.end());
+        return testing::run(args, 10s).status;
+    };
+    // kExitConfig (78): the launcher does not respawn it.
+    EXPECT_EQ(driver({"backend:=webcam"}), ExitStatus::exited(78));
+    EXPECT_EQ(driver({"synthetic.exhibit:=x.yaml", "synthetic.moed:=live"}), ExitStatus::exited(78))
+        << "a misspelt key is an error";
+    EXPECT_EQ(driver({"backend:=bag", "bag.path:=x.mcap", "calibration:=cal.yaml"}), ExitStatus::exited(78))
+        << "a bag replays its recorded poses: no calibration key";
 }
 
 #ifdef HOLO_HAVE_ZED2
 // The zed2 parameters are range-checked at start-up (exit 78 names the key); good ones start the
 // node, which then retries opening a camera that is not there instead of exiting.
 TEST(CameraDriverNode, Zed2ParametersAreRangeChecked) {
-    const std::string prefix = fmt::format("camdrvz{}", ::getpid());
-    auto driver = [&](std::vector<std::string> params) {
-        std::vector<std::string> args = {bin("holo_camera_driver"), "--name", "camz", "--prefix", prefix,
-                                         "backend:=zed2", "zed2.serial:=12345"};
-        args.insert(args.end(), params.begin(), params.end());
-        return spawn(args);
+    testing::ShmPrefix prefix("camdrvz");
+    auto args = [&](std::vector<std::string> params) {
+        std::vector<std::string> a = {bin("holo_camera_driver"), "--name", "camz", "--prefix", prefix.str(),
+                                      "backend:=zed2", "zed2.serial:=12345"};
+        a.insert(a.end(), params.begin(), params.end());
+        return a;
     };
     for (const auto& bad : std::vector<std::vector<std::string>>{{"zed2.matcher:=census"},
                                                                  {"zed2.num_disparities:=20"},
@@ -178,18 +142,16 @@ TEST(CameraDriverNode, Zed2ParametersAreRangeChecked) {
                                                                  {"zed2.backoff_initial_ms:=0"},
                                                                  {"zed2.backoff_initial_ms:=500", "zed2.backoff_max_ms:=100"},
                                                                  {"zed2.calibration_dirs:=5"}}) {
-        EXPECT_EQ(wait_exit(driver(bad), 10s), 78) << bad.back();
+        EXPECT_EQ(testing::run(args(bad), 10s).status, ExitStatus::exited(78)) << bad.back();
     }
-    SegmentGuard guard{prefix, "camz/rgbd"};
-    ASSERT_TRUE(ring::create_segment(prefix, {"camz/rgbd", ring::type_id<msgs::RgbdFrame>(), 4096, 4}).ok());
-    pid_t pid = driver({"zed2.matcher:=bm", "zed2.num_disparities:=0", "zed2.block_size:=9", "zed2.near_m:=0.8",
-                        "zed2.calibration_dirs:=[/nonexistent]", "zed2.backoff_initial_ms:=100",
-                        "zed2.backoff_max_ms:=1000", "calibration:=none", "--remap", "rgbd:=camz/rgbd"});
-    std::this_thread::sleep_for(1500ms);
-    int status = 0;
-    EXPECT_EQ(::waitpid(pid, &status, WNOHANG), 0) << "still running (retrying the camera)";
-    ::kill(pid, SIGTERM);
-    EXPECT_EQ(wait_exit(pid, 10s), 0);
+    ASSERT_TRUE(prefix.create_ring({"camz/rgbd", ring::type_id<msgs::RgbdFrame>(), 4096, 4}).ok());
+    auto driver = NodeProcess::spawn(args({"zed2.matcher:=bm", "zed2.num_disparities:=0", "zed2.block_size:=9",
+                                           "zed2.near_m:=0.8", "zed2.calibration_dirs:=[/nonexistent]",
+                                           "zed2.backoff_initial_ms:=100", "zed2.backoff_max_ms:=1000",
+                                           "calibration:=none", "--remap", "rgbd:=camz/rgbd"}));
+    ASSERT_TRUE(driver.ok()) << driver.error().message;
+    EXPECT_TRUE(driver->wait(1500ms).running()) << "still running (retrying the camera)";
+    EXPECT_EQ(driver->stop(SIGTERM, 10s), ExitStatus::exited(0));
 }
 #endif
 
