@@ -27,10 +27,11 @@ if(HOLO_BUILD_TESTS)
   set_tests_properties(bag.python_reader PROPERTIES LABELS integration TIMEOUT 60)
 endif()
 
-if(TARGET holo::ring AND TARGET holo::node AND TARGET holo_bag_recorder AND TARGET holo_bag_player)
+if(TARGET holo::ring AND TARGET holo::node AND TARGET holo::testing AND TARGET holo_bag_recorder
+   AND TARGET holo_bag_player)
   holo_add_node(bag_test_relay SOURCES bag_test_relay.cpp DEPS holo::node)
   holo_add_gtest(bag_integration SOURCES bag_integration_test.cpp
-                 DEPS holo::bag holo::ring LABEL integration TIMEOUT 60)
+                 DEPS holo::bag holo::ring holo::testing LABEL integration TIMEOUT 60)
   # The test runs the real node binaries.
   add_dependencies(test_bag_integration holo_bag_recorder holo_bag_player holo_bag_test_relay holo-bag)
 endif()

@@ -3,17 +3,12 @@
 // lockstep through a stateful node gives byte-identical outputs.
 
 #include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <gtest/gtest.h>
 
 #include <chrono>
-#include <cstdio>
 #include <fstream>
-#include <functional>
 #include <set>
-#include <thread>
 
 #include "msgs/camera.hpp"
 #include "msgs/test_pattern.hpp"
@@ -21,6 +16,9 @@
 #include "shared/bag/test_util.hpp"
 #include "shared/ring/ring.hpp"
 #include "shared/ring/test_frames.hpp"
+#include "shared/testing/node_process.hpp"
+#include "shared/testing/ring_wait.hpp"
+#include "shared/testing/shm_prefix.hpp"
 
 namespace holo {
 namespace {
@@ -30,50 +28,17 @@ using namespace std::chrono_literals;
 
 constexpr uint32_t kW = 32, kH = 24;
 
-std::string bin(const std::string& exe) { return std::string(HOLO_BINARY_DIR) + "/bin/" + exe; }
+using testing::bin;
+using testing::ExitStatus;
+using testing::NodeProcess;
+using testing::lockstep_readers;
+using testing::wait_until;
 
-pid_t spawn(std::vector<std::string> args) {
-    pid_t pid = ::fork();
-    if (pid == 0) {
-        std::vector<char*> argv;
-        for (auto& a : args) argv.push_back(a.data());
-        argv.push_back(nullptr);
-        ::execv(argv[0], argv.data());
-        ::_exit(127);
-    }
-    return pid;
-}
-
-/// Exit code, or -1 when it had to be killed after `timeout`.
-int wait_exit(pid_t pid, std::chrono::milliseconds timeout) {
-    auto deadline = std::chrono::steady_clock::now() + timeout;
-    int status = 0;
-    while (std::chrono::steady_clock::now() < deadline) {
-        if (::waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -2;
-        std::this_thread::sleep_for(5ms);
-    }
-    ::kill(pid, SIGKILL);
-    ::waitpid(pid, &status, 0);
-    return -1;
-}
-
-int stop(pid_t pid) {
-    ::kill(pid, SIGTERM);
-    return wait_exit(pid, 10s);
-}
-
-bool wait_until(const std::function<bool()>& pred, std::chrono::milliseconds timeout = 10s) {
-    auto deadline = std::chrono::steady_clock::now() + timeout;
-    while (std::chrono::steady_clock::now() < deadline) {
-        if (pred()) return true;
-        std::this_thread::sleep_for(5ms);
-    }
-    return pred();
-}
-
-uint32_t lockstep_readers(const std::string& prefix, const std::string& topic) {
-    auto s = ring::topic_stats(prefix, topic);
-    return s ? s->lockstep_readers : 0;
+/// A node process; one that cannot start fails the test (and is returned as ended).
+NodeProcess spawn(std::vector<std::string> args) {
+    auto p = NodeProcess::spawn(std::move(args));
+    EXPECT_TRUE(p.ok()) << p.error().message;
+    return p.ok() ? std::move(*p) : NodeProcess();
 }
 
 /// RgbdFrame number i: colour and depth from a small LCG, so frames differ everywhere.
@@ -115,10 +80,7 @@ void publish(ring::Writer& w, const Bytes& b) {
     w.commit(b.size());
 }
 
-Bytes copy(const ring::Sample& s) {
-    auto d = s.data();
-    return Bytes(reinterpret_cast<const uint8_t*>(d.data()), reinterpret_cast<const uint8_t*>(d.data()) + d.size());
-}
+Bytes copy(const ring::Sample& s) { return testing::copy_bytes<uint8_t>(s); }
 
 std::map<std::string, std::vector<Bytes>> slots_in(const std::string& path) {
     std::map<std::string, std::vector<Bytes>> out;
@@ -140,14 +102,15 @@ const ring::TopicSpec kBlobSpec{"demo/blob", ring::type_id<msgs::Blob>(), 8192, 
 
 TEST(BagRings, RecordThenPlayIsByteExact) {
     constexpr uint32_t kFrames = 30;
-    const std::string prefix = fmt::format("bagrt{}", ::getpid());
-    ASSERT_TRUE(ring::create_segment(prefix, kRgbdSpec).ok());
-    ASSERT_TRUE(ring::create_segment(prefix, kBlobSpec).ok());
+    testing::ShmPrefix prefix_shm("bagrt");
+    const std::string& prefix = prefix_shm.str();
+    ASSERT_TRUE(prefix_shm.create_ring(kRgbdSpec).ok());
+    ASSERT_TRUE(prefix_shm.create_ring(kBlobSpec).ok());
     const std::string path = bag::testing::temp_path("record_play.mcap");
 
-    pid_t rec = spawn({bin("holo_bag_recorder"), "--name", "rec", "--prefix", prefix, "output:=" + path,
-                       "topics:=[cam0/rgbd, demo/blob]", "lockstep:=true", "compression:=lz4",
-                       "chunk_size:=64KiB"});
+    NodeProcess rec = spawn({bin("holo_bag_recorder"), "--name", "rec", "--prefix", prefix, "output:=" + path,
+                             "topics:=[cam0/rgbd, demo/blob]", "lockstep:=true", "compression:=lz4",
+                             "chunk_size:=64KiB"});
     ASSERT_TRUE(wait_until([&] {
         return lockstep_readers(prefix, "cam0/rgbd") == 1 && lockstep_readers(prefix, "demo/blob") == 1;
     })) << "the recorder did not attach";
@@ -166,7 +129,7 @@ TEST(BagRings, RecordThenPlayIsByteExact) {
         ASSERT_FALSE(wr->acquire(5s).empty());
         ASSERT_FALSE(wb->acquire(5s).empty());
     }
-    EXPECT_EQ(stop(rec), 0);
+    EXPECT_EQ(rec.stop(SIGTERM, 10s), ExitStatus::exited(0));
 
     auto got = slots_in(path);
     EXPECT_EQ(got["cam0/rgbd"], rgbd);
@@ -186,30 +149,32 @@ TEST(BagRings, RecordThenPlayIsByteExact) {
     EXPECT_EQ(md->at(0).metadata.at("cam0/rgbd.missed"), "0");
 
     // Play into rings a launcher made, read them in lockstep: the slots come back exactly.
-    const std::string prefix2 = prefix + "p";
-    ASSERT_TRUE(ring::create_segment(prefix2, kRgbdSpec).ok());
-    ASSERT_TRUE(ring::create_segment(prefix2, kBlobSpec).ok());
+    testing::ShmPrefix prefix2_shm("bagrtp");
+    const std::string& prefix2 = prefix2_shm.str();
+    ASSERT_TRUE(prefix2_shm.create_ring(kRgbdSpec).ok());
+    ASSERT_TRUE(prefix2_shm.create_ring(kBlobSpec).ok());
     auto rr = ring::Reader::open(prefix2, "cam0/rgbd", kRgbdSpec.type, ring::Mode::kLockstep);
     auto rb = ring::Reader::open(prefix2, "demo/blob", kBlobSpec.type, ring::Mode::kLockstep);
     ASSERT_TRUE(rr.ok() && rb.ok());
-    pid_t play = spawn({bin("holo_bag_player"), "--name", "play", "--prefix", prefix2, "input:=" + path,
-                        "lockstep:=true", "wait_for_readers:=1"});
+    NodeProcess play = spawn({bin("holo_bag_player"), "--name", "play", "--prefix", prefix2, "input:=" + path,
+                              "lockstep:=true", "wait_for_readers:=1"});
     std::vector<Bytes> rgbd2, blob2;
     ASSERT_TRUE(wait_until([&] {
         if (auto s = rr->wait(2ms)) rgbd2.push_back(copy(*s));
         if (auto s = rb->wait(2ms)) blob2.push_back(copy(*s));
         return rgbd2.size() == kFrames && blob2.size() == kFrames;
     }, 20s)) << rgbd2.size() << " + " << blob2.size() << " frames played";
-    EXPECT_EQ(wait_exit(play, 10s), 0);
+    EXPECT_EQ(play.wait(10s), ExitStatus::exited(0));
     EXPECT_EQ(rgbd2, rgbd);
     EXPECT_EQ(blob2, blob);
     EXPECT_EQ(rr->missed(), 0u);
 
     // Remapped, one topic only, into rings the player creates (and removes) itself.
-    const std::string prefix3 = prefix + "q";
-    pid_t play3 = spawn({bin("holo_bag_player"), "--name", "play3", "--prefix", prefix3, "input:=" + path,
-                         "lockstep:=true", "wait_for_readers:=1", "remap:=[\"cam0/rgbd:=replay/rgbd\"]",
-                         "topics:=[cam0/rgbd]"});
+    testing::ShmPrefix prefix3_shm("bagrtq");
+    const std::string& prefix3 = prefix3_shm.str();
+    NodeProcess play3 = spawn({bin("holo_bag_player"), "--name", "play3", "--prefix", prefix3, "input:=" + path,
+                               "lockstep:=true", "wait_for_readers:=1", "remap:=[\"cam0/rgbd:=replay/rgbd\"]",
+                               "topics:=[cam0/rgbd]"});
     ASSERT_TRUE(wait_until([&] { return ring::topic_stats(prefix3, "replay/rgbd").ok(); }));
     auto r3 = ring::Reader::open(prefix3, "replay/rgbd", kRgbdSpec.type, ring::Mode::kLockstep);
     ASSERT_TRUE(r3.ok()) << r3.error().message;
@@ -218,24 +183,22 @@ TEST(BagRings, RecordThenPlayIsByteExact) {
         if (auto s = r3->wait(2ms)) rgbd3.push_back(copy(*s));
         return rgbd3.size() == kFrames;
     }, 20s)) << rgbd3.size();
-    EXPECT_EQ(wait_exit(play3, 10s), 0);
+    EXPECT_EQ(play3.wait(10s), ExitStatus::exited(0));
     EXPECT_EQ(rgbd3, rgbd);
     EXPECT_FALSE(ring::topic_stats(prefix3, "demo/blob").ok());
     EXPECT_FALSE(ring::topic_stats(prefix3, "replay/rgbd").ok()) << "created ring left behind";
-
-    for (const auto& p : {prefix, prefix2})
-        for (const auto& t : {"cam0/rgbd", "demo/blob"}) (void)ring::remove_segment(p, t);
 }
 
 TEST(BagRings, KilledRecorderIsRecoveredByTheCli) {
     constexpr uint32_t kFrames = 120;
-    const std::string prefix = fmt::format("bagkill{}", ::getpid());
-    ASSERT_TRUE(ring::create_segment(prefix, kBlobSpec).ok());
+    testing::ShmPrefix prefix_shm("bagkill");
+    const std::string& prefix = prefix_shm.str();
+    ASSERT_TRUE(prefix_shm.create_ring(kBlobSpec).ok());
     const std::string path = bag::testing::temp_path("killed_rec.mcap");
     const std::string fixed = bag::testing::temp_path("killed_rec_fixed.mcap");
     // Through the CLI: `holo bag record` execs the recorder node, so this pid is the recorder.
-    pid_t rec = spawn({bin("holo-bag"), "record", "-o", path, "--lockstep", "--chunk-size", "64KiB",
-                       "--prefix", prefix, "demo/blob"});
+    NodeProcess rec = spawn({bin("holo-bag"), "record", "-o", path, "--lockstep", "--chunk-size", "64KiB",
+                             "--prefix", prefix, "demo/blob"});
     ASSERT_TRUE(wait_until([&] { return lockstep_readers(prefix, "demo/blob") == 1; }));
     std::vector<Bytes> sent;
     size_t biggest = 0;
@@ -251,13 +214,15 @@ TEST(BagRings, KilledRecorderIsRecoveredByTheCli) {
         }
         ASSERT_FALSE(w->acquire(5s).empty());  // the recorder took the last frame
     }
-    ::kill(rec, SIGKILL);
-    EXPECT_EQ(wait_exit(rec, 5s), -2);
-    (void)ring::remove_segment(prefix, "demo/blob");
+    EXPECT_EQ(rec.kill(), ExitStatus::signaled(SIGKILL));
+    prefix_shm.remove_all();
 
-    EXPECT_EQ(wait_exit(spawn({bin("holo-bag"), "info", path}), 10s), 1) << "a cut-off bag must be refused";
-    EXPECT_EQ(wait_exit(spawn({bin("holo-bag"), "recover", path, "-o", fixed}), 10s), 0);
-    EXPECT_EQ(wait_exit(spawn({bin("holo-bag"), "info", "--verify", fixed}), 10s), 0);
+    auto info = testing::run({bin("holo-bag"), "info", path}, 10s);
+    EXPECT_EQ(info.status, ExitStatus::exited(1)) << "a cut-off bag must be refused\n" << info.text;
+    auto recover = testing::run({bin("holo-bag"), "recover", path, "-o", fixed}, 10s);
+    EXPECT_EQ(recover.status, ExitStatus::exited(0)) << recover.text;
+    auto verify = testing::run({bin("holo-bag"), "info", "--verify", fixed}, 10s);
+    EXPECT_EQ(verify.status, ExitStatus::exited(0)) << verify.text;
     auto got = slots_in(fixed)["demo/blob"];
     // At most the open chunk is lost: 64 KiB of records, fewer than 64KiB / smallest frame + 1.
     EXPECT_GE(got.size(), kFrames - (64 * 1024) / 2000 - 1);
@@ -268,48 +233,45 @@ TEST(BagRings, KilledRecorderIsRecoveredByTheCli) {
 
 /// Replays `bag_path` through bag_test_relay in lockstep and returns what it published.
 std::vector<Bytes> replay_through_relay(const std::string& bag_path, int run, uint32_t frames) {
-    const std::string prefix = fmt::format("bagdet{}r{}", ::getpid(), run);
+    testing::ShmPrefix prefix_shm(fmt::format("bagdetr{}", run));
+    const std::string& prefix = prefix_shm.str();
     ring::TopicSpec out_spec = kRgbdSpec;
     out_spec.topic = "relay/out";
-    EXPECT_TRUE(ring::create_segment(prefix, kRgbdSpec).ok());
-    EXPECT_TRUE(ring::create_segment(prefix, out_spec).ok());
+    EXPECT_TRUE(prefix_shm.create_ring(kRgbdSpec).ok());
+    EXPECT_TRUE(prefix_shm.create_ring(out_spec).ok());
     const std::string out = bag::testing::temp_path(fmt::format("det_out{}.mcap", run));
     // --lockstep is what a launch entry's `lockstep: true` passes; it sets the node's default.
-    pid_t rec = spawn({bin("holo_bag_recorder"), "--name", "rec", "--prefix", prefix, "--lockstep",
-                       "output:=" + out, "topics:=[relay/out]"});
-    pid_t relay = spawn({bin("holo_bag_test_relay"), "--name", "relay", "--prefix", prefix, "--lockstep",
-                         "--remap", "in:=cam0/rgbd", "--remap", "out:=relay/out"});
+    NodeProcess rec = spawn({bin("holo_bag_recorder"), "--name", "rec", "--prefix", prefix, "--lockstep",
+                             "output:=" + out, "topics:=[relay/out]"});
+    NodeProcess relay = spawn({bin("holo_bag_test_relay"), "--name", "relay", "--prefix", prefix, "--lockstep",
+                               "--remap", "in:=cam0/rgbd", "--remap", "out:=relay/out"});
     EXPECT_TRUE(wait_until([&] {
         return lockstep_readers(prefix, "relay/out") == 1 && lockstep_readers(prefix, "cam0/rgbd") == 1;
     })) << "graph did not attach";
-    pid_t play = spawn({bin("holo_bag_player"), "--name", "play", "--prefix", prefix, "--lockstep",
-                        "input:=" + bag_path, "wait_for_readers:=1"});
-    EXPECT_EQ(wait_exit(play, 30s), 0);
+    NodeProcess play = spawn({bin("holo_bag_player"), "--name", "play", "--prefix", prefix, "--lockstep",
+                              "input:=" + bag_path, "wait_for_readers:=1"});
+    EXPECT_EQ(play.wait(30s), ExitStatus::exited(0));
     EXPECT_TRUE(wait_until([&] {
         auto s = ring::topic_stats(prefix, "relay/out");
         return s && s->published == frames && s->delivered == frames;
     })) << "relay/out did not reach " << frames << " frames";
-    EXPECT_EQ(stop(relay), 0);
-    EXPECT_EQ(stop(rec), 0);
-    (void)ring::remove_segment(prefix, "cam0/rgbd");
-    (void)ring::remove_segment(prefix, "relay/out");
+    EXPECT_EQ(relay.stop(SIGTERM, 10s), ExitStatus::exited(0));
+    EXPECT_EQ(rec.stop(SIGTERM, 10s), ExitStatus::exited(0));
     return slots_in(out)["relay/out"];
 }
 
 TEST(BagRings, LiveRecorderCountsWhatTheRingSkipped) {
-    const std::string prefix = fmt::format("bagmiss{}", ::getpid());
-    ASSERT_TRUE(ring::create_segment(prefix, kBlobSpec).ok());
+    testing::ShmPrefix prefix_shm("bagmiss");
+    const std::string& prefix = prefix_shm.str();
+    ASSERT_TRUE(prefix_shm.create_ring(kBlobSpec).ok());
     const std::string path = bag::testing::temp_path("missed.mcap");
-    pid_t rec = spawn({bin("holo_bag_recorder"), "--name", "rec", "--prefix", prefix, "output:=" + path,
-                       "topics:=[demo/blob]"});
+    NodeProcess rec = spawn({bin("holo_bag_recorder"), "--name", "rec", "--prefix", prefix, "output:=" + path,
+                             "topics:=[demo/blob]"});
     auto delivered = [&] {
         auto s = ring::topic_stats(prefix, "demo/blob");
         return s ? s->delivered : 0;
     };
-    ASSERT_TRUE(wait_until([&] {
-        auto s = ring::topic_stats(prefix, "demo/blob");
-        return s && s->readers_attached == 1;
-    }));
+    ASSERT_TRUE(wait_until([&] { return testing::readers_attached(prefix, "demo/blob") == 1; }));
     std::vector<Bytes> sent;
     auto w = ring::Writer::open(prefix, "demo/blob", kBlobSpec.type);
     ASSERT_TRUE(w.ok());
@@ -321,14 +283,13 @@ TEST(BagRings, LiveRecorderCountsWhatTheRingSkipped) {
     ASSERT_TRUE(wait_until([&] { return delivered() == 1; }));
     // A recorder that cannot keep up (here: stopped) gets the newest frame when it comes back;
     // the ring counts the 19 it skipped, and the recorder must report them.
-    ::kill(rec, SIGSTOP);
+    rec.signal(SIGSTOP);
     for (uint32_t i = 1; i <= 20; ++i) send(i);
-    ::kill(rec, SIGCONT);
+    rec.signal(SIGCONT);
     ASSERT_TRUE(wait_until([&] { return delivered() == 2; }));
     send(21);
     ASSERT_TRUE(wait_until([&] { return delivered() == 3; }));
-    EXPECT_EQ(stop(rec), 0);
-    (void)ring::remove_segment(prefix, "demo/blob");
+    EXPECT_EQ(rec.stop(SIGTERM, 10s), ExitStatus::exited(0));
 
     auto got = slots_in(path)["demo/blob"];
     ASSERT_EQ(got.size(), 3u);
@@ -360,46 +321,45 @@ std::vector<Bytes> write_rgbd_bag(const std::string& path, uint32_t frames) {
 TEST(BagRings, PlayerStopsWhileALockstepReaderStalls) {
     const std::string path = bag::testing::temp_path("stall_in.mcap");
     write_rgbd_bag(path, 5);
-    const std::string prefix = fmt::format("bagstall{}", ::getpid());
-    ASSERT_TRUE(ring::create_segment(prefix, kRgbdSpec).ok());
+    testing::ShmPrefix prefix_shm("bagstall");
+    const std::string& prefix = prefix_shm.str();
+    ASSERT_TRUE(prefix_shm.create_ring(kRgbdSpec).ok());
     // A lockstep reader that takes one frame and then nothing: the player's second publish
     // waits for it (for an hour, as configured) until SIGTERM.
     auto r = ring::Reader::open(prefix, "cam0/rgbd", kRgbdSpec.type, ring::Mode::kLockstep);
     ASSERT_TRUE(r.ok());
-    pid_t play = spawn({bin("holo_bag_player"), "--name", "play", "--prefix", prefix, "input:=" + path,
-                        "lockstep:=true", "wait_for_readers:=1", "lockstep_timeout_s:=3600"});
+    NodeProcess play = spawn({bin("holo_bag_player"), "--name", "play", "--prefix", prefix, "input:=" + path,
+                              "lockstep:=true", "wait_for_readers:=1", "lockstep_timeout_s:=3600"});
     ASSERT_TRUE(r->wait(10s).has_value());
     ASSERT_TRUE(wait_until([&] {
         auto s = ring::topic_stats(prefix, "cam0/rgbd");
         return s && s->published == 2;  // frame 2 is out; frame 3 now waits for us
     }));
-    ::kill(play, SIGTERM);
-    EXPECT_EQ(wait_exit(play, 10s), 0) << "the player did not stop while blocked on a reader";
-    (void)ring::remove_segment(prefix, "cam0/rgbd");
+    EXPECT_EQ(play.stop(SIGTERM, 10s), ExitStatus::exited(0)) << "the player did not stop while blocked on a reader";
 }
 
 TEST(BagRings, PlayerStartsAtStartSeconds) {
     constexpr uint32_t kFrames = 25;
     const std::string path = bag::testing::temp_path("start_in.mcap");
     auto input = write_rgbd_bag(path, kFrames);
-    const std::string prefix = fmt::format("bagstart{}", ::getpid());
-    ASSERT_TRUE(ring::create_segment(prefix, kRgbdSpec).ok());
+    testing::ShmPrefix prefix_shm("bagstart");
+    const std::string& prefix = prefix_shm.str();
+    ASSERT_TRUE(prefix_shm.create_ring(kRgbdSpec).ok());
     auto r = ring::Reader::open(prefix, "cam0/rgbd", kRgbdSpec.type, ring::Mode::kLockstep);
     ASSERT_TRUE(r.ok());
     // Frame i is at (i + 1) ms: starting 10.5 ms after the first (1 ms) skips frames 0..10.
-    pid_t play = spawn({bin("holo_bag_player"), "--name", "play", "--prefix", prefix, "input:=" + path,
-                        "start_s:=0.0105", "rate:=10", "wait_for_readers:=1"});
+    NodeProcess play = spawn({bin("holo_bag_player"), "--name", "play", "--prefix", prefix, "input:=" + path,
+                              "start_s:=0.0105", "rate:=10", "wait_for_readers:=1"});
     std::vector<Bytes> got;
     wait_until([&] {
         if (auto s = r->wait(2ms)) got.push_back(copy(*s));
         return got.size() == kFrames - 11;
     });
-    EXPECT_EQ(wait_exit(play, 10s), 0);
+    EXPECT_EQ(play.wait(10s), ExitStatus::exited(0));
     while (auto s = r->wait(20ms)) got.push_back(copy(*s));
     ASSERT_EQ(got.size(), kFrames - 11u);
     EXPECT_EQ(got.front(), input[11]);
     EXPECT_EQ(got.back(), input.back());
-    (void)ring::remove_segment(prefix, "cam0/rgbd");
 }
 
 TEST(BagRings, LockstepReplayIsDeterministic) {
@@ -436,12 +396,7 @@ std::set<std::string> readme_keys(const std::string& readme) {
 
 /// The keys a node reads, from its unknown-key error ("known keys here: a, b, c").
 std::set<std::string> node_keys(const std::string& exe) {
-    std::string cmd = bin(exe) + " --name docs no_such_key:=1 2>&1";
-    FILE* p = ::popen(cmd.c_str(), "r");
-    std::string out;
-    char buf[4096];
-    while (p && std::fgets(buf, sizeof buf, p)) out += buf;
-    if (p) ::pclose(p);
+    const std::string out = testing::run({bin(exe), "--name", "docs", "no_such_key:=1"}, 10s).text;
     std::set<std::string> keys;
     size_t at = out.find("known keys here: ");
     if (at == std::string::npos) return keys;
