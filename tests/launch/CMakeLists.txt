@@ -1,10 +1,10 @@
 # Integration tests of the launcher: they run the real binaries, so they depend on them.
-holo_add_gtest(launch_check SOURCES check_test.cpp DEPS holo::launch LABEL integration TIMEOUT 60)
+holo_add_gtest(launch_check SOURCES check_test.cpp DEPS holo::launch holo::testing LABEL integration TIMEOUT 60)
 if(HOLO_UNITS AND TARGET test_launch_check)
   target_compile_definitions(test_launch_check PRIVATE HOLO_UNITS_SUBSET=1)
 endif()
-holo_add_gtest(launch_run SOURCES run_test.cpp DEPS holo::launch holo::ring holo::node LABEL integration TIMEOUT 90)
-holo_add_gtest(node_process SOURCES node_test.cpp DEPS holo::launch holo::ring holo::node LABEL integration TIMEOUT 60)
+holo_add_gtest(launch_run SOURCES run_test.cpp DEPS holo::launch holo::ring holo::node holo::testing LABEL integration TIMEOUT 90)
+holo_add_gtest(node_process SOURCES node_test.cpp DEPS holo::launch holo::ring holo::node holo::testing LABEL integration TIMEOUT 60)
 foreach(t test_launch_check test_launch_run test_node_process)
   foreach(dep holo holo-launch holo-node holo-topic holo_demo_publisher holo_demo_relay holo_demo_subscriber)
     if(TARGET ${dep})

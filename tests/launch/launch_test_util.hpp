@@ -1,6 +1,8 @@
 #pragma once
 // Helpers for the launch integration tests: run the real holo-launch binary in the background
 // with a unique shm prefix and control socket, talk to it over the socket, read /dev/shm.
+// Processes, names and shm listings come from the test harness (shared/testing); what is here is
+// the launcher's own: its command line, its control socket and its node table.
 
 #include <fcntl.h>
 #include <signal.h>
@@ -18,33 +20,17 @@
 #include <vector>
 
 #include "shared/launch/control.hpp"
+#include "shared/testing/node_process.hpp"
+#include "shared/testing/shm_prefix.hpp"
 
 namespace holo::test {
 
-inline std::string bin(const std::string& name) { return std::string(HOLO_BINARY_DIR) + "/bin/" + name; }
-inline std::string data(const std::string& name) { return std::string(HOLO_SOURCE_DIR) + "/tests/launch/data/" + name; }
+using holo::testing::bin;
+using holo::testing::unique_name;
+inline std::string data(const std::string& name) { return holo::testing::source("tests/launch/data/" + name); }
 
-/// A name unique to this process and test, usable as shm prefix and socket name.
-inline std::string unique_name(const std::string& test) {
-    std::string s = "t";  // built piecewise: GCC 12 warns (-Wrestrict, a false positive) on "t" + ...
-    s += std::to_string(getpid());
-    s += '_';
-    s += test;
-    return s;
-}
-
-/// /dev/shm entries that mention `prefix` (ring segments and node status segments).
-inline std::vector<std::string> shm_entries(const std::string& prefix) {
-    std::vector<std::string> out;
-    std::string needle = ".";
-    needle += prefix;
-    needle += '.';
-    for (const auto& e : std::filesystem::directory_iterator("/dev/shm")) {
-        const std::string n = e.path().filename().string();
-        if (n.find(needle) != std::string::npos) out.push_back(n);
-    }
-    return out;
-}
+/// /dev/shm entries under `prefix` (ring segments and node status segments).
+inline std::vector<std::string> shm_entries(const std::string& prefix) { return holo::testing::shm_entries(prefix); }
 
 struct NodeRow {
     std::string state;
@@ -62,46 +48,29 @@ public:
         std::vector<std::string> args = {bin("holo-launch"), file, "--name", name, "--prefix", name, "--socket", socket_,
                                          "--stop-timeout", "3"};
         args.insert(args.end(), extra.begin(), extra.end());
-        pid_ = fork();
-        if (pid_ == 0) {
-            int fd = open(log_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-            dup2(fd, 1);
-            dup2(fd, 2);
-            std::vector<char*> argv;
-            for (auto& a : args) argv.push_back(a.data());
-            argv.push_back(nullptr);
-            execv(argv[0], argv.data());
-            _exit(127);
-        }
+        holo::testing::SpawnOptions o;
+        o.log = log_;
+        auto p = holo::testing::NodeProcess::spawn(std::move(args), o);
+        if (p)
+            proc_ = std::move(*p);
+        else
+            spawn_error_ = p.error().message;
     }
+    /// The harness stops (SIGTERM, then SIGKILL after 10 s) and reaps the launcher. It does not
+    /// remove the launch's segments: tests check that the launcher did.
     ~LaunchProcess() {
-        if (pid_ > 0) {
-            kill(pid_, SIGTERM);
-            wait_exit(10);
-        }
+        proc_.stop(SIGTERM, std::chrono::seconds(10));
         std::remove(log_.c_str());
     }
 
     /// Exit status (as waitpid gives it), or -1 when it did not exit within `timeout_s`.
     int wait_exit(double timeout_s) {
-        const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-        while (std::chrono::steady_clock::now() < end) {
-            int st = 0;
-            if (waitpid(pid_, &st, WNOHANG) == pid_) {
-                pid_ = -1;
-                return st;
-            }
-            std::this_thread::sleep_for(std::chrono::milliseconds(20));
-        }
-        return -1;
+        const auto s = proc_.wait(std::chrono::duration_cast<std::chrono::milliseconds>(
+            std::chrono::duration<double>(timeout_s)));
+        return s.running() ? -1 : s.raw;
     }
-    void kill_hard() {
-        kill(pid_, SIGKILL);
-        int st = 0;
-        waitpid(pid_, &st, 0);
-        pid_ = -1;
-    }
-    void terminate() { kill(pid_, SIGTERM); }
+    void kill_hard() { proc_.kill(); }
+    void terminate() { proc_.signal(SIGTERM); }
 
     launch::Reply request(const std::string& line, double timeout_s = 30) {
         auto r = launch::request(socket_, line, timeout_s);
@@ -139,30 +108,20 @@ public:
         return false;
     }
 
-    std::string log() const {
-        std::ifstream in(log_);
-        std::stringstream ss;
-        ss << in.rdbuf();
-        return ss.str();
-    }
+    std::string log() const { return spawn_error_.empty() ? proc_.log() : spawn_error_; }
     const std::string& socket() const { return socket_; }
     const std::string& name() const { return name_; }
-    pid_t pid() const { return pid_; }
+    pid_t pid() const { return proc_.pid(); }
 
 private:
-    std::string name_, socket_, log_;
-    pid_t pid_ = -1;
+    std::string name_, socket_, log_, spawn_error_;
+    holo::testing::NodeProcess proc_;
 };
 
-/// Runs a command, returns its exit status and combined output.
+/// Runs a shell command line, returns its exit code (-1 when a signal ended it) and combined output.
 inline std::pair<int, std::string> run(const std::string& cmd) {
-    std::string out;
-    FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-    if (!p) return {-1, ""};
-    char buf[4096];
-    while (size_t n = fread(buf, 1, sizeof(buf), p)) out.append(buf, n);
-    const int st = pclose(p);
-    return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
+    auto r = holo::testing::run_shell(cmd);
+    return {r.status.kind == holo::testing::ExitStatus::Kind::kExited ? r.status.code : -1, r.text};
 }
 
 }  // namespace holo::test

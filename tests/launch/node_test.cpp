@@ -2,14 +2,10 @@
 // bad-frame policy: a short, corrupt or out-of-bounds frame is dropped and counted, the node
 // keeps relaying good frames, and SIGTERM ends it cleanly.
 
-#include <fcntl.h>
 #include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <cstring>
-#include <thread>
 
 #include <gtest/gtest.h>
 
@@ -18,7 +14,7 @@
 #include "shared/node/node.hpp"
 #include "shared/node/status.hpp"
 #include "shared/ring/ring.hpp"
-#include "shared/shm/shm.hpp"
+#include "shared/testing/shm_prefix.hpp"
 #include "tests/launch/launch_test_util.hpp"
 
 namespace holo {
@@ -53,52 +49,27 @@ TEST(NodeProcess, MissingRingIsAResourceFailure) {
     EXPECT_NE(out.find("input port 'in'"), std::string::npos) << out;
 }
 
-struct Segments {
-    std::string prefix;
-    std::vector<std::string> topics;
-    std::string status;
-    ~Segments() {
-        for (const auto& t : topics) (void)ring::remove_segment(prefix, t);
-        if (!status.empty()) (void)shm::unlink(status);
-    }
-};
-
 TEST(NodeProcess, BadFramesAreDroppedCountedAndSurvived) {
-    const std::string prefix = test::unique_name("badframes");
-    Segments seg{prefix, {}, node_status::segment_name(prefix, "relay")};
+    testing::ShmPrefix prefix("badframes");
     for (const char* t : {"t/in", "t/out", "t/timing"}) {
         ring::TopicSpec s{t, t == std::string("t/timing") ? ring::type_id<msgs::NodeTiming>() : ring::type_id<msgs::Blob>(),
                           4096, 6};
-        ASSERT_TRUE(ring::create_segment(prefix, s).ok());
-        seg.topics.push_back(t);
+        ASSERT_TRUE(prefix.create_ring(s).ok());
     }
-    auto status_map = shm::Mapping::create(seg.status, node_status::segment_bytes());
-    ASSERT_TRUE(status_map.ok());
-    auto* status = reinterpret_cast<node_status::Status*>(status_map->data());
-    status->magic = node_status::kStatusMagic;
-    status->version = node_status::kStatusVersion;
-
-    auto writer = ring::Writer::open(prefix, "t/in", ring::type_id<msgs::Blob>());
+    auto writer = ring::Writer::open(prefix.str(), "t/in", ring::type_id<msgs::Blob>());
     ASSERT_TRUE(writer.ok()) << writer.error().message;
-    auto out = ring::Reader::open(prefix, "t/out", ring::type_id<msgs::Blob>(), ring::Mode::kLockstep);
+    auto out = ring::Reader::open(prefix.str(), "t/out", ring::type_id<msgs::Blob>(), ring::Mode::kLockstep);
     ASSERT_TRUE(out.ok());
-    auto timing = ring::Reader::open(prefix, "t/timing", ring::type_id<msgs::NodeTiming>());
+    auto timing = ring::Reader::open(prefix.str(), "t/timing", ring::type_id<msgs::NodeTiming>());
     ASSERT_TRUE(timing.ok());
 
-    const pid_t pid = fork();
-    if (pid == 0) {
-        int devnull = open("/dev/null", O_WRONLY);
-        dup2(devnull, 2);
-        execl(test::bin("holo_demo_relay").c_str(), "holo_demo_relay", "--name", "relay", "--prefix", prefix.c_str(),
-              "--remap", "in:=t/in", "--remap", "out:=t/out", "--status", seg.status.c_str(), "--timing-topic",
-              "t/timing", "--lockstep", static_cast<char*>(nullptr));
-        _exit(127);
-    }
-    const auto deadline = std::chrono::steady_clock::now() + 10s;
-    while (status->state.load() != static_cast<uint32_t>(node_status::State::kReady) &&
-           std::chrono::steady_clock::now() < deadline)
-        std::this_thread::sleep_for(10ms);
-    ASSERT_EQ(status->state.load(), static_cast<uint32_t>(node_status::State::kReady));
+    testing::SpawnOptions quiet;
+    quiet.quiet = true;
+    auto relay = testing::RunningNode::start(
+        prefix, "holo_demo_relay", "relay",
+        {"--remap", "in:=t/in", "--remap", "out:=t/out", "--timing-topic", "t/timing", "--lockstep"}, quiet);
+    ASSERT_TRUE(relay.ok()) << relay.error().message;
+    const testing::NodeStatus& status = relay->status();
 
     auto send = [&](uint64_t seq, size_t bytes, auto&& corrupt) {
         std::span<std::byte> slot = writer->acquire();
@@ -146,10 +117,7 @@ TEST(NodeProcess, BadFramesAreDroppedCountedAndSurvived) {
     EXPECT_GE(nt.step_count, 1u);
     EXPECT_STREQ(nt.step_name[0], "verify");
 
-    kill(pid, SIGTERM);
-    int st = 0;
-    waitpid(pid, &st, 0);
-    EXPECT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << st;
+    EXPECT_EQ(relay->process().stop(SIGTERM, 10s), testing::ExitStatus::exited(0));
     EXPECT_EQ(status->state.load(), static_cast<uint32_t>(node_status::State::kStopping));
 }
 
