@@ -37,17 +37,17 @@ launch:
   - arg: {name: layout, default: "cross", description: "cross | four_monitor"}
   - arg: {name: display, default: "window", description: "headless | window | fullscreen | per_monitor"}
   - arg: {name: output_dir, default: "", description: "compositor PNGs ('' = none)"}
-  - arg: {name: eye_tracking, default: "true", description: "move the views to the tracked eyes"}
+  - arg: {name: eye_tracking, default: "true", description: "run the eye trackers and move the views to the tracked eyes"}
   - arg: {name: views_slot, default: "16MiB"}
   - arg: {name: display_slot, default: "12MiB"}
 
   # Back end first (the tracer prefilters theta before any camera streams), then the four front
   # ends (readers of cam<k>/rgbd), then the drivers, so every reader is attached at the first frame.
   - include: {file: include/reflection_back_end.yaml, args: {exhibit: "$(var exhibit)", method: "$(var method)", view_size: "$(var view_size)", pyramid_layers: "$(var pyramid_layers)", point_budget: "$(var point_budget)", voxel_size_m: "$(var voxel_size_m)", merge_deadline_ms: "$(var merge_deadline_ms)", merge_sync: "stamp", ssrt_steps: "$(var ssrt_steps)", spp: "$(var spp)", threads: "$(var threads)", layout: "$(var layout)", display: "$(var display)", output_dir: "$(var output_dir)", views_slot: "$(var views_slot)", display_slot: "$(var display_slot)", eye_tracking: "$(var eye_tracking)"}}
-  - include: {file: include/synthetic_camera.yaml, args: {index: "0"}}
-  - include: {file: include/synthetic_camera.yaml, args: {index: "1"}}
-  - include: {file: include/synthetic_camera.yaml, args: {index: "2"}}
-  - include: {file: include/synthetic_camera.yaml, args: {index: "3"}}
+  - include: {file: include/synthetic_camera.yaml, args: {index: "0", eye_tracking: "$(var eye_tracking)"}}
+  - include: {file: include/synthetic_camera.yaml, args: {index: "1", eye_tracking: "$(var eye_tracking)"}}
+  - include: {file: include/synthetic_camera.yaml, args: {index: "2", eye_tracking: "$(var eye_tracking)"}}
+  - include: {file: include/synthetic_camera.yaml, args: {index: "3", eye_tracking: "$(var eye_tracking)"}}
 
   # The cameras. Each driver opens its ZED by serial, reconnects by serial after an unplug, and
   # takes its pose from the exhibit's calibration file when that has cam<k>.

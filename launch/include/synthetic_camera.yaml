@@ -1,10 +1,15 @@
 # One side of the front end (camera `index`): its topics, background subtractor, temporal depth
-# filter and eye tracker (the visitor's eye for view <index>, on eye/<index>). The camera driver that
-# writes cam<index>/rgbd is started separately (include/synthetic_driver.yaml) after every reader,
-# so a lockstep run loses no frame to a reader that has not attached yet.
+# filter and, with eye_tracking true, eye tracker (the visitor's eye for view <index>, on
+# eye/<index>). The camera driver that writes cam<index>/rgbd is started separately
+# (include/synthetic_driver.yaml) after every reader, so a lockstep run loses no frame to a reader
+# that has not attached yet.
+# eye/<index> is declared either way: the reflection tracer opens its eye ports at start-up even
+# when it does not read them (eye_tracking false), so only the tracker itself is conditional; the
+# tracker costs 50-100 ms of CPU per frame, most of a 2-core frame budget (docs/performance.md).
 launch:
   - arg: {name: index}
   - arg: {name: lockstep, default: "false"}
+  - arg: {name: eye_tracking, default: "true", description: "run the eye tracker of this side (true | false)"}
 
   - topic: {name: cam$(var index)/rgbd, type: holo/RgbdFrame, slot_size: 2MiB}
   - topic: {name: cam$(var index)/mask, type: holo/MaskFrame, slot_size: 3MiB}
@@ -12,7 +17,8 @@ launch:
   - topic: {name: timing/camera_driver$(var index), type: holo/NodeTiming, slot_size: 4KiB}
   - topic: {name: timing/background_subtractor$(var index), type: holo/NodeTiming, slot_size: 4KiB}
   - topic: {name: timing/temporal_depth_filter$(var index), type: holo/NodeTiming, slot_size: 4KiB}
-  - topic: {name: eye/$(var index), type: holo/EyePosition, slot_size: 4KiB}
+  - topic: {name: eye/$(var index), type: holo/EyePosition, slot_size: 4KiB, expect_writer: $(var eye_tracking)}
+  - topic: {name: timing/eye_tracker$(var index), type: holo/NodeTiming, slot_size: 4KiB, if: $(var eye_tracking)}
 
   - node:
       name: background_subtractor$(var index)
@@ -28,6 +34,8 @@ launch:
       timing_topic: timing/temporal_depth_filter$(var index)
   - node:
       name: eye_tracker$(var index)
+      if: $(var eye_tracking)
       executable: eye_tracker
       params: {view_index: $(var index)}
       remap: ["rgbd:=cam$(var index)/rgbd", "eye:=eye/$(var index)"]
+      timing_topic: timing/eye_tracker$(var index)

@@ -111,10 +111,15 @@ int main(int argc, char** argv) {
             std::printf("%s\n", line.c_str());
         }
     }
+    if (check && print)
+        for (const auto& s : model->skipped) std::printf("skipped %s\n", s.c_str());
     if (check) {
-        std::printf("%s: ok (%zu nodes, %zu topics)\n", file.c_str(), model->nodes.size(), model->topics.size());
+        std::printf("%s: ok (%zu nodes, %zu topics", file.c_str(), model->nodes.size(), model->topics.size());
+        if (!model->skipped.empty()) std::printf("; %zu entries left out by if/unless", model->skipped.size());
+        std::printf(")\n");
         return 0;
     }
+    for (const auto& s : model->skipped) holo::log::info("left out by if/unless: {}", s);
     so.arg_overrides = args;
     return holo::launch::supervise(std::move(model).value(), so);
 }

@@ -213,6 +213,37 @@ private:
         return (fs::path(scope.dirname) / p).lexically_normal().string();
     }
 
+    /// A condition value (`if:`, `unless:`, `expect_writer:`) after substitution: exactly true,
+    /// false, 1 or 0, as ROS 2 launch's conditions; anything else is an error at that key (and
+    /// counts as true, so the rest of the entry is still checked).
+    bool condition(Params& p, const char* key, bool def) {
+        if (p.kind(key) == Params::Kind::kMissing) return def;
+        if (p.kind(key) != Params::Kind::kScalar) {
+            p.add_error(key, fmt::format("expected one of {{true, false, 1, 0}} (e.g. \"$(var x)\"), found {}",
+                                         p.kind(key) == Params::Kind::kNull ? "nothing" : "a list or map"));
+            p.ignore(key);
+            return true;
+        }
+        const std::string v = p.get<std::string>(key, "");
+        if (v == "true" || v == "1") return true;
+        if (v == "false" || v == "0") return false;
+        p.add_error(key, fmt::format("expected one of {{true, false, 1, 0}}, found '{}'", v));
+        return true;
+    }
+
+    /// `if:` / `unless:` of a node, include or topic entry: whether the entry takes part.
+    bool active(Params& p) {
+        const bool on_if = condition(p, "if", true);
+        const bool on_unless = !condition(p, "unless", false);
+        if (p.has("if") && p.has("unless"))
+            p.add_error("unless", "an entry takes `if:` or `unless:`, not both");
+        return on_if && on_unless;
+    }
+
+    void skip(const char* kind, const std::string& name, const Location& loc) {
+        model_.skipped.push_back(fmt::format("{} {} ({})", kind, name, loc.str()));
+    }
+
     void read_arg(Params a, Scope& scope, const std::map<std::string, std::string>& given,
                   std::set<std::string>& used, bool top) {
         substitute(a, scope);
@@ -239,6 +270,7 @@ private:
 
     void read_include(Params inc, const Scope& scope, int depth) {
         substitute(inc, scope);
+        const bool on = active(inc);
         const std::string file = inc.get<std::string>("file", "");
         std::map<std::string, std::string> args;
         Params a = inc.sub("args");
@@ -247,11 +279,15 @@ private:
             inc.add_error("file", "expected the path of the launch file to include");
             return;
         }
+        // A disabled include is not read (as in ROS 2): its file may not even exist then.
+        if (!on) return skip("include", file, inc.location());
         load_file(resolve(file, scope), file, args, inc.location("file"), depth + 1, false);
     }
 
     void read_topic(Params t) {
         TopicDecl d;
+        const bool on = active(t);
+        d.expect_writer = condition(t, "expect_writer", true);
         d.loc = t.location();
         d.name = t.get<std::string>("name", "");
         d.type = t.get<std::string>("type", "");
@@ -262,6 +298,8 @@ private:
         if (d.type.empty()) t.add_error("", "topic needs a type (a message type name such as holo/Blob)");
         if (auto n = ring::segment_name("check", d.name); !n)
             t.add_error("name", fmt::format("bad topic name '{}': {}", d.name, n.error().message));
+        // A disabled entry is checked but joins nothing: `if:` and `unless:` twins may share a name.
+        if (!on) return skip("topic", d.name, d.loc);
         for (const auto& other : model_.topics)
             if (other.name == d.name && !d.name.empty())
                 t.add_error("name", fmt::format("topic '{}' is declared twice (first at {})", d.name, other.loc.str()));
@@ -293,6 +331,7 @@ private:
 
     void read_node(Params p, const Scope& scope) {
         NodeDecl n;
+        const bool on = active(p);
         n.loc = p.location();
         n.name = p.get<std::string>("name", "");
         n.executable = p.get<std::string>("executable", "");
@@ -301,7 +340,7 @@ private:
             p.add_error("name", fmt::format("expected a node name of [A-Za-z0-9_-], found '{}'", n.name));
         if (n.executable.empty()) p.add_error("", "node needs an executable (e.g. demo_publisher for bin/holo_demo_publisher)");
         for (const auto& other : model_.nodes)
-            if (other.name == n.name && !n.name.empty())
+            if (on && other.name == n.name && !n.name.empty())
                 p.add_error("name", fmt::format("node '{}' is declared twice (first at {})", n.name, other.loc.str()));
         const std::string bin = options_.bin_dir.empty() ? self_dir() : options_.bin_dir;
         n.exe_path = bin + "/holo_" + n.executable;
@@ -343,6 +382,7 @@ private:
         n.extra_args = p.get_list<std::string>("args", {});
         read_declared(p, "writes", PortDirection::kOut, n);
         read_declared(p, "reads", PortDirection::kIn, n);
+        if (!on) return skip("node", n.name, n.loc);
         model_.nodes.push_back(std::move(n));
     }
 
@@ -616,12 +656,13 @@ void check_graph(const LaunchModel& model, std::vector<std::string>& errors) {
     for (const auto& t : model.topics) {
         const auto& w = writers[t.name];
         if (w.empty()) {
-            if (!any_unknown) {
+            if (!any_unknown && t.expect_writer) {
                 std::string rd;
                 for (const auto& r : readers[t.name]) rd += (rd.empty() ? "" : ", ") + r.who;
                 err(t.loc, fmt::format("topic '{}' has no writer (read by: {}){}", t.name, rd.empty() ? "nobody" : rd,
                                        rd.empty() ? "" : "; a node that opens its rings itself (e.g. bag_player) "
-                                                         "declares them with `writes:`"));
+                                                         "declares them with `writes:`; a topic whose writer is "
+                                                         "conditional says `expect_writer:`"));
             }
         } else if (w.size() > 1) {
             std::string ws;

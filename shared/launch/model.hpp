@@ -32,6 +32,9 @@ struct TopicDecl {
     std::string type;          ///< message type name, e.g. "holo/Blob"
     uint64_t slot_size = 0;    ///< bytes per slot
     uint32_t slots = 0;        ///< 0 = not given: readers + 2 (ring::recommended_slot_count)
+    /// `expect_writer: false`: no writer is not an error (a ring a node opens but reads only when
+    /// configured to, e.g. eye/<k> while eye tracking is off and no eye_tracker runs).
+    bool expect_writer = true;
     Location loc;              ///< the `- topic:` entry
     Location type_loc;
 };
@@ -106,6 +109,9 @@ struct LaunchModel {
     std::vector<TopicDecl> topics;
     std::vector<NodeDecl> nodes;
     std::map<std::string, std::string> args;  ///< top-level arguments after overrides
+    /// Entries an `if:` / `unless:` left out, e.g. "node eye_tracker0 (launch/x.yaml:12:5)", in
+    /// file order: their keys were checked, nothing of them runs.
+    std::vector<std::string> skipped;
 };
 
 struct LoadOptions {

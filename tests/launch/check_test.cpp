@@ -2,6 +2,7 @@
 // every launch file shipped in launch/ (so the examples cannot rot).
 
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 #include <string>
 
@@ -134,6 +135,127 @@ TEST(LaunchCheck, BagPlayerWithoutWritesAndAnUnknownType) {
     EXPECT_NE(e.find("node 'recorder' reads topic 'cam1/rgbd' as 'holo/RgbFrame', which is no message type (known: "
                      "holo/Blob, holo/RgbdFrame"),
               std::string::npos) << e;
+}
+
+// `if:` / `unless:` (docs/launch_format.md#conditions): a disabled entry's keys are checked, it
+// joins nothing, twins may share a name, a disabled include is not read.
+std::vector<std::string> node_names(const launch::LaunchModel& m) {
+    std::vector<std::string> out;
+    for (const auto& n : m.nodes) out.push_back(n.name);
+    return out;
+}
+Result<launch::LaunchModel> load_with(const std::string& file, std::vector<std::string> args) {
+    launch::LoadOptions o;
+    o.bin_dir = std::string(HOLO_BINARY_DIR) + "/bin";
+    o.arg_overrides = std::move(args);
+    return launch::load(file, o);
+}
+
+TEST(LaunchCheck, ConditionsSelectEntries) {
+    using V = std::vector<std::string>;
+    auto off = load_with(data("good_conditions.yaml"), {});
+    ASSERT_TRUE(off.ok()) << off.error().message;
+    EXPECT_EQ(node_names(*off), (V{"publisher", "subscriber", "tracker", "eye_reader"}));
+    ASSERT_EQ(off->topics.size(), 2u);
+    EXPECT_EQ(off->topics[0].name, "t/pattern");
+    EXPECT_EQ(off->topics[1].name, "t/eye");
+    EXPECT_EQ(launch::topic_of(off->nodes[1], "in"), "t/pattern");  // the `unless:` twin
+    ASSERT_EQ(off->skipped.size(), 5u);
+    EXPECT_EQ(off->skipped[0].rfind("topic t/relayed (" + data("good_conditions.yaml") + ":9:5)", 0), 0u)
+        << off->skipped[0];
+    EXPECT_EQ(off->skipped[1].rfind("node relay (", 0), 0u) << off->skipped[1];
+    EXPECT_EQ(off->skipped[2].rfind("node subscriber (", 0), 0u) << off->skipped[2];
+    EXPECT_EQ(off->skipped[3].rfind("include no_such_file.yaml (", 0), 0u) << off->skipped[3];
+    EXPECT_EQ(off->skipped[4].rfind("include good_included.yaml (", 0), 0u) << off->skipped[4];
+
+    auto on = load_with(data("good_conditions.yaml"), {"relay:=true", "extra:=1", "tracker:=0"});
+    ASSERT_FALSE(on.ok()) << "extra:=1 reads no_such_file.yaml";
+    EXPECT_NE(on.error().message.find("include: no such launch file 'no_such_file.yaml'"), std::string::npos)
+        << on.error().message;
+    on = load_with(data("good_conditions.yaml"), {"relay:=1", "tracker:=false"});
+    ASSERT_TRUE(on.ok()) << on.error().message;
+    EXPECT_EQ(node_names(*on), (V{"publisher", "relay", "subscriber", "eye_reader"}));
+    EXPECT_EQ(launch::topic_of(on->nodes[2], "in"), "t/relayed");
+    EXPECT_FALSE(on->topics.back().expect_writer);
+
+    // Every combination passes the graph checks: t/eye without its tracker is no error because
+    // expect_writer follows the same argument.
+    EXPECT_EQ(check(data("good_conditions.yaml")), "");
+    EXPECT_EQ(check(data("good_conditions.yaml"), {"relay:=true", "tracker:=false"}), "");
+    EXPECT_EQ(check(data("good_conditions.yaml"), {"relay:=0", "tracker:=1"}), "");
+}
+
+TEST(LaunchCheck, ConditionsWithoutExpectWriterStillNeedAWriter) {
+    // The same graph without expect_writer: a reader whose writer was left out is an error.
+    const std::string dir = ::testing::TempDir() + "/holo_launch_cond";
+    std::filesystem::create_directories(dir);
+    const std::string f = dir + "/no_expect.yaml";
+    {
+        std::ofstream out(f);
+        out << "launch:\n"
+               "  - arg: {name: tracker, default: \"false\"}\n"
+               "  - topic: {name: t/eye, type: holo/Blob, slot_size: 64KiB}\n"
+               "  - node: {name: tracker, executable: demo_publisher, remap: [\"out:=t/eye\"], if: $(var tracker)}\n"
+               "  - node: {name: eye_reader, executable: demo_subscriber, remap: [\"in:=t/eye\"]}\n";
+    }
+    EXPECT_NE(check(f).find(f + ":3:5: topic 't/eye' has no writer (read by: eye_reader.in)"), std::string::npos)
+        << check(f);
+    EXPECT_EQ(check(f, {"tracker:=true"}), "");
+}
+
+TEST(LaunchCheck, BadConditionValues) {
+    const std::string e = check(data("bad_condition.yaml"));
+    const std::string f = data("bad_condition.yaml");
+    // The value after substitution, the allowed ones, and where.
+    EXPECT_NE(e.find(f + ":4:88: launch[2].node.if: expected one of {true, false, 1, 0}, found 'yes'"),
+              std::string::npos) << e;
+    EXPECT_NE(e.find(f + ":5:101: launch[3].node.unless: an entry takes `if:` or `unless:`, not both"),
+              std::string::npos) << e;
+    EXPECT_NE(e.find(f + ":6:63: launch[4].topic.unless: expected one of {true, false, 1, 0} (e.g. \"$(var x)\"), "
+                         "found a list or map"),
+              std::string::npos) << e;
+    EXPECT_NE(e.find(f + ":7:65: launch[5].include.if: expected one of {true, false, 1, 0}, found 'True'"),
+              std::string::npos) << e;
+    EXPECT_NE(e.find(f + ":8:76: launch[6].topic.expect_writer: expected one of {true, false, 1, 0}, found 'maybe'"),
+              std::string::npos) << e;
+    // The value comes from the argument: a good one clears that error and only that one.
+    const std::string e1 = check(data("bad_condition.yaml"), {"on:=1"});
+    EXPECT_EQ(e1.find("found 'yes'"), std::string::npos) << e1;
+    EXPECT_NE(e1.find("not both"), std::string::npos) << e1;
+}
+
+// The default exhibit starts an eye tracker per camera only when the views follow the eyes
+// (eye_tracking:=true); eye/<k> stays declared for the tracer's eye ports either way.
+TEST(LaunchCheck, SyntheticExhibitRunsEyeTrackersOnlyWhenTracking) {
+    const std::string file = (std::filesystem::path(HOLO_SOURCE_DIR) / "launch/synthetic.yaml").string();
+    auto count = [](const launch::LaunchModel& m, const std::string& prefix) {
+        int n = 0;
+        for (const auto& x : m.nodes) n += x.name.rfind(prefix, 0) == 0;
+        return n;
+    };
+    auto eyes = [](const launch::LaunchModel& m) {
+        int n = 0;
+        for (const auto& t : m.topics) n += t.name.rfind("eye/", 0) == 0;
+        return n;
+    };
+    auto off = load_with(file, {});
+    ASSERT_TRUE(off.ok()) << off.error().message;
+    EXPECT_EQ(count(*off, "eye_tracker"), 0);
+    EXPECT_EQ(count(*off, "background_subtractor"), 4);
+    EXPECT_EQ(eyes(*off), 4);
+    EXPECT_EQ(off->args.at("eye_tracking"), "false");
+    auto on = load_with(file, {"eye_tracking:=true"});
+    ASSERT_TRUE(on.ok()) << on.error().message;
+    EXPECT_EQ(count(*on, "eye_tracker"), 4);
+    EXPECT_EQ(eyes(*on), 4);
+    auto living = load_with((std::filesystem::path(HOLO_SOURCE_DIR) / "launch/living_room.yaml").string(), {});
+    ASSERT_TRUE(living.ok()) << living.error().message;
+    EXPECT_EQ(count(*living, "eye_tracker"), 4) << "living_room.yaml follows the eyes by default";
+    auto bad = load_with(file, {"eye_tracking:=yes"});
+    ASSERT_FALSE(bad.ok());
+    EXPECT_NE(bad.error().message.find("synthetic_camera.yaml:"), std::string::npos) << bad.error().message;
+    EXPECT_NE(bad.error().message.find("expected one of {true, false, 1, 0}, found 'yes'"), std::string::npos)
+        << bad.error().message;
 }
 
 TEST(LaunchCheck, BinaryExitCodes) {

@@ -53,6 +53,24 @@ TEST(LaunchFuzzCorpus, SeedsLoad) {
     EXPECT_EQ(load_error(ss.str()), "");
 }
 
+TEST(LaunchFuzzCorpus, ConditionsSeedLoads) {
+    // if:/unless: on includes, topics and nodes, twins sharing a name, a disabled include of a
+    // file that does not exist, expect_writer: the seed loads whole, and so with the other value.
+    std::ifstream in(std::string(HOLO_SOURCE_DIR) + "/shared/launch/fuzz/corpus/conditions.yaml");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    EXPECT_EQ(load_error(ss.str()), "");
+    std::string flipped = ss.str();
+    const size_t at = flipped.find("default: \"false\"");
+    ASSERT_NE(at, std::string::npos);
+    flipped.replace(at, 16, "default: \"true\"");
+    EXPECT_EQ(load_error(flipped), "");
+    std::string bad = ss.str();
+    bad.replace(bad.find("default: \"1\""), 12, "default: \"on\"");
+    EXPECT_NE(load_error(bad).find("expected one of {true, false, 1, 0}, found 'on'"), std::string::npos)
+        << load_error(bad);
+}
+
 TEST(LaunchFuzzCorpus, MutatedSeedsNeverCrash) {
     uint64_t runs = 0;
     const char kPunct[] = ":-[]{}&*!|>'\"%@`#,?$()\n ";
