@@ -72,7 +72,11 @@ Result<RunningNode> RunningNode::start(const ShmPrefix& prefix, std::string_view
     auto status = prefix.create_status(node);
     if (!status) return status.error();
     n.status_ = std::move(*status);
-    std::vector<std::string> argv = {bin(exe),     "--name", std::string(node), "--prefix", prefix.str(),
+    if (options.log.empty() && !options.quiet) {
+        n.log_dir_ = std::make_unique<TempDir>(std::string(node) + "_log");
+        options.log = n.log_dir_->file(std::string(node) + ".log");
+    }
+    std::vector<std::string> argv = {exe.starts_with('/') ? std::string(exe) : bin(exe),     "--name", std::string(node), "--prefix", prefix.str(),
                                      "--status", n.status_.name()};
     argv.insert(argv.end(), std::make_move_iterator(args.begin()), std::make_move_iterator(args.end()));
     auto p = NodeProcess::spawn(std::move(argv), std::move(options));

@@ -8,6 +8,7 @@
 // fields are the atomics of shared/node/status.hpp).
 
 #include <chrono>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -17,6 +18,7 @@
 #include "shared/ring/ring.hpp"
 #include "shared/shm/shm.hpp"
 #include "shared/testing/node_process.hpp"
+#include "shared/testing/temp_dir.hpp"
 
 namespace holo::testing {
 
@@ -79,8 +81,10 @@ Result<void> wait_ready(NodeProcess& node, const NodeStatus& status,
                         std::chrono::milliseconds timeout = std::chrono::seconds(10));
 
 /// A node binary run by hand under a ShmPrefix, as a launcher runs it: its status segment created
-/// first, then `bin(exe) --name <node> --prefix <prefix> --status <segment> <args...>`; start()
-/// returns once the node reports ready (or an error with the node's log tail).
+/// first, then `bin(exe) --name <node> --prefix <prefix> --status <segment> <args...>` (`exe` as
+/// given when it is an absolute path); start()
+/// returns once the node reports ready (or an error with the node's log tail). Without a log in
+/// `options` (and not quiet) the node's output goes to a log file in a TempDir of its own.
 class RunningNode {
 public:
     static Result<RunningNode> start(const ShmPrefix& prefix, std::string_view exe, std::string_view node,
@@ -89,9 +93,12 @@ public:
 
     NodeProcess& process() { return process_; }
     const NodeStatus& status() const { return status_; }
+    /// The node's output so far (process().log()).
+    std::string log() const { return process_.log(); }
 
 private:
-    // Declared in this order so the process is stopped before its status segment is unmapped.
+    // Destroyed in reverse: the process is stopped first, then its status segment and log go.
+    std::unique_ptr<TempDir> log_dir_;
     NodeStatus status_;
     NodeProcess process_;
 };

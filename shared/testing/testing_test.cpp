@@ -152,8 +152,9 @@ const ring::TopicSpec kBlob{"t/blob", ring::type_id<msgs::Blob>(), 4096, 4};
 TEST(HarnessShmPrefix, RemovesEverySegmentUnderItAndNothingElse) {
     std::string name;
     // A neighbour whose prefix starts the same: not under ours, must survive.
-    const std::string neighbour = unique_name("shmprefixx");
-    ASSERT_TRUE(ring::create_segment(neighbour, kBlob).ok());
+    ShmPrefix neighbour_prefix("shmprefixx");
+    const std::string& neighbour = neighbour_prefix.str();
+    ASSERT_TRUE(neighbour_prefix.create_ring(kBlob).ok());
     {
         ShmPrefix prefix("shmprefix");
         name = prefix.str();
@@ -180,12 +181,11 @@ TEST(HarnessShmPrefix, RemovesEverySegmentUnderItAndNothingElse) {
     EXPECT_FALSE(ring::topic_stats(name, "t/blob").ok());
     EXPECT_TRUE(ring::topic_stats(neighbour, "t/blob").ok()) << "another prefix was removed";
     EXPECT_EQ(shm_entries(neighbour).size(), 1u);
-    (void)ring::remove_segment(neighbour, "t/blob");
 }
 
 TEST(HarnessShmPrefix, StartsCleanWhenAnEarlierRunLeftSegments) {
     const std::string name = unique_name("leftover");
-    ASSERT_TRUE(ring::create_segment(name, kBlob).ok());
+    ASSERT_TRUE(ring::create_segment(name, kBlob).ok());  // removed by the ShmPrefix below
     ShmPrefix prefix("leftover");
     EXPECT_TRUE(prefix.entries().empty());
     EXPECT_TRUE(prefix.create_ring(kBlob).ok());
@@ -220,6 +220,25 @@ TEST(HarnessRunningNode, AMissingBinaryIsAnErrorAndLeavesNothing) {
     ASSERT_FALSE(n.ok());
     EXPECT_NE(n.error().message.find("exec " + bin("holo_no_such_node")), std::string::npos) << n.error().message;
     EXPECT_TRUE(prefix.entries().empty()) << "the status segment went with the failed start";
+}
+
+TEST(HarnessRunningNode, ANodeThatExitsBeforeReadyIsAnErrorWithItsLog) {
+    ShmPrefix prefix("runningnode2");
+    // A "node" that says something and exits without ever reporting ready.
+    TempDir dir("runningnode2");
+    const std::string script = dir.file("ghost.sh");
+    std::ofstream(script) << "#!/bin/sh\necho \"cannot start: $*\" >&2\nexit 3\n";
+    std::filesystem::permissions(script, std::filesystem::perms::owner_all);
+    auto n = RunningNode::start(prefix, script, "ghost", {"--lockstep"});
+    ASSERT_FALSE(n.ok());
+    EXPECT_NE(n.error().message.find(script + " ended (exit code 3) before it was ready"), std::string::npos)
+        << n.error().message;
+    EXPECT_NE(n.error().message.find("--name ghost --prefix " + prefix.str() + " --status /holo-node." +
+                                     prefix.str() + ".ghost --lockstep"),
+              std::string::npos)
+        << "the command line a launcher gives: " << n.error().message;
+    EXPECT_NE(n.error().message.find("cannot start"), std::string::npos) << "its log: " << n.error().message;
+    EXPECT_TRUE(prefix.entries().empty());
 }
 
 TEST(HarnessRingWait, ReadSamplesCopiesWhatWasPublished) {

@@ -20,7 +20,6 @@
 #include "shared/ring/ring.hpp"
 #include "shared/testing/node_process.hpp"
 #include "shared/testing/shm_prefix.hpp"
-#include "shared/testing/temp_dir.hpp"
 
 namespace holo {
 namespace {
@@ -52,7 +51,6 @@ size_t fill_mask_frame(std::span<std::byte> slot, uint32_t w, uint32_t h, uint64
 
 TEST(FilterNodeProcess, BadFramesAreDroppedGoodOnesFilteredAndSizeChangesReinitialise) {
     testing::ShmPrefix prefix("tdfnode");
-    testing::TempDir dir("tdfnode");
     ASSERT_TRUE(prefix.create_ring({"t/mask", ring::type_id<msgs::MaskFrame>(), 64 * 1024, 4}).ok());
     ASSERT_TRUE(prefix.create_ring({"t/fg", ring::type_id<msgs::ForegroundFrame>(), 96 * 1024, 4}).ok());
     auto writer = ring::Writer::open(prefix.str(), "t/mask", ring::type_id<msgs::MaskFrame>());
@@ -60,11 +58,9 @@ TEST(FilterNodeProcess, BadFramesAreDroppedGoodOnesFilteredAndSizeChangesReiniti
     auto out = ring::TypedReader<msgs::ForegroundFrame>::open(prefix.str(), "t/fg", ring::Mode::kLockstep);
     ASSERT_TRUE(out.ok());
 
-    testing::SpawnOptions options;
-    options.log = dir.file("filter.log");
     auto node = testing::RunningNode::start(
         prefix, "holo_temporal_depth_filter", "filter",
-        {"--remap", "mask:=t/mask", "--remap", "foreground:=t/fg", "--lockstep", "warmup_frames:=2"}, options);
+        {"--remap", "mask:=t/mask", "--remap", "foreground:=t/fg", "--lockstep", "warmup_frames:=2"});
     ASSERT_TRUE(node.ok()) << node.error().message;
     const testing::NodeStatus& status = node->status();
 
@@ -118,7 +114,7 @@ TEST(FilterNodeProcess, BadFramesAreDroppedGoodOnesFilteredAndSizeChangesReiniti
     EXPECT_EQ(status->exceptions.load(), 0u);
 
     EXPECT_EQ(node->process().stop(SIGTERM, 10s), testing::ExitStatus::exited(0));
-    const std::string text = node->process().log();
+    const std::string text = node->log();
     EXPECT_EQ(text.find("re-initialised at seq 5"), std::string::npos) << "a skip of 3 frames is no jump: " << text;
     EXPECT_NE(text.find("re-initialised at seq 9: frame size changed"), std::string::npos) << text;
     EXPECT_NE(text.find("dropped frame seq 2"), std::string::npos) << text;

@@ -23,7 +23,6 @@
 #include "shared/ring/ring.hpp"
 #include "shared/testing/node_process.hpp"
 #include "shared/testing/shm_prefix.hpp"
-#include "shared/testing/temp_dir.hpp"
 
 namespace holo {
 namespace {
@@ -56,7 +55,6 @@ size_t fill_rgbd_frame(std::span<std::byte> slot, uint32_t w, uint32_t h, uint64
 
 TEST(SubtractorNodeProcess, TrainsSegmentsDropsBadFramesAndReinitialises) {
     testing::ShmPrefix prefix("bgsnode");
-    testing::TempDir dir("bgsnode");
     ASSERT_TRUE(prefix.create_ring({"t/rgbd", ring::type_id<msgs::RgbdFrame>(), 256 * 1024, 4}).ok());
     ASSERT_TRUE(prefix.create_ring({"t/mask", ring::type_id<msgs::MaskFrame>(), 256 * 1024, 4}).ok());
     auto writer = ring::Writer::open(prefix.str(), "t/rgbd", ring::type_id<msgs::RgbdFrame>());
@@ -64,11 +62,9 @@ TEST(SubtractorNodeProcess, TrainsSegmentsDropsBadFramesAndReinitialises) {
     auto out = ring::TypedReader<msgs::MaskFrame>::open(prefix.str(), "t/mask", ring::Mode::kLockstep);
     ASSERT_TRUE(out.ok());
 
-    testing::SpawnOptions options;
-    options.log = dir.file("subtractor.log");
     auto node = testing::RunningNode::start(
         prefix, "holo_background_subtractor", "subtractor",
-        {"--remap", "rgbd:=t/rgbd", "--remap", "mask:=t/mask", "--lockstep", "min_blob_px:=20"}, options);
+        {"--remap", "rgbd:=t/rgbd", "--remap", "mask:=t/mask", "--lockstep", "min_blob_px:=20"});
     ASSERT_TRUE(node.ok()) << node.error().message;
     const testing::NodeStatus& status = node->status();
 
@@ -119,7 +115,7 @@ TEST(SubtractorNodeProcess, TrainsSegmentsDropsBadFramesAndReinitialises) {
     EXPECT_EQ(status->exceptions.load(), 0u);
 
     EXPECT_EQ(node->process().stop(SIGTERM, 10s), testing::ExitStatus::exited(0));
-    const std::string text = node->process().log();
+    const std::string text = node->log();
     EXPECT_NE(text.find("training on static background frames from seq 0"), std::string::npos) << text;
     EXPECT_NE(text.find("re-initialised at seq 20: frame size changed"), std::string::npos) << text;
     EXPECT_NE(text.find("dropped frame seq 6"), std::string::npos) << text;

@@ -63,11 +63,9 @@ TEST(NodeProcess, BadFramesAreDroppedCountedAndSurvived) {
     auto timing = ring::Reader::open(prefix.str(), "t/timing", ring::type_id<msgs::NodeTiming>());
     ASSERT_TRUE(timing.ok());
 
-    testing::SpawnOptions quiet;
-    quiet.quiet = true;
     auto relay = testing::RunningNode::start(
         prefix, "holo_demo_relay", "relay",
-        {"--remap", "in:=t/in", "--remap", "out:=t/out", "--timing-topic", "t/timing", "--lockstep"}, quiet);
+        {"--remap", "in:=t/in", "--remap", "out:=t/out", "--timing-topic", "t/timing", "--lockstep"});
     ASSERT_TRUE(relay.ok()) << relay.error().message;
     const testing::NodeStatus& status = relay->status();
 
