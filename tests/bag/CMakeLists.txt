@@ -3,8 +3,8 @@
 
 holo_add_executable(bag_sample SOURCES bag_sample.cpp DEPS holo::bag)
 # With the runtime present, bag_sample can also record through real rings and the real recorder.
-if(TARGET holo::ring AND TARGET holo_bag_recorder)
-  target_link_libraries(bag_sample PRIVATE holo::ring)
+if(TARGET holo::ring AND TARGET holo::testing AND TARGET holo_bag_recorder)
+  target_link_libraries(bag_sample PRIVATE holo::ring holo::testing)
   target_compile_definitions(bag_sample PRIVATE HOLO_BAG_SAMPLE_RINGS)
   add_dependencies(bag_sample holo_bag_recorder)
   set(HOLO_BAG_VIA_RINGS 1)

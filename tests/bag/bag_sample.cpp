@@ -7,14 +7,12 @@
 
 #include <limits.h>
 #include <signal.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "msgs/camera.hpp"
@@ -23,6 +21,9 @@
 #include "shared/bag/bag.hpp"
 #ifdef HOLO_BAG_SAMPLE_RINGS
 #include "shared/ring/ring.hpp"
+#include "shared/testing/node_process.hpp"
+#include "shared/testing/ring_wait.hpp"
+#include "shared/testing/shm_prefix.hpp"
 #endif
 
 namespace {
@@ -127,13 +128,13 @@ int write_direct(const std::string& out, bag::mcap::Compression comp, uint32_t f
 int record_via_rings(const std::string& out, const std::string& comp, uint32_t frames, uint32_t w,
                      uint32_t h) {
     using namespace std::chrono_literals;
-    const std::string prefix = "bagsample" + std::to_string(::getpid());
+    testing::ShmPrefix prefix("bagsample");
     const ring::TopicSpec specs[] = {
         {"cam0/rgbd", ring::type_id<msgs::RgbdFrame>(), msgs::rgbd_frame_size(w, h), 4},
         {"merger/cloud", ring::type_id<msgs::PointCloud>(), msgs::point_cloud_size(5), 4},
         {"demo/blob", ring::type_id<msgs::Blob>(), 256, 4}};
     for (const auto& s : specs)
-        if (auto r = ring::create_segment(prefix, s); !r) {
+        if (auto r = prefix.create_ring(s); !r) {
             std::fprintf(stderr, "bag_sample: %s\n", r.error().message.c_str());
             return 1;
         }
@@ -142,35 +143,29 @@ int record_via_rings(const std::string& out, const std::string& comp, uint32_t f
         std::fwrite(kCalib.data(), 1, kCalib.size(), f);
         std::fclose(f);
     }
+    // The recorder beside this executable (the build's bin/).
     char self[PATH_MAX];
     ssize_t n = ::readlink("/proc/self/exe", self, sizeof self - 1);
     std::string dir = std::string(self, n > 0 ? n : 0);
     dir = dir.substr(0, dir.rfind('/') + 1);
-    std::vector<std::string> args = {dir + "holo_bag_recorder", "--name", "sample_rec", "--prefix", prefix,
-                                     "output:=" + out, "topics:=[cam0/rgbd, merger/cloud, demo/blob]",
-                                     "lockstep:=true", "compression:=" + comp, "chunk_size:=64KiB",
-                                     "attach:=[\"" + calib + "\"]"};
-    pid_t rec = ::fork();
-    if (rec == 0) {
-        std::vector<char*> argv;
-        for (auto& a : args) argv.push_back(a.data());
-        argv.push_back(nullptr);
-        ::execv(argv[0], argv.data());
-        ::_exit(127);
+    auto rec = testing::NodeProcess::spawn({dir + "holo_bag_recorder", "--name", "sample_rec", "--prefix",
+                                            prefix.str(), "output:=" + out,
+                                            "topics:=[cam0/rgbd, merger/cloud, demo/blob]", "lockstep:=true",
+                                            "compression:=" + comp, "chunk_size:=64KiB",
+                                            "attach:=[\"" + calib + "\"]"});
+    if (!rec) {
+        std::fprintf(stderr, "bag_sample: %s\n", rec.error().message.c_str());
+        return 1;
     }
     int rc = 1;
-    auto deadline = std::chrono::steady_clock::now() + 10s;
-    auto attached = [&] {
-        for (const auto& s : specs) {
-            auto st = ring::topic_stats(prefix, s.topic);
-            if (!st || st->lockstep_readers != 1) return false;
-        }
+    const bool attached = testing::wait_until([&] {
+        for (const auto& s : specs)
+            if (testing::lockstep_readers(prefix.str(), s.topic) != 1) return false;
         return true;
-    };
-    while (!attached() && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(5ms);
-    if (attached()) {
+    });
+    if (attached) {
         std::vector<ring::Writer> ws;
-        for (const auto& s : specs) ws.push_back(std::move(ring::Writer::open(prefix, s.topic, s.type).value()));
+        for (const auto& s : specs) ws.push_back(std::move(ring::Writer::open(prefix.str(), s.topic, s.type).value()));
         bool ok = true;
         for (uint32_t i = 0; i < frames && ok; ++i) {
             ok = ws[0].publish(make_rgbd(i, w, h).data(), msgs::rgbd_frame_size(w, h)) &&
@@ -180,11 +175,11 @@ int record_via_rings(const std::string& out, const std::string& comp, uint32_t f
         for (auto& wr : ws) ok = ok && !wr.acquire(5s).empty();  // the recorder took the last frames
         rc = ok ? 0 : 1;
     }
-    ::kill(rec, SIGTERM);
-    int status = 0;
-    ::waitpid(rec, &status, 0);
-    for (const auto& s : specs) (void)ring::remove_segment(prefix, s.topic);
-    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) rc = 1;
+    const testing::ExitStatus end = rec->stop(SIGTERM, 10s);
+    if (!end.success()) {
+        std::fprintf(stderr, "bag_sample: the recorder ended with %s\n", end.describe().c_str());
+        rc = 1;
+    }
     if (rc) std::fprintf(stderr, "bag_sample: recording through rings failed\n");
     return rc;
 }
