@@ -25,6 +25,8 @@ if(TARGET holo::testing AND TARGET holo_temporal_depth_filter)
   holo_add_gtest(temporal_depth_filter_process SOURCES filter_node_test.cpp
     DEPS holo::testing holo::msgs holo_opencv LABEL integration TIMEOUT 60)
   add_dependencies(test_temporal_depth_filter_process holo_temporal_depth_filter)
+elseif(NOT TARGET holo::testing)
+  message(STATUS "tests/foreground: the node process tests need the unit shared/testing")
 endif()
 if(TARGET holo::testing AND TARGET holo_background_subtractor)
   holo_add_gtest(background_subtractor_process SOURCES subtractor_node_test.cpp

@@ -1,4 +1,8 @@
 # Integration tests of the launcher: they run the real binaries, so they depend on them.
+if(NOT TARGET holo::testing)  # launch_test_util.hpp runs them through the harness
+  message(STATUS "tests/launch not built: needs the unit shared/testing")
+  return()
+endif()
 holo_add_gtest(launch_check SOURCES check_test.cpp DEPS holo::launch holo::testing LABEL integration TIMEOUT 60)
 if(HOLO_UNITS AND TARGET test_launch_check)
   target_compile_definitions(test_launch_check PRIVATE HOLO_UNITS_SUBSET=1)

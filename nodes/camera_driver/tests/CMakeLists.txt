@@ -4,6 +4,8 @@ if(TARGET holo::testing)
   holo_add_gtest(camera_driver_node SOURCES camera_driver_node_test.cpp
                  DEPS holo::camera_driver_backends holo::ring holo::testing LABEL integration TIMEOUT 120)
   add_dependencies(test_camera_driver_node holo_camera_driver)
+else()
+  message(STATUS "camera_driver_node test not built: needs the unit shared/testing")
 endif()
 if(TARGET holo_zed2)
   target_compile_definitions(test_camera_driver PRIVATE HOLO_HAVE_ZED2=1)
