@@ -177,6 +177,19 @@ void push_layer(const PairLayer& coarse, PairLayer& fine, PushMode mode, const c
     });
 }
 
+namespace {
+// The output's masking (0 outside phi_i or where nothing was filled) applied to a layer-1 result.
+void state_depth_from(const PairLayer& l1, const cv::Mat& mask, cv::Mat& out) {
+    l1.depth.copyTo(out);
+    for (int v = 0; v < out.rows; ++v) {
+        const uint8_t* m = mask.ptr<uint8_t>(v);
+        float* od = out.ptr<float>(v);
+        for (int u = 0; u < out.cols; ++u)
+            if (m[u] == 0 || od[u] <= 0.0f) od[u] = 0.0f;
+    }
+}
+}  // namespace
+
 PullPushFilter::PullPushFilter(const PullPushParams& params)
     : params_(params),
       pdf_alpha_(params.pdf_bins, kMaxColorDistance),
@@ -313,12 +326,27 @@ void PullPushFilter::process(const cv::Mat& color, const cv::Mat& depth, const c
 
     t0 = cv::getTickCount();
     const PushMode push_mode = (!correct && params_.warmup_fill_only) ? PushMode::kFill : params_.push_mode;
+    // R13: a frame without correction publishes the fill-only push (the traditional pull-push:
+    // measured depth kept, holes filled) while the state frame i+1 reads (d_pre, and through it
+    // the warm-up's |d| samples) stays the configured push's. With every pair at confidence 1 the
+    // blend push would publish one flat average of the figure for the whole warm-up.
+    const bool fill_output = !correct && params_.warmup_output_fill && push_mode != PushMode::kFill;
+    if (fill_output) {
+        published_.resize(pyramid_.size());
+        for (size_t l = 0; l < pyramid_.size(); ++l) {
+            pyramid_[l].depth.copyTo(published_[l].depth);
+            pyramid_[l].confidence.copyTo(published_[l].confidence);
+        }
+        for (int l = levels - 2; l >= 0; --l)
+            push_layer(published_[size_t(l + 1)], published_[size_t(l)], PushMode::kFill, l == 0 ? mask : cv::Mat());
+    }
     for (int l = levels - 2; l >= 0; --l) {
         push_layer(pyramid_[size_t(l + 1)], pyramid_[size_t(l)], push_mode,
                    l == 0 ? mask : cv::Mat(), params_.push_keep_within_m);
     }
-    out_depth = pyramid_[0].depth.clone();
-    out_confidence = pyramid_[0].confidence.clone();
+    const PairLayer& shown = fill_output ? published_[0] : pyramid_[0];
+    out_depth = shown.depth.clone();
+    out_confidence = shown.confidence.clone();
     for (int v = 0; v < d.rows; ++v) {
         const uint8_t* m = mask.ptr<uint8_t>(v);
         float* od = out_depth.ptr<float>(v);
@@ -334,7 +362,9 @@ void PullPushFilter::process(const cv::Mat& color, const cv::Mat& depth, const c
 
     color.copyTo(prev_color_);
     mask.copyTo(prev_mask_);
-    if (params_.recursive) {
+    if (params_.recursive && fill_output) {
+        state_depth_from(pyramid_[0], mask, prev_depth_);
+    } else if (params_.recursive) {
         out_depth.copyTo(prev_depth_);
     } else {
         d.copyTo(prev_depth_);

@@ -67,6 +67,10 @@ struct PullPushParams {
     /// Frames without correction (frame 0 and the C warm-up frames) are a plain pull-push that
     /// only fills gaps; the blend push would flatten them, every pair having confidence 1 (R12).
     bool warmup_fill_only = false;
+    /// Frames without correction publish the fill-only push while the state handed to the next
+    /// frame stays the configured push's (R13; false = they publish the state, the old reading,
+    /// which with the blend push is one flat average of the figure for the first C frames).
+    bool warmup_output_fill = true;
 };
 
 /// Eq. 1: Euclidean RGB distance of a pixel and its precursor, 8-bit channels (0 .. 441.67).
@@ -148,6 +152,7 @@ private:
     int sanitized_ = 0;
     cv::Mat prev_color_, prev_depth_, prev_mask_;
     std::vector<PairLayer> pyramid_;
+    std::vector<PairLayer> published_;  // R13: the fill-only push of an uncorrected frame
     cv::Mat alpha_samples_, diff_samples_;  // per pixel, -1 = no sample (warm-up only)
     StepTimes times_;
 };

@@ -44,6 +44,7 @@ Result<TemporalDepthFilterNode::Config> TemporalDepthFilterNode::Config::parse(P
     pp.max_precursor_weight = p.get("max_precursor_weight", pp.max_precursor_weight, Range<float>{0.0f, 1.0f});
     pp.max_depth_jump_m = p.get("max_depth_jump_m", pp.max_depth_jump_m, Range<float>{0.0f, 20.0f});
     pp.warmup_fill_only = p.get("warmup_fill_only", pp.warmup_fill_only);
+    pp.warmup_output_fill = p.get("warmup_output_fill", pp.warmup_output_fill);
     pp.push_keep_within_m = p.get("push_keep_within_m", pp.push_keep_within_m, Range<float>{0.0f, 20.0f});
     const std::string push = p.get_choice("push_mode", "blend", {"fill", "blend"});
     pp.push_mode = push == "blend" ? tdf::PushMode::kBlend : tdf::PushMode::kFill;

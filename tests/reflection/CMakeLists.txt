@@ -11,6 +11,14 @@ function(_holo_reflection_tests)
     holo_add_gtest(reflection_ideal SOURCES ${dir}/reflection_ideal_test.cpp
                    DEPS holo::rt_setup holo::merger_kernel holo::pathtracer holo::eval LABEL integration TIMEOUT 300)
   endif()
+  # The front end replayed in one process, stage by stage against the exact inputs (not a test: a
+  # diagnosis tool, docs/perf/reflection.md section 4).
+  if(TARGET holo_rt_setup AND TARGET holo_merger_kernel AND TARGET holo_eval_driver
+     AND TARGET holo_background_subtractor_kernel AND TARGET holo_temporal_depth_filter_kernel)
+    holo_add_benchmark(reflection_ablation SOURCES ${dir}/reflection_ablation.cpp
+      DEPS holo::rt_setup holo::merger_kernel holo::eval_driver holo::synth holo::background_subtractor_kernel
+           holo::temporal_depth_filter_kernel fmt::fmt)
+  endif()
   find_package(X11 QUIET)
   if(TARGET holo_compositor AND TARGET holo_ring AND X11_FOUND)
     holo_add_gtest(compositor_window SOURCES ${dir}/compositor_window_test.cpp

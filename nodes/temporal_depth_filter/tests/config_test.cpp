@@ -20,6 +20,7 @@ TEST(TemporalDepthFilterConfig, DefaultsAreThePaperFilter) {
     EXPECT_FLOAT_EQ(c->filter.pull_push.max_precursor_weight, 1.0f);
     EXPECT_FLOAT_EQ(c->filter.pull_push.push_keep_within_m, 0.0f);   // README R11: off
     EXPECT_FLOAT_EQ(c->filter.pull_push.max_depth_jump_m, 0.0f);     // README R10: off
+    EXPECT_TRUE(c->filter.pull_push.warmup_output_fill);              // README R13: on
 }
 
 TEST(TemporalDepthFilterConfig, ReadsEveryKey) {
@@ -28,7 +29,7 @@ TEST(TemporalDepthFilterConfig, ReadsEveryKey) {
                    "max_precursor_weight: 0.9\nhole_from_precursor: true\nflow_scale: 1.0\npush_mode: fill\nmin_depth_m: 0.3\nmax_depth_m: 10\n"
                    "median_kernel: 7\nmedian_frames: 3\ntaa_blend: 0.2\nrs_alpha: 0.5\n"
                    "rs_delta_m: 0.05\nrs_persistence: 5\nmax_seq_gap: 60\nmax_depth_jump_m: 0.25\n"
-                   "push_keep_within_m: 0.07\nwarmup_fill_only: true\n");
+                   "push_keep_within_m: 0.07\nwarmup_fill_only: true\nwarmup_output_fill: false\n");
     ASSERT_TRUE(c.ok()) << c.error().message;
     EXPECT_EQ(c->filter.method, tdf::Method::kTaa);
     EXPECT_EQ(c->filter.flow_preset, cv::DISOpticalFlow::PRESET_MEDIUM);
@@ -43,6 +44,7 @@ TEST(TemporalDepthFilterConfig, ReadsEveryKey) {
     EXPECT_FLOAT_EQ(c->filter.pull_push.max_depth_jump_m, 0.25f);
     EXPECT_FLOAT_EQ(c->filter.pull_push.push_keep_within_m, 0.07f);
     EXPECT_TRUE(c->filter.pull_push.warmup_fill_only);
+    EXPECT_FALSE(c->filter.pull_push.warmup_output_fill);
 }
 
 TEST(TemporalDepthFilterConfig, BadValuesNameTheKeyAndWhatWasFound) {

@@ -380,6 +380,7 @@ TEST(PullPushFilter, UnmatchedMeasuredPixelsKeepTheirDepthInThePush) {
     PullPushParams p;
     p.levels = 5;
     p.push_keep_within_m = 0.1f;
+    p.warmup_output_fill = false;  // frame 0 shows the blend push (R13 would publish the fill push)
     PullPushFilter f(p);
     cv::Mat out, conf;
     f.process(color, depth, mask, cv::Mat(), out, conf);
@@ -414,10 +415,46 @@ TEST(PullPushFilter, WarmupFramesAreAPlainFillingPullPush) {
         EXPECT_EQ(cv::norm(out, depth, cv::NORM_INF, mask_measured), 0.0) << i;
         EXPECT_NEAR(out.at<float>(8, 8), 0.46f, 0.03f) << i;
     }
-    p.warmup_fill_only = false;  // the old reading: frame 0 comes out flat
+    p.warmup_fill_only = false;
+    p.warmup_output_fill = false;  // the old reading: frame 0 comes out flat
     PullPushFilter g(p);
     g.process(color, depth, mask, cv::Mat(), out, conf);
     EXPECT_GT(std::fabs(out.at<float>(5, 0) - 0.3f), 0.1f);
+}
+
+// R13 (the default): the uncorrected frames publish the plain filling pull-push, but the state
+// the next frame reads is the blend push's, so everything after the warm-up is what it was with
+// warmup_output_fill off (R12 measured that a fill-only state is worse after the warm-up).
+TEST(PullPushFilter, WarmupPublishesTheFillingPushAndKeepsTheBlendState) {
+    const int w = 16, h = 16;
+    cv::Mat color = textured_color(w, h);
+    cv::Mat mask(h, w, CV_8U, cv::Scalar(255));
+    cv::Mat depth(h, w, CV_32F);
+    for (int v = 0; v < h; ++v)
+        for (int u = 0; u < w; ++u) depth.at<float>(v, u) = 0.3f + 0.02f * float(u);
+    depth.at<float>(8, 8) = 0.0f;
+    PullPushParams p;
+    p.levels = 5;
+    p.warmup_frames = 2;
+    PullPushParams old = p;
+    old.warmup_output_fill = false;
+    PullPushFilter f(p), g(old);
+    cv::Mat out, conf, out_old, conf_old, mask_measured = depth > 0.0f;
+    for (int i = 0; i < 6; ++i) {  // frame 0, two warm-up frames, three corrected frames
+        cv::Mat flow = i == 0 ? cv::Mat() : zero_flow(w, h);
+        cv::Mat d = depth.clone();
+        if (i % 2) d += 0.01f;  // measured depth that changes a little
+        d.at<float>(8, 8) = 0.0f;
+        f.process(color, d, mask, flow, out, conf);
+        g.process(color, d, mask, flow, out_old, conf_old);
+        if (i < 3) {
+            EXPECT_EQ(cv::norm(out, d, cv::NORM_INF, mask_measured), 0.0) << i;
+            EXPECT_NEAR(out.at<float>(8, 8), 0.47f, 0.03f) << i;
+            EXPECT_GT(cv::norm(out_old, d, cv::NORM_INF, mask_measured), 0.1) << i;  // flat
+        } else {
+            EXPECT_EQ(cv::norm(out, out_old, cv::NORM_INF), 0.0) << i;
+        }
+    }
 }
 
 TEST(PullPushFilter, ResetsOnSizeChange) {
