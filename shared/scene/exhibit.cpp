@@ -116,6 +116,16 @@ msgs::CameraInfo Exhibit::view_info(int k) const {
                             look_at_world_from_camera(views.eyes[k], views.target), 0.01f, 100.0f);
 }
 
+float Exhibit::emission_scale(int background_index, double t_s) const {
+    constexpr double kTimeEpsilonS = 1e-9;
+    float scale = 1.0f;
+    for (const LightingStep& s : lighting_steps) {
+        if (s.at_s > t_s + kTimeEpsilonS) break;  // sorted by at_s
+        if (std::find(s.surfaces.begin(), s.surfaces.end(), background_index) != s.surfaces.end()) scale = s.scale;
+    }
+    return scale;
+}
+
 std::vector<glm::mat4> Exhibit::actor_poses(double t_s) const {
     std::vector<glm::mat4> out;
     out.reserve(actors.size());

@@ -456,6 +456,66 @@ void read_sensor(MapReader& top, Exhibit& ex) {
     r.finish();
 }
 
+/// lighting_steps: [{at_s, scale, objects: [names]}] after the background is read (names are
+/// checked against it), sorted by at_s, no two steps at one time naming one surface.
+void read_lighting_steps(MapReader& top, Exhibit& ex) {
+    YAML::Node n = top.node("lighting_steps");
+    if (!n) return;
+    if (!n.IsSequence()) {
+        top.sink().add(n.Mark(), fmt::format("lighting_steps: expected a list of {{at_s, scale, objects}} (found: {})",
+                                             found_text(n)));
+        return;
+    }
+    std::vector<std::string> names;
+    for (const Surface& s : ex.background)
+        if (std::find(names.begin(), names.end(), s.name) == names.end()) names.push_back(s.name);
+    for (size_t i = 0; i < n.size(); ++i) {
+        const std::string path = fmt::format("lighting_steps[{}]", i);
+        MapReader r(n[i], path, top.sink());
+        LightingStep step;
+        step.at_s = r.number_required("at_s", 0.0, 3600.0);
+        step.scale = static_cast<float>(r.number_required("scale", 0.0, 100.0));
+        YAML::Node on = r.node("objects");
+        r.finish();  // a misspelt `objects` is reported as the unknown key it is
+        if (!on || !on.IsSequence() || on.size() == 0) {
+            top.sink().add(on ? on.Mark() : n[i].Mark(),
+                           fmt::format("{}.objects: expected a non-empty list of background surface names (allowed: "
+                                       "{}), found: {}", path, fmt::join(names, ", "),
+                                       !on ? "nothing" : on.IsSequence() ? "an empty list" : found_text(on)));
+        } else {
+            for (size_t k = 0; k < on.size(); ++k) {
+                const std::string name = on[k].IsScalar() ? on[k].Scalar() : std::string();
+                if (std::find(names.begin(), names.end(), name) == names.end() || !on[k].IsScalar()) {
+                    top.sink().add(on[k].Mark(), fmt::format("{}.objects[{}]: not a background surface (allowed: {}, "
+                                                             "found: {})", path, k, fmt::join(names, ", "),
+                                                             found_text(on[k])));
+                    continue;
+                }
+                if (std::find(step.objects.begin(), step.objects.end(), name) != step.objects.end())
+                    top.sink().add(on[k].Mark(), fmt::format("{}.objects[{}]: '{}' is listed twice", path, k, name));
+                step.objects.push_back(name);
+                for (size_t b = 0; b < ex.background.size(); ++b)
+                    if (ex.background[b].name == name) step.surfaces.push_back(static_cast<int>(b));
+            }
+        }
+        if (!ex.lighting_steps.empty() && n[i].IsMap() && n[i]["at_s"]) {
+            const LightingStep& prev = ex.lighting_steps.back();
+            if (step.at_s < prev.at_s) {
+                top.sink().add(n[i]["at_s"].Mark(), fmt::format("{}.at_s: steps must be sorted by at_s (allowed: >= "
+                                                                "{}, found: {})", path, prev.at_s, step.at_s));
+            } else {
+                for (auto it = ex.lighting_steps.rbegin(); it != ex.lighting_steps.rend() && it->at_s == step.at_s; ++it)
+                    for (const std::string& o : step.objects)
+                        if (std::find(it->objects.begin(), it->objects.end(), o) != it->objects.end())
+                            top.sink().add(n[i]["at_s"].Mark(),
+                                           fmt::format("{}.at_s: a second step for '{}' at {} s (allowed: one step per "
+                                                       "surface and time, found: two)", path, o, step.at_s));
+            }
+        }
+        ex.lighting_steps.push_back(std::move(step));
+    }
+}
+
 void read_exhibit(const YAML::Node& root, Exhibit& ex, Ctx& ctx) {
     MapReader top(root, "", ctx.sink);
     if (ctx.sink.failed()) return;
@@ -496,6 +556,7 @@ void read_exhibit(const YAML::Node& root, Exhibit& ex, Ctx& ctx) {
     base.texture = ex.pyramid.base_texture;
     ex.background.push_back(std::move(base));
     for (auto& s : read_surfaces(top, "background", ctx, true)) ex.background.push_back(std::move(s));
+    read_lighting_steps(top, ex);
     read_actors(top, ex, ctx);
     top.finish();
 }

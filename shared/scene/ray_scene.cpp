@@ -33,6 +33,8 @@ struct RayScene::Impl {
         glm::mat3 normal_matrix{1.0f};
     };
     std::vector<Inst> insts;
+    /// Exhibit::emission_scale of each background surface at the scene's time (set_time).
+    std::vector<float> background_scale;
 
     ~Impl() {
         for (RTCScene s : children) rtcReleaseScene(s);
@@ -148,6 +150,9 @@ RayScene::~RayScene() = default;
 void RayScene::set_time(double t_s) {
     time_s_ = t_s;
     Impl& im = *impl_;
+    im.background_scale.resize(exhibit_.background.size());
+    for (size_t b = 0; b < exhibit_.background.size(); ++b)
+        im.background_scale[b] = exhibit_.emission_scale(static_cast<int>(b), t_s);
     for (auto& inst : im.insts) {
         if (inst.kind != HitKind::kActor) continue;
         inst.world_from_child = exhibit_.actors[inst.actor].world_from_actor(t_s);
@@ -259,7 +264,8 @@ void RayScene::intersect16(int n, const glm::vec3& org, const glm::vec3* dir, fl
 
 glm::vec3 RayScene::emitted(const Hit& hit) const {
     switch (hit.kind) {
-        case HitKind::kBackground: return exhibit_.background[hit.index].texture.eval(hit.local_point);
+        case HitKind::kBackground:
+            return impl_->background_scale[hit.index] * exhibit_.background[hit.index].texture.eval(hit.local_point);
         case HitKind::kActor: return exhibit_.actors[hit.index].parts[hit.part].texture.eval(hit.local_point);
         default: return glm::vec3(0.0f);
     }

@@ -46,7 +46,8 @@ public:
     RayScene(const RayScene&) = delete;
     RayScene& operator=(const RayScene&) = delete;
 
-    /// Moves the actors to their poses at time t and recommits the top-level scene.
+    /// Moves the actors to their poses at time t, sets the background emission of the exhibit's
+    /// lighting_steps at t, and recommits the top-level scene. build() starts at t = 0.
     void set_time(double t_s);
     double time() const { return time_s_; }
 
@@ -55,7 +56,8 @@ public:
     /// Up to 16 rays from one origin at once (coherent camera rays: Embree's packet path).
     /// hits[i].kind is kNone where ray i hits nothing; n <= 16.
     void intersect16(int n, const glm::vec3& org, const glm::vec3* dir, float t_near, float t_far, Hit* hits) const;
-    /// Emitted radiance of a non-object hit (its texture); zero for the virtual object.
+    /// Emitted radiance of a non-object hit (its texture, for background surfaces times their
+    /// lighting scale at time()); zero for the virtual object.
     glm::vec3 emitted(const Hit& hit) const;
     /// Material of an object hit.
     const ggx::Material& material(const Hit& hit) const;

@@ -187,6 +187,17 @@ struct SensorModel {
     float exposure_gain(int camera, double t_s) const;
 };
 
+/// One step of the room's lighting schedule (YAML `lighting_steps`), e.g. a lamp switched off:
+/// from t = at_s on, the emitted radiance of the named background surfaces is `scale` times their
+/// texture. It changes the room, so the cameras, the ground truth and the dynamic scene the path
+/// tracer sees at t all change; the panorama theta and gamma_s stay as captured at t = 0.
+struct LightingStep {
+    double at_s = 0.0;
+    float scale = 1.0f;                    ///< in [0, 100]
+    std::vector<std::string> objects;      ///< background surface names, as written
+    std::vector<int> surfaces;             ///< their indices in Exhibit::background (every surface of each name)
+};
+
 struct Timeline {
     double duration_s = 10.0;
     double frame_rate_hz = 30.0;
@@ -211,6 +222,8 @@ public:
     ViewSpec views;
     SensorModel sensor;
     Timeline timeline;
+    /// Sorted by at_s; no two steps at one time for one surface. Empty: the room never changes.
+    std::vector<LightingStep> lighting_steps;
     /// The optional `calibration:` key: the camera-pose file `holo calibrate` writes
     /// (configs/calibration/<exhibit>.yaml, read with holo::calib::read_calibration), resolved
     /// against the exhibit file's directory; empty when the key is absent. A camera's pose in that
@@ -232,6 +245,9 @@ public:
     glm::vec3 panorama_position() const { return panorama.position; }
     /// world_from_actor of every actor at time t (index = actors index).
     std::vector<glm::mat4> actor_poses(double t_s) const;
+    /// Emission scale of background surface `index` at time t: that of the last lighting step at
+    /// or before t that names it (1 before the first; a step counts from t >= at_s - 1 ns).
+    float emission_scale(int background_index, double t_s) const;
     const VirtualObject& virtual_object() const { return object; }
 };
 

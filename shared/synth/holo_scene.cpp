@@ -243,6 +243,7 @@ Result<void> render_gt(const scene::Exhibit& ex_in, const GtParams& p, const fs:
     if (!still) return still.error();
     double t = ex.timeline.frame_time(p.frame);
     (*full)->set_time(t);
+    (*still)->set_time(t);  // the room's lighting at t (lighting_steps): the two renders differ by actors only
     pathtracer::Options opt;
     opt.spp = p.spp;
     opt.max_bounces = p.bounces;
@@ -388,6 +389,11 @@ struct PartTrack {
     std::array<int, scene::kSideCount> side_count{};  ///< samples nearest to each side's direction
 };
 
+/// "0.58 to 0.73", or one value when the range is below the printed precision.
+std::string span(float lo, float hi) {
+    return hi - lo < 0.005f ? fmt::format("{:.2f}", lo) : fmt::format("{:.2f} to {:.2f}", lo, hi);
+}
+
 std::string side_list(const PartTrack& t, int samples) {
     std::string s;
     for (int k = 0; k < scene::kSideCount; ++k)
@@ -405,7 +411,7 @@ int cmd_actors(const Args& a) {
     const double scale = a.has("--scale") ? std::atof(a.get("--scale").c_str()) : 0.25;
     const int threads = a.get_int("--threads", 0);
     if (!(scale > 0.0 && scale <= 1.0)) return usage();
-    std::printf("| exhibit | actor / part | centre: distance from axis, height (m) | nearest side | cam0 | cam1 | cam2 | "
+    std::printf("| exhibit | actor / part | distance from the z axis; height (m) | nearest side | cam0 | cam1 | cam2 | "
                 "cam3 |\n|---|---|---|---|---|---|---|---|\n");
     for (const auto& name : a.positional) {
         auto ex = load(name);
@@ -442,16 +448,13 @@ int cmd_actors(const Args& a) {
             for (size_t i = 0; i < na; ++i) {
                 const scene::Actor& actor = ex->actors[i];
                 const glm::mat4 wfa = actor.world_from_actor(t);
-                glm::vec3 sum(0.0f);
                 for (size_t p = 0; p <= actor.parts.size(); ++p) {
-                    glm::vec3 centre;
+                    // A part: its bounding-box centre; the whole actor: its frame's origin (the path).
+                    glm::vec3 centre(wfa[3]);
                     if (p < actor.parts.size()) {
                         glm::vec3 lo, hi;
                         if (!actor.parts[p].mesh.bounds(lo, hi)) lo = hi = glm::vec3(0.0f);
                         centre = glm::vec3(wfa * actor.parts[p].parent_from_local * glm::vec4(0.5f * (lo + hi), 1.0f));
-                        sum += centre;
-                    } else {
-                        centre = sum / static_cast<float>(std::max<size_t>(actor.parts.size(), 1));
                     }
                     PartTrack& tr = track[i][p];
                     const float r = glm::length(glm::vec2(centre));
@@ -474,7 +477,7 @@ int cmd_actors(const Args& a) {
             const scene::Actor& actor = ex->actors[i];
             const size_t np = actor.parts.size();
             for (size_t p = np + 1; p-- > 0;) {  // the whole actor first, then its parts
-                if (p == np && np == 1) continue;  // a one-part actor: its part row says it all
+                if (p < np && np == 1) continue;  // a one-part actor: the actor's row says it all
                 const std::string label = p == np ? "**" + actor.name + "**" : actor.name + " / " + actor.parts[p].name;
                 const PartTrack& tr = track[i][p];
                 std::string cells;
@@ -483,14 +486,18 @@ int cmd_actors(const Args& a) {
                                  ? " - |"
                                  : fmt::format(" {}/{}, {:.1f} % |", seen[i][p][c], samples,
                                                100.0 * share[i][p][c] / samples);
-                std::printf("| %s | %s | %.2f-%.2f, %.2f-%.2f | %s |%s\n", ex->name.c_str(), label.c_str(), tr.r_min,
-                            tr.r_max, tr.z_min, tr.z_max, side_list(tr, samples).c_str(), cells.c_str());
+                std::printf("| %s | %s | %s; %s | %s |%s\n", ex->name.c_str(), label.c_str(),
+                            span(tr.r_min, tr.r_max).c_str(), span(tr.z_min, tr.z_max).c_str(),
+                            side_list(tr, samples).c_str(), cells.c_str());
             }
         }
     }
-    std::printf("\nCamera cells: sampled frames (of %d, evenly over the timeline) in which the actor covers at least "
-                "one pixel, and its mean share of the image over all of them (one ray per pixel at %.2fx the "
-                "camera resolution).\n", samples, scale);
+    std::printf("\nWhere: over the sampled frames, the actor frame's origin (its path, on the floor) in an actor's row, "
+                "the bounding-box centre in a part's row. Nearest side: the side k whose direction the point is closest "
+                "to (with the share of samples when it changes). Camera cells: sampled frames (%d, evenly over the "
+                "timeline) in which the actor or part covers at least one pixel of the camera, and its mean share of "
+                "the image over all sampled frames (nearest surface, one ray per pixel at %.2fx the camera "
+                "resolution); - = never.\n", samples, scale);
     return 0;
 }
 
@@ -512,6 +519,8 @@ int cmd_check(const Args& a) {
                     ex->background.size(), ex->actors.size(), ex->content_hash.c_str());
         if (!ex->sensor.exposure_steps.empty())
             std::printf("  %zu exposure steps (sensor.exposure_steps)\n", ex->sensor.exposure_steps.size());
+        if (!ex->lighting_steps.empty())
+            std::printf("  %zu lighting steps (lighting_steps)\n", ex->lighting_steps.size());
     }
     return rc;
 }

@@ -106,5 +106,42 @@ TEST_F(HoloSceneCli, CheckReportsLocatedErrors) {
     EXPECT_EQ(holo_scene("frobnicate", dir_).code, 2);
 }
 
+
+TEST_F(HoloSceneCli, GtOfALightingStepChangesTheViewsButNotTheRegion) {
+    // No actors: the dynamic foreground region must stay empty although the lamp the mirror ball
+    // reflects is dimmed from 0.2 s (the render without actors is made at the same time's lighting).
+    std::ofstream(dir_ / "lamp.yaml") << R"(name: lamp_gt
+timeline: {duration_s: 1.0, frame_rate_hz: 10}
+virtual_object:
+  name: ball
+  pose: {position: [0, 0, 0.12]}
+  parts:
+    - mesh: {type: sphere, radius: 0.1, segments: 32}
+      material: {f0: [0.9, 0.9, 0.9], roughness: 0.05}
+background:
+  - name: room
+    mesh: {type: box, size: [5, 5, 3], inward: true}
+    pose: {position: [0, 0, 0.5]}
+    texture: {type: constant, color_a: [0.1, 0.1, 0.1]}
+  - name: lamp
+    mesh: {type: sphere, radius: 0.5, segments: 24}
+    pose: {position: [-1.4, 0, 0.4]}
+    texture: {type: constant, color_a: [2.0, 2.0, 2.0]}
+lighting_steps:
+  - {at_s: 0.2, scale: 0.1, objects: [lamp]}
+)";
+    const std::string base = "gt " + (dir_ / "lamp.yaml").string() + " --spp 4 --size 32 --views 0 --threads 2 ";
+    CliRun early = holo_scene(base + "--frame 1 -o " + (dir_ / "f1").string(), dir_);
+    ASSERT_EQ(early.code, 0) << early.output;
+    CliRun late = holo_scene(base + "--frame 2 -o " + (dir_ / "f2").string(), dir_);
+    ASSERT_EQ(late.code, 0) << late.output;
+    auto a = synth::read_exr(dir_ / "f1" / "view0.exr"), b = synth::read_exr(dir_ / "f2" / "view0.exr");
+    ASSERT_TRUE(a.ok() && b.ok());
+    EXPECT_GT(cv::norm(*a, *b, cv::NORM_INF), 0.5) << "the lamp behind the eye of view 0 is reflected, then dimmed";
+    auto region = synth::read_png(dir_ / "f2" / "view0_region.png", true);
+    ASSERT_TRUE(region.ok());
+    EXPECT_EQ(cv::countNonZero(*region), 0) << "the lighting change is not a dynamic foreground";
+}
+
 }  // namespace
 }  // namespace holo

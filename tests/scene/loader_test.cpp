@@ -248,5 +248,66 @@ TEST(ExposureSteps, BlockStyleAsInTheDocs) {
     EXPECT_EQ(ex->sensor.exposure_gain(2, 5.0), 1.0f);
 }
 
+
+// --- lighting_steps (the room's emission over time) --------------------------------------------
+
+/// kMinimal plus a lamp; the step list starts on line 15.
+std::string with_lighting(const std::string& steps) {
+    return std::string(kMinimal) +
+           "  - name: lamp\n    mesh: {type: sphere, radius: 0.2}\n    texture: {type: constant, color_a: [3, 3, 3]}\n"
+           "lighting_steps:\n" + steps;
+}
+
+Result<Exhibit> parse_lighting(const std::string& steps) {
+    return parse_exhibit(with_lighting(steps), "bad.yaml", kExhibits);
+}
+
+TEST(LightingSteps, PiecewiseConstantPerSurface) {
+    auto ex = parse_lighting("  - {at_s: 1.0, scale: 0.0, objects: [lamp]}\n"
+                             "  - {at_s: 2.0, scale: 2.5, objects: [lamp, room]}\n");
+    ASSERT_TRUE(ex.ok()) << ex.error().message;
+    // background: pyramid_base, room, lamp
+    ASSERT_EQ(ex->background.size(), 3u);
+    ASSERT_EQ(ex->lighting_steps.size(), 2u);
+    EXPECT_EQ(ex->lighting_steps[1].surfaces, (std::vector<int>{2, 1}));
+    EXPECT_EQ(ex->emission_scale(2, 0.5), 1.0f);
+    EXPECT_EQ(ex->emission_scale(2, 1.0), 0.0f) << "lamp off from 1 s";
+    EXPECT_EQ(ex->emission_scale(1, 1.5), 1.0f) << "the room is not in the first step";
+    EXPECT_EQ(ex->emission_scale(1, 2.0), 2.5f);
+    EXPECT_EQ(ex->emission_scale(2, 9.0), 2.5f);
+    EXPECT_EQ(ex->emission_scale(0, 9.0), 1.0f) << "pyramid_base never named";
+    auto plain = parse_exhibit(with_lighting("  - {at_s: 1.0, scale: 0.5, objects: [lamp]}\n"), "a.yaml", kExhibits);
+    ASSERT_TRUE(plain.ok());
+    EXPECT_NE(plain->content_hash, ex->content_hash) << "the schedule is part of the cache key";
+}
+
+TEST(LightingSteps, EveryBadValueIsLocated) {
+    const BadSteps cases[] = {
+        {"  dim\n", "bad.yaml:15:3", "lighting_steps: expected a list of {at_s, scale, objects} (found: 'dim')"},
+        {"  - {scale: 1, objects: [lamp]}\n", "bad.yaml:15:5", "lighting_steps[0].at_s: required key missing"},
+        {"  - {at_s: 1, objects: [lamp]}\n", "bad.yaml:15:5", "lighting_steps[0].scale: required key missing (a number in [0, 100])"},
+        {"  - {at_s: 1, scale: 101, objects: [lamp]}\n", "bad.yaml:15:22", "lighting_steps[0].scale: 101 is out of range [0, 100]"},
+        {"  - {at_s: 1, scale: 1}\n", "bad.yaml:15:5",
+         "lighting_steps[0].objects: expected a non-empty list of background surface names (allowed: pyramid_base, "
+         "room, lamp), found: nothing"},
+        {"  - {at_s: 1, scale: 1, objects: []}\n", "bad.yaml:15:34", "found: an empty list"},
+        {"  - {at_s: 1, scale: 1, objects: [lamp, sun]}\n", "bad.yaml:15:41",
+         "lighting_steps[0].objects[1]: not a background surface (allowed: pyramid_base, room, lamp, found: 'sun')"},
+        {"  - {at_s: 1, scale: 1, objects: [lamp, lamp]}\n", "bad.yaml:15:41", "lighting_steps[0].objects[1]: 'lamp' is listed twice"},
+        {"  - {at_s: 1, scale: 1, object: [lamp]}\n", "bad.yaml:15:25", "lighting_steps[0].object: unknown key"},
+        {"  - {at_s: 2, scale: 1, objects: [lamp]}\n  - {at_s: 1, scale: 0, objects: [room]}\n", "bad.yaml:16:12",
+         "lighting_steps[1].at_s: steps must be sorted by at_s (allowed: >= 2, found: 1)"},
+        {"  - {at_s: 2, scale: 1, objects: [lamp]}\n  - {at_s: 2, scale: 0, objects: [room, lamp]}\n", "bad.yaml:16:12",
+         "lighting_steps[1].at_s: a second step for 'lamp' at 2 s (allowed: one step per surface and time, found: two)"},
+    };
+    for (const BadSteps& c : cases) {
+        auto ex = parse_lighting(c.steps);
+        ASSERT_FALSE(ex.ok()) << c.steps;
+        const std::string& e = ex.error().message;
+        EXPECT_EQ(e.rfind(std::string(c.location) + ":", 0), 0u) << c.steps << " -> " << e;
+        EXPECT_NE(e.find(c.message), std::string::npos) << c.steps << " -> " << e;
+    }
+}
+
 }  // namespace
 }  // namespace holo::scene
