@@ -10,7 +10,8 @@
 //   - dynamic foreground actors: rigid groups of surfaces moving along keyframed paths,
 //   - four RGBD cameras (one per side of the base, looking outwards), the panoramic camera above
 //     the base, the four pyramid views (eye k on side k looking at the object),
-//   - the ZED2-like sensor model parameters and the timeline.
+//   - the ZED2-like sensor model parameters (with the cameras' exposure steps) and the timeline,
+//   - optional lighting steps (the emission of named background surfaces over time).
 //
 // Light transport model: every surface that is not the virtual object is an emitter whose radiance
 // is its texture; there is no transport between room surfaces. Only the virtual object reflects.
