@@ -3,8 +3,8 @@
 # holes at every depth edge, heavy flying pixels. Tests hole filling (pull-push) and the merger.
 # Generated from configs/exhibits/living_room.yaml by configs/scenarios/make_scenarios.py
 # (room, object, cameras, views copied; the lines below `actors:` are the scenario).
-# top plane, z up, x towards side 0's camera. Floor at z = -base_height_m.
 name: depth_dropout
+calibration: ../calibration/living_room.yaml   # camera poses from `holo calibrate`; no file = the poses below
 timeline: {duration_s: 2.5, frame_rate_hz: 30}
 
 pyramid:

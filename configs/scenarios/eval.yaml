@@ -40,66 +40,57 @@ graph:
   # name matches any suffix, e.g. camera_driver* for the four drivers; their times are summed
   # per frame, over parallel cameras too: the paper's steps ran one after the other on one GPU).
   table3:
+    # The tracer's `publish` step is left out: in lockstep it includes waiting for the readers to
+    # release a slot (back-pressure), not work. pyramid_input/pyramids/grid are the foreground
+    # lookups' set-up (the paper's step 3; for ibl they feed the environment map, step 4).
     ours:
       step1: ["camera_driver*"]
       step2: ["background_subtractor*", "temporal_depth_filter*", "point_cloud_merger*"]
-      step3: ["reflection_tracer:trace_hit_points", "reflection_tracer:pyramids", "reflection_tracer:grid",
-              "reflection_tracer:trace_fg"]
+      step3: ["reflection_tracer:trace_hit_points", "reflection_tracer:pyramid_input", "reflection_tracer:pyramids",
+              "reflection_tracer:grid", "reflection_tracer:trace_fg"]
       step4: ["reflection_tracer:static_ibl"]
       step5: ["reflection_tracer:composite"]
     ibl:
       step1: ["camera_driver*"]
       step2: ["background_subtractor*", "temporal_depth_filter*", "point_cloud_merger*"]
-      step4: ["reflection_tracer:trace_hit_points", "reflection_tracer:env_map", "reflection_tracer:ibl_all"]
+      step4: ["reflection_tracer:trace_hit_points", "reflection_tracer:pyramid_input", "reflection_tracer:pyramids",
+              "reflection_tracer:grid", "reflection_tracer:env_map", "reflection_tracer:ibl_all"]
 
 profiles:
-  quick:                  # CI: one exhibit, small views, few frames, low-spp ground truth
+  quick:                  # CI (CTest eval_quick): one exhibit, few frames, low-spp ground truth
     exhibits: [living_room]
     objects: [vase]
     methods: [ours, ibl]
-    start_frame: 124      # the ball passes the vase at frame 135 (t = 4.5 s)
-    frames: 12            # played through the graph: 124..135
-    eval_frames: [135]    # exhibit frames scored against ground truth
-    view_size: 48
+    start_frame: 64       # as tests/reflection/reflection_graph_test.cpp: frames 64..75 through
+    frames: 12            # the graph after the gamma_s frames, frame 75 scored (t = 2.5 s: the
+    eval_frames: [75]     # book 0.6 m in front of side 0, the ball 0.6 m in front of side 1)
+    view_size: 96
     gt_spp: 64
     mcpt_spp: [1, 4, 16]
     sweeps: {}
-  full:                   # the documented results (docs/results/); about 40 min on 2 shared cores
+    require: {ours_over_ibl_max: 1.0}   # ours must keep its lead over IBL (issue 6)
+    stability: [exposure_jump]          # must hold (configs/scenarios/stability.yaml)
+  full:                   # the documented results (docs/results/); sized for about 30-40 min on
+                          # the 2-core machine shared with other sessions (docs/results/README.md)
     exhibits: [living_room, kitchen, gallery]
     objects: [vase, kettle, tripod]
-    methods: [ours, ibl, ssrt]  # Table 1 on every exhibit x object; mcpt only in the sweep
-    start_frame: 112      # the actors come closest to the object around frames 120-139
-    frames: 28            # 112..139
-    eval_frames: [125, 139]
+    methods: [ours, ibl, ssrt]  # Table 1 on every exhibit x object; mcpt as a sweep (below)
+    start_frame: 60       # frames 60..75 through the graph after the gamma_s frames
+    frames: 16
+    eval_frames: [70, 75] # scored (pooled): the actors hold their objects 0.55-0.65 m from the axis
     view_size: 96
-    camera_size: [320, 180]   # the 2-core machine cannot run 4 x 640x360 chains at a useful rate
     gt_spp: 256
-    mcpt_spp: [1, 2, 4, 8, 16, 32, 64]
+    mcpt_spp: [1, 4, 16, 64]
     sweep_exhibits: [living_room]
-    sweeps:               # on the first object of sweep_exhibits (the speed-accuracy chart)
+    sweep_every_exhibit: [mcpt]   # the MCPT comparison needs its curve on every exhibit
+    sweeps:               # on the first object (the speed-accuracy chart, step-time charts)
       ours:
-        view_size: [64, 160]
-        layers: [3]
-        points: [20000]
+        view_size: [48, 64, 128, 192]
+        layers: [3, 4]
+        voxel_m: [0.005, 0.02, 0.04]
+        points: [2000, 6000]
       ssrt:
-        ssrt_steps: [16]
+        ssrt_steps: [8, 16, 32, 128]
       mcpt:
-        spp: [1, 4, 16]
-  session:                # what the 2026-12-12 session could afford (docs/results/README.md): the
-                          # full profile with the vase only and a smaller sweep
-    exhibits: [living_room, kitchen, gallery]
-    objects: [vase]
-    methods: [ours, ibl, ssrt]
-    start_frame: 112
-    frames: 28
-    eval_frames: [125, 139]
-    view_size: 96
-    camera_size: [320, 180]
-    gt_spp: 256
-    mcpt_spp: [1, 2, 4, 8, 16, 32, 64]
-    sweep_exhibits: [living_room]
-    sweeps:
-      ours:
-        view_size: [64, 160]
-      mcpt:
-        spp: [1, 4, 16]
+        spp: [1, 4, 16, 64]
+    stability: [all]

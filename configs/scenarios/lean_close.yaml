@@ -4,8 +4,8 @@
 # such near geometry wrong; ours traces the point cloud.
 # Generated from configs/exhibits/living_room.yaml by configs/scenarios/make_scenarios.py
 # (room, object, cameras, views copied; the lines below `actors:` are the scenario).
-# top plane, z up, x towards side 0's camera. Floor at z = -base_height_m.
 name: lean_close
+calibration: ../calibration/living_room.yaml   # camera poses from `holo calibrate`; no file = the poses below
 timeline: {duration_s: 2.5, frame_rate_hz: 30}
 
 pyramid:

@@ -7,6 +7,7 @@ replaces the actors (and, for depth_dropout, the sensor model). Rerun after livi
 """
 src = open('../exhibits/living_room.yaml').read()
 head, actors = src.split('\nactors:\n')
+living_room_actors = actors
 assert 'type: file' not in head  # relative mesh paths would break in this folder
 body_parts = '''    parts:
       - name: legs
@@ -33,7 +34,10 @@ body_parts = '''    parts:
 
 def write(name, comment, timeline, actors_yaml, sensor=None):
     h = head
-    h = h.split('\n', 3)[3] if h.startswith('#') else h  # drop living_room's 3 comment lines
+    lines = h.split('\n')
+    while lines and lines[0].startswith('#'):  # drop living_room's own comment block
+        lines.pop(0)
+    h = '\n'.join(lines)
     h = h.replace('name: living_room', 'name: ' + name, 1)
     h = h.replace('timeline: {duration_s: 8.0, frame_rate_hz: 30}', 'timeline: ' + timeline, 1)
     if sensor:
@@ -102,3 +106,17 @@ write('actor_leaves',
       - {t_s: 1.4, position: [0.9, 2.4, -0.9], yaw_deg: 90}
       - {t_s: 2.5, position: [0.9, 4.0, -0.9], yaw_deg: 90}
 ''' + body_parts)
+
+write('exposure_jump',
+"""# Stability scenario "exposure_jump": living_room's visitor and ball (their first 2 s), and at
+# t = 1.0 s (frame 30) every camera's exposure jumps to 1.8x (an auto-exposure step: colour only,
+# not depth, not gamma_s, not the ground truth; docs/exhibits.md sensor.exposure_steps). The
+# subtractor's MOG2, trained on gamma_s at the old exposure, sees the whole brighter room as
+# foreground, and every method that takes radiance from the cameras gets 1.8x too bright colours.
+""", '{duration_s: 2.0, frame_rate_hz: 30}', living_room_actors,
+sensor='''sensor:
+  enabled: true
+  seed: 11
+  exposure_steps:
+    - {at_s: 1.0, gain: 1.8}
+''')

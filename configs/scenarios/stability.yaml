@@ -12,6 +12,9 @@
 #   no_spikes:   no frame of `method` exceeds factor x its own median
 #   continues:   at least `min_delivered` of the frames after `from` are delivered, and the
 #                method's mean error after `from` <= factor x its mean before
+#   bounded_by:  at every frame in [from, to) where both are delivered, `method`'s error is
+#                <= factor x `other`'s error of the same frame
+# `also:` lists further checks of the same kinds; a scenario holds when all of its checks hold.
 # `action` acts on the running graph at frame `at`: the writer process of ring `topic` (a node the
 # launcher started) gets `signal` (KILL: the launcher respawns it; STOP: frozen until the end).
 defaults:
@@ -63,5 +66,14 @@ scenarios:
     holds: "after SIGKILL of camera 0's temporal_depth_filter at frame 30 (respawned by the launcher), ours is back within 30 frames to 1.5x its error before"
     check: {kind: settles, method: ours, from: 30, within: 30, factor: 1.5, reference: before}
     methods: [ours]
-# Not expressible yet: a sudden exposure / lighting change (the exhibit format has no time-varying
-# emission and camera_driver no exposure schedule); see docs/results/README.md.
+  exposure_jump:
+    exhibit: exposure_jump
+    frames: 60
+    event_frame: 30
+    # Measured 2026-12-13 (tree 0fa7346 + work in progress, 48 px views, 320x180 cameras): ours
+    # 0.0385 mean before the jump, 0.048-0.053 after it (1.25-1.39x, no recovery: the subtractor's
+    # MOG2 is frozen after gamma_s and the colours stay 1.8x); ours / ibl <= 1.20 on every frame.
+    holds: "after every camera's exposure jumps 1.8x at frame 30, ours' error is within 5 frames (and stays, 3 frames in a row) within 1.6x its error before the jump, and on no frame after it worse than 1.35x IBL's"
+    check: {kind: settles, method: ours, from: 30, within: 5, factor: 1.6, reference: before}
+    also:
+      - {kind: bounded_by, method: ours, other: ibl, from: 30, factor: 1.35}

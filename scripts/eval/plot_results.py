@@ -7,8 +7,8 @@ Reads whichever of these exist in --in and writes one PNG per chart to --out:
   speed_accuracy.csv  exhibit,object,method,knob,value,frame_ms,mse,on_front
       -> speed_accuracy_<exhibit>.png: frame time (log x) vs fg-region MSE (log y), one marker
          per method, the Pareto front (on_front = 1, computed by holo-eval) drawn as a step line.
-  step_scaling.csv    exhibit,method,step,fg_points,view_pixels,ms
-      -> step_time_vs_points.png, step_time_vs_pixels.png
+  step_scaling.csv    exhibit,method,step,fg_points,view_pixels,ms[,knob]
+      -> step_time_vs_points.png, step_time_vs_pixels.png (ours step by step, the others' totals)
   stability.csv       scenario,method,frame,error,event_frame
       -> stability_<scenario>.png: error over time per method, the event marked.
 Prints one line per chart ("wrote <file>: <n> points ...") and exits 1 on a malformed CSV,
@@ -96,25 +96,40 @@ def plot_speed_accuracy(rows, out_dir):
 
 
 def plot_step_scaling(rows, out_dir):
+    """Per-step time against foreground points and against view pixels. Ours is drawn step by
+    step (the tracer node's own steps); other methods only as their total when they have one.
+    The points chart leaves out the view_size sweep (its pixel count differs); the pixels chart
+    shows the median over the runs at each pixel count."""
     written = []
-    for xcol, name, label in (("fg_points", "step_time_vs_points.png", "foreground points"),
+    totals = {r["method"] for r in rows if r["step"] == "total"}
+    shown = [r for r in rows if r["method"] == "ours" or r["method"] not in totals or r["step"] == "total"]
+    for xcol, name, label in (("fg_points", "step_time_vs_points.png", "foreground points per frame"),
                               ("view_pixels", "step_time_vs_pixels.png", "view pixels (4 views)")):
         fig, ax = plt.subplots(figsize=(7, 5))
         n = 0
-        for key in sorted({(r["method"], r["step"]) for r in rows}):
-            pts = sorted((r for r in rows if (r["method"], r["step"]) == key
-                          and finite(r[xcol], r["ms"])), key=lambda r: r[xcol])
-            if not pts:
+        for key in sorted({(r["method"], r["step"]) for r in shown}):
+            pts = [r for r in shown if (r["method"], r["step"]) == key and finite(r[xcol], r["ms"])]
+            if xcol == "fg_points":
+                pts = [r for r in pts if r.get("knob", "base") != "view_size"]
+                xy = sorted((r[xcol], r["ms"]) for r in pts)
+            else:
+                by = {}
+                for r in pts:
+                    by.setdefault(r[xcol], []).append(r["ms"])
+                xy = sorted((x, sorted(v)[len(v) // 2]) for x, v in by.items())
+            if not xy:
                 continue
-            n += len(pts)
-            ax.plot([r[xcol] for r in pts], [r["ms"] for r in pts], marker=".",
+            n += len(xy)
+            style = "-" if key[1] == "total" else ":"
+            ax.plot([x for x, _ in xy], [y for _, y in xy], marker=MARKERS.get(key[0], "."),
+                    linestyle=style, color=COLORS.get(key[0]) if key[1] == "total" else None,
                     label=f"{key[0]}: {key[1]}")
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_xlabel(label)
-        ax.set_ylabel("step time (ms)")
+        ax.set_ylabel("step time (ms per frame)")
         ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=7)
+        ax.legend(fontsize=6, ncol=2)
         fig.tight_layout()
         fig.savefig(os.path.join(out_dir, name), dpi=110)
         plt.close(fig)

@@ -66,6 +66,16 @@ Result<EvalConfig> load_eval_config(const std::string& path) {
         pr.mcpt_spp = q.get_list<int>("mcpt_spp", {}, std::nullopt, Range<int>{1, 1 << 20});
         pr.sweep_exhibits = q.get_list<std::string>("sweep_exhibits", {});
         if (pr.sweep_exhibits.empty() && !pr.exhibits.empty()) pr.sweep_exhibits = {pr.exhibits.front()};
+        pr.sweep_every_exhibit = q.get_list<std::string>("sweep_every_exhibit", {});
+        pr.stability = q.get_list<std::string>("stability", {});
+        pr.ideal_sensor_methods = q.get_list<std::string>("ideal_sensor_methods", {});
+        for (const auto& m : pr.ideal_sensor_methods)
+            if (!c.graph.method_args.count(m))
+                q.add_error("ideal_sensor_methods", "method '" + m + "' has no graph.method_args entry");
+        {
+            Params rq = q.sub("require");
+            pr.ours_over_ibl_max = rq.get<double>("ours_over_ibl_max", 0.0, Range<double>{0.0, 100.0});
+        }
         Params sw = q.sub("sweeps");
         for (const auto& m : sw.keys()) {
             Params knobs = sw.sub(m);

@@ -50,6 +50,21 @@ struct Profile {
     std::vector<int> mcpt_spp;
     std::map<std::string, std::vector<Sweep>> sweeps;  ///< method -> knobs
     std::vector<std::string> sweep_exhibits;           ///< where the sweeps run (default: the first)
+    /// Methods whose sweeps run on every exhibit of the profile (first object), not only on
+    /// sweep_exhibits (e.g. mcpt, for the per-exhibit MCPT comparison).
+    std::vector<std::string> sweep_every_exhibit;
+    /// The pass criterion `require.ours_over_ibl_max`: on every exhibit x object with base runs of
+    /// both, ours' region MSE must be below this factor x IBL's (0 = not checked). A run that
+    /// misses it fails `holo eval` (exit 1) like a failed stage.
+    double ours_over_ibl_max = 0.0;
+    /// Methods also run on every exhibit (first object) with the camera sensor model switched off
+    /// (`sensor.enabled: false`: exact depth, noise-free colour; the front end still runs), the
+    /// setting closest to the paper's synthetic Table 1, whose point cloud was extracted directly
+    /// from noise-free frames. Scored against the same ground truth; knob "sensor", value "off".
+    std::vector<std::string> ideal_sensor_methods;
+    /// Stability scenarios (configs/scenarios/stability.yaml) run by this profile after the graph
+    /// runs; ["all"] = every scenario. A scenario that does not hold fails `holo eval`.
+    std::vector<std::string> stability;
 };
 
 struct EvalConfig {

@@ -104,5 +104,34 @@ TEST(Stability, NoSpikesAndContinues) {
     EXPECT_FALSE(evaluate_check(c, {{"ours", ramp({1, 1, 4, 4, 4, 4, 4})}}).holds);     // 4x worse
 }
 
+TEST(Stability, BoundedByEveryFrame) {
+    ScenarioCheck c{.kind = "bounded_by", .method = "ours", .other = "ibl", .from = 1, .to = 4, .factor = 1.5};
+    const double nan = std::nan("");
+    // Frames 1..3: ratios 1.0, 1.4, (nan skipped); frame 0 and 4 are outside the window.
+    auto yes = evaluate_check(c, {{"ours", ramp({9, 2, 2.8, nan, 9})}, {"ibl", ramp({1, 2, 2, 2, 1})}});
+    EXPECT_TRUE(yes.holds) << yes.detail;
+    auto no = evaluate_check(c, {{"ours", ramp({1, 2, 3.2, 2, 1})}, {"ibl", ramp({1, 2, 2, 2, 1})}});
+    EXPECT_FALSE(no.holds) << no.detail;  // 1.6x at frame 2
+    EXPECT_FALSE(evaluate_check(c, {{"ours", ramp({1, nan, nan, nan})}, {"ibl", ramp({1, 1, 1, 1})}}).holds);
+}
+
+TEST(EvalConfig, ProfilesCarryTheirCriteria) {
+    auto c = load_eval_config(kRoot + "/configs/scenarios/eval.yaml");
+    ASSERT_TRUE(c) << c.error().message;
+    const Profile& q = c->profiles.at("quick");
+    // Issue 6: the quick evaluation fails when ours loses its lead over IBL or a stability
+    // scenario does not hold, so both must be configured for it.
+    EXPECT_GT(q.ours_over_ibl_max, 0.0);
+    EXPECT_LE(q.ours_over_ibl_max, 1.0);
+    EXPECT_FALSE(q.stability.empty());
+    auto st = load_stability_config(kRoot + "/configs/scenarios/stability.yaml");
+    ASSERT_TRUE(st) << st.error().message;
+    for (const auto& n : q.stability) {
+        bool found = n == "all";
+        for (const auto& s : st->scenarios) found |= s.name == n;
+        EXPECT_TRUE(found) << n;
+    }
+}
+
 }  // namespace
 }  // namespace holo::eval

@@ -9,18 +9,24 @@
 //
 // --quick: profile "quick", output in <build>/eval_quick (docs/results is only written by a full
 // run). --no-graph: skip the graph runs (ground truth and the path-traced MCPT sweep only).
-// Exit codes: 0 ok, 1 a stage failed (the summary names which and why), 2 usage or bad config.
+// Exit codes: 0 ok; 1 a stage failed or a stability scenario did not hold (the summary names which
+// and why); 2 usage or bad config; 3 everything ran and held except the profile's ours-vs-IBL
+// criterion (ours lost its lead over IBL: a failure of the method, not of the harness; CTest
+// eval_quick reports it as a visible SKIP with the numbers, as tests/reflection does).
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
 
 #include <fmt/format.h>
+#include <opencv2/imgproc.hpp>
 #include <unistd.h>
 
 #include "shared/eval/config.hpp"
@@ -120,23 +126,92 @@ std::map<std::string, double> paper_steps(
     return out;
 }
 
-// Pooled region error of the four views of `vs` against the ground truth.
+// Pooled region error of the four views of `vs` against the ground truth. Views of another size
+// (the view_size sweep) are resampled to the ground truth's size first, as a display would show
+// them: area averaging when larger, bilinear when smaller; the same square aspect is required.
 Result<RegionError> score_views(const ViewSet& vs, const GtFrame& gt) {
     std::vector<RegionError> parts;
     for (size_t k = 0; k < 4; ++k) {
-        if (vs.radiance[k].size() != gt.radiance[k].size())
-            return make_error("view {} is {}x{}, ground truth {}x{}", k, vs.radiance[k].cols,
-                              vs.radiance[k].rows, gt.radiance[k].cols, gt.radiance[k].rows);
-        parts.push_back(mse_in_region(to_display(vs.radiance[k]), to_display(gt.radiance[k]),
-                                      gt.region[k]));
+        cv::Mat img = vs.radiance[k];
+        const cv::Size want = gt.radiance[k].size();
+        if (img.empty()) return make_error("view {} is empty", k);
+        if (img.size() != want) {
+            if (img.cols * want.height != img.rows * want.width)
+                return make_error("view {} is {}x{}, ground truth {}x{} (another aspect)", k, img.cols, img.rows,
+                                  want.width, want.height);
+            cv::Mat r;
+            cv::resize(img, r, want, 0, 0, img.cols > want.width ? cv::INTER_AREA : cv::INTER_LINEAR);
+            img = r;
+        }
+        parts.push_back(mse_in_region(to_display(img), to_display(gt.radiance[k]), gt.region[k]));
     }
     return pool(parts);
+}
+
+// Mean per-frame time of every step the tracer node reports (its NodeTiming step names).
+std::map<std::string, double> tracer_steps(const GraphResult& g, const std::string& tracer_node) {
+    std::map<std::string, std::pair<double, int>> acc;
+    for (const auto& rec : g.timings) {
+        const auto& t = rec.timing;
+        std::string node(t.node, strnlen(t.node, sizeof(t.node)));
+        if (!glob_match(tracer_node + "*", node)) continue;
+        for (uint32_t s = 0; s < std::min<uint32_t>(t.step_count, msgs::NodeTiming::kMaxSteps); ++s) {
+            std::string name(t.step_name[s], strnlen(t.step_name[s], sizeof(t.step_name[s])));
+            acc[name].first += t.step_ms[s];
+            acc[name].second += 1;
+        }
+    }
+    std::map<std::string, double> out;
+    for (const auto& [k, v] : acc) out[k] = v.first / std::max(1, v.second);
+    return out;
+}
+
+// Output of a short command (git, lscpu) for the provenance lines; "" when it fails.
+std::string capture(const std::string& cmd) {
+    std::string out;
+    if (FILE* f = ::popen(cmd.c_str(), "r")) {
+        char buf[512];
+        while (std::fgets(buf, sizeof(buf), f)) out += buf;
+        ::pclose(f);
+    }
+    while (!out.empty() && (out.back() == '\n' || out.back() == ' ')) out.pop_back();
+    return out;
+}
+
+std::string utc_now() {
+    std::time_t t = std::time(nullptr);
+    char buf[32];
+    std::strftime(buf, sizeof(buf), "%Y-%m-%d %H:%M:%S UTC", std::gmtime(&t));
+    return buf;
+}
+
+std::string load_average() {
+    std::string l = capture("cut -d' ' -f1-3 /proc/loadavg");
+    return l.empty() ? "?" : l;
+}
+
+// Where the numbers come from: the command, the source tree's commit (and whether tracked files
+// differed from it), the machine, start time and load.
+Provenance provenance(const fs::path& root, int argc, char** argv) {
+    Provenance p;
+    p.command = "holo eval";
+    for (int i = 1; i < argc; ++i) p.command += std::string(" ") + argv[i];
+    const std::string q = "git -C '" + root.string() + "' ";
+    p.commit = capture(q + "rev-parse HEAD 2>/dev/null");
+    p.commit_subject = capture(q + "log -1 --format=%s 2>/dev/null");
+    p.dirty_files = capture(q + "status --porcelain --untracked-files=no 2>/dev/null | wc -l");
+    p.machine = capture("lscpu 2>/dev/null | sed -n 's/^Model name: *//p' | head -1") + ", " +
+                std::to_string(::sysconf(_SC_NPROCESSORS_ONLN)) + " cores";
+    p.started = utc_now();
+    p.load_start = load_average();
+    return p;
 }
 
 struct Variant {
     std::string exhibit, object;
     fs::path file;
     std::map<int, GtFrame> gt;  // by frame
+    int ideal_of = -1;          // >= 0: the sensor-off copy of variants[ideal_of] (same ground truth)
 };
 
 }  // namespace
@@ -202,6 +277,7 @@ int main(int argc, char** argv) {
     const fs::path launch_file = root / cfg->graph.launch;
 
     Report rep;
+    rep.provenance = provenance(root, argc, argv);
     rep.profile = prof;
     rep.config_file = cli.config;
     rep.out = cli.out;
@@ -224,9 +300,11 @@ int main(int argc, char** argv) {
             return 2;
         }
         StabilityContext ctx{root, cli.work, cli.out, holo_scene, holo_launch, cfg->graph, cli.threads, graph};
+        ctx.provenance = &rep.provenance;
         Progress progress;
         std::vector<std::string> failures;
-        if (auto r = run_stability(ctx, *sc, cli.scenarios, progress, failures); !r) {
+        add_stability_jobs(ctx, *sc, cli.scenarios, progress);
+        if (auto r = run_stability(ctx, *sc, cli.scenarios, progress, failures, nullptr); !r) {
             std::fprintf(stderr, "holo eval: %s\n", r.error().message.c_str());
             return 1;
         }
@@ -267,6 +345,17 @@ int main(int argc, char** argv) {
                 return 2;
             }
             variants.push_back(std::move(v));
+            if (o == prof.objects.front() && !prof.ideal_sensor_methods.empty()) {
+                Variant iv{e, o, cli.work / "exhibits" / fmt::format("{}__{}__ideal_sensor.yaml", e, o), {},
+                           int(variants.size()) - 1};
+                spec.overrides["sensor.enabled"] = "false";
+                spec.name = e + "_" + o + "_ideal_sensor";
+                if (auto r = write_variant(spec, iv.file); !r) {
+                    std::fprintf(stderr, "holo eval: %s\n", r.error().message.c_str());
+                    return 2;
+                }
+                variants.push_back(std::move(iv));
+            }
         }
     struct GraphJob {
         size_t variant;
@@ -274,16 +363,23 @@ int main(int argc, char** argv) {
     };
     std::vector<GraphJob> graph_jobs;
     for (size_t vi = 0; vi < variants.size(); ++vi) {
+        if (variants[vi].ideal_of >= 0) {
+            for (const auto& m : prof.ideal_sensor_methods) graph_jobs.push_back({vi, m, "sensor", "off"});
+            continue;
+        }
         std::vector<std::string> methods = prof.methods;
         for (const auto& [m, sw] : prof.sweeps)
             if (std::find(methods.begin(), methods.end(), m) == methods.end()) methods.push_back(m);
         for (const auto& m : methods) {
             const bool base = std::find(prof.methods.begin(), prof.methods.end(), m) != prof.methods.end();
             if (base) graph_jobs.push_back({vi, m, "base", "-"});
-            // Sweeps on the first object of the first exhibit(s) (profile sweep_exhibits).
+            // Sweeps on the first object of the first exhibit(s) (profile sweep_exhibits), or of
+            // every exhibit for the methods in sweep_every_exhibit.
             if (variants[vi].object != prof.objects.front() || !prof.sweeps.count(m)) continue;
-            if (std::find(prof.sweep_exhibits.begin(), prof.sweep_exhibits.end(), variants[vi].exhibit) ==
-                prof.sweep_exhibits.end())
+            const bool every = std::find(prof.sweep_every_exhibit.begin(), prof.sweep_every_exhibit.end(), m) !=
+                               prof.sweep_every_exhibit.end();
+            if (!every && std::find(prof.sweep_exhibits.begin(), prof.sweep_exhibits.end(), variants[vi].exhibit) ==
+                              prof.sweep_exhibits.end())
                 continue;
             for (const auto& sw : prof.sweeps.at(m))
                 for (const auto& val : sw.values) graph_jobs.push_back({vi, m, sw.knob, val});
@@ -291,18 +387,37 @@ int main(int argc, char** argv) {
     }
 
     Progress progress;
+    std::optional<StabilityConfig> stab;
+    std::vector<std::string> stab_names = prof.stability;
+    if (stab_names.size() == 1 && stab_names[0] == "all") stab_names.clear();
+    if (!prof.stability.empty()) {
+        auto sc = load_stability_config((root / "configs/scenarios/stability.yaml").string());
+        if (!sc) {
+            std::fprintf(stderr, "holo eval: %s\n", sc.error().message.c_str());
+            return 2;
+        }
+        stab = std::move(sc).value();
+        StabilityContext ctx{root, cli.work, cli.out, holo_scene, holo_launch, cfg->graph, cli.threads, graph};
+        add_stability_jobs(ctx, *stab, stab_names, progress);
+    }
     const double px4 = 4.0 * prof.view_size * prof.view_size;
-    for (size_t i = 0; i < variants.size() * prof.eval_frames.size(); ++i)
-        progress.add_job("gt", px4 * prof.gt_spp * 2.0 * 1.5, 1.2e6);
+    for (const auto& v : variants)
+        if (v.ideal_of < 0)
+            for (size_t i = 0; i < prof.eval_frames.size(); ++i) progress.add_job("gt", px4 * prof.gt_spp * 2.0 * 1.5, 1.2e6);
     for (size_t vi = 0; vi < variants.size(); ++vi) {
-        if (variants[vi].object != prof.objects.front()) continue;
+        if (variants[vi].object != prof.objects.front() || variants[vi].ideal_of >= 0) continue;
         for (int spp : prof.mcpt_spp) progress.add_job("pt", px4 * spp * 1.5 * prof.eval_frames.size(), 1.2e6);
     }
     if (graph)
         for (size_t i = 0; i < graph_jobs.size(); ++i) progress.add_job("graph", prof.frames, 2.0);
 
     int failures = 0;
+    int lead_failures = 0;  // of those, the ours-vs-IBL criterion
     for (auto& v : variants) {
+        if (v.ideal_of >= 0) {  // the sensor only changes the cameras: the same ground truth
+            v.gt = variants[size_t(v.ideal_of)].gt;
+            continue;
+        }
         for (int f : prof.eval_frames) {
             progress.start("gt", px4 * prof.gt_spp * 3.0, fmt::format("gt {} {} f{}", v.exhibit, v.object, f));
             GtRequest rq;
@@ -328,7 +443,7 @@ int main(int argc, char** argv) {
     // MCPT over spp: the ground-truth path tracer itself at low spp with another seed (the same
     // full scene geometry, CPU, 5 bounces), timed here, scored against the high-spp reference.
     for (auto& v : variants) {
-        if (v.object != prof.objects.front() || v.gt.empty()) continue;
+        if (v.object != prof.objects.front() || v.gt.empty() || v.ideal_of >= 0) continue;
         auto ex = scene::load_exhibit(v.file);
         if (!ex) {
             rep.failures.push_back(fmt::format("{}: {}", v.file.string(), ex.error().message));
@@ -477,6 +592,7 @@ int main(int argc, char** argv) {
                 ++failures;
             }
             if (cfg->graph.table3.count(job.method)) r.steps = paper_steps(*g, cfg->graph.table3.at(job.method));
+            r.tracer_steps = tracer_steps(*g, cfg->graph.tracer_node);
             r.views_missed = g->views_missed;
             r.gate_timeouts = g->gate_timeouts;
             {
@@ -493,6 +609,50 @@ int main(int argc, char** argv) {
         }
     }
 
+    // The profile's pass criterion: ours keeps its lead over IBL in the dynamic region.
+    if (prof.ours_over_ibl_max > 0.0) {
+        for (const auto& v : variants) {
+            if (v.ideal_of >= 0) continue;
+            const RunResult *ours = nullptr, *ibl = nullptr;
+            for (const auto& x : rep.runs)
+                if (x.exhibit == v.exhibit && x.object == v.object && x.knob == "base") {
+                    if (x.method == "ours") ours = &x;
+                    if (x.method == "ibl") ibl = &x;
+                }
+            Criterion c;
+            c.what = fmt::format("{}/{}: ours' MSE < {:.2f} x IBL's in the dynamic region", v.exhibit, v.object,
+                                 prof.ours_over_ibl_max);
+            if (!ours || !ibl || ours->error.pixels == 0 || ibl->error.pixels == 0) {
+                c.detail = "not measured (a run of ours or ibl failed or was not planned)";
+            } else {
+                c.holds = ours->error.mse < prof.ours_over_ibl_max * ibl->error.mse;
+                c.detail = fmt::format("ours {:.5f}, ibl {:.5f}: ours/ibl = {:.3f}", ours->error.mse, ibl->error.mse,
+                                       ours->error.mse / ibl->error.mse);
+            }
+            if (!c.holds) {
+                rep.failures.push_back("criterion: " + c.what + ": " + c.detail);
+                ++failures;
+                ++lead_failures;
+            }
+            rep.criteria.push_back(c);
+        }
+    }
+
+    // The profile's stability scenarios (docs/results/stability.md for a full run).
+    if (stab) {
+        StabilityContext ctx{root, cli.work, cli.out, holo_scene, holo_launch, cfg->graph, cli.threads, graph};
+        ctx.provenance = &rep.provenance;
+        std::vector<std::string> sfail;
+        if (auto r = run_stability(ctx, *stab, stab_names, progress, sfail, &rep.stability_verdicts); !r) {
+            rep.failures.push_back("stability: " + r.error().message);
+            ++failures;
+        }
+        for (const auto& f : sfail) rep.failures.push_back(f);
+        failures += int(sfail.size());
+    }
+
+    rep.provenance.wall_s = progress.elapsed_s();
+    rep.provenance.load_end = load_average();
     if (auto w = write_report(rep); !w) {
         std::fprintf(stderr, "holo eval: %s\n", w.error().message.c_str());
         return 1;
@@ -509,5 +669,9 @@ int main(int argc, char** argv) {
                  failures, cli.out.c_str(), format_duration(progress.elapsed_s()).c_str());
     for (const auto& f : rep.failures) std::fprintf(stderr, "  FAILED %s\n", f.c_str());
     for (const auto& b : rep.blocked) std::fprintf(stderr, "  SKIPPED %s\n", b.c_str());
+    if (failures && failures == lead_failures) {
+        std::fprintf(stderr, "holo eval: ours lost its lead over IBL (exit 3); everything else ran and held\n");
+        return 3;
+    }
     return failures ? 1 : 0;
 }

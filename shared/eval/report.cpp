@@ -18,6 +18,11 @@ const RunResult* find(const Report& r, const std::string& e, const std::string& 
     return nullptr;
 }
 
+std::string format_wall(double s) {
+    int t = int(s + 0.5);
+    return t >= 60 ? fmt::format("{} min {} s", t / 60, t % 60) : fmt::format("{} s", t);
+}
+
 std::string e2(double mse) { return std::isfinite(mse) ? fmt::format("{:.2f}", mse * 100.0) : "n/a"; }
 
 std::vector<std::string> exhibits_of(const Report& r) {
@@ -28,23 +33,79 @@ std::vector<std::string> exhibits_of(const Report& r) {
 }
 
 std::string table1(const Report& r, CsvTable& csv) {
-    const std::vector<std::string> methods = {"ours", "ibl", "ssrt"};
-    std::vector<std::string> header = {"exhibit"};
-    for (const auto& o : r.profile.objects)
-        for (const auto& m : methods) header.push_back(o + " " + m);
+    std::vector<std::string> methods = {"ours", "ibl", "ssrt"};
+    for (const auto& x : r.runs)
+        if (x.knob == "base" && std::find(methods.begin(), methods.end(), x.method) == methods.end() && x.method != "pt")
+            methods.push_back(x.method);
+    std::vector<std::string> header = {"exhibit", "object"};
+    for (const auto& m : methods) header.push_back(m);
+    header.push_back("ours / ibl");
+    header.push_back("region px");
     std::vector<std::vector<std::string>> rows;
-    for (const auto& e : exhibits_of(r)) {
-        std::vector<std::string> row = {e};
-        for (const auto& o : r.profile.objects)
+    for (const auto& e : exhibits_of(r))
+        for (const auto& o : r.profile.objects) {
+            std::vector<std::string> row = {e, o};
+            size_t px = 0;
             for (const auto& m : methods) {
                 const RunResult* x = find(r, e, o, m);
-                row.push_back(x ? e2(x->error.mse) : "not run");
-                if (x) csv.add_row({e, o, m, num(x->error.mse, 6), std::to_string(x->error.pixels)});
+                row.push_back(x && x->error.pixels ? e2(x->error.mse) : "not run");
+                if (x) {
+                    csv.add_row({e, o, m, num(x->error.mse, 6), std::to_string(x->error.pixels)});
+                    px = std::max(px, x->error.pixels);
+                }
             }
+            const RunResult *a = find(r, e, o, "ours"), *b = find(r, e, o, "ibl");
+            row.push_back(a && b && a->error.pixels && b->error.pixels && b->error.mse > 0
+                              ? fmt::format("{:.2f}", a->error.mse / b->error.mse)
+                              : "n/a");
+            row.push_back(std::to_string(px));
+            rows.push_back(row);
+        }
+    return "MSE (x 10^-2) of the four views in the dynamic foreground reflection region, display-"
+           "encoded RGB in [0, 1], pooled over the scored frames; `ours / ibl` < 1 means ours is "
+           "better:\n\n" + markdown_table(header, rows);
+}
+
+// Table 1 with the camera sensor model off (knob "sensor" = "off"), when the profile ran it.
+std::string table1_ideal(const Report& r) {
+    std::vector<std::string> methods;
+    for (const auto& x : r.runs)
+        if (x.knob == "sensor" && std::find(methods.begin(), methods.end(), x.method) == methods.end())
+            methods.push_back(x.method);
+    if (methods.empty()) return "";
+    auto get = [&](const std::string& e, const std::string& o, const std::string& m) -> const RunResult* {
+        for (const auto& x : r.runs)
+            if (x.exhibit == e && x.object == o && x.method == m && x.knob == "sensor") return &x;
+        return nullptr;
+    };
+    std::vector<std::string> header = {"exhibit", "object"};
+    for (const auto& m : methods) header.push_back(m + " (sensor off)");
+    header.push_back("ours / ibl (sensor off)");
+    header.push_back("ours / ibl (sensor on)");
+    std::vector<std::vector<std::string>> rows;
+    for (const auto& e : exhibits_of(r)) {
+        const std::string& o = r.profile.objects.front();
+        std::vector<std::string> row = {e, o};
+        bool any = false;
+        for (const auto& m : methods) {
+            const RunResult* x = get(e, o, m);
+            any |= x != nullptr;
+            row.push_back(x && x->error.pixels ? e2(x->error.mse) : "not run");
+        }
+        if (!any) continue;
+        auto ratio = [](const RunResult* a, const RunResult* b) {
+            return a && b && a->error.pixels && b->error.pixels && b->error.mse > 0
+                       ? fmt::format("{:.2f}", a->error.mse / b->error.mse)
+                       : std::string("n/a");
+        };
+        row.push_back(ratio(get(e, o, "ours"), get(e, o, "ibl")));
+        row.push_back(ratio(find(r, e, o, "ours"), find(r, e, o, "ibl")));
         rows.push_back(row);
     }
-    return "MSE (x 10^-2) of the four views in the dynamic foreground reflection region, display-"
-           "encoded RGB in [0, 1]:\n\n" + markdown_table(header, rows);
+    return "The same runs with the cameras' sensor model switched off (exact depth, noise-free "
+           "colour; the background subtractor, depth filter and merger still run), MSE x 10^-2. "
+           "The paper's synthetic Table 1 extracted its point cloud directly from noise-free frames.\n\n" +
+           markdown_table(header, rows);
 }
 
 std::string table3(const Report& r) {
@@ -110,6 +171,21 @@ std::string mcpt_table(const Report& r) {
 
 }  // namespace
 
+std::string provenance_markdown(const Provenance& p) {
+    std::string dirty = p.dirty_files.empty() || p.dirty_files == "0"
+                            ? "no tracked file differed from it"
+                            : p.dirty_files + " tracked file(s) of the shared tree differed from it (others' "
+                                              "uncommitted work)";
+    std::string s = fmt::format("Command: `{}`. Source: commit `{}` ({}); {}. Started {}", p.command,
+                                p.commit.empty() ? "unknown" : p.commit, p.commit_subject, dirty, p.started);
+    if (p.wall_s > 0) s += fmt::format(", wall time {}", format_wall(p.wall_s));
+    s += fmt::format(". Machine: {}, no GPU, shared with other sessions (load average {} at the start",
+                     p.machine, p.load_start);
+    if (!p.load_end.empty()) s += ", " + p.load_end + " at the end";
+    s += ").\n";
+    return s;
+}
+
 std::vector<bool> front_flags(const std::vector<const RunResult*>& runs) {
     std::vector<TradeoffPoint> pts;
     for (const auto* r : runs) pts.push_back({r->frame.mean_ms, r->error.mse});
@@ -120,22 +196,25 @@ std::vector<bool> front_flags(const std::vector<const RunResult*>& runs) {
 
 Result<void> write_report(const Report& r) {
     CsvTable runs({"exhibit", "object", "method", "knob", "value", "mse", "region_px", "frame_ms_mean",
-                   "frame_ms_p95", "timed_frames", "delivered", "pipeline_fps", "views_missed", "gate_timeouts", "fg_points", "steps"});
+                   "frame_ms_p95", "timed_frames", "delivered", "pipeline_fps", "views_missed", "gate_timeouts", "fg_points", "steps", "tracer_steps"});
     for (const auto& x : r.runs) {
         std::string steps;
         for (const auto& [k, v] : x.steps) steps += fmt::format("{}{}={:.3f}", steps.empty() ? "" : ";", k, v);
+        std::string tsteps;
+        for (const auto& [k, v] : x.tracer_steps) tsteps += fmt::format("{}{}={:.3f}", tsteps.empty() ? "" : ";", k, v);
         runs.add_row({x.exhibit, x.object, x.method, x.knob, x.value, num(x.error.mse, 6),
                       std::to_string(x.error.pixels), num(x.frame.mean_ms, 5), num(x.frame.p95_ms, 5),
-                      std::to_string(x.frame.count), std::to_string(x.frames_delivered), num(x.pipeline_fps, 4), std::to_string(x.views_missed), std::to_string(x.gate_timeouts), num(x.fg_points, 6), steps});
+                      std::to_string(x.frame.count), std::to_string(x.frames_delivered), num(x.pipeline_fps, 4), std::to_string(x.views_missed), std::to_string(x.gate_timeouts), num(x.fg_points, 6), steps, tsteps});
     }
     CsvTable t1({"exhibit", "object", "method", "mse", "region_px"});
     std::string t1md = table1(r, t1);
     CsvTable sa({"exhibit", "object", "method", "knob", "value", "frame_ms", "mse", "on_front"});
-    CsvTable sc({"exhibit", "method", "step", "fg_points", "view_pixels", "ms"});
+    CsvTable sc({"exhibit", "method", "step", "fg_points", "view_pixels", "ms", "knob"});
     for (const auto& e : exhibits_of(r)) {
         std::vector<const RunResult*> rows;
         for (const auto& x : r.runs)
-            if (x.exhibit == e && x.object == r.profile.objects.front() && x.frame.count > 0) rows.push_back(&x);
+            if (x.exhibit == e && x.object == r.profile.objects.front() && x.frame.count > 0 && x.knob != "sensor")
+                rows.push_back(&x);
         std::vector<bool> front = front_flags(rows);
         for (size_t i = 0; i < rows.size(); ++i) {
             const RunResult& x = *rows[i];
@@ -145,9 +224,12 @@ Result<void> write_report(const Report& r) {
             double points = std::nan("");
             if (x.knob == "view_size") pixels = 4.0 * std::pow(std::atof(x.value.c_str()), 2);
             if (x.fg_points > 0) points = x.fg_points;
-            if (x.method != "pt" && (x.knob == "base" || x.knob == "view_size" || x.knob == "points"))
-                sc.add_row({e, x.method, "reflection (tracer node total)", num(points, 8), num(pixels, 8),
-                            num(x.frame.mean_ms, 6)});
+            if (x.method != "pt" && (x.knob == "base" || x.knob == "view_size" || x.knob == "points" ||
+                                     x.knob == "voxel_m")) {
+                sc.add_row({e, x.method, "total", num(points, 8), num(pixels, 8), num(x.frame.mean_ms, 6), x.knob});
+                for (const auto& [step, ms] : x.tracer_steps)
+                    sc.add_row({e, x.method, step, num(points, 8), num(pixels, 8), num(ms, 6), x.knob});
+            }
         }
     }
     std::string t3md = table3(r), mcmd = mcpt_table(r);
@@ -161,7 +243,21 @@ Result<void> write_report(const Report& r) {
                            fmt::join(r.profile.methods, ", "), r.profile.start_frame,
                            r.profile.start_frame + r.profile.frames - 1, fmt::join(r.profile.eval_frames, ", "),
                            r.profile.view_size, r.profile.view_size, r.profile.gt_spp);
-    summary += "## Table 1\n\n" + t1md + "\n## Table 3\n\n" + t3md + "\n## MCPT comparison\n\n" + mcmd;
+    summary += provenance_markdown(r.provenance) + "\n";
+    if (!r.criteria.empty()) {
+        summary += "## Pass criteria\n\n";
+        for (const auto& c : r.criteria)
+            summary += fmt::format("- {}: **{}** ({})\n", c.what, c.holds ? "holds" : "DOES NOT HOLD", c.detail);
+        summary += "\n";
+    }
+    if (!r.stability_verdicts.empty()) {
+        summary += "## Stability scenarios (details: stability.md)\n\n";
+        for (const auto& v : r.stability_verdicts) summary += "- " + v + "\n";
+        summary += "\n";
+    }
+    summary += "## Table 1\n\n" + t1md;
+    if (std::string ti = table1_ideal(r); !ti.empty()) summary += "\n### Table 1 with the sensor model off\n\n" + ti;
+    summary += "\n## Table 3\n\n" + t3md + "\n## MCPT comparison\n\n" + mcmd;
     summary += "\n## Ground-truth dynamic region (pixels over the four views)\n\n";
     std::vector<std::vector<std::string>> gtrows;
     for (const auto& [key, px] : r.gt_region_px)

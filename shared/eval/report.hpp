@@ -27,10 +27,28 @@ struct RunResult {
     size_t frames_delivered = 0;
     uint64_t views_missed = 0;
     double fg_points = 0.0;               ///< mean PointCloud.count over the scored frames
+    std::map<std::string, double> tracer_steps;  ///< the tracer node's own steps (ms per frame)
     uint64_t gate_timeouts = 0;           ///< camera frames the gate released by timeout
 };
 
+/// Where a report's numbers come from (written at the top of summary.md and stability.md).
+struct Provenance {
+    std::string command, commit, commit_subject, dirty_files, machine, started, load_start, load_end;
+    double wall_s = 0.0;
+};
+/// Markdown lines stating the provenance.
+std::string provenance_markdown(const Provenance& p);
+
+/// A pass criterion of the profile and its outcome (e.g. ours below 1.0 x IBL on living_room/vase).
+struct Criterion {
+    std::string what, detail;
+    bool holds = false;
+};
+
 struct Report {
+    Provenance provenance;
+    std::vector<Criterion> criteria;
+    std::vector<std::string> stability_verdicts;  ///< one line per scenario run by the profile
     Profile profile;
     std::string config_file;
     std::filesystem::path out;

@@ -62,16 +62,21 @@ Result<StabilityConfig> load_stability_config(const std::string& path) {
         x.holds = s.get<std::string>("holds", "");
         x.frames = s.get<int>("frames", x.frames, Range<int>{2, 10000});
         x.event_frame = s.get<int>("event_frame", -1, Range<int>{-1, 10000});
-        Params ck = s.sub("check");
-        x.check.kind = ck.get_choice("kind", "settles", {"better_than", "settles", "no_spikes", "continues"});
-        x.check.method = ck.get<std::string>("method", "ours");
-        x.check.other = ck.get<std::string>("other", "ibl");
-        x.check.reference = ck.get_choice("reference", "before", {"before", "other_late"});
-        x.check.from = ck.get<int>("from", 0, Range<int>{0, 10000});
-        x.check.to = ck.get<int>("to", x.frames, Range<int>{0, 10000});
-        x.check.within = ck.get<int>("within", 10, Range<int>{1, 10000});
-        x.check.factor = ck.get<double>("factor", 1.0, Range<double>{0.0, 1000.0});
-        x.check.min_delivered = ck.get<double>("min_delivered", 0.9, Range<double>{0.0, 1.0});
+        auto read_check = [&](Params ck) {
+            ScenarioCheck c;
+            c.kind = ck.get_choice("kind", "settles", {"better_than", "settles", "no_spikes", "continues", "bounded_by"});
+            c.method = ck.get<std::string>("method", "ours");
+            c.other = ck.get<std::string>("other", "ibl");
+            c.reference = ck.get_choice("reference", "before", {"before", "other_late"});
+            c.from = ck.get<int>("from", 0, Range<int>{0, 10000});
+            c.to = ck.get<int>("to", x.frames, Range<int>{0, 10000});
+            c.within = ck.get<int>("within", 10, Range<int>{1, 10000});
+            c.factor = ck.get<double>("factor", 1.0, Range<double>{0.0, 1000.0});
+            c.min_delivered = ck.get<double>("min_delivered", 0.9, Range<double>{0.0, 1.0});
+            return c;
+        };
+        x.check = read_check(s.sub("check"));
+        for (auto& a : s.sub_list("also")) x.also.push_back(read_check(a));
         Params a = s.sub("action");
         x.action.at = a.get<int>("at", -1, Range<int>{-1, 10000});
         x.action.topic = a.get<std::string>("topic", "");
@@ -129,6 +134,23 @@ CheckResult evaluate_check(const ScenarioCheck& c, const std::map<std::string, s
         r.holds = worst <= c.factor * median;
         r.detail = fmt::format("median {:.5f}, max {:.5f} ({:.2f}x, allowed {:.2f}x)", median, worst,
                                median > 0 ? worst / median : std::nan(""), c.factor);
+    } else if (c.kind == "bounded_by") {
+        const auto* o = get(series, c.other);
+        if (!o) {
+            r.detail = fmt::format("no series for {}", c.other);
+            return r;
+        }
+        double worst = 0.0;
+        int worst_at = -1, compared = 0;
+        for (int i = std::max(0, c.from); i < std::min({c.to, n, int(o->size())}); ++i) {
+            double a = (*m)[size_t(i)], b = (*o)[size_t(i)];
+            if (!std::isfinite(a) || !std::isfinite(b) || b <= 0) continue;
+            ++compared;
+            if (a / b > worst) worst = a / b, worst_at = i;
+        }
+        r.holds = compared > 0 && worst <= c.factor;
+        r.detail = fmt::format("frames {}-{}: worst {} / {} = {:.2f} at frame {} (allowed {:.2f}x, {} frames compared)",
+                               c.from, c.to - 1, c.method, c.other, worst, worst_at, c.factor, compared);
     } else if (c.kind == "continues") {
         int delivered = 0, total = 0;
         for (int i = c.from; i < n; ++i, ++total) delivered += std::isfinite((*m)[size_t(i)]);
@@ -142,24 +164,43 @@ CheckResult evaluate_check(const ScenarioCheck& c, const std::map<std::string, s
     return r;
 }
 
-Result<void> run_stability(const StabilityContext& ctx, const StabilityConfig& cfg,
-                           const std::vector<std::string>& only, Progress& progress,
-                           std::vector<std::string>& failures) {
+namespace {
+
+std::vector<const Scenario*> selected(const StabilityConfig& cfg, const std::vector<std::string>& only) {
     std::vector<const Scenario*> todo;
     for (const auto& s : cfg.scenarios)
         if (only.empty() || std::find(only.begin(), only.end(), s.name) != only.end()) todo.push_back(&s);
+    return todo;
+}
+
+}  // namespace
+
+void add_stability_jobs(const StabilityContext& ctx, const StabilityConfig& cfg,
+                        const std::vector<std::string>& only, Progress& progress) {
     const double px4 = 4.0 * cfg.view_size * cfg.view_size;
-    for (const auto* s : todo) {
+    for (const auto* s : selected(cfg, only)) {
         progress.add_job("gt", px4 * cfg.gt_spp * 3.0 * s->frames, 1.2e6);
         if (ctx.graph_available)
             for (size_t m = 0; m < (s->methods.empty() ? cfg.methods : s->methods).size(); ++m)
                 progress.add_job("graph", s->frames, 2.0);
     }
-    CsvTable csv({"scenario", "method", "frame", "error", "event_frame"});
-    std::string md = "# Stability scenarios\n\nGenerated by `holo eval --stability` from "
+}
+
+Result<void> run_stability(const StabilityContext& ctx, const StabilityConfig& cfg,
+                           const std::vector<std::string>& only, Progress& progress,
+                           std::vector<std::string>& failures, std::vector<std::string>* verdicts) {
+    std::vector<const Scenario*> todo = selected(cfg, only);
+    for (const auto& n : only)
+        if (std::none_of(cfg.scenarios.begin(), cfg.scenarios.end(), [&](const Scenario& s) { return s.name == n; }))
+            failures.push_back(fmt::format("stability: no scenario '{}' in configs/scenarios/stability.yaml", n));
+    const double px4 = 4.0 * cfg.view_size * cfg.view_size;
+    const double t0 = progress.elapsed_s();
+    CsvTable csv({"scenario", "method", "frame", "error", "event_frame", "fg_points"});
+    std::string md = "# Stability scenarios\n\nGenerated by `holo eval` from "
                      "`configs/scenarios/stability.yaml`; do not edit (rerun instead). Error per frame = MSE "
                      "(display-encoded RGB) over every pixel the object covers in the four views, against "
                      "path-traced ground truth of that frame. Charts: `stability_<scenario>.png`.\n\n";
+    if (ctx.provenance) md += provenance_markdown(*ctx.provenance) + "\n";
     std::vector<std::vector<std::string>> rows;
     for (const auto* s : todo) {
         if (stop_requested()) {
@@ -215,6 +256,7 @@ Result<void> run_stability(const StabilityContext& ctx, const StabilityConfig& c
             run.holo_launch = ctx.holo_launch;
             run.launch_file = ctx.root / ctx.graph.launch;
             run.views_topic = ctx.graph.views_topic;
+            run.cloud_topic = ctx.graph.cloud_topic;
             run.gate.cameras = ctx.graph.gate_cameras;
             run.gate.after = ctx.graph.gate_after;
             std::map<std::string, std::string> vars = {{"exhibit", variant.string()},
@@ -268,22 +310,44 @@ Result<void> run_stability(const StabilityContext& ctx, const StabilityConfig& c
                                                       to_display(gt[size_t(f)].radiance[k]), gt[size_t(f)].coverage[k]));
                 if (parts.size() == 4) err[size_t(f)] = pool(parts).mse;
             }
+            // Foreground points the merger produced per frame (the cloud ring, read live: a frame
+            // the reader missed is left empty).
+            std::vector<double> pts(size_t(s->frames), std::nan(""));
             for (int f = 0; f < s->frames; ++f)
-                csv.add_row({s->name, method, std::to_string(f), num(err[size_t(f)], 6), std::to_string(s->event_frame)});
+                if (auto it = g->cloud_points.find(bg + uint64_t(f)); it != g->cloud_points.end()) pts[size_t(f)] = it->second;
+            for (int f = 0; f < s->frames; ++f)
+                csv.add_row({s->name, method, std::to_string(f), num(err[size_t(f)], 6), std::to_string(s->event_frame),
+                             num(pts[size_t(f)], 8)});
             series[method] = err;
-            run_notes[method] = fmt::format("{} frames delivered, {} skipped by the lockstep reader{}",
+            std::string points_note;
+            if (s->event_frame > 0)
+                points_note = fmt::format("; foreground points per frame {:.0f} before frame {}, {:.0f} from it on",
+                                          mean_over(pts, 0, s->event_frame), s->event_frame,
+                                          mean_over(pts, s->event_frame, s->frames));
+            else
+                points_note = fmt::format("; foreground points per frame {:.0f}", mean_over(pts, 0, s->frames));
+            run_notes[method] = fmt::format("{} frames delivered, {} skipped by the lockstep reader{}{}",
                                             g->delivered.size(), g->views_missed,
-                                            action_note.empty() ? "" : "; " + action_note);
+                                            action_note.empty() ? "" : "; " + action_note, points_note);
         }
         CheckResult cr = evaluate_check(s->check, series);
+        for (const auto& extra : s->also) {
+            CheckResult e = evaluate_check(extra, series);
+            cr.holds = cr.holds && e.holds;
+            cr.detail += "; and " + e.detail + (e.holds ? "" : " (fails)");
+        }
         std::string notes;
         for (const auto& [m, n] : run_notes) notes += m + ": " + n + ". ";
         rows.push_back({s->name, s->holds, cr.holds ? "holds" : "DOES NOT HOLD", cr.detail + ". " + notes});
         if (!cr.holds) failures.push_back(fmt::format("stability {}: does not hold: {}", s->name, cr.detail));
+        if (verdicts) verdicts->push_back(fmt::format("{}: {}: {}", s->name, cr.holds ? "holds" : "DOES NOT HOLD", cr.detail));
     }
     md += markdown_table({"scenario", "what holds means", "verdict", "numbers"}, rows);
-    md += "\nScenarios not expressible yet: a sudden exposure / lighting change (the exhibit format has no "
-          "time-varying emission, camera_driver no exposure schedule).\n";
+    md += fmt::format("\nWall time of these scenarios: {} (ground truth from the cache where present).\n",
+                      format_duration(progress.elapsed_s() - t0));
+    if (std::none_of(cfg.scenarios.begin(), cfg.scenarios.end(), [](const Scenario& s) { return s.name == "exposure_jump"; }))
+        md += "\nScenario not expressible yet: a sudden exposure change (the exhibit format has no camera "
+              "exposure schedule).\n";
     if (auto w = write_text_file(ctx.out / "stability.csv", csv.str()); !w) return w;
     return write_text_file(ctx.out / "stability.md", md);
 }

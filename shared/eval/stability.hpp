@@ -14,11 +14,12 @@
 #include "shared/core/result.hpp"
 #include "shared/eval/config.hpp"
 #include "shared/eval/progress.hpp"
+#include "shared/eval/report.hpp"
 
 namespace holo::eval {
 
 struct ScenarioCheck {
-    std::string kind;            ///< better_than | settles | no_spikes | continues
+    std::string kind;            ///< better_than | settles | no_spikes | continues | bounded_by
     std::string method = "ours", other = "ibl", reference = "before";
     int from = 0, to = 0, within = 0;
     double factor = 1.0, min_delivered = 0.9;
@@ -34,6 +35,7 @@ struct Scenario {
     std::string name, exhibit, holds;
     int frames = 60, event_frame = -1;
     ScenarioCheck check;
+    std::vector<ScenarioCheck> also;   ///< further checks; the scenario holds when all hold
     ScenarioAction action;
     std::vector<std::string> methods;  ///< empty = the defaults' methods
 };
@@ -60,12 +62,19 @@ struct StabilityContext {
     GraphConfig graph;
     int threads = 0;
     bool graph_available = true;
+    const Provenance* provenance = nullptr;  ///< written at the top of stability.md
 };
 
-/// Runs the scenarios (all, or those named in `only`). Failures of a stage and checks that do not
-/// hold are listed in `failures`; returns an error only when nothing could be written.
+/// Adds the progress-bar jobs of the scenarios run_stability will run (call once, before).
+void add_stability_jobs(const StabilityContext& ctx, const StabilityConfig& cfg,
+                        const std::vector<std::string>& only, Progress& progress);
+
+/// Runs the scenarios (all, or those named in `only`; an unknown name is a failure). Failures of a
+/// stage and checks that do not hold are listed in `failures`; one line per scenario ("name:
+/// holds | DOES NOT HOLD: numbers") goes to `verdicts` when given. Returns an error only when
+/// nothing could be written.
 Result<void> run_stability(const StabilityContext& ctx, const StabilityConfig& cfg,
                            const std::vector<std::string>& only, Progress& progress,
-                           std::vector<std::string>& failures);
+                           std::vector<std::string>& failures, std::vector<std::string>* verdicts);
 
 }  // namespace holo::eval

@@ -50,6 +50,11 @@ Result<void> write_variant(const VariantSpec& spec, const fs::path& out) {
     if (!ex) return ex.error();
     YAML::Node root = *ex;
     absolutize_mesh_paths(root, fs::absolute(spec.exhibit).parent_path());
+    // The calibration file is relative to the exhibit too (docs/exhibits.md).
+    if (root["calibration"] && root["calibration"].IsScalar()) {
+        fs::path c = root["calibration"].as<std::string>();
+        if (c.is_relative()) root["calibration"] = fs::weakly_canonical(fs::absolute(spec.exhibit).parent_path() / c).string();
+    }
     if (!spec.object.empty()) {
         auto obj = load(spec.object);
         if (!obj) return obj.error();

@@ -43,11 +43,8 @@ launch:
   - node: {name: temporal_depth_filter1, executable: temporal_depth_filter, remap: ["mask:=cam1/mask", "foreground:=cam1/fg"], lockstep: $(var lockstep)}
   - node: {name: temporal_depth_filter2, executable: temporal_depth_filter, remap: ["mask:=cam2/mask", "foreground:=cam2/fg"], lockstep: $(var lockstep)}
   - node: {name: temporal_depth_filter3, executable: temporal_depth_filter, remap: ["mask:=cam3/mask", "foreground:=cam3/fg"], lockstep: $(var lockstep)}
-  # The eye trackers only feed eye/<k> (the views stay at the exhibit's eyes: eye_tracking false).
-  - node: {name: eye_tracker0, executable: eye_tracker, params: {view_index: 0}, remap: ["rgbd:=cam0/rgbd", "eye:=eye/0"]}
-  - node: {name: eye_tracker1, executable: eye_tracker, params: {view_index: 1}, remap: ["rgbd:=cam1/rgbd", "eye:=eye/1"]}
-  - node: {name: eye_tracker2, executable: eye_tracker, params: {view_index: 2}, remap: ["rgbd:=cam2/rgbd", "eye:=eye/2"]}
-  - node: {name: eye_tracker3, executable: eye_tracker, params: {view_index: 3}, remap: ["rgbd:=cam3/rgbd", "eye:=eye/3"]}
+  # No eye trackers: the views stay at the exhibit's eyes (eye_tracking false), and eye/<k> stays
+  # declared above because the tracer opens its eye ports at start-up.
 
   # Sources last.
   - node: {name: camera_driver0, executable: camera_driver, remap: ["rgbd:=cam0/rgbd"], timing_topic: timing/camera_driver0,
