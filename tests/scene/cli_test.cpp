@@ -143,5 +143,18 @@ lighting_steps:
     EXPECT_EQ(cv::countNonZero(*region), 0) << "the lighting change is not a dynamic foreground";
 }
 
+
+TEST_F(HoloSceneCli, ActorsPrintsWhichCameraSeesWhichActor) {
+    CliRun r = holo_scene("actors living_room --samples 2 --threads 2", dir_);
+    ASSERT_EQ(r.code, 0) << r.output;
+    EXPECT_NE(r.output.find("| living_room | visitor / book | "), std::string::npos) << r.output;
+    // The book is in camera 0's view at both samples and in no other camera's.
+    const size_t row = r.output.find("| living_room | visitor / book | ");
+    const std::string line = r.output.substr(row, r.output.find('\n', row) - row);
+    EXPECT_NE(line.find("| 0 | 2/2, "), std::string::npos) << line;
+    EXPECT_NE(line.find("| - | - | - |"), std::string::npos) << line;
+    EXPECT_EQ(holo_scene("actors living_room --scale 2", dir_).code, 2) << "scale must be in (0, 1]";
+}
+
 }  // namespace
 }  // namespace holo
