@@ -83,6 +83,7 @@ bool CompositorNode::take(const Received<msgs::HdrViews>& s) {
         layout_ = cfg_.layout == "cross" ? compositor::cross_layout(view_w_, view_h_, cfg_.canvas_px, cfg_.distance_px)
                                          : compositor::four_monitor_layout(view_w_, view_h_, cfg_.monitor_transforms);
         canvas_.assign(size_t(layout_.width) * layout_.height * 4, 0);
+        background_ok_ = false;
         window_.reset();
         if (cfg_.display != "headless") {
             compositor::WindowMode mode = cfg_.display == "window" ? compositor::WindowMode::kWindow
@@ -172,7 +173,11 @@ void CompositorNode::compose_and_emit(bool fresh) {
         auto t = ctx_.step("tone_map_layout");
         const glm::vec3* ptrs[4];
         for (int k = 0; k < 4; ++k) ptrs[k] = last_[size_t(k)].data();
-        compositor::compose(layout_, ptrs, cfg_.exposure, cfg_.tone, canvas_.data(), size_t(layout_.width) * 4);
+        // The background between the views is cleared once per layout; the overlay's text lies
+        // outside the views, so with the overlay on it is cleared every frame.
+        compositor::compose(layout_, ptrs, cfg_.exposure, cfg_.tone, canvas_.data(), size_t(layout_.width) * 4,
+                            !background_ok_ || cfg_.overlay);
+        background_ok_ = true;
         // A stale view gets a red frame around its region so the exhibit shows it is frozen.
         for (int k = 0; k < 4; ++k) {
             if (!(stale & (1u << k))) continue;
@@ -215,7 +220,12 @@ void CompositorNode::compose_and_emit(bool fresh) {
         }
     }
     if (fresh) {
-        write_files(last_header_.seq);
+        // PNG encoding of the whole canvas is the compositor's largest cost when output_dir is set
+        // (docs/perf/graph.md): timed, so it shows in the NodeTiming steps.
+        if (!cfg_.output_dir.empty()) {
+            auto t = ctx_.step("write_files");
+            write_files(last_header_.seq);
+        }
         ++frames_;
     }
 }

@@ -66,6 +66,7 @@ private:
     bool have_views_ = false;
     uint32_t stale_mask_ = 0;
     std::vector<uint8_t> canvas_;
+    bool background_ok_ = false;  ///< canvas_ outside the views is cleared (redone after a layout change)
     std::array<msgs::NodeTiming, 4> timings_{};
     double fps_ = 0.0;
     int64_t prev_arrival_ns_ = 0;

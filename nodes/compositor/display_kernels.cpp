@@ -85,8 +85,8 @@ glm::ivec2 canvas_pixel(const Layout& l, int view, int x, int y) {
 }
 
 void compose(const Layout& l, std::span<const glm::vec3* const> views, float exposure,
-             ToneOperator op, uint8_t* canvas, size_t stride) {
-    for (int y = 0; y < l.height; ++y) {
+             ToneOperator op, uint8_t* canvas, size_t stride, bool clear_background) {
+    for (int y = 0; clear_background && y < l.height; ++y) {
         uint8_t* row = canvas + size_t(y) * stride;
         std::memset(row, 0, size_t(l.width) * 4);
         for (int x = 0; x < l.width; ++x) row[4 * x + 3] = 255;

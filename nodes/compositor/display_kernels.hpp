@@ -63,8 +63,11 @@ Layout four_monitor_layout(int view_w, int view_h, const std::array<IMat2, 4>& t
 
 /// Tone-maps and places the views into an RGBA8 canvas (row-major, 4 bytes a pixel, `stride`
 /// bytes a row). views[k] is w*h linear RGB (nullptr = leave that region black).
+/// `clear_background` false writes only the views' pixels and leaves the rest of the canvas as it
+/// is: the background between the views never changes, so a caller that cleared it once (and
+/// drew nothing else there since) skips rewriting most of a cross canvas (5/9 of it) per frame.
 void compose(const Layout& layout, std::span<const glm::vec3* const> views, float exposure,
-             ToneOperator op, uint8_t* canvas, size_t stride);
+             ToneOperator op, uint8_t* canvas, size_t stride, bool clear_background = true);
 
 /// Where view pixel centre (x, y) lands on the canvas (pixel indices).
 glm::ivec2 canvas_pixel(const Layout& layout, int view, int x, int y);

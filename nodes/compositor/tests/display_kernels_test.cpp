@@ -125,6 +125,48 @@ TEST(Layout, ComposeWritesTheToneMappedPixelWhereTheLayoutSays) {
     }
 }
 
+TEST(Layout, ComposeWithoutClearingRewritesOnlyTheViews) {
+    Layout l = cross_layout(8, 8);
+    std::vector<glm::vec3> v[4];
+    const glm::vec3* ptrs[4];
+    for (int k = 0; k < 4; ++k) {
+        v[k].assign(64, glm::vec3(0.2f));
+        ptrs[k] = v[k].data();
+    }
+    std::vector<uint8_t> cleared(size_t(l.width) * l.height * 4, 7);
+    compose(l, ptrs, 1.0f, ToneOperator::kClamp, cleared.data(), size_t(l.width) * 4);
+    // Scribble over everything, then compose new views without clearing: the view pixels are the
+    // new tone-mapped values, every other byte keeps the scribble.
+    for (int k = 0; k < 4; ++k) v[k].assign(64, glm::vec3(0.8f));
+    std::vector<uint8_t> canvas(cleared.size(), 9);
+    compose(l, ptrs, 1.0f, ToneOperator::kClamp, canvas.data(), size_t(l.width) * 4, false);
+    std::vector<bool> in_view(size_t(l.width) * l.height, false);
+    for (int k = 0; k < 4; ++k)
+        for (int y = 0; y < 8; ++y)
+            for (int x = 0; x < 8; ++x) {
+                glm::ivec2 c = canvas_pixel(l, k, x, y);
+                in_view[size_t(c.y) * l.width + c.x] = true;
+            }
+    int views = 0;
+    for (size_t i = 0; i < in_view.size(); ++i) {
+        const uint8_t* p = &canvas[i * 4];
+        if (in_view[i]) {
+            ++views;
+            EXPECT_EQ(p[0], encode_srgb8(0.8f)) << i;
+            EXPECT_EQ(p[3], 9) << "alpha is the background's, not rewritten";
+        } else {
+            EXPECT_EQ(p[0], 9) << i;
+            EXPECT_EQ(p[3], 9) << i;
+        }
+    }
+    EXPECT_EQ(views, 4 * 64);
+    // After a clear, composing without clearing gives exactly what a clearing compose gives.
+    compose(l, ptrs, 1.0f, ToneOperator::kClamp, cleared.data(), size_t(l.width) * 4, false);
+    std::vector<uint8_t> full(cleared.size(), 3);
+    compose(l, ptrs, 1.0f, ToneOperator::kClamp, full.data(), size_t(l.width) * 4);
+    EXPECT_EQ(cleared, full);
+}
+
 TEST(Layout, FourMonitorStripAppliesEachMonitorsTransform) {
     std::array<IMat2, 4> t{view_transform(0, false), view_transform(0, true),
                                 view_transform(180, false), view_transform(90, true)};
