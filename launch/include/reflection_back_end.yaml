@@ -17,6 +17,7 @@ launch:
   - arg: {name: layout, default: "cross"}
   - arg: {name: display, default: "headless"}
   - arg: {name: output_dir, default: ""}
+  - arg: {name: write_every, default: "1", description: "with output_dir: a PNG every N-th fresh frame (encoding one is most of the compositor's CPU: docs/perf/graph.md)"}
   - arg: {name: views_slot, default: "16MiB"}
   - arg: {name: display_slot, default: "12MiB"}
   - arg: {name: eye_tracking, default: "false", description: "move the views to the tracked eyes"}
@@ -64,6 +65,7 @@ launch:
         layout: $(var layout)
         display: $(var display)
         output_dir: "$(var output_dir)"
+        write_every: $(var write_every)
       # Never lockstep: the display must not hold the pipeline back (it shows the last good view).
       remap: ["views:=tracer/views", "display:=compositor/display", "timing0:=timing/point_cloud_merger",
               "timing1:=timing/reflection_tracer", "timing2:=timing/temporal_depth_filter0",

@@ -5,7 +5,7 @@
 # that has not attached yet.
 # eye/<index> is declared either way: the reflection tracer opens its eye ports at start-up even
 # when it does not read them (eye_tracking false), so only the tracker itself is conditional; the
-# tracker costs 50-100 ms of CPU per frame, most of a 2-core frame budget (docs/performance.md).
+# four trackers cost more CPU per frame than any other stage (docs/perf/graph.md).
 launch:
   - arg: {name: index}
   - arg: {name: lockstep, default: "false"}
