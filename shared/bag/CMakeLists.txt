@@ -7,7 +7,7 @@ holo_add_library(bag
 
 holo_add_gtest(bag
   SOURCES mcap_test.cpp ros2_test.cpp recover_test.cpp
-  DEPS holo::bag LABEL unit TIMEOUT 60)
+  DEPS holo::bag $<TARGET_NAME_IF_EXISTS:holo::testing> LABEL unit TIMEOUT 60)  # holo::testing: configured later, if at all
 
 # `holo bag`: record/play exec the bag_recorder/bag_player nodes built beside it.
 holo_add_executable(holo-bag SOURCES holo_bag.cpp DEPS holo::bag)

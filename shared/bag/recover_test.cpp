@@ -2,13 +2,15 @@
 
 #include <gtest/gtest.h>
 #include <signal.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <filesystem>
 
 #include "shared/bag/mcap_reader.hpp"
 #include "shared/bag/test_util.hpp"
+#ifdef HOLO_HAVE_TESTING  // linked when the unit shared/testing is configured (see CMakeLists.txt)
+#include "shared/testing/node_process.hpp"
+#endif
 
 namespace holo::bag {
 namespace {
@@ -63,24 +65,24 @@ uint64_t check_prefix(const std::string& path) {
 }
 
 TEST(Recover, KilledRecordingKeepsEveryCompleteChunk) {
+#ifndef HOLO_HAVE_TESTING
+    GTEST_SKIP() << "needs holo::testing: add the units shared/testing, shared/ring and shared/node to HOLO_UNITS";
+#else
     std::string path = temp_path("killed.mcap");
     int fds[2];
     ASSERT_EQ(::pipe(fds), 0);
-    pid_t pid = ::fork();
-    ASSERT_GE(pid, 0);
-    if (pid == 0) {
+    // The recording runs in a forked child (stopped and reaped however the test returns).
+    auto recorder = holo::testing::NodeProcess::fork_child([&] {
         ::close(fds[0]);
         write_stream(path, 100'000'000, fds[1], Compression::kLz4);  // far more than it gets to
-        ::_exit(0);
-    }
+        return 0;
+    });
     ::close(fds[1]);
+    ASSERT_TRUE(recorder.ok()) << recorder.error().message;
     // Let it close 12 chunks, then kill it wherever it is (usually mid-chunk).
     uint64_t on_disk = 0;
     for (int k = 0; k < 12; ++k) ASSERT_EQ(::read(fds[0], &on_disk, sizeof on_disk), ssize_t(sizeof on_disk));
-    ::kill(pid, SIGKILL);
-    int status = 0;
-    ::waitpid(pid, &status, 0);
-    ASSERT_TRUE(WIFSIGNALED(status));
+    ASSERT_EQ(recorder->kill(), holo::testing::ExitStatus::signaled(SIGKILL));
     // Chunks it reported after our last read are on disk too: drain the pipe.
     uint64_t later;
     while (::read(fds[0], &later, sizeof later) == ssize_t(sizeof later)) on_disk = later;
@@ -100,6 +102,7 @@ TEST(Recover, KilledRecordingKeepsEveryCompleteChunk) {
     auto att = Reader::open(fixed)->attachments();
     ASSERT_TRUE(att.ok());
     EXPECT_EQ(att->at(0).name, "launch.yaml");
+#endif
 }
 
 TEST(Recover, CutAnywhereInsideAChunkKeepsTheChunksBeforeIt) {

@@ -4,6 +4,9 @@
 if(TARGET holo::ring AND TARGET holo::node)
   holo_add_library(testing SOURCES node_process.cpp shm_prefix.cpp ring_wait.cpp temp_dir.cpp
     DEPS holo::core holo::shm holo::ring holo::node)
+  # For a test in a unit configured before this one (shared/bag), which links holo::testing
+  # through $<TARGET_NAME_IF_EXISTS:holo::testing> and skips the cases that need it without.
+  target_compile_definitions(holo_testing INTERFACE HOLO_HAVE_TESTING=1)
   holo_add_gtest(testing SOURCES testing_test.cpp DEPS holo::testing LABEL unit TIMEOUT 60)
 else()
   message(STATUS "holo::testing not built: needs the units shared/ring and shared/node")

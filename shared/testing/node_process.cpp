@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <ostream>
@@ -66,6 +67,31 @@ std::vector<std::string> merged_environment(const std::vector<std::string>& extr
     return out;
 }
 
+/// The fd the child's stdout and stderr go to (-1: this process's own), per `options`.
+Result<int> open_output(const SpawnOptions& options) {
+    if (!options.log.empty()) {
+        std::error_code ec;
+        if (options.log.has_parent_path()) fs::create_directories(options.log.parent_path(), ec);
+        const int fd = ::open(options.log.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+        if (fd < 0) return make_error("{}: cannot open log: {}", options.log.string(), std::strerror(errno));
+        return fd;
+    }
+    return options.quiet ? ::open("/dev/null", O_WRONLY | O_CLOEXEC) : -1;
+}
+
+/// In a just-forked child: the parent death signal (exits if the parent is gone already) and the
+/// output redirection. Async-signal-safe calls only.
+void prepare_child(const SpawnOptions& options, pid_t parent, int out_fd) {
+    if (options.parent_death_signal > 0) {
+        ::prctl(PR_SET_PDEATHSIG, options.parent_death_signal);
+        if (::getppid() != parent) ::_exit(127);
+    }
+    if (out_fd >= 0) {
+        ::dup2(out_fd, STDOUT_FILENO);
+        ::dup2(out_fd, STDERR_FILENO);
+    }
+}
+
 std::vector<char*> c_array(std::vector<std::string>& v) {
     std::vector<char*> out;
     for (auto& s : v) out.push_back(s.data());
@@ -81,15 +107,9 @@ Result<NodeProcess> NodeProcess::spawn(std::vector<std::string> argv, SpawnOptio
     // async-signal-safe calls (the test process has threads: gtest's, the test's own).
     std::vector<std::string> env = merged_environment(options.env);
     std::vector<char*> c_argv = c_array(argv), c_env = c_array(env);
-    int out_fd = -1;
-    if (!options.log.empty()) {
-        std::error_code ec;
-        if (options.log.has_parent_path()) fs::create_directories(options.log.parent_path(), ec);
-        out_fd = ::open(options.log.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-        if (out_fd < 0) return make_error("{}: cannot open log: {}", options.log.string(), std::strerror(errno));
-    } else if (options.quiet) {
-        out_fd = ::open("/dev/null", O_WRONLY | O_CLOEXEC);
-    }
+    auto out = open_output(options);
+    if (!out) return out.error();
+    const int out_fd = *out;
     // The child writes its exec errno here; the write end closes on a successful exec.
     int report[2];
     if (::pipe2(report, O_CLOEXEC) != 0) {
@@ -106,14 +126,7 @@ Result<NodeProcess> NodeProcess::spawn(std::vector<std::string> argv, SpawnOptio
         return make_error("fork for {}: {}", argv[0], std::strerror(e));
     }
     if (pid == 0) {
-        if (options.parent_death_signal > 0) {
-            ::prctl(PR_SET_PDEATHSIG, options.parent_death_signal);
-            if (::getppid() != parent) ::_exit(127);  // the parent is gone already
-        }
-        if (out_fd >= 0) {
-            ::dup2(out_fd, STDOUT_FILENO);
-            ::dup2(out_fd, STDERR_FILENO);
-        }
+        prepare_child(options, parent, out_fd);
         ::execve(c_argv[0], c_argv.data(), c_env.data());
         const int e = errno;
         (void)!::write(report[1], &e, sizeof e);
@@ -139,6 +152,34 @@ Result<NodeProcess> NodeProcess::spawn(std::vector<std::string> argv, SpawnOptio
 
 Result<NodeProcess> NodeProcess::spawn_shell(const std::string& command, SpawnOptions options) {
     return spawn({"/bin/sh", "-c", command}, std::move(options));
+}
+
+Result<NodeProcess> NodeProcess::fork_child(std::function<int()> body, SpawnOptions options) {
+    if (!body) return make_error("fork_child: no function to run");
+    auto out = open_output(options);
+    if (!out) return out.error();
+    const int out_fd = *out;
+    const pid_t parent = ::getpid();
+    std::fflush(nullptr);  // or the child would write this process's buffered output again
+    const pid_t pid = ::fork();
+    if (pid < 0) {
+        const int e = errno;
+        if (out_fd >= 0) ::close(out_fd);
+        return make_error("fork: {}", std::strerror(e));
+    }
+    if (pid == 0) {
+        prepare_child(options, parent, out_fd);
+        for (auto& e : options.env) ::putenv(e.data());
+        const int code = body();
+        std::fflush(nullptr);
+        ::_exit(code);
+    }
+    if (out_fd >= 0) ::close(out_fd);
+    NodeProcess p;
+    p.pid_ = pid;
+    p.program_ = "forked child";
+    p.options_ = std::move(options);
+    return p;
 }
 
 NodeProcess::NodeProcess(NodeProcess&& o) noexcept

@@ -1,7 +1,8 @@
 #pragma once
 // A child process for tests that run real binaries (nodes, holo-launch, the CLI verbs): spawned
 // with fork + execve from argument vectors (no shell unless asked for), optional extra environment
-// and a log file, waited on with a timeout, stopped with a signal then SIGKILL, and always reaped.
+// and a log file (or a function run in a forked child: fork_child), waited on with a timeout,
+// stopped with a signal then SIGKILL, and always reaped.
 // The destructor stops a child that still runs, so a failed ASSERT never leaves a process behind.
 //
 // Not gtest-specific: the results are values (ExitStatus, Result<void>) that a test asserts on.
@@ -12,6 +13,7 @@
 #include <chrono>
 #include <csignal>
 #include <filesystem>
+#include <functional>
 #include <iosfwd>
 #include <string>
 #include <string_view>
@@ -68,6 +70,12 @@ public:
     static Result<NodeProcess> spawn(std::vector<std::string> argv, SpawnOptions options = {});
     /// spawn({"/bin/sh", "-c", command}, options).
     static Result<NodeProcess> spawn_shell(const std::string& command, SpawnOptions options = {});
+    /// Runs `body` in a forked copy of this process (no exec), which then leaves with body's
+    /// return value through _exit (no atexit handlers, no static destructors). For library code
+    /// a test must SIGKILL mid-work (a recording cut by a crash). `options` apply as for spawn()
+    /// (env, log, parent death signal). Fork only while the test runs one thread: the child holds
+    /// only the forking thread, and a lock another thread held stays locked in it.
+    static Result<NodeProcess> fork_child(std::function<int()> body, SpawnOptions options = {});
 
     NodeProcess() = default;
     NodeProcess(NodeProcess&& o) noexcept;

@@ -8,6 +8,8 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <thread>
@@ -124,6 +126,42 @@ TEST(HarnessProcess, WaitForLogFailsEarlyWhenTheChildExits) {
     EXPECT_LT(std::chrono::steady_clock::now() - t0, 15s) << "did not wait for the whole timeout";
     EXPECT_NE(r.error().message.find("ended (exit code 2)"), std::string::npos) << r.error().message;
     EXPECT_NE(r.error().message.find("started"), std::string::npos) << "the log's tail: " << r.error().message;
+}
+
+TEST(HarnessProcess, ForkChildRunsTheFunctionInAChildThatCanBeKilled) {
+    TempDir dir("fork");
+    SpawnOptions o;
+    o.log = dir.file("fork.log");
+    o.env = {"HOLO_TESTING_F=forked"};
+    int where = 1;
+    auto p = NodeProcess::fork_child(
+        [&] {
+            where = 2;  // the child's copy
+            std::printf("pid %d env %s\n", int(::getpid()), std::getenv("HOLO_TESTING_F"));
+            return 4;  // stdio is flushed before _exit
+        },
+        o);
+    ASSERT_TRUE(p.ok()) << p.error().message;
+    const pid_t pid = p->pid();
+    EXPECT_EQ(p->wait(5s), ExitStatus::exited(4));
+    EXPECT_EQ(p->log(), fmt::format("pid {} env forked\n", pid)) << "only the child's output, once";
+    EXPECT_EQ(where, 1) << "the function ran in the child, not here";
+    EXPECT_EQ(std::getenv("HOLO_TESTING_F"), nullptr);
+
+    SpawnOptions quiet;
+    quiet.quiet = true;
+    auto busy = NodeProcess::fork_child(
+        [] {
+            for (;;) ::pause();
+            return 0;
+        },
+        quiet);
+    ASSERT_TRUE(busy.ok());
+    const pid_t busy_pid = busy->pid();
+    EXPECT_TRUE(busy->wait(50ms).running());
+    EXPECT_EQ(busy->kill(), ExitStatus::signaled(SIGKILL));
+    EXPECT_TRUE(gone(busy_pid));
+    EXPECT_FALSE(NodeProcess::fork_child(nullptr).ok());
 }
 
 TEST(HarnessRun, CapturesOutputAndExitCode) {

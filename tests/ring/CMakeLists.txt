@@ -1,7 +1,11 @@
 # Multi-process ring tests: ring_helper is the process the tests fork/exec and SIGKILL.
 holo_add_executable(ring_helper SOURCES ring_helper.cpp DEPS holo::ring)
 set_target_properties(ring_helper PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
-holo_add_gtest(ring_mp SOURCES ring_mp_test.cpp DEPS holo::ring LABEL integration TIMEOUT 90)
+if(TARGET holo::testing)  # the helpers run as holo::testing::NodeProcess
+  holo_add_gtest(ring_mp SOURCES ring_mp_test.cpp DEPS holo::ring holo::testing LABEL integration TIMEOUT 90)
+else()
+  message(STATUS "tests/ring: ring_mp not built: needs the unit shared/testing")
+endif()
 if(TARGET test_ring_mp)
   target_compile_definitions(test_ring_mp PRIVATE RING_HELPER="$<TARGET_FILE:ring_helper>")
   add_dependencies(test_ring_mp ring_helper)
