@@ -166,6 +166,26 @@ int main(int argc, char** argv) {
                 std::printf("| **temporal_depth_filter total, method %s** | **%.3f** | **%.3f** |\n", name.c_str(),
                             total.get(), cpu.get());
             }
+            // README R13: the warm-up frames publish the fill-only push beside the blend state;
+            // its cost, against the same frames with the option off (the old reading).
+            for (bool fill : {false, true}) {
+                holo::tdf::DepthFilterParams fp;
+                fp.pull_push.warmup_output_fill = fill;
+                holo::tdf::DepthFilter filter(fp);
+                Mean push, total;
+                for (size_t k = size_t(sp.background_frames); k < all.size(); ++k) {
+                    const holo::fgeval::Frame& f = all[k];
+                    const double t0 = now_ms();
+                    filter.process(f.color, f.depth, masks[k], f.seq, 0);
+                    const double dt = now_ms() - t0;
+                    const int live = int(k) - sp.background_frames;
+                    if (live > warmup) break;
+                    push.add(filter.pull_push().last_times().push_ms);
+                    total.add(dt);
+                }
+                std::printf("| pull_push warm-up frames, warmup_output_fill %s: push / total | %.3f / %.3f | |\n",
+                            fill ? "on " : "off", push.get(), total.get());
+            }
             const double both = total_bs.get() + pull_push_total;
             const double both_cpu = cpu_bs.get() + pull_push_cpu;
             std::printf("| **both nodes, pull_push** | **%.3f** | **%.3f** |\n", both, both_cpu);

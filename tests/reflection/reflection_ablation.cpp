@@ -3,6 +3,9 @@
 // exhibit can give, to find which stage's error costs the MSE of tests/reflection_graph_test.cpp.
 //
 //   bench_reflection_ablation [EXHIBIT] [--start 64] [--eval 75] [--size 96] [--spp 64] [--bg 5]
+//                             [--dump DIR] [--old-warmup]
+// (--old-warmup: the depth filter with warmup_output_fill off, as it was before README R13;
+//  HOLO_ABLATION_DEBUG_VIEW=k prints every region pixel of view k: ray, hit, weight, colours.)
 //
 // Per camera it plays what the graph plays (gamma_s frames, then frames start..eval through the
 // synthetic camera with the sensor model) through background_subtractor's BackgroundSubtractor and
@@ -51,6 +54,7 @@ struct Args {
     std::string exhibit = std::string(HOLO_SOURCE_DIR) + "/configs/exhibits/living_room.yaml";
     int start = 64, eval = 75, size = 96, spp = 64, bg = 5;
     std::string dump;  // folder for per-camera mask images ("" = none)
+    bool old_warmup = false;  // the filter as before R13 (warm-up frames publish the blend push)
 };
 
 /// What one camera leaves at the evaluated frame.
@@ -201,7 +205,9 @@ void play_camera(const Args& a, const scene::Exhibit& ex, int c, CamAtEval& out)
     auto ideal = synth::camera_scene(ex);
     HOLO_CHECK(ideal.ok(), "camera scene");
     bgs::BackgroundSubtractor sub{bgs::MaskParams{}};
-    tdf::DepthFilter filt_mog2{tdf::DepthFilterParams{}}, filt_exact{tdf::DepthFilterParams{}};
+    tdf::DepthFilterParams fp;
+    fp.pull_push.warmup_output_fill = !a.old_warmup;
+    tdf::DepthFilter filt_mog2{fp}, filt_exact{fp};
     out.info = (*cam)->info();
     synth::CameraFrame f;
     cv::Mat mask, empty;
@@ -287,9 +293,10 @@ int main(int argc, char** argv) {
         else if (s == "--spp") a.spp = std::stoi(next());
         else if (s == "--bg") a.bg = std::stoi(next());
         else if (s == "--dump") a.dump = next();
+        else if (s == "--old-warmup") a.old_warmup = true;
         else if (!s.empty() && s[0] != '-') a.exhibit = s;
         else {
-            std::fprintf(stderr, "usage: %s [EXHIBIT] [--start N] [--eval N] [--size PX] [--spp N] [--bg N] [--dump DIR]\n", argv[0]);
+            std::fprintf(stderr, "usage: %s [EXHIBIT] [--start N] [--eval N] [--size PX] [--spp N] [--bg N] [--dump DIR] [--old-warmup]\n", argv[0]);
             return 2;
         }
     }
@@ -312,8 +319,8 @@ int main(int argc, char** argv) {
     }
     std::array<CamAtEval, 4> cams;
     for (int c = 0; c < 4; ++c) play_camera(a, *ex, c, cams[size_t(c)]);
-    std::printf("exhibit %s, gamma_s %d, frames %d..%d, views %d px, gt %d spp\n", ex->name.c_str(), a.bg, a.start,
-                a.eval, a.size, a.spp);
+    std::printf("exhibit %s, gamma_s %d, frames %d..%d, views %d px, gt %d spp, filter warmup_output_fill %d\n",
+                ex->name.c_str(), a.bg, a.start, a.eval, a.size, a.spp, int(!a.old_warmup));
     for (int c = 0; c < 4; ++c) mask_report(c, cams[size_t(c)]);
     if (!a.dump.empty()) {
         fs::create_directories(a.dump);
