@@ -15,9 +15,9 @@ if(TARGET holo_eye_tracker_kernels)
   endif()
 endif()
 # The node as a process over rings (the test creates the segments itself, as the launcher does).
-if(TARGET holo_eye_tracker AND TARGET holo::ring)
+if(TARGET holo_eye_tracker AND TARGET holo::testing)
   holo_add_gtest(eye_tracker_node SOURCES eye_tracker_node_test.cpp synthetic_sequence.cpp
-                 DEPS holo::eye_tracker_kernels holo::ring LABEL integration TIMEOUT 60)
+                 DEPS holo::eye_tracker_kernels holo::ring holo::testing LABEL integration TIMEOUT 60)
   add_dependencies(test_eye_tracker_node holo_eye_tracker)
   if(HOLO_OPENCV_SAMPLES_DIR)
     target_compile_definitions(test_eye_tracker_node PRIVATE HOLO_OPENCV_SAMPLES_DIR="${HOLO_OPENCV_SAMPLES_DIR}")

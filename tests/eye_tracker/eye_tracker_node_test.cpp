@@ -3,14 +3,11 @@
 // view index, frame id, seq and the position against the known trajectory.
 
 #include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
 #include <cstring>
 #include <map>
-#include <thread>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
@@ -19,6 +16,8 @@
 #include "msgs/render.hpp"
 #include "nodes/eye_tracker/eye_estimator.hpp"
 #include "shared/ring/ring.hpp"
+#include "shared/testing/ring_wait.hpp"
+#include "shared/testing/shm_prefix.hpp"
 #include "tests/eye_tracker/synthetic_sequence.hpp"
 
 namespace holo {
@@ -30,55 +29,32 @@ const std::string kSamples = HOLO_OPENCV_SAMPLES_DIR;
 const std::string kSamples;
 #endif
 
-// Ends the node and removes the segments however the test leaves (an ASSERT returns early).
-struct Cleanup {
-    std::string prefix;
-    pid_t pid = -1;
-    int status = -1;
-    void stop() {
-        if (pid <= 0) return;
-        kill(pid, SIGTERM);
-        waitpid(pid, &status, 0);
-        pid = -1;
-    }
-    ~Cleanup() {
-        stop();
-        (void)ring::remove_segment(prefix, "cam1/rgbd");
-        (void)ring::remove_segment(prefix, "eye1/position");
-    }
-};
+using namespace std::chrono_literals;
 
 TEST(EyeTrackerNode, PublishesWorldEyePositionsForItsView) {
     auto visitor = eye::testing::SyntheticVisitor::load(kSamples);
     if (!visitor) GTEST_SKIP() << "opencv-doc samples not installed (apt-get install opencv-doc)";
-    const std::string prefix = "eyenode" + std::to_string(getpid());
+    testing::ShmPrefix prefix("eyenode");  // removes the rings however the test leaves
     msgs::CameraInfo info = visitor->camera();
     // Side-1 camera: looks along world +y from (0, 0.3, 0.05); camera x = world +x, y down = -z.
     const double pose[16] = {1, 0, 0, 0, 0, 0, -1, 0, 0, 1, 0, 0, 0, 0.3, 0.05, 1};
     std::copy(pose, pose + 16, info.world_from_camera);
     const size_t frame_bytes = msgs::rgbd_frame_size(info.width, info.height);
-    Cleanup cleanup{prefix};
-    ASSERT_TRUE(ring::create_segment(prefix, {"cam1/rgbd", ring::type_id<msgs::RgbdFrame>(), frame_bytes, 4}).ok());
-    ASSERT_TRUE(ring::create_segment(prefix, {"eye1/position", ring::type_id<msgs::EyePosition>(), 4096, 4}).ok());
-    auto writer = ring::Writer::open(prefix, "cam1/rgbd", ring::type_id<msgs::RgbdFrame>());
+    ASSERT_TRUE(prefix.create_ring({"cam1/rgbd", ring::type_id<msgs::RgbdFrame>(), frame_bytes, 4}).ok());
+    ASSERT_TRUE(prefix.create_ring({"eye1/position", ring::type_id<msgs::EyePosition>(), 4096, 4}).ok());
+    auto writer = ring::Writer::open(prefix.str(), "cam1/rgbd", ring::type_id<msgs::RgbdFrame>());
     ASSERT_TRUE(writer.ok()) << writer.error().message;
-    auto reader = ring::TypedReader<msgs::EyePosition>::open(prefix, "eye1/position", ring::Mode::kLive);
+    auto reader = ring::TypedReader<msgs::EyePosition>::open(prefix.str(), "eye1/position", ring::Mode::kLive);
     ASSERT_TRUE(reader.ok()) << reader.error().message;
 
-    const std::string exe = std::string(HOLO_BINARY_DIR) + "/bin/holo_eye_tracker";
-    pid_t pid = fork();
-    if (pid == 0) {
-        // Lockstep: the writer waits for the node to take each frame, so every frame is processed
-        // however loaded the machine is, and the test does not depend on timing.
-        execl(exe.c_str(), exe.c_str(), "--name", "eye_tracker1", "--prefix", prefix.c_str(), "--remap",
-              "rgbd:=cam1/rgbd", "--remap", "eye:=eye1/position", "--log-level", "warn", "--lockstep", nullptr);
-        _exit(127);
-    }
-    ASSERT_GT(pid, 0);
-    cleanup.pid = pid;
-    for (int i = 0; i < 500 && writer->lockstep_readers() == 0; ++i)
-        std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    ASSERT_EQ(writer->lockstep_readers(), 1u) << "the node did not attach to cam1/rgbd";
+    // Lockstep: the writer waits for the node to take each frame, so every frame is processed
+    // however loaded the machine is, and the test does not depend on timing.
+    auto node = testing::RunningNode::start(prefix, "holo_eye_tracker", "eye_tracker1",
+                                            {"--remap", "rgbd:=cam1/rgbd", "--remap", "eye:=eye1/position",
+                                             "--log-level", "warn", "--lockstep"});
+    ASSERT_TRUE(node.ok()) << node.error().message;
+    testing::wait_until([&] { return writer->lockstep_readers() != 0; }, 5s);
+    ASSERT_EQ(writer->lockstep_readers(), 1u) << "the node did not attach to cam1/rgbd; log:\n" << node->log();
 
     std::map<uint64_t, std::array<double, 3>> truth;
     std::map<uint64_t, msgs::EyePosition> got;
@@ -110,8 +86,7 @@ TEST(EyeTrackerNode, PublishesWorldEyePositionsForItsView) {
             if (s) got[s->msg().header.seq] = s->msg();
         }
     }
-    cleanup.stop();
-    EXPECT_TRUE(WIFEXITED(cleanup.status) && WEXITSTATUS(cleanup.status) == 0) << "status " << cleanup.status;
+    EXPECT_EQ(node->process().stop(SIGTERM, 10s), testing::ExitStatus::exited(0)) << node->log();
 
     // Every frame shows the face; the estimator may need the first frame to find it.
     ASSERT_GE(got.size(), size_t(frames - 1)) << "the node published too few eye positions";
