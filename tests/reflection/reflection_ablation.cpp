@@ -72,6 +72,10 @@ struct Mse {
     uint32_t points = 0, expanded = 0;
     std::array<double, 4> view_ours{}, view_ibl{};
     std::array<size_t, 4> view_px{};
+    // Region pixels split by whether ours' mirror ray finds a disc of omega_i (squared errors
+    // summed, display values): where it finds none, ours shows the static room.
+    size_t hit_px = 0, miss_px = 0;
+    double hit_ours = 0, hit_ibl = 0, miss_ours = 0, miss_ibl = 0;
 };
 
 class Backend {
@@ -175,6 +179,22 @@ public:
             r.view_ours[size_t(k)] = eo.back().mse;
             r.view_ibl[size_t(k)] = ei.back().mse;
             r.view_px[size_t(k)] = eo.back().pixels;
+            {
+                cv::Mat od = eval::to_display(to_mat(ours.psi_f)), id = eval::to_display(to_mat(ibl.psi_f));
+                for (int y = 0; y < g.rows; ++y)
+                    for (int x = 0; x < g.cols; ++x) {
+                        if (!gt_.region[size_t(k)].at<uint8_t>(y, x)) continue;
+                        size_t i = size_t(y) * size_t(g.cols) + size_t(x);
+                        const bool hit = hits_[size_t(k)].valid[i] && !fg.grid.empty() &&
+                                         fg.grid.intersect(hits_[size_t(k)].position[i], hits_[size_t(k)].reflected[i],
+                                                           1e-4f, 1e4f);
+                        cv::Vec3f eo3 = od.at<cv::Vec3f>(y, x) - g.at<cv::Vec3f>(y, x);
+                        cv::Vec3f ei3 = id.at<cv::Vec3f>(y, x) - g.at<cv::Vec3f>(y, x);
+                        (hit ? r.hit_px : r.miss_px) += 1;
+                        (hit ? r.hit_ours : r.miss_ours) += double(eo3.dot(eo3));
+                        (hit ? r.hit_ibl : r.miss_ibl) += double(ei3.dot(ei3));
+                    }
+            }
         }
         eval::RegionError o = eval::pool(eo), i = eval::pool(ei);
         r.ours = o.mse;
@@ -368,6 +388,10 @@ int main(int argc, char** argv) {
             for (int k = 0; k < 4; ++k)
                 std::printf("    view %d: %4zu px, ours %.4f, ibl %.4f\n", k, r.view_px[size_t(k)], r.view_ours[size_t(k)],
                             r.view_ibl[size_t(k)]);
+            auto per = [](double se, size_t n) { return n ? se / double(n) : 0.0; };
+            std::printf("    ray finds omega_i: %zu px, MSE ours %.4f ibl %.4f | finds nothing: %zu px, ours %.4f ibl %.4f\n",
+                        r.hit_px, per(r.hit_ours, r.hit_px), per(r.hit_ibl, r.hit_px), r.miss_px,
+                        per(r.miss_ours, r.miss_px), per(r.miss_ibl, r.miss_px));
             std::fflush(stdout);
             if (!a.dump.empty()) {
                 std::vector<cv::Mat> rows;
