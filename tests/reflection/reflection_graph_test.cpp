@@ -12,6 +12,8 @@
 // the frames where ours does not win and why).
 // More cases by hand: HOLO_REFLECTION_GRAPH_CASES="gallery:64:75,living_room:64:75" (exhibit name
 // in configs/exhibits, first frame, scored frame) adds them, with the default bounds.
+// A failing case keeps its work folder (compare.png: ours | ibl | gt | region per view, the graph
+// logs); HOLO_REFLECTION_KEEP=1 keeps it always.
 
 #include <gtest/gtest.h>
 
