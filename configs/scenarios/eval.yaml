@@ -39,6 +39,13 @@ graph:
   # Table 3: which node steps make each paper step ("node" or "node:step", '*' at the end of a
   # name matches any suffix, e.g. camera_driver* for the four drivers; their times are summed
   # per frame, over parallel cameras too: the paper's steps ran one after the other on one GPU).
+  cpu_groups:   # Table 3 from CPU time: ring topics whose writer processes form each group
+    cameras: [cam0/rgbd, cam1/rgbd, cam2/rgbd, cam3/rgbd]        # the four camera drivers (step 1)
+    subtractors: [cam0/mask, cam1/mask, cam2/mask, cam3/mask]    # background_subtractor x 4 (step 2)
+    depth_filters: [cam0/fg, cam1/fg, cam2/fg, cam3/fg]          # temporal_depth_filter x 4 (step 2)
+    merger: ["merger/cloud"]          # point_cloud_merger (step 2)
+    tracer: ["tracer/views"]          # reflection_tracer (steps 3-5)
+    compositor: ["compositor/display"]
   table3:
     # The tracer's `publish` step is left out: in lockstep it includes waiting for the readers to
     # release a slot (back-pressure), not work. pyramid_input/pyramids/grid are the foreground
@@ -83,14 +90,15 @@ profiles:
     mcpt_spp: [1, 4, 16, 64]
     sweep_exhibits: [living_room]
     sweep_every_exhibit: [mcpt]   # the MCPT comparison needs its curve on every exhibit
+    ideal_sensor_methods: [ours, ibl]  # + every exhibit (first object) with the sensor model off
     sweeps:               # on the first object (the speed-accuracy chart, step-time charts)
       ours:
-        view_size: [48, 64, 128, 192]
-        layers: [3, 4]
+        view_size: [48, 128, 192]
+        layers: [3]
         voxel_m: [0.005, 0.02, 0.04]
         points: [2000, 6000]
       ssrt:
-        ssrt_steps: [8, 16, 32, 128]
+        ssrt_steps: [16, 128]
       mcpt:
         spp: [1, 4, 16, 64]
     stability: [all]

@@ -41,6 +41,8 @@ Result<EvalConfig> load_eval_config(const std::string& path) {
     for (const auto& m : ma.keys()) c.graph.method_args[m] = ma.get_list<std::string>(m, {});
     Params ka = g.sub("knob_args");
     for (const auto& k : ka.keys()) c.graph.knob_args[k] = ka.get<std::string>(k, "");
+    Params cg = g.sub("cpu_groups");
+    for (const auto& k : cg.keys()) c.graph.cpu_groups.push_back({k, cg.get_list<std::string>(k, {})});
     Params t3 = g.sub("table3");
     for (const auto& m : t3.keys()) {
         Params steps = t3.sub(m);

@@ -27,6 +27,9 @@ struct GraphConfig {
     std::vector<std::string> gate_cameras, gate_after;  ///< CameraGate (graph_runner.hpp)
     std::map<std::string, std::vector<std::string>> method_args;
     std::map<std::string, std::string> knob_args;  ///< knob -> "arg:={value}"
+    /// CPU-time groups (Table 3, CPU version): name -> ring topic patterns whose writer processes
+    /// form the group ('*' at the end matches any suffix), in file order.
+    std::vector<std::pair<std::string, std::vector<std::string>>> cpu_groups;
     /// method -> [(paper step, node[:step] patterns)], in file order.
     std::map<std::string, std::vector<std::pair<std::string, std::vector<std::string>>>> table3;
 };

@@ -1,7 +1,11 @@
 #include "shared/eval/graph_runner.hpp"
 
 #include <csignal>
+#include <cstdio>
+#include <cstring>
 #include <thread>
+
+#include <unistd.h>
 
 #include "msgs/camera.hpp"
 #include "msgs/point_cloud.hpp"
@@ -36,6 +40,40 @@ void drain(std::vector<TimingReader>& readers, std::vector<TimingRecord>& out) {
     for (auto& r : readers) {
         while (auto s = r.reader.wait(0ns)) out.push_back({r.topic, s->msg()});
     }
+}
+
+// CPU time (user + system) of a process in milliseconds, or < 0 when it cannot be read.
+double process_cpu_ms(pid_t pid) {
+    char path[64];
+    std::snprintf(path, sizeof(path), "/proc/%d/stat", int(pid));
+    FILE* f = std::fopen(path, "r");
+    if (!f) return -1.0;
+    char buf[1024];
+    size_t n = std::fread(buf, 1, sizeof(buf) - 1, f);
+    std::fclose(f);
+    buf[n] = 0;
+    const char* p = std::strrchr(buf, ')');  // the command name may hold spaces
+    if (!p) return -1.0;
+    unsigned long long utime = 0, stime = 0;
+    // After ") ": state(3) ... utime is field 14, stime 15 (1-based over the whole line).
+    if (std::sscanf(p + 2, "%*c %*d %*d %*d %*d %*d %*u %*u %*u %*u %*u %llu %llu", &utime, &stime) != 2)
+        return -1.0;
+    static const double tick_ms = 1000.0 / double(::sysconf(_SC_CLK_TCK));
+    return double(utime + stime) * tick_ms;
+}
+
+// Writer pid and CPU time of every ring of the prefix, by topic.
+std::map<std::string, std::pair<int32_t, double>> sample_cpu(const std::string& prefix) {
+    std::map<std::string, std::pair<int32_t, double>> out;
+    auto topics = ring::list_topics(prefix);
+    if (!topics) return out;
+    for (const auto& t : *topics) {
+        // timing/<node> rings are written by the node that writes its data ring too.
+        if (t.writer_pid <= 0 || !t.writer_alive || t.topic.rfind("timing/", 0) == 0) continue;
+        double ms = process_cpu_ms(t.writer_pid);
+        if (ms >= 0.0) out[t.topic] = {t.writer_pid, ms};
+    }
+    return out;
 }
 
 // The camera gate (see CameraGate): one lockstep reader per camera ring.
@@ -136,6 +174,9 @@ Result<GraphResult> run_graph(const GraphRun& run) {
     auto last_scan = std::chrono::steady_clock::now() - 1h;
     uint64_t newest = 0;
     bool any = false;
+    std::map<std::string, std::pair<int32_t, double>> cpu_start;
+    bool cpu_started = false;
+    uint64_t cpu_first_index = 0;
     while (!any || newest < run.last_seq) {
         auto now = std::chrono::steady_clock::now();
         if (stop_requested()) return fail("stopped by a signal");
@@ -167,6 +208,18 @@ Result<GraphResult> run_graph(const GraphRun& run) {
         any = true;
         out.delivered.push_back(h.header.seq);
         out.publish_ns.push_back(s->publish_ns());
+        if (!cpu_started && h.header.seq >= run.cpu_from_seq) {
+            cpu_start = sample_cpu(run.prefix);
+            cpu_started = true;
+            cpu_first_index = out.delivered.size();
+        }
+        if (cpu_started && h.header.seq >= run.last_seq && out.cpu_ms.empty()) {
+            for (const auto& [topic, at] : sample_cpu(run.prefix)) {
+                auto it = cpu_start.find(topic);
+                if (it != cpu_start.end() && it->second.first == at.first) out.cpu_ms[topic] = at.second - it->second.second;
+            }
+            out.cpu_frames = out.delivered.size() - cpu_first_index;
+        }
         if (run.wanted.count(h.header.seq)) {
             auto vs = views_from_message(s->data().data(), s->size());
             if (!vs) return fail(vs.error().message);

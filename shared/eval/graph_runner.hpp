@@ -49,6 +49,7 @@ struct GraphRun {
     std::chrono::seconds attach_timeout{60}; ///< until the views ring exists
     CameraGate gate;
     std::string cloud_topic;                 ///< PointCloud ring to count points on ("" = none)
+    uint64_t cpu_from_seq = 0;               ///< start of the CPU-time window (see GraphResult)
     /// Called for every HdrViews frame delivered (seq), for the progress bar.
     std::function<void(uint64_t)> on_frame;
     /// Called after every delivered frame with its seq and the run's prefix, for scenario actions
@@ -75,6 +76,14 @@ struct GraphResult {
     uint64_t gate_frames = 0;                ///< camera frames the gate let through
     uint64_t gate_timeouts = 0;              ///< of those, released by timeout (a chain dropped one)
     int launch_exit = 0;
+    /// CPU time (user + system, /proc/<pid>/stat) each ring's writer process spent between the
+    /// first delivered frame with seq >= GraphRun::cpu_from_seq and the last wanted frame, by
+    /// topic (e.g. cam0/mask = background_subtractor0), and the frames delivered in that window.
+    /// On a machine shared with other work this is the cost that does not depend on the load,
+    /// unlike the nodes' wall-clock NodeTiming. A writer that was restarted in the window is left
+    /// out.
+    std::map<std::string, double> cpu_ms;
+    uint64_t cpu_frames = 0;
 };
 
 /// Runs the graph as described; a launcher that fails to start, a views ring that never appears or

@@ -87,10 +87,19 @@ fs::path bin_dir() {
 }
 
 // A method's per-frame reflection time: the tracer node's NodeTiming total, mean over frames.
+// The `publish` step is left out: in lockstep it includes waiting for the slowest reader to release
+// a slot (back-pressure), which is not the method's work.
 TimingStats tracer_time(const GraphResult& g, const std::string& tracer_node) {
     std::vector<double> ms;
     for (const auto& t : g.timings)
-        if (glob_match(tracer_node + "*", t.timing.node)) ms.push_back(t.timing.total_ms);
+        if (glob_match(tracer_node + "*", t.timing.node)) {
+            double total = t.timing.total_ms;
+            for (uint32_t s = 0; s < std::min<uint32_t>(t.timing.step_count, msgs::NodeTiming::kMaxSteps); ++s)
+                if (std::string(t.timing.step_name[s], strnlen(t.timing.step_name[s], sizeof(t.timing.step_name[s]))) ==
+                    "publish")
+                    total -= t.timing.step_ms[s];
+            ms.push_back(std::max(0.0, total));
+        }
     return timing_stats(ms);
 }
 
@@ -541,6 +550,9 @@ int main(int argc, char** argv) {
             auto seq_of = [&](int f) { return uint64_t(cfg->graph.background_frames + f - prof.start_frame); };
             for (int f : prof.eval_frames) run.wanted.insert(seq_of(f));
             run.last_seq = seq_of(*std::max_element(prof.eval_frames.begin(), prof.eval_frames.end()));
+            // CPU-time window: from the third played frame (start-up and the first frames'
+            // warm-up left out) to the last scored one.
+            run.cpu_from_seq = std::min(run.last_seq - 1, seq_of(prof.start_frame + 2));
             run.log = cli.work / "logs" / fmt::format("graph_{}.log", run.prefix);
             run.on_frame = [&](uint64_t seq) {
                 progress.update(double(seq + 1) / (prof.frames + cfg->graph.background_frames));
@@ -593,6 +605,17 @@ int main(int argc, char** argv) {
             }
             if (cfg->graph.table3.count(job.method)) r.steps = paper_steps(*g, cfg->graph.table3.at(job.method));
             r.tracer_steps = tracer_steps(*g, cfg->graph.tracer_node);
+            if (g->cpu_frames > 0) {
+                for (const auto& [group, patterns] : cfg->graph.cpu_groups) {
+                    double ms = 0.0;
+                    bool any = false;
+                    for (const auto& [topic, cpu] : g->cpu_ms)
+                        for (const auto& pat : patterns)
+                            if (glob_match(pat, topic)) ms += cpu, any = true;
+                    r.cpu_group_order.push_back(group);
+                    r.cpu_ms_per_frame[group] = any ? ms / double(g->cpu_frames) : std::nan("");
+                }
+            }
             r.views_missed = g->views_missed;
             r.gate_timeouts = g->gate_timeouts;
             {

@@ -5,6 +5,7 @@
 #include <set>
 
 #include <fmt/format.h>
+#include <unistd.h>
 
 #include "shared/eval/io.hpp"
 
@@ -143,30 +144,98 @@ std::string mcpt_table(const Report& r) {
         for (const std::string m : {"mcpt", "pt"}) {
             std::vector<TradeoffPoint> curve;
             for (const auto& x : r.runs)
-                if (x.exhibit == e && x.object == o && x.method == m && (m == "pt" || x.knob == "spp"))
-                    curve.push_back({x.frame.mean_ms, x.error.mse});
+                if (x.exhibit == e && x.object == o && x.method == m && (m == "pt" || x.knob == "spp") &&
+                    x.frame.count > 0 && x.error.pixels > 0)
+                    curve.push_back({x.frame.median_ms, x.error.mse});
             if (curve.empty()) continue;
             if (!ours) {
                 rows.push_back({e, m, "ours not run", "", "", "", ""});
                 continue;
             }
-            McptComparison c = compare_to_mcpt(ours->frame.mean_ms, ours->error.mse, curve);
-            auto opt = [](const std::optional<double>& v, int digits) {
-                return v ? fmt::format("{:.{}f}", *v, digits) : std::string("outside sweep");
-            };
-            rows.push_back({e, m, fmt::format("{:.1f} ms / {}", ours->frame.mean_ms, e2(ours->error.mse)),
-                            opt(c.mcpt_time_at_our_mse_ms, 1), opt(c.speedup(), 2),
-                            c.mcpt_mse_at_our_time ? e2(*c.mcpt_mse_at_our_time) : "outside sweep",
-                            opt(c.mse_ratio(), 2)});
+            const double ot = ours->frame.median_ms, oe = ours->error.mse;
+            McptComparison c = compare_to_mcpt(ot, oe, curve);
+            // The curve as compare_to_mcpt sees it: by time, error as a running minimum.
+            std::sort(curve.begin(), curve.end(), [](auto& a, auto& b) { return a.time_ms < b.time_ms; });
+            double t0 = curve.front().time_ms, t1 = curve.back().time_ms, e0 = curve.front().error, e1 = e0;
+            for (const auto& p : curve) e1 = std::min(e1, p.error);
+            std::string t_at, speed, e_at, ratio;
+            if (c.mcpt_time_at_our_mse_ms) {
+                t_at = fmt::format("{:.1f}", *c.mcpt_time_at_our_mse_ms);
+                speed = fmt::format("{:.2f}", *c.speedup());
+            } else if (oe >= e0) {  // MCPT's fastest point is already as good as ours
+                t_at = fmt::format("<= {:.1f} (its fastest point is better)", t0);
+                speed = fmt::format("<= {:.2f}", t0 / ot);
+            } else if (oe < e1) {
+                t_at = fmt::format("> {:.1f} (not reached in the sweep)", t1);
+                speed = fmt::format("> {:.2f}", t1 / ot);
+            } else {
+                t_at = speed = "n/a";
+            }
+            if (c.mcpt_mse_at_our_time) {
+                e_at = e2(*c.mcpt_mse_at_our_time);
+                ratio = fmt::format("{:.2f}", *c.mse_ratio());
+            } else if (ot < t0) {  // ours is faster than MCPT's cheapest point
+                e_at = fmt::format(">= {} (ours is faster than its fastest point)", e2(e0));
+                ratio = fmt::format(">= {:.2f}", e0 / oe);
+            } else {
+                e_at = fmt::format("<= {} (ours is slower than its slowest point)", e2(e1));
+                ratio = fmt::format("<= {:.2f}", e1 / oe);
+            }
+            rows.push_back({e, m, fmt::format("{:.1f} ms / {}", ot, e2(oe)), t_at, speed, e_at, ratio});
         }
     }
     if (rows.empty()) return "No MCPT sweep: comparison not produced.\n";
     return "MCPT against ours (object " + r.profile.objects.front() +
-           "). `pt` = the ground-truth path tracer at low spp (full scene geometry, 5 bounces, CPU); "
-           "`mcpt` = the tracer node's one-bounce MCPT on the reconstructed foreground. MSE x 10^-2; "
-           "log-log interpolation inside the sweep, never extrapolated.\n\n" +
+           "). `pt` = the ground-truth path tracer at low spp (full scene geometry, 5 bounces, CPU, "
+           "timed in holo eval); `mcpt` = the tracer node's one-bounce MCPT on the reconstructed "
+           "foreground (through the graph). Times are medians per frame of the reflection step (the "
+           "tracer node without its lockstep publish wait; for pt the four views), MSE x 10^-2. Log-log "
+           "interpolation inside the sweep; outside it only the bound the sweep proves is given. "
+           "`speed-up of ours` = MCPT's time at our MSE / our time (> 1: ours is faster at equal MSE); "
+           "`MSE ratio` = MCPT's MSE at our time / our MSE (> 1: ours is more accurate at equal time).\n\n" +
            markdown_table({"exhibit", "mcpt kind", "ours (time / MSE)", "MCPT time at our MSE (ms)",
                            "speed-up of ours", "MCPT MSE at our time", "MSE ratio"}, rows);
+}
+
+// Table 3 from CPU time: per frame, what each group of processes spent (user + system), which
+// does not depend on how many other jobs shared the machine, and the frame rate that leaves on
+// the machine's cores if nothing else ran.
+std::string table3_cpu(const Report& r) {
+    std::vector<std::string> groups;
+    for (const auto& x : r.runs)
+        if (!x.cpu_group_order.empty()) {
+            groups = x.cpu_group_order;
+            break;
+        }
+    if (groups.empty()) return "";
+    const long cores = std::max(1L, ::sysconf(_SC_NPROCESSORS_ONLN));
+    std::vector<std::vector<std::string>> rows;
+    for (const auto& e : exhibits_of(r))
+        for (const std::string m : {"ours", "ibl", "ssrt"}) {
+            const RunResult* x = find(r, e, r.profile.objects.front(), m);
+            if (!x || x->cpu_ms_per_frame.empty()) continue;
+            std::vector<std::string> row = {e, m};
+            double sum = 0.0;
+            for (const auto& g : groups) {
+                auto it = x->cpu_ms_per_frame.find(g);
+                bool have = it != x->cpu_ms_per_frame.end() && std::isfinite(it->second);
+                row.push_back(have ? fmt::format("{:.1f}", it->second) : "-");
+                if (have) sum += it->second;
+            }
+            row.push_back(fmt::format("{:.1f}", sum));
+            row.push_back(sum > 0 ? fmt::format("{:.1f}", 1000.0 * double(cores) / sum) : "n/a");
+            rows.push_back(row);
+        }
+    if (rows.empty()) return "";
+    std::vector<std::string> header = {"exhibit", "method"};
+    for (const auto& g : groups) header.push_back(g);
+    header.push_back("total");
+    header.push_back(fmt::format("fps on {} cores", cores));
+    return fmt::format("CPU time (user + system, ms per frame) of each group of node processes between the "
+                       "third played frame and the last scored one, from /proc/<pid>/stat; `fps on {} cores` "
+                       "= {} x 1000 / total, the rate these costs allow if the graph had the machine to "
+                       "itself.\n\n", cores, cores) +
+           markdown_table(header, rows);
 }
 
 }  // namespace
@@ -188,23 +257,25 @@ std::string provenance_markdown(const Provenance& p) {
 
 std::vector<bool> front_flags(const std::vector<const RunResult*>& runs) {
     std::vector<TradeoffPoint> pts;
-    for (const auto* r : runs) pts.push_back({r->frame.mean_ms, r->error.mse});
+    for (const auto* r : runs) pts.push_back({r->frame.median_ms, r->error.mse});
     std::vector<bool> flags(runs.size(), false);
     for (size_t i : pareto_front(pts)) flags[i] = true;
     return flags;
 }
 
 Result<void> write_report(const Report& r) {
-    CsvTable runs({"exhibit", "object", "method", "knob", "value", "mse", "region_px", "frame_ms_mean",
-                   "frame_ms_p95", "timed_frames", "delivered", "pipeline_fps", "views_missed", "gate_timeouts", "fg_points", "steps", "tracer_steps"});
+    CsvTable runs({"exhibit", "object", "method", "knob", "value", "mse", "region_px", "frame_ms_mean", "frame_ms_median",
+                   "frame_ms_p95", "timed_frames", "delivered", "pipeline_fps", "views_missed", "gate_timeouts", "fg_points", "steps", "tracer_steps", "cpu_ms_per_frame"});
     for (const auto& x : r.runs) {
         std::string steps;
         for (const auto& [k, v] : x.steps) steps += fmt::format("{}{}={:.3f}", steps.empty() ? "" : ";", k, v);
+        std::string cpu;
+        for (const auto& [k, v] : x.cpu_ms_per_frame) cpu += fmt::format("{}{}={:.2f}", cpu.empty() ? "" : ";", k, v);
         std::string tsteps;
         for (const auto& [k, v] : x.tracer_steps) tsteps += fmt::format("{}{}={:.3f}", tsteps.empty() ? "" : ";", k, v);
         runs.add_row({x.exhibit, x.object, x.method, x.knob, x.value, num(x.error.mse, 6),
-                      std::to_string(x.error.pixels), num(x.frame.mean_ms, 5), num(x.frame.p95_ms, 5),
-                      std::to_string(x.frame.count), std::to_string(x.frames_delivered), num(x.pipeline_fps, 4), std::to_string(x.views_missed), std::to_string(x.gate_timeouts), num(x.fg_points, 6), steps, tsteps});
+                      std::to_string(x.error.pixels), num(x.frame.mean_ms, 5), num(x.frame.median_ms, 5), num(x.frame.p95_ms, 5),
+                      std::to_string(x.frame.count), std::to_string(x.frames_delivered), num(x.pipeline_fps, 4), std::to_string(x.views_missed), std::to_string(x.gate_timeouts), num(x.fg_points, 6), steps, tsteps, cpu});
     }
     CsvTable t1({"exhibit", "object", "method", "mse", "region_px"});
     std::string t1md = table1(r, t1);
@@ -218,7 +289,7 @@ Result<void> write_report(const Report& r) {
         std::vector<bool> front = front_flags(rows);
         for (size_t i = 0; i < rows.size(); ++i) {
             const RunResult& x = *rows[i];
-            sa.add_row({e, x.object, x.method, x.knob, x.value, num(x.frame.mean_ms, 6), num(x.error.mse, 6),
+            sa.add_row({e, x.object, x.method, x.knob, x.value, num(x.frame.median_ms, 6), num(x.error.mse, 6),
                         front[i] ? "1" : "0"});
             double pixels = 4.0 * r.profile.view_size * r.profile.view_size;
             double points = std::nan("");
@@ -226,13 +297,14 @@ Result<void> write_report(const Report& r) {
             if (x.fg_points > 0) points = x.fg_points;
             if (x.method != "pt" && (x.knob == "base" || x.knob == "view_size" || x.knob == "points" ||
                                      x.knob == "voxel_m")) {
-                sc.add_row({e, x.method, "total", num(points, 8), num(pixels, 8), num(x.frame.mean_ms, 6), x.knob});
+                sc.add_row({e, x.method, "total", num(points, 8), num(pixels, 8), num(x.frame.median_ms, 6), x.knob});
                 for (const auto& [step, ms] : x.tracer_steps)
                     sc.add_row({e, x.method, step, num(points, 8), num(pixels, 8), num(ms, 6), x.knob});
             }
         }
     }
     std::string t3md = table3(r), mcmd = mcpt_table(r);
+    if (std::string c = table3_cpu(r); !c.empty()) t3md += "\n### Table 3 from CPU time\n\n" + c;
     std::string summary = fmt::format("# holo eval: profile `{}`\n\nGenerated by `holo eval{}` from `{}`; "
                                       "do not edit (rerun instead).\n\n",
                                       r.profile.name, r.profile.name == "full" ? "" : " --profile " + r.profile.name,

@@ -28,6 +28,8 @@ struct RunResult {
     uint64_t views_missed = 0;
     double fg_points = 0.0;               ///< mean PointCloud.count over the scored frames
     std::map<std::string, double> tracer_steps;  ///< the tracer node's own steps (ms per frame)
+    std::map<std::string, double> cpu_ms_per_frame;  ///< CPU time per frame by cpu_groups name
+    std::vector<std::string> cpu_group_order;        ///< the groups in config order
     uint64_t gate_timeouts = 0;           ///< camera frames the gate released by timeout
 };
 

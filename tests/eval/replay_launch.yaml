@@ -23,10 +23,10 @@ launch:
   - topic: {name: cam1/fg, type: holo/ForegroundFrame, slot_size: 1MiB}
   - topic: {name: cam2/fg, type: holo/ForegroundFrame, slot_size: 1MiB}
   - topic: {name: cam3/fg, type: holo/ForegroundFrame, slot_size: 1MiB}
-  - topic: {name: eye/0, type: holo/EyePosition, slot_size: 4KiB}
-  - topic: {name: eye/1, type: holo/EyePosition, slot_size: 4KiB}
-  - topic: {name: eye/2, type: holo/EyePosition, slot_size: 4KiB}
-  - topic: {name: eye/3, type: holo/EyePosition, slot_size: 4KiB}
+  - topic: {name: eye/0, type: holo/EyePosition, slot_size: 4KiB, expect_writer: false}
+  - topic: {name: eye/1, type: holo/EyePosition, slot_size: 4KiB, expect_writer: false}
+  - topic: {name: eye/2, type: holo/EyePosition, slot_size: 4KiB, expect_writer: false}
+  - topic: {name: eye/3, type: holo/EyePosition, slot_size: 4KiB, expect_writer: false}
   - topic: {name: timing/camera_driver0, type: holo/NodeTiming, slot_size: 4KiB}
   - topic: {name: timing/temporal_depth_filter0, type: holo/NodeTiming, slot_size: 4KiB}
 
