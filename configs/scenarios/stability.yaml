@@ -63,8 +63,12 @@ scenarios:
     frames: 66
     event_frame: 30
     action: {at: 30, topic: cam0/fg, signal: KILL}
-    holds: "after SIGKILL of camera 0's temporal_depth_filter at frame 30 (respawned by the launcher), ours is back within 30 frames to 1.5x its error before"
+    # Measured 2026-12-13 (run 1 in docs/results): back at once (0 frames), 4 of the 36 frames
+    # after the kill not delivered (frames 50, 52, 60, 62).
+    holds: "after SIGKILL of camera 0's temporal_depth_filter at frame 30 (respawned by the launcher), ours is back within 30 frames to 1.5x its error before, and the output misses at most 6 of the 36 frames after the kill"
     check: {kind: settles, method: ours, from: 30, within: 30, factor: 1.5, reference: before}
+    also:
+      - {kind: continues, method: ours, from: 30, min_delivered: 0.83, factor: 1.5}
     methods: [ours]
   exposure_jump:
     exhibit: exposure_jump

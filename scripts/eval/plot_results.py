@@ -28,7 +28,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 MARKERS = {"ours": "o", "ibl": "s", "ssrt": "^", "mcpt": "D", "pt": "x"}
 COLORS = {"ours": "tab:red", "ibl": "tab:blue", "ssrt": "tab:green", "mcpt": "tab:purple",
           "pt": "tab:gray"}
-LABELS = {"pt": "pt (ground-truth path tracer, spp sweep)", "mcpt": "mcpt (tracer node, on the cloud)"}
+LABELS = {"pt": "pt (ground-truth path tracer on the true scene, spp sweep: reference)", "mcpt": "mcpt (tracer node, on the cloud)"}
 
 
 class CsvError(Exception):
@@ -77,7 +77,7 @@ def plot_speed_accuracy(rows, out_dir):
                 if xs:
                     xs.append(r["frame_ms"]); ys.append(ys[-1])
                 xs.append(r["frame_ms"]); ys.append(r["mse"])
-            ax.plot(xs, ys, color="black", linewidth=1.5, alpha=0.6, label="Pareto front")
+            ax.plot(xs, ys, color="black", linewidth=1.5, alpha=0.6, label="Pareto front (methods on the cameras' input)")
             ax.scatter([r["frame_ms"] for r in front], [r["mse"] for r in front], s=90,
                        facecolors="none", edgecolors="black", zorder=5)
         ax.set_xscale("log")

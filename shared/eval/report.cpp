@@ -256,10 +256,18 @@ std::string provenance_markdown(const Provenance& p) {
 }
 
 std::vector<bool> front_flags(const std::vector<const RunResult*>& runs) {
+    // The front of the methods that work from the cameras' input (ours, ibl, ssrt, mcpt). `pt` is
+    // the ground-truth renderer itself at fewer samples, with the true scene geometry: drawn as
+    // the reference curve, not a competitor.
     std::vector<TradeoffPoint> pts;
-    for (const auto* r : runs) pts.push_back({r->frame.median_ms, r->error.mse});
+    std::vector<size_t> index;
+    for (size_t i = 0; i < runs.size(); ++i)
+        if (runs[i]->method != "pt") {
+            pts.push_back({runs[i]->frame.median_ms, runs[i]->error.mse});
+            index.push_back(i);
+        }
     std::vector<bool> flags(runs.size(), false);
-    for (size_t i : pareto_front(pts)) flags[i] = true;
+    for (size_t i : pareto_front(pts)) flags[index[i]] = true;
     return flags;
 }
 
