@@ -3,11 +3,15 @@
 //      against Embree 3 disc-point BVHs (low / medium quality build), 77k and 200k discs.
 //   2. Incoherent reflection rays per second and thread against each structure.
 //   3. One frame of four views (exhibit views, size from argv) per step, ours against ibl, with a
-//      memcpy of the four HDR views as the same-run baseline.
-// Usage: bench_reflection [EXHIBIT] [VIEW_SIZE] [EMBREE_THREADS]
+//      memcpy of the four HDR views as the same-run baseline. Each step gives its wall time (best
+//      of 5) and the process CPU time of that best run (on a shared machine the CPU time is the
+//      steadier of the two), then the foreground trace's own rays against raw Embree (disc BVH
+//      over the same discs, traversal only) and against the grid at other cell sizes.
+// Usage: bench_reflection [EXHIBIT] [VIEW_SIZE] [EMBREE_THREADS] [frame]   ("frame": part 3 only)
 
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <cstring>
 #include <random>
 #include <string>
@@ -39,13 +43,27 @@ std::vector<Disc> visitors(float spacing_m, std::vector<PointSource>& src) {
     return d;
 }
 
+double cpu_ms() {
+    timespec ts{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return double(ts.tv_sec) * 1e3 + double(ts.tv_nsec) * 1e-6;
+}
+
+// CPU time (all threads of the process) of the run best_of last found fastest.
+double g_best_cpu = 0.0;
+
 template <typename F>
 double best_of(int n, F&& f) {
     double best = 1e30;
     for (int i = 0; i < n; ++i) {
+        double c = cpu_ms();
         auto t = Clock::now();
         f();
-        best = std::min(best, ms(t));
+        double w = ms(t);
+        if (w < best) {
+            best = w;
+            g_best_cpu = cpu_ms() - c;
+        }
     }
     return best;
 }
@@ -56,6 +74,7 @@ int main(int argc, char** argv) {
     std::string exhibit = argc > 1 ? argv[1] : std::string(HOLO_SOURCE_DIR) + "/configs/exhibits/living_room.yaml";
     int view_size = argc > 2 ? std::atoi(argv[2]) : 512;
     int embree_threads = argc > 3 ? std::atoi(argv[3]) : 1;
+    const bool frame_only = argc > 4 && std::string(argv[4]) == "frame";
     set_embree_threads(embree_threads);
     std::printf("bench_reflection: exhibit %s, views %dx%d, Embree device threads %d\n\n", exhibit.c_str(),
                 view_size, view_size, embree_threads);
@@ -71,8 +90,9 @@ int main(int argc, char** argv) {
         orig.push_back(glm::vec3(0, 0, 0.125f) + 0.08f * n);
         dir.push_back(d);
     }
-    std::printf("%-34s %9s %10s %12s %8s\n", "structure", "points", "build ms", "Mrays/s/thr", "hit %");
+    if (!frame_only) std::printf("%-34s %9s %10s %12s %8s\n", "structure", "points", "build ms", "Mrays/s/thr", "hit %");
     for (float spacing : {0.0105f, 0.0066f}) {
+        if (frame_only) break;
         std::vector<PointSource> src;
         std::vector<Disc> discs = visitors(spacing, src);
         auto t = Clock::now();
@@ -142,35 +162,96 @@ int main(int argc, char** argv) {
     opt.object_centre = setup->object_centre;
     const StaticScene& sc = setup->scene;
     const int reps = 5;
-    double t_pyr = best_of(reps, [&] {
+    struct Step {
+        double wall = 0, cpu = 0;
+    };
+    auto timed = [&](auto&& f) {
+        Step st;
+        st.wall = best_of(reps, f);
+        st.cpu = g_best_cpu;
+        return st;
+    };
+    Step t_pyr = timed([&] {
         for (int c = 0; c < 4; ++c) build_foreground_pyramid(colors[size_t(c)], masks[size_t(c)], 6, fg.cameras[size_t(c)].pyramid);
     });
-    double t_grid = best_of(reps, [&] { fg.grid.build(fg.discs); });
-    double t_trace = best_of(reps, [&] { for (int k = 0; k < 4; ++k) trace_foreground(hits[k], sc, fg, opt, buf[k]); });
-    double t_static = best_of(reps, [&] { for (int k = 0; k < 4; ++k) shade_static(hits[k], sc, opt, buf[k]); });
-    double t_comp = best_of(reps, [&] { for (int k = 0; k < 4; ++k) composite_view(hits[k], sc, opt, buf[k]); });
+    Step t_grid = timed([&] { fg.grid.build(fg.discs); });
+    Step t_trace = timed([&] { for (int k = 0; k < 4; ++k) trace_foreground(hits[k], sc, fg, opt, buf[k]); });
+    Step t_static = timed([&] { for (int k = 0; k < 4; ++k) shade_static(hits[k], sc, opt, buf[k]); });
+    Step t_comp = timed([&] { for (int k = 0; k < 4; ++k) composite_view(hits[k], sc, opt, buf[k]); });
     BaselineCache cache;
-    double t_env = best_of(reps, [&] { build_dynamic_environment(sc, fg, opt, cache); });
-    double t_ibl = best_of(reps, [&] { for (int k = 0; k < 4; ++k) shade_ibl(hits[k], sc, cache, opt, buf[k]); });
+    Step t_env = timed([&] { build_dynamic_environment(sc, fg, opt, cache); });
+    Step t_ibl = timed([&] { for (int k = 0; k < 4; ++k) shade_ibl(hits[k], sc, cache, opt, buf[k]); });
     std::vector<glm::vec3> dst(size_t(view_size) * view_size * 4);
-    double t_copy = best_of(reps, [&] {
+    Step t_copy = timed([&] {
         for (int k = 0; k < 4; ++k)
             std::memcpy(&dst[size_t(k) * view_size * view_size], buf[k].psi_f.px.data(), buf[k].psi_f.px.size() * 12);
     });
     size_t covered = 0;
     for (auto& h : hits) for (uint8_t v : h.valid) covered += v;
-    std::printf("\nfour %dx%d views, %zu covered pixels, %zu foreground discs, 2 threads (best of %d)\n", view_size,
-                view_size, covered, fg.discs.size(), reps);
-    std::printf("  psi_r hit points (only when an eye moves)  %8.2f ms\n", t_hits);
-    std::printf("  ours  step 3a pyramids rho_gamma + rho_g   %8.2f ms  (4 cameras 640x360, 6 layers)\n", t_pyr);
-    std::printf("  ours  step 3b voxel grid build             %8.2f ms\n", t_grid);
-    std::printf("  ours  step 3c foreground trace             %8.2f ms\n", t_trace);
-    std::printf("  ours  step 4  static IBL (rho_theta)       %8.2f ms  (with psi_r: when an eye moves)\n", t_static);
-    std::printf("  ours  step 5  composite + split-sum        %8.2f ms\n", t_comp);
-    std::printf("  ours  total per frame, eyes still          %8.2f ms\n", t_pyr + t_grid + t_trace + t_comp);
-    std::printf("  ibl   env map at object centre + prefilter %8.2f ms\n", t_env);
-    std::printf("  ibl   lookups for all reflections          %8.2f ms\n", t_ibl);
-    std::printf("  ibl   total                                %8.2f ms\n", t_env + t_ibl);
-    std::printf("  baseline: memcpy of the four HDR views     %8.2f ms\n", t_copy);
+    // What the trace produced, so two builds can be compared for identical output.
+    double sum_d = 0.0, sum_w = 0.0;
+    size_t weighted = 0;
+    // The ibl pass overwrote psi_d and phi_w: trace once more.
+    for (int k = 0; k < 4; ++k) trace_foreground(hits[k], sc, fg, opt, buf[k]);
+    for (int k = 0; k < 4; ++k)
+        for (size_t i = 0; i < buf[k].phi_w.px.size(); ++i) {
+            sum_d += double(buf[k].psi_d.px[i].x + buf[k].psi_d.px[i].y + buf[k].psi_d.px[i].z);
+            sum_w += double(buf[k].phi_w.px[i]);
+            weighted += buf[k].phi_w.px[i] > 0.0f ? 1 : 0;
+        }
+    std::printf("\nfour %dx%d views, %zu covered pixels, %zu foreground discs, 2 threads (best of %d; wall ms, "
+                "then the process CPU ms of that run)\n", view_size, view_size, covered, fg.discs.size(), reps);
+    auto line = [](const char* name, Step st, const char* note) {
+        std::printf("  %-42s %8.2f ms %8.2f cpu-ms%s\n", name, st.wall, st.cpu, note);
+    };
+    std::printf("  %-42s %8.2f ms\n", "psi_r hit points (only when an eye moves)", t_hits);
+    line("ours  step 3a pyramids rho_gamma + rho_g", t_pyr, "  (4 cameras 640x360, 6 layers)");
+    line("ours  step 3b voxel grid build", t_grid, "");
+    line("ours  step 3c foreground trace", t_trace, "");
+    line("ours  step 4  static IBL (rho_theta)", t_static, "  (with psi_r: when an eye moves)");
+    line("ours  step 5  composite + split-sum", t_comp, "");
+    line("ours  total per frame, eyes still",
+         {t_pyr.wall + t_grid.wall + t_trace.wall + t_comp.wall, t_pyr.cpu + t_grid.cpu + t_trace.cpu + t_comp.cpu}, "");
+    line("ibl   env map at object centre + prefilter", t_env, "");
+    line("ibl   lookups for all reflections", t_ibl, "");
+    line("ibl   total", {t_env.wall + t_ibl.wall, t_env.cpu + t_ibl.cpu}, "");
+    line("baseline: memcpy of the four HDR views", t_copy, "");
+    std::printf("  trace output: %zu pixels with w > 0, sum psi_d %.6e, sum w %.6e\n", weighted, sum_d, sum_w);
+
+    // The trace's own rays (one per covered pixel), one thread, against raw Embree on the same discs.
+    std::vector<glm::vec3> ro, rd;
+    for (auto& h : hits)
+        for (size_t i = 0; i < h.valid.size(); ++i)
+            if (h.valid[i]) {
+                ro.push_back(h.position[i]);
+                rd.push_back(h.reflected[i]);
+            }
+    std::printf("\nthe trace's %zu reflected rays, 1 thread, intersection only (best of 3)\n", ro.size());
+    std::printf("  %-40s %10s %12s %8s\n", "structure", "build ms", "Mrays/s", "hit %");
+    size_t ref_hits = 0;
+    for (float per_cell : {4.0f, 8.0f, 16.0f}) {
+        PointGrid grid;
+        double gb = best_of(3, [&] { grid.build(fg.discs, per_cell); });
+        size_t nh = 0;
+        double gr = best_of(3, [&] {
+            nh = 0;
+            for (size_t i = 0; i < ro.size(); ++i) nh += grid.intersect(ro[i], rd[i], 1e-4f, 1e4f) ? 1 : 0;
+        });
+        if (per_cell == 8.0f) ref_hits = nh;
+        std::string name = "voxel grid (" + std::to_string(int(per_cell)) + " pts/cell) + walk";
+        std::printf("  %-40s %10.2f %12.2f %8.2f   %dx%dx%d cells\n", name.c_str(), gb, ro.size() / gr * 1e-3,
+                    100.0 * nh / ro.size(), grid.dims().x, grid.dims().y, grid.dims().z);
+    }
+    {
+        DiscBvh bvh;
+        double bb = best_of(1, [&] { bvh.build(fg.discs, BuildQuality::kMedium); });
+        size_t nh = 0;
+        double er = best_of(3, [&] {
+            nh = 0;
+            for (size_t i = 0; i < ro.size(); ++i) nh += bvh.intersect(ro[i], rd[i], 1e-4f, 1e4f) ? 1 : 0;
+        });
+        std::printf("  %-40s %10.2f %12.2f %8.2f   (baseline; grid 8 pts/cell found %zu hits)\n",
+                    "embree disc BVH, medium quality", bb, ro.size() / er * 1e-3, 100.0 * nh / ro.size(), ref_hits);
+    }
     return 0;
 }

@@ -8,6 +8,7 @@ namespace holo::rt {
 void PointGrid::build(std::span<const Disc> points, float target_per_cell, float cell_size_m) {
     points_.assign(points.begin(), points.end());
     refs_.clear();
+    cell_discs_.clear();
     start_.clear();
     dims_ = glm::ivec3(0);
     if (points_.empty()) return;
@@ -54,6 +55,7 @@ void PointGrid::build(std::span<const Disc> points, float target_per_cell, float
     for (size_t c = 0; c < cells; ++c) start_[c + 1] += start_[c];
     refs_.resize(start_[cells]);
     mdims_ = (dims_ + kMacro - 1) / kMacro;
+    cell_discs_.resize(refs_.size());
     macro_.assign(size_t(mdims_.x) * size_t(mdims_.y) * size_t(mdims_.z), 0);
     for (int z = 0; z < dims_.z; ++z)
         for (int y = 0; y < dims_.y; ++y)
@@ -61,15 +63,54 @@ void PointGrid::build(std::span<const Disc> points, float target_per_cell, float
                 size_t c = cell_index(x, y, z);
                 if (start_[c + 1] > start_[c])
                     macro_[(size_t(z / kMacro) * size_t(mdims_.y) + size_t(y / kMacro)) * size_t(mdims_.x) +
-                           size_t(x / kMacro)] = 1;
+                           size_t(x / kMacro)] |= uint64_t(1) << ((x % kMacro) + kMacro * (y % kMacro) +
+                                                                  kMacro * kMacro * (z % kMacro));
             }
+    build_distance();
     std::vector<uint32_t> fill(start_.begin(), start_.end() - 1);
     for (uint32_t i = 0; i < points_.size(); ++i) {
         range(points_[i], a, b);
         for (int z = a.z; z <= b.z; ++z)
             for (int y = a.y; y <= b.y; ++y)
-                for (int x = a.x; x <= b.x; ++x) refs_[fill[cell_index(x, y, z)]++] = i;
+                for (int x = a.x; x <= b.x; ++x) {
+                    uint32_t r = fill[cell_index(x, y, z)]++;
+                    refs_[r] = i;
+                    cell_discs_[r] = points_[i];
+                }
     }
+}
+
+void PointGrid::build_distance() {
+    // Two-pass chamfer transform with unit weights over the 26-neighbourhood: exact for the
+    // Chebyshev distance. Outside the grid counts as empty.
+    const int nx = mdims_.x, ny = mdims_.y, nz = mdims_.z;
+    distance_.assign(macro_.size(), 255);
+    auto at = [&](int x, int y, int z) -> uint8_t& {
+        return distance_[(size_t(z) * size_t(ny) + size_t(y)) * size_t(nx) + size_t(x)];
+    };
+    for (size_t i = 0; i < macro_.size(); ++i)
+        if (macro_[i]) distance_[i] = 0;
+    auto relax = [&](int x, int y, int z, int sgn) {
+        uint8_t& v = at(x, y, z);
+        int best = v;
+        for (int dz = -1; dz <= 1; ++dz)
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx) {
+                    // Only the neighbours already swept in this pass's order.
+                    int order = (dz * 3 + dy) * 3 + dx;
+                    if (order * sgn >= 0) continue;
+                    int qx = x + dx, qy = y + dy, qz = z + dz;
+                    if (qx < 0 || qy < 0 || qz < 0 || qx >= nx || qy >= ny || qz >= nz) continue;
+                    best = std::min(best, int(at(qx, qy, qz)) + 1);
+                }
+        v = uint8_t(std::min(best, 255));
+    };
+    for (int z = 0; z < nz; ++z)
+        for (int y = 0; y < ny; ++y)
+            for (int x = 0; x < nx; ++x) relax(x, y, z, +1);
+    for (int z = nz - 1; z >= 0; --z)
+        for (int y = ny - 1; y >= 0; --y)
+            for (int x = nx - 1; x >= 0; --x) relax(x, y, z, -1);
 }
 
 bool PointGrid::clip(const glm::vec3& o, const glm::vec3& inv_d, float& t0, float& t1) const {
@@ -134,22 +175,22 @@ GridHit PointGrid::intersect(const glm::vec3& o, const glm::vec3& d, float t_min
     float t0 = t_min, t1 = t_max;
     if (!clip(o, inv, t0, t1)) return best;
     float best_t = t_max;
-    const float macro_size = cell_ * float(kMacro);
-    float t_macro_in = t0;
-    dda(o, d, inv, lo_, macro_size, glm::ivec3(0), mdims_ - 1, t0, t1, [&](glm::ivec3 m, float t_macro_out) {
-        float t_in = t_macro_in;
-        t_macro_in = t_macro_out;
-        if (!macro_[(size_t(m.z) * size_t(mdims_.y) + size_t(m.y)) * size_t(mdims_.x) + size_t(m.x)]) return false;
+
+    // The fine walk of one occupied macro cell m over [t_in, t_out]; true when the hit is final.
+    auto fine_walk = [&](glm::ivec3 m, uint64_t occupied, float t_in, float t_out) {
         glm::ivec3 a = m * kMacro, b = glm::min(a + kMacro - 1, dims_ - 1);
         bool done = false;
-        dda(o, d, inv, lo_, cell_, a, b, t_in, t_macro_out, [&](glm::ivec3 c, float t_exit) {
+        dda(o, d, inv, lo_, cell_, a, b, t_in, t_out, [&](glm::ivec3 c, float t_exit) {
+            glm::ivec3 l = c - a;
+            if (((occupied >> (l.x + kMacro * l.y + kMacro * kMacro * l.z)) & 1u) == 0)
+                return done = best && best_t <= t_exit;
             size_t ci = (size_t(c.z) * size_t(dims_.y) + size_t(c.y)) * size_t(dims_.x) + size_t(c.x);
-            for (uint32_t r = start_[ci]; r < start_[ci + 1]; ++r) {
-                uint32_t i = refs_[r];
+            const uint32_t r_end = start_[ci + 1];
+            for (uint32_t r = start_[ci]; r < r_end; ++r) {
                 float t;
-                if (hit_disc(points_[i], o, d, t) && t > t_min && t < best_t) {
+                if (hit_disc(cell_discs_[r], o, d, t) && t > t_min && t < best_t) {
                     best_t = t;
-                    best.index = i;
+                    best.index = refs_[r];
                     best.t = t;
                 }
             }
@@ -159,8 +200,78 @@ GridHit PointGrid::intersect(const glm::vec3& o, const glm::vec3& d, float t_min
             return done;
         });
         return done;
-    });
-    return best;
+    };
+
+    // The macro walk: Amanatides-Woo over macro cells, except that an empty cell at distance k
+    // from the nearest occupied one is left together with the empty cube of radius k - 1 around it.
+    const float msize = cell_ * float(kMacro);
+    const glm::ivec3 mmax = mdims_ - 1;
+    glm::ivec3 c = glm::clamp(glm::ivec3(glm::floor((o + d * t0 - lo_) / msize)), glm::ivec3(0), mmax);
+    glm::ivec3 step;
+    glm::vec3 t_next, t_delta;
+    auto start_axes = [&] {
+        for (int k = 0; k < 3; ++k) {
+            if (d[k] > 0.0f) {
+                step[k] = 1;
+                t_next[k] = ((float(c[k]) + 1.0f) * msize + lo_[k] - o[k]) * inv[k];
+                t_delta[k] = msize * inv[k];
+            } else if (d[k] < 0.0f) {
+                step[k] = -1;
+                t_next[k] = (float(c[k]) * msize + lo_[k] - o[k]) * inv[k];
+                t_delta[k] = -msize * inv[k];
+            } else {
+                step[k] = 0;
+                t_next[k] = 1e30f;
+                t_delta[k] = 1e30f;
+            }
+        }
+    };
+    start_axes();
+    float t_in = t0;
+    for (;;) {
+        if (best && best_t <= t_in) return best;
+        const size_t mi = (size_t(c.z) * size_t(mdims_.y) + size_t(c.y)) * size_t(mdims_.x) + size_t(c.x);
+        const int k = distance_[mi];
+        if (k >= 2) {
+            // Leave the empty cube [c - r, c + r] (r = k - 1) through its exit face.
+            const int r = k - 1;
+            float t_exit = 1e30f;
+            int axis = 0;
+            for (int a = 0; a < 3; ++a) {
+                if (step[a] == 0) continue;
+                int face = step[a] > 0 ? std::min(c[a] + r, mmax[a]) + 1 : std::max(c[a] - r, 0);
+                float t = (float(face) * msize + lo_[a] - o[a]) * inv[a];
+                if (t < t_exit) {
+                    t_exit = t;
+                    axis = a;
+                }
+            }
+            if (t_exit >= t1) return best;
+            glm::ivec3 nc = c;
+            const glm::vec3 p = (o + d * t_exit - lo_) / msize;
+            for (int a = 0; a < 3; ++a) {
+                if (a == axis) {
+                    nc[a] = step[a] > 0 ? std::min(c[a] + r, mmax[a]) + 1 : std::max(c[a] - r, 0) - 1;
+                } else {
+                    // Still inside the cube's extent on the other axes (up to rounding).
+                    nc[a] = std::clamp(int(std::floor(p[a])), std::max(c[a] - r, 0), std::min(c[a] + r, mmax[a]));
+                }
+            }
+            if (nc[axis] < 0 || nc[axis] > mmax[axis]) return best;
+            c = nc;
+            t_in = std::max(t_in, t_exit);
+            start_axes();
+            continue;
+        }
+        const float t_exit = std::min({t_next.x, t_next.y, t_next.z});
+        if (k == 0 && fine_walk(c, macro_[mi], t_in, std::min(t_exit, t1))) return best;
+        if (t_exit >= t1) return best;
+        int a = (t_next.x <= t_next.y && t_next.x <= t_next.z) ? 0 : (t_next.y <= t_next.z ? 1 : 2);
+        c[a] += step[a];
+        if (c[a] < 0 || c[a] > mmax[a]) return best;
+        t_in = t_exit;
+        t_next[a] += t_delta[a];
+    }
 }
 
 }  // namespace holo::rt

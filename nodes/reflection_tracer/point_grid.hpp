@@ -46,6 +46,7 @@ public:
     size_t references() const { return refs_.size(); }
 
 private:
+    void build_distance();
     bool clip(const glm::vec3& o, const glm::vec3& inv_d, float& t0, float& t1) const;
 
     std::vector<Disc> points_;
@@ -53,12 +54,24 @@ private:
     float cell_ = 1.0f;
     glm::ivec3 dims_{0};
     std::vector<uint32_t> start_;  ///< per cell, prefix sum into refs_ (size cells + 1)
-    std::vector<uint32_t> refs_;
-    // Empty-space skipping: macro cells of kMacro^3 cells, each flagged when any cell in it holds
-    // a disc. Most of the room around the pyramid is empty, and most reflected rays cross it.
+    std::vector<uint32_t> refs_;   ///< point index of each reference
+    // The discs again in reference order (refs_[r]'s disc at cell_discs_[r]): the walk reads a
+    // cell's discs as one contiguous run instead of chasing refs_ into points_ (the indirect load
+    // was the walk's largest stall, docs/perf/reflection.md section 5).
+    std::vector<Disc> cell_discs_;
+    // Empty-space skipping: macro cells of kMacro^3 cells, each with a bit per fine cell that holds
+    // a disc (bit x + 4 y + 16 z of the cell's position inside the macro cell); 0 = empty macro cell.
+    // Most of the room around the pyramid is empty, and most reflected rays cross it; inside an
+    // occupied macro cell the bit spares the empty fine cells the two loads of start_.
     static constexpr int kMacro = 4;
+    static_assert(kMacro * kMacro * kMacro <= 64, "one bit per fine cell of a macro cell");
     glm::ivec3 mdims_{0};
-    std::vector<uint8_t> macro_;
+    std::vector<uint64_t> macro_;
+    // Per macro cell, the Chebyshev distance (in macro cells, capped at 255) to the nearest occupied
+    // one: 0 = occupied; k >= 1 = the cube of macro cells within k - 1 of this one is empty, so
+    // the walk leaves that whole cube in one slab test instead of one DDA step per macro cell
+    // (rays that miss the cloud took ~10 macro steps each, the bulk of the walk).
+    std::vector<uint8_t> distance_;
 };
 
 /// Ray versus ray-facing disc: t of the closest approach, if within the radius.

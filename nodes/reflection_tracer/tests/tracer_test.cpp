@@ -158,6 +158,50 @@ TEST(PointGrid, FirstHitEqualsBruteForceAndEmbree) {
     EXPECT_GT(hits, 100);
 }
 
+// A sparse cloud: small clusters far apart in a large box, so most of the grid is empty and the
+// walk leaves empty cubes of many macro cells at once (the distance skip). Rays start inside and
+// outside the box, some aimed at a cluster; the first hit must be brute force's, ray by ray.
+TEST(PointGrid, EmptySpaceSkipKeepsTheFirstHitOfASparseCloud) {
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+    std::vector<Disc> discs;
+    std::vector<glm::vec3> centres;
+    for (int c = 0; c < 6; ++c) {
+        glm::vec3 k(4.0f * u(rng), 4.0f * u(rng), 2.0f * u(rng));
+        centres.push_back(k);
+        for (int i = 0; i < 400; ++i)
+            discs.push_back({k + 0.15f * glm::vec3(u(rng), u(rng), u(rng)), 0.01f + 0.01f * (u(rng) + 1.0f)});
+    }
+    // Two far corners stretch the bounds.
+    discs.push_back({{-5.0f, -5.0f, -3.0f}, 0.02f});
+    discs.push_back({{5.0f, 5.0f, 3.0f}, 0.02f});
+    for (float per_cell : {1.0f, 8.0f}) {
+        PointGrid grid;
+        grid.build(discs, per_cell);
+        int hits = 0;
+        for (int r = 0; r < 4000; ++r) {
+            glm::vec3 o(u(rng) * 7, u(rng) * 7, u(rng) * 4);
+            glm::vec3 d = (r % 2 == 0)
+                ? glm::normalize(centres[size_t(r / 2) % centres.size()] + 0.1f * glm::vec3(u(rng), u(rng), u(rng)) - o)
+                : glm::normalize(glm::vec3(u(rng), u(rng), u(rng)));
+            if (r % 7 == 0) d = glm::vec3(0.0f, 0.0f, d.z < 0.0f ? -1.0f : 1.0f);  // axis-parallel rays
+            float best = 1e30f;
+            uint32_t idx = UINT32_MAX;
+            for (uint32_t i = 0; i < discs.size(); ++i) {
+                float t;
+                if (hit_disc(discs[i], o, d, t) && t > 1e-4f && t < best) { best = t; idx = i; }
+            }
+            GridHit g = grid.intersect(o, d, 1e-4f, 1e30f);
+            ASSERT_EQ(g.index, idx) << "ray " << r << " per_cell " << per_cell;
+            if (g) {
+                EXPECT_NEAR(g.t, best, 1e-5f);
+                ++hits;
+            }
+        }
+        EXPECT_GT(hits, 1000) << "per_cell " << per_cell;
+    }
+}
+
 // A source camera at the origin looking along -x (towards the wall), 64x64, f = 32 px.
 FgCamera wall_camera(const Image3& color, const ImageF& mask, int levels) {
     FgCamera c;
