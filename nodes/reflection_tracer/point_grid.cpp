@@ -3,12 +3,16 @@
 #include <algorithm>
 #include <cmath>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace holo::rt {
 
 void PointGrid::build(std::span<const Disc> points, float target_per_cell, float cell_size_m) {
     points_.assign(points.begin(), points.end());
     refs_.clear();
-    cell_discs_.clear();
+    blocks_.clear();
     start_.clear();
     dims_ = glm::ivec3(0);
     if (points_.empty()) return;
@@ -52,10 +56,11 @@ void PointGrid::build(std::span<const Disc> points, float target_per_cell, float
             for (int y = a.y; y <= b.y; ++y)
                 for (int x = a.x; x <= b.x; ++x) ++start_[cell_index(x, y, z) + 1];
     }
-    for (size_t c = 0; c < cells; ++c) start_[c + 1] += start_[c];
-    refs_.resize(start_[cells]);
+    // Prefix sum over the counts rounded up to whole blocks of four.
+    for (size_t c = 0; c < cells; ++c) start_[c + 1] = start_[c] + ((start_[c + 1] + 3u) & ~3u);
+    refs_.assign(start_[cells], UINT32_MAX);
+    blocks_.assign(start_[cells] / 4, DiscBlock{{0, 0, 0, 0}, {0, 0, 0, 0}, {0, 0, 0, 0}, {-1, -1, -1, -1}});
     mdims_ = (dims_ + kMacro - 1) / kMacro;
-    cell_discs_.resize(refs_.size());
     macro_.assign(size_t(mdims_.x) * size_t(mdims_.y) * size_t(mdims_.z), 0);
     for (int z = 0; z < dims_.z; ++z)
         for (int y = 0; y < dims_.y; ++y)
@@ -75,7 +80,12 @@ void PointGrid::build(std::span<const Disc> points, float target_per_cell, float
                 for (int x = a.x; x <= b.x; ++x) {
                     uint32_t r = fill[cell_index(x, y, z)]++;
                     refs_[r] = i;
-                    cell_discs_[r] = points_[i];
+                    DiscBlock& k = blocks_[r / 4];
+                    const Disc& s = points_[i];
+                    k.x[r % 4] = s.p.x;
+                    k.y[r % 4] = s.p.y;
+                    k.z[r % 4] = s.p.z;
+                    k.r2[r % 4] = s.radius * s.radius;
                 }
     }
 }
@@ -176,6 +186,53 @@ GridHit PointGrid::intersect(const glm::vec3& o, const glm::vec3& d, float t_min
     if (!clip(o, inv, t0, t1)) return best;
     float best_t = t_max;
 
+    // The discs of blocks [b0, b1): the nearest hit with t in (t_min, best_t). Same arithmetic as
+    // hit_disc, lane by lane, and ties go to the earlier reference, as in a scalar loop.
+    auto test_cell = [&](uint32_t b0, uint32_t b1) {
+#if defined(__SSE2__)
+        const __m128 ox = _mm_set1_ps(o.x), oy = _mm_set1_ps(o.y), oz = _mm_set1_ps(o.z);
+        const __m128 dx = _mm_set1_ps(d.x), dy = _mm_set1_ps(d.y), dz = _mm_set1_ps(d.z);
+        const __m128 tmin = _mm_set1_ps(t_min);
+        for (uint32_t k = b0; k < b1; ++k) {
+            const DiscBlock& blk = blocks_[k];
+            __m128 px = _mm_sub_ps(_mm_load_ps(blk.x), ox);
+            __m128 py = _mm_sub_ps(_mm_load_ps(blk.y), oy);
+            __m128 pz = _mm_sub_ps(_mm_load_ps(blk.z), oz);
+            __m128 t = _mm_add_ps(_mm_add_ps(_mm_mul_ps(px, dx), _mm_mul_ps(py, dy)), _mm_mul_ps(pz, dz));
+            __m128 qx = _mm_sub_ps(px, _mm_mul_ps(t, dx));
+            __m128 qy = _mm_sub_ps(py, _mm_mul_ps(t, dy));
+            __m128 qz = _mm_sub_ps(pz, _mm_mul_ps(t, dz));
+            __m128 qq = _mm_add_ps(_mm_add_ps(_mm_mul_ps(qx, qx), _mm_mul_ps(qy, qy)), _mm_mul_ps(qz, qz));
+            __m128 ok = _mm_and_ps(_mm_cmple_ps(qq, _mm_load_ps(blk.r2)),
+                                   _mm_and_ps(_mm_cmpgt_ps(t, tmin), _mm_cmplt_ps(t, _mm_set1_ps(best_t))));
+            int mask = _mm_movemask_ps(ok);
+            if (mask == 0) continue;
+            alignas(16) float ts[4];
+            _mm_store_ps(ts, t);
+            for (int l = 0; l < 4; ++l)
+                if (((mask >> l) & 1) && ts[l] < best_t) {
+                    best_t = ts[l];
+                    best.index = refs_[k * 4 + uint32_t(l)];
+                    best.t = ts[l];
+                }
+        }
+#else
+        for (uint32_t k = b0; k < b1; ++k) {
+            const DiscBlock& blk = blocks_[k];
+            for (int l = 0; l < 4; ++l) {
+                glm::vec3 op = glm::vec3(blk.x[l], blk.y[l], blk.z[l]) - o;
+                float t = glm::dot(op, d);
+                glm::vec3 q = op - t * d;
+                if (glm::dot(q, q) <= blk.r2[l] && t > t_min && t < best_t) {
+                    best_t = t;
+                    best.index = refs_[k * 4 + uint32_t(l)];
+                    best.t = t;
+                }
+            }
+        }
+#endif
+    };
+
     // The fine walk of one occupied macro cell m over [t_in, t_out]; true when the hit is final.
     auto fine_walk = [&](glm::ivec3 m, uint64_t occupied, float t_in, float t_out) {
         glm::ivec3 a = m * kMacro, b = glm::min(a + kMacro - 1, dims_ - 1);
@@ -185,15 +242,7 @@ GridHit PointGrid::intersect(const glm::vec3& o, const glm::vec3& d, float t_min
             if (((occupied >> (l.x + kMacro * l.y + kMacro * kMacro * l.z)) & 1u) == 0)
                 return done = best && best_t <= t_exit;
             size_t ci = (size_t(c.z) * size_t(dims_.y) + size_t(c.y)) * size_t(dims_.x) + size_t(c.x);
-            const uint32_t r_end = start_[ci + 1];
-            for (uint32_t r = start_[ci]; r < r_end; ++r) {
-                float t;
-                if (hit_disc(cell_discs_[r], o, d, t) && t > t_min && t < best_t) {
-                    best_t = t;
-                    best.index = refs_[r];
-                    best.t = t;
-                }
-            }
+            test_cell(start_[ci] / 4, start_[ci + 1] / 4);
             // A disc is filed in every voxel it touches, so a hit nearer than this voxel's exit
             // cannot be beaten by anything further along.
             done = best && best_t <= t_exit;

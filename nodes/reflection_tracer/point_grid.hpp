@@ -54,11 +54,15 @@ private:
     float cell_ = 1.0f;
     glm::ivec3 dims_{0};
     std::vector<uint32_t> start_;  ///< per cell, prefix sum into refs_ (size cells + 1)
-    std::vector<uint32_t> refs_;   ///< point index of each reference
-    // The discs again in reference order (refs_[r]'s disc at cell_discs_[r]): the walk reads a
-    // cell's discs as one contiguous run instead of chasing refs_ into points_ (the indirect load
-    // was the walk's largest stall, docs/perf/reflection.md section 5).
-    std::vector<Disc> cell_discs_;
+    std::vector<uint32_t> refs_;   ///< point index of each reference; UINT32_MAX = padding
+    // The discs again in reference order, four to a block in structure-of-arrays form: each cell's
+    // run of references is padded to a multiple of four (padding lanes never hit), so the walk
+    // tests a cell's discs four at a time from one contiguous run instead of chasing refs_ into
+    // points_ one by one (rays that hit test ~100 discs each; docs/perf/reflection.md section 5).
+    struct alignas(16) DiscBlock {
+        float x[4], y[4], z[4], r2[4];  ///< centre and squared radius; r2 < 0 = padding
+    };
+    std::vector<DiscBlock> blocks_;
     // Empty-space skipping: macro cells of kMacro^3 cells, each with a bit per fine cell that holds
     // a disc (bit x + 4 y + 16 z of the cell's position inside the macro cell); 0 = empty macro cell.
     // Most of the room around the pyramid is empty, and most reflected rays cross it; inside an
