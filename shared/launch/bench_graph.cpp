@@ -2,15 +2,18 @@
 //
 // For each method (default ours, then ibl) it starts `holo-launch FILE method:=M loop:=true
 // merge_sync:=stamp merge_deadline_ms:=40 ARGS...` (the live settings of launch/living_room.yaml and
-// scripts/run_exhibit.sh; a later name:=value wins), waits for the first
-// composed display frame, lets the graph warm up, then for --seconds reads
-//   - every ring's publish counter (frames/s per topic; compositor/display = views shown per s),
-//   - every node process's CPU time from /proc/<pid>/stat (CPU % of one core, CPU ms per frame),
-//   - every timing/<node> ring (each frame's msgs::NodeTiming: per-node and per-step mean and p95),
+// scripts/run_exhibit.sh; a later name:=value wins), waits for the first composed display frame,
+// lets the graph warm up, then for --seconds reads
+//   - every ring's publish counter (frames/s per topic; tracer/views = view sets delivered),
+//   - every node process's CPU time and voluntary context switches from /proc/<pid>/ (CPU % of
+//     one core; CPU ms per frame handled, frames from the launcher's port counters),
+//   - every timing/<node> ring (each frame's msgs::NodeTiming, sampled live: per-node and
+//     per-step wall-time mean and p95),
 //   - the machine's busy share from /proc/stat (the machine is shared: others' load shows here),
 // and stops the launch. A fixed CPU baseline (OpenCV GaussianBlur 5x5 on a 640x360 BGR image on
 // one thread, and a 16 MiB memcpy) is timed before the first method and after each one, so the
-// numbers can be scaled between runs and machines. Prints Markdown.
+// numbers can be scaled between runs and machines. Prints Markdown, ending with the CPU one view
+// set costs (as run, and if every node handled each frame once) and what 2 idle cores would give.
 //
 //   bench_graph [--launch FILE] [--seconds S] [--warmup S] [--methods ours,ibl]
 //               [--first-timeout S] [--log-dir DIR] [name:=value ...]
@@ -183,9 +186,12 @@ std::map<std::string, int> node_pids(int launcher) {
     return out;
 }
 
-/// Frames each node wrote on its first output port (`holo node list -v`'s port counters): exact,
-/// where the timing samples are taken live and may skip a frame when two land between polls.
-std::map<std::string, uint64_t> frames_out(const std::string& launch_name) {
+/// Frames each node handled, from `holo node list -v`'s port counters: the larger of what its first
+/// input port received and what its first output port (timing topics aside) wrote. Exact, where
+/// the timing samples are taken live and may skip a frame when two land between polls. (An eye
+/// tracker reads every camera frame but writes only when it sees a face; the merger writes more
+/// clouds than one camera sends frames; the tracer renders once per cloud it receives.)
+std::map<std::string, uint64_t> frames_handled(const std::string& launch_name) {
     std::map<std::string, uint64_t> out;
     auto sock = launch::select_socket(launch_name, "");
     if (!sock) return out;
@@ -193,6 +199,7 @@ std::map<std::string, uint64_t> frames_out(const std::string& launch_name) {
     if (!reply || !reply->ok) return out;
     std::istringstream lines(reply->text);
     std::string node;
+    std::map<std::string, bool> seen_in, seen_out;
     for (std::string l; std::getline(lines, l);) {
         std::istringstream w(l);
         std::string first;
@@ -205,7 +212,11 @@ std::map<std::string, uint64_t> frames_out(const std::string& launch_name) {
         std::string port, dir, topic, count_word;
         uint64_t count = 0;
         w >> port >> dir >> topic >> count_word >> count;
-        if (dir == "out" && topic.rfind("timing/", 0) != 0 && !out.count(node)) out[node] = count;
+        if (topic.rfind("timing/", 0) == 0) continue;
+        bool& seen = dir == "out" ? seen_out[node] : seen_in[node];
+        if (seen) continue;
+        seen = true;
+        out[node] = std::max(out[node], count);
     }
     return out;
 }
@@ -228,7 +239,7 @@ struct Series {
 
 struct NodeResult {
     double cpu_pct = 0;     ///< of one core
-    double out_hz = -1;     ///< frames on its first output port per second (-1: unknown)
+    double out_hz = -1;     ///< frames handled per second (frames_handled; -1: unknown)
     double wakeups_hz = 0;  ///< voluntary context switches of the main thread (the spin loop) per second
     Series total_ms;        ///< NodeTiming.total_ms per frame (timed steps only)
     /// Frames the node produced: those in which its `publish` step ran, else every timed frame
@@ -350,7 +361,7 @@ MethodResult run_method(const Options& o, const std::string& method) {
     for (auto& rd : readers)
         while (rd.wait(std::chrono::nanoseconds(0))) {}
     const auto pids = node_pids(pid);
-    const auto out0 = frames_out(name);
+    const auto out0 = frames_handled(name);
     std::map<std::string, ProcTimes> cpu0;
     for (const auto& [n, p] : pids) cpu0[n] = proc_times(p);
     const ProcTimes self0 = proc_times(getpid());
@@ -381,7 +392,7 @@ MethodResult run_method(const Options& o, const std::string& method) {
     }
     r.dt = seconds_since(t0);
     const auto mach1 = machine_jiffies();
-    for (const auto& [n, c] : frames_out(name))
+    for (const auto& [n, c] : frames_handled(name))
         if (out0.count(n) && c >= out0.at(n)) r.nodes[n].out_hz = double(c - out0.at(n)) / r.dt;
     for (const auto& [n, p] : pids) {
         const ProcTimes c1 = proc_times(p);
@@ -421,14 +432,14 @@ void print_method(const MethodResult& r) {
     // tracer published in it, i.e. its share of what one delivered frame cost the machine
     // (frames a node handled that never reached a view count too: that work was wasted).
     const double views = hz(r, "tracer/views") * r.dt;
-    std::printf("\n| node | CPU %% (1 core = 100) | frames out/s | mean ms/timed frame (wall) | p95 ms/timed frame (wall) | "
-                "CPU ms per frame out | CPU ms per view set | sleeps/s |\n| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n");
+    std::printf("\n| node | CPU %% (1 core = 100) | frames handled/s | mean ms/timed frame (wall) | p95 ms/timed frame (wall) | "
+                "CPU ms per frame handled | CPU ms per view set | sleeps/s |\n| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n");
     std::vector<std::pair<std::string, const NodeResult*>> order;
     for (const auto& [n, nr] : r.nodes) order.emplace_back(n, &nr);
     std::sort(order.begin(), order.end(), [](auto& a, auto& b) { return a.second->cpu_pct > b.second->cpu_pct; });
     double sum_per_frame = 0;
     for (const auto& [n, nr] : order) {
-        const double fps = nr->out_hz >= 0 ? nr->out_hz : double(nr->own_frames()) / r.dt;
+        const double fps = nr->out_hz > 0 ? nr->out_hz : double(nr->own_frames()) / r.dt;
         if (fps > 0) sum_per_frame += nr->cpu_pct * 10.0 / fps;
         const double per_view = views > 0 ? nr->cpu_pct * 10.0 * r.dt / views : 0.0;
         if (nr->total_ms.v.empty())
@@ -444,12 +455,13 @@ void print_method(const MethodResult& r) {
         std::printf("\nCPU per delivered view set, frames that never reached a view included: %.1f ms (2 idle cores "
                     "would deliver 2000 / that = %.2f per second at these costs)\n", graph_per_view, 2000.0 / graph_per_view);
     if (sum_per_frame > 0)
-        std::printf("CPU per view set if every node handled each frame once (sum of CPU ms per frame out): %.1f ms "
+        std::printf("CPU per view set if every node handled each frame once (sum of CPU ms per frame handled): %.1f ms "
                     "(2 idle cores: %.2f per second; the paper's 30 fps needs <= 66.7 ms)\n", sum_per_frame,
                     2000.0 / sum_per_frame);
     std::printf("\nmachine busy (both cores, every process, = 100 when both are busy): %.1f %%; this benchmark's own "
                 "CPU %.1f %%\n", r.machine_busy_pct, r.bench_cpu_pct);
-    std::printf("\n(frames out: the node's first output port; wall times: its NodeTiming, sampled live)\n");
+    std::printf("\n(frames handled: the larger of the node's first input and first output port counts; wall times: "
+                "its NodeTiming, sampled live; sleeps/s: voluntary context switches of its main thread)\n");
     std::printf("\n| node | step | mean ms | p95 ms | sampled frames it ran in |\n| --- | --- | ---: | ---: | ---: |\n");
     for (const auto& [n, nr] : order) {
         if (n.rfind("camera_driver", 0) == 0 || n.rfind("background_subtractor", 0) == 0 ||
