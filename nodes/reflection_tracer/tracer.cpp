@@ -100,8 +100,8 @@ void trace_foreground(const HitBuffer& hits, const StaticScene& scene, const For
             if (!hits.valid[i] || !any) continue;
             const glm::vec3& o = hits.position[i];
             const glm::vec3& d = hits.reflected[i];
-            // Rays that cannot reach the cloud's bounds cost one slab test.
-            if (!fg.grid.ray_hits_bounds(o, d, 1e-4f, 1e4f)) continue;
+            // Rays that cannot reach the cloud's bounds cost one slab test (intersect's own clip;
+            // a separate ray_hits_bounds pre-test repeated it for every ray).
             GridHit h = fg.grid.intersect(o, d, 1e-4f, 1e4f);
             if (!h) continue;
             float rough = material_of(scene, hits.material[i]).roughness;
