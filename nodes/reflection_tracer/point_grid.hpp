@@ -5,8 +5,9 @@
 // touches, so a walk that visits voxels in ray order can stop at the first voxel that holds a hit
 // inside itself. Building is two counting passes, O(points), which is why it is rebuilt every
 // frame instead of a BVH (docs/perf/reflection.md has the measurement). The walk is two-level: a
-// DDA over macro cells skips empty space, a DDA over the fine cells of each occupied one finds the
-// discs.
+// DDA over macro cells skips empty space (an empty macro cell at Chebyshev distance k from the
+// nearest occupied one is left with the whole empty cube of radius k - 1 around it), a DDA over the
+// fine cells of each occupied one finds the discs, four per SSE2 test.
 
 #include <cstdint>
 #include <span>
