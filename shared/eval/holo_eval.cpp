@@ -209,6 +209,8 @@ Provenance provenance(const fs::path& root, int argc, char** argv) {
     p.commit = capture(q + "rev-parse HEAD 2>/dev/null");
     p.commit_subject = capture(q + "log -1 --format=%s 2>/dev/null");
     p.dirty_files = capture(q + "status --porcelain --untracked-files=no 2>/dev/null | wc -l");
+    // The names, tracked and untracked (others' work in progress in the shared tree is built too).
+    p.dirty_list = capture(q + "status --porcelain 2>/dev/null | cut -c4- | tr '\\n' ' '");
     p.machine = capture("lscpu 2>/dev/null | sed -n 's/^Model name: *//p' | head -1") + ", " +
                 std::to_string(::sysconf(_SC_NPROCESSORS_ONLN)) + " cores";
     p.started = utc_now();

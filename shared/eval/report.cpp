@@ -241,10 +241,10 @@ std::string table3_cpu(const Report& r) {
 }  // namespace
 
 std::string provenance_markdown(const Provenance& p) {
-    std::string dirty = p.dirty_files.empty() || p.dirty_files == "0"
-                            ? "no tracked file differed from it"
-                            : p.dirty_files + " tracked file(s) of the shared tree differed from it (others' "
-                                              "uncommitted work)";
+    std::string dirty = p.dirty_list.empty()
+                            ? "no file differed from it"
+                            : "these files of the shared tree differed from it (work in progress, built too): " +
+                                  p.dirty_list;
     std::string s = fmt::format("Command: `{}`. Source: commit `{}` ({}); {}. Started {}", p.command,
                                 p.commit.empty() ? "unknown" : p.commit, p.commit_subject, dirty, p.started);
     if (p.wall_s > 0) s += fmt::format(", wall time {}", format_wall(p.wall_s));

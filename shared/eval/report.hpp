@@ -36,6 +36,7 @@ struct RunResult {
 /// Where a report's numbers come from (written at the top of summary.md and stability.md).
 struct Provenance {
     std::string command, commit, commit_subject, dirty_files, machine, started, load_start, load_end;
+    std::string dirty_list;  ///< paths that differed from the commit (git status), space-separated
     double wall_s = 0.0;
 };
 /// Markdown lines stating the provenance.
