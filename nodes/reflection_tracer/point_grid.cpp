@@ -16,11 +16,13 @@ void PointGrid::build(std::span<const Disc> points, float target_per_cell, float
     start_.clear();
     dims_ = glm::ivec3(0);
     if (points_.empty()) return;
+    max_radius_ = 0.0f;
     lo_ = glm::vec3(1e30f);
     hi_ = glm::vec3(-1e30f);
     for (const Disc& s : points_) {
         lo_ = glm::min(lo_, s.p - glm::vec3(s.radius));
         hi_ = glm::max(hi_, s.p + glm::vec3(s.radius));
+        max_radius_ = std::max(max_radius_, s.radius);
     }
     glm::vec3 ext = glm::max(hi_ - lo_, glm::vec3(1e-4f));
     if (cell_size_m > 0.0f) {
@@ -121,6 +123,144 @@ void PointGrid::build_distance() {
     for (int z = nz - 1; z >= 0; --z)
         for (int y = ny - 1; y >= 0; --y)
             for (int x = nx - 1; x >= 0; --x) relax(x, y, z, -1);
+}
+
+namespace {
+
+// Cube-map face f (0..5 = +x -x +y -y +z -z) at face coordinates (u, v) in [-1, 1]: a direction.
+glm::vec3 face_dir(int f, float u, float v) {
+    switch (f) {
+        case 0: return {1.0f, u, v};
+        case 1: return {-1.0f, u, v};
+        case 2: return {u, 1.0f, v};
+        case 3: return {u, -1.0f, v};
+        case 4: return {u, v, 1.0f};
+        default: return {u, v, -1.0f};
+    }
+}
+
+// Per map cell: the unit direction of its centre and its angular radius (the largest angle from
+// the centre to a corner; the cell is a convex spherical quadrilateral, so a corner is farthest).
+struct MapCells {
+    std::array<glm::vec3, 6 * DirectionMask::kRes * DirectionMask::kRes> centre;
+    std::array<float, 6 * DirectionMask::kRes * DirectionMask::kRes> radius, cos_r, sin_r;
+    MapCells() {
+        constexpr int n = DirectionMask::kRes;
+        for (int f = 0; f < 6; ++f)
+            for (int j = 0; j < n; ++j)
+                for (int i = 0; i < n; ++i) {
+                    auto coord = [&](float k) { return -1.0f + 2.0f * k / float(n); };
+                    size_t c = (size_t(f) * n + size_t(j)) * n + size_t(i);
+                    centre[c] = glm::normalize(face_dir(f, coord(i + 0.5f), coord(j + 0.5f)));
+                    float r = 0.0f;
+                    for (int cj = 0; cj <= 1; ++cj)
+                        for (int ci = 0; ci <= 1; ++ci) {
+                            glm::vec3 k = glm::normalize(face_dir(f, coord(float(i + ci)), coord(float(j + cj))));
+                            r = std::max(r, std::acos(std::clamp(glm::dot(k, centre[c]), -1.0f, 1.0f)));
+                        }
+                    radius[c] = r;
+                    cos_r[c] = std::cos(r);
+                    sin_r[c] = std::sin(r);
+                }
+    }
+};
+
+const MapCells& map_cells() {
+    static const MapCells cells;
+    return cells;
+}
+
+}  // namespace
+
+int DirectionMask::cell_of(const glm::vec3& d) {
+    const float ax = std::abs(d.x), ay = std::abs(d.y), az = std::abs(d.z);
+    int f;
+    float u, v, m;
+    if (ax >= ay && ax >= az) {
+        f = d.x >= 0.0f ? 0 : 1; u = d.y; v = d.z; m = ax;
+    } else if (ay >= az) {
+        f = d.y >= 0.0f ? 2 : 3; u = d.x; v = d.z; m = ay;
+    } else {
+        f = d.z >= 0.0f ? 4 : 5; u = d.x; v = d.y; m = az;
+    }
+    const float s = 0.5f * float(kRes) / m;
+    int i = std::clamp(int((u + m) * s), 0, kRes - 1);
+    int j = std::clamp(int((v + m) * s), 0, kRes - 1);
+    return (f * kRes + j) * kRes + i;
+}
+
+DirectionMask PointGrid::direction_mask(const glm::vec3& centre, float radius) const {
+    DirectionMask mask;
+    if (points_.empty() || !(radius >= 0.0f) || !std::isfinite(radius)) return mask;
+    // A disc filed in a cell lies in the cell's box grown by 2 max_radius_ per side (its own box
+    // overlaps the cell), so a ball around that grown box bounds every disc of the cell.
+    const float grow = 2.0f * max_radius_;
+    // Angles get a margin for rounding in cell_of and in the cones below.
+    constexpr float kMargin = 2e-3f;
+    const MapCells& mc = map_cells();
+    struct Cone {
+        glm::vec3 axis;
+        float alpha, cos_a, sin_a;
+    };
+    // Cone of a box [a, b]; false when the ball reaches into it (then every direction can hit).
+    auto cone_of = [&](const glm::vec3& a, const glm::vec3& b, Cone& c) {
+        glm::vec3 q = 0.5f * (a + b);
+        float rho = 0.5f * glm::length(b - a);
+        glm::vec3 v = q - centre;
+        float dist = glm::length(v);
+        if (dist <= (radius + rho) * 1.001f + 1e-6f) return false;
+        c.axis = v / dist;
+        c.alpha = std::asin((radius + rho) / dist) + kMargin;
+        c.cos_a = std::cos(c.alpha);
+        c.sin_a = std::sin(c.alpha);
+        return true;
+    };
+    auto reaches = [&](const Cone& c, size_t k) {
+        // angle(axis, centre) <= alpha + r, with cos(alpha + r) by the addition formula.
+        return c.alpha + mc.radius[k] >= 3.14159f ||
+               glm::dot(c.axis, mc.centre[k]) >= c.cos_a * mc.cos_r[k] - c.sin_a * mc.sin_r[k];
+    };
+    struct Macro {
+        Cone cone;
+        std::vector<Cone> fine;
+    };
+    std::vector<Macro> macros;
+    for (int z = 0; z < mdims_.z; ++z)
+        for (int y = 0; y < mdims_.y; ++y)
+            for (int x = 0; x < mdims_.x; ++x) {
+                const uint64_t occ = macro_[(size_t(z) * size_t(mdims_.y) + size_t(y)) * size_t(mdims_.x) + size_t(x)];
+                if (!occ) continue;
+                glm::ivec3 m(x, y, z);
+                glm::ivec3 a = m * kMacro, b = glm::min(a + kMacro, dims_);
+                Macro mac;
+                if (!cone_of(lo_ + glm::vec3(a) * cell_ - grow, lo_ + glm::vec3(b) * cell_ + grow, mac.cone)) {
+                    mac.cone.alpha = 4.0f;  // the ball is near: test the fine cells one by one
+                }
+                for (int bit = 0; bit < kMacro * kMacro * kMacro; ++bit) {
+                    if (!((occ >> bit) & 1u)) continue;
+                    glm::ivec3 c = a + glm::ivec3(bit % kMacro, (bit / kMacro) % kMacro, bit / (kMacro * kMacro));
+                    Cone fc;
+                    if (!cone_of(lo_ + glm::vec3(c) * cell_ - grow, lo_ + glm::vec3(c + 1) * cell_ + grow, fc))
+                        return mask;  // the ball touches an occupied cell: no culling
+                    mac.fine.push_back(fc);
+                }
+                macros.push_back(std::move(mac));
+            }
+    for (size_t k = 0; k < mask.flag.size(); ++k) {
+        bool hit = false;
+        for (const Macro& mac : macros) {
+            if (!reaches(mac.cone, k)) continue;
+            for (const Cone& fc : mac.fine)
+                if (reaches(fc, k)) {
+                    hit = true;
+                    break;
+                }
+            if (hit) break;
+        }
+        mask.flag[k] = hit ? 1 : 0;
+    }
+    mask.all = false;
+    return mask;
 }
 
 bool PointGrid::clip(const glm::vec3& o, const glm::vec3& inv_d, float& t0, float& t1) const {

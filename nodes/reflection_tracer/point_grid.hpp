@@ -9,6 +9,7 @@
 // nearest occupied one is left with the whole empty cube of radius k - 1 around it), a DDA over the
 // fine cells of each occupied one finds the discs, four per SSE2 test.
 
+#include <array>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -28,6 +29,20 @@ struct GridHit {
     explicit operator bool() const { return index != UINT32_MAX; }
 };
 
+/// Which ray directions can reach the grid's discs at all from origins inside a ball: a cube map of
+/// flags, conservative (a clear flag is a proof of a miss), built per view from the ball around
+/// its psi_r hit points. A disc seen from the ball's centre C at distance D within a ball of
+/// radius rho can only be hit along directions within asin((R + rho) / D) of its direction; a map
+/// cell is flagged when that cone, widened by the cell's own angular radius, reaches its centre.
+struct DirectionMask {
+    static constexpr int kRes = 16;  ///< cells per cube face edge
+    bool all = true;                ///< no culling (empty mask, or the ball touches the cloud)
+    std::array<uint8_t, 6 * kRes * kRes> flag{};
+    /// Cube-map cell of a direction (any length but 0).
+    static int cell_of(const glm::vec3& d);
+    bool may_hit(const glm::vec3& d) const { return all || flag[size_t(cell_of(d))] != 0; }
+};
+
 class PointGrid {
 public:
     /// target_per_cell sets the voxel size from the bounds' volume; cell_size_m > 0 overrides it.
@@ -38,6 +53,9 @@ public:
 
     /// Whether the ray can reach the grid's bounds at all (cheap pre-test for skipping the cloud).
     bool ray_hits_bounds(const glm::vec3& o, const glm::vec3& d, float t_min, float t_max) const;
+
+    /// The direction mask of rays starting inside the ball (centre, radius).
+    DirectionMask direction_mask(const glm::vec3& centre, float radius) const;
 
     bool empty() const { return points_.empty(); }
     glm::ivec3 dims() const { return dims_; }
@@ -53,6 +71,7 @@ private:
     std::vector<Disc> points_;
     glm::vec3 lo_{0.0f}, hi_{0.0f};
     float cell_ = 1.0f;
+    float max_radius_ = 0.0f;
     glm::ivec3 dims_{0};
     std::vector<uint32_t> start_;  ///< per cell, prefix sum into refs_ (size cells + 1)
     std::vector<uint32_t> refs_;   ///< point index of each reference; UINT32_MAX = padding

@@ -92,6 +92,18 @@ void trace_foreground(const HitBuffer& hits, const StaticScene& scene, const For
                       const TraceOptions& opt, ViewBuffers& out) {
     out.resize(hits.width, hits.height);
     const bool any = !fg.grid.empty();
+    // The ball around this view's ray origins decides which directions can reach the cloud at all;
+    // rays in the others skip the walk (the mask is conservative: the output does not change).
+    DirectionMask mask;
+    if (any) {
+        glm::vec3 lo(1e30f), hi(-1e30f);
+        for (size_t i = 0; i < hits.valid.size(); ++i)
+            if (hits.valid[i]) {
+                lo = glm::min(lo, hits.position[i]);
+                hi = glm::max(hi, hits.position[i]);
+            }
+        if (lo.x <= hi.x) mask = fg.grid.direction_mask(0.5f * (lo + hi), 0.5f * glm::length(hi - lo) * 1.001f + 1e-5f);
+    }
     parallel_for(hits.height, opt.threads, [&](int y) {
         for (int x = 0; x < hits.width; ++x) {
             size_t i = size_t(y) * size_t(hits.width) + size_t(x);
@@ -100,6 +112,7 @@ void trace_foreground(const HitBuffer& hits, const StaticScene& scene, const For
             if (!hits.valid[i] || !any) continue;
             const glm::vec3& o = hits.position[i];
             const glm::vec3& d = hits.reflected[i];
+            if (!mask.may_hit(d)) continue;
             // Rays that cannot reach the cloud's bounds cost one slab test (intersect's own clip;
             // a separate ray_hits_bounds pre-test repeated it for every ray).
             GridHit h = fg.grid.intersect(o, d, 1e-4f, 1e4f);

@@ -202,6 +202,55 @@ TEST(PointGrid, EmptySpaceSkipKeepsTheFirstHitOfASparseCloud) {
     }
 }
 
+// The direction mask is a proof of a miss: a ray from inside the ball whose direction the mask
+// clears finds no disc by brute force. Clusters 1-3 m from a ball of radius 0.3 m, rays from
+// random points inside the ball, half of them aimed at a cluster.
+TEST(PointGrid, DirectionMaskClearsOnlyDirectionsThatMissFromInsideTheBall) {
+    std::mt19937 rng(23);
+    std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+    std::vector<Disc> discs;
+    std::vector<glm::vec3> centres;
+    while (centres.size() < 5) {
+        glm::vec3 k(3.0f * u(rng), 3.0f * u(rng), 1.5f * u(rng));
+        if (glm::length(k) < 1.0f) continue;
+        centres.push_back(k);
+        for (int i = 0; i < 300; ++i)
+            discs.push_back({k + 0.2f * glm::vec3(u(rng), u(rng), u(rng)), 0.004f + 0.002f * u(rng)});
+    }
+    PointGrid grid;
+    grid.build(discs, 8.0f, 0.04f);  // small cells and discs: tight cones, so a too-narrow one shows
+    const glm::vec3 centre(0.05f, -0.02f, 0.1f);
+    const float radius = 0.3f;
+    DirectionMask mask = grid.direction_mask(centre, radius);
+    ASSERT_FALSE(mask.all);
+    int culled = 0, hits = 0;
+    const int rays = 20000;
+    for (int r = 0; r < rays; ++r) {
+        glm::vec3 o;
+        do o = glm::vec3(u(rng), u(rng), u(rng)); while (glm::length(o) > 1.0f || glm::length(o) < 1e-3f);
+        // Every third origin on the ball's surface, where the reachable directions are widest.
+        o = centre + radius * (r % 3 == 0 ? glm::normalize(o) : o);
+        // Even rays aim at the centre of a random disc (a sure hit), odd rays anywhere.
+        glm::vec3 d = (r % 2 == 0)
+            ? glm::normalize(discs[size_t(rng() % discs.size())].p - o)
+            : glm::normalize(glm::vec3(u(rng), u(rng), u(rng)));
+        bool brute = false;
+        for (const Disc& s : discs) {
+            float t;
+            if (hit_disc(s, o, d, t) && t > 1e-4f) { brute = true; break; }
+        }
+        hits += brute ? 1 : 0;
+        if (!mask.may_hit(d)) {
+            ++culled;
+            ASSERT_FALSE(brute) << "ray " << r << " cleared by the mask hits a disc";
+        }
+    }
+    EXPECT_GE(hits, rays / 2);
+    EXPECT_GT(culled, rays / 5) << "the mask should clear the directions between the clusters";
+    // A ball that reaches into the cloud can hit in any direction: no culling.
+    EXPECT_TRUE(grid.direction_mask(centres[0], 0.3f).all);
+}
+
 // A source camera at the origin looking along -x (towards the wall), 64x64, f = 32 px.
 FgCamera wall_camera(const Image3& color, const ImageF& mask, int levels) {
     FgCamera c;
