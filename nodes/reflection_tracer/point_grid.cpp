@@ -141,28 +141,36 @@ glm::vec3 face_dir(int f, float u, float v) {
 
 // Per map cell: the unit direction of its centre and its angular radius (the largest angle from
 // the centre to a corner; the cell is a convex spherical quadrilateral, so a corner is farthest).
-struct MapCells {
-    std::array<glm::vec3, 6 * DirectionMask::kRes * DirectionMask::kRes> centre;
-    std::array<float, 6 * DirectionMask::kRes * DirectionMask::kRes> radius, cos_r, sin_r;
-    MapCells() {
-        constexpr int n = DirectionMask::kRes;
+// Two levels: the map's cells (n = kRes per face edge) and groups of kGroup x kGroup of them.
+struct CellLevel {
+    std::vector<glm::vec3> centre;
+    std::vector<float> radius, cos_r, sin_r;
+    explicit CellLevel(int n) {
         for (int f = 0; f < 6; ++f)
             for (int j = 0; j < n; ++j)
                 for (int i = 0; i < n; ++i) {
                     auto coord = [&](float k) { return -1.0f + 2.0f * k / float(n); };
-                    size_t c = (size_t(f) * n + size_t(j)) * n + size_t(i);
-                    centre[c] = glm::normalize(face_dir(f, coord(i + 0.5f), coord(j + 0.5f)));
+                    glm::vec3 c = glm::normalize(face_dir(f, coord(float(i) + 0.5f), coord(float(j) + 0.5f)));
                     float r = 0.0f;
                     for (int cj = 0; cj <= 1; ++cj)
                         for (int ci = 0; ci <= 1; ++ci) {
                             glm::vec3 k = glm::normalize(face_dir(f, coord(float(i + ci)), coord(float(j + cj))));
-                            r = std::max(r, std::acos(std::clamp(glm::dot(k, centre[c]), -1.0f, 1.0f)));
+                            r = std::max(r, std::acos(std::clamp(glm::dot(k, c), -1.0f, 1.0f)));
                         }
-                    radius[c] = r;
-                    cos_r[c] = std::cos(r);
-                    sin_r[c] = std::sin(r);
+                    centre.push_back(c);
+                    radius.push_back(r);
+                    cos_r.push_back(std::cos(r));
+                    sin_r.push_back(std::sin(r));
                 }
     }
+};
+
+constexpr int kGroup = 4;
+static_assert(DirectionMask::kRes % kGroup == 0, "map cells come in whole groups");
+
+struct MapCells {
+    CellLevel fine{DirectionMask::kRes};
+    CellLevel group{DirectionMask::kRes / kGroup};
 };
 
 const MapCells& map_cells() {
@@ -215,10 +223,10 @@ DirectionMask PointGrid::direction_mask(const glm::vec3& centre, float radius) c
         c.sin_a = std::sin(c.alpha);
         return true;
     };
-    auto reaches = [&](const Cone& c, size_t k) {
+    auto reaches = [&](const Cone& c, const CellLevel& l, size_t k) {
         // angle(axis, centre) <= alpha + r, with cos(alpha + r) by the addition formula.
-        return c.alpha + mc.radius[k] >= 3.14159f ||
-               glm::dot(c.axis, mc.centre[k]) >= c.cos_a * mc.cos_r[k] - c.sin_a * mc.sin_r[k];
+        return c.alpha + l.radius[k] >= 3.14159f ||
+               glm::dot(c.axis, l.centre[k]) >= c.cos_a * l.cos_r[k] - c.sin_a * l.sin_r[k];
     };
     struct Macro {
         Cone cone;
@@ -246,19 +254,33 @@ DirectionMask PointGrid::direction_mask(const glm::vec3& centre, float radius) c
                 }
                 macros.push_back(std::move(mac));
             }
-    for (size_t k = 0; k < mask.flag.size(); ++k) {
-        bool hit = false;
-        for (const Macro& mac : macros) {
-            if (!reaches(mac.cone, k)) continue;
-            for (const Cone& fc : mac.fine)
-                if (reaches(fc, k)) {
-                    hit = true;
-                    break;
-                }
-            if (hit) break;
-        }
-        mask.flag[k] = hit ? 1 : 0;
-    }
+    // A group of map cells first: a macro cone that reaches no direction of the group reaches
+    // none of its cells (the group holds them), so each cell tests only the group's candidates.
+    constexpr int n = DirectionMask::kRes, ng = n / kGroup;
+    std::vector<const Macro*> candidates;
+    for (int f = 0; f < 6; ++f)
+        for (int gj = 0; gj < ng; ++gj)
+            for (int gi = 0; gi < ng; ++gi) {
+                const size_t g = (size_t(f) * ng + size_t(gj)) * ng + size_t(gi);
+                candidates.clear();
+                for (const Macro& mac : macros)
+                    if (reaches(mac.cone, mc.group, g)) candidates.push_back(&mac);
+                for (int j = gj * kGroup; j < (gj + 1) * kGroup; ++j)
+                    for (int i = gi * kGroup; i < (gi + 1) * kGroup; ++i) {
+                        const size_t k = (size_t(f) * n + size_t(j)) * n + size_t(i);
+                        bool hit = false;
+                        for (const Macro* mac : candidates) {
+                            if (!reaches(mac->cone, mc.fine, k)) continue;
+                            for (const Cone& fc : mac->fine)
+                                if (reaches(fc, mc.fine, k)) {
+                                    hit = true;
+                                    break;
+                                }
+                            if (hit) break;
+                        }
+                        mask.flag[k] = hit ? 1 : 0;
+                    }
+            }
     mask.all = false;
     return mask;
 }
