@@ -55,6 +55,7 @@ public:
     std::optional<EyeEstimate> update(const cv::Mat& bgr, const cv::Mat& depth_m,
                                       const msgs::CameraInfo& info, int64_t stamp_ns);
     const HeadObservation& last_observation() const { return last_obs_; }
+    const HeadTracker& head() const { return head_; }
 
 private:
     std::optional<EyeEstimate> hold();

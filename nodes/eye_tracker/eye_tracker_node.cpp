@@ -21,6 +21,8 @@ Result<EyeTrackerNode::Config> EyeTrackerNode::Config::parse(Params& p) {
     e.head.max_face_frac = d.get("max_face_frac", e.head.max_face_frac, Range<double>{0.05, 1.0});
     e.head.verify_every = d.get("verify_every", e.head.verify_every, Range<int>{0, 1000});
     e.head.max_failed_verifies = d.get("max_failed_verifies", e.head.max_failed_verifies, Range<int>{0, 100});
+    e.head.search_every = d.get("search_every", e.head.search_every, Range<int>{1, 1000});
+    e.head.motion_frac = d.get("motion_frac", e.head.motion_frac, Range<double>{0.0, 1.0});
     Params l = p.sub("lift");
     e.lift.eye_height_frac = l.get("eye_height_frac", e.lift.eye_height_frac, Range<double>{0.0, 1.0});
     e.lift.depth_roi_frac = l.get("depth_roi_frac", e.lift.depth_roi_frac, Range<double>{0.05, 1.0});

@@ -17,6 +17,7 @@ Result<HeadTracker> HeadTracker::create(const HeadTrackerParams& p) {
     if (!(p.detect_scale > 0 && p.detect_scale <= 1))
         return make_error("detect_scale = {}: must be in (0, 1]", p.detect_scale);
     if (!(p.scale_factor > 1.0)) return make_error("scale_factor = {}: must be > 1", p.scale_factor);
+    if (p.search_every < 1) return make_error("search_every = {}: must be >= 1", p.search_every);
     HeadTracker t;
     t.p_ = p;
     t.cascade_ = std::make_unique<cv::CascadeClassifier>();
@@ -40,6 +41,33 @@ void HeadTracker::reset() {
     failed_verifies_ = 0;
     frames_since_verify_ = 0;
     confidence_ = 0;
+    search_now_ = true;
+}
+
+bool HeadTracker::search_due(const cv::Mat& bgr) {
+    // A cheap frame difference over a 1/8-scale grey thumbnail: motion starting in a still scene
+    // suggests someone arrived and triggers a search at once; otherwise every search_every-th
+    // frame, so a visitor is found within search_every frames even without a motion cue.
+    const cv::Size ts(std::max(8, bgr.cols / 8), std::max(8, bgr.rows / 8));
+    cv::Mat small;
+    cv::resize(bgr, small, ts, 0, 0, cv::INTER_AREA);
+    std::swap(thumb_, prev_thumb_);
+    cv::cvtColor(small, thumb_, cv::COLOR_BGR2GRAY);
+    bool onset = false;
+    if (!prev_thumb_.empty() && prev_thumb_.size() == thumb_.size()) {
+        cv::Mat diff;
+        cv::absdiff(thumb_, prev_thumb_, diff);
+        const double frac = cv::countNonZero(diff > kMotionLevel) / static_cast<double>(diff.total());
+        const bool moving = frac > p_.motion_frac;
+        onset = moving && !moving_;
+        moving_ = moving;
+    }
+    const bool due = search_now_ || onset || ++frames_since_search_ >= p_.search_every;
+    if (due) {
+        search_now_ = false;
+        frames_since_search_ = 0;
+    }
+    return due;
 }
 
 std::vector<cv::Rect> HeadTracker::detect(const cv::Mat& bgr, const cv::Rect& roi_in) const {
@@ -93,7 +121,9 @@ HeadObservation HeadTracker::update_impl(const cv::Mat& bgr, const Accept& accep
     };
     HeadObservation obs;
     if (bgr.empty() || bgr.type() != CV_8UC3) return obs;
+    bool lost_now = false;
     if (state_ == HeadState::kTracking) {
+        lost_now = true;  // unless the track survives below
         cv::Rect box(box_);
         const bool ok = tracker_->update(bgr, box);
         const cv::Rect full(0, 0, bgr.cols, bgr.rows);
@@ -122,6 +152,18 @@ HeadObservation HeadTracker::update_impl(const cv::Mat& bgr, const Accept& accep
             }
         }
     }
+    // Searching. A track lost in this frame is searched for in this same frame; otherwise the
+    // full-frame cascade runs only when search_due() says so.
+    if (lost_now) {
+        search_now_ = false;
+        frames_since_search_ = 0;
+        thumb_.release();  // the motion reference restarts with the next searching frame
+        moving_ = false;
+    } else if (!search_due(bgr)) {
+        ++skipped_;
+        return obs;
+    }
+    ++searches_;
     auto faces = detect(bgr);
     const cv::Rect* f = first_accepted(faces);
     if (!f) return obs;

@@ -32,7 +32,17 @@ struct HeadTrackerParams {
     double max_face_frac = 0.6;    ///< largest face side searched, fraction of the image height
     int verify_every = 10;         ///< frames between re-detections around the track (0 = never)
     int max_failed_verifies = 2;   ///< consecutive re-detections without a face before dropping the track
+    /// While no head is tracked the full-frame cascade runs on every `search_every`-th frame only
+    /// (1 = every frame), and at once on the frame after a track was lost or reset, and on the
+    /// frame where motion starts in a still scene (someone arriving).
+    int search_every = 5;
+    /// Motion: fraction of a 1/8-scale grey thumbnail whose pixels changed by more than
+    /// kMotionLevel grey levels since the previous frame (1 = motion never triggers a search).
+    double motion_frac = 0.01;
 };
+
+/// Grey-level change of a thumbnail pixel that counts as motion.
+inline constexpr int kMotionLevel = 20;
 
 enum class HeadState { kSearching, kTracking };
 
@@ -59,6 +69,10 @@ public:
     HeadState state() const { return state_; }
     void reset();
 
+    /// Full-frame searches run (cascade on the whole frame) and searching frames that skipped it.
+    uint64_t searches() const { return searches_; }
+    uint64_t skipped_searches() const { return skipped_; }
+
     /// Cascade detection on the whole frame (largest face first); exposed for tests and tools.
     std::vector<cv::Rect> detect(const cv::Mat& bgr, const cv::Rect& roi = {}) const;
 
@@ -66,6 +80,8 @@ private:
     HeadTracker() = default;
     HeadObservation update_impl(const cv::Mat& bgr, const Accept& accept);
     bool start_track(const cv::Mat& bgr, const cv::Rect2d& box);
+    /// Searching state: should this frame run the full-frame cascade? Updates the motion state.
+    bool search_due(const cv::Mat& bgr);
 
     HeadTrackerParams p_;
     std::unique_ptr<cv::CascadeClassifier> cascade_;
@@ -75,6 +91,12 @@ private:
     int frames_since_verify_ = 0;
     int failed_verifies_ = 0;
     double confidence_ = 0;
+    bool search_now_ = true;       ///< first frame, or right after a loss / reset
+    int frames_since_search_ = 0;
+    cv::Mat thumb_, prev_thumb_;
+    bool moving_ = false;
+    uint64_t searches_ = 0;
+    uint64_t skipped_ = 0;
 };
 
 }  // namespace holo::eye

@@ -98,6 +98,74 @@ TEST(EyeTracking, RedetectsAfterOcclusion) {
     EXPECT_LT(percentile(std::vector<double>(r.error_cm.begin() + back + 10, r.error_cm.end()), 0.95), 5.0);
 }
 
+// An empty scene for `empty_frames` frames, then the visitor of SyntheticTrajectoryErrorInCm walks
+// in (its trajectory from t = 0). Returns the first frame with a detected, correct estimate (-1:
+// none) and the tracker's full-frame searches during the empty part.
+struct ArrivalRun {
+    int found_at = -1;
+    uint64_t empty_searches = 0;
+    uint64_t empty_skipped = 0;
+};
+
+ArrivalRun run_arrival(const testing::SyntheticVisitor& v, const EyeEstimatorParams& p, int empty_frames, int n) {
+    auto est = EyeEstimator::create(p);
+    EXPECT_TRUE(est.ok());
+    msgs::CameraInfo info = v.camera();
+    set_side0_pose(info);
+    ArrivalRun r;
+    for (int i = 0; i < n && r.found_at < 0; ++i) {
+        const bool visitor = i >= empty_frames;
+        auto f = visitor ? v.render(i - empty_frames) : v.empty();
+        auto e = est->update(f.bgr, f.depth, info, static_cast<int64_t>(i * 1e9 / 30));
+        if (!visitor) {
+            EXPECT_FALSE(e.has_value()) << "frame " << i << ": an eye in the empty scene";
+            r.empty_searches = est->head().searches();
+            r.empty_skipped = est->head().skipped_searches();
+        } else if (e && !e->held && dist_cm(e->position_world, camera_to_world(info, f.eye_camera)) < 5.0) {
+            r.found_at = i;
+        }
+    }
+    return r;
+}
+
+TEST(EyeTracking, EmptySceneSearchesEveryNthFrameOnly) {
+    auto v = testing::SyntheticVisitor::load(kSamples);
+    if (!v) GTEST_SKIP() << "opencv-doc samples not installed (apt-get install opencv-doc)";
+    EyeEstimatorParams p;
+    ASSERT_EQ(p.head.search_every, 5);
+    const int empty = 40;
+    ArrivalRun r = run_arrival(*v, p, empty, empty);
+    // Frames 0, 5, ..., 35: the first frame, then every 5th; the 32 others skip the cascade.
+    EXPECT_EQ(r.empty_searches, 8u);
+    EXPECT_EQ(r.empty_skipped, 32u);
+    p.head.search_every = 1;
+    r = run_arrival(*v, p, empty, empty);
+    EXPECT_EQ(r.empty_searches, 40u) << "search_every 1: every frame, as before";
+}
+
+TEST(EyeTracking, VisitorArrivingIsFoundAtOnceOnMotion) {
+    auto v = testing::SyntheticVisitor::load(kSamples);
+    if (!v) GTEST_SKIP() << "opencv-doc samples not installed (apt-get install opencv-doc)";
+    // Frame 22 is not a scheduled search (20, 25, ...): the motion onset triggers it.
+    const ArrivalRun r = run_arrival(*v, {}, 22, 40);
+    std::printf("empty frames 0-21: %llu searches, %llu skipped; visitor at 22 found at frame %d\n",
+                static_cast<unsigned long long>(r.empty_searches), static_cast<unsigned long long>(r.empty_skipped),
+                r.found_at);
+    EXPECT_EQ(r.found_at, 22);
+}
+
+TEST(EyeTracking, VisitorArrivingWithoutMotionCueIsFoundWithinSearchEvery) {
+    auto v = testing::SyntheticVisitor::load(kSamples);
+    if (!v) GTEST_SKIP() << "opencv-doc samples not installed (apt-get install opencv-doc)";
+    EyeEstimatorParams p;
+    p.head.motion_frac = 1.0;  // motion never triggers: the schedule alone bounds the latency
+    const ArrivalRun r = run_arrival(*v, p, 22, 40);
+    std::printf("no motion cue: visitor at 22 found at frame %d (search_every %d)\n", r.found_at, p.head.search_every);
+    ASSERT_GE(r.found_at, 22) << "never found";
+    EXPECT_EQ(r.found_at, 25) << "the next scheduled search after frame 20";
+    EXPECT_LT(r.found_at - 22, p.head.search_every);
+}
+
 TEST(EyeTracking, RealVideoTrackerReportsLossInsteadOfDrifting) {
     if (kSamples.empty()) GTEST_SKIP() << "opencv-doc samples not installed";
     cv::VideoCapture cap(kSamples + "/vtest.avi");

@@ -44,6 +44,14 @@ std::array<double, 3> SyntheticVisitor::trajectory(double t) {
             1.1 + 0.2 * std::sin(2 * M_PI * 0.1 * t + 1.0)};
 }
 
+SyntheticFrame SyntheticVisitor::empty() const {
+    SyntheticFrame f;
+    f.bgr = background_.clone();
+    f.depth = cv::Mat(background_.size(), CV_32F, cv::Scalar(3.0f));
+    f.face_visible = false;
+    return f;
+}
+
 SyntheticFrame SyntheticVisitor::render(int i, int occlude_from, int occlude_to) const {
     SyntheticFrame f;
     const double t = i / 30.0;

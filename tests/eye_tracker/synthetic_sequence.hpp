@@ -30,6 +30,8 @@ public:
     const msgs::CameraInfo& camera() const { return info_; }
     /// Frame `i` of a 30 fps sequence; occluded in [occlude_from, occlude_to).
     SyntheticFrame render(int i, int occlude_from = -1, int occlude_to = -1) const;
+    /// The empty scene: the background alone (wall at 3 m), nobody in front of the camera.
+    SyntheticFrame empty() const;
     /// The trajectory: eye position in the camera frame at time t (seconds).
     static std::array<double, 3> trajectory(double t);
 
