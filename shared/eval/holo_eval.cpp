@@ -539,7 +539,7 @@ int main(int argc, char** argv) {
                                                        {"bg", std::to_string(cfg->graph.background_frames)},
                                                        {"size", std::to_string(prof.view_size)}};
             std::string knob_arg;
-            if (job.knob != "base") knob_arg = substitute(cfg->graph.knob_args.at(job.knob), {{"value", job.value}});
+            if (job.knob != "base" && job.knob != "sensor") knob_arg = substitute(cfg->graph.knob_args.at(job.knob), {{"value", job.value}});
             std::string knob_name = knob_arg.substr(0, knob_arg.find(":="));
             for (const auto& a : cfg->graph.args) {
                 std::string s = substitute(a, vars);
