@@ -27,6 +27,7 @@ Result<PointCloudMergerNode::Config> PointCloudMergerNode::Config::parse(Params&
     c.sync = p.get_choice("sync", c.sync, {"seq", "stamp"});
     c.stamp_tolerance_ms = p.get("stamp_tolerance_ms", c.stamp_tolerance_ms, Range<double>{0.0, 1000.0});
     c.deadline_ms = p.get("deadline_ms", c.deadline_ms, Range<double>{0.0, 60000.0});
+    c.dead_after_ms = p.get("dead_after_ms", c.dead_after_ms, Range<double>{1.0, 600000.0});
     merger::MergeOptions& m = c.merge;
     m.voxel_leaf_m = p.get("voxel_leaf_m", m.voxel_leaf_m, Range<float>{0.0f, 0.5f});
     std::string outlier = p.get_choice("outlier", "statistical", {"none", "statistical", "radius"});
@@ -51,11 +52,31 @@ PointCloudMergerNode::PointCloudMergerNode(NodeContext& ctx, const Config& cfg)
       cfg_(cfg),
       in_{ctx.subscriber<msgs::ForegroundFrame>("fg0"), ctx.subscriber<msgs::ForegroundFrame>("fg1"),
           ctx.subscriber<msgs::ForegroundFrame>("fg2"), ctx.subscriber<msgs::ForegroundFrame>("fg3")},
-      out_(ctx.publisher<msgs::PointCloud>("cloud")) {
+      out_(ctx.publisher<msgs::PointCloud>("cloud")),
+      sync_(
+          [&] {
+              merger::StampSyncOptions o;
+              o.expected = {};
+              for (int c : cfg.cameras) o.expected[size_t(c)] = true;
+              o.deadline_ns = int64_t(cfg.deadline_ms * 1e6);
+              o.tolerance_ns = int64_t(cfg.stamp_tolerance_ms * 1e6);
+              o.dead_after_ns = int64_t(cfg.dead_after_ms * 1e6);
+              return o;
+          }(),
+          now_ns()) {
     for (int c : cfg.cameras) expected_[size_t(c)] = true;
     log::info("cameras {} deadline {} ms, voxel {} m, budget {} points, expansion {}",
               fmt::join(cfg.cameras, ","), cfg.deadline_ms, cfg.merge.voxel_leaf_m,
               cfg.merge.max_points, cfg.merge.expand ? "on" : "off");
+}
+
+PointCloudMergerNode::~PointCloudMergerNode() {
+    if (cfg_.sync != "stamp") return;
+    const uint64_t sets = sync_.complete_sets() + sync_.partial_sets();
+    log::info("capture sets: {} complete, {} partial, {:.2f} cameras per cloud; sets without fg0..fg3: {} {} {} "
+              "{}; {} stale frames dropped", sync_.complete_sets(), sync_.partial_sets(),
+              sets ? double(members_) / double(sets) : 0.0, sync_.missing_count(0), sync_.missing_count(1),
+              sync_.missing_count(2), sync_.missing_count(3), sync_.stale_count());
 }
 
 void PointCloudMergerNode::drop(int camera, uint64_t seq, const char* why) {
@@ -134,46 +155,70 @@ void PointCloudMergerNode::spin_once() {
     if (!got) std::this_thread::sleep_for(std::chrono::microseconds(300));
 }
 
+bool PointCloudMergerNode::offer_stamp(int camera, const Received<msgs::ForegroundFrame>& s) {
+    const int64_t stamp = s.msg().header.stamp_ns;
+    const int64_t arrived = now_ns();
+    // Decide before copying: a stale frame (captured before the open set) is not kept.
+    last_arrival_[size_t(camera)] = arrived;
+    if (sync_.stale(stamp)) {
+        // Normal under load (the cameras' pipelines lag by different amounts): counted in the
+        // capture-set summary and the node's drop counter, not logged one by one.
+        sync_.offer(camera, stamp, arrived);
+        ctx_.count_dropped();
+        return false;
+    }
+    if (!take(camera, s)) return false;
+    sync_.offer(camera, stamp, arrived);
+    return true;
+}
+
 void PointCloudMergerNode::spin_stamp() {
-    // Live cameras count their own seq from their own start, so a capture is the set of newest
-    // frames whose stamps lie within stamp_tolerance_ms of each other.
-    bool got = false;
+    // Live cameras count their own seq from their own start, so a capture set is assembled by
+    // stamp (policy in stamp_sync.hpp: deadline from the set's first frame, merged as soon as
+    // every live camera has a frame of it). Take what is there without blocking...
     for (int c = 0; c < 4; ++c) {
         if (!expected_[size_t(c)]) continue;
-        auto s = in_[size_t(c)].wait(std::chrono::nanoseconds(0));
-        if (!s || !take(c, *s)) continue;
-        got = true;
-        stored_[size_t(c)].used = false;
+        if (auto s = in_[size_t(c)].wait(std::chrono::nanoseconds(0))) offer_stamp(c, *s);
     }
-    int64_t newest = INT64_MIN, first_arrival = INT64_MAX;
-    for (int c = 0; c < 4; ++c) {
-        const Stored& st = stored_[size_t(c)];
-        if (!expected_[size_t(c)] || !st.valid || st.used) continue;
-        newest = std::max(newest, st.stamp_ns);
-        first_arrival = std::min(first_arrival, st.arrived_ns);
+    if (try_merge_stamp()) return;
+    // ...then block on one ring. With a set open: a live camera it still lacks, until the set's
+    // deadline (the set cannot complete before that camera delivers; the others are read when
+    // it does). With none open: the camera that delivered least recently (at similar rates the
+    // next one due), for a slice of the deadline, so that the arrival of a frame on another
+    // camera, which starts a set's deadline, is noticed within that slice.
+    const int64_t now = now_ns();
+    int camera = -1;
+    int64_t timeout_ns = 0;
+    if (sync_.open()) {
+        camera = sync_.first_missing(now);
+        timeout_ns = std::max<int64_t>(0, sync_.deadline_at_ns() - now);
+    } else {
+        int64_t oldest = INT64_MAX;
+        for (int c = 0; c < 4; ++c) {
+            if (!expected_[size_t(c)]) continue;
+            if (last_arrival_[size_t(c)] < oldest) oldest = last_arrival_[size_t(c)], camera = c;
+        }
+        timeout_ns = std::clamp<int64_t>(int64_t(cfg_.deadline_ms * 0.25e6), 1'000'000, 20'000'000);
     }
-    if (newest == INT64_MIN) {
-        if (!got) std::this_thread::sleep_for(std::chrono::microseconds(500));
-        return;
-    }
-    std::array<bool, 4> chosen{};
-    bool complete = true;
+    if (camera < 0) return;
+    if (auto s = in_[size_t(camera)].wait(std::chrono::nanoseconds(timeout_ns))) offer_stamp(camera, *s);
+    try_merge_stamp();
+}
+
+bool PointCloudMergerNode::try_merge_stamp() {
+    const merger::StampSync::Decision d = sync_.poll(now_ns());
+    if (!d.merge) return false;
     uint64_t seq = 0;
-    for (int c = 0; c < 4; ++c) {
-        if (!expected_[size_t(c)]) continue;
-        const Stored& st = stored_[size_t(c)];
-        chosen[size_t(c)] = st.valid && !st.used && double(newest - st.stamp_ns) * 1e-6 <= cfg_.stamp_tolerance_ms;
-        complete = complete && chosen[size_t(c)];
-        if (chosen[size_t(c)]) seq = std::max(seq, st.seq);
-    }
-    const bool expired = double(now_ns() - first_arrival) * 1e-6 >= cfg_.deadline_ms;
-    if (complete || expired) {
-        for (int c = 0; c < 4; ++c)
-            if (chosen[size_t(c)]) stored_[size_t(c)].used = true;
-        merge_and_publish(chosen, seq);
-        return;
-    }
-    if (!got) std::this_thread::sleep_for(std::chrono::microseconds(300));
+    for (int c = 0; c < 4; ++c)
+        if (d.chosen[size_t(c)]) seq = std::max(seq, stored_[size_t(c)].seq), ++members_;
+    merge_and_publish(d.chosen, seq);  // counts and logs the missing cameras
+    for (int c = 0; c < 4; ++c)
+        if (d.chosen[size_t(c)]) stored_[size_t(c)].valid = false;  // used: never merged twice
+    if ((sync_.complete_sets() + sync_.partial_sets()) % 300 == 1)
+        log::info("capture sets: {} complete, {} partial; sets without fg0..fg3: {} {} {} {}; {} stale "
+                  "frames dropped", sync_.complete_sets(), sync_.partial_sets(), sync_.missing_count(0),
+                  sync_.missing_count(1), sync_.missing_count(2), sync_.missing_count(3), sync_.stale_count());
+    return true;
 }
 
 void PointCloudMergerNode::merge_and_publish(const std::array<bool, 4>& chosen, uint64_t seq) {

@@ -1,8 +1,10 @@
 #pragma once
 // point_cloud_merger: merges the four cameras' filtered foreground frames into the foreground
 // point cloud omega_i in the MR world frame (paper Sections 3.2-3.3) and publishes it. It waits
-// for every expected camera's frame of the same capture seq up to `deadline_ms`, then merges what
-// is there (late and missing cameras are counted). The maths is in cloud_merge.hpp.
+// for every expected camera's frame of the same capture (sync: seq, the same seq; sync: stamp,
+// the capture-set policy of stamp_sync.hpp) up to `deadline_ms` after the capture's first frame,
+// then merges what is there (late and missing cameras are counted). The maths is in
+// cloud_merge.hpp.
 
 #include <array>
 #include <cstdint>
@@ -12,6 +14,7 @@
 #include "msgs/foreground.hpp"
 #include "msgs/point_cloud.hpp"
 #include "nodes/point_cloud_merger/cloud_merge.hpp"
+#include "nodes/point_cloud_merger/stamp_sync.hpp"
 #include "shared/log/log.hpp"
 #include "shared/node/node.hpp"
 
@@ -24,6 +27,7 @@ public:
         double deadline_ms = 25.0;
         std::string sync = "seq";          ///< seq: same capture seq (lockstep, bags); stamp: stamps within tolerance (live)
         double stamp_tolerance_ms = 20.0;
+        double dead_after_ms = 2000.0;     ///< stamp sync: a camera silent this long is not waited for
         merger::MergeOptions merge;
         static Result<Config> parse(Params& p);
     };
@@ -33,6 +37,7 @@ public:
                 output<msgs::PointCloud>("cloud")};
     }
     PointCloudMergerNode(NodeContext& ctx, const Config& cfg);
+    ~PointCloudMergerNode();
     void spin_once();
 
 private:
@@ -41,11 +46,12 @@ private:
         uint64_t seq = 0;
         int64_t stamp_ns = 0;
         int64_t arrived_ns = 0;
-        bool used = false;  ///< stamp sync: already merged
         std::vector<std::byte> bytes;
     };
     bool take(int camera, const Received<msgs::ForegroundFrame>& s);
     void spin_stamp();
+    bool offer_stamp(int camera, const Received<msgs::ForegroundFrame>& s);
+    bool try_merge_stamp();
     void merge_and_publish(const std::array<bool, 4>& chosen, uint64_t seq);
     void drop(int camera, uint64_t seq, const char* why);
 
@@ -55,6 +61,9 @@ private:
     Publisher<msgs::PointCloud> out_;
     std::array<bool, 4> expected_{};
     std::array<Stored, 4> stored_;
+    merger::StampSync sync_;   ///< stamp sync: the capture-set policy (stamp_sync.hpp)
+    std::array<int64_t, 4> last_arrival_{};  ///< stamp sync: when each camera last delivered
+    uint64_t members_ = 0;                   ///< stamp sync: camera frames merged, all sets
     uint64_t last_merged_ = 0;
     bool merged_any_ = false;
     uint64_t pending_seq_ = 0;
