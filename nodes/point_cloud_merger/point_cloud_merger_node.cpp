@@ -120,6 +120,10 @@ void PointCloudMergerNode::spin_once() {
         if (!s) continue;
         if (!take(c, *s)) continue;
         got = true;
+        if (absent_[size_t(c)]) {
+            log::info("fg{}: delivering again (seq {}): waited for from now on", c, stored_[size_t(c)].seq);
+            absent_[size_t(c)] = false;
+        }
         uint64_t seq = stored_[size_t(c)].seq;
         // A camera that restarted its sequence (bag loop, driver restart) starts a new epoch.
         if (merged_any_ && seq + 30 < last_merged_) {
@@ -142,10 +146,18 @@ void PointCloudMergerNode::spin_once() {
     for (int c = 0; c < 4; ++c) {
         if (!expected_[size_t(c)]) continue;
         chosen[size_t(c)] = stored_[size_t(c)].valid && stored_[size_t(c)].seq == pending_seq_;
-        complete = complete && chosen[size_t(c)];
+        complete = complete && (chosen[size_t(c)] || absent_[size_t(c)]);
     }
     const bool expired = double(now_ns() - pending_since_ns_) * 1e-6 >= cfg_.deadline_ms;
     if (complete || expired) {
+        if (expired && !complete) {
+            for (int c = 0; c < 4; ++c) {
+                if (!expected_[size_t(c)] || chosen[size_t(c)] || absent_[size_t(c)]) continue;
+                absent_[size_t(c)] = true;
+                log::warn("fg{}: no frame of seq {} within {} ms: not waited for until it delivers again", c,
+                          pending_seq_, cfg_.deadline_ms);
+            }
+        }
         pending_ = false;
         last_merged_ = pending_seq_;
         merged_any_ = true;

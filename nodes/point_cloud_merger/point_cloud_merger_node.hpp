@@ -69,6 +69,9 @@ private:
     uint64_t pending_seq_ = 0;
     int64_t pending_since_ns_ = 0;
     bool pending_ = false;
+    /// seq sync: cameras missing when a capture's deadline expired. They are not waited for
+    /// again until they deliver a frame, so a stopped camera costs one deadline, not one per capture.
+    std::array<bool, 4> absent_{};
     uint64_t late_or_missing_ = 0;
     uint64_t clouds_ = 0;
     std::vector<msgs::CloudPoint> points_;
