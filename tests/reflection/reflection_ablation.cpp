@@ -43,6 +43,7 @@
 #include "shared/scene/scene.hpp"
 #include "shared/synth/renderer.hpp"
 #include "shared/synth/synthetic_camera.hpp"
+#include "tests/reflection/foreground_inputs.hpp"
 
 namespace fs = std::filesystem;
 using namespace holo;
@@ -96,18 +97,7 @@ public:
             std::array<rt::Image3, 4>* ibl_out = nullptr) const {
         std::vector<merger::CameraFrame> frames;
         for (int c = 0; c < 4; ++c) {
-            merger::CameraFrame f;
-            f.info = cams[size_t(c)].info;
-            f.camera_index = uint8_t(c);
-            f.width = int(f.info.width);
-            f.height = int(f.info.height);
-            f.color = cams[size_t(c)].rgb.data;
-            f.color_step = cams[size_t(c)].rgb.step;
-            f.depth = reinterpret_cast<const float*>(depths[size_t(c)]->data);
-            f.depth_step = depths[size_t(c)]->step;
-            f.mask = masks[size_t(c)]->data;
-            f.mask_step = masks[size_t(c)]->step;
-            frames.push_back(f);
+            frames.push_back(test::camera_frame(cams[size_t(c)].info, c, cams[size_t(c)].rgb, *depths[size_t(c)], *masks[size_t(c)]));
         }
         merger::MergeOptions mo;  // the merger node's defaults (statistical outlier removal)
         mo.expand = expand;
@@ -116,32 +106,10 @@ public:
         merger::merge(frames, mo, pts, ms);
 
         rt::Foreground fg;
-        for (int c = 0; c < 4; ++c) {
-            const msgs::CameraInfo& info = frames[size_t(c)].info;
-            rt::FgCamera& cam = fg.cameras[size_t(c)];
-            cam.present = true;
-            glm::mat4 w;
-            for (int col = 0; col < 4; ++col)
-                for (int row = 0; row < 4; ++row) w[col][row] = float(info.world_from_camera[col * 4 + row]);
-            cam.camera_from_world = glm::inverse(w);
-            cam.fx = float(info.fx); cam.fy = float(info.fy); cam.cx = float(info.cx); cam.cy = float(info.cy);
-            cam.width = int(info.width); cam.height = int(info.height);
-            rt::Image3 col(cam.width, cam.height);
-            rt::ImageF m(cam.width, cam.height);
-            const cv::Mat& mk = *masks[size_t(c)];
-            for (int y = 0; y < cam.height; ++y)
-                for (int x = 0; x < cam.width; ++x) {
-                    const uint8_t* p = cams[size_t(c)].rgb.ptr<uint8_t>(y) + 3 * x;
-                    bool on = mk.at<uint8_t>(y, x) != 0;
-                    m.at(x, y) = on ? 1.0f : 0.0f;
-                    if (on) col.at(x, y) = glm::vec3(rt::srgb_to_linear(p[0]), rt::srgb_to_linear(p[1]), rt::srgb_to_linear(p[2]));
-                }
-            rt::build_foreground_pyramid(col, m, 6, cam.pyramid);
-        }
-        for (const msgs::CloudPoint& p : pts) {
-            fg.discs.push_back({{p.x, p.y, p.z}, p.radius});
-            fg.sources.push_back({p.camera, glm::vec3(rt::srgb_to_linear(p.r), rt::srgb_to_linear(p.g), rt::srgb_to_linear(p.b))});
-        }
+        for (int c = 0; c < 4; ++c)
+            test::add_camera(fg, c, frames[size_t(c)].info, cams[size_t(c)].rgb, *masks[size_t(c)],
+                             /*colour_in_mask_only=*/true);
+        test::add_cloud(fg, pts);
         fg.grid.build(fg.discs, 8.0f);
         rt::TraceOptions opt;
         opt.object_centre = setup_.object_centre;

@@ -21,6 +21,7 @@
 #include "shared/scene/scene.hpp"
 #include "shared/synth/image_io.hpp"
 #include "shared/synth/renderer.hpp"
+#include "tests/reflection/foreground_inputs.hpp"
 
 using namespace holo;
 
@@ -53,18 +54,7 @@ TEST(ReflectionIdeal, IdealCamerasAgainstGroundTruth) {
         synth::render_camera(**cams, info, img[size_t(c)], 1, 2);
         srgb[size_t(c)] = synth::to_srgb8(img[size_t(c)].radiance);
         mask[size_t(c)] = img[size_t(c)].kind == uint8_t(scene::HitKind::kActor);
-        merger::CameraFrame f;
-        f.info = info;
-        f.camera_index = uint8_t(c);
-        f.width = int(info.width);
-        f.height = int(info.height);
-        f.color = srgb[size_t(c)].data;
-        f.color_step = srgb[size_t(c)].step;
-        f.depth = reinterpret_cast<const float*>(img[size_t(c)].depth.data);
-        f.depth_step = img[size_t(c)].depth.step;
-        f.mask = mask[size_t(c)].data;
-        f.mask_step = mask[size_t(c)].step;
-        frames.push_back(f);
+        frames.push_back(test::camera_frame(info, c, srgb[size_t(c)], img[size_t(c)].depth, mask[size_t(c)]));
     }
     merger::MergeOptions mo;
     mo.outlier = merger::OutlierFilter::kNone;
@@ -79,30 +69,9 @@ TEST(ReflectionIdeal, IdealCamerasAgainstGroundTruth) {
     auto setup = rt::load_setup(so);
     ASSERT_TRUE(setup.ok()) << setup.error().message;
     rt::Foreground fg;
-    for (int c = 0; c < 4; ++c) {
-        const msgs::CameraInfo& info = frames[size_t(c)].info;
-        rt::FgCamera& cam = fg.cameras[size_t(c)];
-        cam.present = true;
-        glm::mat4 w;
-        for (int col = 0; col < 4; ++col)
-            for (int row = 0; row < 4; ++row) w[col][row] = float(info.world_from_camera[col * 4 + row]);
-        cam.camera_from_world = glm::inverse(w);
-        cam.fx = float(info.fx); cam.fy = float(info.fy); cam.cx = float(info.cx); cam.cy = float(info.cy);
-        cam.width = int(info.width); cam.height = int(info.height);
-        rt::Image3 col(cam.width, cam.height);
-        rt::ImageF m(cam.width, cam.height);
-        for (int y = 0; y < cam.height; ++y)
-            for (int x = 0; x < cam.width; ++x) {
-                const uint8_t* p = srgb[size_t(c)].ptr<uint8_t>(y) + 3 * x;
-                col.at(x, y) = glm::vec3(rt::srgb_to_linear(p[0]), rt::srgb_to_linear(p[1]), rt::srgb_to_linear(p[2]));
-                m.at(x, y) = mask[size_t(c)].at<uint8_t>(y, x) ? 1.0f : 0.0f;
-            }
-        rt::build_foreground_pyramid(col, m, 6, cam.pyramid);
-    }
-    for (const msgs::CloudPoint& p : pts) {
-        fg.discs.push_back({{p.x, p.y, p.z}, p.radius});
-        fg.sources.push_back({p.camera, glm::vec3(rt::srgb_to_linear(p.r), rt::srgb_to_linear(p.g), rt::srgb_to_linear(p.b))});
-    }
+    for (int c = 0; c < 4; ++c)
+        test::add_camera(fg, c, frames[size_t(c)].info, srgb[size_t(c)], mask[size_t(c)], /*colour_in_mask_only=*/false);
+    test::add_cloud(fg, pts);
     fg.grid.build(fg.discs);
 
     rt::MeshBvh bvh;
