@@ -36,6 +36,9 @@ Result<BackgroundSubtractorNode::Config> BackgroundSubtractorNode::Config::parse
     m.close_px = p.get("close_px", m.close_px, Range<int>{0, 51});
     m.min_blob_px = p.get("min_blob_px", m.min_blob_px, Range<int>{0, 10000000});
     m.process_scale = p.get("process_scale", m.process_scale, Range<float>{0.05f, 1.0f});
+    m.compensate_gain = p.get("compensate_gain", m.compensate_gain);
+    m.gain_threshold = p.get("gain_threshold", m.gain_threshold, Range<double>{0.0, 1.0});
+    m.gain_step_px = p.get("gain_step_px", m.gain_step_px, Range<int>{1, 64});
     c.max_seq_gap = p.get("max_seq_gap", c.max_seq_gap, Range<uint64_t>{1, 1000000});
     if (m.min_depth_m >= m.max_depth_m) {
         p.add_error("max_depth_m", fmt::format("must be greater than min_depth_m ({}), found {}",
@@ -85,6 +88,7 @@ void BackgroundSubtractorNode::spin_once() {
     }
     const auto& times = kernel_.masker().last_times();
     if (!r.background_frame) {
+        if (cfg_.mask.compensate_gain) ctx_.record_step("gain", times.gain_ms);
         ctx_.record_step("mog2", times.mog2_ms);
         ctx_.record_step("morphology", times.morph_ms + times.blobs_ms);
     }
@@ -92,6 +96,11 @@ void BackgroundSubtractorNode::spin_once() {
         log::info("first frame seq {} {}x{}", seq, w, h);
     } else if (r.reinit != bgs::Reinit::kNone) {
         log::info("re-initialised at seq {}: {} ({}x{})", seq, bgs::reinit_name(r.reinit), w, h);
+    }
+    if (!r.background_frame && kernel_.masker().gain_applied() != gain_applied_) {
+        gain_applied_ = kernel_.masker().gain_applied();
+        log::info("seq {}: exposure gain {:.3f} to the background: compensation {}", seq,
+                  kernel_.masker().last_gain(), gain_applied_ ? "on" : "off");
     }
     if (r.background_frame && kernel_.masker().background_frames() == 1) {
         log::info("training on static background frames from seq {}", seq);

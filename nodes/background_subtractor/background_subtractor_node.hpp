@@ -37,6 +37,7 @@ private:
     bgs::BackgroundSubtractor kernel_;
     cv::Mat mask_;
     uint64_t frames_ = 0;
+    bool gain_applied_ = false;  // last logged state of the gain compensation
     log::Throttle drop_throttle_;
 };
 

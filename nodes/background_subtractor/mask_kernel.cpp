@@ -59,6 +59,8 @@ void ForegroundMasker::reset() {
     bg_sum_.release();
     bg_count_.release();
     bg_depth_.release();
+    bg_image_stale_ = true;
+    prev_mask_valid_ = false;
 }
 
 void ForegroundMasker::train(const cv::Mat& color, const cv::Mat& depth) {
@@ -92,6 +94,68 @@ void ForegroundMasker::train(const cv::Mat& color, const cv::Mat& depth) {
         }
     }
     ++background_frames_;
+    bg_image_stale_ = true;
+    prev_mask_valid_ = false;
+}
+
+// Luminance here is the sum of the three channels: a global gain scales it like each channel.
+// Near-black pixels carry no ratio (noise and quantisation dominate) and a pixel with a channel
+// near 255 may be clipped, so both are left out in either image.
+namespace {
+constexpr int kDarkSum = 3 * 16;
+constexpr uint8_t kNearSaturated = 250;
+constexpr size_t kMinSamples = 64;
+}  // namespace
+
+double ForegroundMasker::estimate_gain(const cv::Mat& color) {
+    if (bg_image_stale_) {
+        mog2_->getBackgroundImage(bg_image_);
+        bg_image_stale_ = false;
+    }
+    if (bg_image_.size() != color.size() || bg_image_.type() != CV_8UC3) return 1.0;
+    const int step = std::max(1, params_.gain_step_px);
+    // Last frame's background pixels first (a figure does not take part); if too few of them
+    // qualify (the last mask was mostly foreground), every pixel of the grid.
+    const bool have_mask = prev_mask_valid_ && work_mask_.size() == color.size() &&
+                           work_mask_.type() == CV_8U;
+    for (int pass = have_mask ? 0 : 1; pass < 2; ++pass) {
+        ratios_.clear();
+        for (int v = step / 2; v < color.rows; v += step) {
+            const cv::Vec3b* c = color.ptr<cv::Vec3b>(v);
+            const cv::Vec3b* b = bg_image_.ptr<cv::Vec3b>(v);
+            const uint8_t* m = pass == 0 ? work_mask_.ptr<uint8_t>(v) : nullptr;
+            for (int u = step / 2; u < color.cols; u += step) {
+                if (m != nullptr && m[u] != 0) continue;
+                const cv::Vec3b& x = c[u];
+                const cv::Vec3b& y = b[u];
+                if (std::max({x[0], x[1], x[2], y[0], y[1], y[2]}) >= kNearSaturated) continue;
+                const int lx = x[0] + x[1] + x[2], ly = y[0] + y[1] + y[2];
+                if (lx < kDarkSum || ly < kDarkSum) continue;
+                ratios_.push_back(float(lx) / float(ly));
+            }
+        }
+        if (ratios_.size() >= kMinSamples) break;
+    }
+    if (ratios_.size() < kMinSamples) return 1.0;
+    const auto mid = ratios_.begin() + std::ptrdiff_t(ratios_.size() / 2);
+    std::nth_element(ratios_.begin(), mid, ratios_.end());
+    return double(*mid);
+}
+
+void ForegroundMasker::compensate_gain() {
+    // Never write into the caller's frame: without a resize work_color_ is a view of it.
+    work_color_ = work_color_.clone();
+    const float inv = float(1.0 / last_gain_);
+    cv::parallel_for_(cv::Range(0, work_color_.rows), [&](const cv::Range& rows) {
+        for (int v = rows.start; v < rows.end; ++v) {
+            cv::Vec3b* c = work_color_.ptr<cv::Vec3b>(v);
+            for (int u = 0; u < work_color_.cols; ++u) {
+                cv::Vec3b& x = c[u];
+                if (x[0] == 255 || x[1] == 255 || x[2] == 255) continue;  // clipped: stays
+                for (int k = 0; k < 3; ++k) x[k] = cv::saturate_cast<uint8_t>(float(x[k]) * inv);
+            }
+        }
+    });
 }
 
 void ForegroundMasker::depth_cue(const cv::Mat& depth, cv::Mat& mask) const {
@@ -123,6 +187,7 @@ void ForegroundMasker::learn(const cv::Mat& color, const cv::Mat& depth, const c
     cv::Mat ignored;
     if (!params_.learn_background_only) {
         mog2_->apply(color, ignored, params_.learning_rate);
+        bg_image_stale_ = true;
         return;
     }
     // MOG2 has no per-pixel learning mask: show it the live frame where phi_i is background and
@@ -132,6 +197,7 @@ void ForegroundMasker::learn(const cv::Mat& color, const cv::Mat& depth, const c
     if (composite.size() != color.size() || composite.type() != color.type()) return;
     color.copyTo(composite, mask == 0);
     mog2_->apply(composite, ignored, params_.learning_rate);
+    bg_image_stale_ = true;
     if (bg_depth_.empty()) return;
     const float rate = float(params_.learning_rate);
     for (int v = 0; v < depth.rows; ++v) {
@@ -156,6 +222,19 @@ int ForegroundMasker::segment(const cv::Mat& color, const cv::Mat& depth, cv::Ma
     int64_t t0 = cv::getTickCount();
     to_work(color, depth);
     times_.resize_ms = ms_since(t0);
+    t0 = cv::getTickCount();
+    // A global exposure change (auto-exposure, a gain step) would make the frozen model call
+    // most of the image foreground: divide the frame by its gain to the background image.
+    last_gain_ = 1.0;
+    gain_applied_ = false;
+    if (params_.compensate_gain && trained()) {
+        last_gain_ = estimate_gain(work_color_);
+        if (std::abs(last_gain_ - 1.0) > params_.gain_threshold) {
+            gain_applied_ = true;
+            compensate_gain();
+        }
+    }
+    times_.gain_ms = ms_since(t0);
     t0 = cv::getTickCount();
     cv::Mat& m = work_mask_;
     mog2_->apply(work_color_, m, trained() ? 0.0 : -1.0);
@@ -205,6 +284,7 @@ int ForegroundMasker::segment(const cv::Mat& color, const cv::Mat& depth, cv::Ma
     t0 = cv::getTickCount();
     if (trained() && params_.learning_rate > 0.0) learn(work_color_, work_depth_, work_mask_);
     times_.learn_ms = ms_since(t0);
+    prev_mask_valid_ = true;
     return count;
 }
 

@@ -4,6 +4,7 @@
 // Pure kernel: no shm, no YAML, no logging.
 
 #include <cstdint>
+#include <vector>
 
 #include <opencv2/core.hpp>
 #include <opencv2/video/background_segm.hpp>
@@ -34,6 +35,9 @@ struct MaskParams {
     float process_scale = 0.5f;       ///< the model runs at this fraction of the frame size; the
                                       ///< mask is scaled back (kernel sizes and min_blob_px stay
                                       ///< in full-resolution pixels)
+    bool compensate_gain = true;      ///< divide a frame by its global gain to the background
+    double gain_threshold = 0.08;     ///< |g - 1| at or below this leaves the frame untouched
+    int gain_step_px = 4;             ///< the gain's sample grid, in working-resolution pixels
 };
 
 /// MOG2 + depth cue + clean-up for one camera. Thread-safety: one thread at a time.
@@ -58,14 +62,21 @@ public:
     /// (process_scale x the frame size; 0 where none was valid).
     const cv::Mat& background_depth() const { return bg_depth_; }
 
+    /// The global gain g of the last segmented frame to MOG2's background image (1 when there
+    /// was no estimate) and whether the frame was divided by it (|g - 1| > gain_threshold).
+    double last_gain() const { return last_gain_; }
+    bool gain_applied() const { return gain_applied_; }
+
     struct StepTimes {
-        double resize_ms = 0, mog2_ms = 0, depth_ms = 0, morph_ms = 0, blobs_ms = 0, learn_ms = 0;
+        double resize_ms = 0, gain_ms = 0, mog2_ms = 0, depth_ms = 0, morph_ms = 0, blobs_ms = 0, learn_ms = 0;
     };
     const StepTimes& last_times() const { return times_; }
 
 private:
     void depth_cue(const cv::Mat& depth, cv::Mat& mask) const;
     void learn(const cv::Mat& color, const cv::Mat& depth, const cv::Mat& mask);
+    double estimate_gain(const cv::Mat& color);
+    void compensate_gain();
 
     MaskParams params_;
     cv::Ptr<cv::BackgroundSubtractorMOG2> mog2_;
@@ -75,6 +86,12 @@ private:
     void to_work(const cv::Mat& color, const cv::Mat& depth);
 
     cv::Mat work_color_, work_depth_, work_mask_;
+    cv::Mat bg_image_;                 // MOG2's background image, refreshed when the model changes
+    bool bg_image_stale_ = true;
+    bool prev_mask_valid_ = false;     // work_mask_ holds the last live frame's phi_i
+    std::vector<float> ratios_;
+    double last_gain_ = 1.0;
+    bool gain_applied_ = false;
     cv::Mat labels_, stats_, centroids_, open_kernel_, close_kernel_;
     cv::Size work_size_;
     int min_blob_work_px_ = 0;

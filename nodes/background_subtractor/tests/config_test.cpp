@@ -19,7 +19,8 @@ TEST(BackgroundSubtractorConfig, DefaultsAndEveryKey) {
     auto c = parse("history: 100\nvar_threshold: 25\ndetect_shadows: false\nlearning_rate: 0.01\n"
                    "learn_background_only: false\nuse_depth: false\ndepth_margin_m: 0.1\n"
                    "depth_margin_per_m2: 0.02\nmin_depth_m: 0.3\nmax_depth_m: 8\nopen_px: 5\n"
-                   "close_px: 9\nmin_blob_px: 1000\nmax_seq_gap: 10\nprocess_scale: 1.0\n");
+                   "close_px: 9\nmin_blob_px: 1000\nmax_seq_gap: 10\nprocess_scale: 1.0\n"
+                   "compensate_gain: false\ngain_threshold: 0.2\ngain_step_px: 8\n");
     ASSERT_TRUE(c.ok()) << c.error().message;
     EXPECT_EQ(c->mask.history, 100);
     EXPECT_FALSE(c->mask.detect_shadows);
@@ -29,6 +30,11 @@ TEST(BackgroundSubtractorConfig, DefaultsAndEveryKey) {
     EXPECT_EQ(c->mask.min_blob_px, 1000);
     EXPECT_EQ(c->max_seq_gap, 10u);
     EXPECT_FLOAT_EQ(c->mask.process_scale, 1.0f);
+    EXPECT_TRUE(d->mask.compensate_gain);
+    EXPECT_DOUBLE_EQ(d->mask.gain_threshold, 0.08);
+    EXPECT_FALSE(c->mask.compensate_gain);
+    EXPECT_DOUBLE_EQ(c->mask.gain_threshold, 0.2);
+    EXPECT_EQ(c->mask.gain_step_px, 8);
 }
 
 TEST(BackgroundSubtractorConfig, RejectsOutOfRangeAndUnknownKeys) {
@@ -38,6 +44,11 @@ TEST(BackgroundSubtractorConfig, RejectsOutOfRangeAndUnknownKeys) {
     c = parse("min_blob: 5\n");
     ASSERT_FALSE(c.ok());
     EXPECT_NE(c.error().message.find("launch/test.yaml:1"), std::string::npos) << c.error().message;
+    c = parse("gain_threshold: 1.5\n");
+    ASSERT_FALSE(c.ok());
+    EXPECT_NE(c.error().message.find("gain_threshold"), std::string::npos) << c.error().message;
+    c = parse("gain_step_px: 0\n");
+    ASSERT_FALSE(c.ok());
     c = parse("min_depth_m: 3\nmax_depth_m: 1\n");
     ASSERT_FALSE(c.ok());
 }

@@ -1,5 +1,7 @@
 #include "nodes/background_subtractor/mask_kernel.hpp"
 
+#include <vector>
+
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
@@ -184,6 +186,77 @@ TEST(ForegroundMasker, LearningOnlyOnBackgroundKeepsTheFigureOutOfTheModel) {
         leaky.segment(c, d, mask);
     }
     EXPECT_LT(iou(mask, box), 0.5);  // plain MOG2 learning absorbs the still figure
+}
+
+// Trains one masker per parameter set on the same background frames.
+std::vector<ForegroundMasker> trained_pair(Scene& s, const MaskParams& a, const MaskParams& b,
+                                           int frames = 20) {
+    std::vector<ForegroundMasker> m{ForegroundMasker(a), ForegroundMasker(b)};
+    for (int i = 0; i < frames; ++i) {
+        cv::Mat c, d;
+        s.frame(c, d);
+        m[0].train(c, d);
+        m[1].train(c, d);
+    }
+    return m;
+}
+
+TEST(ForegroundMasker, ASuddenExposureChangeIsCompensated) {
+    // A darker wall (so 1.8x mostly stays below 255) with one bright patch that clips.
+    Scene s;
+    s.wall.convertTo(s.wall, -1, 0.6);
+    s.wall(cv::Rect(10, 10, 12, 12)).setTo(cv::Scalar(230, 230, 230));
+    MaskParams off;
+    off.use_depth = false;  // colour alone: depth would hide what the frozen model does
+    off.compensate_gain = false;
+    MaskParams on = off;
+    on.compensate_gain = true;
+    auto m = trained_pair(s, off, on);
+
+    const cv::Rect box(50, 30, 50, 60);
+    cv::Mat c, d, mask_off, mask_on;
+    for (int i = 0; i < 3; ++i) {
+        s.frame(c, d);
+        c.convertTo(c, -1, 1.8);  // the camera's gain jumps 1.8x; saturate_cast clips at 255
+        ASSERT_EQ(c.at<cv::Vec3b>(15, 15), cv::Vec3b(255, 255, 255));
+        s.box_tex(box).copyTo(c(box));  // and someone steps in
+        const int n_off = m[0].segment(c, d, mask_off);
+        const int n_on = m[1].segment(c, d, mask_on);
+        // Without compensation the frozen model calls most of the image foreground.
+        EXPECT_GT(n_off, kW * kH / 2) << "frame " << i;
+        EXPECT_FALSE(m[0].gain_applied());
+        // With it, the mask is the box.
+        EXPECT_TRUE(m[1].gain_applied());
+        EXPECT_NEAR(m[1].last_gain(), 1.8, 0.05);
+        EXPECT_GT(iou(mask_on, box), 0.8) << "frame " << i << " n_on " << n_on;
+    }
+    // The exposure goes back: no compensation, the box alone again.
+    s.frame(c, d, &box);
+    m[1].segment(c, d, mask_on);
+    EXPECT_FALSE(m[1].gain_applied());
+    EXPECT_NEAR(m[1].last_gain(), 1.0, 0.03);
+    EXPECT_GT(iou(mask_on, box), 0.9);
+}
+
+TEST(ForegroundMasker, WithinTheGainThresholdTheFrameIsUntouched) {
+    Scene s;
+    MaskParams off;
+    off.compensate_gain = false;
+    MaskParams on;
+    ASSERT_TRUE(on.compensate_gain);  // the default
+    auto m = trained_pair(s, off, on);
+    cv::Mat c, d, mask_off, mask_on;
+    for (int i = 0; i < 8; ++i) {
+        const cv::Rect box(20 + 10 * i, 30, 40, 50);
+        s.frame(c, d, i % 4 == 3 ? nullptr : &box);
+        if (i >= 4) c.convertTo(c, -1, 1.05);  // a small change, inside the 0.08 threshold
+        const int n_off = m[0].segment(c, d, mask_off);
+        const int n_on = m[1].segment(c, d, mask_on);
+        EXPECT_FALSE(m[1].gain_applied()) << "frame " << i << " gain " << m[1].last_gain();
+        EXPECT_EQ(n_on, n_off);
+        EXPECT_EQ(cv::countNonZero(mask_on != mask_off), 0) << "frame " << i;
+        if (i % 4 != 3) EXPECT_GT(iou(mask_on, box), 0.8) << "frame " << i;
+    }
 }
 
 TEST(BackgroundSubtractor, TrainsOnBackgroundFramesAndReinitialises) {
