@@ -1,6 +1,7 @@
 #include "nodes/background_subtractor/mask_kernel.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include <opencv2/core/utility.hpp>
@@ -98,13 +99,31 @@ void ForegroundMasker::train(const cv::Mat& color, const cv::Mat& depth) {
     prev_mask_valid_ = false;
 }
 
-// Luminance here is the sum of the three channels: a global gain scales it like each channel.
-// Near-black pixels carry no ratio (noise and quantisation dominate) and a pixel with a channel
-// near 255 may be clipped, so both are left out in either image.
+// An exposure or gain change scales the light, not the sRGB-encoded bytes (the encoding's offset
+// and linear toe make the byte ratio of a 1.8x step range from 1.3 in the highlights to 1.4 near
+// black), so the gain is measured and divided out in linear light: each byte is decoded with the
+// sRGB curve. Luminance is the sum of the three linear channels. Near-black pixels carry no ratio
+// (noise and quantisation dominate) and a pixel with a channel near 255 may be clipped, so both
+// are left out in either image.
 namespace {
 constexpr int kDarkSum = 3 * 16;
 constexpr uint8_t kNearSaturated = 250;
 constexpr size_t kMinSamples = 64;
+
+double srgb_decode(double c) {
+    return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
+}
+double srgb_encode(double l) {
+    return l <= 0.0031308 ? 12.92 * l : 1.055 * std::pow(l, 1.0 / 2.4) - 0.055;
+}
+const std::array<float, 256>& linear_lut() {
+    static const std::array<float, 256> lut = [] {
+        std::array<float, 256> t{};
+        for (int i = 0; i < 256; ++i) t[size_t(i)] = float(srgb_decode(i / 255.0));
+        return t;
+    }();
+    return lut;
+}
 }  // namespace
 
 double ForegroundMasker::estimate_gain(const cv::Mat& color) {
@@ -129,9 +148,11 @@ double ForegroundMasker::estimate_gain(const cv::Mat& color) {
                 const cv::Vec3b& x = c[u];
                 const cv::Vec3b& y = b[u];
                 if (std::max({x[0], x[1], x[2], y[0], y[1], y[2]}) >= kNearSaturated) continue;
-                const int lx = x[0] + x[1] + x[2], ly = y[0] + y[1] + y[2];
-                if (lx < kDarkSum || ly < kDarkSum) continue;
-                ratios_.push_back(float(lx) / float(ly));
+                if (x[0] + x[1] + x[2] < kDarkSum || y[0] + y[1] + y[2] < kDarkSum) continue;
+                const auto& lin = linear_lut();
+                const float lx = lin[x[0]] + lin[x[1]] + lin[x[2]];
+                const float ly = lin[y[0]] + lin[y[1]] + lin[y[2]];
+                ratios_.push_back(lx / ly);
             }
         }
         if (ratios_.size() >= kMinSamples) break;
@@ -145,14 +166,19 @@ double ForegroundMasker::estimate_gain(const cv::Mat& color) {
 void ForegroundMasker::compensate_gain() {
     // Never write into the caller's frame: without a resize work_color_ is a view of it.
     work_color_ = work_color_.clone();
-    const float inv = float(1.0 / last_gain_);
+    // Per byte value: decode, divide by g in linear light, encode.
+    std::array<uint8_t, 256> lut{};
+    for (int i = 0; i < 256; ++i) {
+        lut[size_t(i)] = cv::saturate_cast<uint8_t>(
+            255.0 * srgb_encode(std::min(1.0, double(linear_lut()[size_t(i)]) / last_gain_)));
+    }
     cv::parallel_for_(cv::Range(0, work_color_.rows), [&](const cv::Range& rows) {
         for (int v = rows.start; v < rows.end; ++v) {
             cv::Vec3b* c = work_color_.ptr<cv::Vec3b>(v);
             for (int u = 0; u < work_color_.cols; ++u) {
                 cv::Vec3b& x = c[u];
                 if (x[0] == 255 || x[1] == 255 || x[2] == 255) continue;  // clipped: stays
-                for (int k = 0; k < 3; ++k) x[k] = cv::saturate_cast<uint8_t>(float(x[k]) * inv);
+                for (int k = 0; k < 3; ++k) x[k] = lut[x[k]];
             }
         }
     });

@@ -1,5 +1,6 @@
 #include "nodes/background_subtractor/mask_kernel.hpp"
 
+#include <cmath>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -201,10 +202,25 @@ std::vector<ForegroundMasker> trained_pair(Scene& s, const MaskParams& a, const 
     return m;
 }
 
+// A camera whose light gain is `gain`: the sRGB bytes are decoded, scaled and encoded again
+// (clipped at 255), as a sensor's exposure step does.
+cv::Mat expose(const cv::Mat& srgb, double gain) {
+    cv::Mat lut(1, 256, CV_8U);
+    for (int i = 0; i < 256; ++i) {
+        const double c = i / 255.0;
+        const double l = gain * (c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4));
+        const double e = l >= 1.0 ? 1.0 : l <= 0.0031308 ? 12.92 * l : 1.055 * std::pow(l, 1 / 2.4) - 0.055;
+        lut.at<uint8_t>(i) = cv::saturate_cast<uint8_t>(255.0 * e);
+    }
+    cv::Mat out;
+    cv::LUT(srgb, lut, out);
+    return out;
+}
+
 TEST(ForegroundMasker, ASuddenExposureChangeIsCompensated) {
     // A darker wall (so 1.8x mostly stays below 255) with one bright patch that clips.
     Scene s;
-    s.wall.convertTo(s.wall, -1, 0.6);
+    s.wall = expose(s.wall, 0.4);
     s.wall(cv::Rect(10, 10, 12, 12)).setTo(cv::Scalar(230, 230, 230));
     MaskParams off;
     off.use_depth = false;  // colour alone: depth would hide what the frozen model does
@@ -217,7 +233,7 @@ TEST(ForegroundMasker, ASuddenExposureChangeIsCompensated) {
     cv::Mat c, d, mask_off, mask_on;
     for (int i = 0; i < 3; ++i) {
         s.frame(c, d);
-        c.convertTo(c, -1, 1.8);  // the camera's gain jumps 1.8x; saturate_cast clips at 255
+        c = expose(c, 1.8);  // the camera's gain jumps 1.8x (in linear light); clipped at 255
         ASSERT_EQ(c.at<cv::Vec3b>(15, 15), cv::Vec3b(255, 255, 255));
         s.box_tex(box).copyTo(c(box));  // and someone steps in
         const int n_off = m[0].segment(c, d, mask_off);
@@ -249,7 +265,7 @@ TEST(ForegroundMasker, WithinTheGainThresholdTheFrameIsUntouched) {
     for (int i = 0; i < 8; ++i) {
         const cv::Rect box(20 + 10 * i, 30, 40, 50);
         s.frame(c, d, i % 4 == 3 ? nullptr : &box);
-        if (i >= 4) c.convertTo(c, -1, 1.05);  // a small change, inside the 0.08 threshold
+        if (i >= 4) c = expose(c, 1.05);  // a small change, inside the 0.08 threshold
         const int n_off = m[0].segment(c, d, mask_off);
         const int n_on = m[1].segment(c, d, mask_on);
         EXPECT_FALSE(m[1].gain_applied()) << "frame " << i << " gain " << m[1].last_gain();
