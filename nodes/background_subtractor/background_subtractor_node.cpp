@@ -39,6 +39,7 @@ Result<BackgroundSubtractorNode::Config> BackgroundSubtractorNode::Config::parse
     m.compensate_gain = p.get("compensate_gain", m.compensate_gain);
     m.gain_threshold = p.get("gain_threshold", m.gain_threshold, Range<double>{0.0, 1.0});
     m.gain_step_px = p.get("gain_step_px", m.gain_step_px, Range<int>{1, 64});
+    m.clipped_from_background = p.get("clipped_from_background", m.clipped_from_background);
     c.max_seq_gap = p.get("max_seq_gap", c.max_seq_gap, Range<uint64_t>{1, 1000000});
     if (m.min_depth_m >= m.max_depth_m) {
         p.add_error("max_depth_m", fmt::format("must be greater than min_depth_m ({}), found {}",

@@ -109,6 +109,7 @@ namespace {
 constexpr int kDarkSum = 3 * 16;
 constexpr uint8_t kNearSaturated = 250;
 constexpr size_t kMinSamples = 64;
+constexpr double kClipLinear = 0.9;  // linear light at which a background channel would clip
 
 double srgb_decode(double c) {
     return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
@@ -175,9 +176,25 @@ void ForegroundMasker::compensate_gain() {
     cv::parallel_for_(cv::Range(0, work_color_.rows), [&](const cv::Range& rows) {
         for (int v = rows.start; v < rows.end; ++v) {
             cv::Vec3b* c = work_color_.ptr<cv::Vec3b>(v);
+            const cv::Vec3b* b = bg_image_.ptr<cv::Vec3b>(v);
             for (int u = 0; u < work_color_.cols; ++u) {
                 cv::Vec3b& x = c[u];
-                if (x[0] == 255 || x[1] == 255 || x[2] == 255) continue;  // clipped: stays
+                if (x[0] == 255 || x[1] == 255 || x[2] == 255) {
+                    if (!params_.clipped_from_background) continue;  // clipped: stays
+                    // A channel clipped at 255 only says "at least this bright". Where the
+                    // background at this gain would clip too (linear x g >= kClipLinear) it is no
+                    // evidence of anything: take the background's value. Brighter than that
+                    // background could be: it stays 255 (foreground evidence).
+                    const cv::Vec3b& y = b[u];
+                    for (int k = 0; k < 3; ++k) {
+                        if (x[k] != 255) {
+                            x[k] = lut[x[k]];
+                        } else if (double(linear_lut()[y[k]]) * last_gain_ >= kClipLinear) {
+                            x[k] = y[k];
+                        }
+                    }
+                    continue;
+                }
                 for (int k = 0; k < 3; ++k) x[k] = lut[x[k]];
             }
         }

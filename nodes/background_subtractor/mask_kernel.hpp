@@ -38,6 +38,8 @@ struct MaskParams {
     bool compensate_gain = true;      ///< divide a frame by its global gain to the background
     double gain_threshold = 0.08;     ///< |g - 1| at or below this leaves the frame untouched
     int gain_step_px = 4;             ///< the gain's sample grid, in working-resolution pixels
+    bool clipped_from_background = true;  ///< compensating: a channel clipped at 255 where the
+                                          ///< background would clip too takes its value
 };
 
 /// MOG2 + depth cue + clean-up for one camera. Thread-safety: one thread at a time.

@@ -20,7 +20,7 @@ TEST(BackgroundSubtractorConfig, DefaultsAndEveryKey) {
                    "learn_background_only: false\nuse_depth: false\ndepth_margin_m: 0.1\n"
                    "depth_margin_per_m2: 0.02\nmin_depth_m: 0.3\nmax_depth_m: 8\nopen_px: 5\n"
                    "close_px: 9\nmin_blob_px: 1000\nmax_seq_gap: 10\nprocess_scale: 1.0\n"
-                   "compensate_gain: false\ngain_threshold: 0.2\ngain_step_px: 8\n");
+                   "compensate_gain: false\ngain_threshold: 0.2\ngain_step_px: 8\nclipped_from_background: false\n");
     ASSERT_TRUE(c.ok()) << c.error().message;
     EXPECT_EQ(c->mask.history, 100);
     EXPECT_FALSE(c->mask.detect_shadows);
@@ -35,6 +35,8 @@ TEST(BackgroundSubtractorConfig, DefaultsAndEveryKey) {
     EXPECT_FALSE(c->mask.compensate_gain);
     EXPECT_DOUBLE_EQ(c->mask.gain_threshold, 0.2);
     EXPECT_EQ(c->mask.gain_step_px, 8);
+    EXPECT_TRUE(d->mask.clipped_from_background);
+    EXPECT_FALSE(c->mask.clipped_from_background);
 }
 
 TEST(BackgroundSubtractorConfig, RejectsOutOfRangeAndUnknownKeys) {

@@ -254,6 +254,35 @@ TEST(ForegroundMasker, ASuddenExposureChangeIsCompensated) {
     EXPECT_GT(iou(mask_on, box), 0.9);
 }
 
+TEST(ForegroundMasker, ClippedPixelsTheBackgroundWouldClipTooAreNotForeground) {
+    // A bright wall region that clips at 1.8x, large enough to survive the blob filter, and no
+    // depth (colour alone decides).
+    Scene s;
+    s.wall = expose(s.wall, 0.4);
+    const cv::Rect bright(100, 20, 40, 40);
+    s.wall(bright).setTo(cv::Scalar(215, 220, 230));
+    MaskParams keep;
+    keep.use_depth = false;
+    keep.clipped_from_background = false;  // clipped pixels stay 255
+    MaskParams fill = keep;
+    fill.clipped_from_background = true;
+    auto m = trained_pair(s, keep, fill);
+    const cv::Rect box(20, 50, 40, 50);
+    cv::Mat c, d, mask_keep, mask_fill;
+    s.frame(c, d);
+    c = expose(c, 1.8);
+    ASSERT_GT(cv::countNonZero(c(bright).reshape(1) == 255), bright.area() * 3 * 95 / 100);
+    s.box_tex(box).copyTo(c(box));
+    m[0].segment(c, d, mask_keep);
+    m[1].segment(c, d, mask_fill);
+    ASSERT_TRUE(m[0].gain_applied() && m[1].gain_applied());
+    // Kept at 255 the clipped region is brighter than the compensated model: foreground.
+    EXPECT_GT(cv::countNonZero(mask_keep(bright)), bright.area() / 2);
+    // Filled from the background (which clips at this gain too) it is not; the box still is.
+    EXPECT_EQ(cv::countNonZero(mask_fill(bright)), 0);
+    EXPECT_GT(iou(mask_fill, box), 0.8);
+}
+
 TEST(ForegroundMasker, WithinTheGainThresholdTheFrameIsUntouched) {
     Scene s;
     MaskParams off;
