@@ -74,11 +74,11 @@ scenarios:
     exhibit: exposure_jump
     frames: 60
     event_frame: 30
-    # Measured 2026-12-13 (final run in docs/results): ours 0.0344 mean before the jump, 0.038-0.053
-    # after it (1.1-1.55x, growing, no recovery: the subtractor's MOG2 is frozen after gamma_s and
-    # the colours stay 1.8x; foreground points 18 k -> 74 k per frame); ours / ibl <= 1.20 on
-    # every frame after it. Run before R's changes of 02:00: 0.0385, 1.25-1.39x, 1.20.
-    holds: "after every camera's exposure jumps 1.8x at frame 30, ours' error is within 5 frames (and stays, 3 frames in a row) within 1.6x its error before the jump, and on no frame after it worse than 1.35x IBL's"
-    check: {kind: settles, method: ours, from: 30, within: 5, factor: 1.6, reference: before}
+    # Measured 2026-12-13 with the subtractor's gain compensation (b9fbf6d, docs/results/stability.md):
+    # ours 0.0344 before the jump, at most 1.05x that after it, ours / ibl <= 1.05. Without the
+    # compensation (the full run in docs/results/summary.md): 0.038-0.053 after it (1.1-1.55x, no
+    # recovery, foreground points 18 k -> 74 k per frame), ours / ibl <= 1.20: this check fails then.
+    holds: "after every camera's exposure jumps 1.8x at frame 30, ours' error is within 5 frames (and stays, 3 frames in a row) within 1.25x its error before the jump, and on no frame after it worse than 1.15x IBL's"
+    check: {kind: settles, method: ours, from: 30, within: 5, factor: 1.25, reference: before}
     also:
-      - {kind: bounded_by, method: ours, other: ibl, from: 30, factor: 1.35}
+      - {kind: bounded_by, method: ours, other: ibl, from: 30, factor: 1.15}
