@@ -299,8 +299,10 @@ int main(int argc, char** argv) {
     req.frame = a.eval;
     req.spp = a.spp;
     req.size = a.size;
-    auto gt = eval::ensure_gt(bin / "holo-scene", req, eval::cache_root() / "gt_h6_test",
-                              fs::temp_directory_path() / "reflection_ablation_gt.log");
+    // The graph test's folder for the same case (reflection_graph_test.cpp), so the two share it.
+    const fs::path gt_dir = eval::cache_root() / "gt_h6_test" /
+                            (fs::path(a.exhibit).stem().string() + "_frame" + std::to_string(a.eval));
+    auto gt = eval::ensure_gt(bin / "holo-scene", req, gt_dir, fs::temp_directory_path() / "reflection_ablation_gt.log");
     if (!gt) {
         std::fprintf(stderr, "ground truth: %s\n", gt.error().message.c_str());
         return 1;

@@ -150,7 +150,11 @@ TEST_P(ReflectionGraph, WholeGraphAgainstGroundTruthInTheDynamicRegion) {
     req.frame = c.eval;
     req.spp = kGtSpp;
     req.size = kSize;
-    auto gt = eval::ensure_gt(bin("holo-scene"), req, eval::cache_root() / "gt_h6_test", work / "gt.log");
+    // One folder per case: `holo scene gt` writes view<k>.exr into it, and the cases run in parallel
+    // under `ctest -j` (a shared folder once handed the kitchen case the living room's vase).
+    const fs::path gt_dir = eval::cache_root() / "gt_h6_test" /
+                            (exhibit_path(c).stem().string() + "_frame" + std::to_string(c.eval));
+    auto gt = eval::ensure_gt(bin("holo-scene"), req, gt_dir, work / "gt.log");
     ASSERT_TRUE(gt.ok()) << gt.error().message;
 
     auto ours = run_method(c, "ours", work);
