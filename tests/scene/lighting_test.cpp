@@ -6,6 +6,7 @@
 #include "shared/pathtracer/pathtracer.hpp"
 #include "shared/synth/renderer.hpp"
 #include "shared/synth/synthetic_camera.hpp"
+#include "tests/scene/camera_frames.hpp"
 
 namespace holo::synth {
 namespace {
@@ -48,16 +49,7 @@ protected:
         plain_ = std::move(plain.value());
         dimmed_ = std::move(dimmed.value());
     }
-    CameraFrame frame(const scene::Exhibit& ex, int k) {
-        auto cam = SyntheticCamera::create(ex, 0, 2);
-        EXPECT_TRUE(cam.ok());
-        CameraFrame f;
-        if (k < 0)
-            (*cam)->render_background(f);
-        else
-            (*cam)->render(static_cast<uint64_t>(k), f);
-        return f;
-    }
+    CameraFrame frame(const scene::Exhibit& ex, int k) { return testing::render_frame(ex, 0, k); }
     scene::Exhibit plain_, dimmed_;
 };
 

@@ -8,6 +8,7 @@
 #include "shared/synth/image_io.hpp"
 #include "shared/synth/sensor_model.hpp"
 #include "shared/synth/synthetic_camera.hpp"
+#include "tests/scene/camera_frames.hpp"
 #include "tests/scene/test_scenes.hpp"
 
 namespace holo::synth {
@@ -238,16 +239,7 @@ protected:
         stepped_ = std::move(stepped.value());
     }
     /// Frame k (or gamma_s for k < 0) of camera c of the plain or stepped exhibit.
-    CameraFrame render(bool stepped, int c, int k) {
-        auto cam = SyntheticCamera::create(stepped ? stepped_ : plain_, c, 2);
-        EXPECT_TRUE(cam.ok());
-        CameraFrame f;
-        if (k < 0)
-            (*cam)->render_background(f);
-        else
-            (*cam)->render(static_cast<uint64_t>(k), f);
-        return f;
-    }
+    CameraFrame render(bool stepped, int c, int k) { return testing::render_frame(stepped ? stepped_ : plain_, c, k); }
     scene::Exhibit plain_, stepped_;
 };
 

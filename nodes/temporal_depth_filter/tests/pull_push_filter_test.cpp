@@ -18,6 +18,15 @@ cv::Mat textured_color(int w, int h, int seed = 1) {
 
 cv::Mat zero_flow(int w, int h) { return cv::Mat::zeros(h, w, CV_32FC2); }
 
+// A figure filling the frame: depth d0 + per_px * u (m), with a one-pixel hole at (8, 8).
+cv::Mat sloped_depth_with_hole(int w, int h, float d0, float per_px) {
+    cv::Mat depth(h, w, CV_32F);
+    for (int v = 0; v < h; ++v)
+        for (int u = 0; u < w; ++u) depth.at<float>(v, u) = d0 + per_px * float(u);
+    depth.at<float>(8, 8) = 0.0f;
+    return depth;
+}
+
 TEST(FindPrecursor, FollowsFlowToNearestPixel) {
     cv::Mat flow = zero_flow(10, 8);
     flow.at<cv::Vec2f>(4, 5) = {2.0f, -1.0f};
@@ -372,10 +381,7 @@ TEST(PullPushFilter, UnmatchedMeasuredPixelsKeepTheirDepthInThePush) {
     const int w = 16, h = 16;
     cv::Mat color = textured_color(w, h);
     cv::Mat mask(h, w, CV_8U, cv::Scalar(255));
-    cv::Mat depth(h, w, CV_32F);
-    for (int v = 0; v < h; ++v)
-        for (int u = 0; u < w; ++u) depth.at<float>(v, u) = 1.0f + 0.01f * float(u);  // a gentle slope
-    depth.at<float>(8, 8) = 0.0f;
+    cv::Mat depth = sloped_depth_with_hole(w, h, 1.0f, 0.01f);  // a gentle slope
     depth.at<float>(3, 3) = 2.5f;  // a flying pixel
     PullPushParams p;
     p.levels = 5;
@@ -400,10 +406,7 @@ TEST(PullPushFilter, WarmupFramesAreAPlainFillingPullPush) {
     const int w = 16, h = 16;
     cv::Mat color = textured_color(w, h);
     cv::Mat mask(h, w, CV_8U, cv::Scalar(255));
-    cv::Mat depth(h, w, CV_32F);
-    for (int v = 0; v < h; ++v)
-        for (int u = 0; u < w; ++u) depth.at<float>(v, u) = 0.3f + 0.02f * float(u);  // a close slope
-    depth.at<float>(8, 8) = 0.0f;
+    cv::Mat depth = sloped_depth_with_hole(w, h, 0.3f, 0.02f);  // a close slope
     PullPushParams p;
     p.levels = 5;
     p.warmup_frames = 2;
@@ -429,10 +432,7 @@ TEST(PullPushFilter, WarmupPublishesTheFillingPushAndKeepsTheBlendState) {
     const int w = 16, h = 16;
     cv::Mat color = textured_color(w, h);
     cv::Mat mask(h, w, CV_8U, cv::Scalar(255));
-    cv::Mat depth(h, w, CV_32F);
-    for (int v = 0; v < h; ++v)
-        for (int u = 0; u < w; ++u) depth.at<float>(v, u) = 0.3f + 0.02f * float(u);
-    depth.at<float>(8, 8) = 0.0f;
+    cv::Mat depth = sloped_depth_with_hole(w, h, 0.3f, 0.02f);
     PullPushParams p;
     p.levels = 5;
     p.warmup_frames = 2;
