@@ -33,7 +33,7 @@ using namespace std::chrono_literals;
 
 TEST(EyeTrackerNode, PublishesWorldEyePositionsForItsView) {
     auto visitor = eye::testing::SyntheticVisitor::load(kSamples);
-    if (!visitor) GTEST_SKIP() << "opencv-doc samples not installed (apt-get install opencv-doc)";
+    ASSERT_TRUE(visitor) << "opencv-doc samples not installed (scripts/setup.sh installs opencv-doc)";
     testing::ShmPrefix prefix("eyenode");  // removes the rings however the test leaves
     msgs::CameraInfo info = visitor->camera();
     // Side-1 camera: looks along world +y from (0, 0.3, 0.05); camera x = world +x, y down = -z.

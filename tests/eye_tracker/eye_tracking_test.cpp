@@ -64,7 +64,7 @@ double percentile(std::vector<double> v, double p) {
 
 TEST(EyeTracking, SyntheticTrajectoryErrorInCm) {
     auto v = testing::SyntheticVisitor::load(kSamples);
-    if (!v) GTEST_SKIP() << "opencv-doc samples not installed (apt-get install opencv-doc)";
+    ASSERT_TRUE(v) << "opencv-doc samples not installed (scripts/setup.sh installs opencv-doc)";
     const int n = 150;  // 5 s at 30 fps
     SequenceRun r = run_sequence(*v, n, -1, -1);
     ASSERT_FALSE(std::isnan(r.error_cm[0])) << "the first frame's face must be detected";
@@ -82,7 +82,7 @@ TEST(EyeTracking, SyntheticTrajectoryErrorInCm) {
 
 TEST(EyeTracking, RedetectsAfterOcclusion) {
     auto v = testing::SyntheticVisitor::load(kSamples);
-    if (!v) GTEST_SKIP() << "opencv-doc samples not installed (apt-get install opencv-doc)";
+    ASSERT_TRUE(v) << "opencv-doc samples not installed (scripts/setup.sh installs opencv-doc)";
     const int occ_from = 45, occ_to = 60, n = 120;
     SequenceRun r = run_sequence(*v, n, occ_from, occ_to);
     // While the board covers the face no estimate may land on the board (0.5 m, ~60 cm off).
@@ -130,7 +130,7 @@ ArrivalRun run_arrival(const testing::SyntheticVisitor& v, const EyeEstimatorPar
 
 TEST(EyeTracking, EmptySceneSearchesEveryNthFrameOnly) {
     auto v = testing::SyntheticVisitor::load(kSamples);
-    if (!v) GTEST_SKIP() << "opencv-doc samples not installed (apt-get install opencv-doc)";
+    ASSERT_TRUE(v) << "opencv-doc samples not installed (scripts/setup.sh installs opencv-doc)";
     EyeEstimatorParams p;
     ASSERT_EQ(p.head.search_every, 5);
     const int empty = 40;
@@ -145,7 +145,7 @@ TEST(EyeTracking, EmptySceneSearchesEveryNthFrameOnly) {
 
 TEST(EyeTracking, VisitorArrivingIsFoundAtOnceOnMotion) {
     auto v = testing::SyntheticVisitor::load(kSamples);
-    if (!v) GTEST_SKIP() << "opencv-doc samples not installed (apt-get install opencv-doc)";
+    ASSERT_TRUE(v) << "opencv-doc samples not installed (scripts/setup.sh installs opencv-doc)";
     // Frame 22 is not a scheduled search (20, 25, ...): the motion onset triggers it.
     const ArrivalRun r = run_arrival(*v, {}, 22, 40);
     std::printf("empty frames 0-21: %llu searches, %llu skipped; visitor at 22 found at frame %d\n",
@@ -156,7 +156,7 @@ TEST(EyeTracking, VisitorArrivingIsFoundAtOnceOnMotion) {
 
 TEST(EyeTracking, VisitorArrivingWithoutMotionCueIsFoundWithinSearchEvery) {
     auto v = testing::SyntheticVisitor::load(kSamples);
-    if (!v) GTEST_SKIP() << "opencv-doc samples not installed (apt-get install opencv-doc)";
+    ASSERT_TRUE(v) << "opencv-doc samples not installed (scripts/setup.sh installs opencv-doc)";
     EyeEstimatorParams p;
     p.head.motion_frac = 1.0;  // motion never triggers: the schedule alone bounds the latency
     const ArrivalRun r = run_arrival(*v, p, 22, 40);
@@ -167,9 +167,9 @@ TEST(EyeTracking, VisitorArrivingWithoutMotionCueIsFoundWithinSearchEvery) {
 }
 
 TEST(EyeTracking, RealVideoTrackerReportsLossInsteadOfDrifting) {
-    if (kSamples.empty()) GTEST_SKIP() << "opencv-doc samples not installed";
+    ASSERT_FALSE(kSamples.empty()) << "opencv-doc samples not installed (scripts/setup.sh installs opencv-doc)";
     cv::VideoCapture cap(kSamples + "/vtest.avi");
-    if (!cap.isOpened()) GTEST_SKIP() << "vtest.avi cannot be decoded by this OpenCV build";
+    ASSERT_TRUE(cap.isOpened()) << "vtest.avi cannot be decoded by this OpenCV build";
     cv::Mat frame;
     ASSERT_TRUE(cap.read(frame));
     // KCF on the walker at the right of the first frame (768x576): whenever it claims the

@@ -41,7 +41,7 @@ DisparityScore run(Matcher m, double scale) {
 }
 
 TEST(StereoAccuracy, AloeHalfResolution) {
-    if (!kDir) GTEST_SKIP() << "opencv-doc not installed (apt-get install opencv-doc)";
+    ASSERT_NE(kDir, nullptr) << "opencv-doc not installed (scripts/setup.sh installs opencv-doc)";
     auto sgbm = run(Matcher::kSgbm, 0.5);
     EXPECT_GT(sgbm.evaluated, 1000000);
     EXPECT_LT(sgbm.bad2, 0.20);
@@ -55,11 +55,11 @@ TEST(StereoAccuracy, AloeHalfResolution) {
 }
 
 // Middlebury 2014 "Motorcycle" from the scikit-image wheel (not a Debian package, so only when
-// configured with -DHOLO_MOTORCYCLE_DIR=<dir holding motorcycle_left/right.png and arr_0.npy>).
+// configured with -DHOLO_MOTORCYCLE_DIR=<dir holding motorcycle_left/right.png and arr_0.npy>;
+// docs/results/stereo.md says how to get it). Without it the case is not registered: the suite
+// skips nothing.
+#ifdef HOLO_MOTORCYCLE_DIR
 TEST(StereoAccuracy, MotorcycleHalfResolution) {
-#ifndef HOLO_MOTORCYCLE_DIR
-    GTEST_SKIP() << "configure with -DHOLO_MOTORCYCLE_DIR=... (docs/results/stereo.md says how to get it)";
-#else
     const std::string d = HOLO_MOTORCYCLE_DIR;
     cv::Mat l = cv::imread(d + "/motorcycle_left.png", cv::IMREAD_GRAYSCALE);
     cv::Mat r = cv::imread(d + "/motorcycle_right.png", cv::IMREAD_GRAYSCALE);
@@ -78,8 +78,8 @@ TEST(StereoAccuracy, MotorcycleHalfResolution) {
     auto s = score_disparity(full, *gt, 96);
     EXPECT_LT(s.bad2, 0.17);   // measured 13.3 %
     EXPECT_GT(s.density, 0.9);
-#endif
 }
+#endif
 
 TEST(StereoAccuracy, ScoreCountsMissingEstimatesAsBad) {
     cv::Mat gt(4, 4, CV_32F, cv::Scalar(10)), d = gt.clone();

@@ -13,7 +13,6 @@ Result<EyeTrackerNode::Config> parse(const char* yaml) {
 
 TEST(EyeTrackerConfig, Defaults) {
     auto c = parse("");
-    if (!c.ok() && c.error().message.find("opencv-data") != std::string::npos) GTEST_SKIP() << c.error().message;
     ASSERT_TRUE(c.ok()) << c.error().message;
     EXPECT_EQ(c->view_index, -1);
     EXPECT_DOUBLE_EQ(c->estimator.smoothing.beta, 4.0);
@@ -29,7 +28,6 @@ TEST(EyeTrackerConfig, ReadsEveryKey) {
                    "lift: {eye_height_frac: 0.38, depth_roi_frac: 0.4, depth_percentile: 0.3,"
                    " min_valid_depths: 10, min_face_width_m: 0.12, max_face_width_m: 0.25, max_distance_m: 3}\n"
                    "smoothing: {min_cutoff_hz: 0.5, beta: 2, d_cutoff_hz: 2}\n");
-    if (!c.ok() && c.error().message.find("opencv-data") != std::string::npos) GTEST_SKIP() << c.error().message;
     ASSERT_TRUE(c.ok()) << c.error().message;
     EXPECT_EQ(c->view_index, 2);
     EXPECT_EQ(c->estimator.head.min_face_px, 50);

@@ -94,7 +94,7 @@ TEST(HeadTracker, MissingCascadeIsAClearError) {
 
 TEST(HeadTracker, NothingFoundInFeaturelessFrames) {
     auto t = HeadTracker::create({});
-    if (!t) GTEST_SKIP() << t.error().message;
+    ASSERT_TRUE(t) << t.error().message << " (scripts/setup.sh installs opencv-data)";
     cv::Mat grey(480, 640, CV_8UC3, cv::Scalar(90, 90, 90));
     for (int i = 0; i < 3; ++i) EXPECT_FALSE(t->update(grey).found);
     EXPECT_FALSE(t->update(cv::Mat()).found);
