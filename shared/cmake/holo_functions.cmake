@@ -58,6 +58,14 @@ function(holo_add_node name)
 endfunction()
 
 include(GoogleTest)
+# The main of every gtest executable (shared/testing/gtest_main.cpp): a test whose suite set-up
+# failed ends as a failure, never as the "[  SKIPPED ]" line that CTest's pattern for discovered
+# tests reads as a skip.
+if(HOLO_BUILD_TESTS AND NOT TARGET holo_gtest_main)
+  add_library(holo_gtest_main STATIC ${CMAKE_CURRENT_LIST_DIR}/../testing/gtest_main.cpp)
+  target_link_libraries(holo_gtest_main PUBLIC GTest::gtest)
+endif()
+
 function(holo_add_gtest name)
   cmake_parse_arguments(A "" "LABEL;TIMEOUT" "SOURCES;DEPS" ${ARGN})
   if(NOT HOLO_BUILD_TESTS)
@@ -70,7 +78,7 @@ function(holo_add_gtest name)
     set(A_TIMEOUT 120)
   endif()
   add_executable(test_${name} ${A_SOURCES})
-  _holo_common(test_${name} DEPS ${A_DEPS} GTest::gtest GTest::gtest_main GTest::gmock)
+  _holo_common(test_${name} DEPS ${A_DEPS} GTest::gtest holo_gtest_main GTest::gmock)
   set_target_properties(test_${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   gtest_discover_tests(test_${name} PROPERTIES LABELS ${A_LABEL} TIMEOUT ${A_TIMEOUT}
                        DISCOVERY_TIMEOUT 60 WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})

@@ -7,7 +7,7 @@ find_program(UMOCKDEV_WRAPPER umockdev-wrapper)
 if(HOLO_BUILD_TESTS AND UMOCKDEV_FOUND AND UMOCKDEV_WRAPPER)
   add_executable(test_zed2_discovery_umockdev discovery_umockdev_test.cpp)
   target_link_libraries(test_zed2_discovery_umockdev PRIVATE holo::zed2 PkgConfig::UMOCKDEV
-                        GTest::gtest GTest::gtest_main holo_warnings)
+                        GTest::gtest holo_gtest_main holo_warnings)
   add_dependencies(test_zed2_discovery_umockdev holo-zed2)
   set_target_properties(test_zed2_discovery_umockdev PROPERTIES RUNTIME_OUTPUT_DIRECTORY
                         ${CMAKE_BINARY_DIR}/tests)

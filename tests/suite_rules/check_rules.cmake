@@ -1,0 +1,42 @@
+# cmake -DHOLO_ROOT=... -DWORK=... -DGENERATOR=... -DCXX=... -P check_rules.cmake
+# Configures, builds and tests tests/suite_rules/fixture in WORK, then checks every outcome.
+file(REMOVE_RECURSE ${WORK})
+execute_process(COMMAND ${CMAKE_COMMAND} -S ${HOLO_ROOT}/tests/suite_rules/fixture -B ${WORK} -G ${GENERATOR}
+                        -DCMAKE_CXX_COMPILER=${CXX} -DHOLO_ROOT=${HOLO_ROOT} -DCMAKE_BUILD_TYPE=Release
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE out TIMEOUT 120)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "configuring the fixture failed (${rc}):\n${out}")
+endif()
+execute_process(COMMAND ${CMAKE_COMMAND} --build ${WORK} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE out
+                TIMEOUT 200)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "building the fixture failed (${rc}):\n${out}")
+endif()
+execute_process(COMMAND ${CMAKE_COMMAND} -E env BUILD_DIR=${WORK} ${HOLO_ROOT}/scripts/test.sh
+                WORKING_DIRECTORY ${HOLO_ROOT}
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 120)
+message(STATUS "scripts/test.sh on the fixture exited ${rc}:\n${out}${err}")
+set(problems "")
+foreach(t SetUpFails.FirstCase SetUpFails.SecondCase HelperExpect.Fails)
+  if(NOT out MATCHES "Test +#[0-9]+: ${t} [.]+[*]+Failed")
+    string(APPEND problems "  ${t}: expected CTest to report it Failed\n")
+  endif()
+endforeach()
+if(NOT out MATCHES "Test +#[0-9]+: CleanSkip.Skips [.]+[ *]*Skipped")
+  string(APPEND problems "  CleanSkip.Skips: expected CTest to report it Skipped\n")
+endif()
+if(NOT out MATCHES "Test +#[0-9]+: Passes.Passes [.]+ *Passed")
+  string(APPEND problems "  Passes.Passes: expected CTest to report it Passed\n")
+endif()
+if(rc EQUAL 0)
+  string(APPEND problems "  scripts/test.sh exited 0 on a suite with failures and a skip\n")
+endif()
+if(NOT err MATCHES "1 test\\(s\\) skipped; a skip is not a pass")
+  string(APPEND problems "  scripts/test.sh did not report the skip\n")
+endif()
+if(NOT out MATCHES "tests: 1 passed, 3 failed, 1 skipped")
+  string(APPEND problems "  scripts/test.sh's closing line does not count 1 passed, 3 failed, 1 skipped\n")
+endif()
+if(problems)
+  message(FATAL_ERROR "the suite's rules do not hold:\n${problems}")
+endif()
