@@ -49,13 +49,36 @@ bool read_stat(int32_t pid, char* state, uint64_t* start) {
 
 }  // namespace
 
-Result<Mapping> Mapping::create(const std::string& name, size_t bytes, bool* existed) {
+namespace {
+// Sets the mode (and group) of a freshly created object, independent of the umask.
+Result<void> apply_access(int fd, const std::string& name, const ShmAccess& access) {
+    if (access.shared() && ::fchown(fd, static_cast<uid_t>(-1), static_cast<gid_t>(access.gid)) != 0) {
+        int e = errno;
+        return make_error("shm segment {}: cannot give it to group {}: {} (the user must be a "
+                          "member of that group)", name, access.gid, errno_text(e));
+    }
+    if (::fchmod(fd, static_cast<mode_t>(access.mode())) != 0) {
+        int e = errno;
+        return make_error("shm segment {}: cannot set mode {:04o}: {}", name, access.mode(),
+                          errno_text(e));
+    }
+    return ok();
+}
+}  // namespace
+
+Result<Mapping> Mapping::create(const std::string& name, size_t bytes, bool* existed,
+                                const ShmAccess& access) {
     if (existed) *existed = false;
-    int fd = ::shm_open(name.c_str(), O_RDWR | O_CREAT | O_EXCL | O_CLOEXEC, 0660);
+    int fd = ::shm_open(name.c_str(), O_RDWR | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
     if (fd < 0) {
         int e = errno;
         if (e == EEXIST && existed) *existed = true;
         return make_error("shm segment {}: create failed: {}", name, errno_text(e));
+    }
+    if (auto a = apply_access(fd, name, access); !a) {
+        ::close(fd);
+        ::shm_unlink(name.c_str());
+        return a.error();
     }
     // fallocate, not just ftruncate: tmpfs pages are reserved now, so a full /dev/shm fails here
     // with ENOSPC instead of killing a node with SIGBUS in the middle of a frame later.

@@ -19,6 +19,23 @@ namespace holo::shm {
 /// Directory where POSIX shm objects appear on Linux.
 inline constexpr std::string_view kShmDir = "/dev/shm";
 
+/// Who besides the owner may open a segment. The default is owner-only: mode 0600, set with
+/// fchmod after shm_open, so the process umask neither widens nor narrows it. group(gid) shares
+/// the segment read-write with one group: mode 0660 and the group set with fchown (the creating
+/// user must be a member of that group, else create() fails naming the gid).
+///     shm::Mapping::create(name, bytes, nullptr, shm::ShmAccess::group(1001));
+struct ShmAccess {
+    static constexpr int64_t kOwnerOnly = -1;
+    int64_t gid = kOwnerOnly;  ///< group given read-write access; kOwnerOnly = nobody but the owner
+
+    static ShmAccess owner_only() { return {}; }
+    static ShmAccess group(uint32_t gid) { return ShmAccess{int64_t{gid}}; }
+    bool shared() const { return gid >= 0; }
+    /// 0600 owner-only, 0660 shared with the group.
+    uint32_t mode() const { return shared() ? 0660u : 0600u; }
+    bool operator==(const ShmAccess&) const = default;
+};
+
 /// A mapped shm object (read-write). Move-only; unmaps on destruction (the object stays).
 /// Thread-safety: the object is a handle; what is stored in the mapping is the caller's business.
 class Mapping {
@@ -26,7 +43,9 @@ public:
     /// Creates a new object of `bytes` (zero-filled, pages reserved with fallocate so a full
     /// /dev/shm fails here, not later with SIGBUS) with O_EXCL. When it exists already, fails
     /// and sets *existed = true (if given) so the caller can inspect and reclaim it.
-    static Result<Mapping> create(const std::string& name, size_t bytes, bool* existed = nullptr);
+    /// `access`: who may open it; owner-only (0600, whatever the umask) unless a group is given.
+    static Result<Mapping> create(const std::string& name, size_t bytes, bool* existed = nullptr,
+                                  const ShmAccess& access = {});
     /// Maps an existing object whole (its size is taken from fstat).
     static Result<Mapping> open(const std::string& name, bool writable = true);
 

@@ -1,6 +1,8 @@
 #include "shared/shm/shm.hpp"
 
 #include <gtest/gtest.h>
+#include <grp.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -38,6 +40,62 @@ TEST(Shm, CreateOpenExistedAndUnlink) {
     EXPECT_TRUE(unlink(name).ok());  // missing is fine
     EXPECT_FALSE(Mapping::open(name).ok());
     EXPECT_EQ(o->data()[17], std::byte{42});  // the mapping outlives the name
+}
+
+mode_t mode_of(const std::string& name, gid_t* gid = nullptr) {
+    struct stat st {};
+    if (::stat((std::string(kShmDir) + name).c_str(), &st) != 0) return 07777;
+    if (gid) *gid = st.st_gid;
+    return st.st_mode & 07777;
+}
+
+TEST(Shm, SegmentsAreOwnerOnlyWhateverTheUmask) {
+    for (mode_t mask : {mode_t{0}, mode_t{002}, mode_t{022}, mode_t{077}}) {
+        const mode_t old = ::umask(mask);
+        const std::string name = unique_name("mode") + std::to_string(mask);
+        auto m = Mapping::create(name, 4096);
+        ::umask(old);
+        ASSERT_TRUE(m.ok()) << m.error().message;
+        EXPECT_EQ(mode_of(name), 0600u) << "umask " << std::oct << mask;
+        EXPECT_TRUE(unlink(name).ok());
+    }
+}
+
+TEST(Shm, GroupAccessSetsModeAndGroup) {
+    const mode_t old = ::umask(077);
+    const std::string name = unique_name("group");
+    const gid_t mine = ::getgid();
+    auto m = Mapping::create(name, 4096, nullptr, ShmAccess::group(mine));
+    ::umask(old);
+    ASSERT_TRUE(m.ok()) << m.error().message;
+    gid_t gid = 0;
+    EXPECT_EQ(mode_of(name, &gid), 0660u);
+    EXPECT_EQ(gid, mine);
+    EXPECT_TRUE(unlink(name).ok());
+    EXPECT_EQ(ShmAccess{}.mode(), 0600u);
+    EXPECT_FALSE(ShmAccess::owner_only().shared());
+}
+
+TEST(Shm, GroupTheUserIsNotInIsRefusedAndLeavesNothing) {
+    // Root may give a segment to any group: the check runs in a child that drops to nobody
+    // (65534) first. 65533 is a group nobody is not a member of, so the kernel refuses the chown.
+    const std::string name = unique_name("badgroup");
+    pid_t child = ::fork();
+    if (child == 0) {
+        if (::geteuid() == 0 && (::setgroups(0, nullptr) != 0 || ::setgid(65534) != 0 ||
+                                 ::setuid(65534) != 0))
+            ::_exit(2);
+        auto m = Mapping::create(name, 4096, nullptr, ShmAccess::group(65533));
+        if (m.ok()) ::_exit(3);
+        if (m.error().message.find("group 65533") == std::string::npos) ::_exit(4);
+        ::_exit(0);
+    }
+    int st = 0;
+    ASSERT_EQ(::waitpid(child, &st, 0), child);
+    ASSERT_TRUE(WIFEXITED(st));
+    EXPECT_EQ(WEXITSTATUS(st), 0) << "2: cannot drop privileges, 3: accepted, 4: unclear message";
+    EXPECT_EQ(mode_of(name), 07777u) << "the refused segment was left in /dev/shm";
+    (void)unlink(name);
 }
 
 TEST(Shm, FreeBytes) {
