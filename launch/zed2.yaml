@@ -61,6 +61,7 @@ launch:
       remap: ["rgbd:=cam0/rgbd"]
       timing_topic: timing/camera_driver0
       respawn: true
+      watchdog_s: 10
   - node:
       name: camera_driver1
       executable: camera_driver
@@ -71,6 +72,7 @@ launch:
       remap: ["rgbd:=cam1/rgbd"]
       timing_topic: timing/camera_driver1
       respawn: true
+      watchdog_s: 10
   - node:
       name: camera_driver2
       executable: camera_driver
@@ -81,6 +83,7 @@ launch:
       remap: ["rgbd:=cam2/rgbd"]
       timing_topic: timing/camera_driver2
       respawn: true
+      watchdog_s: 10
   - node:
       name: camera_driver3
       executable: camera_driver
@@ -91,3 +94,4 @@ launch:
       remap: ["rgbd:=cam3/rgbd"]
       timing_topic: timing/camera_driver3
       respawn: true
+      watchdog_s: 10

@@ -42,6 +42,8 @@ launch:
       remap: ["fg0:=cam0/fg", "fg1:=cam1/fg", "fg2:=cam2/fg", "fg3:=cam3/fg", "cloud:=merger/cloud"]
       lockstep: $(var lockstep)
       timing_topic: timing/point_cloud_merger
+      respawn: true
+      watchdog_s: 10
   - node:
       name: reflection_tracer
       executable: reflection_tracer
@@ -59,6 +61,8 @@ launch:
               "views:=tracer/views", "eye0:=eye/0", "eye1:=eye/1", "eye2:=eye/2", "eye3:=eye/3"]
       lockstep: $(var lockstep)
       timing_topic: timing/reflection_tracer
+      respawn: true
+      watchdog_s: 10
       ready_timeout_s: 300
   - node:
       name: compositor
@@ -73,3 +77,5 @@ launch:
               "timing1:=timing/reflection_tracer", "timing2:=timing/temporal_depth_filter0",
               "timing3:=timing/camera_driver0"]
       timing_topic: timing/compositor
+      respawn: true
+      watchdog_s: 10

@@ -26,12 +26,16 @@ launch:
       remap: ["rgbd:=cam$(var index)/rgbd", "mask:=cam$(var index)/mask"]
       lockstep: $(var lockstep)
       timing_topic: timing/background_subtractor$(var index)
+      respawn: true
+      watchdog_s: 10
   - node:
       name: temporal_depth_filter$(var index)
       executable: temporal_depth_filter
       remap: ["mask:=cam$(var index)/mask", "foreground:=cam$(var index)/fg"]
       lockstep: $(var lockstep)
       timing_topic: timing/temporal_depth_filter$(var index)
+      respawn: true
+      watchdog_s: 10
   - node:
       name: eye_tracker$(var index)
       if: $(var eye_tracking)
@@ -39,3 +43,5 @@ launch:
       params: {view_index: $(var index)}
       remap: ["rgbd:=cam$(var index)/rgbd", "eye:=eye/$(var index)"]
       timing_topic: timing/eye_tracker$(var index)
+      respawn: true
+      watchdog_s: 10

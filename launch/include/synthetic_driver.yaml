@@ -22,4 +22,6 @@ launch:
         synthetic: {exhibit: "$(var exhibit)", mode: $(var mode), start_frame: $(var start_frame), frames: $(var frames), background_frames: $(var background_frames), loop: $(var loop)}
       remap: ["rgbd:=cam$(var index)/rgbd"]
       timing_topic: timing/camera_driver$(var index)
+      respawn: true
+      watchdog_s: 10
       ready_timeout_s: 600

@@ -2,6 +2,7 @@
 // through its control socket (shared/launch/control.hpp).
 
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -16,7 +17,10 @@ constexpr const char* kUsage =
     "       holo node stop NAME | holo node start NAME\n"
     "       holo node launches                                   running launches and their sockets\n"
     "options (any verb): --launch NAME | --socket PATH  (default: the only running launch)\n"
-    "                    --timeout S  (how long to wait for the reply, default 60)\n";
+    "                    --timeout S  (the whole exchange: connect, request, reply; default 60)\n"
+    "list STATE: pending, starting, running, stalled (no heartbeat for 5 s, or the node's watchdog_s),\n"
+    "starved (an input's writer is failed, stalled, backing off or stopped; DETAIL names it), backoff,\n"
+    "stopping, stopped, exited, failed (DETAIL: why).\n";
 
 }  // namespace
 
@@ -30,7 +34,15 @@ int main(int argc, char** argv) {
             const std::string v = argv[++i];
             if (a == "--launch") launch_name = v;
             else if (a == "--socket") socket = v;
-            else timeout = std::atof(v.c_str());
+            else {
+                char* end = nullptr;
+                timeout = std::strtod(v.c_str(), &end);
+                if (end == v.c_str() || *end || !(timeout > 0)) {
+                    std::fprintf(stderr, "holo node: --timeout expects a positive number of seconds, found '%s'\n",
+                                 v.c_str());
+                    return 2;
+                }
+            }
         } else if (a == "--help" || a == "-h") {
             std::fputs(kUsage, stdout);
             return 0;

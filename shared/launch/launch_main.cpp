@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "shared/launch/control.hpp"
 #include "shared/launch/model.hpp"
 #include "shared/launch/supervisor.hpp"
 #include "shared/log/log.hpp"
@@ -65,7 +66,10 @@ int main(int argc, char** argv) {
         else if (a == "--clean") {
             const auto removed = holo::launch::reclaim_stale_launches();
             for (const auto& n : removed) std::printf("removed %s\n", n.c_str());
+            const auto sockets = holo::launch::remove_stale_sockets();
+            for (const auto& n : sockets) std::printf("removed %s\n", n.c_str());
             std::printf("%zu stale segment(s) of dead launches removed\n", removed.size());
+            std::printf("%zu stale control socket(s) of dead launches removed\n", sockets.size());
             return 0;
         }
         else if (a == "--print") print = true;

@@ -1,6 +1,7 @@
 #include "shared/launch/model.hpp"
 
 #include <fcntl.h>
+#include <sys/statvfs.h>
 #include <poll.h>
 #include <unistd.h>
 
@@ -18,6 +19,7 @@
 #include "msgs/test_pattern.hpp"
 #include "shared/process/process.hpp"
 #include "shared/ring/ring.hpp"
+#include "shared/shm/shm.hpp"
 
 namespace holo::launch {
 
@@ -89,6 +91,9 @@ public:
         std::set<std::string> used_given;
         if (!root.has("launch"))
             error(root.location(), "expected a top-level `launch:` list of entries (arg, include, topic, node)");
+        else if (root.kind("launch") != Params::Kind::kList)
+            root.add_error("launch", fmt::format("expected a list of entries (arg, include, topic, node), found {}",
+                                                 root.kind("launch") == Params::Kind::kNull ? "nothing" : "a scalar or map"));
         for (Params entry : root.sub_list("launch")) {
             const auto keys = entry.keys();
             if (keys.size() != 1) {
@@ -228,6 +233,35 @@ private:
         return true;
     }
 
+    /// A boolean key of a node (`respawn`, `wait_ready`, `lockstep`): the same strict values as a
+    /// condition, {true, false, 1, 0}; YAML 1.1's yes/no/on/off and any other spelling are an
+    /// error at the key (and leave the default).
+    bool flag(Params& p, const char* key, bool def) {
+        if (p.kind(key) == Params::Kind::kMissing) return def;
+        if (p.kind(key) != Params::Kind::kScalar) {
+            p.add_error(key, fmt::format("expected one of {{true, false, 1, 0}}, found {}",
+                                         p.kind(key) == Params::Kind::kNull ? "nothing" : "a list or map"));
+            p.ignore(key);
+            return def;
+        }
+        const std::string v = p.get<std::string>(key, "");
+        if (v == "true" || v == "1") return true;
+        if (v == "false" || v == "0") return false;
+        p.add_error(key, fmt::format("expected one of {{true, false, 1, 0}}, found '{}'", v));
+        return def;
+    }
+
+    /// `args:` of a node: a list of strings, none with a NUL byte (argv cannot carry one: the
+    /// argument would be cut there).
+    std::vector<std::string> read_args(Params& p) {
+        std::vector<std::string> args = p.get_list<std::string>("args", {});
+        for (size_t k = 0; k < args.size(); ++k)
+            if (args[k].find('\0') != std::string::npos)
+                p.add_error("args", fmt::format("argument {} contains a NUL byte (a command-line argument ends at "
+                                                "the first NUL); found '{}'", k, args[k].substr(0, args[k].find('\0'))));
+        return args;
+    }
+
     /// `if:` / `unless:` of a node, include or topic entry: whether the entry takes part.
     bool active(Params& p) {
         const bool on_if = condition(p, "if", true);
@@ -365,18 +399,19 @@ private:
             p.add_error("remap", "expected a list of \"port:=topic\" or a map port: topic");
             p.ignore("remap");
         }
-        n.respawn.enabled = p.get("respawn", n.respawn.enabled);
+        n.respawn.enabled = flag(p, "respawn", n.respawn.enabled);
         n.respawn.delay_s = p.get("respawn_delay_s", n.respawn.delay_s, Range<double>{0.0, 3600.0});
         n.respawn.max_delay_s = p.get("respawn_max_delay_s", n.respawn.max_delay_s, Range<double>{0.0, 3600.0});
         n.respawn.max_restarts = p.get("respawn_max", n.respawn.max_restarts, Range<int>{0, 1000000});
         n.respawn.window_s = p.get("respawn_window_s", n.respawn.window_s, Range<double>{0.1, 86400.0});
-        n.wait_ready = p.get("wait_ready", n.wait_ready);
+        n.wait_ready = flag(p, "wait_ready", n.wait_ready);
         n.ready_timeout_s = p.get("ready_timeout_s", n.ready_timeout_s, Range<double>{0.1, 3600.0});
-        n.lockstep = p.get("lockstep", n.lockstep);
+        n.watchdog_s = p.get("watchdog_s", n.watchdog_s, Range<double>{0.0, 86400.0});
+        n.lockstep = flag(p, "lockstep", n.lockstep);
         n.log_level = p.get_choice("log_level", n.log_level, {"debug", "info", "warn", "error"});
         n.timing_topic = p.get<std::string>("timing_topic", "");
         n.shutdown_on_exit = p.get_choice("on_exit", "ignore", {"ignore", "shutdown"}) == "shutdown";
-        n.extra_args = p.get_list<std::string>("args", {});
+        n.extra_args = read_args(p);
         read_declared(p, "writes", PortDirection::kOut, n);
         read_declared(p, "reads", PortDirection::kIn, n);
         if (!on) return skip("node", n.name, n.loc);
@@ -690,8 +725,45 @@ Result<void> validate(LaunchModel& model) {
         n.ports_known = true;
     }
     check_graph(model, errors);
+    if (errors.empty()) check_shm_budget(model, errors);
     if (!errors.empty()) return Error{join_errors(errors)};
     return ok();
+}
+
+uint32_t slot_count(const LaunchModel& model, const TopicDecl& t) {
+    if (t.slots) return t.slots;
+    uint32_t readers = 0;
+    for (const auto& n : model.nodes)
+        for (const auto& b : bindings(n))
+            if (b.topic == t.name && b.port.direction == PortDirection::kIn) ++readers;
+    // Two more than the graph needs, so `holo topic hz/echo` can attach without breaking the rule.
+    return std::min(ring::kMaxSlots, ring::recommended_slot_count(readers + 2));
+}
+
+void check_shm_budget(const LaunchModel& model, std::vector<std::string>& errors) {
+    // Against the size of /dev/shm, not its free space: what other programs hold now changes from
+    // one run to the next (the launch checks the free space when it creates the rings), while a
+    // launch that needs more than the whole tmpfs can never run.
+    struct statvfs fs {};
+    if (statvfs(std::string(shm::kShmDir).c_str(), &fs) != 0) return;  // no /dev/shm: the launch reports it
+    const uint64_t capacity = static_cast<uint64_t>(fs.f_blocks) * fs.f_frsize;
+    uint64_t total = 0, largest = 0;
+    const TopicDecl* big = nullptr;
+    for (const auto& t : model.topics) {
+        ring::TopicSpec spec;
+        spec.topic = t.name;
+        spec.slot_size = t.slot_size;
+        spec.slot_count = slot_count(model, t);
+        const uint64_t b = ring::segment_bytes(spec);
+        total += b;
+        if (b >= largest) largest = b, big = &t;
+    }
+    if (!big || total <= capacity) return;
+    errors.push_back(fmt::format("{}: topic '{}': the launch's rings need {:.1f} MiB of shared memory in total (this "
+                                 "one {:.1f} MiB: {} slots of {} bytes), more than the {:.1f} MiB {} holds; lower "
+                                 "slot_size or slots", big->loc.str(), big->name, static_cast<double>(total) / 1048576.0,
+                                 static_cast<double>(largest) / 1048576.0, slot_count(model, *big), big->slot_size,
+                                 static_cast<double>(capacity) / 1048576.0, shm::kShmDir));
 }
 
 }  // namespace holo::launch

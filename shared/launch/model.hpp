@@ -74,6 +74,9 @@ struct NodeDecl {
     RespawnPolicy respawn;
     bool wait_ready = true;
     double ready_timeout_s = 10.0;
+    /// > 0: a ready node whose heartbeat is older than this is killed and respawned (the
+    /// supervisor's watchdog); 0 = no watchdog.
+    double watchdog_s = 0;
     bool lockstep = false;
     std::string log_level = "info";
     std::string timing_topic;
@@ -136,6 +139,15 @@ Result<void> validate(LaunchModel& model);
 /// topics with no writer (only when every node's ports are known) or several. Starts nothing.
 /// Each error is appended to `errors` with its file:line:col.
 void check_graph(const LaunchModel& model, std::vector<std::string>& errors);
+
+/// The slot count the launcher gives topic `t`: `slots:` or the readers' recommended count plus
+/// two (needs the nodes' ports known).
+uint32_t slot_count(const LaunchModel& model, const TopicDecl& t);
+
+/// Appends a located error when the rings of `model` (slot_count() each) need more than the size
+/// of /dev/shm, naming the largest topic. validate() runs it, so `--check` says so; the free
+/// space, which changes from run to run, is checked when the launch creates the rings.
+void check_shm_budget(const LaunchModel& model, std::vector<std::string>& errors);
 
 /// The ports an executable declares (`EXE --describe`).
 Result<std::vector<PortDecl>> describe(const std::string& exe_path);

@@ -16,6 +16,7 @@
 #include <deque>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -86,7 +87,15 @@ struct Child {
     double kill_at = 0;  ///< SIGKILL deadline while stopping
     bool user_stop = false;     ///< stopped by request: do not respawn
     bool restart_pending = false;
+    bool watchdog_fired = false;  ///< being killed by the watchdog (no heartbeat)
+    double watchdog_silent_s = 0; ///< how long the heartbeat had been silent when it fired
+    /// The overrides before a `holo node restart NAME key:=value`, restored when the node does not
+    /// come up with the new ones (a bad override is not kept for later restarts).
+    std::optional<std::vector<std::string>> prev_overrides;
     int last_status = 0;
+    std::string reason;         ///< why the node is failed (or why it last died), for `holo node list`
+    /// It failed for good while the launch ran (not while it stopped): the launch's exit code is 1.
+    bool failed_while_running = false;
     std::string status_name;
     shm::Mapping status_map;
     node_status::Status* status = nullptr;
@@ -142,7 +151,17 @@ public:
         if (opt_.duration_s > 0) stop_at_ = now_s() + opt_.duration_s;
         loop();
         cleanup();
-        log::info("launch '{}' stopped{}", model_.name, exit_code_ ? " (a node with on_exit: shutdown failed)" : "");
+        // A node that failed for good (a start failure, a configuration error, the respawn cap)
+        // makes the launch's exit code 1, however the launch ended: a script or a test that runs
+        // an exhibit learns that it did not run whole.
+        std::string failed;
+        for (const auto& c : children_)
+            if (c->failed_while_running) failed += fmt::format("{}{} ({})", failed.empty() ? "" : ", ", c->decl.name, c->reason);
+        if (!failed.empty()) exit_code_ = 1;
+        if (failed.empty())
+            log::info("launch '{}' stopped", model_.name);
+        else
+            log::error("launch '{}' stopped with failed nodes: {}", model_.name, failed);
         return exit_code_;
     }
 
@@ -155,20 +174,15 @@ private:
         }
         auto lfd = listen_control(opt_.socket_path);
         if (!lfd) return lfd.error();
-        listen_fd_ = *lfd;
+        control_ = std::make_unique<ControlServer>(*lfd);
         own_socket_ = true;
 
         // Topics: slot count default from the readers, space check, then create.
         for (auto& t : model_.topics) {
-            uint32_t readers = 0;
-            for (const auto& n : model_.nodes)
-                for (const auto& b : bindings(n))
-                    if (b.topic == t.name && b.port.direction == PortDirection::kIn) ++readers;
             ring::TopicSpec spec;
             spec.topic = t.name;
             spec.slot_size = t.slot_size;
-            // Two more than the graph needs, so `holo topic hz/echo` can attach without breaking the rule.
-            spec.slot_count = t.slots ? t.slots : std::min(ring::kMaxSlots, ring::recommended_slot_count(readers + 2));
+            spec.slot_count = slot_count(model_, t);
             spec.type = type_of(t);
             specs_.push_back(spec);
         }
@@ -206,8 +220,10 @@ private:
                 if (!fd) return make_error("node {}: {}", n.name, fd.error().message);
                 c->params_fd = *fd;
             }
+            lockstep_run_ = lockstep_run_ || n.lockstep;
             children_.push_back(std::move(c));
         }
+        find_upstream();
 
         sigset_t set;
         sigemptyset(&set);
@@ -217,6 +233,22 @@ private:
         sig_fd_ = signalfd(-1, &set, SFD_CLOEXEC | SFD_NONBLOCK);
         if (sig_fd_ < 0) return make_error("signalfd: {}", std::strerror(errno));
         return ok();
+    }
+
+    /// upstream_[i]: the nodes that write the topics node i reads (for `starved`).
+    void find_upstream() {
+        std::map<std::string, size_t> writer;
+        for (size_t i = 0; i < children_.size(); ++i)
+            for (const auto& b : bindings(children_[i]->decl))
+                if (b.port.direction == PortDirection::kOut) writer.emplace(b.topic, i);
+        upstream_.assign(children_.size(), {});
+        for (size_t i = 0; i < children_.size(); ++i)
+            for (const auto& b : bindings(children_[i]->decl)) {
+                auto it = b.port.direction == PortDirection::kIn ? writer.find(b.topic) : writer.end();
+                if (it != writer.end() && it->second != i &&
+                    std::find(upstream_[i].begin(), upstream_[i].end(), it->second) == upstream_[i].end())
+                    upstream_[i].push_back(it->second);
+            }
     }
 
     ring::TypeId type_of(const TopicDecl& t) const {
@@ -240,9 +272,8 @@ private:
         }
         for (const auto& t : created_) (void)ring::remove_segment(opt_.prefix, t);
         created_.clear();
-        for (auto& p : pending_) close(p.fd);
         pending_.clear();
-        if (listen_fd_ >= 0) close(listen_fd_);
+        if (control_) control_->close_all();
         if (own_socket_) ::unlink(opt_.socket_path.c_str());
         own_socket_ = false;
         if (sig_fd_ >= 0) close(sig_fd_);
@@ -309,23 +340,43 @@ private:
         log::info("started {} (pid {})", n.name, pid);
     }
 
-    /// A node reached a final state (exited, failed or gave up): `on_exit: shutdown` ends the launch.
+    /// A node reached a final state (exited, failed or gave up): `on_exit: shutdown` ends the
+    /// launch, and so does any node failing for good in a lockstep run (a node of the launch reads
+    /// in lockstep): there every node is on the frames' path, and the run could only wait out its
+    /// caller's timeout.
     void finished(size_t i) {
         Child& c = *children_[i];
-        if (!c.decl.shutdown_on_exit || shutting_down_) return;
-        if (c.state == ChildState::kFailed) exit_code_ = 1;
-        begin_shutdown(fmt::format("{} {} and has on_exit: shutdown", c.decl.name,
-                                   c.state == ChildState::kFailed ? "failed" : "exited"));
+        if (shutting_down_) return;
+        const bool failed = c.state == ChildState::kFailed;
+        if (c.decl.shutdown_on_exit) {
+            if (failed) exit_code_ = 1;
+            begin_shutdown(fmt::format("{} {} and has on_exit: shutdown", c.decl.name, failed ? "failed" : "exited"));
+        } else if (failed && lockstep_run_) {
+            exit_code_ = 1;
+            begin_shutdown(fmt::format("{} failed in a lockstep run ({})", c.decl.name, c.reason));
+        }
+    }
+
+    /// Final state kFailed with `reason` (shown by `holo node list`, logged).
+    void fail(size_t i, const std::string& reason, const std::string& answer_text) {
+        Child& c = *children_[i];
+        c.state = ChildState::kFailed;
+        c.reason = reason;
+        c.failed_while_running = c.failed_while_running || !shutting_down_;
+        answer_pending(i, false, answer_text);
+        finished(i);
     }
 
     void schedule_respawn_or_fail(size_t i, const std::string& why) {
         Child& c = *children_[i];
         const RespawnPolicy& p = c.decl.respawn;
-        if (!p.enabled || shutting_down_) {
-            c.state = ChildState::kFailed;
-            answer_pending(i, false, fmt::format("{} {}", c.decl.name, why));
-            finished(i);
-            return;
+        if (shutting_down_) {
+            log::info("{} {} while the launch stops", c.decl.name, why);
+            return fail(i, why, fmt::format("{} {}", c.decl.name, why));
+        }
+        if (!p.enabled) {
+            log::error("{} {}; not respawned (respawn: false)", c.decl.name, why);
+            return fail(i, why, fmt::format("{} {}", c.decl.name, why));
         }
         const double t = now_s();
         c.crash_times.push_back(t);
@@ -333,10 +384,8 @@ private:
         if (static_cast<int>(c.crash_times.size()) > p.max_restarts) {
             log::error("{} {}: {} crashes within {} s, more than respawn_max {}; giving up", c.decl.name, why,
                        c.crash_times.size(), p.window_s, p.max_restarts);
-            c.state = ChildState::kFailed;
-            answer_pending(i, false, fmt::format("{} gave up after {} restarts", c.decl.name, c.restarts));
-            finished(i);
-            return;
+            return fail(i, fmt::format("{}; gave up after {} restarts", why, c.restarts),
+                        fmt::format("{} gave up after {} restarts ({})", c.decl.name, c.restarts, why));
         }
         ++c.consecutive_crashes;
         const double delay = std::min(p.max_delay_s, p.delay_s * std::pow(2.0, c.consecutive_crashes - 1));
@@ -354,8 +403,25 @@ private:
         c.out_fd = c.err_fd = -1;
         c.pid = 0;
         c.last_status = status;
-        const std::string how = describe_status(status);
-        const bool was_ready = c.state == ChildState::kRunning;
+        std::string how = describe_status(status);
+        if (c.watchdog_fired)
+            how = fmt::format("killed by the watchdog: no heartbeat for {:.1f} s, watchdog_s {}; {}", c.watchdog_silent_s,
+                              c.decl.watchdog_s, how);
+        if (WIFEXITED(status) && WEXITSTATUS(status) == kExitStartFailed) how = start_failure(c, how);
+        const bool was_killed_by_watchdog = c.watchdog_fired;
+        const bool was_ready = c.state == ChildState::kRunning || was_killed_by_watchdog;
+        c.watchdog_fired = false;
+        // The overrides of a `holo node restart NAME key:=value` stay only once a process started
+        // with them was ready. The exit of the process being replaced keeps them pending; a process
+        // started with them that ends before ready puts back the ones it ran with before, so a bad
+        // override does not stick to every later start.
+        if (c.prev_overrides && c.state == ChildState::kStarting) {
+            log::warn("{}: the overrides of its last restart are dropped (it {} before ready)", c.decl.name, how);
+            c.overrides = *c.prev_overrides;
+            c.prev_overrides.reset();
+        } else if (!c.restart_pending) {
+            c.prev_overrides.reset();
+        }
         if (c.restart_pending && !shutting_down_) {
             log::info("{} exited ({}) for a restart", c.decl.name, how);
             c.restart_pending = false;
@@ -369,7 +435,7 @@ private:
             answer_pending(i, true, fmt::format("{} stopped ({})", c.decl.name, how));
             return;
         }
-        if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
+        if (WIFEXITED(status) && WEXITSTATUS(status) == 0 && !was_killed_by_watchdog) {
             log::info("{} exited ({})", c.decl.name, how);
             c.state = ChildState::kExited;
             answer_pending(i, false, fmt::format("{} exited ({})", c.decl.name, how));
@@ -377,17 +443,27 @@ private:
             return;
         }
         if (WIFEXITED(status) && WEXITSTATUS(status) == kExitConfig) {
-            log::error("{} exited with a configuration error; not respawning (fix the params and `holo node start {}`)",
-                       c.decl.name, c.decl.name);
-            c.state = ChildState::kFailed;
-            answer_pending(i, false, fmt::format("{} failed: configuration error (see the launch log)", c.decl.name));
-            finished(i);
-            return;
+            log::error("{} exited with a configuration error ({}); not respawning (fix the params and `holo node start {}`)",
+                       c.decl.name, how, c.decl.name);
+            return fail(i, "configuration error (see the launch log)",
+                        fmt::format("{} failed: configuration error (see the launch log)", c.decl.name));
         }
         // A node that ran a while before crashing starts its backoff over.
         if (was_ready && now_s() - c.started_at > c.decl.respawn.max_delay_s + 1.0) c.consecutive_crashes = 0;
-        schedule_respawn_or_fail(i, fmt::format("died ({})", how));
+        c.reason = WIFEXITED(status) && WEXITSTATUS(status) == kExitStartFailed ? how : fmt::format("died ({})", how);
+        schedule_respawn_or_fail(i, c.reason);
         if (c.state == ChildState::kBackoff) ++c.restarts;
+    }
+
+    /// A node that declared its start-up failed (NodeContext::fail_start): its reason, from the
+    /// status segment, before the next spawn clears it.
+    std::string start_failure(const Child& c, const std::string& how) const {
+        const auto* st = c.status;
+        std::string reason(st->fail_reason, strnlen(st->fail_reason, sizeof(st->fail_reason)));
+        if (st->state.load(std::memory_order_acquire) != static_cast<uint32_t>(node_status::State::kFailed) ||
+            reason.empty())
+            reason = "no reason recorded";
+        return fmt::format("start failed: {} ({})", reason, how);
     }
 
     void drain(Child& c, bool final) {
@@ -444,6 +520,36 @@ private:
         return c.status->state.load(std::memory_order_acquire) == static_cast<uint32_t>(node_status::State::kReady);
     }
 
+    /// SIGTERM grace of a watchdog kill: a hung node rarely handles SIGTERM (a stopped one never),
+    /// so it gets less than a normal stop.
+    double watchdog_grace_s() const { return std::min(opt_.stop_timeout_s, 2.0); }
+
+    /// Heartbeat age of a node, seconds (its status segment; ticks in every loop iteration and in
+    /// ring waits, shared/node).
+    double silent_s(const Child& c, int64_t now_ns) const {
+        const int64_t alive_ns = std::max(c.status->heartbeat_ns.load(std::memory_order_relaxed),
+                                          c.status->busy_until_ns.load(std::memory_order_relaxed));
+        return std::max(0.0, static_cast<double>(now_ns - alive_ns) * 1e-9);
+    }
+
+    /// The watchdog (as systemd's WatchdogSec): a ready node whose heartbeat is older than its
+    /// `watchdog_s` is stopped (SIGTERM, SIGKILL after watchdog_grace_s) and then respawned by
+    /// the respawn policy, as a crash.
+    void watchdog(size_t i, double t) {
+        Child& c = *children_[i];
+        if (c.decl.watchdog_s <= 0 || c.state != ChildState::kRunning || c.pid <= 0) return;
+        const double silent = silent_s(c, shm::now_ns());
+        if (silent <= c.decl.watchdog_s) return;
+        log::error("{} (pid {}) is stalled: no heartbeat for {:.1f} s, more than watchdog_s {}; stopping it "
+                   "(SIGTERM, SIGKILL after {:.1f} s)", c.decl.name, c.pid, silent, c.decl.watchdog_s, watchdog_grace_s());
+        c.watchdog_fired = true;
+        c.watchdog_silent_s = silent;
+        kill(c.pid, SIGTERM);
+        kill(c.pid, SIGCONT);  // a stopped node then sees the SIGTERM and can stop cleanly
+        c.state = ChildState::kStopping;
+        c.kill_at = t + watchdog_grace_s();
+    }
+
     void stop_child(size_t i) {
         Child& c = *children_[i];
         if (c.pid > 0) {
@@ -455,10 +561,8 @@ private:
 
     // ---- control ----
 
-    void answer(int fd, bool okv, const std::string& text) {
-        write_all(fd, std::string(okv ? "OK\n" : "ERR\n") + text + (text.empty() || text.back() == '\n' ? "" : "\n"));
-        close(fd);
-    }
+    /// Queues the reply to control client `fd`; never blocks (ControlServer).
+    void answer(int fd, bool okv, const std::string& text) { control_->reply(fd, okv, text, now_s()); }
 
     void answer_pending(size_t child, bool okv, const std::string& text) {
         for (auto it = pending_.begin(); it != pending_.end();) {
@@ -477,65 +581,100 @@ private:
         return -1;
     }
 
+    /// The state `holo node list` shows: the supervisor's, or `stalled` (heartbeat older than
+    /// kStallS or the node's watchdog_s), or `starved` when an input's writer is not delivering.
+    std::string shown_state(size_t i, int64_t now_ns) const {
+        const Child& c = *children_[i];
+        if (c.state != ChildState::kRunning) return state_name(c.state);
+        if (silent_s(c, now_ns) > stall_after_s(c)) return "stalled";
+        if (!starved_by(i, now_ns).empty()) return "starved";
+        return "running";
+    }
+
+    static double stall_after_s(const Child& c) {
+        constexpr double kStallS = 5.0;
+        return c.decl.watchdog_s > 0 ? std::min(kStallS, c.decl.watchdog_s) : kStallS;
+    }
+
+    /// "camera_driver2 failed" when an input of node i comes from a node that is not delivering
+    /// (failed, stalled, backing off, stopped, exited), following starved writers upstream to the
+    /// first one that is not; empty when every input's writer runs.
+    std::string starved_by(size_t i, int64_t now_ns, int depth = 0) const {
+        if (depth > static_cast<int>(children_.size())) return {};  // a cycle of running nodes
+        for (const size_t w : upstream_[i]) {
+            const Child& c = *children_[w];
+            if (c.state == ChildState::kStarting && c.restarts == 0) continue;  // not up yet: no starvation
+            if (c.state != ChildState::kRunning) return fmt::format("{} {}", c.decl.name, state_name(c.state));
+            if (silent_s(c, now_ns) > stall_after_s(c)) return fmt::format("{} stalled", c.decl.name);
+            if (auto up = starved_by(w, now_ns, depth + 1); !up.empty()) return up;
+        }
+        return {};
+    }
+
+    /// The last column of `holo node list`: why a node is failed, starved or backing off.
+    std::string detail(size_t i, const std::string& shown, int64_t now_ns) const {
+        const Child& c = *children_[i];
+        if (shown == "failed") return fmt::format("failed: {}", c.reason);
+        if (shown == "starved") return fmt::format("starved ({})", starved_by(i, now_ns));
+        if (shown == "stalled") return fmt::format("stalled: no heartbeat for {:.1f} s", silent_s(c, now_ns));
+        if (shown == "backoff") return fmt::format("backoff: {}", c.reason);
+        return {};
+    }
+
     std::string node_list(bool verbose) const {
-        std::string out = fmt::format("{:<20} {:<9} {:>8} {:>8} {:>9} {:>10} {:>8} {:>9}  {}\n", "NAME", "STATE", "PID",
-                                      "RESTARTS", "RATE_HZ", "FRAMES", "DROPPED", "STEP_MS", "EXECUTABLE");
+        std::string out = fmt::format("{:<20} {:<9} {:>8} {:>8} {:>9} {:>10} {:>8} {:>9}  {:<24} {}\n", "NAME", "STATE",
+                                      "PID", "RESTARTS", "RATE_HZ", "FRAMES", "DROPPED", "STEP_MS", "EXECUTABLE", "DETAIL");
         const int64_t now = shm::now_ns();
-        for (const auto& c : children_) {
+        for (size_t i = 0; i < children_.size(); ++i) {
+            const auto& c = children_[i];
             const auto* s = c->status;
-            std::string state = state_name(c->state);
-            if (c->state == ChildState::kRunning && now - s->heartbeat_ns.load() > 5'000'000'000LL) state = "stalled";
-            out += fmt::format("{:<20} {:<9} {:>8} {:>8} {:>9.1f} {:>10} {:>8} {:>9.3f}  {}\n", c->decl.name, state,
+            const std::string state = shown_state(i, now);
+            out += fmt::format("{:<20} {:<9} {:>8} {:>8} {:>9.1f} {:>10} {:>8} {:>9.3f}  {:<24} {}\n", c->decl.name, state,
                                c->pid, c->restarts, c->rate_hz, s->frames.load(), s->dropped.load() + s->exceptions.load(),
-                               s->total_mean_ms.load(), c->decl.executable);
-            if (!verbose) continue;
-            const uint32_t steps = std::min<uint32_t>(s->step_count.load(std::memory_order_acquire), node_status::kMaxSteps);
-            for (uint32_t k = 0; k < steps; ++k)
-                out += fmt::format("    step {:<24} last {:9.3f} ms  mean {:9.3f} ms\n", s->step_name[k],
-                                   s->step_last_ms[k].load(), s->step_mean_ms[k].load());
-            const uint32_t ports = std::min<uint32_t>(s->port_count.load(std::memory_order_acquire), node_status::kMaxPorts);
-            for (uint32_t k = 0; k < ports; ++k) {
-                const auto& p = s->ports[k];
-                out += fmt::format("    port {:<12} {:<3} {:<28} count {:>10}  {} {:>8}  rejected {}\n", p.name,
-                                   p.direction ? "out" : "in", p.topic, p.count.load(), p.direction ? "no_slot" : "skipped",
-                                   p.missed.load(), p.rejected.load());
-            }
-            if (c->state == ChildState::kFailed || c->state == ChildState::kExited)
-                out += fmt::format("    last exit: {}\n", describe_status(c->last_status));
+                               s->total_mean_ms.load(), c->decl.executable, detail(i, state, now));
+            if (verbose) out += node_details(*c);
         }
         return out;
     }
 
+    std::string node_details(const Child& c) const {
+        std::string out;
+        const auto* s = c.status;
+        const uint32_t steps = std::min<uint32_t>(s->step_count.load(std::memory_order_acquire), node_status::kMaxSteps);
+        for (uint32_t k = 0; k < steps; ++k)
+            out += fmt::format("    step {:<24} last {:9.3f} ms  mean {:9.3f} ms\n", s->step_name[k],
+                               s->step_last_ms[k].load(), s->step_mean_ms[k].load());
+        const uint32_t ports = std::min<uint32_t>(s->port_count.load(std::memory_order_acquire), node_status::kMaxPorts);
+        for (uint32_t k = 0; k < ports; ++k) {
+            const auto& p = s->ports[k];
+            out += fmt::format("    port {:<12} {:<3} {:<28} count {:>10}  {} {:>8}  rejected {}\n", p.name,
+                               p.direction ? "out" : "in", p.topic, p.count.load(), p.direction ? "no_slot" : "skipped",
+                               p.missed.load(), p.rejected.load());
+        }
+        if (c.state == ChildState::kFailed || c.state == ChildState::kExited)
+            out += fmt::format("    last exit: {}\n", describe_status(c.last_status));
+        return out;
+    }
+
     std::string topic_list() {
-        std::string out = fmt::format("{:<28} {:<20} {:>10} {:>5} {:>8} {:>10} {:>8} {:>7} {:>8}\n", "TOPIC", "TYPE",
-                                      "SLOT", "SLOTS", "WRITER", "PUBLISHED", "RATE_HZ", "READERS", "MISSED");
+        // FAULTS: corrupt records the readers refused (shared/ring: a frame is never delivered torn).
+        std::string out = fmt::format("{:<28} {:<20} {:>10} {:>5} {:>8} {:>10} {:>8} {:>7} {:>8} {:>6}\n", "TOPIC", "TYPE",
+                                      "SLOT", "SLOTS", "WRITER", "PUBLISHED", "RATE_HZ", "READERS", "MISSED", "FAULTS");
         for (const auto& t : model_.topics) {
             auto s = ring::topic_stats(opt_.prefix, t.name);
             if (!s) {
                 out += fmt::format("{:<28} {}\n", t.name, s.error().message);
                 continue;
             }
-            out += fmt::format("{:<28} {:<20} {:>10} {:>5} {:>8} {:>10} {:>8.1f} {:>7} {:>8}\n", t.name, s->type.name,
+            out += fmt::format("{:<28} {:<20} {:>10} {:>5} {:>8} {:>10} {:>8.1f} {:>7} {:>8} {:>6}\n", t.name, s->type.name,
                                s->slot_size, s->slot_count, s->writer_alive ? std::to_string(s->writer_pid) : "-",
-                               s->published, topic_rate_[t.name], s->readers_attached, s->missed);
+                               s->published, topic_rate_[t.name], s->readers_attached, s->missed, s->reader_faults);
         }
         return out;
     }
 
-    void handle_client(int fd) {
-        // Requests are one short line; the client writes it right after connecting.
-        std::string line;
-        char buf[1024];
-        const double deadline = now_s() + 1.0;
-        while (line.find('\n') == std::string::npos && now_s() < deadline) {
-            pollfd p{fd, POLLIN, 0};
-            if (poll(&p, 1, 100) <= 0) continue;
-            const ssize_t n = read(fd, buf, sizeof(buf));
-            if (n <= 0) break;
-            line.append(buf, static_cast<size_t>(n));
-            if (line.size() > 65536) break;
-        }
-        if (const size_t nl = line.find('\n'); nl != std::string::npos) line.resize(nl);
+    /// One request line of control client `fd` (ControlServer read it without blocking).
+    void handle_request(int fd, const std::string& line) {
         std::istringstream words(line);
         std::vector<std::string> w;
         for (std::string x; words >> x;) w.push_back(x);
@@ -585,6 +724,7 @@ private:
         if (reload) {
             if (auto r = reload_params(c); !r) return answer(fd, false, r.error().message);
         }
+        if (!overrides.empty()) c.prev_overrides = c.overrides;
         for (const auto& o : overrides) {
             const std::string key = o.substr(0, o.find(":="));
             std::erase_if(c.overrides, [&](const std::string& x) { return x.substr(0, x.find(":=")) == key; });
@@ -682,14 +822,18 @@ private:
             Child& c = *children_[i];
             if (c.state == ChildState::kStarting && c.pid > 0 && node_ready(c)) {
                 c.state = ChildState::kRunning;
+                c.prev_overrides.reset();  // the restart's overrides worked: they stay
+                c.failed_while_running = false;  // up again (`holo node start`): no longer failed
                 log::info("{} ready after {:.2f} s", c.decl.name, t - c.started_at);
                 answer_pending(i, true, fmt::format("{} running (pid {})", c.decl.name, c.pid));
             }
             if (c.state == ChildState::kStopping && c.pid > 0 && t >= c.kill_at) {
-                log::warn("{} did not stop within {} s of SIGTERM; sending SIGKILL", c.decl.name, opt_.stop_timeout_s);
+                log::warn("{} did not stop within {:.1f} s of SIGTERM; sending SIGKILL", c.decl.name,
+                          c.watchdog_fired ? watchdog_grace_s() : opt_.stop_timeout_s);
                 kill(c.pid, SIGKILL);
                 c.kill_at = t + 3600;
             }
+            if (!shutting_down_) watchdog(i, t);
         }
         for (auto it = pending_.begin(); it != pending_.end();) {
             if (t > it->deadline) {
@@ -717,64 +861,61 @@ private:
         }
     }
 
+    /// poll() timeout: 2 ms while a node is starting (readiness is a status field in shared
+    /// memory, not a descriptor; a node marks it and then logs "ready", and that line usually wakes
+    /// us, but when it was not what woke us a restart's round trip took up to 50 ms more), else 50.
+    int poll_timeout_ms() const {
+        for (const auto& c : children_)
+            if (c->state == ChildState::kStarting && c->pid > 0) return 2;
+        return 50;
+    }
+
+    void handle_signals() {
+        signalfd_siginfo si;
+        while (read(sig_fd_, &si, sizeof(si)) == sizeof(si)) {
+            if (si.ssi_signo != SIGCHLD)
+                begin_shutdown(fmt::format("signal {}", strsignal(static_cast<int>(si.ssi_signo))));
+        }
+        reap();
+    }
+
+    // The loop never waits on anything but this poll(): signals (signalfd), node output (pipes)
+    // and control clients (ControlServer, each with its own deadline) are all descriptors in it,
+    // so neither a slow client nor a chatty node delays a respawn, the watchdog or a stop.
     void loop() {
         while (true) {
             tick();
             if (shutting_down_ && !any_alive()) break;
             std::vector<pollfd> fds;
             fds.push_back({sig_fd_, POLLIN, 0});
-            fds.push_back({listen_fd_, POLLIN, 0});
             std::vector<Child*> owners;
             for (auto& c : children_) {
-                if (c->out_fd >= 0) {
-                    fds.push_back({c->out_fd, POLLIN, 0});
-                    owners.push_back(c.get());
-                }
-                if (c->err_fd >= 0) {
-                    fds.push_back({c->err_fd, POLLIN, 0});
+                for (int fd : {c->out_fd, c->err_fd}) {
+                    if (fd < 0) continue;
+                    fds.push_back({fd, POLLIN, 0});
                     owners.push_back(c.get());
                 }
             }
-            // Readiness is a status field in shared memory, not a descriptor poll() can wait on; a
-            // node marks it and then logs "ready" (shared/node/node.cpp), and that line usually wakes
-            // us. While a node is starting, look again every 2 ms anyway rather than every 50 ms:
-            // when the line was not what woke us, a restart's round trip took up to 50 ms more.
-            bool starting = false;
-            for (const auto& c : children_) starting = starting || (c->state == ChildState::kStarting && c->pid > 0);
-            const int rc = poll(fds.data(), fds.size(), starting ? 2 : 50);
+            const size_t control_at = fds.size();
+            control_->add_poll_fds(fds);
+            const int rc = poll(fds.data(), fds.size(), poll_timeout_ms());
             if (rc < 0 && errno != EINTR) {
                 log::error("poll: {}", std::strerror(errno));
                 begin_shutdown("poll failed");
             }
-            if (rc <= 0) continue;
-            for (size_t k = 2; k < fds.size(); ++k) {
+            // Signals first: a SIGINT or a death is handled before any client is served.
+            if (rc > 0 && (fds[0].revents & POLLIN)) handle_signals();
+            for (size_t k = 1; rc > 0 && k < control_at; ++k) {
                 if (!(fds[k].revents & (POLLIN | POLLHUP))) continue;
-                Child* c = owners[k - 2];
+                Child* c = owners[k - 1];
                 if (fds[k].fd == c->out_fd) pump(c->out_fd, c->out_buf, c->decl.name, false);
                 else if (fds[k].fd == c->err_fd) pump(c->err_fd, c->err_buf, c->decl.name, false);
             }
-            if (fds[0].revents & POLLIN) {
-                signalfd_siginfo si;
-                while (read(sig_fd_, &si, sizeof(si)) == sizeof(si)) {
-                    if (si.ssi_signo == SIGCHLD) reap();
-                    else begin_shutdown(fmt::format("signal {}", strsignal(static_cast<int>(si.ssi_signo))));
-                }
-                reap();
-            }
-            if (fds[1].revents & POLLIN) {
-                while (true) {
-                    const int cfd = accept4(listen_fd_, nullptr, nullptr, SOCK_CLOEXEC);
-                    if (cfd < 0) break;
-                    // The 0700 directory already keeps other users out; check the peer anyway.
-                    ucred cred{};
-                    socklen_t len = sizeof(cred);
-                    if (getsockopt(cfd, SOL_SOCKET, SO_PEERCRED, &cred, &len) != 0 || cred.uid != getuid()) {
-                        answer(cfd, false, "permission denied: only the user who started the launch may control it");
-                        continue;
-                    }
-                    handle_client(cfd);
-                }
-            }
+            // Always: it also closes clients whose deadline passed.
+            std::vector<pollfd> control_fds(fds.begin() + static_cast<std::ptrdiff_t>(control_at), fds.end());
+            if (rc <= 0)
+                for (auto& p : control_fds) p.revents = 0;
+            for (const auto& [fd, line] : control_->service(control_fds, now_s())) handle_request(fd, line);
         }
     }
 
@@ -783,14 +924,16 @@ private:
     std::vector<ring::TopicSpec> specs_;
     std::vector<std::string> created_;
     std::vector<std::unique_ptr<Child>> children_;
+    std::vector<std::vector<size_t>> upstream_;
     std::vector<Pending> pending_;
     std::map<std::string, uint64_t> topic_published_;
     std::map<std::string, double> topic_rate_;
     sigset_t old_mask_{};
     int sig_fd_ = -1;
-    int listen_fd_ = -1;
+    std::unique_ptr<ControlServer> control_;
     bool own_socket_ = false;
     bool shutting_down_ = false;
+    bool lockstep_run_ = false;  ///< a node reads in lockstep: any node failing for good ends the launch
     double stop_at_ = 0;
     double last_rate_t_ = 0;
     size_t next_start_ = 0;

@@ -69,6 +69,7 @@ public:
     std::optional<ring::Writer> writer;
     std::optional<ring::Reader> reader;
     node_status::PortCounters* counters = nullptr;
+    node_status::Status* status = nullptr;  ///< the node's, for heartbeats inside waits
     uint64_t count = 0;
     uint64_t rejected = 0;
     uint64_t drops = 0;
@@ -107,12 +108,32 @@ struct node_detail::Runtime::State {
     uint64_t exceptions = 0;
     double total_mean_ms = 0;
     log::Throttle exception_throttle;
+    bool start_failed = false;
+    std::string fail_reason;
 };
+
+namespace {
+/// The status heartbeat (no-op without a status segment).
+void beat(node_detail::Runtime::State& s) {
+    if (s.status) s.status->heartbeat_ns.store(shm::now_ns(), std::memory_order_relaxed);
+}
+}  // namespace
 
 // ---- PublisherBase / SubscriberBase ----
 
 std::span<std::byte> PublisherBase::acquire() {
+    // A lockstep writer waits (up to WriterOptions::lockstep_timeout) for its readers and cannot
+    // beat meanwhile: tell the watchdog how long the wait may take.
+    auto* st = p_->status;
+    const bool may_wait = st && p_->writer->lockstep_readers() > 0;
+    if (may_wait)
+        st->busy_until_ns.store(shm::now_ns() + ring::WriterOptions{}.lockstep_timeout.count() + 1'000'000'000LL,
+                                std::memory_order_relaxed);
     std::span<std::byte> s = p_->writer->acquire();
+    if (may_wait) {
+        st->heartbeat_ns.store(shm::now_ns(), std::memory_order_relaxed);
+        st->busy_until_ns.store(0, std::memory_order_relaxed);
+    }
     if (s.empty()) {
         ++p_->drops;
         if (p_->counters) p_->counters->missed.store(p_->drops, std::memory_order_relaxed);
@@ -168,8 +189,17 @@ std::optional<SubscriberBase::Raw> wrap(PortImpl* p, std::optional<ring::Sample>
 }  // namespace
 
 std::optional<SubscriberBase::Raw> SubscriberBase::wait(std::chrono::nanoseconds timeout) {
-    if (g_stop.load(std::memory_order_relaxed)) return std::nullopt;
-    return wrap(p_, p_->reader->wait(timeout));
+    // In slices of at most kSlice, beating between them: a node waiting for its input is alive.
+    constexpr std::chrono::nanoseconds kSlice = std::chrono::milliseconds(500);
+    const auto end = std::chrono::steady_clock::now() + timeout;
+    while (!g_stop.load(std::memory_order_relaxed)) {
+        const auto left = end - std::chrono::steady_clock::now();
+        auto s = p_->reader->wait(std::clamp<std::chrono::nanoseconds>(left, std::chrono::nanoseconds(0), kSlice));
+        if (s) return wrap(p_, std::move(s));
+        if (p_->status) p_->status->heartbeat_ns.store(shm::now_ns(), std::memory_order_relaxed);
+        if (left <= kSlice) return std::nullopt;
+    }
+    return std::nullopt;
 }
 std::optional<SubscriberBase::Raw> SubscriberBase::latest() { return wrap(p_, p_->reader->latest()); }
 uint64_t SubscriberBase::received() const { return p_->count; }
@@ -189,7 +219,10 @@ void ScopedStep::stop() {
 
 const std::string& NodeContext::name() const { return rt_->state().name; }
 const std::string& NodeContext::shm_prefix() const { return rt_->state().prefix; }
-bool NodeContext::stop_requested() const { return g_stop.load(std::memory_order_relaxed); }
+bool NodeContext::stop_requested() const {
+    beat(rt_->state());  // a node that asks is making progress (long work polls this)
+    return g_stop.load(std::memory_order_relaxed);
+}
 const std::atomic<bool>* NodeContext::stop_flag() const { return &g_stop; }
 bool NodeContext::lockstep() const { return rt_->state().lockstep; }
 
@@ -248,6 +281,17 @@ void NodeContext::end_step(int index, int64_t start_ns) {
     s.frame_ms[index] += static_cast<double>(shm::now_ns() - start_ns) * 1e-6;
     s.frame_has_steps = true;
 }
+
+void NodeContext::heartbeat() { beat(rt_->state()); }
+
+void NodeContext::fail_start(std::string reason) {
+    auto& s = rt_->state();
+    if (s.start_failed) return;
+    s.start_failed = true;
+    s.fail_reason = reason.empty() ? "start-up failed (no reason given)" : std::move(reason);
+}
+
+bool NodeContext::start_failed() const { return rt_->state().start_failed; }
 
 void NodeContext::count_dropped(uint64_t n) {
     auto& s = rt_->state();
@@ -422,6 +466,7 @@ std::optional<int> Runtime::open() {
     for (size_t i = 0; i < s.ports.size(); ++i) {
         auto impl = std::make_unique<PortImpl>();
         impl->decl = s.ports[i];
+        impl->status = s.status;
         impl->activity = &s.activity;
         auto it = s.remaps.find(impl->decl.name);
         impl->topic = it != s.remaps.end() ? it->second : s.name + "/" + impl->decl.name;
@@ -473,6 +518,8 @@ void Runtime::set_ready() {
     // Status first, then the log line: the launcher may wake on the line and read the status at
     // once (with it the other way round, a restart's readiness waited for the next status poll).
     if (s_->status) {
+        // A beat too: the constructor may have run longer than the node's watchdog_s.
+        s_->status->heartbeat_ns.store(shm::now_ns());
         s_->status->ready_ns.store(shm::now_ns());
         s_->status->state.store(static_cast<uint32_t>(node_status::State::kReady));
     }
@@ -529,6 +576,16 @@ void Runtime::spin_failed(const char* what) {
     ++s.exceptions;
     if (s.status) s.status->exceptions.store(s.exceptions, std::memory_order_relaxed);
     log::warn_throttled(s.exception_throttle, "frame dropped: exception escaped spin_once(): {}", what);
+}
+
+int Runtime::start_failed_exit() {
+    State& s = *s_;
+    log::error("start-up failed: {}", s.fail_reason);
+    if (s.status) {
+        copy_name(s.status->fail_reason, sizeof(s.status->fail_reason), s.fail_reason);
+        s.status->state.store(static_cast<uint32_t>(node_status::State::kFailed), std::memory_order_release);
+    }
+    return kExitStartFailed;
 }
 
 void Runtime::set_stopping() {

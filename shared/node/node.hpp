@@ -46,7 +46,7 @@
 // key:=value is an override from the "command line". --lockstep reads every input in lockstep
 // mode; --timing-topic publishes a msgs::NodeTiming per frame on TOPIC. Exit codes: 0 clean stop,
 // kExitConfig for bad configuration (the launcher does not respawn it), kExitResource when a ring
-// cannot be opened. More in shared/node/README.md.
+// cannot be opened, kExitStartFailed after NodeContext::fail_start. More in shared/node/README.md.
 
 #include <atomic>
 #include <chrono>
@@ -70,6 +70,9 @@ namespace holo {
 
 inline constexpr int kExitConfig = 78;    ///< sysexits EX_CONFIG: bad params or flags; not respawned
 inline constexpr int kExitResource = 71;  ///< EX_OSERR: a ring or status segment failed to open
+/// EX_TEMPFAIL: the node's constructor called NodeContext::fail_start (start-up failed; the
+/// launcher respawns it under its policy, since a race such as a cache being written can heal).
+inline constexpr int kExitStartFailed = 75;
 
 enum class PortDirection { kIn, kOut };
 
@@ -271,6 +274,20 @@ public:
     /// Counts a dropped bad frame (shown by `holo node list`); log it with a Throttle yourself.
     void count_dropped(uint64_t n = 1);
 
+    /// Declares that start-up failed (for a constructor, which cannot fail in form): `reason`
+    /// (e.g. "cannot start rendering: ...") is logged, written into the status segment with state
+    /// `failed` (the launcher shows `failed: <reason>`), and run_node exits with kExitStartFailed
+    /// as soon as the constructor returns, without calling spin_once(). The first reason given
+    /// wins. From spin_once() it ends the process the same way after that call returns.
+    void fail_start(std::string reason);
+    /// True once fail_start() was called.
+    bool start_failed() const;
+
+    /// Marks the node alive (the status heartbeat the launcher's watchdog reads). The runtime
+    /// beats after every spin_once(), inside ring waits, and whenever stop_requested() is asked;
+    /// call it yourself only inside long work that does neither (more than a second).
+    void heartbeat();
+
     explicit NodeContext(node_detail::Runtime* rt) : rt_(rt) {}
 
 private:
@@ -301,6 +318,9 @@ public:
     void end_spin();
     /// Counts and logs (throttled) an exception that escaped spin_once().
     void spin_failed(const char* what);
+    /// After fail_start(): writes state failed and the reason into the status segment and
+    /// returns kExitStartFailed.
+    int start_failed_exit();
     void set_stopping();
     bool stop_requested() const;
     struct State;
@@ -323,6 +343,7 @@ int run_node(int argc, char** argv) {
     if (auto r = rt.params().finish(); !r) return rt.config_failed(r.error());
     if (auto code = rt.open()) return *code;
     N node(rt.context(), cfg.value());
+    if (rt.context().start_failed()) return rt.start_failed_exit();
     rt.set_ready();
     while (!rt.stop_requested()) {
         rt.begin_spin();
@@ -334,6 +355,7 @@ int run_node(int argc, char** argv) {
             rt.spin_failed("unknown exception");
         }
         rt.end_spin();
+        if (rt.context().start_failed()) return rt.start_failed_exit();
     }
     rt.set_stopping();
     return 0;

@@ -11,6 +11,7 @@
 // Layout rule: bump kStatusVersion on any change below.
 
 #include <atomic>
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -20,11 +21,14 @@
 namespace holo::node_status {
 
 inline constexpr uint32_t kStatusMagic = 0x484e5354;  // "HNST"
-inline constexpr uint32_t kStatusVersion = 2;
+inline constexpr uint32_t kStatusVersion = 3;
 inline constexpr int kMaxSteps = 12;
 inline constexpr int kMaxPorts = 16;
 
-enum class State : uint32_t { kStarting = 0, kReady = 1, kStopping = 2 };
+/// kFailed: the node's constructor declared that its start-up failed (NodeContext::fail_start);
+/// fail_reason says why, and the process exits with kExitStartFailed.
+enum class State : uint32_t { kStarting = 0, kReady = 1, kStopping = 2, kFailed = 3 };
+inline constexpr size_t kFailReasonBytes = 256;
 
 struct PortCounters {
     char name[32];
@@ -47,7 +51,12 @@ struct Status {
     uint64_t launcher_start_ticks;
     std::atomic<int32_t> pid;
     std::atomic<uint32_t> state;          ///< State
-    std::atomic<int64_t> heartbeat_ns;    ///< CLOCK_MONOTONIC of the last loop iteration
+    std::atomic<int64_t> heartbeat_ns;    ///< CLOCK_MONOTONIC of the last loop iteration or wait slice
+    /// While the node blocks in a bounded wait it cannot beat in (a lockstep publisher waiting for
+    /// its readers): the wait's end, CLOCK_MONOTONIC; 0 otherwise. The watchdog counts silence
+    /// from the later of this and heartbeat_ns, so a legitimate wait is no stall and a node
+    /// frozen inside one is still caught.
+    std::atomic<int64_t> busy_until_ns;
     std::atomic<int64_t> ready_ns;
     std::atomic<uint64_t> frames;         ///< spin_once() calls that did work
     std::atomic<uint64_t> dropped;        ///< NodeContext::count_dropped + rejected inputs
@@ -60,6 +69,8 @@ struct Status {
     std::atomic<double> total_last_ms;
     std::atomic<double> total_mean_ms;
     PortCounters ports[kMaxPorts];
+    /// NUL-terminated, written before state becomes kFailed (release).
+    char fail_reason[kFailReasonBytes];
 };
 
 /// "/holo-node.<prefix>.<node>"

@@ -224,6 +224,43 @@ TEST(LaunchCheck, BadConditionValues) {
     EXPECT_NE(e1.find("not both"), std::string::npos) << e1;
 }
 
+TEST(LaunchCheck, NodeFlagsTakeOnlyTrueFalseOneZero) {
+    const std::string f = data("bad_respawn_yes.yaml");
+    const std::string e = check(f);
+    EXPECT_NE(e.find(f + ":4:"), std::string::npos) << e;
+    EXPECT_NE(e.find("launch[1].node.respawn: expected one of {true, false, 1, 0}, found 'yes'"), std::string::npos) << e;
+    EXPECT_NE(e.find(f + ":5:"), std::string::npos) << e;
+    EXPECT_NE(e.find("launch[2].node.wait_ready: expected one of {true, false, 1, 0}, found 'on'"), std::string::npos)
+        << e;
+    EXPECT_EQ(e.find("lockstep"), std::string::npos) << "1 is a boolean here\n" << e;
+}
+
+TEST(LaunchCheck, LaunchWithNothingIsAnError) {
+    const std::string f = data("bad_launch_null.yaml");
+    const std::string e = check(f);
+    EXPECT_NE(e.find(f + ":2:"), std::string::npos) << e;
+    EXPECT_NE(e.find("launch: expected a list of entries (arg, include, topic, node), found nothing"), std::string::npos)
+        << e;
+}
+
+TEST(LaunchCheck, NulByteInArgsIsAnError) {
+    const std::string f = data("bad_nul_arg.yaml");
+    const std::string e = check(f);
+    EXPECT_NE(e.find(f + ":4:"), std::string::npos) << e;
+    EXPECT_NE(e.find("launch[1].node.args: argument 1 contains a NUL byte"), std::string::npos) << e;
+    EXPECT_NE(e.find("found 'rate_hz:=5'"), std::string::npos) << e;
+}
+
+TEST(LaunchCheck, RingsLargerThanSharedMemoryAreAnError) {
+    const std::string f = data("too_big.yaml");
+    const std::string e = check(f);
+    EXPECT_NE(e.find(f + ":4:5: topic 't/huge': the launch's rings need"), std::string::npos) << e;
+    EXPECT_NE(e.find("1024 slots of 1073741824 bytes"), std::string::npos) << e;
+    EXPECT_NE(e.find("MiB /dev/shm holds; lower slot_size or slots"), std::string::npos) << e;
+    auto [rc, out] = test::run(test::bin("holo-launch") + " --check " + f);
+    EXPECT_EQ(rc, 1) << out;
+}
+
 // The default exhibit starts an eye tracker per camera only when the views follow the eyes
 // (eye_tracking:=true); eye/<k> stays declared for the tracer's eye ports either way.
 TEST(LaunchCheck, SyntheticExhibitRunsEyeTrackersOnlyWhenTracking) {

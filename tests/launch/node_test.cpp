@@ -123,7 +123,7 @@ TEST(NodeProcess, LauncherRefusesRingsThatDoNotFitDevShm) {
     auto [rc, out] = test::run(test::bin("holo-launch") + " " + test::data("too_big.yaml") + " --prefix " +
                                test::unique_name("big") + " --socket /tmp/holo-test-" + test::unique_name("big") + ".sock");
     EXPECT_EQ(rc, 1) << out;
-    EXPECT_NE(out.find("of shared memory, /dev/shm has"), std::string::npos) << out;
+    EXPECT_NE(out.find("MiB /dev/shm holds; lower slot_size or slots"), std::string::npos) << out;
 }
 
 }  // namespace

@@ -2,7 +2,11 @@
 // graph, node stop/start via the CLI, and /dev/shm cleanliness after a clean stop and after a
 // SIGKILLed launcher.
 
+#include <sys/socket.h>
+#include <sys/un.h>
+
 #include <chrono>
+#include <cstring>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -188,11 +192,40 @@ TEST(LaunchClean, RemovesOnlySegmentsOfDeadLaunchers) {
     (void)shm::unlink(old);
 }
 
+// `holo launch --clean` removes the control sockets nobody listens on (a SIGKILLed launcher's)
+// and leaves a live one.
+TEST(LaunchClean, RemovesStaleControlSockets) {
+    const std::string runtime = "/tmp/holo-test-xdg-" + test::unique_name("sockclean");
+    std::filesystem::create_directories(runtime + "/holo");
+    std::filesystem::permissions(runtime, std::filesystem::perms::owner_all);
+    std::filesystem::permissions(runtime + "/holo", std::filesystem::perms::owner_all);
+    const std::string stale = runtime + "/holo/dead.sock", live = runtime + "/holo/alive.sock";
+    auto bound = [](const std::string& path, bool listening) {
+        const int fd = socket(AF_UNIX, SOCK_STREAM, 0);
+        sockaddr_un a{};
+        a.sun_family = AF_UNIX;
+        std::strncpy(a.sun_path, path.c_str(), sizeof(a.sun_path) - 1);
+        EXPECT_EQ(bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof(a)), 0) << path;
+        if (listening) EXPECT_EQ(listen(fd, 4), 0);
+        return fd;
+    };
+    close(bound(stale, false));  // the file stays; a connect is refused
+    const int live_fd = bound(live, true);
+    auto [rc, out] = test::run("XDG_RUNTIME_DIR=" + runtime + " " + test::bin("holo-launch") + " --clean");
+    EXPECT_EQ(rc, 0) << out;
+    EXPECT_NE(out.find("removed " + stale), std::string::npos) << out;
+    EXPECT_NE(out.find("1 stale control socket(s) of dead launches removed"), std::string::npos) << out;
+    EXPECT_FALSE(std::filesystem::exists(stale));
+    EXPECT_TRUE(std::filesystem::exists(live));
+    close(live_fd);
+    std::filesystem::remove_all(runtime);
+}
+
 TEST(LaunchRun, RespawnWithBackoffThenGiveUp) {
     const std::string name = test::unique_name("respawn");
     LaunchProcess l(data("respawn.yaml"), name, {"--duration", "4"});
     const int st = l.wait_exit(30);
-    ASSERT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << l.log();
+    ASSERT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 1) << "crashy failed for good: exit code 1\n" << l.log();
     const std::string log = l.log();
     // Three crashes: respawned after 0.1 s, then 0.2 s (doubling), then the cap of 2 restarts.
     EXPECT_NE(log.find("crashy died (signal 6 (Aborted)); respawning in 0.10 s (restart 1 of at most 2 per 60 s)"),
@@ -207,6 +240,8 @@ TEST(LaunchRun, RespawnWithBackoffThenGiveUp) {
     EXPECT_NE(log.find("listener stopped (exit code 0)"), std::string::npos) << log;
     EXPECT_EQ(log.find("started steady (pid", log.find("started steady (pid") + 1), std::string::npos)
         << "steady started once";
+    EXPECT_NE(log.find("stopped with failed nodes: crashy (died (signal 6 (Aborted)); gave up after 2 restarts)"),
+              std::string::npos) << log;
 }
 
 TEST(LaunchRun, GaveUpNodeShowsFailedAndConfigErrorsAreNotRespawned) {
@@ -216,7 +251,8 @@ TEST(LaunchRun, GaveUpNodeShowsFailedAndConfigErrorsAreNotRespawned) {
     ASSERT_TRUE(WIFEXITED(st)) << l.log();
     const std::string log = l.log();
     EXPECT_NE(log.find("tests/launch/data/params/bad_publisher.yaml:2:1: rate_hzz: unknown key"), std::string::npos) << log;
-    EXPECT_NE(log.find("publisher exited with a configuration error; not respawning"), std::string::npos) << log;
+    EXPECT_NE(log.find("publisher exited with a configuration error (exit code 78 (bad configuration)); not respawning"),
+              std::string::npos) << log;
     EXPECT_EQ(log.find("started publisher", log.find("started publisher") + 1), std::string::npos) << "started once";
 }
 
@@ -422,8 +458,16 @@ TEST(LaunchRun, RestartOverridesAndReloadParams) {
     EXPECT_NE(l.log().find("command line: rate_hz: expected a value in [0.1, 10000], found '0'"), std::string::npos)
         << l.log();
     EXPECT_EQ(l.nodes()["publisher"].state, "failed");
+    // The bad override is not kept: the next start runs with what the node last ran with.
+    EXPECT_NE(l.log().find("publisher: the overrides of its last restart are dropped"), std::string::npos) << l.log();
+    r = l.request("start publisher");
+    ASSERT_TRUE(r.ok) << r.text << "\n" << l.log();
+    EXPECT_EQ(last_frame_id(), "v2");
+    r = l.request("restart publisher");
+    ASSERT_TRUE(r.ok) << r.text;
+    EXPECT_EQ(l.nodes()["publisher"].state, "running");
     l.terminate();
-    EXPECT_EQ(l.wait_exit(20), 0);
+    EXPECT_EQ(l.wait_exit(20), 0) << "up again: no node failed at the end\n" << l.log();
     std::filesystem::remove_all(dir);
 }
 
