@@ -6,6 +6,8 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -22,20 +24,26 @@ constexpr const char* kUsage =
     "       holo topic hz NAME [--duration S]          rate once per second (until Ctrl-C or S seconds)\n"
     "       holo topic echo NAME [--count N]           headers and a payload summary of each message\n"
     "options: --launch NAME | --socket PATH (default: the only running launch), or --prefix PREFIX to\n"
-    "         read the rings of that shm prefix without asking a launcher; --timeout S (echo: give up\n"
-    "         after S seconds without a message, default 10)\n";
+    "         read the rings of that shm prefix without asking a launcher; --timeout S: give up after\n"
+    "         S seconds without a message (echo: default 10; hz: default never), and on the launcher's\n"
+    "         answer after S seconds (default 5).\n"
+    "A corrupt ring ends hz and echo at once with exit status 1 and the field that is wrong.\n";
 
 struct Options {
     std::string launch_name, socket, prefix;
-    double duration = 0, timeout = 10;
+    double duration = 0;
+    std::optional<double> timeout;
     long count = 0;
 };
+
+constexpr double kEchoTimeout = 10.0;
+constexpr double kRequestTimeout = 5.0;
 
 holo::Result<std::string> prefix_of(const Options& o) {
     if (!o.prefix.empty()) return o.prefix;
     auto path = holo::launch::select_socket(o.launch_name, o.socket);
     if (!path) return path.error();
-    auto r = holo::launch::request(*path, "info", 5.0);
+    auto r = holo::launch::request(*path, "info", std::min(o.timeout.value_or(kRequestTimeout), kRequestTimeout));
     if (!r) return r.error();
     std::istringstream in(r->text);
     for (std::string k, v; in >> k >> v;)
@@ -56,7 +64,7 @@ int list(const Options& o) {
             std::fprintf(stderr, "holo topic: %s\n", path.error().message.c_str());
             return 1;
         }
-        auto r = holo::launch::request(*path, "topics", 10.0);
+        auto r = holo::launch::request(*path, "topics", o.timeout.value_or(10.0));
         if (!r) {
             std::fprintf(stderr, "holo topic: %s\n", r.error().message.c_str());
             return 1;
@@ -64,19 +72,33 @@ int list(const Options& o) {
         std::fputs(r->text.c_str(), r->ok ? stdout : stderr);
         return r->ok ? 0 : 1;
     }
-    auto topics = holo::ring::list_topics(o.prefix);
+    auto topics = holo::ring::list_topics(o.prefix, true);
     if (!topics) {
         std::fprintf(stderr, "holo topic: %s\n", topics.error().message.c_str());
         return 1;
     }
     std::printf("%-28s %-20s %10s %5s %8s %10s %7s %8s\n", "TOPIC", "TYPE", "SLOT", "SLOTS", "WRITER", "PUBLISHED",
                 "READERS", "MISSED");
-    for (const auto& s : *topics)
+    bool all_readable = true;
+    for (const auto& s : *topics) {
+        if (!s.problem.empty()) {
+            std::printf("%-28s CORRUPT: %s\n", s.topic.c_str(), s.problem.c_str());
+            all_readable = false;
+            continue;
+        }
         std::printf("%-28s %-20s %10zu %5u %8s %10llu %7u %8llu\n", s.topic.c_str(), s.type.name.c_str(), s.slot_size,
                     s.slot_count, s.writer_alive ? std::to_string(s.writer_pid).c_str() : "-",
                     static_cast<unsigned long long>(s.published), s.readers_attached,
                     static_cast<unsigned long long>(s.missed));
-    return 0;
+    }
+    return all_readable ? 0 : 1;
+}
+
+/// A corrupt segment is not waited out: the reader says which record is wrong, and that is the
+/// answer (the launcher recreates segments when it starts).
+int corrupt(const char* verb, const holo::ring::Reader& r) {
+    std::fprintf(stderr, "holo topic %s: %s\n", verb, r.fault().message.c_str());
+    return 1;
 }
 
 int hz(const Options& o, const std::string& topic, const std::string& prefix) {
@@ -92,9 +114,16 @@ int hz(const Options& o, const std::string& topic, const std::string& prefix) {
     std::vector<double> intervals_ms;
     int64_t last_ns = 0;
     bool fresh = true;  // the first delivery is the latest frame from before we attached
+    auto last_frame = start;
     while (o.duration <= 0 || clock::now() - start < std::chrono::duration<double>(o.duration)) {
         auto s = reader->wait(std::chrono::milliseconds(100));
+        if (reader->fault()) return corrupt("hz", *reader);
+        if (!s && o.timeout && clock::now() - last_frame > std::chrono::duration<double>(*o.timeout)) {
+            std::fprintf(stderr, "holo topic hz: no message on %s for %.1f s\n", topic.c_str(), *o.timeout);
+            return 1;
+        }
         if (s) {
+            last_frame = clock::now();
             if (fresh) {
                 fresh = false;
                 first_seq = s->seq();
@@ -135,12 +164,14 @@ int echo(const Options& o, const std::string& topic, const std::string& prefix) 
         return 1;
     }
     long printed = 0;
+    const double timeout = o.timeout.value_or(kEchoTimeout);
     auto last = std::chrono::steady_clock::now();
     while (o.count <= 0 || printed < o.count) {
         auto s = reader->wait(std::chrono::milliseconds(200));
+        if (reader->fault()) return corrupt("echo", *reader);
         if (!s) {
-            if (std::chrono::steady_clock::now() - last > std::chrono::duration<double>(o.timeout)) {
-                std::fprintf(stderr, "holo topic echo: no message on %s for %.1f s\n", topic.c_str(), o.timeout);
+            if (std::chrono::steady_clock::now() - last > std::chrono::duration<double>(timeout)) {
+                std::fprintf(stderr, "holo topic echo: no message on %s for %.1f s\n", topic.c_str(), timeout);
                 return 1;
             }
             continue;
@@ -187,10 +218,19 @@ int main(int argc, char** argv) {
         } else if (a == "--launch" && has_value) o.launch_name = argv[++i];
         else if (a == "--socket" && has_value) o.socket = argv[++i];
         else if (a == "--prefix" && has_value) o.prefix = argv[++i];
-        else if (a == "--duration" && has_value) o.duration = std::atof(argv[++i]);
-        else if (a == "--timeout" && has_value) o.timeout = std::atof(argv[++i]);
-        else if (a == "--count" && has_value) o.count = std::atol(argv[++i]);
-        else if (a[0] == '-') {
+        else if ((a == "--duration" || a == "--timeout" || a == "--count") && has_value) {
+            const char* v = argv[++i];
+            char* end = nullptr;
+            const double x = std::strtod(v, &end);
+            if (end == v || *end != '\0' || !(x > 0) || (a == "--count" && x != static_cast<long>(x))) {
+                std::fprintf(stderr, "holo topic: %s: expected a %s above 0, found '%s'\n", a.c_str(),
+                             a == "--count" ? "whole number" : "number of seconds", v);
+                return 2;
+            }
+            if (a == "--duration") o.duration = x;
+            else if (a == "--timeout") o.timeout = x;
+            else o.count = static_cast<long>(x);
+        } else if (a[0] == '-') {
             std::fprintf(stderr, "holo topic: unknown option '%s'\n%s", a.c_str(), kUsage);
             return 2;
         } else words.push_back(a);

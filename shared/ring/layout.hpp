@@ -57,6 +57,8 @@ struct alignas(64) ReaderEntry {
     alignas(64) std::atomic<uint64_t> delivered;
     std::atomic<uint64_t> missed;
     std::atomic<uint64_t> torn;
+    std::atomic<uint64_t> timeouts;  ///< wait() deadlines that expired
+    std::atomic<uint64_t> faults;    ///< corrupt records refused
 };
 static_assert(sizeof(ReaderEntry) == 128);
 
@@ -85,6 +87,7 @@ struct Header {
 
     alignas(64) std::atomic<uint64_t> writer;  ///< pack_owner() of the attached writer, 0 = none
     std::atomic<uint64_t> writer_drops;
+    std::atomic<uint64_t> writer_timeouts;  ///< lockstep waits that expired
     std::atomic<uint32_t> reader_high;  ///< 1 + highest reader entry index ever claimed
 
     alignas(64) std::atomic<uint64_t> latest;  ///< pack_latest(seq, slot); seq 0 = nothing yet
@@ -98,7 +101,8 @@ struct Header {
     alignas(64) ReaderEntry readers[kMaxReaders];
 };
 
-/// A mapped, validated segment.
+/// A mapped, validated segment. The geometry is copied at attach (after it was checked against
+/// the mapping), so a header overwritten later cannot move a slot out of the mapping.
 struct Segment {
     shm::Mapping map;
     Header* h = nullptr;
@@ -106,9 +110,15 @@ struct Segment {
     std::byte* data = nullptr;
     TypeId type;
     std::string topic;
+    uint32_t slot_count = 0;
+    uint64_t slot_size = 0;
+    uint64_t slot_stride = 0;
+    uint64_t meta_offset = 0;  ///< also what header_bytes holds
+    uint64_t data_offset = 0;
+    uint64_t total_bytes = 0;
 
-    std::byte* slot(uint32_t i) const { return data + size_t{i} * h->slot_stride; }
-    uint32_t count() const { return h->slot_count; }
+    std::byte* slot(uint32_t i) const { return data + size_t{i} * slot_stride; }
+    uint32_t count() const { return slot_count; }
 };
 
 /// Maps the segment of `topic` and checks magic, layout and (unless `expect` is null) the type.

@@ -45,6 +45,23 @@
 // Wake-up: readers sleep in FUTEX_WAIT (shared, not PRIVATE) on a 32-bit word the writer bumps on
 // every commit; the writer only makes the FUTEX_WAKE syscall when some reader is asleep.
 //
+// Corrupt segments: attach() checks every header field (magic, layout version, header size,
+// slot count, size, stride, offsets, total size against the mapping, topic, type) and keeps its
+// own copy of the geometry, so a header overwritten later cannot move a slot. Every take checks
+// the header against that copy, `latest` (slot index < slot count, seq <= published), the slot's
+// seq and size, and the reader's own table entry (owner, mode, pins) before it touches a slot;
+// what fails is a Fault (fault(), counted in faults(), logged with a throttle). The reader
+// delivers nothing and sleeps until the next commit or its deadline; its own entry is repaired.
+// No corrupt value makes a reader index out of bounds, spin, or outlive its deadline. A writer
+// that takes a segment over continues the publish counter from the newest seq two records agree
+// on and clears slot records beyond it (its own counter, not `published`, numbers its frames).
+//
+// Deadlines: every wait here has one (Reader::wait's timeout, WriterOptions::lockstep_timeout).
+// An expired lockstep wait is counted (Writer::lockstep_timeouts(), TopicStats::writer_timeouts)
+// and logged with a throttle naming the topic and the lockstep reader(s) it waited for; an
+// expired reader wait is counted (Reader::timeouts(), TopicStats::reader_timeouts), and logged
+// with a throttle when it lasted at least kLogWaitsFrom (shorter waits are polls by design).
+//
 // Failure policy: resource problems (no segment, type mismatch, no space) come back as Result;
 // misuse of the API (commit without acquire, committing more bytes than the slot) is a HOLO_CHECK.
 // Nothing here throws or exits.
@@ -63,17 +80,20 @@
 
 #include "msgs/message.hpp"
 #include "shared/core/result.hpp"
+#include "shared/shm/shm.hpp"
 
 namespace holo::ring {
 
 /// Layout version of the segment; bump on any change to the header, reader table or slot records.
-inline constexpr uint32_t kLayoutVersion = 1;
+inline constexpr uint32_t kLayoutVersion = 2;
 /// Reader table size (attached readers per topic, across all processes).
 inline constexpr uint32_t kMaxReaders = 32;
 /// How many Samples one Reader may hold at the same time (e.g. previous + current frame).
 inline constexpr uint32_t kPinsPerReader = 4;
 inline constexpr uint32_t kMinSlots = 3;
 inline constexpr uint32_t kMaxSlots = 1024;
+/// Expired reader waits at least this long are logged (throttled); shorter ones only counted.
+inline constexpr std::chrono::milliseconds kLogWaitsFrom{1000};
 
 /// Identity of the message type a topic carries.
 struct TypeId {
@@ -112,8 +132,11 @@ uint64_t segment_bytes(const TopicSpec& spec);
 /// An existing segment whose owner and writer are dead (stale, from a crashed launch) is reclaimed;
 /// one whose owner or writer is alive is refused, naming the pid; an existing one owned by this
 /// process with the same spec is accepted as is. Checks the size against free space in /dev/shm.
+/// `access`: owner-only (0600, whatever the umask) by default, or shared with one group (0660),
+/// see shm::ShmAccess.
 /// Thread-safety: any thread; concurrent creates of one topic: one wins, the others are refused.
-Result<void> create_segment(std::string_view prefix, const TopicSpec& spec);
+Result<void> create_segment(std::string_view prefix, const TopicSpec& spec,
+                            const shm::ShmAccess& access = {});
 
 /// Unlinks the segment (processes that have it mapped keep their mapping). A missing one is ok.
 Result<void> remove_segment(std::string_view prefix, std::string_view topic);
@@ -142,12 +165,39 @@ struct TopicStats {
     uint64_t delivered = 0;         ///< sums over attached readers
     uint64_t missed = 0;
     uint64_t torn_discarded = 0;
+    uint64_t writer_timeouts = 0;   ///< lockstep waits of the writer that expired
+    uint64_t reader_timeouts = 0;   ///< sums over attached readers: waits that expired
+    uint64_t reader_faults = 0;     ///< sums over attached readers: corrupt records refused
+    /// list_topics(prefix, true) only: non-empty when the segment cannot be attached (a corrupt
+    /// header, another layout version): the error, naming the field. Only topic and segment are
+    /// set then (owner_pid 0 does not mean that the owner is gone).
+    std::string problem;
 };
 Result<TopicStats> topic_stats(std::string_view prefix, std::string_view topic);
-/// Every segment of `prefix` found in /dev/shm (sorted by topic).
-Result<std::vector<TopicStats>> list_topics(std::string_view prefix);
+/// Every segment of `prefix` found in /dev/shm (sorted by topic). One that cannot be attached is
+/// left out, or with `unreadable` listed with `problem` saying why (`holo topic list`).
+Result<std::vector<TopicStats>> list_topics(std::string_view prefix, bool unreadable = false);
 
 enum class Mode { kLive, kLockstep };
+
+/// What a reader found wrong with a segment it is attached to.
+enum class FaultKind : uint32_t {
+    kNone = 0,
+    kHeader,       ///< an immutable header field changed after attach (slot count, size, ...)
+    kLatest,       ///< `latest` names a slot >= slot count, or a seq beyond `published`
+    kSlot,         ///< the slot's record disagrees with `latest` (seq) or is out of range (size)
+    kReaderTable,  ///< this reader's pin table holds values that are no slot
+};
+/// "header", "latest", "slot", "reader table" ("none" for kNone).
+const char* fault_kind_name(FaultKind k);
+
+/// A corrupt record, as the reader saw it: the kind and a message naming the topic, the field,
+/// what was expected and what was found.
+struct Fault {
+    FaultKind kind = FaultKind::kNone;
+    std::string message;
+    explicit operator bool() const { return kind != FaultKind::kNone; }
+};
 
 namespace detail {
 struct Segment;  // a mapped segment (ring.cpp)
@@ -161,6 +211,11 @@ struct FrameInfo {
     int64_t publish_ns = 0;   ///< CLOCK_MONOTONIC at commit
     size_t size = 0;          ///< bytes committed
 };
+
+class Sample;
+namespace detail {
+Sample make_sample(const std::byte* data, FrameInfo info, std::atomic<uint32_t>* pin);
+}  // namespace detail
 
 /// A delivered frame, read in place (zero-copy). The slot stays pinned, so the writer does not
 /// reuse it, until the Sample is destroyed or release()d. Move-only. Release Samples before
@@ -187,6 +242,7 @@ public:
 
 private:
     friend class Reader;
+    friend Sample detail::make_sample(const std::byte*, FrameInfo, std::atomic<uint32_t>*);
     Sample(const std::byte* data, FrameInfo info, std::atomic<uint32_t>* pin)
         : data_(data), info_(info), pin_(pin) {}
     const std::byte* data_ = nullptr;
@@ -232,6 +288,13 @@ public:
     uint64_t torn_discarded() const;
     /// Seq of the last delivered frame (0 = none yet).
     uint64_t last_seq() const;
+    /// The corrupt record the last wait()/latest() found (kind kNone when it found none). A wait
+    /// that meets one sleeps until the next commit or its deadline and returns nullopt.
+    const Fault& fault() const;
+    /// Takes that met a corrupt record (each counted once per wait()/latest() call).
+    uint64_t faults() const;
+    /// wait() calls whose deadline expired without a frame.
+    uint64_t timeouts() const;
 
     size_t slot_size() const;
     uint32_t slot_count() const;
@@ -250,6 +313,13 @@ struct WriterOptions {
     std::chrono::nanoseconds lockstep_timeout = std::chrono::seconds(5);
     /// Optional external stop flag (e.g. the node's stop request), polled while acquire() waits.
     const std::atomic<bool>* stop_flag = nullptr;
+    /// Continue the capture seq (msgs::Header::seq, the first field of every message) of a writer
+    /// that took the segment over: when the first frame this writer commits carries a seq below
+    /// the newest one on the segment (a respawned source counting from 0 again), every frame it
+    /// commits gets seq + (newest + 1 - first), so seq pairing never sees a seq twice. A first
+    /// frame at or past the newest (a filter passing the seq of its newest input on, which its
+    /// previous instance may have published already) is left as it is.
+    bool continue_seq = false;
 };
 
 /// The single writer of a topic. A second live writer is refused (naming its pid); a dead
@@ -281,6 +351,16 @@ public:
 
     uint64_t published() const;  ///< seq of the last committed frame (segment-wide counter)
     uint64_t drops() const;      ///< acquire() calls that returned empty (no slot, timeout, stop)
+    /// Lockstep waits whose deadline expired (each also counted in drops()).
+    uint64_t lockstep_timeouts() const;
+    /// The newest frame committed on the segment (by this writer or one before it, e.g. a node
+    /// that was respawned), read-only; valid until this writer's next commit(). Empty before the
+    /// first publish or when the segment's record of it is corrupt.
+    std::span<const std::byte> last_frame() const;
+    /// msgs::Header::seq of last_frame(); nullopt when there is none or it is shorter than a Header.
+    std::optional<uint64_t> last_header_seq() const;
+    /// What continue_seq adds to every committed frame's seq (0 until it decided, or when off).
+    uint64_t seq_offset() const;
     uint32_t lockstep_readers() const;  ///< attached lockstep readers right now
     size_t slot_size() const;
     uint32_t slot_count() const;

@@ -166,12 +166,13 @@ TEST_F(RingTest, CorruptHeaderIsRefused) {
     h->slot_count = 1000;  // would index past the mapping
     auto r = Reader::open(prefix_, "corrupt", type_id<msgs::Blob>());
     ASSERT_FALSE(r.ok());
-    EXPECT_NE(r.error().message.find("inconsistent header"), std::string::npos) << r.error().message;
+    EXPECT_NE(r.error().message.find("corrupt header: stride"), std::string::npos) << r.error().message;
     h->slot_count = 4;
     h->magic.store(0);
     r = Reader::open(prefix_, "corrupt", type_id<msgs::Blob>());
     ASSERT_FALSE(r.ok());
-    EXPECT_NE(r.error().message.find("bad magic"), std::string::npos) << r.error().message;
+    EXPECT_NE(r.error().message.find("is not an initialised ring: magic 0x0000000000000000"), std::string::npos)
+        << r.error().message;
 }
 
 TEST_F(RingTest, MissingSegmentIsAnError) {

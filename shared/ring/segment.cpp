@@ -155,18 +155,36 @@ Result<Segment> attach(std::string_view prefix, std::string_view topic, const Ty
     // A launcher may be between creating and initialising it: give it a moment.
     for (int i = 0; i < 100 && h->magic.load(std::memory_order_acquire) != kMagic; ++i)
         std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    if (h->magic.load(std::memory_order_acquire) != kMagic)
-        return make_error("segment {} (topic {}) is not an initialised ring (bad magic)", *name,
-                          topic);
+    if (const uint64_t magic = h->magic.load(std::memory_order_acquire); magic != kMagic)
+        return make_error("segment {} (topic {}) is not an initialised ring: magic {:#018x} "
+                          "(expected {:#018x})", *name, topic, magic, kMagic);
     if (h->layout_version != kLayoutVersion)
         return make_error("segment {} (topic {}) has ring layout v{}, this {} speaks v{}; rebuild "
                           "and relaunch", *name, topic, h->layout_version, role, kLayoutVersion);
-    Geometry g = geometry(h->slot_size, h->slot_count);
-    if (h->slot_count < kMinSlots || h->slot_count > kMaxSlots || h->total_bytes != g.total ||
-        m->size() < g.total || h->data_offset != g.data_offset || h->slot_stride != g.stride ||
-        h->meta_offset != g.meta_offset)
-        return make_error("segment {} (topic {}): inconsistent header (slots {}, size {}, mapped "
-                          "{})", *name, topic, h->slot_count, h->total_bytes, m->size());
+    // Read each geometry field once: a header changing under us cannot pass one check and
+    // then be used with another value.
+    const uint32_t count = h->slot_count;
+    const uint64_t size = h->slot_size, stride = h->slot_stride, total = h->total_bytes;
+    const uint64_t meta_off = h->meta_offset, data_off = h->data_offset;
+    if (count < kMinSlots || count > kMaxSlots)
+        return make_error("segment {} (topic {}): corrupt header: slot_count {} (expected {}..{})",
+                          *name, topic, count, kMinSlots, kMaxSlots);
+    if (size == 0 || size > kMaxSlotSize)
+        return make_error("segment {} (topic {}): corrupt header: slot_size {} (expected 1..{})",
+                          *name, topic, size, kMaxSlotSize);
+    Geometry g = geometry(size, count);
+    if (stride != g.stride || meta_off != g.meta_offset || data_off != g.data_offset ||
+        total != g.total || m->size() < g.total)
+        return make_error("segment {} (topic {}): corrupt header: stride {}, meta at {}, data at "
+                          "{}, total {} bytes, mapped {} (expected stride {}, meta at {}, data at "
+                          "{}, total {})", *name, topic, stride, meta_off, data_off, total,
+                          m->size(), g.stride, g.meta_offset, g.data_offset, g.total);
+    if (h->header_bytes != g.meta_offset)
+        return make_error("segment {} (topic {}): corrupt header: header_bytes {} (expected {})",
+                          *name, topic, h->header_bytes, g.meta_offset);
+    if (const std::string t = cstr(h->topic, sizeof(h->topic)); t != topic)
+        return make_error("segment {} (topic {}): corrupt header: topic '{}' (expected '{}')",
+                          *name, topic, t, topic);
     TypeId have = header_type(h);
     if (expect && !(have == *expect)) {
         bool same_label = have.name == expect->name && have.version == expect->version;
@@ -175,8 +193,14 @@ Result<Segment> attach(std::string_view prefix, std::string_view topic, const Ty
     }
     Segment s;
     s.h = h;
-    s.meta = reinterpret_cast<SlotMeta*>(m->data() + h->meta_offset);
-    s.data = m->data() + h->data_offset;
+    s.meta = reinterpret_cast<SlotMeta*>(m->data() + g.meta_offset);
+    s.data = m->data() + g.data_offset;
+    s.slot_count = count;
+    s.slot_size = size;
+    s.slot_stride = g.stride;
+    s.meta_offset = g.meta_offset;
+    s.data_offset = g.data_offset;
+    s.total_bytes = g.total;
     s.type = std::move(have);
     s.topic = std::string(topic);
     s.map = std::move(m).value();
@@ -198,6 +222,8 @@ uint32_t sweep_dead_readers(Header* h) {
         e.delivered.store(0, std::memory_order_relaxed);
         e.missed.store(0, std::memory_order_relaxed);
         e.torn.store(0, std::memory_order_relaxed);
+        e.timeouts.store(0, std::memory_order_relaxed);
+        e.faults.store(0, std::memory_order_relaxed);
         e.owner.store(0, std::memory_order_release);
         ++n;
     }
@@ -263,14 +289,15 @@ Result<void> check_shm_space(std::span<const TopicSpec> specs) {
     return ok();
 }
 
-Result<void> create_segment(std::string_view prefix, const TopicSpec& spec) {
+Result<void> create_segment(std::string_view prefix, const TopicSpec& spec,
+                            const shm::ShmAccess& access) {
     auto name = segment_name(prefix, spec.topic);
     if (!name) return name.error();
     if (auto v = validate_spec(spec); !v) return v.error();
     Geometry g = geometry(spec.slot_size, spec.slot_count);
     for (int attempt = 0; attempt < 200; ++attempt) {
         bool existed = false;
-        auto m = shm::Mapping::create(*name, g.total, &existed);
+        auto m = shm::Mapping::create(*name, g.total, &existed, access);
         if (m) {
             init_header(reinterpret_cast<Header*>(m->data()), spec, g);
             return ok();
@@ -309,8 +336,8 @@ TopicStats stats_of(const Segment& s, const std::string& name) {
     t.topic = cstr(h->topic, sizeof(h->topic));
     t.segment = name;
     t.type = s.type;
-    t.slot_size = h->slot_size;
-    t.slot_count = h->slot_count;
+    t.slot_size = s.slot_size;
+    t.slot_count = s.slot_count;
     t.owner_pid = owner_pid(h->owner);
     uint64_t w = h->writer.load();
     t.writer_pid = w ? owner_pid(w) : 0;
@@ -318,6 +345,7 @@ TopicStats stats_of(const Segment& s, const std::string& name) {
     t.published = h->published.load();
     t.last_publish_ns = h->last_publish_ns.load();
     t.writer_drops = h->writer_drops.load();
+    t.writer_timeouts = h->writer_timeouts.load();
     uint32_t high = std::min(h->reader_high.load(), kMaxReaders);
     for (uint32_t i = 0; i < high; ++i) {
         const ReaderEntry& e = h->readers[i];
@@ -328,6 +356,8 @@ TopicStats stats_of(const Segment& s, const std::string& name) {
         t.delivered += e.delivered.load();
         t.missed += e.missed.load();
         t.torn_discarded += e.torn.load();
+        t.reader_timeouts += e.timeouts.load();
+        t.reader_faults += e.faults.load();
     }
     return t;
 }
@@ -339,7 +369,7 @@ Result<TopicStats> topic_stats(std::string_view prefix, std::string_view topic) 
     return stats_of(*s, s->map.name());
 }
 
-Result<std::vector<TopicStats>> list_topics(std::string_view prefix) {
+Result<std::vector<TopicStats>> list_topics(std::string_view prefix, bool unreadable) {
     auto probe = segment_name(prefix, "x");
     if (!probe) return probe.error();
     std::string head = probe->substr(1, probe->size() - 2);  // "holo.<prefix>."
@@ -348,12 +378,29 @@ Result<std::vector<TopicStats>> list_topics(std::string_view prefix) {
     std::vector<TopicStats> out;
     for (const auto& n : *names) {
         auto m = shm::Mapping::open(n, false);
-        if (!m || m->size() < sizeof(Header)) continue;
-        const Header* h = reinterpret_cast<const Header*>(m->data());
-        if (h->magic.load() != kMagic || h->layout_version != kLayoutVersion) continue;
-        std::string topic = cstr(h->topic, sizeof(h->topic));
+        if (!m) continue;  // removed meanwhile, or being created
+        // The topic as the header names it, else as the segment name spells it ('.' -> '/').
+        std::string topic = n.substr(head.size() + 1);
+        std::replace(topic.begin(), topic.end(), '.', '/');
+        if (m->size() >= sizeof(Header)) {
+            const Header* h = reinterpret_cast<const Header*>(m->data());
+            const std::string named = cstr(h->topic, sizeof(h->topic));
+            auto spelled = segment_name(prefix, named);
+            if (h->magic.load() == kMagic && h->layout_version == kLayoutVersion && spelled &&
+                *spelled == n)
+                topic = named;
+        }
         auto s = attach(prefix, topic, nullptr, "monitor", false);
-        if (s) out.push_back(stats_of(*s, n));
+        if (s) {
+            out.push_back(stats_of(*s, n));
+            continue;
+        }
+        if (!unreadable) continue;
+        TopicStats bad;
+        bad.topic = topic;
+        bad.segment = n;
+        bad.problem = s.error().message;
+        out.push_back(std::move(bad));
     }
     std::sort(out.begin(), out.end(),
               [](const TopicStats& a, const TopicStats& b) { return a.topic < b.topic; });

@@ -2,6 +2,7 @@
 
 #include <dirent.h>
 #include <fcntl.h>
+#include <grp.h>
 #include <linux/futex.h>
 #include <signal.h>
 #include <sys/mman.h>
@@ -13,6 +14,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <ctime>
 
@@ -65,6 +67,40 @@ Result<void> apply_access(int fd, const std::string& name, const ShmAccess& acce
     return ok();
 }
 }  // namespace
+
+Result<ShmAccess> group_access(std::string_view group) {
+    if (group.empty()) return ShmAccess::owner_only();
+    const std::string g(group);
+    std::vector<char> buf(16384);
+    struct group gr {};
+    struct group* found = nullptr;
+    gid_t gid = 0;
+    const bool numeric = g.find_first_not_of("0123456789") == std::string::npos;
+    if (numeric) {
+        errno = 0;
+        char* end = nullptr;
+        const unsigned long long v = std::strtoull(g.c_str(), &end, 10);
+        if (errno != 0 || v >= 0xffffffffull)
+            return make_error("shm group '{}': not a valid gid (0..4294967294)", g);
+        gid = static_cast<gid_t>(v);
+        if (::getgrgid_r(gid, &gr, buf.data(), buf.size(), &found) != 0 || !found)
+            return make_error("shm group '{}': no group has this gid (see /etc/group)", g);
+    } else {
+        if (::getgrnam_r(g.c_str(), &gr, buf.data(), buf.size(), &found) != 0 || !found)
+            return make_error("shm group '{}': no such group (see /etc/group; a name or a gid)", g);
+        gid = found->gr_gid;
+    }
+    if (::geteuid() != 0 && ::getegid() != gid) {
+        const int n = ::getgroups(0, nullptr);
+        std::vector<gid_t> mine(n > 0 ? static_cast<size_t>(n) : 0);
+        const int got = n > 0 ? ::getgroups(n, mine.data()) : 0;
+        if (std::find(mine.begin(), mine.begin() + std::max(got, 0), gid) == mine.begin() + std::max(got, 0))
+            return make_error("shm group '{}' (gid {}): this user (uid {}) is not a member, so it "
+                              "cannot give segments to it (usermod -aG {} USER, then log in again)",
+                              g, gid, ::geteuid(), found->gr_name);
+    }
+    return ShmAccess::group(gid);
+}
 
 Result<Mapping> Mapping::create(const std::string& name, size_t bytes, bool* existed,
                                 const ShmAccess& access) {

@@ -36,6 +36,12 @@ struct ShmAccess {
     bool operator==(const ShmAccess&) const = default;
 };
 
+/// The access for a launch file's group option: `group` is a group name ("video") or a numeric
+/// gid ("44"). Fails, naming the group, when no such group exists or when this user is neither
+/// root nor a member of it (the chown at create() would be refused). Empty: owner-only.
+///     auto a = shm::group_access(launch.shm_group);  // then ring::create_segment(p, spec, *a)
+Result<ShmAccess> group_access(std::string_view group);
+
 /// A mapped shm object (read-write). Move-only; unmaps on destruction (the object stays).
 /// Thread-safety: the object is a handle; what is stored in the mapping is the caller's business.
 class Mapping {

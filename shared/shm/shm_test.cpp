@@ -98,6 +98,50 @@ TEST(Shm, GroupTheUserIsNotInIsRefusedAndLeavesNothing) {
     (void)unlink(name);
 }
 
+TEST(Shm, GroupAccessResolvesNamesAndGids) {
+    const gid_t mine = ::getegid();
+    const struct group* g = ::getgrgid(mine);
+    ASSERT_NE(g, nullptr) << "this user's group " << mine << " has no /etc/group entry";
+    const std::string name = g->gr_name;
+    auto by_name = group_access(name);
+    ASSERT_TRUE(by_name.ok()) << by_name.error().message;
+    EXPECT_EQ(by_name->gid, int64_t{mine});
+    EXPECT_EQ(by_name->mode(), 0660u);
+    auto by_gid = group_access(std::to_string(mine));
+    ASSERT_TRUE(by_gid.ok()) << by_gid.error().message;
+    EXPECT_EQ(*by_gid, *by_name);
+    auto none = group_access("");
+    ASSERT_TRUE(none.ok());
+    EXPECT_FALSE(none->shared());
+    auto missing = group_access("holo_no_such_group");
+    ASSERT_FALSE(missing.ok());
+    EXPECT_NE(missing.error().message.find("shm group 'holo_no_such_group': no such group"), std::string::npos)
+        << missing.error().message;
+    auto huge = group_access("99999999999");
+    ASSERT_FALSE(huge.ok());
+    EXPECT_NE(huge.error().message.find("not a valid gid"), std::string::npos) << huge.error().message;
+}
+
+TEST(Shm, GroupAccessRefusesAGroupTheUserIsNotIn) {
+    // As nobody (a root test drops to it in a child): group 0 (root) is one nobody is not in.
+    pid_t child = ::fork();
+    if (child == 0) {
+        if (::geteuid() == 0 && (::setgroups(0, nullptr) != 0 || ::setgid(65534) != 0 ||
+                                 ::setuid(65534) != 0))
+            ::_exit(2);
+        if (::getegid() == 0) ::_exit(5);
+        auto a = group_access("0");
+        if (a.ok()) ::_exit(3);
+        if (a.error().message.find("is not a member") == std::string::npos) ::_exit(4);
+        ::_exit(0);
+    }
+    int st = 0;
+    ASSERT_EQ(::waitpid(child, &st, 0), child);
+    ASSERT_TRUE(WIFEXITED(st));
+    EXPECT_EQ(WEXITSTATUS(st), 0) << "2: cannot drop privileges, 3: accepted, 4: unclear message, "
+                                     "5: the test user is in group 0";
+}
+
 TEST(Shm, FreeBytes) {
     auto f = free_bytes();
     ASSERT_TRUE(f.ok()) << f.error().message;
