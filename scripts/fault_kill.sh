@@ -1,0 +1,88 @@
+#!/usr/bin/env bash
+# Random SIGKILLs across the default exhibit's nodes (docs/reliability.md, "Launcher and
+# supervisor"). Starts launch/synthetic.yaml as scripts/run_exhibit.sh does, measures the view
+# rate for BASELINE_S, then KILLS times: picks a running node at random (one killed fewer than
+# MAX_PER_MIN times in the last 60 s, below the respawn cap of 5 per 60 s), SIGKILLs it, and
+# measures
+#   back_s   kill -> the launcher shows it running again (new pid)
+#   delay_s  the respawn delay the launcher logged for that death (backoff doubles it when the
+#            node is killed again within 11 s of its start)
+#   views    the view rate over the second from 1 s to 2 s after it was back, / the baseline
+# It passes when every node is back within delay + 1 s, the views are back to >= 80 % within 2 s
+# of the node's readiness, the readers refused no corrupt record (FAULTS), and /dev/shm is at its
+# baseline after the launch stops. One line per kill on stdout, then a summary.
+#   scripts/fault_kill.sh                 # 1000 kills
+#   KILLS=40 scripts/fault_kill.sh        # a short run
+# Environment: KILLS (1000), GAP_S (pause between kills, 0.5), BASELINE_S (10), MAX_PER_MIN (4),
+# SEED (random), OUT (fault_kill.tsv); extra arguments go to the launch file.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+source scripts/fault_lib.sh
+KILLS="${KILLS:-1000}"
+GAP_S="${GAP_S:-0.5}"
+BASELINE_S="${BASELINE_S:-10}"
+MAX_PER_MIN="${MAX_PER_MIN:-4}"
+OUT="${OUT:-fault_kill.tsv}"
+RANDOM="${SEED:-$$}"
+NAME="fault_kill_$$"
+LOG="${LOG:-/tmp/holo-fault-kill-$$.log}"
+
+shm_before="$(shm_snapshot)"
+start_exhibit "$@"
+trap 'kill -INT $LAUNCHER 2>/dev/null || true' INT TERM EXIT
+nodes=$(node_count)
+sleep 5  # past the first views' warm-up
+baseline=$(views_rate "$BASELINE_S")
+faults_before=$(faults_sum)
+echo "exhibit up: $nodes nodes, views ${baseline}/s over ${BASELINE_S} s; log $LOG"
+printf "kill\tnode\tdelay_s\tback_s\tback_minus_delay_s\tviews_ratio\n" > "$OUT"
+
+declare -A kill_times
+late=0 slow_views=0 not_back=0 worst=0 done_kills=0
+for ((k = 1; k <= KILLS; k++)); do
+  # A random running node under the per-minute limit.
+  t=$(date +%s)
+  mapfile -t candidates < <(running_nodes)
+  pick=()
+  for n in "${candidates[@]}"; do
+    recent=0
+    for s in ${kill_times[$n]:-}; do [ $((t - s)) -lt 60 ] && recent=$((recent + 1)); done
+    [ "$recent" -lt "$MAX_PER_MIN" ] && pick+=("$n")
+  done
+  if [ "${#pick[@]}" -eq 0 ]; then sleep 1; k=$((k - 1)); continue; fi
+  node="${pick[$((RANDOM % ${#pick[@]}))]}"
+  r=$(row "$node"); pid="${r##* }"
+  [ -n "$pid" ] && [ "$pid" -gt 0 ] || { k=$((k - 1)); continue; }
+  t0=$(now)
+  kill -KILL "$pid" 2>/dev/null || { k=$((k - 1)); continue; }
+  kill_times[$node]="${kill_times[$node]:-} $t"
+  back_at=$(wait_back "$node" "$pid" 30)
+  delay=$(logged_delay "$node")
+  if [ -z "$back_at" ]; then
+    not_back=$((not_back + 1))
+    printf "%d\t%s\t%s\tnot back in 30 s\t-\t-\n" "$k" "$node" "$delay" | tee -a "$OUT"
+    continue
+  fi
+  back=$(elapsed "$t0" "$back_at")
+  over=$(awk -v b="$back" -v d="$delay" 'BEGIN { if (d == "?") print "?"; else printf "%.3f", b - d }')
+  sleep 1
+  ratio=$(awk -v r="$(views_rate 1)" -v b="$baseline" 'BEGIN { printf "%.2f", b > 0 ? r / b : 0 }')
+  printf "%d\t%s\t%s\t%s\t%s\t%s\n" "$k" "$node" "$delay" "$back" "$over" "$ratio" | tee -a "$OUT"
+  done_kills=$((done_kills + 1))
+  awk -v o="$over" 'BEGIN { exit !(o == "?" || o > 1.0) }' && late=$((late + 1))
+  awk -v r="$ratio" 'BEGIN { exit !(r < 0.8) }' && slow_views=$((slow_views + 1))
+  worst=$(awk -v o="$over" -v w="$worst" 'BEGIN { print (o != "?" && o > w) ? o : w }')
+  sleep "$GAP_S"
+done
+
+faults=$(( $(faults_sum) - faults_before ))
+failed=$(node_list | awk 'NR > 1 && $2 == "failed" { print $1 }' | tr '\n' ' ')
+status=$(stop_exhibit)
+trap - INT TERM EXIT
+shm_after="$(shm_snapshot)"
+shm_left=$(comm -13 <(echo "$shm_before") <(echo "$shm_after") | tr '\n' ' ')
+echo "kills $((done_kills + not_back)) of $KILLS on $nodes nodes; not back within 30 s: $not_back; back later than delay + 1 s: $late;" \
+     "worst back - delay: ${worst} s; views below 80 % of ${baseline}/s 1-2 s after: $slow_views;" \
+     "reader faults: $faults; failed at the end: ${failed:-none}; launcher exit $status;" \
+     "/dev/shm entries left: ${shm_left:-none}"
+[ "$not_back" -eq 0 ] && [ "$late" -eq 0 ] && [ "$slow_views" -eq 0 ] && [ "$faults" -eq 0 ] && [ -z "$shm_left" ]

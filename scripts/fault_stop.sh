@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# SIGSTOP of each node of the default exhibit for STOP_S seconds (docs/reliability.md, "Launcher
+# and supervisor"): the launcher's watchdog (watchdog_s 10 in launch/include/*.yaml) must kill and
+# respawn it while it is stopped, and the views must come back. Per node:
+#   restarted_s  SIGSTOP -> the launcher shows it running with a new pid (blank: not within STOP_S)
+#   views        the view rate over the 2 s after that, / the baseline
+# then SIGCONT to the old pid (a no-op when the watchdog ended it).
+#   scripts/fault_stop.sh                                  # every node, 15 s each
+#   NODES="reflection_tracer point_cloud_merger" scripts/fault_stop.sh
+# Environment: NODES (all), STOP_S (15), BASELINE_S (10), OUT (fault_stop.tsv); extra arguments go
+# to the launch file.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+source scripts/fault_lib.sh
+STOP_S="${STOP_S:-15}"
+BASELINE_S="${BASELINE_S:-10}"
+OUT="${OUT:-fault_stop.tsv}"
+NAME="fault_stop_$$"
+LOG="${LOG:-/tmp/holo-fault-stop-$$.log}"
+
+shm_before="$(shm_snapshot)"
+start_exhibit "$@"
+trap 'kill -INT $LAUNCHER 2>/dev/null || true' INT TERM EXIT
+nodes="${NODES:-$(node_list | awk 'NR > 1 { print $1 }' | tr '\n' ' ')}"
+sleep 5
+baseline=$(views_rate "$BASELINE_S")
+echo "exhibit up, views ${baseline}/s over ${BASELINE_S} s; log $LOG"
+printf "node\trestarted_s\tviews_ratio\n" > "$OUT"
+missed=0 slow=0
+for node in $nodes; do
+  until all_running; do sleep 0.5; done
+  r=$(row "$node"); pid="${r##* }"
+  t0=$(now)
+  kill -STOP "$pid"
+  back_at=$(wait_back "$node" "$pid" "$STOP_S")
+  kill -CONT "$pid" 2>/dev/null || true
+  if [ -z "$back_at" ]; then
+    missed=$((missed + 1))
+    printf "%s\tnot within %s s\t-\n" "$node" "$STOP_S" | tee -a "$OUT"
+    continue
+  fi
+  ratio=$(awk -v r="$(views_rate 2)" -v b="$baseline" 'BEGIN { printf "%.2f", b > 0 ? r / b : 0 }')
+  printf "%s\t%s\t%s\n" "$node" "$(elapsed "$t0" "$back_at")" "$ratio" | tee -a "$OUT"
+  awk -v r="$ratio" 'BEGIN { exit !(r < 0.8) }' && slow=$((slow + 1))
+done
+status=$(stop_exhibit)
+trap - INT TERM EXIT
+shm_left=$(comm -13 <(echo "$shm_before") <(shm_snapshot) | tr '\n' ' ')
+echo "stopped $(echo $nodes | wc -w) nodes for up to ${STOP_S} s each; not restarted while stopped: $missed;" \
+     "views below 80 % in the 2 s after: $slow; launcher exit $status; /dev/shm entries left: ${shm_left:-none}"
+[ "$missed" -eq 0 ] && [ "$slow" -eq 0 ] && [ -z "$shm_left" ]
