@@ -60,6 +60,28 @@ struct MergeStats {
 /// have valid depth; 0 when there are none.
 float border_depth(const CameraFrame& f);
 
+/// The point of pixel (u, v) of `f` at depth z along the optical axis, in the world frame; its disc
+/// covers radius_px pixels (times opt.radius_scale).
+msgs::CloudPoint lift_point(const CameraFrame& f, int u, int v, float z, float radius_px,
+                            const MergeOptions& opt, uint8_t expanded);
+
+/// The expansion's points before thinning: for every camera whose border_depth d_bor is > 0
+/// (stored in d_bor_m[camera_index] for all of them), every expand_stride-th pixel whose weight in
+/// the top layer of rho_g lies strictly between 0 and 1 and that has no measured foreground depth,
+/// lifted at d_bor.
+void expand_border(std::span<const CameraFrame> frames, const MergeOptions& opt,
+                   std::vector<msgs::CloudPoint>& extra, float d_bor_m[4]);
+
+/// Indices (ascending) of the points pcl::StatisticalOutlierRemoval keeps: those whose mean
+/// distance to their k nearest neighbours is at most the mean of that over all points plus
+/// stddev_mul standard deviations. Exact k-nearest search over a uniform grid of cells, the same
+/// distances and arithmetic as PCL's FLANN k-d tree, so the same points survive.
+void statistical_inliers(std::span<const msgs::CloudPoint> pts, int k, float stddev_mul,
+                         std::vector<uint32_t>& keep);
+/// The same through PCL itself (the reference the test and bench_merger compare with).
+void statistical_inliers_pcl(std::span<const msgs::CloudPoint> pts, int k, float stddev_mul,
+                             std::vector<uint32_t>& keep);
+
 /// Merges the cameras into `out` (world frame). Points keep their source camera and pixel.
 void merge(std::span<const CameraFrame> frames, const MergeOptions& opt,
            std::vector<msgs::CloudPoint>& out, MergeStats& stats);

@@ -133,18 +133,86 @@ void bound_too_close(cv::Mat& depth, const cv::Mat& taken, float prior_m) {
     }
 }
 
+namespace {
+
+// Pixels per layer below which a pull or push runs on the calling thread: waking the pool costs
+// more than the few rows it would share (the result is the same either way).
+constexpr int kParallelPixels = 16384;
+
+template <typename Fn>
+void for_rows(const LayerBox& b, bool small_serial, Fn&& fn) {
+    if (b.empty()) return;
+    if (small_serial && b.width() * b.height() < kParallelPixels) {
+        fn(cv::Range(b.y0, b.y1 + 1));
+        return;
+    }
+    cv::parallel_for_(cv::Range(b.y0, b.y1 + 1), fn);
+}
+
+// Empties (depth 0, confidence 1) the one-pixel ring around `b` inside the layer: the pairs a
+// pull of the next layer's box reads beyond `b` (every pair outside the box is empty).
+void empty_ring(PairLayer& l, const LayerBox& b) {
+    if (b.empty()) return;
+    const int w = l.depth.cols, h = l.depth.rows;
+    auto clear = [&](int u, int v) {
+        if (u < 0 || v < 0 || u >= w || v >= h) return;
+        l.depth.at<float>(v, u) = 0.0f;
+        l.confidence.at<float>(v, u) = 1.0f;
+    };
+    for (int u = b.x0 - 1; u <= b.x1 + 1; ++u) clear(u, b.y0 - 1), clear(u, b.y1 + 1);
+    for (int v = b.y0; v <= b.y1; ++v) clear(b.x0 - 1, v), clear(b.x1 + 1, v);
+}
+
+}  // namespace
+
+LayerBox LayerBox::whole(int w, int h) { return LayerBox{0, 0, w - 1, h - 1}; }
+
+LayerBox LayerBox::of_mask(const cv::Mat& mask) {
+    LayerBox b{mask.cols, mask.rows, -1, -1};
+    for (int v = 0; v < mask.rows; ++v) {
+        const uint8_t* m = mask.ptr<uint8_t>(v);
+        int first = -1, last = -1;
+        for (int u = 0; u < mask.cols; ++u)
+            if (m[u] != 0) {
+                first = u;
+                break;
+            }
+        if (first < 0) continue;
+        for (int u = mask.cols - 1; u >= first; --u)
+            if (m[u] != 0) {
+                last = u;
+                break;
+            }
+        b.x0 = std::min(b.x0, first);
+        b.x1 = std::max(b.x1, last);
+        b.y0 = std::min(b.y0, v);
+        b.y1 = v;
+    }
+    return b.x1 < 0 ? LayerBox{} : b;
+}
+
+LayerBox LayerBox::parent() const {
+    return empty() ? LayerBox{} : LayerBox{x0 / 2, y0 / 2, x1 / 2, y1 / 2};
+}
+
 void pull_layer(const PairLayer& fine, PairLayer& coarse, float tolerance) {
+    pull_layer(fine, coarse, tolerance, LayerBox::whole(fine.depth.cols, fine.depth.rows), false);
+}
+
+void pull_layer(const PairLayer& fine, PairLayer& coarse, float tolerance, const LayerBox& fine_box,
+                bool small_serial) {
     const int w = (fine.depth.cols + 1) / 2;
     const int h = (fine.depth.rows + 1) / 2;
     coarse.depth.create(h, w, CV_32F);
     coarse.confidence.create(h, w, CV_32F);
-    cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& rows) {
+    const LayerBox box = fine_box.parent();
+    for_rows(box, small_serial, [&](const cv::Range& rows) {
         for (int y = rows.start; y < rows.end; ++y) {
             float* cd = coarse.depth.ptr<float>(y);
             float* cc = coarse.confidence.ptr<float>(y);
             const int v0 = 2 * y;
             const int v1 = std::min(v0 + 1, fine.depth.rows - 1);
-            for (int x = 0; x < w; ++x) {
+            for (int x = box.x0; x <= box.x1; ++x) {
                 const int u0 = 2 * x;
                 const int u1 = std::min(u0 + 1, fine.depth.cols - 1);
                 float d[4], c[4];
@@ -186,22 +254,28 @@ void pull_layer(const PairLayer& fine, PairLayer& coarse, float tolerance) {
             }
         }
     });
+    if (box.x0 > 0 || box.y0 > 0 || box.x1 < w - 1 || box.y1 < h - 1) empty_ring(coarse, box);
 }
 
 void push_layer(const PairLayer& coarse, PairLayer& fine, PushMode mode, const cv::Mat& mask,
                 float keep_within) {
+    push_layer(coarse, fine, mode, mask, keep_within, LayerBox::whole(fine.depth.cols, fine.depth.rows), false);
+}
+
+void push_layer(const PairLayer& coarse, PairLayer& fine, PushMode mode, const cv::Mat& mask,
+                float keep_within, const LayerBox& box, bool small_serial) {
     HOLO_CHECK(coarse.depth.cols == (fine.depth.cols + 1) / 2 &&
                    coarse.depth.rows == (fine.depth.rows + 1) / 2,
                "push: coarse %dx%d does not match fine %dx%d", coarse.depth.cols,
                coarse.depth.rows, fine.depth.cols, fine.depth.rows);
-    cv::parallel_for_(cv::Range(0, fine.depth.rows), [&](const cv::Range& rows) {
+    for_rows(box, small_serial, [&](const cv::Range& rows) {
         for (int v = rows.start; v < rows.end; ++v) {
             float* fd = fine.depth.ptr<float>(v);
             float* fc = fine.confidence.ptr<float>(v);
             const float* pd = coarse.depth.ptr<float>(v / 2);
             const float* pc = coarse.confidence.ptr<float>(v / 2);
             const uint8_t* m = mask.empty() ? nullptr : mask.ptr<uint8_t>(v);
-            for (int u = 0; u < fine.depth.cols; ++u) {
+            for (int u = box.x0; u <= box.x1; ++u) {
                 if (m != nullptr && m[u] == 0) continue;
                 const float parent = pd[u / 2];
                 if (parent <= 0.0f) continue;
@@ -322,7 +396,8 @@ void PullPushFilter::process(const cv::Mat& color, const cv::Mat& depth, const c
     if (!prev_depth_.empty() && prev_depth_.size() != depth.size()) reset();
 
     int64_t t0 = cv::getTickCount();
-    cv::Mat d = depth.clone();
+    depth.copyTo(depth_work_);  // reused frame after frame
+    cv::Mat& d = depth_work_;
     too_close_ = resolve_too_close(d, mask, params_.too_close_depth_m, &too_close_taken_);  // R14
     sanitized_ = sanitize_depth(d, params_.min_depth_m, params_.max_depth_m, too_close_taken_);
 
@@ -363,8 +438,14 @@ void PullPushFilter::process(const cv::Mat& color, const cv::Mat& depth, const c
     times_.pdf_ms = ms_since(t0);
 
     t0 = cv::getTickCount();
+    // Only the mask's box and its ancestors matter: every pair outside them is empty, and the
+    // output keeps only pixels of the mask (params_.whole_layers: every layer in full instead).
+    boxes_.resize(size_t(levels));
+    boxes_[0] = params_.whole_layers ? LayerBox::whole(d.cols, d.rows) : LayerBox::of_mask(mask);
     for (int l = 1; l < levels; ++l) {
-        pull_layer(pyramid_[size_t(l - 1)], pyramid_[size_t(l)], params_.confidence_tolerance);
+        pull_layer(pyramid_[size_t(l - 1)], pyramid_[size_t(l)], params_.confidence_tolerance, boxes_[size_t(l - 1)],
+                   !params_.whole_layers);
+        boxes_[size_t(l)] = boxes_[size_t(l - 1)].parent();
     }
     times_.pull_ms = ms_since(t0);
 
@@ -382,11 +463,13 @@ void PullPushFilter::process(const cv::Mat& color, const cv::Mat& depth, const c
             pyramid_[l].confidence.copyTo(published_[l].confidence);
         }
         for (int l = levels - 2; l >= 0; --l)
-            push_layer(published_[size_t(l + 1)], published_[size_t(l)], PushMode::kFill, l == 0 ? mask : cv::Mat());
+            push_layer(published_[size_t(l + 1)], published_[size_t(l)], PushMode::kFill, l == 0 ? mask : cv::Mat(),
+                       0.0f, boxes_[size_t(l)], !params_.whole_layers);
     }
     for (int l = levels - 2; l >= 0; --l) {
         push_layer(pyramid_[size_t(l + 1)], pyramid_[size_t(l)], push_mode,
-                   l == 0 ? mask : cv::Mat(), params_.push_keep_within_m);
+                   l == 0 ? mask : cv::Mat(), params_.push_keep_within_m, boxes_[size_t(l)],
+                   !params_.whole_layers);
     }
     const PairLayer& shown = fill_output ? published_[0] : pyramid_[0];
     out_depth = shown.depth.clone();

@@ -75,6 +75,10 @@ struct PullPushParams {
     /// frame stays the configured push's (R13; false = they publish the state, the old reading,
     /// which with the blend push is one flat average of the figure for the first C frames).
     bool warmup_output_fill = true;
+    /// Pull and push every layer in full instead of the mask's box and its ancestors only (the
+    /// same output, every layer through cv::parallel_for_: the reference the test and
+    /// bench_pull_push compare the box with).
+    bool whole_layers = false;
 };
 
 /// Eq. 1: Euclidean RGB distance of a pixel and its precursor, 8-bit channels (0 .. 441.67).
@@ -97,10 +101,29 @@ struct PairLayer {
     cv::Mat confidence;  ///< CV_32F, P_alpha in [0, 1], smaller = more reliable
 };
 
+/// A box of pixels of one layer, bounds inclusive (empty when x1 < x0).
+struct LayerBox {
+    int x0 = 0, y0 = 0, x1 = -1, y1 = -1;
+    bool empty() const { return x1 < x0 || y1 < y0; }
+    int width() const { return empty() ? 0 : x1 - x0 + 1; }
+    int height() const { return empty() ? 0 : y1 - y0 + 1; }
+    static LayerBox whole(int w, int h);
+    /// The box of the mask's non-zero pixels (CV_8U).
+    static LayerBox of_mask(const cv::Mat& mask);
+    /// The box of the coarser layer's pairs whose 2x2 blocks hold this box's pixels.
+    LayerBox parent() const;
+};
+
 /// Pull one layer up: each pair of `coarse` is the average of the pairs of its 2x2 block in `fine`
 /// whose confidence is within `tolerance` of the block's minimum (empty pairs take no part).
 /// coarse gets size ceil(w/2) x ceil(h/2).
 void pull_layer(const PairLayer& fine, PairLayer& coarse, float tolerance);
+/// The same for the pairs of fine_box.parent() only, when every pair of `fine` outside fine_box is
+/// empty: the other pairs of `coarse` are then empty too; the one-pixel ring around the computed
+/// box is written empty (what the next pull reads beyond it), the rest is left as it was.
+/// small_serial: a box of fewer than 16384 pixels is done on the calling thread (same result).
+void pull_layer(const PairLayer& fine, PairLayer& coarse, float tolerance, const LayerBox& fine_box,
+                bool small_serial = true);
 
 /// Push one layer down: every pixel of `fine` takes the pair of its parent in `coarse` (each
 /// upper pixel divides into its four) when empty; in kBlend mode a valid pixel is blended with
@@ -108,6 +131,9 @@ void pull_layer(const PairLayer& fine, PairLayer& coarse, float tolerance);
 /// keep_within > 0: a valid pair of confidence 1 within keep_within of its parent is kept (R11).
 void push_layer(const PairLayer& coarse, PairLayer& fine, PushMode mode, const cv::Mat& mask,
                 float keep_within = 0.0f);
+/// The same for the pixels of `box` only.
+void push_layer(const PairLayer& coarse, PairLayer& fine, PushMode mode, const cv::Mat& mask,
+                float keep_within, const LayerBox& box, bool small_serial = true);
 
 /// Replaces NaN, infinite and out-of-range depth by 0 (invalid). Returns how many were replaced,
 /// not counting 0 and msgs' too-close code (any negative value, -inf from the sensors), which are
@@ -172,8 +198,10 @@ private:
     int sanitized_ = 0;
     int too_close_ = 0;
     cv::Mat prev_color_, prev_depth_, prev_mask_;
+    cv::Mat depth_work_;  // this frame's sanitised depth
     cv::Mat too_close_taken_;  // R14: pixels of this frame measured at the prior
     std::vector<PairLayer> pyramid_;
+    std::vector<LayerBox> boxes_;  // per layer: the pairs pulled and pushed this frame
     std::vector<PairLayer> published_;  // R13: the fill-only push of an uncorrected frame
     cv::Mat alpha_samples_, diff_samples_;  // per pixel, -1 = no sample (warm-up only)
     StepTimes times_;

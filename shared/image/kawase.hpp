@@ -48,12 +48,16 @@ struct ForegroundPyramid {
     int levels() const { return int(weight.size()); }
 };
 
-/// Builds both pyramids from linear colour and a [0, 1] mask of the same size.
+/// Builds both pyramids from linear colour and a [0, 1] mask of the same size. Only the box of the
+/// mask's non-zero pixels (grown by the blur per layer) is computed, the rest is written as the
+/// zeros it is; `out`'s layers are reused, so a pyramid rebuilt at the same size allocates nothing.
 void build_foreground_pyramid(const Image3& color_linear, const ImageF& mask, int levels,
                               ForegroundPyramid& out);
 
 /// The weight pyramid alone (the merger's d_bor expansion reads its top layer), same arithmetic.
 std::vector<ImageF> build_weight_pyramid(const ImageF& mask, int levels);
+/// The same into `layers`, reusing their storage.
+void build_weight_pyramid(const ImageF& mask, int levels, std::vector<ImageF>& layers);
 
 /// Bilinear read of layer l at source-pixel coordinates (x, y).
 template <typename T>

@@ -10,6 +10,9 @@
 //   - every timing/<node> ring (each frame's msgs::NodeTiming, sampled live: per-node and
 //     per-step wall-time mean and p95),
 //   - the machine's busy share from /proc/stat (the machine is shared: others' load shows here),
+//   - capture-to-screen latency: a thread blocked on compositor/display takes, for every display
+//     frame of a new view set, CLOCK_MONOTONIC at its delivery minus its header's capture stamp
+//     (the newest camera frame of the capture set the views were rendered from); p50 and p95,
 // and stops the launch. A fixed CPU baseline (OpenCV GaussianBlur 5x5 on a 640x360 BGR image on
 // one thread, and a 16 MiB memcpy) is timed before the first method and after each one, so the
 // numbers can be scaled between runs and machines. Prints Markdown, ending with the CPU one view
@@ -29,6 +32,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <atomic>
 #include <map>
 #include <sstream>
 #include <string>
@@ -226,12 +230,14 @@ struct Series {
         for (double x : v) s += x;
         return v.empty() ? 0.0 : s / double(v.size());
     }
-    double p95() const {
+    double quantile(double q) const {
         if (v.empty()) return 0.0;
         std::vector<double> s = v;
         std::sort(s.begin(), s.end());
-        return s[size_t(std::ceil(0.95 * double(s.size()))) - 1];
+        return s[std::max<size_t>(size_t(std::ceil(q * double(s.size()))), 1) - 1];
     }
+    double p95() const { return quantile(0.95); }
+    double p50() const { return quantile(0.50); }
 };
 
 struct NodeResult {
@@ -265,7 +271,62 @@ struct MethodResult {
     double machine_busy_pct = 0;  ///< both cores together = 100
     double graph_cpu_pct = 0;     ///< sum over the graph's processes (one core = 100)
     double bench_cpu_pct = 0;
+    Series latency_ms;            ///< capture stamp to display delivery, one per new view set shown
     Baseline after;
+};
+
+/// Capture-to-screen latency: a thread blocked on compositor/display; for each display frame of a
+/// view set not seen before (a recompose of stale views repeats the header), now minus the
+/// header's capture stamp (both CLOCK_MONOTONIC). The first delivery (the frame already there when
+/// the reader attaches) is not counted. Joined by finish() or the destructor.
+class LatencyProbe {
+public:
+    explicit LatencyProbe(const std::string& prefix) {
+        const ring::TypeId type{std::string(msgs::DisplayFrame::kTypeName), msgs::DisplayFrame::kVersion,
+                                msgs::type_hash<msgs::DisplayFrame>()};
+        auto rd = ring::Reader::open(prefix, "compositor/display", type, ring::Mode::kLive);
+        if (!rd) {
+            error_ = rd.error().message;
+            return;
+        }
+        thread_ = std::thread([this, reader = std::move(*rd)]() mutable {
+            bool first = true;
+            int64_t last_stamp = 0;
+            while (!stop_.load(std::memory_order_relaxed)) {
+                auto s = reader.wait(std::chrono::milliseconds(50));
+                if (!s) continue;
+                timespec ts;
+                clock_gettime(CLOCK_MONOTONIC, &ts);
+                const int64_t now = int64_t(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+                if (s->size() < sizeof(msgs::Header)) continue;
+                msgs::Header h;
+                std::memcpy(&h, s->data().data(), sizeof(h));
+                if (first || h.stamp_ns <= 0 || h.stamp_ns == last_stamp) {
+                    first = false;
+                    last_stamp = h.stamp_ns;
+                    continue;
+                }
+                last_stamp = h.stamp_ns;
+                ms_.v.push_back(double(now - h.stamp_ns) * 1e-6);
+            }
+        });
+    }
+    ~LatencyProbe() { stop(); }
+    Series finish() {
+        stop();
+        return std::move(ms_);
+    }
+    const std::string& error() const { return error_; }
+
+private:
+    void stop() {
+        stop_.store(true);
+        if (thread_.joinable()) thread_.join();
+    }
+    std::atomic<bool> stop_{false};
+    std::thread thread_;
+    Series ms_;
+    std::string error_;
 };
 
 /// holo-launch for one method, its output in `log`. SIGINT (the launcher's clean stop), then
@@ -337,6 +398,8 @@ MethodResult run_method(const Options& o, const std::string& method) {
     // Drain what is there, so only frames of the window count.
     for (auto& rd : readers)
         while (rd.wait(std::chrono::nanoseconds(0))) {}
+    LatencyProbe latency(name);
+    if (!latency.error().empty()) std::printf("  no latency probe: %s\n", latency.error().c_str());
     const auto pids = node_pids(launcher.pid());
     const auto out0 = frames_handled(name);
     std::map<std::string, ProcTimes> cpu0;
@@ -368,6 +431,7 @@ MethodResult run_method(const Options& o, const std::string& method) {
         }
     }
     r.dt = seconds_since(t0);
+    r.latency_ms = latency.finish();
     const auto mach1 = machine_jiffies();
     for (const auto& [n, c] : frames_handled(name))
         if (out0.count(n) && c >= out0.at(n)) r.nodes[n].out_hz = double(c - out0.at(n)) / r.dt;
@@ -435,6 +499,9 @@ void print_method(const MethodResult& r) {
         std::printf("CPU per view set if every node handled each frame once (sum of CPU ms per frame handled): %.1f ms "
                     "(2 idle cores: %.2f per second; the paper's 30 fps needs <= 66.7 ms)\n", sum_per_frame,
                     2000.0 / sum_per_frame);
+    std::printf("\nlatency %s: p50 %.1f ms, p95 %.1f ms (%zu view sets shown; capture stamp of the set's newest "
+                "camera frame to the compositor's display frame)\n", r.method.c_str(), r.latency_ms.p50(),
+                r.latency_ms.p95(), r.latency_ms.v.size());
     std::printf("\nmachine busy (both cores, every process, = 100 when both are busy): %.1f %%; this benchmark's own "
                 "CPU %.1f %%\n", r.machine_busy_pct, r.bench_cpu_pct);
     std::printf("\n(frames handled: the larger of the node's first input and first output port counts; wall times: "
@@ -504,6 +571,11 @@ int main(int argc, char** argv) {
                         hz(r, "compositor/display"), hz(r, "tracer/views"), hz(r, "merger/cloud"), hz(r, "cam0/rgbd"),
                         r.graph_cpu_pct, hz(r, "tracer/views") > 0 ? r.graph_cpu_pct * 10.0 / hz(r, "tracer/views") : 0.0,
                         r.machine_busy_pct, r.after.blur_ms);
+    std::printf("\n");
+    for (const auto& r : results)
+        if (r.ok)
+            std::printf("latency %s: p50 %.1f ms, p95 %.1f ms\n", r.method.c_str(), r.latency_ms.p50(),
+                        r.latency_ms.p95());
     if (results.size() >= 2 && results[0].ok && results[1].ok && hz(results[1], "tracer/views") > 0 &&
         results[1].graph_cpu_pct > 0)
         std::printf("\n%s/%s: view sets per second %.2f, graph CPU ms per view set %.2f\n", results[0].method.c_str(),

@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "nodes/point_cloud_merger/tests/expand_reference.hpp"
+#include "nodes/point_cloud_merger/tests/synthetic_cloud.hpp"
 #include "shared/image/kawase.hpp"
 
 namespace holo::merger {
@@ -201,6 +203,96 @@ TEST(Merge, CamerasAreMergedWithTheirOwnPoses) {
     EXPECT_EQ(pts[1].camera, 1);
     EXPECT_NEAR(pts[1].y, 3.0f, 1e-5f);
     EXPECT_NEAR(pts[1].x, 0.5 / 100.0 * 3.0, 1e-5);
+}
+
+}  // namespace
+}  // namespace holo::merger
+
+namespace holo::merger {
+namespace {
+
+bool same_point(const msgs::CloudPoint& a, const msgs::CloudPoint& b) {
+    return a.x == b.x && a.y == b.y && a.z == b.z && a.radius == b.radius && a.r == b.r && a.g == b.g &&
+           a.b == b.b && a.camera == b.camera && a.u == b.u && a.v == b.v && a.expanded == b.expanded;
+}
+
+// expand_border (the mask's box, reused buffers, samples whose taps read only zero rows or
+// columns skipped) against the whole-image reference: the same points in the same order, for the
+// four figure cameras (one cut by the image border), strides 1 to 3, 4 and 6 layers, and a camera
+// without foreground.
+TEST(ExpandBorder, AddsExactlyThePointsOfTheWholeImageExpansion) {
+    testing::FigureCameras cams(5);
+    testing::FigureCameras empty(6, 1);
+    std::fill(empty.mask[0].begin(), empty.mask[0].end(), uint8_t(0));
+    std::vector<CameraFrame> frames = cams.frames;
+    frames.push_back(empty.frames[0]);
+    frames.back().camera_index = 1;
+    for (int stride : {1, 2, 3})
+        for (int levels : {4, 6}) {
+            MergeOptions o;
+            o.expand_stride = stride;
+            o.expand_levels = levels;
+            std::vector<msgs::CloudPoint> got, want;
+            float d_got[4] = {-1, -1, -1, -1}, d_want[4] = {-1, -1, -1, -1};
+            expand_border(frames, o, got, d_got);
+            reference::expand_border(frames, o, want, d_want);
+            ASSERT_GT(want.size(), 1000u) << "stride " << stride << " levels " << levels;
+            ASSERT_EQ(got.size(), want.size()) << "stride " << stride << " levels " << levels;
+            size_t differ = 0;
+            for (size_t i = 0; i < got.size(); ++i) differ += !same_point(got[i], want[i]);
+            EXPECT_EQ(differ, 0u) << "stride " << stride << " levels " << levels;
+            for (int c = 0; c < 4; ++c) EXPECT_EQ(d_got[c], d_want[c]) << "camera " << c;
+        }
+    for (const CameraFrame& f : frames) EXPECT_EQ(border_depth(f), reference::border_depth(f));
+    EXPECT_GT(border_depth(cams.frames[0]), 1.3f);
+    EXPECT_EQ(border_depth(empty.frames[0]), 0.0f);
+}
+
+// The grid's k-nearest search against PCL's k-d tree: the same points survive, for several
+// clouds, neighbour counts and thresholds (the flying pixels are what is removed).
+TEST(StatisticalInliers, KeepsExactlyThePointsPclKeeps) {
+    for (uint32_t seed : {1u, 2u, 3u})
+        for (int k : {4, 8, 16})
+            for (float mul : {1.0f, 1.5f}) {
+                std::vector<msgs::CloudPoint> pts = testing::figure_cloud(seed, 0.012f);
+                std::vector<uint32_t> grid, pcl;
+                statistical_inliers(pts, k, mul, grid);
+                statistical_inliers_pcl(pts, k, mul, pcl);
+                ASSERT_GT(pcl.size(), pts.size() / 2);
+                ASSERT_LT(pcl.size(), pts.size());
+                EXPECT_EQ(grid, pcl) << "seed " << seed << " k " << k << " mul " << mul;
+            }
+}
+
+// The same on what the merger filters: the four figure cameras lifted and thinned by the voxel
+// grid (points on a lattice, so many neighbours tie in distance).
+TEST(StatisticalInliers, KeepsExactlyThePointsPclKeepsOfAMergedCloud) {
+    testing::FigureCameras cams(9);
+    MergeOptions o;
+    o.outlier = OutlierFilter::kNone;
+    o.expand = false;
+    o.max_points = 0;
+    std::vector<msgs::CloudPoint> pts;
+    MergeStats st;
+    merge(cams.frames, o, pts, st);
+    ASSERT_GT(pts.size(), 5000u);
+    for (int k : {8, 20}) {
+        std::vector<uint32_t> grid, pcl;
+        statistical_inliers(pts, k, 1.5f, grid);
+        statistical_inliers_pcl(pts, k, 1.5f, pcl);
+        ASSERT_LT(pcl.size(), pts.size());
+        EXPECT_EQ(grid, pcl) << "k " << k;
+    }
+}
+
+TEST(StatisticalInliers, SmallAndDegenerateClouds) {
+    std::vector<msgs::CloudPoint> pts(12);
+    for (size_t i = 0; i < pts.size(); ++i) pts[i].x = float(i % 3) * 0.01f;  // duplicates, a line
+    pts.back().x = 5.0f;
+    std::vector<uint32_t> grid, pcl;
+    statistical_inliers(pts, 8, 1.0f, grid);
+    statistical_inliers_pcl(pts, 8, 1.0f, pcl);
+    EXPECT_EQ(grid, pcl);
 }
 
 }  // namespace

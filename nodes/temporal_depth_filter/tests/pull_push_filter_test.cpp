@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
 
+#include "nodes/temporal_depth_filter/tests/moving_figure.hpp"
+
 namespace holo::tdf {
 namespace {
 
@@ -469,6 +471,49 @@ TEST(PullPushFilter, ResetsOnSizeChange) {
     EXPECT_EQ(f.frame_index(), 1);
     EXPECT_EQ(f.warmup_frames_done(), 0);
     EXPECT_EQ(out.size(), cv::Size(32, 24));
+}
+
+
+// The pull and push over the mask's box and its ancestors against every layer in full
+// (whole_layers): the same depth and confidence in every frame of a walking figure, through the
+// warm-up (frame 0, the C gathering frames) and the corrected frames after it, with an empty
+// frame in the sequence and the figure across the image border, for the default reading and for
+// the fill push with the optional rules on.
+TEST(PullPushFilter, MaskBoxGivesTheOutputOfWholeLayers) {
+    for (int variant = 0; variant < 3; ++variant) {
+        PullPushParams p;
+        p.warmup_frames = 5;
+        if (variant == 1) {
+            p.push_mode = PushMode::kFill;
+            p.hole_from_precursor = true;
+            p.max_depth_jump_m = 0.05f;
+        }
+        if (variant == 2) {
+            p.push_keep_within_m = 0.01f;
+            p.warmup_fill_only = true;
+            p.levels = 6;
+        }
+        PullPushParams whole = p;
+        whole.whole_layers = true;
+        PullPushFilter box_filter(p), whole_filter(whole);
+        int compared = 0;
+        for (int i = 0; i < 14; ++i) {
+            const testing::FigureFrame f = testing::figure_frame(i, variant == 2, 7, uint32_t(variant + 1));
+            const cv::Mat flow = i == 0 ? cv::Mat() : f.flow;
+            cv::Mat d_box, c_box, d_whole, c_whole;
+            box_filter.process(f.color, f.depth, f.mask, flow, d_box, c_box);
+            whole_filter.process(f.color, f.depth, f.mask, flow, d_whole, c_whole);
+            EXPECT_EQ(cv::norm(d_box, d_whole, cv::NORM_INF), 0.0) << "variant " << variant << " frame " << i;
+            EXPECT_EQ(cv::norm(c_box, c_whole, cv::NORM_INF), 0.0) << "variant " << variant << " frame " << i;
+            if (i != 7) {
+                // Something was filtered: holes filled, so more depth than measured.
+                EXPECT_GT(cv::countNonZero(d_box), cv::countNonZero(f.depth)) << "variant " << variant << " frame " << i;
+            }
+            ++compared;
+        }
+        EXPECT_TRUE(box_filter.distributions_held());
+        EXPECT_EQ(compared, 14);
+    }
 }
 
 }  // namespace

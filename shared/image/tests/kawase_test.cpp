@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <random>
+
+#include "shared/image/tests/kawase_reference.hpp"
 
 namespace holo::image {
 namespace {
@@ -123,6 +126,79 @@ TEST(Kawase, EmptyMaskGivesZeroWeightEverywhere) {
     ForegroundPyramid p;
     build_foreground_pyramid(color, mask, 4, p);
     EXPECT_EQ(sample_foreground(p, 8, 8, 3.0f).weight, 0.0f);
+}
+
+
+// A mask of the given kind over w x h and a colour image with a value in every pixel (so that a
+// background pixel leaking into the premultiplied colour would show).
+struct Input {
+    Image3 color;
+    ImageF mask;
+};
+Input make_input(int w, int h, int kind, uint32_t seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    Input in{Image3(w, h), ImageF(w, h, 0.0f)};
+    for (auto& c : in.color.px) c = glm::vec3(u(rng), 4.0f * u(rng), u(rng) * 1e-3f);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            float& m = in.mask.at(x, y);
+            const float nx = (x + 0.5f) / float(w) - 0.45f, ny = (y + 0.5f) / float(h) - 0.55f;
+            switch (kind) {
+                case 0: m = nx * nx * 9.0f + ny * ny * 2.5f < 0.1f ? 1.0f : 0.0f; break;  // a figure
+                case 1: m = x == w - 1 || y == 0 ? 1.0f : 0.0f; break;                    // on the borders
+                case 2: m = u(rng) < 0.01f ? u(rng) : 0.0f; break;                        // speckles, fractional
+                case 3: m = 1.0f; break;                                                  // full
+                case 4: break;                                                            // empty
+                case 5: m = (x == w / 3 && y == h / 2) ? 1.0f : 0.0f; break;              // one pixel
+                default: m = u(rng) < 0.5f ? 2.0f * u(rng) - 0.5f : 0.0f; break;          // out of [0, 1]
+            }
+        }
+    return in;
+}
+
+// The support-box build against the reference (whole image per layer), value for value, for
+// masks inside, on the borders, speckled, full, empty, one pixel and out of range, even and odd
+// sizes down to one pixel, and one output reused across all of them (stale layers must be
+// overwritten).
+TEST(Kawase, SupportBoxBuildEqualsTheWholeImageBuild) {
+    ForegroundPyramid reused;
+    std::vector<ImageF> reused_weight;
+    const int sizes[][2] = {{640, 360}, {641, 361}, {97, 33}, {1, 1}, {1, 7}, {6, 1}, {3, 2}};
+    int cases = 0;
+    for (const auto& sz : sizes)
+        for (int kind = 0; kind <= 6; ++kind)
+            for (int levels : {1, 3, 6, 8}) {
+                const Input in = make_input(sz[0], sz[1], kind, uint32_t(31 * kind + levels));
+                ForegroundPyramid ref, fresh;
+                reference::build_foreground_pyramid(in.color, in.mask, levels, ref);
+                build_foreground_pyramid(in.color, in.mask, levels, fresh);
+                build_foreground_pyramid(in.color, in.mask, levels, reused);
+                std::vector<ImageF> ref_w = reference::build_weight_pyramid(in.mask, levels);
+                build_weight_pyramid(in.mask, levels, reused_weight);
+                ASSERT_EQ(fresh.levels(), ref.levels());
+                ASSERT_EQ(reused.levels(), ref.levels());
+                ASSERT_EQ(reused_weight.size(), ref_w.size());
+                for (int l = 0; l < ref.levels(); ++l) {
+                    const auto where = ::testing::Message() << sz[0] << "x" << sz[1] << " kind " << kind
+                                                            << " levels " << levels << " layer " << l;
+                    ASSERT_EQ(fresh.weight[size_t(l)].width, ref.weight[size_t(l)].width) << where;
+                    ASSERT_EQ(fresh.weight[size_t(l)].height, ref.weight[size_t(l)].height) << where;
+                    EXPECT_TRUE(fresh.weight[size_t(l)].px == ref.weight[size_t(l)].px) << where;
+                    EXPECT_TRUE(fresh.color_premul[size_t(l)].px == ref.color_premul[size_t(l)].px) << where;
+                    EXPECT_TRUE(reused.weight[size_t(l)].px == ref.weight[size_t(l)].px) << where;
+                    EXPECT_TRUE(reused.color_premul[size_t(l)].px == ref.color_premul[size_t(l)].px) << where;
+                    EXPECT_EQ(reused_weight[size_t(l)].width, ref_w[size_t(l)].width) << where;
+                    EXPECT_TRUE(reused_weight[size_t(l)].px == ref_w[size_t(l)].px) << where;
+                }
+                ++cases;
+            }
+    // The comparison has something to compare: the figure's top layer is not all zero.
+    const Input fig = make_input(640, 360, 0, 1);
+    ForegroundPyramid p;
+    build_foreground_pyramid(fig.color, fig.mask, 6, p);
+    EXPECT_GT(*std::max_element(p.weight[5].px.begin(), p.weight[5].px.end()), 0.5f);
+    EXPECT_EQ(cases, 7 * 7 * 4);
 }
 
 }  // namespace

@@ -1,0 +1,52 @@
+// bench_pull_push: one camera's pull-push filter (PullPushFilter::process, default parameters)
+// on the walking figure of the tests (640x360, tests/moving_figure.hpp), after its warm-up, the
+// pull and push over the mask's box and its ancestors against every layer in full through
+// cv::parallel_for_ (whole_layers, the reference) in the same run. CPU time counts both threads.
+//
+//   build/bin/bench_pull_push [--benchmark_repetitions=5]
+
+#include <benchmark/benchmark.h>
+
+#include <vector>
+
+#include "nodes/temporal_depth_filter/pull_push_filter.hpp"
+#include "nodes/temporal_depth_filter/tests/moving_figure.hpp"
+
+namespace {
+
+using namespace holo::tdf;
+
+const std::vector<testing::FigureFrame>& frames() {
+    static const auto f = [] {
+        std::vector<testing::FigureFrame> v;
+        for (int i = 0; i < 60; ++i) v.push_back(testing::figure_frame(i));
+        return v;
+    }();
+    return f;
+}
+
+void BM_PullPush(benchmark::State& state) {
+    PullPushParams p;
+    p.whole_layers = state.range(0) != 0;
+    PullPushFilter filter(p);
+    cv::Mat depth, confidence;
+    size_t i = 0;
+    for (; i <= size_t(p.warmup_frames) + 1; ++i)  // frame 0 and the warm-up, untimed
+        filter.process(frames()[i].color, frames()[i].depth, frames()[i].mask, i ? frames()[i].flow : cv::Mat(),
+                       depth, confidence);
+    for (auto _ : state) {
+        const testing::FigureFrame& f = frames()[i % frames().size()];
+        filter.process(f.color, f.depth, f.mask, f.flow, depth, confidence);
+        benchmark::DoNotOptimize(depth.data);
+        ++i;
+    }
+    state.counters["pull_ms"] = filter.last_times().pull_ms;
+    state.counters["push_ms"] = filter.last_times().push_ms;
+}
+
+BENCHMARK(BM_PullPush)->Name("pull_push/whole_layers_reference")->Arg(1)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+BENCHMARK(BM_PullPush)->Name("pull_push/mask_box")->Arg(0)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();
