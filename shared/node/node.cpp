@@ -463,6 +463,10 @@ std::optional<int> Runtime::open() {
     }
     ring::WriterOptions wopt;
     wopt.stop_flag = &g_stop;
+    // A respawned source counts its capture seq from 0 again; the ring shifts it past the newest
+    // seq on the segment, so seq pairing downstream (merge_sync: seq) never sees a seq twice.
+    // Every message starts with its msgs::Header, whose first field is that seq.
+    wopt.continue_seq = true;
     for (size_t i = 0; i < s.ports.size(); ++i) {
         auto impl = std::make_unique<PortImpl>();
         impl->decl = s.ports[i];
