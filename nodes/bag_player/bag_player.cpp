@@ -4,15 +4,23 @@
 // ring's writer waits for them), which makes a replay through a lockstep graph deterministic.
 // Topics come from the bag (types and slot sizes too), so the node declares no typed ports; rings
 // the launcher did not create are created here and removed at exit.
+//
+// A bag that cannot be read to its end (a CRC mismatch, a chunk that does not decompress, a record
+// cut short) is never a successful replay: the player stops at the damage, says what it had
+// published (per topic, the pass, how far into the bag) and exits with kExitBagDamaged, also when
+// looping (every pass would meet the same damage) and whatever `exit_at_end` says.
 
 #include <signal.h>
 #include <time.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <map>
 #include <memory>
 #include <set>
+
+#include <fmt/ranges.h>
 
 #include "shared/bag/bag.hpp"
 #include "shared/log/log.hpp"
@@ -20,6 +28,11 @@
 #include "shared/ring/ring.hpp"
 
 namespace holo {
+
+/// sysexits EX_DATAERR: the bag is damaged (the replay stopped at a read error).
+inline constexpr int kExitBagDamaged = 65;
+/// Set when the replay stopped at a read error; main() turns a clean stop into kExitBagDamaged.
+std::atomic<bool> g_bag_damaged{false};
 
 class BagPlayer {
 public:
@@ -81,6 +94,24 @@ public:
                 });
                 if (!r) return make_error("{}: input: {}", p.location("input").str(), r.error().message);
             }
+            // What the filters leave must be something, or a pass plays nothing (and a loop spins).
+            std::set<std::string> recorded;
+            for (const auto& [id, ch] : c.bag->summary().channels)
+                if (bag::slot_type(ch)) recorded.insert(bag::slot_topic(ch));
+            const std::string have = recorded.empty() ? "none" : fmt::format("{}", fmt::join(recorded, ", "));
+            if (recorded.empty())
+                return make_error("{}: input: {} holds no holo slot channel (encoding {}) to play",
+                                  p.location("input").str(), c.input, bag::kSlotEncoding);
+            for (const auto& t : c.topics)
+                if (!recorded.count(t))
+                    return make_error("{}: topics: '{}' is not in {} (recorded: {})",
+                                      p.location("topics").str(), t, c.input, have);
+            if (const auto& st = c.bag->summary().statistics) {
+                const double length_s = (st->message_end_time - st->message_start_time) * 1e-9;
+                if (c.start_s > length_s)
+                    return make_error("{}: start_s: {} s is past the end of {} ({:.3f} s long)",
+                                      p.location("start_s").str(), c.start_s, c.input, length_s);
+            }
             return c;
         }
     };
@@ -90,8 +121,8 @@ public:
     BagPlayer(NodeContext& ctx, const Config& cfg)
         : ctx_(ctx), cfg_(cfg), lockstep_(cfg.lockstep.value_or(ctx.lockstep())) {
         const auto& st = cfg_.bag->summary().statistics;
-        uint64_t first = st ? st->message_start_time : 0;
-        start_time_ = first + static_cast<uint64_t>(cfg_.start_s * 1e9);
+        first_time_ = st ? st->message_start_time : 0;
+        start_time_ = first_time_ + static_cast<uint64_t>(cfg_.start_s * 1e9);
         log::info("playing {} ({}, rate {}, from +{} s{})", cfg_.input,
                   lockstep_ ? "lockstep" : "live", cfg_.rate, cfg_.start_s, cfg_.loop ? ", looping" : "");
     }
@@ -111,14 +142,28 @@ public:
             return;
         }
         base_log_ = -1;
+        pass_published_ = 0;
         auto r = bag::read_slots(*cfg_.bag, [&](const bag::SlotMessage& m) { return play(m); }, start_time_);
         if (!r) {
-            log::error("{}: {}", cfg_.input, r.error().message);
+            g_bag_damaged = true;
+            log::error("{}: read error in pass {} after {} frame(s) of it, {} in all, up to +{:.3f} s into "
+                       "the bag: {}; stopping (exit status {}){}", cfg_.input, passes_ + 1, pass_published_,
+                       total_published(), last_played_s_, r.error().message, kExitBagDamaged,
+                       cfg_.loop ? ", not looping into the same damage" : "");
             finish();
             return;
         }
         ++passes_;
-        if (!cfg_.loop && !ctx_.stop_requested()) finish();
+        if (ctx_.stop_requested()) return;
+        if (cfg_.loop && pass_published_ == 0) {
+            // Every frame was dropped (slots too small, lockstep readers gone): looping would spin.
+            log::error("{}: pass {} published nothing ({} dropped); stopping the loop", cfg_.input, passes_,
+                       total_dropped());
+            g_bag_damaged = true;
+            finish();
+            return;
+        }
+        if (!cfg_.loop) finish();
     }
 
 private:
@@ -164,6 +209,8 @@ private:
         std::memcpy(slot.data(), m.slot.data(), m.slot.size());
         out.writer->commit(m.slot.size());
         ++out.published;
+        ++pass_published_;
+        last_played_s_ = (static_cast<double>(m.log_time) - static_cast<double>(first_time_)) * 1e-9;
         return true;
     }
 
@@ -232,23 +279,41 @@ private:
         return out;
     }
 
-    /// End of the bag: in lockstep, hand the last frames over before leaving; then stop.
+    uint64_t total_published() const {
+        uint64_t n = 0;
+        for (const auto& [id, out] : outputs_) n += out.published;
+        return n;
+    }
+    uint64_t total_dropped() const {
+        uint64_t n = 0;
+        for (const auto& [id, out] : outputs_) n += out.dropped;
+        return n;
+    }
+
+    /// End of the bag (or of the replay, at a read error): in lockstep, hand the last frames over
+    /// before leaving; then stop. A damaged bag always stops the node (main() exits non-zero).
     void finish() {
         done_ = true;
         if (lockstep_)
             for (auto& [id, out] : outputs_)
                 if (out.writer && out.published > 0 && out.writer->lockstep_readers() > 0)
                     (void)out.writer->acquire(seconds(cfg_.lockstep_timeout_s));
-        uint64_t total = 0;
-        for (auto& [id, out] : outputs_) total += out.published;
-        log::info("end of bag after {} pass(es), {} frames published", passes_, total);
-        if (cfg_.exit_at_end) ::raise(SIGTERM);  // the node runtime's clean stop
+        if (g_bag_damaged)
+            log::error("replay incomplete after {} full pass(es): {} frames published, {} dropped",
+                       passes_, total_published(), total_dropped());
+        else
+            log::info("end of bag after {} pass(es), {} frames published, {} dropped", passes_,
+                      total_published(), total_dropped());
+        if (cfg_.exit_at_end || g_bag_damaged) ::raise(SIGTERM);  // the node runtime's clean stop
     }
 
     NodeContext& ctx_;
     Config cfg_;
     bool lockstep_;
+    uint64_t first_time_ = 0;  ///< log time of the bag's first message (statistics; 0 without)
     uint64_t start_time_ = 0;
+    uint64_t pass_published_ = 0;
+    double last_played_s_ = 0;  ///< log time of the last published frame, s after first_time_
     int64_t base_log_ = -1;
     int64_t base_wall_ = 0;
     std::map<uint16_t, Output> outputs_;
@@ -261,5 +326,6 @@ private:
 }  // namespace holo
 
 int main(int argc, char** argv) {
-    return holo::run_node<holo::BagPlayer>(argc, argv);
+    const int code = holo::run_node<holo::BagPlayer>(argc, argv);
+    return code == 0 && holo::g_bag_damaged ? holo::kExitBagDamaged : code;
 }

@@ -28,7 +28,7 @@ constexpr const char* kUsage =
     "                  [--prefix P] TOPIC...\n"
     "  holo bag play FILE.mcap [--rate R] [--loop] [--start S] [--lockstep] [--remap from:=to]...\n"
     "                  [--topics T...] [--wait-for-readers N] [--prefix P]\n"
-    "  holo bag info FILE.mcap [--verify]\n"
+    "  holo bag info FILE.mcap [--verify]      --verify: every CRC and index the file has, and which it lacks\n"
     "  holo bag recover BROKEN.mcap -o FIXED.mcap [--compression none|lz4|zstd]\n"
     "--prefix: the shm prefix of the rings (default $HOLO_SHM_PREFIX, else \"holo\"); a running\n"
     "launch uses its launch name (holo launch launch/demo.yaml -> --prefix demo).\n";
@@ -185,7 +185,9 @@ int info(std::vector<std::string> a) {
             std::printf("verify:      FAILED: %s\n", v.error().message.c_str());
             return 1;
         }
-        std::printf("verify:      ok (data, summary and chunk CRCs; chunk, message, attachment and metadata indexes; statistics)\n");
+        std::printf("verify:      ok\n  checked:     %s\n", v->checked().c_str());
+        if (const std::string missing = v->not_checked(); !missing.empty())
+            std::printf("  not checked: %s\n", missing.c_str());
     }
     return 0;
 }

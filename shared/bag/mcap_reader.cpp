@@ -7,6 +7,10 @@
 
 #include <cerrno>
 #include <cstring>
+#include <string>
+#include <vector>
+
+#include <fmt/ranges.h>
 
 namespace holo::bag::mcap {
 
@@ -272,7 +276,10 @@ Result<std::vector<Metadata>> Reader::metadata() const {
     return out;
 }
 
-Result<void> Reader::verify() {
+Result<VerifyReport> Reader::verify() {
+    VerifyReport rep;
+    rep.summary = summary_.has_summary_section;
+    rep.summary_crc = summary_.has_summary_section && footer_.summary_crc != 0;  // checked at open
     // One pass over the data section: CRC, counts, and where each chunk's messages sit.
     struct ChunkInfo {
         uint64_t length;
@@ -291,14 +298,17 @@ Result<void> Reader::verify() {
             if (stored.value() != 0 && stored.value() != crc)
                 return make_error("MCAP: data section CRC mismatch: stored {:08x}, computed {:08x}",
                                   stored.value(), crc);
+            rep.data_crc = stored.value() != 0;
             data_end_found = true;
             break;
         }
         crc = crc32(data_.subspan(rec.offset, kRecordPrefix + rec.content.size()), crc);
         if (rec.op == Op::kAttachment) {
-            auto a = parse_attachment(rec.content);
+            auto a = parse_attachment(rec.content);  // checks the CRC when there is one
             if (!a) return a.error();
             ++seen.attachment_count;
+            const uint8_t* tail = rec.content.data() + rec.content.size() - 4;  // the CRC field, LE
+            if ((tail[0] | tail[1] | tail[2] | tail[3]) != 0) ++rep.attachment_crcs;
         } else if (rec.op == Op::kMetadata) {
             ++seen.metadata_count;
         } else if (rec.op == Op::kMessage) {
@@ -314,6 +324,7 @@ Result<void> Reader::verify() {
             if (ch->uncompressed_crc != 0 && crc32(chunk_buf_) != ch->uncompressed_crc)
                 return make_error("MCAP: chunk at {} CRC mismatch: stored {:08x}, computed {:08x}",
                                   rec.offset, ch->uncompressed_crc, crc32(chunk_buf_));
+            if (ch->uncompressed_crc != 0) ++rep.chunk_crcs;
             ChunkInfo& info = chunks[rec.offset];
             info.length = kRecordPrefix + rec.content.size();
             ++seen.chunk_count;
@@ -339,7 +350,12 @@ Result<void> Reader::verify() {
     if (summary_.has_summary_section && !data_end_found)
         return make_error("MCAP: the data section does not end with a Data End record");
 
+    rep.data_end = data_end_found;
+    rep.chunks = seen.chunk_count;
+    rep.attachments = seen.attachment_count;
+    rep.messages = seen.message_count;
     if (const auto& st = summary_.statistics) {
+        rep.statistics = true;
         auto mismatch = [](std::string_view what, uint64_t stored, uint64_t found) {
             return make_error("MCAP: statistics say {} {}, the data section holds {}", stored, what, found);
         };
@@ -376,6 +392,7 @@ Result<void> Reader::verify() {
             if (mi->channel_id != channel)
                 return make_error("MCAP: message index at {} is for channel {}, the chunk index "
                                   "says {}", offset, mi->channel_id, channel);
+            rep.message_index_entries += mi->records.size();
             for (const auto& [t, o] : mi->records) {
                 auto m = it->second.messages.find(o);
                 if (m == it->second.messages.end() || m->second.first != channel || m->second.second != t)
@@ -388,6 +405,9 @@ Result<void> Reader::verify() {
     if (summary_.has_summary_section && summary_.chunk_indexes.size() != chunks.size())
         return make_error("MCAP: {} chunk indexes for {} chunks", summary_.chunk_indexes.size(),
                           chunks.size());
+    rep.chunk_indexes = summary_.chunk_indexes.size();
+    rep.attachment_indexes = summary_.attachment_indexes.size();
+    rep.metadata_indexes = summary_.metadata_indexes.size();
     for (const AttachmentIndex& ai : summary_.attachment_indexes) {
         auto r = record_at(ai.offset, ai.length);
         if (!r) return r.error();
@@ -406,7 +426,41 @@ Result<void> Reader::verify() {
         if (!m) return m.error();
         if (m->name != mi.name) return make_error("MCAP: metadata index name '{}' != '{}'", mi.name, m->name);
     }
-    return ok();
+    return rep;
+}
+
+std::string VerifyReport::checked() const {
+    std::vector<std::string> parts;
+    if (data_crc) parts.push_back("data section CRC");
+    if (summary_crc) parts.push_back("summary CRC");
+    if (chunk_crcs) parts.push_back(fmt::format("{} of {} chunk CRCs", chunk_crcs, chunks));
+    if (attachment_crcs)
+        parts.push_back(fmt::format("{} of {} attachment CRCs", attachment_crcs, attachments));
+    parts.push_back(fmt::format("{} chunks decompressed, {} messages parsed", chunks, messages));
+    if (summary)
+        parts.push_back(fmt::format("{} chunk indexes, {} message index entries, {} attachment "
+                                    "indexes, {} metadata indexes", chunk_indexes,
+                                    message_index_entries, attachment_indexes, metadata_indexes));
+    if (statistics) parts.push_back("statistics");
+    return fmt::format("{}", fmt::join(parts, "; "));
+}
+
+std::string VerifyReport::not_checked() const {
+    std::vector<std::string> parts;
+    if (!data_end) parts.push_back("no data section CRC (no Data End record)");
+    else if (!data_crc) parts.push_back("no data section CRC (Data End holds 0)");
+    if (!summary) parts.push_back("no summary section (no summary CRC, no indexes, no statistics)");
+    else {
+        if (!summary_crc) parts.push_back("no summary CRC (the footer holds 0)");
+        if (!statistics) parts.push_back("no statistics record");
+    }
+    if (chunk_crcs < chunks)
+        parts.push_back(fmt::format("{} of {} chunks without a CRC (their records were "
+                                    "parsed, not checksummed)", chunks - chunk_crcs, chunks));
+    if (attachment_crcs < attachments)
+        parts.push_back(fmt::format("{} of {} attachments without a CRC", attachments - attachment_crcs,
+                                    attachments));
+    return fmt::format("{}", fmt::join(parts, "; "));
 }
 
 }  // namespace holo::bag::mcap

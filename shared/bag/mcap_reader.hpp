@@ -2,7 +2,8 @@
 // An MCAP reader over a memory-mapped file (or a caller's buffer). It reads files from any
 // conforming writer: chunked or not, schemas/channels inside or outside chunks, with or without a
 // summary (without one it scans the data section). Every chunk's CRC is checked when it is
-// decompressed; verify() also checks the data-section and summary CRCs and the indexes.
+// decompressed; verify() also checks the data-section and summary CRCs and the indexes, and
+// reports which of those checks the file allowed (CRCs are optional in MCAP).
 // Thread-safety: const methods may be called from several threads; read_messages is not const.
 
 #include <functional>
@@ -22,6 +23,31 @@ struct Summary {
     std::vector<MetadataIndex> metadata_indexes;
     std::optional<Statistics> statistics;
     bool has_summary_section = false;
+};
+
+/// What Reader::verify() could check. A writer may leave CRCs out (0 in the file) and a file may
+/// have no summary; those checks are then not made and the report says so, rather than passing.
+struct VerifyReport {
+    bool data_end = false;           ///< a Data End record closes the data section
+    bool data_crc = false;           ///< it held a data section CRC, and the CRC matched
+    bool summary = false;            ///< the file has a summary section
+    bool summary_crc = false;        ///< the footer held a summary CRC (checked at open), and it matched
+    uint64_t chunks = 0;             ///< chunks decompressed and scanned
+    uint64_t chunk_crcs = 0;         ///< of them, those with a CRC (every one matched)
+    uint64_t attachments = 0;
+    uint64_t attachment_crcs = 0;    ///< of them, those with a CRC (every one matched)
+    uint64_t messages = 0;
+    uint64_t chunk_indexes = 0;      ///< checked against the chunks they name
+    uint64_t message_index_entries = 0;
+    uint64_t attachment_indexes = 0;
+    uint64_t metadata_indexes = 0;
+    bool statistics = false;         ///< a Statistics record, checked against the data section
+
+    /// "data section CRC, summary CRC, 3 of 3 chunk CRCs, ..." : what was checked and held.
+    std::string checked() const;
+    /// What could not be checked and why ("no data section CRC (Data End holds 0)", ...); empty
+    /// when every check was made.
+    std::string not_checked() const;
 };
 
 class Reader {
@@ -48,9 +74,11 @@ public:
     /// All attachments (CRC-checked).
     Result<std::vector<Attachment>> attachments() const;
     Result<std::vector<Metadata>> metadata() const;
-    /// Data-section CRC, every chunk CRC, chunk/message/attachment indexes against the records
-    /// they point at, and the statistics against what the data section holds.
-    Result<void> verify();
+    /// Data-section CRC, every chunk and attachment CRC, chunk/message/attachment/metadata indexes
+    /// against the records they point at, and the statistics against what the data section holds,
+    /// as far as the file has them: the report says which checks were made. An error names the
+    /// first check that failed.
+    Result<VerifyReport> verify();
 
 private:
     Reader() = default;

@@ -210,6 +210,58 @@ TEST(McapCrc, FlippedDataSectionByteOutsideChunksIsDetectedByVerify) {
     EXPECT_NE(v.error().message.find("data section CRC mismatch"), std::string::npos) << v.error().message;
 }
 
+TEST(McapVerify, ReportSaysWhichChecksItMade) {
+    std::string path = temp_path("verify_full.mcap");
+    write_sample(path, Compression::kNone);
+    auto r = Reader::open(path);
+    ASSERT_TRUE(r.ok());
+    auto v = r->verify();
+    ASSERT_TRUE(v.ok()) << v.error().message;
+    const size_t chunks = r->summary().chunk_indexes.size();
+    EXPECT_TRUE(v->data_end && v->data_crc && v->summary && v->summary_crc && v->statistics);
+    EXPECT_EQ(v->chunks, chunks);
+    EXPECT_EQ(v->chunk_crcs, chunks);
+    EXPECT_EQ(v->attachments, 1u);
+    EXPECT_EQ(v->attachment_crcs, 1u);
+    EXPECT_EQ(v->messages, uint64_t(kMessages));
+    EXPECT_EQ(v->message_index_entries, uint64_t(kMessages));
+    EXPECT_EQ(v->checked().find("data section CRC; summary CRC; " + std::to_string(chunks) + " of " +
+                                std::to_string(chunks) + " chunk CRCs; 1 of 1 attachment CRCs"), 0u)
+        << v->checked();
+    EXPECT_EQ(v->not_checked(), "");
+}
+
+TEST(McapVerify, ABagWithoutCrcsIsNotReportedAsCrcChecked) {
+    // MCAP writers may store 0 for every CRC. Zero them all in a sample: the chunk CRCs, the
+    // attachment CRC, the data section CRC (Data End) and the summary CRC (Footer).
+    std::string path = temp_path("verify_nocrc.mcap");
+    write_sample(path, Compression::kNone);
+    Bytes file = testing::read_file(path);
+    auto r0 = Reader::from_memory(file);
+    ASSERT_TRUE(r0.ok());
+    auto zero = [&](uint64_t at) { std::fill_n(file.begin() + static_cast<std::ptrdiff_t>(at), 4, uint8_t{0}); };
+    for (const ChunkIndex& ci : r0->summary().chunk_indexes)
+        zero(ci.chunk_start_offset + kRecordPrefix + 24);  // start, end, uncompressed size, CRC
+    for (const AttachmentIndex& ai : r0->summary().attachment_indexes) zero(ai.offset + ai.length - 4);
+    zero(r0->footer().summary_start - 4);  // Data End: op, length, CRC just before the summary
+    zero(file.size() - 8 - 4);             // Footer: ..., summary CRC, then the trailing magic
+    auto r = Reader::from_memory(file);
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    auto v = r->verify();
+    ASSERT_TRUE(v.ok()) << v.error().message;
+    EXPECT_FALSE(v->data_crc);
+    EXPECT_FALSE(v->summary_crc);
+    EXPECT_EQ(v->chunk_crcs, 0u);
+    EXPECT_EQ(v->attachment_crcs, 0u);
+    EXPECT_EQ(v->checked().find("CRC"), std::string::npos) << v->checked();
+    const std::string missing = v->not_checked();
+    EXPECT_NE(missing.find("no data section CRC (Data End holds 0)"), std::string::npos) << missing;
+    EXPECT_NE(missing.find("no summary CRC (the footer holds 0)"), std::string::npos) << missing;
+    EXPECT_NE(missing.find(fmt::format("{} of {} chunks without a CRC", v->chunks, v->chunks)), std::string::npos)
+        << missing;
+    EXPECT_NE(missing.find("1 of 1 attachments without a CRC"), std::string::npos) << missing;
+}
+
 TEST(McapReader, TruncatedFileIsRefusedWithAHint) {
     std::string path = temp_path("trunc.mcap");
     write_sample(path, Compression::kZstd);

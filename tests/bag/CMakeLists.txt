@@ -1,5 +1,5 @@
 # Bag tests across processes: the independent Python reader, record -> play through real rings,
-# lockstep replay determinism.
+# lockstep replay determinism, damaged bags through the CLI.
 
 holo_add_executable(bag_sample SOURCES bag_sample.cpp DEPS holo::bag)
 # With the runtime present, bag_sample can also record through real rings and the real recorder.
@@ -34,4 +34,8 @@ if(TARGET holo::ring AND TARGET holo::node AND TARGET holo::testing AND TARGET h
                  DEPS holo::bag holo::ring holo::testing LABEL integration TIMEOUT 60)
   # The test runs the real node binaries.
   add_dependencies(test_bag_integration holo_bag_recorder holo_bag_player holo_bag_test_relay holo-bag)
+  # Damaged bags through `holo bag play` and `holo bag info --verify`.
+  holo_add_gtest(bag_damage SOURCES bag_damage_test.cpp
+                 DEPS holo::bag holo::ring holo::testing LABEL integration TIMEOUT 120)
+  add_dependencies(test_bag_damage holo_bag_player holo-bag)
 endif()
