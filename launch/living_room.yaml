@@ -1,7 +1,7 @@
 # The living-room exhibit (configs/exhibits/living_room.yaml) as it runs on the pyramid: the
 # synthetic cameras loop the exhibit's timeline live at 30 Hz, the views follow the tracked eyes,
 # and the compositor shows the cross layout in a window (fullscreen on the pyramid's screen with
-# display:=fullscreen). Headless with PNGs: display:=headless output_dir:=/tmp/holo_living_room
+# display:=fullscreen). Headless with PNGs: display:=headless output_dir:=views (a folder you choose)
 #   holo launch launch/living_room.yaml
 #   holo launch launch/living_room.yaml method:=ibl display:=fullscreen
 launch:
@@ -17,7 +17,7 @@ launch:
         loop: "true"
         merge_deadline_ms: "40"
         merge_sync: "stamp"
-        pace_topic: "tracer/views"   # the cameras wait for the back end (docs/perf/graph.md, session 3)
+        pace_topic: "tracer/views"   # the cameras wait for the back end (docs/performance.md: paced vs unpaced)
         method: "$(var method)"
         display: "$(var display)"
         layout: "$(var layout)"
