@@ -6,6 +6,10 @@ if(TARGET holo::testing)  # the helpers run as holo::testing::NodeProcess
 else()
   message(STATUS "tests/ring: ring_mp not built: needs the unit shared/testing")
 endif()
+if(TARGET holo::testing AND TARGET holo-topic)  # `holo topic` against corrupt rings, through the real binary
+  holo_add_gtest(ring_cli SOURCES topic_cli_test.cpp DEPS holo::ring holo::testing LABEL integration TIMEOUT 120)
+  add_dependencies(test_ring_cli holo-topic)
+endif()
 if(TARGET test_ring_mp)
   target_compile_definitions(test_ring_mp PRIVATE RING_HELPER="$<TARGET_FILE:ring_helper>")
   add_dependencies(test_ring_mp ring_helper)
