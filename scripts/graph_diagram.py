@@ -71,7 +71,8 @@ def load_graph(bin_dir, launch_file):
 
 
 def quote(s):
-    return '"' + s.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    """A DOT string; a backslash is kept as written (labels use DOT's \\n line break)."""
+    return '"' + s.replace('"', '\\"') + '"'
 
 
 def to_dot(launch_file, topics, graph, with_timing):
@@ -87,23 +88,27 @@ def to_dot(launch_file, topics, graph, with_timing):
         "  rankdir=LR;",
         '  graph [fontname="Helvetica", fontsize=10, nodesep=0.15, ranksep=0.5];',
         '  node [fontname="Helvetica", fontsize=10];',
-        '  edge [color="#555555", arrowsize=0.6];',
+        '  edge [fontname="Helvetica", fontsize=8, color="#555555", arrowsize=0.6];',
     ]
-    used = set()
+    used, written = set(), set()
     edges = []
     for name, exe, ports in graph:
         for port, (direction, topic, _) in sorted(ports.items()):
             if topic not in shown:
                 continue
             used.add(topic)
+            if direction == "out":
+                written.add(topic)
             label = "" if port in (topic.rsplit("/", 1)[-1], "(timing)") else port
             edges.append((f"n:{name}", f"t:{topic}", label) if direction == "out" else (f"t:{topic}", f"n:{name}", label))
     for name, exe, _ in graph:
-        label = name if exe == name else f"{name}\\n({exe})"
+        label = name if exe == name else name + "\\n(" + exe + ")"
         lines.append(f'  {quote("n:" + name)} [shape=box, style="rounded,filled", fillcolor="#dde8f5", label={quote(label)}];')
     for topic in sorted(used):
-        lines.append(f'  {quote("t:" + topic)} [shape=ellipse, style=filled, fillcolor="#f3f3f3", fontsize=9, '
-                     f'label={quote(topic + chr(92) + "n" + topics[topic])}];')
+        style = "filled" if topic in written else '"filled,dashed"'
+        label = topic + "\\n" + topics[topic] + ("" if topic in written else "\\n(no writer in this launch)")
+        lines.append(f'  {quote("t:" + topic)} [shape=ellipse, style={style}, fillcolor="#f3f3f3", fontsize=9, '
+                     f'label={quote(label)}];')
     for a, b, label in sorted(set(edges)):
         attr = f" [label={quote(label)}, fontsize=8]" if label else ""
         lines.append(f"  {quote(a)} -> {quote(b)}{attr};")
