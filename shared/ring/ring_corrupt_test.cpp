@@ -222,7 +222,8 @@ TEST_F(RingCorrupt, EveryFieldUnderAnAttachedReaderFailsByTheDeadline) {
         EXPECT_NE(r->fault().message.find(topic), std::string::npos) << r->fault().message;
         EXPECT_EQ(r->faults(), 1u);
         EXPECT_GE(ms, 150.0) << "returned before its deadline";
-        EXPECT_LT(ms, std::chrono::duration<double, std::milli>(kWait + kSlack).count()) << "outlived its deadline";
+        const double limit_ms = std::chrono::duration<double, std::milli>(kWait + kSlack).count();
+        EXPECT_LT(ms, limit_ms) << "outlived its deadline";
         // latest() does not block at all.
         const auto t1 = Clock::now();
         EXPECT_FALSE(r->latest().has_value());
@@ -412,6 +413,33 @@ TEST_F(RingCorrupt, RespawnedWriterContinuesTheCaptureSeq) {
     std::string got;
     for (uint64_t q : seen) got += std::to_string(q) + " ";
     row("reopen", "header.seq across 3 writer reopens", "seqs " + got, 0.0);
+}
+
+TEST_F(RingCorrupt, WriterTakingOverADeadOnesSegmentContinuesTheCaptureSeq) {
+    const std::string topic = create("seq/killed");
+    WriterOptions cont;
+    cont.continue_seq = true;
+    auto r = Reader::open(prefix_, topic, type_id<msgs::Blob>(), Mode::kLockstep);
+    ASSERT_TRUE(r.ok());
+    auto dead = Writer::open(prefix_, topic, type_id<msgs::Blob>(), cont);
+    ASSERT_TRUE(dead.ok());
+    for (uint64_t q = 0; q < 5; ++q) {
+        publish_seq(*dead, q);
+        ASSERT_TRUE(r->wait(1s).has_value());
+    }
+    // SIGKILLed: its claim names a process that is gone; a respawned driver takes the segment over.
+    header(topic)->writer.store(detail::pack_owner(shm::ProcessId{kDeadPid, 0}));
+    auto again = Writer::open(prefix_, topic, type_id<msgs::Blob>(), cont);
+    ASSERT_TRUE(again.ok()) << again.error().message;
+    std::vector<uint64_t> seen;
+    for (uint64_t q = 0; q < 3; ++q) {
+        publish_seq(*again, q);
+        auto s = r->wait(1s);
+        ASSERT_TRUE(s.has_value());
+        seen.push_back(header_seq(*s));
+        EXPECT_EQ(s->seq(), 6 + q) << "the ring's publish counter did not continue";
+    }
+    EXPECT_EQ(seen, (std::vector<uint64_t>{5, 6, 7}));
 }
 
 TEST_F(RingCorrupt, SegmentsAreOwnerOnlyUnlessSharedWithAGroup) {
