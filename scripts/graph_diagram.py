@@ -101,14 +101,38 @@ def to_dot(launch_file, topics, graph, with_timing):
                 written.add(topic)
             label = "" if port in (topic.rsplit("/", 1)[-1], "(timing)") else port
             edges.append((f"n:{name}", f"t:{topic}", label) if direction == "out" else (f"t:{topic}", f"n:{name}", label))
+    # Nodes named <base><k> (camera_driver0, background_subtractor0, ...) form the chain of
+    # instance k: they and the topics they write are drawn in one box per k, in order.
+    group = {}
+    for name, _, _ in graph:
+        m = re.fullmatch(r"(.*\D)(\d+)", name)
+        if m:
+            group[f"n:{name}"] = m.group(2)
+    for a, b, _ in edges:
+        if a in group and b.startswith("t:"):
+            group.setdefault(b, group[a])
+    node_lines = {}
     for name, exe, _ in graph:
         label = name if exe == name else name + "\\n(" + exe + ")"
-        lines.append(f'  {quote("n:" + name)} [shape=box, style="rounded,filled", fillcolor="#dde8f5", label={quote(label)}];')
+        node_lines[f"n:{name}"] = (f'{quote("n:" + name)} [shape=box, style="rounded,filled", fillcolor="#dde8f5", '
+                                   f'label={quote(label)}];')
     for topic in sorted(used):
         style = "filled" if topic in written else '"filled,dashed"'
         label = topic + "\\n" + topics[topic] + ("" if topic in written else "\\n(no writer in this launch)")
-        lines.append(f'  {quote("t:" + topic)} [shape=ellipse, style={style}, fillcolor="#f3f3f3", fontsize=9, '
-                     f'label={quote(label)}];')
+        node_lines[f"t:{topic}"] = (f'{quote("t:" + topic)} [shape=ellipse, style={style}, fillcolor="#f3f3f3", '
+                                    f'fontsize=9, label={quote(label)}];')
+    for key, text in node_lines.items():
+        if key not in group:
+            lines.append("  " + text)
+    cameras = {group[f"n:{name}"] for name, exe, _ in graph if exe == "camera_driver" and f"n:{name}" in group}
+    for k in sorted(set(group.values()), key=int):
+        title = ("camera " if k in cameras else "instance ") + k
+        lines.append(f'  subgraph {quote("cluster_" + k)} {{')
+        lines.append(f'    label={quote(title)}; style="rounded,dashed"; color="#aaaaaa"; fontsize=9;')
+        for key, text in node_lines.items():
+            if group.get(key) == k:
+                lines.append("    " + text)
+        lines.append("  }")
     for a, b, label in sorted(set(edges)):
         attr = f" [label={quote(label)}, fontsize=8]" if label else ""
         lines.append(f"  {quote(a)} -> {quote(b)}{attr};")
