@@ -18,9 +18,12 @@ $SUDO apt-get install -y -q --no-install-recommends \
   libgl-dev libdeflate-dev zlib1g-dev clang libclang-rt-14-dev \
   python3 python3-venv python3-matplotlib python3-numpy \
   xvfb xauth libgl1-mesa-dri mesa-utils umockdev libumockdev-dev
+$SUDO apt-get install -y -q --no-install-recommends cyclonedds-dev cyclonedds-tools
 
 # Independent readers for the bag tests (Debian 12 refuses system-wide pip installs).
 if [ ! -x .venv/bin/python ]; then
   /usr/bin/python3 -m venv --system-site-packages .venv
 fi
 .venv/bin/pip install -q --disable-pip-version-check mcap mcap-ros2-support
+# The independent DDS reader of tests/dds (bundles its own libddsc; talks to the bridge over loopback).
+.venv/bin/pip install -q --disable-pip-version-check cyclonedds

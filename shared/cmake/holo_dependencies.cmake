@@ -24,6 +24,8 @@ holo_require(assimp libassimp-dev)
 # Only these PCL components: io and visualization pull in VTK, whose Debian config needs MPI.
 holo_require(PCL libpcl-dev 1.13 COMPONENTS common filters kdtree search)
 holo_require(OpenGL libgl-dev)
+# Eclipse Cyclone DDS (C API, target CycloneDDS::ddsc) for nodes/dds_bridge; idlc comes with cyclonedds-tools.
+holo_require(CycloneDDS "cyclonedds-dev cyclonedds-tools" 0.10)
 
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)

@@ -1,0 +1,376 @@
+// dds_bridge: ring topics to DDS and DDS to ring topics, in ROS 2's wire conventions (topic
+// rt/<name>, sensor_msgs::msg::dds_::Image_ etc., XCDR1, sensor QoS), on Eclipse Cyclone DDS.
+// `send` topics are read from their rings and published as the ROS 2 messages a bag mirrors them
+// on plus a holo_msgs/SlotMeta (nodes/dds_bridge/slot_codec.hpp); `receive` topics are rebuilt
+// from those and written into rings in the project's own layout. The rings come from params, so
+// the node declares no ports and opens them itself (the launch file lists them as reads/writes).
+
+#include <time.h>
+
+#include <chrono>
+#include <deque>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "nodes/dds_bridge/dds_cdr.hpp"
+#include "nodes/dds_bridge/slot_codec.hpp"
+#include "shared/log/log.hpp"
+#include "shared/node/node.hpp"
+#include "shared/ring/ring.hpp"
+
+namespace holo {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+std::chrono::nanoseconds seconds(double s) { return std::chrono::nanoseconds(static_cast<int64_t>(s * 1e9)); }
+
+/// "name" (same on both sides) or "dds_name:=ring_topic".
+struct TopicMap {
+    std::string dds;   ///< without rt/
+    std::string ring;
+};
+
+std::vector<TopicMap> parse_topics(Params& p, std::string_view key) {
+    std::vector<TopicMap> out;
+    const auto items = p.get_list<std::string>(key, {});
+    for (size_t i = 0; i < items.size(); ++i) {
+        const std::string& s = items[i];
+        const size_t at = s.find(":=");
+        TopicMap m{s.substr(0, at), at == std::string::npos ? s : s.substr(at + 2)};
+        if (auto n = dds::dds_topic_name(m.dds); !n)
+            p.add_error(key, fmt::format("item {}: {}", i, n.error().message));
+        if (auto n = ring::segment_name("x", m.ring); !n)
+            p.add_error(key, fmt::format("item {}: ring topic '{}': {}", i, m.ring, n.error().message));
+        out.push_back(std::move(m));
+    }
+    return out;
+}
+}  // namespace
+
+class DdsBridge {
+public:
+    struct Config {
+        uint32_t domain_id = 0;
+        std::string config = HOLO_SOURCE_DIR "/configs/dds/loopback.xml";
+        std::vector<TopicMap> send, receive;
+        dds::Qos qos;
+        std::string qos_name = "auto";  ///< auto: lockstep QoS when the rings are lockstep, else sensor
+        std::optional<bool> lockstep;   ///< unset: the runtime's --lockstep decides
+        uint32_t wait_for_readers = 0;
+        double match_timeout_s = 10.0;
+        double wait_timeout_s = 0.05;
+        double lockstep_timeout_s = 10.0;
+        /// Created by parse: a configuration Cyclone rejects is a configuration error.
+        std::shared_ptr<dds::Participant> participant;
+
+        static Result<Config> parse(Params& p) {
+            Config c;
+            c.domain_id = p.get("domain_id", c.domain_id, Range<uint32_t>{0, 232});
+            c.config = p.get("config", c.config);
+            c.send = parse_topics(p, "send");
+            c.receive = parse_topics(p, "receive");
+            c.qos_name = p.get_choice("qos", c.qos_name, {"auto", "sensor", "lockstep"});
+            c.qos.depth = p.get("depth", c.qos.depth, Range<uint32_t>{1, 1000});
+            const bool lockstep = p.get("lockstep", false);
+            if (p.has("lockstep")) c.lockstep = lockstep;
+            c.wait_for_readers = p.get("wait_for_readers", c.wait_for_readers, Range<uint32_t>{0, 64});
+            c.match_timeout_s = p.get("match_timeout_s", c.match_timeout_s, Range<double>{0.0, 3600.0});
+            c.wait_timeout_s = p.get("wait_timeout_s", c.wait_timeout_s, Range<double>{0.001, 10.0});
+            c.lockstep_timeout_s = p.get("lockstep_timeout_s", c.lockstep_timeout_s, Range<double>{0.01, 3600.0});
+            c.qos.max_blocking = std::chrono::milliseconds(static_cast<int64_t>(std::min(c.lockstep_timeout_s, 1.0) * 1000));
+            if (c.send.empty() && c.receive.empty())
+                p.add_error("send", "send and receive are both empty (list the ring topics to bridge)");
+            const bool inline_xml = c.config.rfind("<", 0) == 0;
+            if (!inline_xml) {
+                if (FILE* f = std::fopen(c.config.c_str(), "r")) std::fclose(f);
+                else p.add_error("config", fmt::format("cannot read Cyclone configuration '{}'", c.config));
+            }
+            if (auto r = p.finish(); !r) return r.error();
+            auto pp = dds::Participant::create(c.domain_id, inline_xml ? c.config : "file://" + c.config);
+            if (!pp) return make_error("{}: config: {}", p.location("config").str(), pp.error().message);
+            c.participant = std::make_shared<dds::Participant>(std::move(pp.value()));
+            return c;
+        }
+    };
+
+    static std::vector<PortDecl> ports() { return {}; }
+
+    DdsBridge(NodeContext& ctx, const Config& cfg);
+    void spin_once();
+
+private:
+    struct Outgoing {  // ring -> DDS
+        TopicMap map;
+        std::optional<ring::Reader> reader;
+        bag::SlotType type;
+        std::vector<dds_bridge::Part> parts;
+        std::vector<dds::Writer> writers;   ///< one per part
+        std::vector<dds::Bytes> encoded;
+        bool matched = false;               ///< wait_for_readers reached (or given up)
+        Clock::time_point first_try{};
+        uint64_t sent = 0;
+        log::Throttle waiting{std::chrono::seconds(5)};
+    };
+    struct Incoming {  // DDS -> ring
+        TopicMap map;
+        std::optional<ring::Writer> writer;
+        bag::SlotType type;
+        std::vector<dds_bridge::Part> parts;
+        std::vector<std::optional<dds::Reader>> readers;  ///< one per needed part
+        std::optional<dds_bridge::Assembler> assembler;
+        uint64_t written = 0;
+        uint64_t incomplete_logged = 0;
+        log::Throttle waiting{std::chrono::seconds(5)};
+    };
+
+    bool open_outgoing(Outgoing& o);
+    bool open_incoming(Incoming& in);
+    bool ready_to_send(Outgoing& o);
+    bool send_one(Outgoing& o, std::chrono::nanoseconds timeout);
+    void forward(Outgoing& o, const ring::Sample& s);
+    bool receive_all();
+    void deliver(Incoming& in, std::vector<dds::Bytes>&& parts);
+    void drop(const char* what, const std::string& topic, const std::string& why);
+
+    NodeContext& ctx_;
+    Config cfg_;
+    bool lockstep_;
+    std::shared_ptr<dds::Participant> participant_;
+    std::deque<Outgoing> out_;  // deque: entries hold throttles, which do not move
+    std::deque<Incoming> in_;
+    std::optional<dds::WaitSet> waitset_;
+    bool waitset_built_ = false;
+    size_t next_wait_ = 0;
+    log::Throttle bad_;
+    log::Throttle dds_error_{std::chrono::seconds(5)};
+};
+
+DdsBridge::DdsBridge(NodeContext& ctx, const Config& cfg)
+    : ctx_(ctx), cfg_(cfg), lockstep_(cfg.lockstep.value_or(ctx.lockstep())), participant_(cfg.participant) {
+    if (cfg_.qos_name == "auto")
+        cfg_.qos.profile = lockstep_ ? dds::QosProfile::kLockstep : dds::QosProfile::kSensor;
+    else
+        cfg_.qos.profile = cfg_.qos_name == "lockstep" ? dds::QosProfile::kLockstep : dds::QosProfile::kSensor;
+    for (const auto& m : cfg_.send) out_.emplace_back().map = m;
+    for (const auto& m : cfg_.receive) in_.emplace_back().map = m;
+    log::info("DDS domain {} ({}), {} QoS depth {}, {}: sending {}, receiving {}", cfg_.domain_id, cfg_.config,
+              cfg_.qos.profile == dds::QosProfile::kSensor ? "sensor" : "lockstep", cfg_.qos.depth,
+              lockstep_ ? "lockstep rings" : "live rings", out_.size(), in_.size());
+}
+
+void DdsBridge::drop(const char* what, const std::string& topic, const std::string& why) {
+    ctx_.count_dropped();
+    log::warn_throttled(bad_, "{} {}: {}; dropped", what, topic, why);
+}
+
+bool DdsBridge::open_outgoing(Outgoing& o) {
+    auto st = ring::topic_stats(ctx_.shm_prefix(), o.map.ring);
+    if (!st) {
+        log::warn_throttled(o.waiting, "waiting for topic {}: {}", o.map.ring, st.error().message);
+        return false;
+    }
+    auto r = ring::Reader::open(ctx_.shm_prefix(), o.map.ring, st->type,
+                                lockstep_ ? ring::Mode::kLockstep : ring::Mode::kLive);
+    if (!r) {
+        log::warn_throttled(o.waiting, "cannot read topic {}: {}", o.map.ring, r.error().message);
+        return false;
+    }
+    o.type = bag::SlotType{st->type.name, st->type.version, st->type.hash};
+    o.parts = dds_bridge::parts_of(o.type);
+    o.writers.clear();
+    for (const auto& part : o.parts) {
+        auto topic = dds::dds_topic_name(o.map.dds + part.suffix);
+        auto type = dds::dds_type_name(part.ros_type);
+        auto w = topic && type ? dds::Writer::create(*participant_, *topic, *type, cfg_.qos)
+                               : Result<dds::Writer>(topic ? type.error() : topic.error());
+        if (!w) {
+            log::warn_throttled(o.waiting, "topic {}: {}", o.map.ring, w.error().message);
+            o.writers.clear();
+            return false;
+        }
+        o.writers.push_back(std::move(w.value()));
+    }
+    o.reader.emplace(std::move(r.value()));
+    o.first_try = Clock::now();
+    log::info("sending {} ({}) as rt/{}{{{}}}", o.map.ring, st->type.str(), o.map.dds,
+              fmt::join([&] {
+                  std::vector<std::string> s;
+                  for (const auto& p : o.parts) s.push_back(p.suffix);
+                  return s;
+              }(), ","));
+    return true;
+}
+
+bool DdsBridge::open_incoming(Incoming& in) {
+    auto st = ring::topic_stats(ctx_.shm_prefix(), in.map.ring);
+    if (!st) {
+        log::warn_throttled(in.waiting, "waiting for topic {}: {}", in.map.ring, st.error().message);
+        return false;
+    }
+    ring::WriterOptions wo;
+    wo.lockstep_timeout = seconds(cfg_.lockstep_timeout_s);
+    wo.stop_flag = ctx_.stop_flag();
+    auto w = ring::Writer::open(ctx_.shm_prefix(), in.map.ring, st->type, wo);
+    if (!w) {
+        log::warn_throttled(in.waiting, "cannot write topic {}: {}", in.map.ring, w.error().message);
+        return false;
+    }
+    in.type = bag::SlotType{st->type.name, st->type.version, st->type.hash};
+    in.parts = dds_bridge::parts_of(in.type);
+    in.readers.clear();
+    for (const auto& part : in.parts) {
+        if (!part.needed) {
+            in.readers.emplace_back();
+            continue;
+        }
+        auto topic = dds::dds_topic_name(in.map.dds + part.suffix);
+        auto type = dds::dds_type_name(part.ros_type);
+        auto r = topic && type ? dds::Reader::create(*participant_, *topic, *type, cfg_.qos)
+                               : Result<dds::Reader>(topic ? type.error() : topic.error());
+        if (!r) {
+            log::warn_throttled(in.waiting, "topic {}: {}", in.map.ring, r.error().message);
+            in.readers.clear();
+            return false;
+        }
+        in.readers.emplace_back(std::move(r.value()));
+    }
+    in.assembler.emplace(in.parts);
+    in.writer.emplace(std::move(w.value()));
+    log::info("receiving rt/{} into {} ({})", in.map.dds, in.map.ring, st->type.str());
+    return true;
+}
+
+/// wait_for_readers: the first frame waits until that many readers matched each needed part
+/// (a volatile topic gives a late reader nothing, and a lockstep run must lose no frame).
+bool DdsBridge::ready_to_send(Outgoing& o) {
+    if (o.matched || cfg_.wait_for_readers == 0) return o.matched = true;
+    bool all = true;
+    for (size_t i = 0; i < o.parts.size(); ++i)
+        if (o.parts[i].needed && o.writers[i].matched() < cfg_.wait_for_readers) all = false;
+    if (all) {
+        log::info("{}: {} DDS reader(s) matched", o.map.ring, cfg_.wait_for_readers);
+        return o.matched = true;
+    }
+    if (Clock::now() - o.first_try > seconds(cfg_.match_timeout_s)) {
+        log::warn("{}: fewer than {} DDS reader(s) after {} s; sending anyway", o.map.ring, cfg_.wait_for_readers,
+                  cfg_.match_timeout_s);
+        return o.matched = true;
+    }
+    return false;
+}
+
+void DdsBridge::forward(Outgoing& o, const ring::Sample& s) {
+    {
+        auto t = ctx_.step("encode");
+        auto bytes = s.data();
+        if (auto r = dds_bridge::encode(o.type, {reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size()}, o.encoded);
+            !r)
+            return drop("frame of", o.map.ring, r.error().message);
+    }
+    auto t = ctx_.step("write");
+    for (size_t i = 0; i < o.encoded.size(); ++i) {
+        if (o.encoded[i].empty()) continue;
+        const auto deadline = Clock::now() + seconds(cfg_.lockstep_timeout_s);
+        // Sensor QoS: one attempt, the buffer moves into DDS. Lockstep QoS: a write blocks at most
+        // max_blocking (DDS then owns and drops that copy); retry with a fresh copy up to the deadline.
+        const bool retry = cfg_.qos.profile == dds::QosProfile::kLockstep;
+        for (;;) {
+            auto r = o.writers[i].write(retry ? dds::Bytes(o.encoded[i]) : std::move(o.encoded[i]));
+            if (r) break;
+            if (cfg_.qos.profile == dds::QosProfile::kSensor || ctx_.stop_requested() || Clock::now() > deadline)
+                return drop("frame of", o.map.ring, r.error().message);
+        }
+    }
+    ++o.sent;
+}
+
+bool DdsBridge::send_one(Outgoing& o, std::chrono::nanoseconds timeout) {
+    if (!o.reader && !open_outgoing(o)) return false;
+    if (!ready_to_send(o)) return false;
+    auto s = o.reader->wait(timeout);
+    if (!s) return false;
+    forward(o, *s);
+    return true;
+}
+
+void DdsBridge::deliver(Incoming& in, std::vector<dds::Bytes>&& parts) {
+    auto t = ctx_.step("decode");
+    std::vector<const dds::Bytes*> ptrs;
+    for (const auto& p : parts) ptrs.push_back(p.empty() ? nullptr : &p);
+    std::span<std::byte> slot = in.writer->acquire();
+    if (slot.empty()) return drop("frame for", in.map.ring, "no free ring slot (lockstep readers did not take the last one)");
+    auto size = dds_bridge::decode(in.type, ptrs, slot);
+    if (!size) return drop("frame for", in.map.ring, size.error().message);  // the slot stays acquired for the next
+    in.writer->commit(*size);
+    ++in.written;
+}
+
+/// Takes what DDS has for every receive topic; true when anything arrived.
+bool DdsBridge::receive_all() {
+    bool any = false;
+    auto t = ctx_.step("take");
+    for (Incoming& in : in_) {
+        if (!in.writer && !open_incoming(in)) continue;
+        for (size_t i = 0; i < in.readers.size(); ++i) {
+            if (!in.readers[i]) continue;
+            // Lockstep QoS: leave samples in DDS (whose full history holds the writer back)
+            // rather than piling them up here.
+            for (int k = 0; k < 64 && in.assembler->holding(i) < 4; ++k) {
+                auto b = in.readers[i]->take();
+                if (!b) break;
+                any = true;
+                if (auto frame = in.assembler->add(i, std::move(*b))) {
+                    t.stop();
+                    deliver(in, std::move(*frame));
+                }
+            }
+        }
+        if (const uint64_t n = in.assembler->incomplete() + in.assembler->malformed(); n > in.incomplete_logged) {
+            ctx_.count_dropped(n - in.incomplete_logged);
+            log::warn_throttled(bad_, "rt/{}: {} frame(s) with parts missing or malformed ({} in all); dropped",
+                                in.map.dds, n - in.incomplete_logged, n);
+            in.incomplete_logged = n;
+        }
+    }
+    return any;
+}
+
+void DdsBridge::spin_once() {
+    bool any = receive_all();
+    for (Outgoing& o : out_)  // drain without blocking so one busy topic cannot starve the others
+        for (int k = 0; k < 16 && send_one(o, std::chrono::nanoseconds(0)); ++k) any = true;
+    if (any) return;
+    const auto timeout = seconds(cfg_.wait_timeout_s);
+    if (out_.empty()) {  // receive only: sleep in DDS
+        if (!waitset_built_) {
+            std::vector<const dds::Reader*> rs;
+            bool all_open = true;
+            for (const Incoming& in : in_) {
+                all_open = all_open && in.writer.has_value();
+                for (const auto& r : in.readers) if (r) rs.push_back(&*r);
+            }
+            if (all_open) {
+                if (auto ws = dds::WaitSet::create(*participant_, rs)) waitset_.emplace(std::move(ws.value()));
+                else log::warn_throttled(dds_error_, "{}", ws.error().message);
+                waitset_built_ = true;
+            }
+        }
+        if (waitset_) waitset_->wait(timeout);
+        else {
+            struct timespec ts{0, 2000000};  // a receive ring not there yet: retry soon
+            nanosleep(&ts, nullptr);
+        }
+        return;
+    }
+    // Sleep on one ring (rotating). With several send rings, or receive topics too, only briefly
+    // (2 ms), so a frame on another ring or on DDS never waits for this one.
+    Outgoing& o = out_[next_wait_++ % out_.size()];
+    const bool alone = in_.empty() && out_.size() == 1;
+    send_one(o, alone ? timeout : std::chrono::nanoseconds(std::min<int64_t>(timeout.count(), 2000000)));
+}
+
+}  // namespace holo
+
+int main(int argc, char** argv) { return holo::run_node<holo::DdsBridge>(argc, argv); }
