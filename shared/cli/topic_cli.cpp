@@ -26,7 +26,7 @@ constexpr const char* kUsage =
     "options: --launch NAME | --socket PATH (default: the only running launch), or --prefix PREFIX to\n"
     "         read the rings of that shm prefix without asking a launcher; --timeout S: give up after\n"
     "         S seconds without a message (echo: default 10; hz: default never), and on the launcher's\n"
-    "         answer after S seconds (default 5).\n"
+    "         answer after S seconds (default 5; list: 10).\n"
     "A corrupt ring ends hz and echo at once with exit status 1 and the field that is wrong.\n";
 
 struct Options {
