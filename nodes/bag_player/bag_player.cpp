@@ -128,6 +128,9 @@ public:
     }
 
     ~BagPlayer() {
+        if (!done_)  // stopped by SIGTERM/SIGINT (a loop ends only so)
+            log::info("stopped in pass {} after {} full pass(es): {} frames published, {} dropped", passes_ + 1,
+                      passes_, total_published(), total_dropped());
         for (auto& [id, out] : outputs_)
             if (out.writer)
                 log::info("{}: {} published, {} dropped", out.topic, out.published, out.dropped);
@@ -153,8 +156,8 @@ public:
             finish();
             return;
         }
+        if (ctx_.stop_requested()) return;  // cut short: not a full pass
         ++passes_;
-        if (ctx_.stop_requested()) return;
         if (cfg_.loop && pass_published_ == 0) {
             // Every frame was dropped (slots too small, lockstep readers gone): looping would spin.
             log::error("{}: pass {} published nothing ({} dropped); stopping the loop", cfg_.input, passes_,

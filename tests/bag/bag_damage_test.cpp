@@ -218,7 +218,18 @@ TEST_F(BagDamage, LoopReplaysAnIntactBagUntilStopped) {
         30s))
         << proc->log();
     EXPECT_EQ(proc->stop(SIGTERM, 10s), ExitStatus::exited(0)) << proc->log();
-    EXPECT_NE(proc->log().find("pass(es)"), std::string::npos) << proc->log();
+    const std::string log = proc->log();
+    const size_t at = log.find("stopped in pass ");
+    ASSERT_NE(at, std::string::npos) << log;
+    unsigned long pass = 0, full = 0, published = 0;
+    ASSERT_EQ(std::sscanf(log.c_str() + at, "stopped in pass %lu after %lu full pass(es): %lu frames published", &pass,
+                          &full, &published),
+              3)
+        << log;
+    EXPECT_GE(full, 3u) << log;
+    EXPECT_EQ(pass, full + 1) << log;
+    EXPECT_GE(published, full * kFrames) << log;
+    EXPECT_LT(published, (full + 1) * kFrames) << log;
 }
 
 TEST_F(BagDamage, TopicsThatAreNotInTheBagAreAConfigError) {
