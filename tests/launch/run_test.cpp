@@ -206,7 +206,9 @@ TEST(LaunchClean, RemovesStaleControlSockets) {
         a.sun_family = AF_UNIX;
         std::strncpy(a.sun_path, path.c_str(), sizeof(a.sun_path) - 1);
         EXPECT_EQ(bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof(a)), 0) << path;
-        if (listening) EXPECT_EQ(listen(fd, 4), 0);
+        if (listening) {
+            EXPECT_EQ(listen(fd, 4), 0);
+        }
         return fd;
     };
     close(bound(stale, false));  // the file stays; a connect is refused

@@ -294,7 +294,8 @@ TEST(Faults, StartFailureIsFailedWithItsReasonAndTheExitCodeIsOne) {
     const bool failed = wait_for(
         [&] {
             list = l.request("list", 5).text;
-            return row_of(list, "failer").find("failed") != std::string::npos;
+            return row_of(list, "failer").rfind("failer               failed ", 0) == 0 &&
+                   row_of(list, "publisher").find(" running ") != std::string::npos;
         },
         5);
     ASSERT_TRUE(failed) << list << l.log();
