@@ -28,6 +28,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -225,8 +226,9 @@ dds::Qos qos_of(Path p) {
                 ::_exit(2);
             }
             readers.back().emplace(std::move(*r));
-            rs.push_back(&*readers.back());
         }
+        for (const auto& r : readers)  // after the vector stopped growing
+            if (r) rs.push_back(&*r);
         auto ws = dds::WaitSet::create(*pp, rs);
         if (!ws) ::_exit(2);
         dds_bridge::Assembler asm_(parts);
@@ -418,6 +420,7 @@ int main(int argc, char** argv) {
             return a == "--help" ? 0 : 2;
         }
     }
+    std::signal(SIGPIPE, SIG_IGN);  // a receiver that got every frame leaves before the "done" byte
     g_domain = 170 + static_cast<uint32_t>(::getpid()) % 50;
     g_config = "file://" HOLO_SOURCE_DIR "/configs/dds/loopback.xml";
     double load[3] = {0, 0, 0};
