@@ -95,6 +95,15 @@ bool slot_pinned(const Header* h, uint32_t slot) {
     return false;
 }
 
+// True for an entry that holds a lockstep claim. An entry without an owner holds none whatever
+// its other words say (a stray `active` must not hold the writer back; a stray owner is swept).
+bool lockstep_claim(const ReaderEntry& e) {
+    if (!e.active.load(std::memory_order_seq_cst)) return false;
+    const uint64_t o = e.owner.load(std::memory_order_relaxed);
+    return o != 0 && o != kReclaiming &&
+           e.mode.load(std::memory_order_relaxed) == static_cast<uint32_t>(Mode::kLockstep);
+}
+
 // Lowest seq a live lockstep reader has taken, or UINT64_MAX when there is none.
 uint64_t min_lockstep_taken(const Header* h, uint32_t* count) {
     uint64_t lo = ~uint64_t{0};
@@ -102,9 +111,7 @@ uint64_t min_lockstep_taken(const Header* h, uint32_t* count) {
     uint32_t high = reader_high(h);
     for (uint32_t i = 0; i < high; ++i) {
         const ReaderEntry& e = h->readers[i];
-        if (!e.active.load(std::memory_order_seq_cst)) continue;
-        if (e.mode.load(std::memory_order_relaxed) != static_cast<uint32_t>(Mode::kLockstep))
-            continue;
+        if (!lockstep_claim(e)) continue;
         ++n;
         lo = std::min(lo, e.taken.load(std::memory_order_seq_cst));
     }
@@ -168,7 +175,7 @@ std::string lagging_readers(const Header* h, uint64_t need) {
     const uint32_t high = reader_high(h);
     for (uint32_t i = 0; i < high; ++i) {
         const ReaderEntry& e = h->readers[i];
-        if (!e.active.load() || e.mode.load() != static_cast<uint32_t>(Mode::kLockstep)) continue;
+        if (!lockstep_claim(e)) continue;
         const uint64_t taken = e.taken.load();
         if (taken >= need) continue;
         if (!out.empty()) out += ", ";
@@ -610,6 +617,17 @@ Fault check_entry(ReaderState& r, bool* lost) {
     const uint32_t active = e.active.load(std::memory_order_relaxed);
     const uint32_t mode = e.mode.load(std::memory_order_relaxed);
     *lost = false;
+    // The writer looks at entries below reader_high only: lowered, it would not see this
+    // reader's pins (and could fill a slot this reader is reading) nor its lockstep claim.
+    Header* h = r.seg.h;
+    for (uint32_t high = h->reader_high.load(); high < r.index + 1;)
+        if (h->reader_high.compare_exchange_weak(high, r.index + 1)) {
+            if (owner == me && active == 1 && mode == static_cast<uint32_t>(r.mode))
+                return Fault{FaultKind::kReaderTable,
+                             fmt::format("ring {}: corrupt reader table: reader_high {} hides reader "
+                                         "{}; raised to {}", r.seg.topic, high, r.index, r.index + 1)};
+            break;
+        }
     if (owner == me && active == 1 && mode == static_cast<uint32_t>(r.mode)) return {};
     const std::string found = fmt::format("ring {}: corrupt reader table: reader {} has owner "
                                           "{:#x}, active {}, mode {} (this reader is {:#x}, "

@@ -12,9 +12,12 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cstddef>
 #include <cstdio>
 #include <functional>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -345,6 +348,65 @@ TEST_F(RingCorrupt, WriterTakeOverContinuesFromTheRecordsThatAgree) {
     EXPECT_NE(w.error().message.find("corrupt header: published 1125899906842624"), std::string::npos)
         << w.error().message;
     EXPECT_EQ(h->writer.load(), 0u) << "the refused writer kept its claim";
+}
+
+TEST_F(RingCorrupt, RandomBytesOverwrittenNeverHangCrashOrTearAFrame) {
+    // 3000 rounds: one random byte of the header, reader table or slot records overwritten with a
+    // random value, then one publish and one wait. Identity bytes are put back after the round
+    // (a header that stays corrupt only repeats the cases above); control words stay as the
+    // round left them, for the next commit to rewrite. Every wait and acquire must return by its
+    // deadline, and every frame delivered must be intact.
+    const std::string topic = create("random");
+    WriterOptions wopt;
+    wopt.lockstep_timeout = 100ms;
+    auto w = Writer::open(prefix_, topic, type_id<msgs::Blob>(), wopt);
+    auto r = Reader::open(prefix_, topic, type_id<msgs::Blob>());
+    ASSERT_TRUE(w.ok() && r.ok());
+    Header* h = header(topic);
+    auto* bytes = reinterpret_cast<unsigned char*>(h);
+    const size_t identity_end = offsetof(Header, writer);
+    const size_t region = h->data_offset;  // header, reader table, slot records
+    std::mt19937_64 rng(20261223);
+    uint64_t delivered = 0, faults = 0, timeouts = 0, drops = 0, frame = 0;
+    double max_wait_ms = 0, max_acquire_ms = 0;
+    for (int round = 0; round < 3000; ++round) {
+        const size_t at = rng() % region;
+        const unsigned char old = bytes[at];
+        bytes[at] = static_cast<unsigned char>(rng());
+        auto t0 = Clock::now();
+        auto slot = w->acquire();
+        max_acquire_ms = std::max(max_acquire_ms, ms_since(t0));
+        if (slot.empty()) {
+            ++drops;
+        } else {
+            w->commit(fill_frame(slot, ++frame, 512));
+        }
+        t0 = Clock::now();
+        auto s = r->wait(20ms);
+        max_wait_ms = std::max(max_wait_ms, ms_since(t0));
+        if (s) {
+            ++delivered;
+            std::string why;
+            ASSERT_TRUE(testing::verify_frame(s->data(), nullptr, &why)) << "round " << round << ": " << why;
+        } else if (r->fault()) {
+            ++faults;
+        } else {
+            ++timeouts;
+        }
+        if (at < identity_end) bytes[at] = old;
+    }
+    EXPECT_LT(max_wait_ms, 20.0 + 300.0);
+    EXPECT_LT(max_acquire_ms, 100.0 + 300.0);
+    EXPECT_GT(delivered, 1000u) << "the ring did not recover between rounds";
+    // Healed: a clean round delivers.
+    for (int i = 0; i < 3; ++i) publish(*w, ++frame);
+    auto s = r->wait(1s);
+    ASSERT_TRUE(s.has_value()) << r->fault().message;
+    row("attached", "3000 random bytes of header, table and slot records",
+        fmt::format("{} delivered intact, {} faults, {} timeouts, {} writer drops; longest wait {:.1f} ms "
+                    "(deadline 20), longest acquire {:.1f} ms (lockstep timeout 100)",
+                    delivered, faults, timeouts, drops, max_wait_ms, max_acquire_ms),
+        max_wait_ms);
 }
 
 // ---------------------------------------------------------------------------------------------
