@@ -2,22 +2,15 @@
 
 #include <chrono>
 #include <cstdlib>
-#include <fstream>
 
 #include <fmt/format.h>
 
 #include "shared/log/log.hpp"
+#include "shared/synth/frame_cache.hpp"
 #include "shared/synth/raw_frame.hpp"
 #include "shared/synth/rgbd_pack.hpp"
 
 namespace holo::camera_driver {
-
-std::filesystem::path cache_root() {
-    if (const char* x = std::getenv("HOLO_CACHE_DIR")) return x;
-    if (const char* x = std::getenv("XDG_CACHE_HOME")) return std::filesystem::path(x) / "holopyramid";
-    if (const char* x = std::getenv("HOME")) return std::filesystem::path(x) / ".cache/holopyramid";
-    return std::filesystem::path(HOLO_BINARY_DIR) / "cache";
-}
 
 Result<void> SyntheticBackend::open() {
     auto ex = scene::load_exhibit(cfg_.exhibit);
@@ -38,43 +31,30 @@ Result<void> SyntheticBackend::open() {
     if (frames_ <= 0) return make_error("{}: the timeline has no frames (duration_s 0)", cfg_.exhibit);
     position_ = -cfg_.background_frames;
     if (cfg_.mode == "cache") {
-        cache_dir_ = cfg_.cache_dir.empty()
-                         ? cache_root() / "frames" / scene::camera_frame_cache_name(exhibit_)
-                         : std::filesystem::path(cfg_.cache_dir);
+        cache_dir_ = cfg_.cache_dir.empty() ? synth::default_frame_cache_dir(exhibit_)
+                                            : std::filesystem::path(cfg_.cache_dir);
         return fill_cache();
     }
     return ok();
 }
 
 Result<void> SyntheticBackend::fill_cache() {
-    // A camera's cache is complete when its last frame exists (frames are written in order, and
-    // the marker last), so an interrupted fill is redone rather than played with gaps.
-    const auto marker = cache_dir_ / fmt::format("cam{}", cfg_.camera_index) /
-                        fmt::format("complete_{}_{}", cfg_.start_frame, frames_);
-    if (std::filesystem::exists(marker)) return ok();
-    log::info("cam{}: rendering {} frames into the cache {} (once)", cfg_.camera_index, frames_, cache_dir_.string());
+    // `holo scene cache` fills all four cameras before a graph starts (scripts/run_exhibit.sh);
+    // a driver that finds its range incomplete renders it here, before it reports ready.
+    const synth::CacheRange range{cfg_.start_frame, frames_};
+    if (synth::cache_complete(cache_dir_, int(cfg_.camera_index), range)) return ok();
+    log::info("cam{}: rendering {} frames into the cache {} (once; `holo scene cache` does it before a launch)",
+              cfg_.camera_index, frames_, cache_dir_.string());
     auto t0 = std::chrono::steady_clock::now();
-    camera_->render_background(frame_);
-    if (auto r = write_frame(synth::kBackgroundIndex); !r) return r;
-    for (int k = 0; k < frames_; ++k) {
-        if (cfg_.should_stop && cfg_.should_stop())
-            return make_error("cam{}: cache fill stopped after {} of {} frames", cfg_.camera_index, k, frames_);
-        camera_->render(static_cast<uint64_t>(cfg_.start_frame + k), frame_);
-        if (auto r = write_frame(cfg_.start_frame + k); !r) return r;
-    }
-    std::ofstream(marker) << "ok\n";
+    uint64_t raw_failures = 0;
+    if (auto r = synth::fill_camera_cache(*camera_, cache_dir_, range, {.should_stop = cfg_.should_stop},
+                                          &raw_failures);
+        !r)
+        return r;
+    if (raw_failures > 0)
+        log::warn("cam{}: {} frames have no raw copy (the first play decodes them)", cfg_.camera_index, raw_failures);
     log::info("cam{}: cache filled in {:.1f} s", cfg_.camera_index,
               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-    return ok();
-}
-
-Result<void> SyntheticBackend::write_frame(int64_t index) {
-    const int cam = static_cast<int>(cfg_.camera_index);
-    if (auto r = synth::write_cached_frame(cache_dir_, cam, index, frame_.rgb8, frame_.depth); !r) return r;
-    // Both files are lossless, so the rendered planes are what they decode to. Without a raw copy
-    // the first play decodes and writes one instead.
-    if (auto r = synth::write_raw_frame(cache_dir_, cam, index, frame_.rgb8, frame_.depth); !r)
-        log::warn_throttled(raw_throttle_, "cam{}: no raw copy: {}", cam, r.error().message);
     return ok();
 }
 

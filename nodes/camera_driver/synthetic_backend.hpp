@@ -56,7 +56,6 @@ public:
 
 private:
     Result<void> fill_cache();
-    Result<void> write_frame(int64_t index);  ///< frame_ into the cache: PNG, EXR and raw copy
     SyntheticConfig cfg_;
     scene::Exhibit exhibit_;
     std::unique_ptr<synth::SyntheticCamera> camera_;
@@ -71,9 +70,5 @@ private:
     synth::CachePlayStats play_stats_;
     log::Throttle raw_throttle_;
 };
-
-/// Where pre-rendered frames are kept: $HOLO_CACHE_DIR, $XDG_CACHE_HOME/holopyramid,
-/// ~/.cache/holopyramid, else <build>/cache.
-std::filesystem::path cache_root();
 
 }  // namespace holo::camera_driver

@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "nodes/reflection_tracer/parallel.hpp"
+#include "shared/core/atomic_file.hpp"
 #include "shared/material/ggx.hpp"
 
 namespace holo::rt {
@@ -194,7 +195,8 @@ Result<EnvPyramid> load_env_pyramid(const std::string& path, uint64_t key) {
 }
 
 Result<void> save_env_pyramid(const std::string& path, uint64_t key, const EnvPyramid& p) {
-    std::string tmp = path + ".tmp";
+    // A name of this process's own: tracers of parallel runs save the same pyramid at once.
+    const std::string tmp = files::temp_path_for(path).string();
     {
         File f(std::fopen(tmp.c_str(), "wb"));
         if (!f) return make_error("{}: cannot write prefilter cache", tmp);
@@ -207,11 +209,12 @@ Result<void> save_env_pyramid(const std::string& path, uint64_t key, const EnvPy
                  std::fwrite(img.px.data(), sizeof(glm::vec3), img.px.size(), f.get()) ==
                      img.px.size();
         }
-        if (!ok) return make_error("{}: short write of prefilter cache", tmp);
+        if (!ok) {
+            std::remove(tmp.c_str());
+            return make_error("{}: short write of prefilter cache", tmp);
+        }
     }
-    if (std::rename(tmp.c_str(), path.c_str()) != 0)
-        return make_error("{}: cannot rename prefilter cache into place", path);
-    return ok();
+    return files::commit_temp(tmp, path);
 }
 
 }  // namespace holo::rt

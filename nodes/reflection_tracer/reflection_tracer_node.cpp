@@ -64,11 +64,12 @@ ReflectionTracerNode::ReflectionTracerNode(NodeContext& ctx, const Config& cfg)
       eye_{ctx.subscriber<msgs::EyePosition>("eye0"), ctx.subscriber<msgs::EyePosition>("eye1"),
            ctx.subscriber<msgs::EyePosition>("eye2"), ctx.subscriber<msgs::EyePosition>("eye3")},
       out_(ctx.publisher<msgs::HdrViews>("views")) {
-    // The constructor cannot fail: a missing exhibit or panorama (a file, i.e. a resource) is
-    // reported and the node idles, counting every cloud it cannot render.
+    // A missing exhibit or panorama (a file, i.e. a resource) is a start-up failure: the launcher
+    // shows it (`failed: ...`) and respawns the node under its policy (a cache being written by
+    // another process can be there on the next try).
     auto s = rt::load_setup(cfg.setup);
     if (!s) {
-        log::error("cannot start rendering: {}", s.error().message);
+        ctx.fail_start(fmt::format("cannot start rendering: {}", s.error().message));
         return;
     }
     setup_ = std::move(s.value());

@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include "shared/core/atomic_file.hpp"
 #include "shared/scene/scene.hpp"
 #include "shared/synth/image_io.hpp"
 #include "shared/synth/renderer.hpp"
@@ -30,6 +31,38 @@ Mesh object_mesh(const scene::Exhibit& ex, std::vector<ggx::Material>& materials
     return m;
 }
 
+std::string default_cache_dir() { return (files::cache_root() / "tracer").string(); }
+
+namespace {
+
+Result<cv::Mat> render_theta(const scene::Exhibit& ex, int threads) {
+    auto bg = synth::background_scene(ex);
+    if (!bg) return bg.error();
+    return synth::render_panorama(**bg, ex.panorama_position(), int(ex.panorama.width), int(ex.panorama.height), 2,
+                                  threads);
+}
+
+// theta: the given EXR, or rendered once from the exhibit's static background (the same renderer
+// `holo scene panorama` uses) and kept in the cache. Tracers of parallel runs may render the same
+// panorama at once: each writes its own temporary file and renames it into place, so whichever
+// finishes last replaces an identical file, and a cached file that cannot be read (written by a
+// build without atomic writes, or damaged) is rendered again instead of failing the start-up.
+Result<cv::Mat> load_theta(const scene::Exhibit& ex, const SetupOptions& opt) {
+    if (!opt.panorama.empty()) return synth::read_exr(opt.panorama);
+    if (opt.cache_dir.empty()) return render_theta(ex, opt.prefilter.threads);
+    const std::string path = fmt::format("{}/theta_{}_{}x{}.exr", opt.cache_dir, ex.content_hash, ex.panorama.width,
+                                         ex.panorama.height);
+    if (std::filesystem::exists(path))
+        if (auto cached = synth::read_exr(path)) return cached;
+    auto theta = render_theta(ex, opt.prefilter.threads);
+    if (!theta) return theta;
+    // A cache that cannot be written costs the next start-up time, not correctness.
+    (void)synth::write_exr(path, *theta);
+    return theta;
+}
+
+}  // namespace
+
 Result<Setup> load_setup(const SetupOptions& opt) {
     auto ex = scene::load_exhibit(opt.exhibit);
     if (!ex) return ex.error();
@@ -40,30 +73,12 @@ Result<Setup> load_setup(const SetupOptions& opt) {
     for (int k = 0; k < 4; ++k) s.views[size_t(k)] = ViewCamera::from_info(ex->view_info(k));
     s.object_centre = ex->object.center();
 
-    // theta: the given EXR, or rendered once from the exhibit's static background (the same
-    // renderer `holo scene panorama` uses) and kept in the cache.
-    std::string pano_path = opt.panorama;
-    if (pano_path.empty()) {
-        pano_path = fmt::format("{}/theta_{}_{}x{}.exr", opt.cache_dir.empty() ? "/tmp" : opt.cache_dir,
-                                ex->content_hash, ex->panorama.width, ex->panorama.height);
-        if (!std::filesystem::exists(pano_path)) {
-            auto bg = synth::background_scene(*ex);
-            if (!bg) return bg.error();
-            cv::Mat theta = synth::render_panorama(**bg, ex->panorama_position(), int(ex->panorama.width),
-                                                   int(ex->panorama.height), 2, opt.prefilter.threads);
-            std::error_code ec;
-            std::filesystem::create_directories(std::filesystem::path(pano_path).parent_path(), ec);
-            if (auto w = synth::write_exr(pano_path + ".tmp.exr", theta); !w) return w.error();
-            std::filesystem::rename(pano_path + ".tmp.exr", pano_path, ec);
-            if (ec) return make_error("{}: {}", pano_path, ec.message());
-        }
-    }
-    auto pano = synth::read_exr(pano_path);
+    auto pano = load_theta(*ex, opt);
     if (!pano) return pano.error();
     const cv::Mat& m = *pano;
     if (m.type() != CV_32FC3 || m.cols < 8 || m.rows < 4)
-        return make_error("{}: panorama must be an RGB float EXR, found {}x{} type {}", pano_path,
-                          m.cols, m.rows, m.type());
+        return make_error("{}: panorama must be an RGB float EXR, found {}x{} type {}",
+                          opt.panorama.empty() ? "the rendered panorama" : opt.panorama, m.cols, m.rows, m.type());
     Image3 theta(m.cols, m.rows);
     for (int y = 0; y < m.rows; ++y) {
         const cv::Vec3f* row = m.ptr<cv::Vec3f>(y);

@@ -16,10 +16,13 @@ class Exhibit;
 
 namespace holo::rt {
 
+/// <cache root>/tracer (shared/core/atomic_file.hpp: $HOLO_CACHE_DIR and its defaults).
+std::string default_cache_dir();
+
 struct SetupOptions {
     std::string exhibit;              ///< configs/exhibits/*.yaml
     std::string panorama;             ///< theta as EXR (linear RGB float)
-    std::string cache_dir = "/tmp/holo-cache";  ///< "" = no cache
+    std::string cache_dir = default_cache_dir();  ///< "" = no cache
     PrefilterOptions prefilter;
     int lut_size = 32;
     int lut_samples = 1024;

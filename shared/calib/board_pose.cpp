@@ -16,6 +16,8 @@
 #include <opencv2/imgproc.hpp>
 #include <yaml-cpp/yaml.h>
 
+#include "shared/core/atomic_file.hpp"
+
 namespace holo::calib {
 
 namespace {
@@ -294,17 +296,8 @@ Result<void> write_calibration(const std::string& path, const std::string& exhib
     out << YAML::Comment("Written by holo-calibrate. world_from_camera: 4x4, column-major, metres "
                          "(msgs::CameraInfo convention)")
         << YAML::Newline << root;
-    const std::string tmp = path + ".tmp";
-    {
-        std::ofstream f(tmp);
-        if (!f) return make_error("cannot write {}: {}", tmp, std::strerror(errno));
-        f << out.c_str() << "\n";
-        if (!f) return make_error("write to {} failed", tmp);
-    }
-    // Rename so a node reading the file never sees half of it.
-    if (std::rename(tmp.c_str(), path.c_str()) != 0)
-        return make_error("cannot rename {} to {}: {}", tmp, path, std::strerror(errno));
-    return ok();
+    // Atomically, so a node reading the file never sees half of it.
+    return files::write_file_atomic(path, std::string(out.c_str()) + "\n");
 }
 
 Result<CameraCalibration> read_calibration(const std::string& path, const std::string& camera_id) {

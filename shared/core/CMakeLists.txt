@@ -1,1 +1,2 @@
-holo_add_library(core DEPS fmt::fmt Threads::Threads)
+holo_add_library(core SOURCES atomic_file.cpp DEPS fmt::fmt Threads::Threads)
+holo_add_gtest(core SOURCES atomic_file_test.cpp DEPS holo::core LABEL unit TIMEOUT 60)

@@ -8,14 +8,14 @@ holo_add_gtest(eval_metrics SOURCES metrics_test.cpp io_test.cpp DEPS holo::eval
 set_property(GLOBAL PROPERTY HOLO_EVAL_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 function(_holo_eval_driver)
   get_property(dir GLOBAL PROPERTY HOLO_EVAL_DIR)
-  if(TARGET holo_ring AND TARGET holo_params AND TARGET holo_pathtracer AND TARGET holo_scene)
+  if(TARGET holo_ring AND TARGET holo_params AND TARGET holo_pathtracer AND TARGET holo_scene AND TARGET holo_synth)
     holo_add_library(eval_driver SOURCES ${dir}/config.cpp ${dir}/report.cpp ${dir}/graph_runner.cpp
-      ${dir}/stability.cpp ${dir}/ground_truth.cpp DEPS holo::eval holo::ring holo::params holo::scene)
+      ${dir}/stability.cpp ${dir}/ground_truth.cpp DEPS holo::eval holo::ring holo::params holo::scene holo::synth)
     holo_add_gtest(eval_driver SOURCES ${dir}/driver_test.cpp DEPS holo::eval_driver LABEL unit TIMEOUT 60)
     holo_add_executable(holo-eval SOURCES ${dir}/holo_eval.cpp
       DEPS holo::eval_driver holo::pathtracer holo::scene)
   else()
-    message(STATUS "holo-eval not built: needs the units shared/ring, shared/params, shared/scene, shared/pathtracer")
+    message(STATUS "holo-eval not built: needs the units shared/ring, shared/params, shared/scene, shared/synth, shared/pathtracer")
   endif()
 endfunction()
 cmake_language(DEFER DIRECTORY ${CMAKE_SOURCE_DIR} CALL _holo_eval_driver)

@@ -3,11 +3,13 @@
 #include <fmt/format.h>
 #include <opencv2/imgcodecs.hpp>
 
+#include "shared/core/atomic_file.hpp"
 #include "shared/eval/io.hpp"
 #include "shared/eval/metrics.hpp"
 #include "shared/eval/process.hpp"
 #include "shared/eval/variants.hpp"
 #include "shared/scene/scene.hpp"
+#include "shared/synth/frame_cache.hpp"
 
 namespace holo::eval {
 namespace fs = std::filesystem;
@@ -34,30 +36,17 @@ Result<GtFrame> load_gt(const fs::path& dir) {
     return g;
 }
 
-fs::path cache_root() {
-    if (const char* x = std::getenv("HOLO_CACHE_DIR")) return x;
-    if (const char* x = std::getenv("XDG_CACHE_HOME")) return fs::path(x) / "holopyramid";
-    if (const char* x = std::getenv("HOME")) return fs::path(x) / ".cache/holopyramid";
-    return fs::path(HOLO_BINARY_DIR) / "cache";
-}
-
 Result<void> prefill_camera_cache(const fs::path& holo_scene, const fs::path& exhibit, int start, int frames,
                                   const fs::path& log) {
     auto ex = scene::load_exhibit(exhibit);
     if (!ex) return ex.error();
-    const fs::path dir = cache_root() / "frames" / scene::camera_frame_cache_name(*ex);
-    auto marker = [&](int c) { return dir / fmt::format("cam{}", c) / fmt::format("complete_{}_{}", start, frames); };
+    const fs::path dir = synth::default_frame_cache_dir(*ex);
     bool complete = true;
-    for (int c = 0; c < 4; ++c) complete &= fs::exists(marker(c));
+    for (int c = 0; c < 4; ++c) complete &= synth::cache_complete(dir, c, {start, frames});
     if (complete) return ok();
-    if (auto r = run({holo_scene.string(), "render", exhibit.string(), "--frames", std::to_string(frames), "--start",
-                      std::to_string(start), "-o", dir.string()},
-                     log, std::chrono::hours(2));
-        !r)
-        return r;
-    for (int c = 0; c < 4; ++c)
-        if (auto w = write_text_file(marker(c), "ok\n"); !w) return w;
-    return ok();
+    return run({holo_scene.string(), "cache", exhibit.string(), "--frames", std::to_string(frames), "--start",
+                std::to_string(start)},
+               log, std::chrono::hours(2));
 }
 
 Result<GtFrame> ensure_gt(const fs::path& holo_scene, const GtRequest& r, const fs::path& dir,

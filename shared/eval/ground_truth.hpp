@@ -38,16 +38,12 @@ struct GtFrame {
 /// logging to `log`, then loads the result.
 Result<GtFrame> ensure_gt(const std::filesystem::path& holo_scene, const GtRequest& r,
                           const std::filesystem::path& dir, const std::filesystem::path& log);
-/// Renders the synthetic camera frames [start, start + frames) of `exhibit` (plus the gamma_s
-/// background frame) once with `holo scene render` into the folder the camera_driver's cache mode
-/// reads ($HOLO_CACHE_DIR/frames/scene::camera_frame_cache_name, see nodes/camera_driver), and writes
-/// its completion markers, so all four drivers of a graph run start publishing at once instead of
-/// each rendering first (which skews the cameras by seconds). No-op when already complete.
+/// Fills the four synthetic cameras' frame caches for frames [start, start + frames) of `exhibit`
+/// (plus the gamma_s background frame) with `holo scene cache` (shared/synth/frame_cache.hpp), so
+/// all four drivers of a graph run start publishing at once instead of each rendering first (which
+/// skews the cameras by seconds). No-op when already complete.
 Result<void> prefill_camera_cache(const std::filesystem::path& holo_scene, const std::filesystem::path& exhibit,
                                   int start, int frames, const std::filesystem::path& log);
-/// The cache root the project's tools share: $HOLO_CACHE_DIR, $XDG_CACHE_HOME/holopyramid,
-/// ~/.cache/holopyramid, else <build>/cache.
-std::filesystem::path cache_root();
 
 /// Loads a folder written by `holo scene gt`.
 Result<GtFrame> load_gt(const std::filesystem::path& dir);

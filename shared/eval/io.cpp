@@ -12,6 +12,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "shared/core/atomic_file.hpp"
 #include "shared/core/check.hpp"
 
 namespace holo::eval {
@@ -75,10 +76,12 @@ Result<void> write_channels(const fs::path& path, const cv::Mat& m,
         Imf::FrameBuffer fb;
         for (size_t k = 0; k < nc; ++k)
             fb.insert(names[k], Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(c.data) + k * sizeof(float), xs, ys));
-        Imf::OutputFile file(path.c_str(), header);
-        file.setFrameBuffer(fb);
-        file.writePixels(c.rows);
-        return ok();
+        return files::write_atomic(path, [&](const fs::path& tmp) -> Result<void> {
+            Imf::OutputFile file(tmp.c_str(), header);
+            file.setFrameBuffer(fb);
+            file.writePixels(c.rows);
+            return ok();
+        });
     } catch (const std::exception& e) {
         return make_error("{}: cannot write OpenEXR: {}", path.string(), e.what());
     }
@@ -116,28 +119,19 @@ Result<void> write_png(const fs::path& path, const cv::Mat& image) {
     if (auto r = make_parent(path); !r) return r;
     cv::Mat bgr = image;
     if (image.channels() == 3) cv::cvtColor(image, bgr, cv::COLOR_RGB2BGR);
-    try {
-        if (!cv::imwrite(path.string(), bgr)) return make_error("{}: cannot write PNG", path.string());
-    } catch (const cv::Exception& e) {
-        return make_error("{}: cannot write PNG: {}", path.string(), e.what());
-    }
-    return ok();
+    return files::write_atomic(path, [&](const fs::path& tmp) -> Result<void> {
+        try {
+            if (!cv::imwrite(tmp.string(), bgr)) return make_error("{}: cannot write PNG", path.string());
+        } catch (const cv::Exception& e) {
+            return make_error("{}: cannot write PNG: {}", path.string(), e.what());
+        }
+        return ok();
+    });
 }
 
 Result<void> write_text_file(const fs::path& path, std::string_view text) {
     if (auto r = make_parent(path); !r) return r;
-    fs::path tmp = path;
-    tmp += ".tmp";
-    {
-        std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-        if (!f) return make_error("{}: cannot open for writing", tmp.string());
-        f.write(text.data(), std::streamsize(text.size()));
-        if (!f) return make_error("{}: write failed", tmp.string());
-    }
-    std::error_code ec;
-    fs::rename(tmp, path, ec);
-    if (ec) return make_error("{}: cannot rename to {}: {}", tmp.string(), path.string(), ec.message());
-    return ok();
+    return files::write_file_atomic(path, text);
 }
 
 CsvTable::CsvTable(std::vector<std::string> header) : header_(std::move(header)) {}

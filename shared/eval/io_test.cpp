@@ -62,7 +62,8 @@ TEST(Csv, QuotesAndWritesAtomically) {
     std::stringstream ss;
     ss << f.rdbuf();
     EXPECT_EQ(ss.str(), t.str());
-    EXPECT_FALSE(fs::exists(dir / "t.csv.tmp"));
+    EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator{}), 1)
+        << "the temporary file is renamed into place, none is left";
     fs::remove_all(dir);
 }
 

@@ -2,6 +2,8 @@
 // ground-truth views) and the documentation pictures.
 //
 //   holo scene render EXHIBIT --frames N -o DIR|FILE.mcap [--start K] [--ideal] [--threads T]
+//   holo scene cache EXHIBIT [--frames N] [--start K] [--ideal] [--threads T] [--dir DIR]
+//                 (the four synthetic drivers' frame caches, filled before a launch)
 //   holo scene gt EXHIBIT --frame K --spp S -o DIR [--bounces B] [--seed X] [--size W]
 //                 [--views 0,1,2,3] [--threads T] [--no-cache] [--progressive]
 //   holo scene panorama EXHIBIT -o theta.exr [--width W] [--height H] [--ss N]
@@ -11,7 +13,10 @@
 //   holo scene check EXHIBIT...        (load and validate only)
 // Exit codes: 0 ok, 1 runtime failure, 2 usage or bad exhibit.
 
+#include <unistd.h>
+
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -23,9 +28,11 @@
 #include <fmt/format.h>
 #include <opencv2/imgproc.hpp>
 
+#include "shared/core/atomic_file.hpp"
 #include "shared/pathtracer/pathtracer.hpp"
 #include "shared/scene/scene.hpp"
 #include "shared/synth/coverage.hpp"
+#include "shared/synth/frame_cache.hpp"
 #include "shared/synth/image_io.hpp"
 #include "shared/synth/renderer.hpp"
 #include "shared/synth/rgbd_pack.hpp"
@@ -74,6 +81,7 @@ int usage() {
                  "usage:\n"
                  "  holo scene render EXHIBIT --frames N -o DIR|FILE.mcap [--start K] [--ideal] [--threads T]\n"
                  "                    [--no-ros-mirror]\n"
+                 "  holo scene cache EXHIBIT [--frames N] [--start K] [--ideal] [--threads T] [--dir DIR]\n"
                  "  holo scene gt EXHIBIT --frame K --spp S -o DIR [--bounces B] [--seed X] [--size W]\n"
                  "                [--views 0,1,2,3] [--threads T] [--no-cache] [--progressive]\n"
                  "  holo scene panorama EXHIBIT -o theta.exr [--width W] [--height H] [--ss N]\n"
@@ -183,6 +191,69 @@ int cmd_render(const Args& a) {
     return 0;
 }
 
+/// Progress of a long render on stderr: frames done / total, elapsed time and an estimate of the
+/// time left, redrawn in place on a terminal and as a line every 5 s otherwise (so a log is never
+/// silent for long).
+class FrameProgress {
+public:
+    FrameProgress(const char* what, int total) : what_(what), total_(total), tty_(::isatty(2) != 0) {}
+    void frame_done() {
+        ++done_;
+        const double t = seconds();
+        if (done_ < total_ && t - drawn_ < (tty_ ? 0.25 : 5.0)) return;
+        drawn_ = t;
+        const double left = done_ > 0 ? t / done_ * (total_ - done_) : 0.0;
+        std::fprintf(stderr, "%s%s: %d/%d frames (%.0f %%), %.0f s, about %.0f s left%s", tty_ ? "\r" : "", what_,
+                     done_, total_, 100.0 * done_ / total_, t, left, tty_ && done_ < total_ ? "   " : "\n");
+        std::fflush(stderr);
+    }
+    double seconds() const {
+        return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+    }
+
+private:
+    const char* what_;
+    int total_, done_ = 0;
+    bool tty_;
+    double drawn_ = -1e9;
+    std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
+};
+
+// The cameras render one after another, each on every core (SyntheticCamera's own threads).
+int cmd_cache(const Args& a) {
+    if (a.positional.size() != 1) return usage();
+    auto ex = load(a.positional[0]);
+    if (!ex) return std::fprintf(stderr, "%s\n", ex.error().message.c_str()), 2;
+    if (a.has("--ideal")) ex->sensor.enabled = false;
+    const synth::CacheRange range{a.get_int("--start", 0), a.get_int("--frames", ex->timeline.frame_count())};
+    if (range.frames <= 0 || range.start < 0)
+        return std::fprintf(stderr, "holo scene cache: --frames must be > 0 and --start >= 0\n"), 2;
+    const fs::path dir = a.has("--dir") ? fs::path(a.get("--dir")) : synth::default_frame_cache_dir(*ex);
+    int missing = 0;
+    for (int c = 0; c < scene::kSideCount; ++c) missing += synth::cache_complete(dir, c, range) ? 0 : 1;
+    if (missing == 0) {
+        std::fprintf(stderr, "frame cache complete: %s\n", dir.c_str());
+        return 0;
+    }
+    std::fprintf(stderr, "rendering %d camera(s) x %d frames into %s (once per exhibit)\n", missing,
+                 range.frames + 1, dir.c_str());
+    FrameProgress progress("frame cache", missing * (range.frames + 1));
+    for (int c = 0; c < scene::kSideCount; ++c) {
+        if (synth::cache_complete(dir, c, range)) continue;
+        auto cam = synth::SyntheticCamera::create(*ex, c, a.get_int("--threads", 0));
+        if (!cam) return fail(cam.error());
+        uint64_t raw_failures = 0;
+        if (auto r = synth::fill_camera_cache(**cam, dir, range, {.frame_done = [&] { progress.frame_done(); }},
+                                              &raw_failures);
+            !r)
+            return fail(r.error());
+        if (raw_failures > 0) std::fprintf(stderr, "cam%d: %llu frames without a raw copy\n", c,
+                                           static_cast<unsigned long long>(raw_failures));
+    }
+    std::fprintf(stderr, "frame cache filled in %.1f s: %s\n", progress.seconds(), dir.c_str());
+    return 0;
+}
+
 int cmd_panorama(const Args& a) {
     if (a.positional.size() != 1 || !a.has("-o")) return usage();
     auto ex = load(a.positional[0]);
@@ -204,12 +275,6 @@ uint64_t fnv(const std::string& s) {
     return h;
 }
 
-fs::path cache_root() {
-    if (const char* x = std::getenv("HOLO_CACHE_DIR")) return x;
-    if (const char* x = std::getenv("XDG_CACHE_HOME")) return fs::path(x) / "holopyramid";
-    if (const char* x = std::getenv("HOME")) return fs::path(x) / ".cache/holopyramid";
-    return fs::path(HOLO_BINARY_DIR) / "cache";
-}
 
 struct GtParams {
     int frame = 0, spp = 256, bounces = 5, size = 0, threads = 0;
@@ -226,7 +291,7 @@ Result<void> render_gt(const scene::Exhibit& ex_in, const GtParams& p, const fs:
     constexpr int kGtCacheVersion = 5;
     std::string key = fmt::format("v{}:{}:{}:f{}:spp{}:b{}:s{}:{}x{}:v{}", kGtCacheVersion, ex.name, ex.content_hash, p.frame, p.spp,
                                   p.bounces, p.seed, ex.views.width, ex.views.height, fmt::join(p.views, ","));
-    fs::path cached = cache_root() / "gt" / fmt::format("{}-{:016x}", ex.name, fnv(key));
+    fs::path cached = files::cache_root() / "gt" / fmt::format("{}-{:016x}", ex.name, fnv(key));
     std::error_code ec;
     if (use_cache && fs::exists(cached / "gt.yaml")) {
         fs::create_directories(dir, ec);
@@ -282,10 +347,8 @@ Result<void> render_gt(const scene::Exhibit& ex_in, const GtParams& p, const fs:
                             k, a.rays + b.rays, a.seconds + b.seconds, (a.rays + b.rays) / (a.seconds + b.seconds),
                             cv::countNonZero(a.coverage), cv::countNonZero(region));
     }
-    FILE* f = std::fopen((cached / "gt.yaml").c_str(), "w");
-    if (!f) return make_error("{}: cannot write", (cached / "gt.yaml").string());
-    std::fputs(meta.c_str(), f);
-    std::fclose(f);
+    // gt.yaml marks the cached render complete: written last, and atomically like every file above.
+    if (auto w = files::write_file_atomic(cached / "gt.yaml", meta); !w) return w.error();
     fs::create_directories(dir, ec);
     fs::copy(cached, dir, fs::copy_options::recursive | fs::copy_options::overwrite_existing, ec);
     if (ec) return make_error("{}: cannot copy GT: {}", dir.string(), ec.message());
@@ -532,6 +595,7 @@ int main(int argc, char** argv) {
     std::string verb = argv[1];
     Args a = parse_args(argc, argv, 2);
     if (verb == "render") return cmd_render(a);
+    if (verb == "cache") return cmd_cache(a);
     if (verb == "gt") return cmd_gt(a);
     if (verb == "panorama") return cmd_panorama(a);
     if (verb == "docs") return cmd_docs(a);

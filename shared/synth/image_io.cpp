@@ -11,12 +11,13 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "shared/core/atomic_file.hpp"
+
 namespace holo::synth {
 
-Result<void> write_exr(const std::filesystem::path& path, const cv::Mat& image) {
-    if (image.empty() || (image.type() != CV_32FC3 && image.type() != CV_32FC1))
-        return make_error("{}: write_exr needs a CV_32FC3 or CV_32FC1 image", path.string());
-    cv::Mat img = image.isContinuous() ? image : image.clone();
+namespace {
+
+Result<void> write_exr_file(const std::filesystem::path& path, const cv::Mat& img) {
     try {
         Imf::Header header(img.cols, img.rows);
         header.compression() = Imf::ZIP_COMPRESSION;
@@ -36,6 +37,15 @@ Result<void> write_exr(const std::filesystem::path& path, const cv::Mat& image) 
         return make_error("{}: cannot write EXR: {}", path.string(), e.what());
     }
     return ok();
+}
+
+}  // namespace
+
+Result<void> write_exr(const std::filesystem::path& path, const cv::Mat& image) {
+    if (image.empty() || (image.type() != CV_32FC3 && image.type() != CV_32FC1))
+        return make_error("{}: write_exr needs a CV_32FC3 or CV_32FC1 image", path.string());
+    cv::Mat img = image.isContinuous() ? image : image.clone();
+    return files::write_atomic(path, [&](const std::filesystem::path& tmp) { return write_exr_file(tmp, img); });
 }
 
 Result<cv::Mat> read_exr(const std::filesystem::path& path) {
@@ -69,12 +79,14 @@ Result<void> write_png(const std::filesystem::path& path, const cv::Mat& image) 
         cv::cvtColor(image, out, cv::COLOR_RGB2BGR);
     else
         out = image;
-    try {
-        if (!cv::imwrite(path.string(), out)) return make_error("{}: cannot write PNG", path.string());
-    } catch (const cv::Exception& e) {
-        return make_error("{}: cannot write PNG: {}", path.string(), e.what());
-    }
-    return ok();
+    return files::write_atomic(path, [&](const std::filesystem::path& tmp) -> Result<void> {
+        try {
+            if (!cv::imwrite(tmp.string(), out)) return make_error("{}: cannot write PNG", path.string());
+        } catch (const cv::Exception& e) {
+            return make_error("{}: cannot write PNG: {}", path.string(), e.what());
+        }
+        return ok();
+    });
 }
 
 Result<cv::Mat> read_png(const std::filesystem::path& path, bool grey) {

@@ -9,6 +9,7 @@
 
 #include <fmt/format.h>
 
+#include "shared/core/atomic_file.hpp"
 #include "shared/synth/synthetic_camera.hpp"
 
 namespace holo::synth {
@@ -96,7 +97,7 @@ Result<void> write_raw_frame(const std::filesystem::path& dir, int camera, int64
     h.height = uint32_t(rgb8.rows);
     if (!stamp_of(cache_color_path(dir, camera, index), h.png) || !stamp_of(cache_depth_path(dir, camera, index), h.exr))
         return make_error("{}: its PNG or EXR is missing", path.string());
-    const auto tmp = path.string() + fmt::format(".tmp{}", ::getpid());
+    const auto tmp = files::temp_path_for(path).string();
     bool good = false;
     {
         Fd f{::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644)};

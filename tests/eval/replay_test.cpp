@@ -51,7 +51,8 @@ GraphResult replay(const std::string& tag) {
     run.gate.after = {"cam0/fg", "cam1/fg", "cam2/fg", "cam3/fg"};
     for (int s = 1; s <= kFrames; ++s) run.wanted.insert(uint64_t(s));
     run.last_seq = kFrames;
-    run.log = fs::path(HOLO_BINARY_DIR) / "tests" / fmt::format("replay_{}.log", tag);
+    // A log of this process's own: CTest runs the suite's cases as parallel processes.
+    run.log = fs::path(HOLO_BINARY_DIR) / "tests" / fmt::format("replay_{}_{}.log", ::getpid(), tag);
     fs::remove(run.log);
     run.timeout = std::chrono::seconds(240);
     auto g = run_graph(run);
@@ -102,6 +103,12 @@ TEST_F(Replay, EveryFrameDeliveredAndBitIdenticalAcrossReplays) {
         const ViewSet& b = second_->views.at(uint64_t(s));
         EXPECT_EQ(views_digest(a), views_digest(b))
             << "frame " << kFirstFrame + s - 1 << ": max difference " << max_abs_difference(a, b);
+    }
+    // scripts/stress_replay.sh compares this digest across many runs.
+    if (const char* out = std::getenv("HOLO_REPLAY_DIGEST_FILE")) {
+        std::string digests;
+        for (int s = 1; s <= kFrames; ++s) digests += fmt::format("{} {}\n", s, views_digest(first_->views.at(uint64_t(s))));
+        ASSERT_TRUE(write_text_file(out, digests));
     }
 }
 

@@ -39,6 +39,7 @@
 #include "nodes/reflection_tracer/scene_setup.hpp"
 #include "nodes/reflection_tracer/tracer.hpp"
 #include "nodes/temporal_depth_filter/depth_filter.hpp"
+#include "shared/core/atomic_file.hpp"
 #include "shared/eval/ground_truth.hpp"
 #include "shared/eval/metrics.hpp"
 #include "shared/scene/scene.hpp"
@@ -343,7 +344,7 @@ int main(int argc, char** argv) {
     req.spp = a.spp;
     req.size = a.size;
     // The graph test's folder for the same case (reflection_graph_test.cpp), so the two share it.
-    const fs::path gt_dir = eval::cache_root() / "gt_h6_test" /
+    const fs::path gt_dir = files::cache_root() / "gt_h6_test" /
                             (fs::path(a.exhibit).stem().string() + "_frame" + std::to_string(a.eval));
     auto gt = eval::ensure_gt(bin / "holo-scene", req, gt_dir, fs::temp_directory_path() / "reflection_ablation_gt.log");
     if (!gt) {

@@ -32,6 +32,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "shared/eval/graph_runner.hpp"
+#include "shared/core/atomic_file.hpp"
 #include "shared/eval/ground_truth.hpp"
 #include "shared/eval/metrics.hpp"
 
@@ -160,7 +161,7 @@ TEST_P(ReflectionGraph, WholeGraphAgainstGroundTruthInTheDynamicRegion) {
     req.size = kSize;
     // One folder per case: `holo scene gt` writes view<k>.exr into it, and the cases run in parallel
     // under `ctest -j` (a shared folder once handed the kitchen case the living room's vase).
-    const fs::path gt_dir = eval::cache_root() / "gt_h6_test" /
+    const fs::path gt_dir = files::cache_root() / "gt_h6_test" /
                             (exhibit_path(c).stem().string() + "_frame" + std::to_string(c.eval));
     auto gt = eval::ensure_gt(bin("holo-scene"), req, gt_dir, work / "gt.log");
     ASSERT_TRUE(gt.ok()) << gt.error().message;
