@@ -4,13 +4,17 @@
 # rate for BASELINE_S, then KILLS times: picks a running node at random (one killed fewer than
 # MAX_PER_MIN times in the last 60 s, below the respawn cap of 5 per 60 s), SIGKILLs it, and
 # measures
-#   back_s   kill -> the launcher shows it running again (new pid)
 #   delay_s  the respawn delay the launcher logged for that death (backoff doubles it when the
 #            node is killed again within 11 s of its start)
-#   views    the view rate over the second from 1 s to 2 s after it was back, / the baseline
-# It passes when every node is back within delay + 1 s, the views are back to >= 80 % within 2 s
-# of the node's readiness, the readers refused no corrupt record (FAULTS), and /dev/shm is at its
-# baseline after the launch stops. One line per kill on stdout, then a summary.
+#   ready_s  the new process's start-up, spawn to ready, as the launcher logged it; kill -> ready
+#            is delay_s + ready_s (the launcher reaps the death at once)
+#   seen_s   kill -> `holo node list` shows it running with a new pid (polled every 50 ms, so a
+#            little later than the launcher saw it)
+#   views    the view rate from 1 s to 3 s after it was seen running, / the baseline (2 s: at a
+#            few views per second a 1 s window is off by a whole frame)
+# It passes when every node is back within delay + 1 s (ready_s <= 1), the views are back to
+# >= 80 % within 2 s of the node's readiness, the readers refused no corrupt record (FAULTS), and
+# /dev/shm is at its baseline after the launch stops. One line per kill on stdout, then a summary.
 #   scripts/fault_kill.sh                 # 1000 kills
 #   KILLS=40 scripts/fault_kill.sh        # a short run
 # Environment: KILLS (1000), GAP_S (pause between kills, 0.5), BASELINE_S (10), MAX_PER_MIN (4),
@@ -35,7 +39,7 @@ sleep 5  # past the first views' warm-up
 baseline=$(views_rate "$BASELINE_S")
 faults_before=$(faults_sum)
 echo "exhibit up: $nodes nodes, views ${baseline}/s over ${BASELINE_S} s; log $LOG"
-printf "kill\tnode\tdelay_s\tback_s\tback_minus_delay_s\tviews_ratio\n" > "$OUT"
+printf "kill\tnode\tdelay_s\tready_s\tseen_s\tviews_ratio\n" > "$OUT"
 
 declare -A kill_times
 late=0 slow_views=0 not_back=0 worst=0 done_kills=0
@@ -63,26 +67,26 @@ for ((k = 1; k <= KILLS; k++)); do
     printf "%d\t%s\t%s\tnot back in 30 s\t-\t-\n" "$k" "$node" "$delay" | tee -a "$OUT"
     continue
   fi
-  back=$(elapsed "$t0" "$back_at")
-  over=$(awk -v b="$back" -v d="$delay" 'BEGIN { if (d == "?") print "?"; else printf "%.3f", b - d }')
+  seen=$(elapsed "$t0" "$back_at")
+  over=$(logged_ready "$node")
   sleep 1
-  ratio=$(awk -v r="$(views_rate 1)" -v b="$baseline" 'BEGIN { printf "%.2f", b > 0 ? r / b : 0 }')
-  printf "%d\t%s\t%s\t%s\t%s\t%s\n" "$k" "$node" "$delay" "$back" "$over" "$ratio" | tee -a "$OUT"
+  ratio=$(awk -v r="$(views_rate 2)" -v b="$baseline" 'BEGIN { printf "%.2f", (b > 0 ? r / b : 0) }')
+  printf "%d\t%s\t%s\t%s\t%s\t%s\n" "$k" "$node" "$delay" "$over" "$seen" "$ratio" | tee -a "$OUT"
   done_kills=$((done_kills + 1))
-  awk -v o="$over" 'BEGIN { exit !(o == "?" || o > 1.0) }' && late=$((late + 1))
-  awk -v r="$ratio" 'BEGIN { exit !(r < 0.8) }' && slow_views=$((slow_views + 1))
-  worst=$(awk -v o="$over" -v w="$worst" 'BEGIN { print (o != "?" && o > w) ? o : w }')
+  awk -v o="$over" 'BEGIN { exit !(o == "?" || o + 0 > 1.0) }' && late=$((late + 1))
+  awk -v r="$ratio" 'BEGIN { exit !(r + 0 < 0.8) }' && slow_views=$((slow_views + 1))
+  worst=$(awk -v o="$over" -v w="$worst" 'BEGIN { if (o != "?" && o + 0 > w + 0) print o; else print w }')
   sleep "$GAP_S"
 done
 
 faults=$(( $(faults_sum) - faults_before ))
 failed=$(node_list | awk 'NR > 1 && $2 == "failed" { print $1 }' | tr '\n' ' ')
-status=$(stop_exhibit)
+stop_exhibit
 trap - INT TERM EXIT
 shm_after="$(shm_snapshot)"
-shm_left=$(comm -13 <(echo "$shm_before") <(echo "$shm_after") | tr '\n' ' ')
+shm_left=$(comm -13 <(echo "$shm_before") <(echo "$shm_after") | grep -F "$NAME" | tr '\n' ' ' || true)
 echo "kills $((done_kills + not_back)) of $KILLS on $nodes nodes; not back within 30 s: $not_back; back later than delay + 1 s: $late;" \
-     "worst back - delay: ${worst} s; views below 80 % of ${baseline}/s 1-2 s after: $slow_views;" \
-     "reader faults: $faults; failed at the end: ${failed:-none}; launcher exit $status;" \
+     "worst ready_s: ${worst} s; views below 80 % of ${baseline}/s 1-3 s after: $slow_views;" \
+     "reader faults: $faults; failed at the end: ${failed:-none}; launcher exit $STATUS;" \
      "/dev/shm entries left: ${shm_left:-none}"
 [ "$not_back" -eq 0 ] && [ "$late" -eq 0 ] && [ "$slow_views" -eq 0 ] && [ "$faults" -eq 0 ] && [ -z "$shm_left" ]

@@ -23,6 +23,7 @@ published() { "$HOLO" topic list --launch "$NAME" 2>/dev/null | awk -v t="$1" '$
 column_sum() { node_list | awk -v c="$1" 'NR > 1 { s += $c } END { print s + 0 }'; }
 faults_sum() { "$HOLO" topic list --launch "$NAME" 2>/dev/null | awk 'NR > 1 { s += $10 } END { print s + 0 }'; }
 
+# /dev/shm now (other programs' entries come and go: compare only this launch's, named by NAME).
 shm_snapshot() { ls /dev/shm | sort; }
 
 # start_exhibit ARGS...: renders the camera caches, starts the launch in the background
@@ -68,9 +69,16 @@ logged_delay() {
     sed -n 's/.*respawning in \([0-9.]*\) s/\1/p' | grep . || echo "?"
 }
 
+# logged_ready NODE: the start-up time the launcher logged for NODE's latest start ("ready after
+# X s": spawn to ready), or "?".
+logged_ready() {
+  grep -o "launch: $1 ready after [0-9.]* s" "$LOG" | tail -1 | sed -n 's/.*ready after \([0-9.]*\) s/\1/p' | grep . || echo "?"
+}
+
+# stop_exhibit: SIGINT, then waits for the launcher; STATUS = its exit code. (Not in a command
+# substitution: the launcher is a child of this shell only.)
 stop_exhibit() {
   kill -INT "$LAUNCHER" 2>/dev/null || true
-  local status=0
-  wait "$LAUNCHER" || status=$?
-  echo "$status"
+  STATUS=0
+  wait "$LAUNCHER" || STATUS=$?
 }

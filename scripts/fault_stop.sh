@@ -39,13 +39,13 @@ for node in $nodes; do
     printf "%s\tnot within %s s\t-\n" "$node" "$STOP_S" | tee -a "$OUT"
     continue
   fi
-  ratio=$(awk -v r="$(views_rate 2)" -v b="$baseline" 'BEGIN { printf "%.2f", b > 0 ? r / b : 0 }')
+  ratio=$(awk -v r="$(views_rate 2)" -v b="$baseline" 'BEGIN { printf "%.2f", (b > 0 ? r / b : 0) }')
   printf "%s\t%s\t%s\n" "$node" "$(elapsed "$t0" "$back_at")" "$ratio" | tee -a "$OUT"
-  awk -v r="$ratio" 'BEGIN { exit !(r < 0.8) }' && slow=$((slow + 1))
+  awk -v r="$ratio" 'BEGIN { exit !(r + 0 < 0.8) }' && slow=$((slow + 1))
 done
-status=$(stop_exhibit)
+stop_exhibit
 trap - INT TERM EXIT
-shm_left=$(comm -13 <(echo "$shm_before") <(shm_snapshot) | tr '\n' ' ')
+shm_left=$(comm -13 <(echo "$shm_before") <(shm_snapshot) | grep -F "$NAME" | tr '\n' ' ' || true)
 echo "stopped $(echo $nodes | wc -w) nodes for up to ${STOP_S} s each; not restarted while stopped: $missed;" \
-     "views below 80 % in the 2 s after: $slow; launcher exit $status; /dev/shm entries left: ${shm_left:-none}"
+     "views below 80 % in the 2 s after: $slow; launcher exit $STATUS; /dev/shm entries left: ${shm_left:-none}"
 [ "$missed" -eq 0 ] && [ "$slow" -eq 0 ] && [ -z "$shm_left" ]
