@@ -12,6 +12,7 @@
 // Process identities are packed into one 64-bit word, (start_ticks & 0xffffffff) << 32 | pid, so
 // claiming a role is one CAS and a reused pid (different start time) reads as dead.
 
+#include <array>
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
@@ -116,6 +117,9 @@ struct Segment {
     uint64_t meta_offset = 0;  ///< also what header_bytes holds
     uint64_t data_offset = 0;
     uint64_t total_bytes = 0;
+    /// The header's identity bytes (magic .. owner, everything before `writer`) as attach()
+    /// checked them: a reader compares them on every take.
+    std::array<std::byte, offsetof(Header, writer)> identity{};
 
     std::byte* slot(uint32_t i) const { return data + size_t{i} * slot_stride; }
     uint32_t count() const { return slot_count; }

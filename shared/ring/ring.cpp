@@ -69,6 +69,7 @@ struct ReaderState {
     Segment seg;
     ReaderEntry* e = nullptr;
     uint32_t index = 0;
+    uint64_t me = 0;  // pack_owner() of this process, as claimed (shm::self() costs a getpid)
     Mode mode = Mode::kLive;
     uint64_t last_seq = 0;
     uint64_t delivered = 0, missed = 0, torn = 0, timeouts = 0, faults = 0;
@@ -528,6 +529,7 @@ Result<Reader> Reader::open(std::string_view prefix, std::string_view topic, con
     st->seg = std::move(seg).value();
     st->e = e;
     st->index = index;
+    st->me = e->owner.load(std::memory_order_relaxed);
     st->mode = mode;
     return Reader(std::move(st));
 }
@@ -542,7 +544,7 @@ namespace {
 // Every identity and geometry field of the header, against the copy attach() checked. take()
 // indexes with the copy only; a field that changed means someone wrote over the header, and
 // nothing the segment says can be trusted until it is recreated.
-Fault check_header(const Segment& seg) {
+Fault header_fault(const Segment& seg) {
     const Header* h = seg.h;
     auto bad = [&](std::string_view field, auto found, auto expected) {
         return Fault{FaultKind::kHeader, fmt::format("ring {}: corrupt header: {} {} (expected {})",
@@ -567,20 +569,34 @@ Fault check_header(const Segment& seg) {
     const std::string_view name(h->type_name, strnlen(h->type_name, sizeof(h->type_name)));
     if (name != seg.type.name)
         return bad("type_name", fmt::format("'{}'", name), fmt::format("'{}'", seg.type.name));
-    return {};
+    const std::string_view topic(h->topic, strnlen(h->topic, sizeof(h->topic)));
+    if (topic != seg.topic) return bad("topic", fmt::format("'{}'", topic), fmt::format("'{}'", seg.topic));
+    return bad("identity bytes", "changed", "as at attach (the creator's owner word)");
 }
 
-Fault check_latest(const Segment& seg, uint64_t l) {
+// The fast path, on every take: the identity bytes as attach() saw them (one memcmp); the
+// field-by-field message only when they differ.
+bool check_header(const Segment& seg, Fault* f) {
+    if (std::memcmp(seg.h, seg.identity.data(), seg.identity.size()) == 0) return true;
+    *f = header_fault(seg);
+    return false;
+}
+
+bool check_latest(const Segment& seg, uint64_t l, Fault* f) {
     const uint32_t s = latest_slot(l);
-    if (s >= seg.count())
-        return Fault{FaultKind::kLatest, fmt::format("ring {}: corrupt latest: slot {} (the ring has "
-                                                     "slots 0..{})", seg.topic, s, seg.count() - 1)};
+    if (s >= seg.count()) {
+        *f = Fault{FaultKind::kLatest, fmt::format("ring {}: corrupt latest: slot {} (the ring has "
+                                                   "slots 0..{})", seg.topic, s, seg.count() - 1)};
+        return false;
+    }
     const uint64_t published = seg.h->published.load(std::memory_order_seq_cst);
-    if (latest_seq(l) > published)
-        return Fault{FaultKind::kLatest, fmt::format("ring {}: corrupt latest: seq {} beyond "
-                                                     "published {}", seg.topic, latest_seq(l),
-                                                     published)};
-    return {};
+    if (latest_seq(l) > published) {
+        *f = Fault{FaultKind::kLatest, fmt::format("ring {}: corrupt latest: seq {} beyond "
+                                                   "published {}", seg.topic, latest_seq(l),
+                                                   published)};
+        return false;
+    }
+    return true;
 }
 
 // A free pin of this reader, its index in *k. A pin holds 0 (free), the value this reader stored
@@ -612,7 +628,7 @@ std::atomic<uint32_t>* free_pin(ReaderState& r, uint32_t* k, Fault* f) {
 // fresh one. *lost: not even that worked (the table is full), so nothing may be pinned.
 Fault check_entry(ReaderState& r, bool* lost) {
     ReaderEntry& e = *r.e;
-    const uint64_t me = pack_owner(shm::self());
+    const uint64_t me = r.me;
     const uint64_t owner = e.owner.load(std::memory_order_relaxed);
     const uint32_t active = e.active.load(std::memory_order_relaxed);
     const uint32_t mode = e.mode.load(std::memory_order_relaxed);
@@ -679,7 +695,7 @@ enum class Take { kDelivered, kRaced, kFault };
 // One attempt at delivering the frame `latest` = l names (R1, R2, R3 in the comment on top).
 Take try_take(ReaderState& r, uint64_t l, std::optional<Sample>* out, Fault* f) {
     const Segment& seg = r.seg;
-    if ((*f = check_header(seg)) || (*f = check_latest(seg, l))) return Take::kFault;
+    if (!check_header(seg, f) || !check_latest(seg, l, f)) return Take::kFault;
     const uint64_t seq = latest_seq(l);
     const uint32_t s = latest_slot(l);
     uint32_t k = 0;
@@ -729,7 +745,7 @@ std::optional<Sample> Reader::take(bool block, std::chrono::nanoseconds timeout,
     ReaderState& r = *s_;
     Header* h = r.seg.h;
     const int64_t deadline = block ? shm::now_ns() + std::max<int64_t>(0, timeout.count()) : 0;
-    r.fault = Fault{};
+    if (r.fault) r.fault = Fault{};
     bool counted = false;
     bool lost = false;
     if (Fault f = check_entry(r, &lost)) note_fault(r, std::move(f), &counted);

@@ -201,6 +201,7 @@ Result<Segment> attach(std::string_view prefix, std::string_view topic, const Ty
     s.meta_offset = g.meta_offset;
     s.data_offset = g.data_offset;
     s.total_bytes = g.total;
+    std::memcpy(s.identity.data(), h, s.identity.size());
     s.type = std::move(have);
     s.topic = std::string(topic);
     s.map = std::move(m).value();
