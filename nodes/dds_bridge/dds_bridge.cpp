@@ -5,13 +5,13 @@
 // from those and written into rings in the project's own layout. The rings come from params, so
 // the node declares no ports and opens them itself (the launch file lists them as reads/writes).
 
-#include <time.h>
-
+#include <atomic>
 #include <chrono>
 #include <deque>
 #include <memory>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "nodes/dds_bridge/dds_cdr.hpp"
@@ -98,9 +98,14 @@ public:
     static std::vector<PortDecl> ports() { return {}; }
 
     DdsBridge(NodeContext& ctx, const Config& cfg);
+    ~DdsBridge();
     void spin_once();
 
 private:
+    // Each bridged topic has a thread of its own: a topic whose reader holds it back (a lockstep
+    // ring reader, or reliable DDS back-pressure) then never delays another. One thread sending
+    // cam0/fg while it waits for the render side to take cam0's last frame, which the render side
+    // cannot do before cam1's arrived, would hold the whole graph up.
     struct Outgoing {  // ring -> DDS
         TopicMap map;
         std::optional<ring::Reader> reader;
@@ -111,7 +116,10 @@ private:
         bool matched = false;               ///< wait_for_readers reached (or given up)
         Clock::time_point first_try{};
         uint64_t sent = 0;
+        std::atomic<uint64_t> dropped{0};   ///< handed to ctx_.count_dropped by the node's thread
         log::Throttle waiting{std::chrono::seconds(5)};
+        log::Throttle bad;
+        std::thread thread;
     };
     struct Incoming {  // DDS -> ring
         TopicMap map;
@@ -119,32 +127,38 @@ private:
         bag::SlotType type;
         std::vector<dds_bridge::Part> parts;
         std::vector<std::optional<dds::Reader>> readers;  ///< one per needed part
+        std::optional<dds::WaitSet> waitset;
         std::optional<dds_bridge::Assembler> assembler;
         uint64_t written = 0;
         uint64_t incomplete_logged = 0;
+        std::atomic<uint64_t> dropped{0};
         log::Throttle waiting{std::chrono::seconds(5)};
+        log::Throttle bad;
+        std::thread thread;
     };
 
+    bool running() const { return !stop_.load(std::memory_order_relaxed) && !ctx_.stop_requested(); }
+    void send_loop(Outgoing& o);
+    void receive_loop(Incoming& in);
     bool open_outgoing(Outgoing& o);
     bool open_incoming(Incoming& in);
     bool ready_to_send(Outgoing& o);
-    bool send_one(Outgoing& o, std::chrono::nanoseconds timeout);
     void forward(Outgoing& o, const ring::Sample& s);
-    bool receive_all();
+    bool receive_some(Incoming& in);
     void deliver(Incoming& in, std::vector<dds::Bytes>&& parts);
-    void drop(const char* what, const std::string& topic, const std::string& why);
+    template <typename T>
+    void drop(T& entry, const char* what, const std::string& topic, const std::string& why) {
+        entry.dropped.fetch_add(1, std::memory_order_relaxed);
+        log::warn_throttled(entry.bad, "{} {}: {}; dropped", what, topic, why);
+    }
 
     NodeContext& ctx_;
     Config cfg_;
     bool lockstep_;
     std::shared_ptr<dds::Participant> participant_;
-    std::deque<Outgoing> out_;  // deque: entries hold throttles, which do not move
+    std::deque<Outgoing> out_;  // deque: entries hold atomics, throttles and threads, which do not move
     std::deque<Incoming> in_;
-    std::optional<dds::WaitSet> waitset_;
-    bool waitset_built_ = false;
-    size_t next_wait_ = 0;
-    log::Throttle bad_;
-    log::Throttle dds_error_{std::chrono::seconds(5)};
+    std::atomic<bool> stop_{false};
 };
 
 DdsBridge::DdsBridge(NodeContext& ctx, const Config& cfg)
@@ -158,11 +172,16 @@ DdsBridge::DdsBridge(NodeContext& ctx, const Config& cfg)
     log::info("DDS domain {} ({}), {} QoS depth {}, {}: sending {}, receiving {}", cfg_.domain_id, cfg_.config,
               cfg_.qos.profile == dds::QosProfile::kSensor ? "sensor" : "lockstep", cfg_.qos.depth,
               lockstep_ ? "lockstep rings" : "live rings", out_.size(), in_.size());
+    for (Outgoing& o : out_) o.thread = std::thread([this, &o] { send_loop(o); });
+    for (Incoming& in : in_) in.thread = std::thread([this, &in] { receive_loop(in); });
 }
 
-void DdsBridge::drop(const char* what, const std::string& topic, const std::string& why) {
-    ctx_.count_dropped();
-    log::warn_throttled(bad_, "{} {}: {}; dropped", what, topic, why);
+DdsBridge::~DdsBridge() {
+    stop_ = true;
+    for (Outgoing& o : out_)
+        if (o.thread.joinable()) o.thread.join();
+    for (Incoming& in : in_)
+        if (in.thread.joinable()) in.thread.join();
 }
 
 bool DdsBridge::open_outgoing(Outgoing& o) {
@@ -194,12 +213,9 @@ bool DdsBridge::open_outgoing(Outgoing& o) {
     }
     o.reader.emplace(std::move(r.value()));
     o.first_try = Clock::now();
-    log::info("sending {} ({}) as rt/{}{{{}}}", o.map.ring, st->type.str(), o.map.dds,
-              fmt::join([&] {
-                  std::vector<std::string> s;
-                  for (const auto& p : o.parts) s.push_back(p.suffix);
-                  return s;
-              }(), ","));
+    std::vector<std::string> suffixes;
+    for (const auto& p : o.parts) suffixes.push_back(p.suffix);
+    log::info("sending {} ({}) as rt/{}{{{}}}", o.map.ring, st->type.str(), o.map.dds, fmt::join(suffixes, ","));
     return true;
 }
 
@@ -211,7 +227,7 @@ bool DdsBridge::open_incoming(Incoming& in) {
     }
     ring::WriterOptions wo;
     wo.lockstep_timeout = seconds(cfg_.lockstep_timeout_s);
-    wo.stop_flag = ctx_.stop_flag();
+    wo.stop_flag = &stop_;
     auto w = ring::Writer::open(ctx_.shm_prefix(), in.map.ring, st->type, wo);
     if (!w) {
         log::warn_throttled(in.waiting, "cannot write topic {}: {}", in.map.ring, w.error().message);
@@ -236,6 +252,16 @@ bool DdsBridge::open_incoming(Incoming& in) {
         }
         in.readers.emplace_back(std::move(r.value()));
     }
+    std::vector<const dds::Reader*> rs;
+    for (const auto& r : in.readers)
+        if (r) rs.push_back(&*r);
+    auto ws = dds::WaitSet::create(*participant_, rs);
+    if (!ws) {
+        log::warn_throttled(in.waiting, "topic {}: {}", in.map.ring, ws.error().message);
+        in.readers.clear();
+        return false;
+    }
+    in.waitset.emplace(std::move(ws.value()));
     in.assembler.emplace(in.parts);
     in.writer.emplace(std::move(w.value()));
     log::info("receiving rt/{} into {} ({})", in.map.dds, in.map.ring, st->type.str());
@@ -262,14 +288,10 @@ bool DdsBridge::ready_to_send(Outgoing& o) {
 }
 
 void DdsBridge::forward(Outgoing& o, const ring::Sample& s) {
-    {
-        auto t = ctx_.step("encode");
-        auto bytes = s.data();
-        if (auto r = dds_bridge::encode(o.type, {reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size()}, o.encoded);
-            !r)
-            return drop("frame of", o.map.ring, r.error().message);
-    }
-    auto t = ctx_.step("write");
+    auto bytes = s.data();
+    if (auto r = dds_bridge::encode(o.type, {reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size()}, o.encoded);
+        !r)
+        return drop(o, "frame of", o.map.ring, r.error().message);
     for (size_t i = 0; i < o.encoded.size(); ++i) {
         if (o.encoded[i].empty()) continue;
         const auto deadline = Clock::now() + seconds(cfg_.lockstep_timeout_s);
@@ -279,96 +301,85 @@ void DdsBridge::forward(Outgoing& o, const ring::Sample& s) {
         for (;;) {
             auto r = o.writers[i].write(retry ? dds::Bytes(o.encoded[i]) : std::move(o.encoded[i]));
             if (r) break;
-            if (cfg_.qos.profile == dds::QosProfile::kSensor || ctx_.stop_requested() || Clock::now() > deadline)
-                return drop("frame of", o.map.ring, r.error().message);
+            if (!retry || !running() || Clock::now() > deadline)
+                return drop(o, "frame of", o.map.ring, r.error().message);
         }
     }
     ++o.sent;
 }
 
-bool DdsBridge::send_one(Outgoing& o, std::chrono::nanoseconds timeout) {
-    if (!o.reader && !open_outgoing(o)) return false;
-    if (!ready_to_send(o)) return false;
-    auto s = o.reader->wait(timeout);
-    if (!s) return false;
-    forward(o, *s);
-    return true;
+void DdsBridge::send_loop(Outgoing& o) {
+    const auto idle = seconds(cfg_.wait_timeout_s);
+    while (running()) {
+        if (!o.reader && !open_outgoing(o)) {
+            std::this_thread::sleep_for(std::chrono::milliseconds(2));
+            continue;
+        }
+        if (!ready_to_send(o)) {
+            std::this_thread::sleep_for(std::chrono::milliseconds(5));
+            continue;
+        }
+        auto s = o.reader->wait(idle);
+        if (s) forward(o, *s);
+    }
 }
 
 void DdsBridge::deliver(Incoming& in, std::vector<dds::Bytes>&& parts) {
-    auto t = ctx_.step("decode");
     std::vector<const dds::Bytes*> ptrs;
     for (const auto& p : parts) ptrs.push_back(p.empty() ? nullptr : &p);
+    // Lockstep rings: waits here (this topic's thread only) until every reader took the last frame.
     std::span<std::byte> slot = in.writer->acquire();
-    if (slot.empty()) return drop("frame for", in.map.ring, "no free ring slot (lockstep readers did not take the last one)");
+    if (slot.empty()) {
+        if (running()) drop(in, "frame for", in.map.ring, "no free ring slot (lockstep readers did not take the last one)");
+        return;
+    }
     auto size = dds_bridge::decode(in.type, ptrs, slot);
-    if (!size) return drop("frame for", in.map.ring, size.error().message);  // the slot stays acquired for the next
+    if (!size) return drop(in, "frame for", in.map.ring, size.error().message);  // the slot stays acquired for the next
     in.writer->commit(*size);
     ++in.written;
 }
 
-/// Takes what DDS has for every receive topic; true when anything arrived.
-bool DdsBridge::receive_all() {
+/// Takes what DDS has for this topic; true when anything arrived.
+bool DdsBridge::receive_some(Incoming& in) {
     bool any = false;
-    auto t = ctx_.step("take");
-    for (Incoming& in : in_) {
-        if (!in.writer && !open_incoming(in)) continue;
-        for (size_t i = 0; i < in.readers.size(); ++i) {
-            if (!in.readers[i]) continue;
-            // Lockstep QoS: leave samples in DDS (whose full history holds the writer back)
-            // rather than piling them up here.
-            for (int k = 0; k < 64 && in.assembler->holding(i) < 4; ++k) {
-                auto b = in.readers[i]->take();
-                if (!b) break;
-                any = true;
-                if (auto frame = in.assembler->add(i, std::move(*b))) {
-                    t.stop();
-                    deliver(in, std::move(*frame));
-                }
-            }
+    for (size_t i = 0; i < in.readers.size(); ++i) {
+        if (!in.readers[i]) continue;
+        // Lockstep QoS: leave samples in DDS (whose full history holds the writer back) rather
+        // than piling them up here.
+        for (int k = 0; k < 64 && in.assembler->holding(i) < 4 && running(); ++k) {
+            auto b = in.readers[i]->take();
+            if (!b) break;
+            any = true;
+            if (auto frame = in.assembler->add(i, std::move(*b))) deliver(in, std::move(*frame));
         }
-        if (const uint64_t n = in.assembler->incomplete() + in.assembler->malformed(); n > in.incomplete_logged) {
-            ctx_.count_dropped(n - in.incomplete_logged);
-            log::warn_throttled(bad_, "rt/{}: {} frame(s) with parts missing or malformed ({} in all); dropped",
-                                in.map.dds, n - in.incomplete_logged, n);
-            in.incomplete_logged = n;
-        }
+    }
+    if (const uint64_t n = in.assembler->incomplete() + in.assembler->malformed(); n > in.incomplete_logged) {
+        in.dropped.fetch_add(n - in.incomplete_logged, std::memory_order_relaxed);
+        log::warn_throttled(in.bad, "rt/{}: {} frame(s) with parts missing or malformed ({} in all); dropped",
+                            in.map.dds, n - in.incomplete_logged, n);
+        in.incomplete_logged = n;
     }
     return any;
 }
 
-void DdsBridge::spin_once() {
-    bool any = receive_all();
-    for (Outgoing& o : out_)  // drain without blocking so one busy topic cannot starve the others
-        for (int k = 0; k < 16 && send_one(o, std::chrono::nanoseconds(0)); ++k) any = true;
-    if (any) return;
-    const auto timeout = seconds(cfg_.wait_timeout_s);
-    if (out_.empty()) {  // receive only: sleep in DDS
-        if (!waitset_built_) {
-            std::vector<const dds::Reader*> rs;
-            bool all_open = true;
-            for (const Incoming& in : in_) {
-                all_open = all_open && in.writer.has_value();
-                for (const auto& r : in.readers) if (r) rs.push_back(&*r);
-            }
-            if (all_open) {
-                if (auto ws = dds::WaitSet::create(*participant_, rs)) waitset_.emplace(std::move(ws.value()));
-                else log::warn_throttled(dds_error_, "{}", ws.error().message);
-                waitset_built_ = true;
-            }
+void DdsBridge::receive_loop(Incoming& in) {
+    const auto idle = seconds(cfg_.wait_timeout_s);
+    while (running()) {
+        if (!in.writer && !open_incoming(in)) {
+            std::this_thread::sleep_for(std::chrono::milliseconds(2));
+            continue;
         }
-        if (waitset_) waitset_->wait(timeout);
-        else {
-            struct timespec ts{0, 2000000};  // a receive ring not there yet: retry soon
-            nanosleep(&ts, nullptr);
-        }
-        return;
+        if (!receive_some(in)) in.waitset->wait(idle);
     }
-    // Sleep on one ring (rotating). With several send rings, or receive topics too, only briefly
-    // (2 ms), so a frame on another ring or on DDS never waits for this one.
-    Outgoing& o = out_[next_wait_++ % out_.size()];
-    const bool alone = in_.empty() && out_.size() == 1;
-    send_one(o, alone ? timeout : std::chrono::nanoseconds(std::min<int64_t>(timeout.count(), 2000000)));
+}
+
+/// The node's own thread: hands the workers' drop counts to the runtime and sleeps.
+void DdsBridge::spin_once() {
+    for (Outgoing& o : out_)
+        if (const uint64_t n = o.dropped.exchange(0, std::memory_order_relaxed)) ctx_.count_dropped(n);
+    for (Incoming& in : in_)
+        if (const uint64_t n = in.dropped.exchange(0, std::memory_order_relaxed)) ctx_.count_dropped(n);
+    std::this_thread::sleep_for(seconds(cfg_.wait_timeout_s));
 }
 
 }  // namespace holo
