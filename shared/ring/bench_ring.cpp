@@ -2,7 +2,11 @@
 // zero-copy and the copy path, with plain memcpy of the same size measured in the same run.
 //
 //   bench_ring [--sizes 1024,1048576,6291456] [--pace-us N] [--same-cpu] [--quick]
+//   bench_ring --take-cost
 //
+// --take-cost: the CPU cost of the hand-off itself, in one process and one thread (no futex
+// sleep, no second core): publish() of 512 bytes then wait(0) that takes it, ns per pair, the
+// best of 7 rounds of 1e6 (the best round is the one the machine disturbed least).
 // --same-cpu pins writer and reader to CPU 0 (diagnostic: the wake-up then needs no idle CPU to
 // come out of its halt state, which isolates the ring's own cost from the machine's).
 //
@@ -235,6 +239,37 @@ double publish_gbps(const std::string& prefix, size_t size, double seconds_budge
     return iters * double(size) / el / 1e9;
 }
 
+// --take-cost (see the top of the file).
+int take_cost(const std::string& prefix) {
+    ring::TopicSpec spec{"bench/take", ring::type_id<msgs::Blob>(), 1024, 4};
+    if (!ring::create_segment(prefix, spec)) return 1;
+    auto w = ring::Writer::open(prefix, "bench/take", spec.type);
+    auto r = ring::Reader::open(prefix, "bench/take", spec.type);
+    if (!w || !r) return 1;
+    std::vector<std::byte> src(512, std::byte{1});
+    double best = 1e30;
+    uint64_t taken = 0;
+    constexpr int kPairs = 1000000;
+    for (int round = 0; round < 7; ++round) {
+        auto t0 = std::chrono::steady_clock::now();
+        for (int i = 0; i < kPairs; ++i) {
+            w->publish(src.data(), src.size());
+            taken += r->wait(0ns).has_value();
+        }
+        const double ns = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count();
+        best = std::min(best, ns / kPairs);
+    }
+    (void)ring::remove_segment(prefix, "bench/take");
+    if (taken != 7u * kPairs) {
+        std::printf("bench_ring --take-cost: %llu of %d frames taken\n", static_cast<unsigned long long>(taken),
+                    7 * kPairs);
+        return 1;
+    }
+    std::printf("bench_ring --take-cost: publish(512 B) + wait(0) in one thread: %.1f ns per pair (best of 7 x "
+                "%d)\n", best, kPairs);
+    return 0;
+}
+
 double pct(std::vector<int64_t> v, double p) {
     if (v.empty()) return 0;
     std::sort(v.begin(), v.end());
@@ -271,6 +306,8 @@ int main(int argc, char** argv) {
         }
     }
     const std::string prefix = "bench" + std::to_string(::getpid());
+    for (int i = 1; i < argc; ++i)
+        if (std::string(argv[i]) == "--take-cost") return take_cost(prefix);
     if (same_cpu) {
         cpu_set_t set;
         CPU_ZERO(&set);
