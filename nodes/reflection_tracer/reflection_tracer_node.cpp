@@ -102,10 +102,18 @@ void ReflectionTracerNode::read_foreground_frames() {
         }
         auto t = ctx_.step("pyramid_input");
         std::deque<Pyramid>& q = pyramids_[size_t(c)];
+        // The oldest kept frame's buffers are reused (no allocation per frame once four are
+        // kept). Colour is written only where the mask is: build_foreground_pyramid reads it
+        // nowhere else.
         Pyramid p;
+        if (q.size() >= 4) {
+            p = std::move(q.front());
+            q.pop_front();
+        }
         p.seq = f.header.seq;
-        p.color = rt::Image3(int(w), int(h));
-        p.mask = rt::ImageF(int(w), int(h));
+        p.built = false;
+        if (p.color.width != int(w) || p.color.height != int(h)) p.color = rt::Image3(int(w), int(h));
+        if (p.mask.width != int(w) || p.mask.height != int(h)) p.mask = rt::ImageF(int(w), int(h));
         rt::Image3& color = p.color;
         rt::ImageF& mask = p.mask;
         for (uint32_t y = 0; y < h; ++y) {
@@ -177,7 +185,11 @@ bool ReflectionTracerNode::build_foreground(const Received<msgs::PointCloud>& s)
         cam.fx = float(info.fx); cam.fy = float(info.fy);
         cam.cx = float(info.cx); cam.cy = float(info.cy);
         cam.width = int(info.width); cam.height = int(info.height);
-        cam.pyramid = it->pyramid;  // copied: the deque may drop the frame before the next cloud
+        // Swapped, not copied (a camera's pyramids are ~5 MB): the frame gets the previous
+        // cloud's buffers back and is marked unbuilt, so a later cloud that takes the same frame
+        // again rebuilds it into them.
+        std::swap(cam.pyramid, it->pyramid);
+        it->built = false;
     }
     auto t = ctx_.step("grid");
     const msgs::CloudPoint* pts = msgs::cloud_points(s.data(), m);

@@ -40,6 +40,7 @@ void BM_PullPush(benchmark::State& state) {
         benchmark::DoNotOptimize(depth.data);
         ++i;
     }
+    state.counters["layer1_ms"] = filter.last_times().layer1_ms;
     state.counters["pull_ms"] = filter.last_times().pull_ms;
     state.counters["push_ms"] = filter.last_times().push_ms;
 }
