@@ -344,16 +344,17 @@ Result<Writer> Writer::open(std::string_view prefix, std::string_view topic, con
                               owner_pid(cur), owner_pid(cur) == shm::self().pid ? ": this process" : "");
         if (h->writer.compare_exchange_strong(cur, me)) break;
     }
-    // The publish counter continues from `published`, or from `latest` when it and its slot agree
-    // on a newer seq (two records beat one: `published` was overwritten). A slot seq may be one
-    // past that (a writer killed between its slot and the counter); one further ahead is a
-    // corrupt record and is cleared, so this writer neither repeats seqs readers have delivered
-    // (they would skip them) nor jumps ahead by garbage.
+    // The publish counter continues from `latest` when it and its slot record agree on a seq S
+    // (two records beat one; `published` may have been overwritten either way), else from
+    // `published`. A slot seq one past that is a writer killed between its slot record and
+    // `latest`, and counts; one further ahead is a corrupt record and is cleared. So this writer
+    // neither repeats seqs readers delivered (they would skip them) nor jumps ahead by garbage.
     uint64_t published = h->published.load();
     const uint64_t latest = h->latest.load();
     const uint32_t latest_s = latest_slot(latest);
-    if (latest_s < seg->count() && seg->meta[latest_s].seq.load() == latest_seq(latest))
-        published = std::max(published, latest_seq(latest));
+    if (const uint64_t agreed = latest_seq(latest);
+        agreed != 0 && latest_s < seg->count() && seg->meta[latest_s].seq.load() == agreed)
+        published = agreed;
     if (published >= kMaxSeq) {
         uint64_t mine = me;
         h->writer.compare_exchange_strong(mine, 0);

@@ -341,7 +341,35 @@ TEST_F(RingCorrupt, WriterTakeOverContinuesFromTheRecordsThatAgree) {
     EXPECT_EQ(r->missed(), 0u);
     s.reset();
 
-    // A counter at the end of the 48-bit seq space cannot go on: refused, naming it.
+    // `published` raised far ahead: the writer goes by what `latest` and its slot agree on (6),
+    // so the readers see no jump (one would count a billion missed frames).
+    h->published.store(1'000'000'000);
+    {
+        auto w = Writer::open(prefix_, topic, type_id<msgs::Blob>());
+        ASSERT_TRUE(w.ok()) << w.error().message;
+        EXPECT_EQ(w->published(), 6u);
+        publish(*w, 7);
+    }
+    s = r->wait(1s);
+    ASSERT_TRUE(s.has_value()) << r->fault().message;
+    EXPECT_EQ(s->seq(), 7u);
+    EXPECT_EQ(r->missed(), 0u);
+    s.reset();
+
+    // A writer killed after its slot record, before `latest`: the slot's seq (latest + 1) counts.
+    {
+        const uint32_t now_latest = detail::latest_slot(h->latest.load());
+        const uint32_t next = (now_latest + 1) % kSlots;
+        meta(h)[next].seq.store(8);
+        h->published.store(8);
+        auto w = Writer::open(prefix_, topic, type_id<msgs::Blob>());
+        ASSERT_TRUE(w.ok()) << w.error().message;
+        EXPECT_EQ(w->published(), 8u);
+    }
+
+    // Without an agreeing `latest`, a counter at the end of the 48-bit seq space cannot go on:
+    // refused, naming it.
+    h->latest.store(0);
     h->published.store(uint64_t{1} << 50);
     auto w = Writer::open(prefix_, topic, type_id<msgs::Blob>());
     ASSERT_FALSE(w.ok());
