@@ -53,8 +53,9 @@
 // what fails is a Fault (fault(), counted in faults(), logged with a throttle). The reader
 // delivers nothing and sleeps until the next commit or its deadline; its own entry is repaired.
 // No corrupt value makes a reader index out of bounds, spin, or outlive its deadline. A writer
-// that takes a segment over continues the publish counter from the newest seq two records agree
-// on and clears slot records beyond it (its own counter, not `published`, numbers its frames).
+// that takes a segment over continues the publish counter from the seq `latest` and its slot
+// record agree on (else from `published`) and clears slot records beyond it; its own counter,
+// not `published`, numbers its frames. An entry without an owner holds no lockstep claim.
 //
 // Deadlines: every wait here has one (Reader::wait's timeout, WriterOptions::lockstep_timeout).
 // An expired lockstep wait is counted (Writer::lockstep_timeouts(), TopicStats::writer_timeouts)
@@ -186,7 +187,7 @@ enum class FaultKind : uint32_t {
     kHeader,       ///< an immutable header field changed after attach (slot count, size, ...)
     kLatest,       ///< `latest` names a slot >= slot count, or a seq beyond `published`
     kSlot,         ///< the slot's record disagrees with `latest` (seq) or is out of range (size)
-    kReaderTable,  ///< this reader's pin table holds values that are no slot
+    kReaderTable,  ///< this reader's entry was overwritten (pins, owner, mode, reader_high); repaired
 };
 /// "header", "latest", "slot", "reader table" ("none" for kNone).
 const char* fault_kind_name(FaultKind k);
