@@ -539,9 +539,11 @@ private:
         Child& c = *children_[i];
         if (c.decl.watchdog_s <= 0 || c.state != ChildState::kRunning || c.pid <= 0) return;
         const double silent = silent_s(c, shm::now_ns());
-        if (silent <= c.decl.watchdog_s) return;
-        log::error("{} (pid {}) is stalled: no heartbeat for {:.1f} s, more than watchdog_s {}; stopping it "
-                   "(SIGTERM, SIGKILL after {:.1f} s)", c.decl.name, c.pid, silent, c.decl.watchdog_s, watchdog_grace_s());
+        const double limit = std::max(c.decl.watchdog_s, frame_allowance_s(c));
+        if (silent <= limit) return;
+        log::error("{} (pid {}) is stalled: no heartbeat for {:.1f} s, more than {:.1f} s (watchdog_s {}; 3 frames "
+                   "of {:.0f} ms); stopping it (SIGTERM, SIGKILL after {:.1f} s)", c.decl.name, c.pid, silent, limit,
+                   c.decl.watchdog_s, frame_allowance_s(c) * 1000.0 / 3.0, watchdog_grace_s());
         c.watchdog_fired = true;
         c.watchdog_silent_s = silent;
         kill(c.pid, SIGTERM);
@@ -591,9 +593,19 @@ private:
         return "running";
     }
 
+    /// Three of the node's own frames (its last or mean spin time, whichever is longer): a node
+    /// that beats once per frame is silent that long without being stuck. A frame that is slow on a
+    /// loaded machine (a lockstep render at 4x supersampling beside other runs) therefore does not
+    /// count as a hang; a node that stops beating altogether still does.
+    static double frame_allowance_s(const Child& c) {
+        const double ms = std::max(c.status->total_mean_ms.load(std::memory_order_relaxed),
+                                   c.status->total_last_ms.load(std::memory_order_relaxed));
+        return std::isfinite(ms) && ms > 0 ? 3.0 * ms / 1000.0 : 0.0;
+    }
+
     static double stall_after_s(const Child& c) {
         constexpr double kStallS = 5.0;
-        return c.decl.watchdog_s > 0 ? std::min(kStallS, c.decl.watchdog_s) : kStallS;
+        return std::max(c.decl.watchdog_s > 0 ? std::min(kStallS, c.decl.watchdog_s) : kStallS, frame_allowance_s(c));
     }
 
     /// "camera_driver2 failed" when an input of node i comes from a node that is not delivering
