@@ -80,8 +80,9 @@ wait "$launcher" || status=$?
 trap - INT TERM EXIT
 
 # Frames and rate of every node over the window: the FRAMES column at its end minus at its start.
-window="$(awk -v s="$seconds" 'NR == FNR { if (FNR > 1) f[$1] = $6; next }
-    FNR > 1 && ($1 in f) { printf "%-24s %10d %10.1f\n", $1, $6 - f[$1], ($6 - f[$1]) / s }' \
+# Node rows start with a lower-case name (the header and the step/port lines do not).
+window="$(awk -v s="$seconds" 'NR == FNR { if ($1 ~ /^[a-z]/) f[$1] = $6; next }
+    ($1 in f) { printf "%-24s %10d %10.1f\n", $1, $6 - f[$1], ($6 - f[$1]) / s }' \
     <(echo "$before") <(echo "$after" | grep -E '^[a-z]'))"
 {
   echo "measured window: ${seconds} s, from ${waited} s after the launch; $(date -u +%FT%TZ)"
@@ -90,6 +91,10 @@ window="$(awk -v s="$seconds" 'NR == FNR { if (FNR > 1) f[$1] = $6; next }
   echo
   echo "$after"
 } > "$out/timing.txt"
+# The cameras' spread: paced on the tracer's views, the four publish at one rate.
+cameras="$(echo "$window" | awk '$1 ~ /^camera_driver/ { n++; r = $3 + 0; if (n == 1 || r < lo) lo = r; if (n == 1 || r > hi) hi = r }
+    END { if (!n) exit; s = 0; if (hi > 0) s = 100 * (hi - lo) / hi
+          printf "%d cameras, %.1f to %.1f Hz (spread %.0f %% of the fastest)", n, lo, hi, s }')"
 starved=$(echo "$window" | awk '$2 + 0 == 0 { printf "%s ", $1 }')
 nodes=$(echo "$window" | grep -c . || true)
 
@@ -97,6 +102,7 @@ views=$(views)
 echo "views written: $views PNG in $out/views/ (launch exit $status); total $(( $(date +%s) - t0 )) s"
 echo "timing report: $out/timing.txt"
 sed -n '2,/^$/p' "$out/timing.txt"
+echo "$cameras"
 if [ "$nodes" -eq 0 ]; then
   echo "the launcher reported no node at the end of the window; see $out/launch.log" >&2
   exit 1

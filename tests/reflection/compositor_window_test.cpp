@@ -72,7 +72,8 @@ bool have_xvfb() {
 }  // namespace
 
 TEST(CompositorWindow, ScreenshotOfTheWindowEqualsTheHeadlessOutput) {
-    if (!have_xvfb()) GTEST_SKIP() << "Xvfb not installed (apt-get install xvfb)";
+    // scripts/setup.sh installs Xvfb: without it this is a broken set-up, not a skip.
+    ASSERT_TRUE(have_xvfb()) << "Xvfb not installed (scripts/setup.sh installs xvfb)";
     const fs::path work = fs::temp_directory_path() / ("holo_compositor_window_" + std::to_string(getpid()));
     fs::create_directories(work);
     const int display_no = 90 + int(getpid() % 800);
