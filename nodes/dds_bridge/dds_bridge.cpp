@@ -7,7 +7,9 @@
 
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <deque>
+#include <mutex>
 #include <memory>
 #include <optional>
 #include <string>
@@ -152,9 +154,20 @@ private:
         log::warn_throttled(entry.bad, "{} {}: {}; dropped", what, topic, why);
     }
 
+    /// A frame a worker finished, for the node's thread to record as one frame (`holo node list`
+    /// then counts bridged frames and shows the time each took).
+    void finished(bool send, Clock::time_point since);
+    struct Done {
+        bool send;
+        double ms;
+    };
+
     NodeContext& ctx_;
     Config cfg_;
     bool lockstep_;
+    std::mutex done_mu_;
+    std::condition_variable done_cv_;
+    std::deque<Done> done_;  ///< guarded by done_mu_
     std::shared_ptr<dds::Participant> participant_;
     std::deque<Outgoing> out_;  // deque: entries hold atomics, throttles and threads, which do not move
     std::deque<Incoming> in_;
@@ -287,7 +300,18 @@ bool DdsBridge::ready_to_send(Outgoing& o) {
     return false;
 }
 
+void DdsBridge::finished(bool send, Clock::time_point since) {
+    const double ms = std::chrono::duration<double, std::milli>(Clock::now() - since).count();
+    {
+        std::lock_guard<std::mutex> lk(done_mu_);
+        if (done_.size() >= 1000) done_.pop_front();  // the node's thread fell behind: keep the newest
+        done_.push_back({send, ms});
+    }
+    done_cv_.notify_one();
+}
+
 void DdsBridge::forward(Outgoing& o, const ring::Sample& s) {
+    const auto start = Clock::now();
     auto bytes = s.data();
     if (auto r = dds_bridge::encode(o.type, {reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size()}, o.encoded);
         !r)
@@ -306,6 +330,7 @@ void DdsBridge::forward(Outgoing& o, const ring::Sample& s) {
         }
     }
     ++o.sent;
+    finished(true, start);
 }
 
 void DdsBridge::send_loop(Outgoing& o) {
@@ -325,6 +350,7 @@ void DdsBridge::send_loop(Outgoing& o) {
 }
 
 void DdsBridge::deliver(Incoming& in, std::vector<dds::Bytes>&& parts) {
+    const auto start = Clock::now();
     std::vector<const dds::Bytes*> ptrs;
     for (const auto& p : parts) ptrs.push_back(p.empty() ? nullptr : &p);
     // Lockstep rings: waits here (this topic's thread only) until every reader took the last frame.
@@ -337,6 +363,7 @@ void DdsBridge::deliver(Incoming& in, std::vector<dds::Bytes>&& parts) {
     if (!size) return drop(in, "frame for", in.map.ring, size.error().message);  // the slot stays acquired for the next
     in.writer->commit(*size);
     ++in.written;
+    finished(false, start);
 }
 
 /// Takes what DDS has for this topic; true when anything arrived.
@@ -373,13 +400,21 @@ void DdsBridge::receive_loop(Incoming& in) {
     }
 }
 
-/// The node's own thread: hands the workers' drop counts to the runtime and sleeps.
+/// The node's own thread: hands the workers' drop counts to the runtime and records each frame a
+/// worker finished as one frame of the node ("send" or "receive": encode and DDS writes, or the
+/// ring slot wait, decode and commit).
 void DdsBridge::spin_once() {
     for (Outgoing& o : out_)
         if (const uint64_t n = o.dropped.exchange(0, std::memory_order_relaxed)) ctx_.count_dropped(n);
     for (Incoming& in : in_)
         if (const uint64_t n = in.dropped.exchange(0, std::memory_order_relaxed)) ctx_.count_dropped(n);
-    std::this_thread::sleep_for(seconds(cfg_.wait_timeout_s));
+    std::unique_lock<std::mutex> lk(done_mu_);
+    done_cv_.wait_for(lk, seconds(cfg_.wait_timeout_s), [&] { return !done_.empty(); });
+    if (done_.empty()) return;
+    const Done d = done_.front();
+    done_.pop_front();
+    lk.unlock();
+    ctx_.record_step(d.send ? "send" : "receive", d.ms);
 }
 
 }  // namespace holo
