@@ -3,7 +3,8 @@
 # cam<k>/fg over DDS in ROS 2's conventions (rt/cam<k>/fg/color, .../depth, .../mask,
 # .../confidence, .../camera_info, .../holo_meta). launch/dds_render.yaml is the other side.
 # The default Cyclone configuration binds to the loopback interface (both sides on one machine);
-# across two PCs pass dds_config:= a file naming the real interface and the render PC as a peer.
+# across two PCs use configs/dds/network.xml, which takes the interface and the render PC from
+# HOLO_DDS_INTERFACE and HOLO_DDS_PEER (nodes/dds_bridge/README.md).
 #   holo launch launch/dds_capture.yaml --prefix cap     # and on the render side:
 #   holo launch launch/dds_render.yaml --prefix ren
 # Format: docs/launch_format.md. The bridge's parameters: nodes/dds_bridge/README.md.
@@ -16,7 +17,7 @@ launch:
   - arg: {name: camera_mode, default: "cache", description: "synthetic driver: cache (render once) or live"}
   - arg: {name: rate_hz, default: "30"}
   - arg: {name: lockstep, default: "false", description: "every node and the bridge take every frame (reliable DDS QoS); offline runs and tests"}
-  - arg: {name: dds_config, default: "$(dirname)/../configs/dds/loopback.xml", description: "Cyclone DDS XML (loopback only by default)"}
+  - arg: {name: dds_config, default: "$(dirname)/../configs/dds/loopback.xml", description: "Cyclone DDS XML: loopback only by default; two PCs: configs/dds/network.xml (nodes/dds_bridge/README.md)"}
   - arg: {name: domain_id, default: "0", description: "DDS domain (ROS_DOMAIN_ID)"}
   - arg: {name: wait_for_readers, default: "0", description: "hold the first frame of each topic until this many DDS readers matched (lockstep runs: 1)"}
   - arg: {name: match_timeout_s, default: "10", description: "then send anyway (a warning)"}

@@ -3,7 +3,8 @@
 # the back end reads them as it would from local foreground chains: point_cloud_merger ->
 # reflection_tracer -> compositor. Only the bridged topics cross; everything else stays on rings.
 # The default Cyclone configuration binds to the loopback interface (both sides on one machine);
-# across two PCs pass dds_config:= a file naming the real interface and the capture PC as a peer.
+# across two PCs use configs/dds/network.xml, which takes the interface and the capture PC from
+# HOLO_DDS_INTERFACE and HOLO_DDS_PEER (nodes/dds_bridge/README.md).
 #   holo launch launch/dds_render.yaml --prefix ren
 # Format: docs/launch_format.md. The bridge's parameters: nodes/dds_bridge/README.md.
 launch:
@@ -26,7 +27,7 @@ launch:
   - arg: {name: supersample, default: "1"}
   - arg: {name: views_slot, default: "16MiB"}
   - arg: {name: display_slot, default: "12MiB"}
-  - arg: {name: dds_config, default: "$(dirname)/../configs/dds/loopback.xml", description: "Cyclone DDS XML (loopback only by default)"}
+  - arg: {name: dds_config, default: "$(dirname)/../configs/dds/loopback.xml", description: "Cyclone DDS XML: loopback only by default; two PCs: configs/dds/network.xml (nodes/dds_bridge/README.md)"}
   - arg: {name: domain_id, default: "0", description: "DDS domain (ROS_DOMAIN_ID)"}
 
   - topic: {name: cam0/fg, type: holo/ForegroundFrame, slot_size: 3MiB}

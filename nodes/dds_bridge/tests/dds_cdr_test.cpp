@@ -2,6 +2,7 @@
 // unchanged on another (one process: Cyclone delivers locally; tests/dds crosses processes).
 
 #include <gtest/gtest.h>
+#include <stdlib.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -33,6 +34,20 @@ TEST(DdsNames, RosConventions) {
 TEST(DdsCdr, BadConfigurationIsAnError) {
     auto p = Participant::create(domain(), "<CycloneDDS><Domain><General><NoSuchElement/></General></Domain></CycloneDDS>");
     EXPECT_FALSE(p.ok());
+}
+
+TEST(DdsCdr, NetworkConfigTakesInterfaceAndPeerFromTheEnvironment) {
+    const std::string network = "file://" HOLO_SOURCE_DIR "/configs/dds/network.xml";
+    ::unsetenv("HOLO_DDS_INTERFACE");
+    ::unsetenv("HOLO_DDS_PEER");
+    EXPECT_FALSE(Participant::create(domain(), network).ok());  // unset: an error, never a default
+    // Loopback values only: this test sends nothing anywhere else.
+    ::setenv("HOLO_DDS_INTERFACE", "lo", 1);
+    ::setenv("HOLO_DDS_PEER", "127.0.0.1", 1);
+    auto p = Participant::create(domain(), network);
+    EXPECT_TRUE(p.ok()) << (p.ok() ? "" : p.error().message);
+    ::unsetenv("HOLO_DDS_INTERFACE");
+    ::unsetenv("HOLO_DDS_PEER");
 }
 
 template <typename Pred>
