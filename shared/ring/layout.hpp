@@ -14,6 +14,7 @@
 
 #include <array>
 #include <atomic>
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
 
@@ -124,6 +125,17 @@ struct Segment {
     std::byte* slot(uint32_t i) const { return data + size_t{i} * slot_stride; }
     uint32_t count() const { return slot_count; }
 };
+
+/// How often a throttled ring warning (a lockstep timeout, a fault, an expired wait) is logged.
+inline constexpr std::chrono::milliseconds kLogPeriod{10000};
+
+/// A lockstep writer asleep on ack_word is woken (a reader took a frame or left).
+inline void wake_writer_if_waiting(Header* h) {
+    if (h->writer_waiting.load(std::memory_order_seq_cst)) {
+        h->ack_word.fetch_add(1, std::memory_order_seq_cst);
+        shm::futex_wake(&h->ack_word);
+    }
+}
 
 /// Maps the segment of `topic` and checks magic, layout and (unless `expect` is null) the type.
 /// `role` ("reader", "writer") names the other side in mismatch messages.
