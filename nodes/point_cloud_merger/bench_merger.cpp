@@ -1,5 +1,6 @@
 // bench_merger: the merger's kernels against the code they replace, in the same run.
-//   outliers: the grid k-nearest search (statistical_inliers) against PCL's
+//   outliers: the grid k-nearest search (statistical_inliers: the points of a cell together from
+//     the block of cells around it; grid_per_point: each point's search on its own) against PCL's
 //     StatisticalOutlierRemoval over its FLANN k-d tree (statistical_inliers_pcl), on the seeded
 //     figure cloud of the tests (1 cm spacing, 2 % flying pixels) and on the four figure cameras
 //     lifted and voxel-thinned as merge() does before the filter;
@@ -39,6 +40,10 @@ const std::vector<holo::msgs::CloudPoint>& cloud(int which) {
     return which == 0 ? figure : merged;
 }
 
+void per_point_grid(std::span<const holo::msgs::CloudPoint> pts, int k, float mul, std::vector<uint32_t>& keep) {
+    statistical_inliers(pts, k, mul, keep, true);
+}
+
 template <Filter F>
 void BM_Outliers(benchmark::State& state) {
     const auto& pts = cloud(int(state.range(0)));
@@ -67,6 +72,7 @@ void BM_Expand(benchmark::State& state) {
 
 // Arg 0: the figure cloud; 1: the four cameras' merged cloud.
 BENCHMARK(BM_Outliers<statistical_inliers_pcl>)->Name("outliers/pcl_kdtree_reference")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Outliers<per_point_grid>)->Name("outliers/grid_per_point")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Outliers<statistical_inliers>)->Name("outliers/grid")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Expand<reference::expand_border>)->Name("expand/whole_image_reference")->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Expand<expand_border>)->Name("expand/mask_box")->Unit(benchmark::kMillisecond);

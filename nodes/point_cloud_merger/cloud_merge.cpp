@@ -250,10 +250,87 @@ float mean_knn_distance(const CellIndex& g, const float q[3], int k) {
     return float(sum / double(k));
 }
 
+// Mean k-nearest distance of every point of one cell (cell index `cell`, its points rows
+// [r0, r1) of the grid's order): the candidates of the 3x3x3 block of cells around it are gathered
+// once and the squared distances to all of them computed in one loop per point (the same float
+// operations as squared_distance); a point whose (k+1)-th distance is not proven to lie within the
+// block (fewer candidates, or a nearer unvisited cell possible) is searched on its own.
+void cell_mean_knn(const CellIndex& g, uint32_t cell, uint32_t r0, uint32_t r1, int k,
+                   std::vector<float>& out) {
+    static thread_local std::vector<float> cx, cy, cz, d2, sel;
+    const int c[3] = {int(cell % uint32_t(g.dims[0])), int(cell / uint32_t(g.dims[0]) % uint32_t(g.dims[1])),
+                      int(cell / (uint32_t(g.dims[0]) * uint32_t(g.dims[1])))};
+    cx.clear();
+    cy.clear();
+    cz.clear();
+    for (int r = 0; r <= 1; ++r)
+        for_shell(g, c, r, [&](size_t nb) {
+            for (uint32_t j = g.start[nb]; j < g.start[nb + 1]; ++j) {
+                cx.push_back(g.xyz[3 * size_t(j)]);
+                cy.push_back(g.xyz[3 * size_t(j) + 1]);
+                cz.push_back(g.xyz[3 * size_t(j) + 2]);
+            }
+        });
+    const size_t m = cx.size();
+    d2.resize(m);
+    sel.resize(m + 1);
+    const float cell2 = g.cell * g.cell;
+    // The block's faces that have cells beyond them, as in mean_knn_distance at r = 1.
+    float face_lo[3], face_hi[3];
+    for (int a = 0; a < 3; ++a) {
+        face_lo[a] = c[a] - 1 > 0 ? g.lo[a] + float(c[a] - 1) * g.cell : -std::numeric_limits<float>::infinity();
+        face_hi[a] = c[a] + 1 < g.dims[a] - 1 ? g.lo[a] + float(c[a] + 2) * g.cell : std::numeric_limits<float>::infinity();
+    }
+    for (uint32_t r = r0; r < r1; ++r) {
+        const float* q = &g.xyz[3 * size_t(r)];
+        const float qx = q[0], qy = q[1], qz = q[2];
+        size_t near = 0;
+        for (size_t j = 0; j < m; ++j) {
+            const float dx = qx - cx[j], dy = qy - cy[j], dz = qz - cz[j];
+            float v = dx * dx;
+            v += dy * dy;
+            v += dz * dz;
+            d2[j] = v;
+            near += v < cell2;
+        }
+        // When k + 1 candidates lie within one cell's width, the k + 1 nearest are among them:
+        // only those are sorted in (gathered without a branch per candidate).
+        Nearest best(k + 1);
+        if (near >= size_t(k + 1)) {
+            size_t n = 0;
+            for (size_t j = 0; j < m; ++j) {
+                sel[n] = d2[j];
+                n += d2[j] < cell2;
+            }
+            for (size_t j = 0; j < n; ++j) best.offer(sel[j]);
+        } else {
+            for (size_t j = 0; j < m; ++j) best.offer(d2[j]);
+        }
+        float bound = std::numeric_limits<float>::infinity();
+        for (int a = 0; a < 3; ++a) {
+            bound = std::min(bound, q[a] - face_lo[a]);
+            bound = std::min(bound, face_hi[a] - q[a]);
+        }
+        bound -= 1e-3f * g.cell;
+        if (bound == std::numeric_limits<float>::infinity() || (bound > 0.0f && best.d[k] <= bound * bound)) {
+            double sum = 0.0;
+            for (int j = 1; j <= k; ++j) sum += std::sqrt(best.d[j]);
+            out[g.order[r]] = float(sum / double(k));
+        } else {
+            out[g.order[r]] = mean_knn_distance(g, q, k);
+        }
+    }
+}
+
 }  // namespace
 
 void statistical_inliers(std::span<const msgs::CloudPoint> pts, int k, float stddev_mul,
                          std::vector<uint32_t>& keep) {
+    statistical_inliers(pts, k, stddev_mul, keep, false);
+}
+
+void statistical_inliers(std::span<const msgs::CloudPoint> pts, int k, float stddev_mul,
+                         std::vector<uint32_t>& keep, bool per_point) {
     keep.clear();
     k = std::clamp(k, 1, 100);
     if (pts.size() <= size_t(k)) {  // fewer points than neighbours: PCL's own behaviour
@@ -264,8 +341,17 @@ void statistical_inliers(std::span<const msgs::CloudPoint> pts, int k, float std
     static thread_local std::vector<float> distances;
     grid.build(pts, k);
     distances.resize(pts.size());
-    for (size_t r = 0; r < pts.size(); ++r)  // in cell order: neighbouring queries share cells
-        distances[grid.order[r]] = mean_knn_distance(grid, &grid.xyz[3 * r], k);
+    if (per_point) {
+        for (size_t r = 0; r < pts.size(); ++r)
+            distances[grid.order[r]] = mean_knn_distance(grid, &grid.xyz[3 * r], k);
+    } else {
+        for (uint32_t r0 = 0; r0 < pts.size();) {  // the points of one cell are consecutive
+            const uint32_t cell = grid.cell_of[grid.order[r0]];
+            const uint32_t r1 = grid.start[cell + 1];
+            cell_mean_knn(grid, cell, r0, r1, k, distances);
+            r0 = r1;
+        }
+    }
     double sum = 0, sq_sum = 0;
     for (const float& d : distances) {
         sum += d;

@@ -78,6 +78,10 @@ void expand_border(std::span<const CameraFrame> frames, const MergeOptions& opt,
 /// distances and arithmetic as PCL's FLANN k-d tree, so the same points survive.
 void statistical_inliers(std::span<const msgs::CloudPoint> pts, int k, float stddev_mul,
                          std::vector<uint32_t>& keep);
+/// per_point: each point's search on its own instead of the points of a cell together from the
+/// block of cells around it (the same result; bench_merger's baseline for the batched search).
+void statistical_inliers(std::span<const msgs::CloudPoint> pts, int k, float stddev_mul,
+                         std::vector<uint32_t>& keep, bool per_point);
 /// The same through PCL itself (the reference the test and bench_merger compare with).
 void statistical_inliers_pcl(std::span<const msgs::CloudPoint> pts, int k, float stddev_mul,
                              std::vector<uint32_t>& keep);

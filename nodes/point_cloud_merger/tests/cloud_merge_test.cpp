@@ -256,11 +256,14 @@ TEST(StatisticalInliers, KeepsExactlyThePointsPclKeeps) {
             for (float mul : {1.0f, 1.5f}) {
                 std::vector<msgs::CloudPoint> pts = testing::figure_cloud(seed, 0.012f);
                 std::vector<uint32_t> grid, pcl;
+                std::vector<uint32_t> per_point;
                 statistical_inliers(pts, k, mul, grid);
+                statistical_inliers(pts, k, mul, per_point, true);
                 statistical_inliers_pcl(pts, k, mul, pcl);
                 ASSERT_GT(pcl.size(), pts.size() / 2);
                 ASSERT_LT(pcl.size(), pts.size());
                 EXPECT_EQ(grid, pcl) << "seed " << seed << " k " << k << " mul " << mul;
+                EXPECT_EQ(per_point, pcl) << "seed " << seed << " k " << k << " mul " << mul;
             }
 }
 
@@ -277,11 +280,13 @@ TEST(StatisticalInliers, KeepsExactlyThePointsPclKeepsOfAMergedCloud) {
     merge(cams.frames, o, pts, st);
     ASSERT_GT(pts.size(), 5000u);
     for (int k : {8, 20}) {
-        std::vector<uint32_t> grid, pcl;
+        std::vector<uint32_t> grid, per_point, pcl;
         statistical_inliers(pts, k, 1.5f, grid);
+        statistical_inliers(pts, k, 1.5f, per_point, true);
         statistical_inliers_pcl(pts, k, 1.5f, pcl);
         ASSERT_LT(pcl.size(), pts.size());
         EXPECT_EQ(grid, pcl) << "k " << k;
+        EXPECT_EQ(per_point, pcl) << "k " << k;
     }
 }
 
