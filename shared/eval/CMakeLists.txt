@@ -12,7 +12,8 @@ function(_holo_eval_driver)
     holo_add_library(eval_driver SOURCES ${dir}/config.cpp ${dir}/report.cpp ${dir}/graph_runner.cpp
       ${dir}/stability.cpp ${dir}/ground_truth.cpp DEPS holo::eval holo::ring holo::params holo::scene holo::synth)
     holo_add_gtest(eval_driver SOURCES ${dir}/driver_test.cpp DEPS holo::eval_driver LABEL unit TIMEOUT 60)
-    holo_add_executable(holo-eval SOURCES ${dir}/holo_eval.cpp
+    # The command itself lives with the other commands (shared/cli/eval/); it drives this library.
+    holo_add_executable(holo-eval SOURCES ${CMAKE_SOURCE_DIR}/shared/cli/eval/holo_eval.cpp
       DEPS holo::eval_driver holo::pathtracer holo::scene)
   else()
     message(STATUS "holo-eval not built: needs the units shared/ring, shared/params, shared/scene, shared/synth, shared/pathtracer")

@@ -2,11 +2,11 @@
 holo_add_library(foreground_synth SOURCES synthetic_sequence.cpp DEPS holo_opencv)
 if(TARGET holo::background_subtractor_kernel AND TARGET holo::temporal_depth_filter_kernel)
   holo_add_benchmark(foreground_eval SOURCES foreground_eval.cpp
-    DEPS holo::foreground_synth holo::background_subtractor_kernel holo::temporal_depth_filter_kernel)
+    DEPS holo::foreground_synth holo::background_subtractor_kernel holo::temporal_depth_filter_kernel holo::core)
 endif()
 if(TARGET holo::background_subtractor_kernel AND TARGET holo::temporal_depth_filter_kernel)
   holo_add_benchmark(foreground SOURCES foreground_bench.cpp
-    DEPS holo::foreground_synth holo::background_subtractor_kernel holo::temporal_depth_filter_kernel)
+    DEPS holo::foreground_synth holo::background_subtractor_kernel holo::temporal_depth_filter_kernel holo::core)
 endif()
 if(TARGET bench_foreground_eval AND TARGET holo::synth)
   target_link_libraries(bench_foreground_eval PRIVATE holo::synth)

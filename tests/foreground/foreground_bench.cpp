@@ -19,6 +19,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "nodes/background_subtractor/mask_kernel.hpp"
+#include "shared/core/strings.hpp"
 #include "nodes/temporal_depth_filter/depth_filter.hpp"
 #include "tests/foreground/synthetic_sequence.hpp"
 
@@ -43,18 +44,6 @@ struct Mean {
     double get() const { return n ? sum / n : 0.0; }
 };
 
-std::vector<std::string> split(const std::string& s) {
-    std::vector<std::string> out;
-    size_t at = 0;
-    while (at <= s.size()) {
-        size_t c = s.find(',', at);
-        if (c == std::string::npos) c = s.size();
-        if (c > at) out.push_back(s.substr(at, c - at));
-        at = c + 1;
-    }
-    return out;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -73,7 +62,7 @@ int main(int argc, char** argv) {
     std::printf("mean ms per frame over %d live frames (pull_push: the %d frames after its C = %d "
                 "warm-up frames; PDF gather: mean over the warm-up frames)\n\n",
                 frames, frames, warmup);
-    for (const std::string& size : split(sizes)) {
+    for (const std::string& size : holo::strings::split(sizes)) {
         holo::fgeval::SequenceParams sp;
         if (std::sscanf(size.c_str(), "%dx%d", &sp.width, &sp.height) != 2) {
             std::fprintf(stderr, "bad size '%s'\n", size.c_str());
@@ -84,7 +73,7 @@ int main(int argc, char** argv) {
         holo::fgeval::SyntheticSequence seq(sp);
         std::vector<holo::fgeval::Frame> all;
         for (int k = 0; k < seq.frame_count(); ++k) all.push_back(seq.frame(k));
-        for (const std::string& th : split(thread_list)) {
+        for (const std::string& th : holo::strings::split(thread_list)) {
             const int threads = std::atoi(th.c_str());
             cv::setNumThreads(threads);
             std::printf("### %s, %d thread%s\n\n", size.c_str(), threads, threads == 1 ? "" : "s");

@@ -34,6 +34,7 @@
 #include "tests/foreground/synthetic_sequence.hpp"
 
 #ifdef HOLO_HAVE_SYNTH
+#include "shared/core/strings.hpp"
 #include "shared/scene/scene.hpp"
 #include "shared/synth/synthetic_camera.hpp"
 #endif
@@ -110,18 +111,6 @@ void score_frame(const cv::Mat& out, const cv::Mat& prev_out, const holo::fgeval
             s.within5 += e <= 5.0;
         }
     }
-}
-
-std::vector<std::string> split(const std::string& s) {
-    std::vector<std::string> out;
-    size_t at = 0;
-    while (at <= s.size()) {
-        size_t c = s.find(',', at);
-        if (c == std::string::npos) c = s.size();
-        if (c > at) out.push_back(s.substr(at, c - at));
-        at = c + 1;
-    }
-    return out;
 }
 
 struct Source {
@@ -247,7 +236,7 @@ int main(int argc, char** argv) {
     }
 #endif
     std::vector<std::unique_ptr<holo::fgeval::SyntheticSequence>> synthetic;
-    for (const std::string& name : exhibit.empty() ? split(sequences) : std::vector<std::string>{}) {
+    for (const std::string& name : exhibit.empty() ? holo::strings::split(sequences) : std::vector<std::string>{}) {
         holo::fgeval::SequenceParams p = base;
         if (name == "still") p.motion = holo::fgeval::Motion::kStill;
         else if (name == "moving") p.motion = holo::fgeval::Motion::kMoving;

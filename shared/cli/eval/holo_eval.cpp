@@ -1,0 +1,775 @@
+// holo-eval: the `holo eval` verb. Runs every exhibit x virtual object x method of a profile of
+// configs/scenarios/eval.yaml through the real graph in lockstep (deterministic), scores the four
+// views against cached path-traced ground truth (`holo scene gt`), sweeps the quality knobs and
+// MCPT's samples per pixel, and writes Markdown tables, CSV and PNG charts.
+//
+//   holo eval [--quick] [--out DIR] [--work DIR] [--config FILE] [--profile NAME]
+//             [--exhibits a,b] [--objects a,b] [--methods a,b] [--no-graph] [--threads N]
+//   holo eval --stability [name,...]     the scenarios of configs/scenarios/stability.yaml
+//
+// --quick: profile "quick", output in <build>/eval_quick (docs/results is only written by a full
+// run). --no-graph: skip the graph runs (ground truth and the path-traced MCPT sweep only).
+// Exit codes: 0 ok; 1 a stage failed or a stability scenario did not hold (the summary names which
+// and why); 2 usage or bad config; 3 everything ran and held except the profile's ours-vs-IBL
+// criterion (ours lost its lead over IBL: a failure of the method, not of the harness; CTest
+// eval_quick fails on it like on any other exit code but 0).
+//
+// The stages, in the order main() runs them: plan_variants (one exhibit file per exhibit x object,
+// and the sensor-off copies), plan_graph_jobs (base runs and sweeps), plan_progress (the progress
+// bar's jobs), run_ground_truth, run_mcpt_sweep, run_graph_jobs (run_one_graph: launch, score,
+// time), check_lead (the profile's criterion), the stability scenarios, finish (report, charts,
+// exit code). The library code they call is in shared/eval/.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <opencv2/imgproc.hpp>
+#include <unistd.h>
+
+#include "shared/core/strings.hpp"
+#include "shared/eval/config.hpp"
+#include "shared/eval/graph_runner.hpp"
+#include "shared/eval/ground_truth.hpp"
+#include "shared/eval/io.hpp"
+#include "shared/eval/metrics.hpp"
+#include "shared/eval/process.hpp"
+#include "shared/eval/progress.hpp"
+#include "shared/eval/report.hpp"
+#include "shared/eval/stability.hpp"
+#include "shared/eval/variants.hpp"
+#include "shared/pathtracer/pathtracer.hpp"
+#include "shared/scene/ray_scene.hpp"
+#include "shared/scene/scene.hpp"
+
+namespace fs = std::filesystem;
+using namespace holo;
+using namespace holo::eval;
+
+namespace {
+
+struct Cli {
+    std::string profile = "full";
+    std::string config;
+    fs::path out, work;
+    std::vector<std::string> exhibits, objects, methods;
+    bool no_graph = false;
+    bool stability = false;
+    std::vector<std::string> scenarios;
+    int threads = 0;
+};
+
+int usage(FILE* to = stderr) {
+    std::fprintf(to,
+                 "usage: holo eval [--quick] [--out DIR] [--work DIR] [--config FILE] [--profile NAME]\n"
+                 "                 [--exhibits a,b] [--objects a,b] [--methods a,b] [--no-graph] [--threads N]\n"
+                 "       holo eval --stability [name,...] [--out DIR] [--work DIR] [--no-graph]\n");
+    return 2;
+}
+
+/// Fills `cli` from the arguments; an exit code when main should return at once (help: 0, a bad
+/// argument: 2 after the usage).
+std::optional<int> parse_cli(int argc, char** argv, Cli& cli) {
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        const bool has_value = i + 1 < argc;
+        auto value = [&]() { return std::string(argv[++i]); };
+        static const std::set<std::string> kWithValue = {"--profile", "--config", "--out", "--work", "--exhibits",
+                                                         "--objects", "--methods", "--threads"};
+        if (kWithValue.count(a) && !has_value) {
+            std::fprintf(stderr, "holo eval: %s needs a value\n", a.c_str());
+            return 2;
+        }
+        if (a == "--quick") cli.profile = "quick";
+        else if (a == "--profile") cli.profile = value();
+        else if (a == "--config") cli.config = value();
+        else if (a == "--out") cli.out = value();
+        else if (a == "--work") cli.work = value();
+        else if (a == "--exhibits") cli.exhibits = strings::split(value());
+        else if (a == "--objects") cli.objects = strings::split(value());
+        else if (a == "--methods") cli.methods = strings::split(value());
+        else if (a == "--no-graph") cli.no_graph = true;
+        else if (a == "--stability") {
+            cli.stability = true;
+            if (has_value && argv[i + 1][0] != '-') cli.scenarios = strings::split(value());
+        }
+        else if (a == "--threads") {
+            const std::string v = value();
+            char* end = nullptr;
+            const long n = std::strtol(v.c_str(), &end, 10);
+            if (v.empty() || *end != '\0' || n < 0 || n > 1024) {
+                std::fprintf(stderr, "holo eval: --threads '%s': expected a whole number from 0 to 1024\n", v.c_str());
+                return 2;
+            }
+            cli.threads = int(n);
+        }
+        else if (a == "--help" || a == "-h") return usage(stdout), 0;
+        else {
+            std::fprintf(stderr, "holo eval: unknown argument '%s'\n", a.c_str());
+            return usage();
+        }
+    }
+    return std::nullopt;
+}
+
+fs::path bin_dir() {
+    std::error_code ec;
+    fs::path self = fs::read_symlink("/proc/self/exe", ec);
+    return ec ? fs::path(HOLO_BINARY_DIR) / "bin" : self.parent_path();
+}
+
+// A method's per-frame reflection time: the tracer node's NodeTiming total, mean over frames.
+// The `publish` step is left out: in lockstep it includes waiting for the slowest reader to release
+// a slot (back-pressure), which is not the method's work.
+TimingStats tracer_time(const GraphResult& g, const std::string& tracer_node) {
+    std::vector<double> ms;
+    for (const auto& t : g.timings)
+        if (glob_match(tracer_node + "*", t.timing.node)) {
+            double total = t.timing.total_ms;
+            for (uint32_t s = 0; s < std::min<uint32_t>(t.timing.step_count, msgs::NodeTiming::kMaxSteps); ++s)
+                if (std::string(t.timing.step_name[s], strnlen(t.timing.step_name[s], sizeof(t.timing.step_name[s]))) ==
+                    "publish")
+                    total -= t.timing.step_ms[s];
+            ms.push_back(std::max(0.0, total));
+        }
+    return timing_stats(ms);
+}
+
+// Mean per-frame time of each paper step: per frame (seq), sum the matching steps of every
+// matching node, then average over frames that had any.
+std::map<std::string, double> paper_steps(
+    const GraphResult& g, const std::vector<std::pair<std::string, std::vector<std::string>>>& map) {
+    std::map<std::string, double> out;
+    for (const auto& [step, patterns] : map) {
+        std::map<uint64_t, double> per_frame;
+        for (const auto& rec : g.timings) {
+            const auto& t = rec.timing;
+            std::string node(t.node, strnlen(t.node, sizeof(t.node)));
+            for (const auto& pat : patterns) {
+                size_t colon = pat.find(':');
+                std::string np = pat.substr(0, colon);
+                if (!glob_match(np, node)) continue;
+                if (colon == std::string::npos) {
+                    per_frame[t.header.seq] += t.total_ms;
+                    continue;
+                }
+                std::string sp = pat.substr(colon + 1);
+                for (uint32_t s = 0; s < std::min<uint32_t>(t.step_count, msgs::NodeTiming::kMaxSteps); ++s) {
+                    std::string name(t.step_name[s], strnlen(t.step_name[s], sizeof(t.step_name[s])));
+                    if (glob_match(sp, name)) per_frame[t.header.seq] += t.step_ms[s];
+                }
+            }
+        }
+        double sum = 0.0;
+        for (const auto& [seq, ms] : per_frame) sum += ms;
+        out[step] = per_frame.empty() ? std::nan("") : sum / double(per_frame.size());
+    }
+    return out;
+}
+
+// Pooled region error of the four views of `vs` against the ground truth. Views of another size
+// (the view_size sweep) are resampled to the ground truth's size first, as a display would show
+// them: area averaging when larger, bilinear when smaller; the same square aspect is required.
+Result<RegionError> score_views(const ViewSet& vs, const GtFrame& gt) {
+    std::vector<RegionError> parts;
+    for (size_t k = 0; k < 4; ++k) {
+        cv::Mat img = vs.radiance[k];
+        const cv::Size want = gt.radiance[k].size();
+        if (img.empty()) return make_error("view {} is empty", k);
+        if (img.size() != want) {
+            if (img.cols * want.height != img.rows * want.width)
+                return make_error("view {} is {}x{}, ground truth {}x{} (another aspect)", k, img.cols, img.rows,
+                                  want.width, want.height);
+            cv::Mat r;
+            cv::resize(img, r, want, 0, 0, img.cols > want.width ? cv::INTER_AREA : cv::INTER_LINEAR);
+            img = r;
+        }
+        parts.push_back(mse_in_region(to_display(img), to_display(gt.radiance[k]), gt.region[k]));
+    }
+    return pool(parts);
+}
+
+// Mean per-frame time of every step the tracer node reports (its NodeTiming step names).
+std::map<std::string, double> tracer_steps(const GraphResult& g, const std::string& tracer_node) {
+    std::map<std::string, std::pair<double, int>> acc;
+    for (const auto& rec : g.timings) {
+        const auto& t = rec.timing;
+        std::string node(t.node, strnlen(t.node, sizeof(t.node)));
+        if (!glob_match(tracer_node + "*", node)) continue;
+        for (uint32_t s = 0; s < std::min<uint32_t>(t.step_count, msgs::NodeTiming::kMaxSteps); ++s) {
+            std::string name(t.step_name[s], strnlen(t.step_name[s], sizeof(t.step_name[s])));
+            acc[name].first += t.step_ms[s];
+            acc[name].second += 1;
+        }
+    }
+    std::map<std::string, double> out;
+    for (const auto& [k, v] : acc) out[k] = v.first / std::max(1, v.second);
+    return out;
+}
+
+// Output of a short command (git, lscpu) for the provenance lines; "" when it fails.
+std::string capture(const std::string& cmd) {
+    std::string out;
+    if (FILE* f = ::popen(cmd.c_str(), "r")) {
+        char buf[512];
+        while (std::fgets(buf, sizeof(buf), f)) out += buf;
+        ::pclose(f);
+    }
+    while (!out.empty() && (out.back() == '\n' || out.back() == ' ')) out.pop_back();
+    return out;
+}
+
+std::string utc_now() {
+    std::time_t t = std::time(nullptr);
+    char buf[32];
+    std::strftime(buf, sizeof(buf), "%Y-%m-%d %H:%M:%S UTC", std::gmtime(&t));
+    return buf;
+}
+
+std::string load_average() {
+    std::string l = capture("cut -d' ' -f1-3 /proc/loadavg");
+    return l.empty() ? "?" : l;
+}
+
+// Where the numbers come from: the command, the source tree's commit (and whether tracked files
+// differed from it), the machine, start time and load.
+Provenance provenance(const fs::path& root, int argc, char** argv) {
+    Provenance p;
+    p.command = "holo eval";
+    for (int i = 1; i < argc; ++i) p.command += std::string(" ") + argv[i];
+    const std::string q = "git -C '" + root.string() + "' ";
+    p.commit = capture(q + "rev-parse HEAD 2>/dev/null");
+    p.commit_subject = capture(q + "log -1 --format=%s 2>/dev/null");
+    p.dirty_files = capture(q + "status --porcelain --untracked-files=no 2>/dev/null | wc -l");
+    // The names, tracked and untracked (others' work in progress in the shared tree is built too).
+    p.dirty_list = capture(q + "status --porcelain 2>/dev/null | cut -c4- | tr '\\n' ' '");
+    p.machine = capture("lscpu 2>/dev/null | sed -n 's/^Model name: *//p' | head -1") + ", " +
+                std::to_string(::sysconf(_SC_NPROCESSORS_ONLN)) + " cores";
+    p.started = utc_now();
+    p.load_start = load_average();
+    return p;
+}
+
+struct Variant {
+    std::string exhibit, object;
+    fs::path file;
+    std::map<int, GtFrame> gt;  // by frame
+    int ideal_of = -1;          // >= 0: the sensor-off copy of variants[ideal_of] (same ground truth)
+};
+
+struct GraphJob {
+    size_t variant;
+    std::string method, knob, value;
+};
+
+/// One evaluation: what it runs and what it found so far.
+struct Eval {
+    Cli cli;
+    fs::path root = HOLO_SOURCE_DIR;
+    fs::path holo_scene, holo_launch, launch_file;
+    EvalConfig cfg;
+    Profile prof;
+    Report rep;
+    bool graph = true;
+    Progress progress;
+    std::vector<Variant> variants;
+    std::vector<GraphJob> graph_jobs;
+    std::optional<StabilityConfig> stab;
+    std::vector<std::string> stab_names;
+    int failures = 0;
+    int lead_failures = 0;  // of those, the ours-vs-IBL criterion
+
+    void fail(std::string what) {
+        rep.failures.push_back(std::move(what));
+        ++failures;
+    }
+    StabilityContext stability_context() const {
+        StabilityContext ctx{root, cli.work, cli.out, holo_scene, holo_launch, cfg.graph, cli.threads, graph};
+        ctx.provenance = &rep.provenance;
+        return ctx;
+    }
+    double view_px4() const { return 4.0 * prof.view_size * prof.view_size; }
+    uint64_t seq_of(int frame) const { return uint64_t(cfg.graph.background_frames + frame - prof.start_frame); }
+};
+
+/// The configuration, the profile with the command line's overrides, the tools and output folders.
+/// An exit code when the evaluation cannot start.
+std::optional<int> configure(Eval& ev, int argc, char** argv) {
+    Cli& cli = ev.cli;
+    if (cli.config.empty()) cli.config = (ev.root / "configs/scenarios/eval.yaml").string();
+    auto cfg = load_eval_config(cli.config);
+    if (!cfg) {
+        std::fprintf(stderr, "holo eval: %s\n", cfg.error().message.c_str());
+        return 2;
+    }
+    ev.cfg = std::move(cfg).value();
+    if (!ev.cfg.profiles.count(cli.profile)) {
+        std::fprintf(stderr, "holo eval: %s: no profile '%s'\n", cli.config.c_str(), cli.profile.c_str());
+        return 2;
+    }
+    Profile& prof = ev.prof = ev.cfg.profiles[cli.profile];
+    if (!cli.exhibits.empty()) prof.exhibits = cli.exhibits;
+    if (!cli.objects.empty()) prof.objects = cli.objects;
+    if (!cli.methods.empty()) prof.methods = cli.methods;
+    if (prof.exhibits.size() == 1 && prof.exhibits[0] == "all") {
+        prof.exhibits.clear();
+        for (const auto& e : fs::directory_iterator(ev.root / "configs/exhibits"))
+            if (e.path().extension() == ".yaml") prof.exhibits.push_back(e.path().stem().string());
+        std::sort(prof.exhibits.begin(), prof.exhibits.end());
+    }
+    if (cli.work.empty()) cli.work = fs::path(HOLO_BINARY_DIR) / ("eval_" + prof.name);
+    if (cli.out.empty())
+        cli.out = prof.name == "full" ? ev.root / "docs/results"
+                                      : fs::path(HOLO_BINARY_DIR) / ("eval_" + prof.name) / "results";
+    const fs::path bins = bin_dir();
+    ev.holo_scene = bins / "holo-scene";
+    ev.holo_launch = bins / "holo-launch";
+    ev.launch_file = ev.root / ev.cfg.graph.launch;
+
+    ev.rep.provenance = provenance(ev.root, argc, argv);
+    ev.rep.profile = prof;
+    ev.rep.config_file = cli.config;
+    ev.rep.out = cli.out;
+    if (!fs::exists(ev.holo_scene)) {
+        std::fprintf(stderr, "holo eval: %s not built (ground truth needs it)\n", ev.holo_scene.c_str());
+        return 1;
+    }
+    ev.graph = !cli.no_graph;
+    if (ev.graph && (!fs::exists(ev.holo_launch) || !fs::exists(ev.launch_file))) {
+        ev.rep.blocked.push_back(fmt::format("graph runs skipped: {} {}",
+                                             fs::exists(ev.holo_launch) ? "" : ev.holo_launch.string() + " not built;",
+                                             fs::exists(ev.launch_file) ? "" : ev.launch_file.string() + " does not exist"));
+        ev.graph = false;
+    }
+    if (cli.no_graph) ev.rep.blocked.push_back("graph runs skipped (--no-graph)");
+    return std::nullopt;
+}
+
+/// `holo eval --stability`: only the scenarios, their report and charts.
+int run_stability_only(Eval& ev) {
+    auto sc = load_stability_config((ev.root / "configs/scenarios/stability.yaml").string());
+    if (!sc) {
+        std::fprintf(stderr, "holo eval: %s\n", sc.error().message.c_str());
+        return 2;
+    }
+    const StabilityContext ctx = ev.stability_context();
+    std::vector<std::string> failures;
+    add_stability_jobs(ctx, *sc, ev.cli.scenarios, ev.progress);
+    if (auto r = run_stability(ctx, *sc, ev.cli.scenarios, ev.progress, failures, nullptr); !r) {
+        std::fprintf(stderr, "holo eval: %s\n", r.error().message.c_str());
+        return 1;
+    }
+    if (ev.graph) {
+        const fs::path plot = ev.root / "scripts/eval/plot_results.py";
+        auto pr = run({"/usr/bin/python3", plot.string(), "--in", ev.cli.out.string(), "--out", ev.cli.out.string()},
+                      ev.cli.work / "logs" / "plot_stability.log", std::chrono::minutes(5));
+        if (!pr) failures.push_back("charts: " + pr.error().message);
+    }
+    std::fprintf(stderr, "holo eval --stability: results in %s/stability.md (%s)\n", ev.cli.out.c_str(),
+                 format_duration(ev.progress.elapsed_s()).c_str());
+    for (const auto& f : failures) std::fprintf(stderr, "  FAILED %s\n", f.c_str());
+    for (const auto& b : ev.rep.blocked) std::fprintf(stderr, "  SKIPPED %s\n", b.c_str());
+    return failures.empty() ? 0 : 1;
+}
+
+/// One exhibit file per exhibit x object at the profile's sizes, plus a sensor-off copy of each
+/// exhibit's first object when the profile names ideal-sensor methods.
+Result<void> plan_variants(Eval& ev) {
+    const Profile& prof = ev.prof;
+    auto exhibit_file = [&](const std::string& e) {
+        fs::path a = ev.root / "configs/exhibits" / (e + ".yaml");
+        return fs::exists(a) ? a : ev.root / "configs/scenarios" / (e + ".yaml");
+    };
+    for (const auto& e : prof.exhibits)
+        for (const auto& o : prof.objects) {
+            Variant v{e, o, ev.cli.work / "exhibits" / fmt::format("{}__{}.yaml", e, o), {}};
+            VariantSpec spec;
+            spec.exhibit = exhibit_file(e);
+            spec.object = ev.root / "configs/scenarios/objects" / (o + ".yaml");
+            spec.overrides = {{"views.width", std::to_string(prof.view_size)},
+                              {"views.height", std::to_string(prof.view_size)}};
+            if (prof.camera_width > 0) {
+                spec.overrides["cameras.width"] = std::to_string(prof.camera_width);
+                spec.overrides["cameras.height"] = std::to_string(prof.camera_height);
+            }
+            spec.name = e + "_" + o;
+            if (auto r = write_variant(spec, v.file); !r) return r;
+            ev.variants.push_back(std::move(v));
+            if (o != prof.objects.front() || prof.ideal_sensor_methods.empty()) continue;
+            Variant iv{e, o, ev.cli.work / "exhibits" / fmt::format("{}__{}__ideal_sensor.yaml", e, o), {},
+                       int(ev.variants.size()) - 1};
+            spec.overrides["sensor.enabled"] = "false";
+            spec.name = e + "_" + o + "_ideal_sensor";
+            if (auto r = write_variant(spec, iv.file); !r) return r;
+            ev.variants.push_back(std::move(iv));
+        }
+    return ok();
+}
+
+/// The graph runs: every method's base run per variant, the sensor-off runs, and the sweeps on the
+/// first object of the sweep exhibits (or of every exhibit for the methods in sweep_every_exhibit).
+void plan_graph_jobs(Eval& ev) {
+    const Profile& prof = ev.prof;
+    auto contains = [](const std::vector<std::string>& v, const std::string& x) {
+        return std::find(v.begin(), v.end(), x) != v.end();
+    };
+    for (size_t vi = 0; vi < ev.variants.size(); ++vi) {
+        const Variant& v = ev.variants[vi];
+        if (v.ideal_of >= 0) {
+            for (const auto& m : prof.ideal_sensor_methods) ev.graph_jobs.push_back({vi, m, "sensor", "off"});
+            continue;
+        }
+        std::vector<std::string> methods = prof.methods;
+        for (const auto& [m, sw] : prof.sweeps)
+            if (!contains(methods, m)) methods.push_back(m);
+        for (const auto& m : methods) {
+            if (contains(prof.methods, m)) ev.graph_jobs.push_back({vi, m, "base", "-"});
+            if (v.object != prof.objects.front() || !prof.sweeps.count(m)) continue;
+            if (!contains(prof.sweep_every_exhibit, m) && !contains(prof.sweep_exhibits, v.exhibit)) continue;
+            for (const auto& sw : prof.sweeps.at(m))
+                for (const auto& val : sw.values) ev.graph_jobs.push_back({vi, m, sw.knob, val});
+        }
+    }
+}
+
+/// The progress bar's jobs (with their expected costs) and the profile's stability scenarios.
+std::optional<int> plan_progress(Eval& ev) {
+    const Profile& prof = ev.prof;
+    ev.stab_names = prof.stability;
+    if (ev.stab_names.size() == 1 && ev.stab_names[0] == "all") ev.stab_names.clear();
+    if (!prof.stability.empty()) {
+        auto sc = load_stability_config((ev.root / "configs/scenarios/stability.yaml").string());
+        if (!sc) {
+            std::fprintf(stderr, "holo eval: %s\n", sc.error().message.c_str());
+            return 2;
+        }
+        ev.stab = std::move(sc).value();
+        add_stability_jobs(ev.stability_context(), *ev.stab, ev.stab_names, ev.progress);
+    }
+    const double px4 = ev.view_px4();
+    for (const auto& v : ev.variants)
+        if (v.ideal_of < 0)
+            for (size_t i = 0; i < prof.eval_frames.size(); ++i)
+                ev.progress.add_job("gt", px4 * prof.gt_spp * 2.0 * 1.5, 1.2e6);
+    for (const auto& v : ev.variants) {
+        if (v.object != prof.objects.front() || v.ideal_of >= 0) continue;
+        for (int spp : prof.mcpt_spp) ev.progress.add_job("pt", px4 * spp * 1.5 * prof.eval_frames.size(), 1.2e6);
+    }
+    if (ev.graph)
+        for (size_t i = 0; i < ev.graph_jobs.size(); ++i) ev.progress.add_job("graph", ev.prof.frames, 2.0);
+    return std::nullopt;
+}
+
+/// The path-traced ground truth of every scored frame (cached by `holo scene gt`).
+void run_ground_truth(Eval& ev) {
+    const Profile& prof = ev.prof;
+    for (auto& v : ev.variants) {
+        if (v.ideal_of >= 0) {  // the sensor only changes the cameras: the same ground truth
+            v.gt = ev.variants[size_t(v.ideal_of)].gt;
+            continue;
+        }
+        for (int f : prof.eval_frames) {
+            ev.progress.start("gt", ev.view_px4() * prof.gt_spp * 3.0, fmt::format("gt {} {} f{}", v.exhibit, v.object, f));
+            GtRequest rq;
+            rq.exhibit = v.file;
+            rq.frame = f;
+            rq.spp = prof.gt_spp;
+            rq.threads = ev.cli.threads;
+            const fs::path dir =
+                ev.cli.work / "gt" / fmt::format("{}__{}", v.exhibit, v.object) / fmt::format("f{:05d}", f);
+            auto gt = ensure_gt(ev.holo_scene, rq, dir,
+                                ev.cli.work / "logs" / fmt::format("gt_{}__{}_f{}.log", v.exhibit, v.object, f));
+            ev.progress.finish();
+            if (!gt) {
+                ev.fail(fmt::format("ground truth {} {} frame {}: {}", v.exhibit, v.object, f, gt.error().message));
+                continue;
+            }
+            v.gt[f] = std::move(gt).value();
+            size_t region = 0;
+            for (const auto& r : v.gt[f].region) region += size_t(cv::countNonZero(r));
+            ev.rep.gt_region_px[{v.exhibit, v.object, f}] = region;
+        }
+    }
+}
+
+/// MCPT over spp: the ground-truth path tracer itself at low spp with another seed (the same full
+/// scene geometry, CPU, 5 bounces), timed here, scored against the high-spp reference.
+void run_mcpt_sweep(Eval& ev) {
+    const Profile& prof = ev.prof;
+    for (auto& v : ev.variants) {
+        if (v.object != prof.objects.front() || v.gt.empty() || v.ideal_of >= 0) continue;
+        auto ex = scene::load_exhibit(v.file);
+        if (!ex) {
+            ev.fail(fmt::format("{}: {}", v.file.string(), ex.error().message));
+            continue;
+        }
+        auto rs = scene::RayScene::build(*ex, {});
+        if (!rs) {
+            ev.fail(fmt::format("{}: {}", v.file.string(), rs.error().message));
+            continue;
+        }
+        for (int spp : prof.mcpt_spp) {
+            ev.progress.start("pt", ev.view_px4() * spp * 1.5 * prof.eval_frames.size(),
+                              fmt::format("pt {} spp {}", v.exhibit, spp));
+            std::vector<RegionError> parts;
+            std::vector<double> frame_ms;
+            for (const auto& [f, gt] : v.gt) {
+                (*rs)->set_time(ex->timeline.frame_time(f));
+                pathtracer::Options opt;
+                opt.spp = spp;
+                opt.pass_spp = spp;
+                opt.seed = 1000003u + uint64_t(spp);  // independent of the reference's seed 1
+                opt.threads = ev.cli.threads;
+                ViewSet vs;
+                double ms = 0.0;
+                for (int k = 0; k < 4; ++k) {
+                    auto img = pathtracer::render_view(**rs, ex->view_info(k), opt);
+                    ms += img.seconds * 1000.0;
+                    vs.radiance[size_t(k)] = img.radiance;
+                    vs.coverage[size_t(k)] = img.coverage;
+                }
+                frame_ms.push_back(ms);
+                if (auto e = score_views(vs, gt)) parts.push_back(*e);
+            }
+            ev.progress.finish();
+            RunResult r;
+            r.exhibit = v.exhibit;
+            r.object = v.object;
+            r.method = "pt";
+            r.knob = "spp";
+            r.value = std::to_string(spp);
+            r.frame = timing_stats(frame_ms);
+            r.error = pool(parts);
+            if (r.error.pixels == 0)
+                ev.fail(fmt::format("pt {} spp {}: the ground truth has no dynamic region pixel", v.exhibit, spp));
+            ev.rep.runs.push_back(r);
+        }
+    }
+}
+
+/// The lockstep graph run of one job: the launch file's arguments with the variant, the method's
+/// arguments and the swept knob; the frames to collect and the CPU-time window.
+GraphRun graph_run_of(Eval& ev, const GraphJob& job, int run_id) {
+    const Variant& v = ev.variants[job.variant];
+    const GraphConfig& gc = ev.cfg.graph;
+    GraphRun run;
+    run.holo_launch = ev.holo_launch;
+    run.launch_file = ev.launch_file;
+    run.views_topic = gc.views_topic;
+    run.cloud_topic = gc.cloud_topic;
+    run.gate.cameras = gc.gate_cameras;
+    run.gate.after = gc.gate_after;
+    const std::map<std::string, std::string> vars = {{"exhibit", v.file.string()},
+                                                     {"frames", std::to_string(ev.prof.frames)},
+                                                     {"start", std::to_string(ev.prof.start_frame)},
+                                                     {"bg", std::to_string(gc.background_frames)},
+                                                     {"size", std::to_string(ev.prof.view_size)}};
+    std::string knob_arg;
+    if (job.knob != "base" && job.knob != "sensor") knob_arg = substitute(gc.knob_args.at(job.knob), {{"value", job.value}});
+    const std::string knob_name = knob_arg.substr(0, knob_arg.find(":="));
+    for (const auto& a : gc.args) {
+        std::string s = substitute(a, vars);
+        if (!knob_name.empty() && s.rfind(knob_name + ":=", 0) == 0) continue;  // the sweep overrides it
+        run.args.push_back(s);
+    }
+    for (const auto& a : gc.method_args.at(job.method)) run.args.push_back(substitute(a, vars));
+    if (!knob_arg.empty()) run.args.push_back(knob_arg);
+    run.prefix = fmt::format("ev{}_{}", ::getpid(), run_id);
+    for (int f : ev.prof.eval_frames) run.wanted.insert(ev.seq_of(f));
+    run.last_seq = ev.seq_of(*std::max_element(ev.prof.eval_frames.begin(), ev.prof.eval_frames.end()));
+    // CPU-time window: from the third played frame (start-up and the first frames' warm-up left
+    // out) to the last scored one.
+    run.cpu_from_seq = std::min(run.last_seq - 1, ev.seq_of(ev.prof.start_frame + 2));
+    run.log = ev.cli.work / "logs" / fmt::format("graph_{}.log", run.prefix);
+    run.on_frame = [&ev](uint64_t seq) {
+        ev.progress.update(double(seq + 1) / (ev.prof.frames + ev.cfg.graph.background_frames));
+    };
+    return run;
+}
+
+/// Scores a finished graph run's views against the ground truth and reads its timings.
+RunResult score_graph_run(Eval& ev, const GraphJob& job, const GraphResult& g) {
+    const Variant& v = ev.variants[job.variant];
+    const GraphConfig& gc = ev.cfg.graph;
+    RunResult r;
+    r.exhibit = v.exhibit;
+    r.object = v.object;
+    r.method = job.method;
+    r.knob = job.knob;
+    r.value = job.value;
+    std::vector<RegionError> parts;
+    for (const auto& [f, gt] : v.gt) {
+        auto it = g.views.find(ev.seq_of(f));
+        if (it == g.views.end()) {
+            ev.rep.failures.push_back(fmt::format("graph {} {} {}: frame {} never delivered", v.exhibit, v.object, job.method, f));
+            continue;
+        }
+        auto e = score_views(it->second, gt);
+        if (!e) {
+            ev.rep.failures.push_back(fmt::format("graph {} {} {}: {}", v.exhibit, v.object, job.method, e.error().message));
+            continue;
+        }
+        parts.push_back(*e);
+        if (job.knob == "base") {  // the first view of the base runs, for the README
+            const fs::path png = ev.cli.out / "images" / fmt::format("{}_{}_{}_f{}_view0.png", v.exhibit, v.object, job.method, f);
+            (void)write_png(png, to_8bit(to_display(it->second.radiance[0])));
+        }
+    }
+    r.error = pool(parts);
+    if (r.error.pixels == 0)
+        ev.fail(fmt::format("graph {} {} {} {}={}: no pixel of the dynamic region scored", v.exhibit, v.object,
+                            job.method, job.knob, job.value));
+    r.frame = tracer_time(g, gc.tracer_node);
+    if (r.frame.count == 0)
+        ev.fail(fmt::format("graph {} {} {}: no NodeTiming from {}", v.exhibit, v.object, job.method, gc.tracer_node));
+    if (gc.table3.count(job.method)) r.steps = paper_steps(g, gc.table3.at(job.method));
+    r.tracer_steps = tracer_steps(g, gc.tracer_node);
+    if (g.cpu_frames > 0) {
+        for (const auto& [group, patterns] : gc.cpu_groups) {
+            double ms = 0.0;
+            bool any = false;
+            for (const auto& [topic, cpu] : g.cpu_ms)
+                for (const auto& pat : patterns)
+                    if (glob_match(pat, topic)) ms += cpu, any = true;
+            r.cpu_group_order.push_back(group);
+            r.cpu_ms_per_frame[group] = any ? ms / double(g.cpu_frames) : std::nan("");
+        }
+    }
+    r.views_missed = g.views_missed;
+    r.gate_timeouts = g.gate_timeouts;
+    double sum = 0.0;
+    int n = 0;
+    for (int f : ev.prof.eval_frames)
+        if (auto it = g.cloud_points.find(ev.seq_of(f)); it != g.cloud_points.end()) sum += it->second, ++n;
+    r.fg_points = n ? sum / n : std::nan("");
+    r.frames_delivered = g.delivered.size();
+    if (g.publish_ns.size() > 1)
+        r.pipeline_fps = double(g.publish_ns.size() - 1) * 1e9 / double(g.publish_ns.back() - g.publish_ns.front());
+    return r;
+}
+
+/// Every planned graph run, one after the other (each uses both cores).
+void run_graph_jobs(Eval& ev) {
+    int run_id = 0;
+    for (const auto& job : ev.graph_jobs) {
+        if (stop_requested()) {
+            ev.fail("stopped by a signal before the remaining graph runs");
+            break;
+        }
+        const Variant& v = ev.variants[job.variant];
+        ev.progress.start("graph", ev.prof.frames,
+                          fmt::format("graph {} {} {} {}={}", v.exhibit, v.object, job.method, job.knob, job.value));
+        if (auto pf = prefill_camera_cache(ev.holo_scene, v.file, ev.prof.start_frame, ev.prof.frames,
+                                           ev.cli.work / "logs" / fmt::format("cameras_{}__{}.log", v.exhibit, v.object));
+            !pf) {
+            // Not fatal: the drivers then render their frames themselves (slower start, the camera
+            // gate still keeps them in step).
+            const std::string note = fmt::format("camera frames of {} {} not pre-rendered: {}", v.exhibit, v.object,
+                                                 pf.error().message.substr(0, pf.error().message.find('\n')));
+            auto& blocked = ev.rep.blocked;
+            if (std::find(blocked.begin(), blocked.end(), note) == blocked.end()) blocked.push_back(note);
+        }
+        auto g = run_graph(graph_run_of(ev, job, run_id++));
+        ev.progress.finish();
+        if (!g) {
+            ev.fail(fmt::format("graph {} {} {} {}={}: {}", v.exhibit, v.object, job.method, job.knob, job.value,
+                                g.error().message));
+            continue;
+        }
+        ev.rep.runs.push_back(score_graph_run(ev, job, *g));
+    }
+}
+
+/// The profile's pass criterion: ours keeps its lead over IBL in the dynamic region.
+void check_lead(Eval& ev) {
+    if (ev.prof.ours_over_ibl_max <= 0.0) return;
+    for (const auto& v : ev.variants) {
+        if (v.ideal_of >= 0) continue;
+        const RunResult *ours = nullptr, *ibl = nullptr;
+        for (const auto& x : ev.rep.runs)
+            if (x.exhibit == v.exhibit && x.object == v.object && x.knob == "base") {
+                if (x.method == "ours") ours = &x;
+                if (x.method == "ibl") ibl = &x;
+            }
+        Criterion c;
+        c.what = fmt::format("{}/{}: ours' MSE < {:.2f} x IBL's in the dynamic region", v.exhibit, v.object,
+                             ev.prof.ours_over_ibl_max);
+        if (!ours || !ibl || ours->error.pixels == 0 || ibl->error.pixels == 0) {
+            c.detail = "not measured (a run of ours or ibl failed or was not planned)";
+        } else {
+            c.holds = ours->error.mse < ev.prof.ours_over_ibl_max * ibl->error.mse;
+            c.detail = fmt::format("ours {:.5f}, ibl {:.5f}: ours/ibl = {:.3f}", ours->error.mse, ibl->error.mse,
+                                   ours->error.mse / ibl->error.mse);
+        }
+        if (!c.holds) {
+            ev.fail("criterion: " + c.what + ": " + c.detail);
+            ++ev.lead_failures;
+        }
+        ev.rep.criteria.push_back(c);
+    }
+}
+
+/// The profile's stability scenarios (docs/results/stability.md for a full run).
+void run_profile_stability(Eval& ev) {
+    if (!ev.stab) return;
+    std::vector<std::string> sfail;
+    if (auto r = run_stability(ev.stability_context(), *ev.stab, ev.stab_names, ev.progress, sfail,
+                               &ev.rep.stability_verdicts);
+        !r)
+        ev.fail("stability: " + r.error().message);
+    for (auto& f : sfail) ev.fail(std::move(f));
+}
+
+/// Writes the report and the charts, prints the summary, and returns the exit code.
+int finish(Eval& ev) {
+    ev.rep.provenance.wall_s = ev.progress.elapsed_s();
+    ev.rep.provenance.load_end = load_average();
+    if (auto w = write_report(ev.rep); !w) {
+        std::fprintf(stderr, "holo eval: %s\n", w.error().message.c_str());
+        return 1;
+    }
+    // Charts: the plotting script beside the sources (Debian's matplotlib).
+    const fs::path plot = ev.root / "scripts/eval/plot_results.py";
+    auto pr = run({"/usr/bin/python3", plot.string(), "--in", ev.cli.out.string(), "--out", ev.cli.out.string()},
+                  ev.cli.work / "logs" / "plot.log", std::chrono::minutes(5));
+    if (!pr) ev.fail("charts: " + pr.error().message);
+    std::fprintf(stderr, "holo eval: %zu runs scored, %d failure(s); results in %s (%s)\n", ev.rep.runs.size(),
+                 ev.failures, ev.cli.out.c_str(), format_duration(ev.progress.elapsed_s()).c_str());
+    for (const auto& f : ev.rep.failures) std::fprintf(stderr, "  FAILED %s\n", f.c_str());
+    for (const auto& b : ev.rep.blocked) std::fprintf(stderr, "  SKIPPED %s\n", b.c_str());
+    if (ev.failures && ev.failures == ev.lead_failures) {
+        std::fprintf(stderr, "holo eval: ours lost its lead over IBL (exit 3); everything else ran and held\n");
+        return 3;
+    }
+    return ev.failures ? 1 : 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    install_stop_handlers();
+    Eval ev;
+    if (auto code = parse_cli(argc, argv, ev.cli)) return *code;
+    if (auto code = configure(ev, argc, argv)) return *code;
+    if (ev.cli.stability) return run_stability_only(ev);
+    if (auto r = plan_variants(ev); !r) {
+        std::fprintf(stderr, "holo eval: %s\n", r.error().message.c_str());
+        return 2;
+    }
+    plan_graph_jobs(ev);
+    if (auto code = plan_progress(ev)) return *code;
+    run_ground_truth(ev);
+    run_mcpt_sweep(ev);
+    if (ev.graph) run_graph_jobs(ev);
+    check_lead(ev);
+    run_profile_stability(ev);
+    return finish(ev);
+}
