@@ -1,7 +1,7 @@
 // bench_compositor: CPU ms of one compose() of the default exhibit's four 512x512 views into the
 // 1536x1536 cross canvas (the compositor's tone_map_layout step, background cleared once as the
-// node does), the session-2 compose() (tests/compose_reference.hpp) against the current one in
-// the same run, with a memcpy of the views' 12.6 MB as the baseline (docs/perf/graph.md,
+// node does), the session-2 compose() (tests/compose_reference.hpp), the current one with its
+// tone-map rows on SSE2 only, and the current one (AVX2 rows where the CPU has them) in the same run, with a memcpy of the views' 12.6 MB as the baseline (docs/perf/graph.md,
 // session 3). Fails (exit 1) when the two canvases differ in any byte.
 //
 //   bench_compositor [--size N] [--reps R]
@@ -56,18 +56,25 @@ int main(int argc, char** argv) {
         double t1 = cpu_ms();
         for (int r = 0; r < reps; ++r) compose(l, ptrs, 1.0f, ToneOperator::kAces, b.data(), stride, false);
         double t2 = cpu_ms();
+        std::vector<uint8_t> c(stride * l.height);
+        compose(l, ptrs, 1.0f, ToneOperator::kAces, c.data(), stride, true, false);
+        const double t2s = cpu_ms();
+        for (int r = 0; r < reps; ++r) compose(l, ptrs, 1.0f, ToneOperator::kAces, c.data(), stride, false, false);
+        const double t2e = cpu_ms();
         std::vector<glm::vec3> copy(views[0].size());
+        const double tm = cpu_ms();
         for (int r = 0; r < reps; ++r)
             for (int k = 0; k < 4; ++k) std::memcpy(copy.data(), views[size_t(k)].data(), copy.size() * 12);
         double t3 = cpu_ms();
-        if (std::memcmp(a.data(), b.data(), a.size()) != 0) {
+        if (std::memcmp(a.data(), b.data(), a.size()) != 0 || std::memcmp(a.data(), c.data(), a.size()) != 0) {
             std::fprintf(stderr, "the canvases differ\n");
             return 1;
         }
         std::printf("| pass %d: compose, session 2 (reference) | %.2f |\n", pass, (t1 - t0) / reps);
-        std::printf("| pass %d: compose, now | %.2f |\n", pass, (t2 - t1) / reps);
+        std::printf("| pass %d: compose, tone-map rows on SSE2 only | %.2f |\n", pass, (t2e - t2s) / reps);
+        std::printf("| pass %d: compose, now (AVX2 rows where the CPU has them) | %.2f |\n", pass, (t2 - t1) / reps);
         std::printf("| pass %d: baseline memcpy of the four views (%.1f MB) | %.2f |\n", pass,
-                    4.0 * double(copy.size()) * 12 / 1e6, (t3 - t2) / reps);
+                    4.0 * double(copy.size()) * 12 / 1e6, (t3 - tm) / reps);
     }
     std::printf("\nthe canvases are equal byte for byte\n");
     return 0;

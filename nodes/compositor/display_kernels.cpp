@@ -110,6 +110,17 @@ void tone_row(const float* in, int n, float exposure, int32_t* idx) {
     }
 }
 
+// The same loop compiled for AVX2 (eight lanes; no FMA, so every operation rounds as in the SSE2
+// build), chosen at run time where the CPU has it.
+template <ToneOperator Op>
+__attribute__((target("avx2"))) void tone_row_avx2(const float* in, int n, float exposure, int32_t* idx) {
+    for (int i = 0; i < n; ++i) {
+        float f = tone_channel<Op>(in[i], exposure) * 4096.0f + 0.5f;
+        f = f == f ? f : 0.0f;
+        idx[i] = int32_t(f);
+    }
+}
+
 // View rows are tone-mapped a band of kBand rows at a time into sRGB bytes, then written out so
 // that consecutive writes are neighbours on the canvas: for the views the glass rotates by 90
 // degrees a view row is a canvas column, and writing it pixel by pixel touched one cache line per
@@ -118,7 +129,9 @@ constexpr int kBand = 32;
 
 template <ToneOperator Op>
 void compose_views(const Layout& l, std::span<const glm::vec3* const> views, float exposure, uint8_t* canvas,
-                   size_t stride, const std::array<uint8_t, 4097>& lut) {
+                   size_t stride, const std::array<uint8_t, 4097>& lut, bool allow_avx2) {
+    static const bool cpu_avx2 = __builtin_cpu_supports("avx2");
+    const bool avx2 = cpu_avx2 && allow_avx2;
     const int w = l.view_width;
     const size_t band_row = size_t(w) * 3;
     std::vector<int32_t> idx(band_row);
@@ -141,7 +154,10 @@ void compose_views(const Layout& l, std::span<const glm::vec3* const> views, flo
         for (int y0 = 0; y0 < l.view_height; y0 += kBand) {
             const int rows = std::min(kBand, l.view_height - y0);
             for (int r = 0; r < rows; ++r) {
-                tone_row<Op>(&v[size_t(y0 + r) * size_t(w)].x, 3 * w, exposure, idx.data());
+                if (avx2)
+                    tone_row_avx2<Op>(&v[size_t(y0 + r) * size_t(w)].x, 3 * w, exposure, idx.data());
+                else
+                    tone_row<Op>(&v[size_t(y0 + r) * size_t(w)].x, 3 * w, exposure, idx.data());
                 uint8_t* o = &band[size_t(r) * band_row];
                 for (size_t i = 0; i < band_row; ++i) o[i] = lut[size_t(idx[i])];
             }
@@ -167,7 +183,7 @@ void compose_views(const Layout& l, std::span<const glm::vec3* const> views, flo
 }  // namespace
 
 void compose(const Layout& l, std::span<const glm::vec3* const> views, float exposure,
-             ToneOperator op, uint8_t* canvas, size_t stride, bool clear_background) {
+             ToneOperator op, uint8_t* canvas, size_t stride, bool clear_background, bool allow_avx2) {
     for (int y = 0; clear_background && y < l.height; ++y) {
         uint8_t* row = canvas + size_t(y) * stride;
         std::memset(row, 0, size_t(l.width) * 4);
@@ -180,11 +196,11 @@ void compose(const Layout& l, std::span<const glm::vec3* const> views, float exp
         return t;
     }();
     switch (op) {
-        case ToneOperator::kAces: compose_views<ToneOperator::kAces>(l, views, exposure, canvas, stride, lut); break;
+        case ToneOperator::kAces: compose_views<ToneOperator::kAces>(l, views, exposure, canvas, stride, lut, allow_avx2); break;
         case ToneOperator::kReinhard:
-            compose_views<ToneOperator::kReinhard>(l, views, exposure, canvas, stride, lut);
+            compose_views<ToneOperator::kReinhard>(l, views, exposure, canvas, stride, lut, allow_avx2);
             break;
-        case ToneOperator::kClamp: compose_views<ToneOperator::kClamp>(l, views, exposure, canvas, stride, lut); break;
+        case ToneOperator::kClamp: compose_views<ToneOperator::kClamp>(l, views, exposure, canvas, stride, lut, allow_avx2); break;
     }
 }
 

@@ -66,8 +66,11 @@ Layout four_monitor_layout(int view_w, int view_h, const std::array<IMat2, 4>& t
 /// `clear_background` false writes only the views' pixels and leaves the rest of the canvas as it
 /// is: the background between the views never changes, so a caller that cleared it once (and
 /// drew nothing else there since) skips rewriting most of a cross canvas (5/9 of it) per frame.
+/// The rows are tone-mapped eight floats at a time where the CPU has AVX2 (the same bytes);
+/// allow_avx2 false keeps them on SSE2 (bench_compositor's baseline, the tests' second path).
 void compose(const Layout& layout, std::span<const glm::vec3* const> views, float exposure,
-             ToneOperator op, uint8_t* canvas, size_t stride, bool clear_background = true);
+             ToneOperator op, uint8_t* canvas, size_t stride, bool clear_background = true,
+             bool allow_avx2 = true);
 
 /// Where view pixel centre (x, y) lands on the canvas (pixel indices).
 glm::ivec2 canvas_pixel(const Layout& layout, int view, int x, int y);

@@ -221,11 +221,14 @@ TEST(Layout, ComposeEqualsThePerPixelReferenceByteForByte) {
             for (float exposure : {1.0f, 0.37f, 3.0f})
                 for (bool clear : {true, false})
                     for (const glm::vec3* const* set : {ptrs, all}) {
-                        std::vector<uint8_t> a(stride * l.height, 7), b(stride * l.height, 7);
+                        std::vector<uint8_t> a(stride * l.height, 7), b(stride * l.height, 7), s(b);
                         reference::compose(l, std::span(set, 4), exposure, op, a.data(), stride, clear);
                         compose(l, std::span(set, 4), exposure, op, b.data(), stride, clear);
+                        compose(l, std::span(set, 4), exposure, op, s.data(), stride, clear, false);
                         ASSERT_EQ(a, b) << c.name << " op " << int(op) << " exposure " << exposure << " clear "
                                         << clear;
+                        ASSERT_EQ(a, s) << c.name << " op " << int(op) << " exposure " << exposure << " clear "
+                                        << clear << " (SSE2 rows)";
                     }
     }
 }
