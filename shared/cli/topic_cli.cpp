@@ -77,8 +77,9 @@ int list(const Options& o) {
         std::fprintf(stderr, "holo topic: %s\n", topics.error().message.c_str());
         return 1;
     }
-    std::printf("%-28s %-20s %10s %5s %8s %10s %7s %8s\n", "TOPIC", "TYPE", "SLOT", "SLOTS", "WRITER", "PUBLISHED",
-                "READERS", "MISSED");
+    // FAULTS: corrupt records the attached readers refused (as the launcher's list shows them).
+    std::printf("%-28s %-20s %10s %5s %8s %10s %7s %8s %6s\n", "TOPIC", "TYPE", "SLOT", "SLOTS", "WRITER",
+                "PUBLISHED", "READERS", "MISSED", "FAULTS");
     bool all_readable = true;
     for (const auto& s : *topics) {
         if (!s.problem.empty()) {
@@ -86,10 +87,10 @@ int list(const Options& o) {
             all_readable = false;
             continue;
         }
-        std::printf("%-28s %-20s %10zu %5u %8s %10llu %7u %8llu\n", s.topic.c_str(), s.type.name.c_str(), s.slot_size,
-                    s.slot_count, s.writer_alive ? std::to_string(s.writer_pid).c_str() : "-",
+        std::printf("%-28s %-20s %10zu %5u %8s %10llu %7u %8llu %6llu\n", s.topic.c_str(), s.type.name.c_str(),
+                    s.slot_size, s.slot_count, s.writer_alive ? std::to_string(s.writer_pid).c_str() : "-",
                     static_cast<unsigned long long>(s.published), s.readers_attached,
-                    static_cast<unsigned long long>(s.missed));
+                    static_cast<unsigned long long>(s.missed), static_cast<unsigned long long>(s.reader_faults));
     }
     return all_readable ? 0 : 1;
 }
