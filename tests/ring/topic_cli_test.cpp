@@ -114,6 +114,22 @@ TEST_F(TopicCli, EchoAndHzRefuseACorruptHeader) {
     row("list, slot_count 0", list, "CORRUPT");
 }
 
+TEST_F(TopicCli, ListCountsTheFaultsOfAttachedReaders) {
+    auto r = Reader::open(shm_.str(), kSpec.topic, kSpec.type);
+    ASSERT_TRUE(r.ok());
+    ASSERT_TRUE(r->wait(1s).has_value());
+    detail::Header* h = header();
+    h->latest.store(detail::pack_latest(h->published.load() + 1, 0));
+    EXPECT_FALSE(r->wait(50ms).has_value());
+    ASSERT_EQ(r->faults(), 1u);
+    auto list = topic(shm_.str(), {"list"});
+    EXPECT_EQ(list.out.status, ExitStatus::exited(0)) << list.out.text;  // readable, only a record is bad
+    const std::string row_text = first_line(list.out.text, "demo/blob");
+    ASSERT_FALSE(row_text.empty()) << list.out.text;
+    EXPECT_TRUE(row_text.ends_with(" 1")) << "FAULTS is not 1:\n" << list.out.text;
+    EXPECT_NE(list.out.text.find("FAULTS"), std::string::npos) << list.out.text;
+}
+
 TEST_F(TopicCli, EchoEndsWhenTheRingIsCorruptedWhileItWaits) {
     // echo has taken the newest frame and waits for the next; the corruption comes 0.5 s later.
     harness::SpawnOptions so;
