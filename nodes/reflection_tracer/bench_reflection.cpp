@@ -181,6 +181,20 @@ int main(int argc, char** argv) {
     Step t_trace_paper = timed([&] { for (int k = 0; k < 4; ++k) trace_foreground(hits[k], sc, fg, paper, buf[k]); });
     Step t_static = timed([&] { for (int k = 0; k < 4; ++k) shade_static(hits[k], sc, opt, buf[k]); });
     Step t_comp = timed([&] { for (int k = 0; k < 4; ++k) composite_view(hits[k], sc, opt, buf[k]); });
+    std::vector<std::vector<glm::vec3>> psi_f_now;
+    for (int k = 0; k < 4; ++k) psi_f_now.push_back(buf[k].psi_f.px);
+    // The previous step 5: the split-sum reflectance looked up per pixel in every frame.
+    Step t_comp_lookup = timed([&] {
+        for (int k = 0; k < 4; ++k) {
+            buf[k].reflectance_ready = false;
+            composite_view(hits[k], sc, opt, buf[k]);
+        }
+    });
+    bool comp_equal = true;
+    for (int k = 0; k < 4; ++k) {
+        comp_equal = comp_equal && buf[k].psi_f.px == psi_f_now[size_t(k)];
+        buf[k].reflectance_ready = true;
+    }
     BaselineCache cache;
     Step t_env = timed([&] { build_dynamic_environment(sc, fg, opt, cache); });
     Step t_ibl = timed([&] { for (int k = 0; k < 4; ++k) shade_ibl(hits[k], sc, cache, opt, buf[k]); });
@@ -213,7 +227,9 @@ int main(int argc, char** argv) {
     line("ours  step 3c foreground trace", t_trace, "  (miss_fallback on, the default)");
     line("ours  step 3c foreground trace, paper's", t_trace_paper, "  (miss_fallback off)");
     line("ours  step 4  static IBL (rho_theta)", t_static, "  (with psi_r: when an eye moves)");
-    line("ours  step 5  composite + split-sum", t_comp, "");
+    line("ours  step 5  composite + split-sum", t_comp, "  (reflectance from step 4)");
+    line("ours  step 5, reflectance looked up per frame", t_comp_lookup,
+         comp_equal ? "  (previous step 5; psi_f equal)" : "  (previous step 5; psi_f DIFFERS)");
     line("ours  total per frame, eyes still",
          {t_pyr.wall + t_grid.wall + t_trace.wall + t_comp.wall, t_pyr.cpu + t_grid.cpu + t_trace.cpu + t_comp.cpu}, "");
     line("ibl   env map at object centre + prefilter", t_env, "");

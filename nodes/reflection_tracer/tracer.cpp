@@ -12,6 +12,8 @@ void ViewBuffers::resize(int w, int h) {
     phi_w = ImageF(w, h);
     psi_s = Image3(w, h);
     psi_f = Image3(w, h);
+    reflectance = Image3(w, h);
+    reflectance_ready = false;
     coverage.assign(size_t(w) * size_t(h), 0);
 }
 
@@ -151,17 +153,22 @@ void shade_static(const HitBuffer& hits, const StaticScene& scene, const TraceOp
     parallel_for(hits.height, opt.threads, [&](int y) {
         for (int x = 0; x < hits.width; ++x) {
             size_t i = size_t(y) * size_t(hits.width) + size_t(x);
-            out.psi_s.px[i] = hits.valid[i]
-                ? scene.environment.lookup(hits.reflected[i],
-                                           material_of(scene, hits.material[i]).roughness)
-                : glm::vec3(0.0f);
+            if (!hits.valid[i]) {
+                out.psi_s.px[i] = out.reflectance.px[i] = glm::vec3(0.0f);
+                continue;
+            }
+            const ggx::Material& m = material_of(scene, hits.material[i]);
+            out.psi_s.px[i] = scene.environment.lookup(hits.reflected[i], m.roughness);
+            out.reflectance.px[i] = scene.lut.reflectance(m.f0, hits.n_dot_v[i], m.roughness);
         }
     });
+    out.reflectance_ready = true;
 }
 
 void composite_view(const HitBuffer& hits, const StaticScene& scene, const TraceOptions& opt,
                     ViewBuffers& out) {
     out.resize(hits.width, hits.height);
+    const bool ready = out.reflectance_ready;
     parallel_for(hits.height, opt.threads, [&](int y) {
         for (int x = 0; x < hits.width; ++x) {
             size_t i = size_t(y) * size_t(hits.width) + size_t(x);
@@ -170,8 +177,13 @@ void composite_view(const HitBuffer& hits, const StaticScene& scene, const Trace
                 out.psi_f.px[i] = glm::vec3(0.0f);
                 continue;
             }
-            const ggx::Material& m = material_of(scene, hits.material[i]);
-            glm::vec3 refl = scene.lut.reflectance(m.f0, hits.n_dot_v[i], m.roughness);
+            glm::vec3 refl;
+            if (ready) {
+                refl = out.reflectance.px[i];
+            } else {
+                const ggx::Material& m = material_of(scene, hits.material[i]);
+                refl = scene.lut.reflectance(m.f0, hits.n_dot_v[i], m.roughness);
+            }
             out.psi_f.px[i] = composite(out.psi_d.px[i], out.phi_w.px[i], out.psi_s.px[i]) * refl;
         }
     }, 16);

@@ -88,6 +88,10 @@ struct ViewBuffers {
     ImageF phi_w;       ///< weight of psi_d (ours)
     Image3 psi_s;       ///< static background radiance
     Image3 psi_f;       ///< final HDR radiance
+    /// Split-sum reflectance (F0 A + B) of each covered pixel's material, written by shade_static
+    /// with psi_s (it depends on psi_r only) and applied by composite_view.
+    Image3 reflectance;
+    bool reflectance_ready = false;
     std::vector<uint8_t> coverage;
     void resize(int w, int h);
 };
@@ -124,10 +128,12 @@ inline glm::vec3 composite(const glm::vec3& psi_d, float w, const glm::vec3& psi
 /// Step 3 (ours): psi_d and phi_w of one view.
 void trace_foreground(const HitBuffer& hits, const StaticScene& scene, const Foreground& fg,
                       const TraceOptions& opt, ViewBuffers& out);
-/// Step 4: psi_s from rho_theta.
+/// Step 4: psi_s from rho_theta, and the pixels' split-sum reflectance (both depend on psi_r
+/// only: run it again whenever the hits change, before composite_view).
 void shade_static(const HitBuffer& hits, const StaticScene& scene, const TraceOptions& opt,
                   ViewBuffers& out);
-/// Step 5: psi_f with the split-sum reflectance.
+/// Step 5: psi_f with the split-sum reflectance (shade_static's, or computed here when
+/// shade_static has not run on these buffers).
 void composite_view(const HitBuffer& hits, const StaticScene& scene, const TraceOptions& opt,
                     ViewBuffers& out);
 
