@@ -7,18 +7,12 @@
 #include <vector>
 
 #include "shared/material/ggx.hpp"
+#include "shared/core/hash.hpp"
 #include "shared/scene/parallel.hpp"
 #include "shared/scene/projection.hpp"
 
 namespace holo::pathtracer {
 namespace {
-
-uint64_t splitmix(uint64_t x) {
-    x += 0x9E3779B97F4A7C15ull;
-    x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-    x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-    return x ^ (x >> 31);
-}
 
 /// PCG32 (O'Neill): small state, good enough statistics for Monte Carlo.
 struct Pcg32 {

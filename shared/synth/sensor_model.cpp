@@ -5,17 +5,11 @@
 #include <opencv2/imgproc.hpp>
 
 #include "shared/scene/texture.hpp"
+#include "shared/core/hash.hpp"
 #include "shared/synth/image_io.hpp"
 
 namespace holo::synth {
 namespace {
-
-uint64_t splitmix(uint64_t x) {
-    x += 0x9E3779B97F4A7C15ull;
-    x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-    x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-    return x ^ (x >> 31);
-}
 
 enum Stream : uint64_t { kColor = 1, kFlying = 2, kFlyMix = 3, kDepth = 4, kFlicker = 5 };
 

@@ -20,8 +20,9 @@ find_package(yaml-cpp REQUIRED)
 
 add_executable(fuzz_launch_parser launch_parser_fuzz.cpp
                ${HOLO_ROOT}/shared/launch/model.cpp ${HOLO_ROOT}/shared/params/params.cpp
-               ${HOLO_ROOT}/shared/ring/ring.cpp ${HOLO_ROOT}/shared/ring/segment.cpp
-               ${HOLO_ROOT}/shared/shm/shm.cpp ${HOLO_ROOT}/msgs/msgs.cpp)
+               ${HOLO_ROOT}/shared/ring/ring.cpp ${HOLO_ROOT}/shared/ring/reader.cpp
+               ${HOLO_ROOT}/shared/ring/segment.cpp ${HOLO_ROOT}/shared/shm/shm.cpp
+               ${HOLO_ROOT}/shared/log/log.cpp ${HOLO_ROOT}/msgs/msgs.cpp)
 target_include_directories(fuzz_launch_parser PRIVATE ${HOLO_ROOT})
 set(SAN -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined)
 target_compile_options(fuzz_launch_parser PRIVATE ${SAN} -g -O1 -fno-omit-frame-pointer)
