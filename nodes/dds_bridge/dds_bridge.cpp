@@ -8,6 +8,7 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <cstring>
 #include <deque>
 #include <mutex>
 #include <memory>
@@ -18,6 +19,7 @@
 
 #include "nodes/dds_bridge/dds_cdr.hpp"
 #include "nodes/dds_bridge/slot_codec.hpp"
+#include "shared/bag/cdr.hpp"
 #include "shared/log/log.hpp"
 #include "shared/node/node.hpp"
 #include "shared/ring/ring.hpp"
@@ -48,6 +50,29 @@ std::vector<TopicMap> parse_topics(Params& p, std::string_view key) {
         out.push_back(std::move(m));
     }
     return out;
+}
+// Lockstep flow control. DDS gives no back-pressure across processes without stalling every
+// topic (dds_cdr.hpp, kLockstep), so the receiver tells the sender, per topic, how many frames it
+// has written into its ring (rt/<name>/holo_credit, holo_msgs/msg/Credit: uint64 frames, low and
+// high 32 bits), and the sender keeps at most `depth` frames in flight. A sender that waited
+// lockstep_timeout_s for a credit (the receiver restarted, or went away) starts counting afresh.
+constexpr std::string_view kCreditSuffix = "/holo_credit";
+constexpr std::string_view kCreditType = "holo_msgs/msg/Credit";
+
+dds::Bytes encode_credit(uint64_t frames) {
+    // XCDR1 little-endian, as bag::cdr::Writer writes it: the header, then two aligned uint32.
+    dds::Bytes out = {0x00, 0x01, 0x00, 0x00, 0, 0, 0, 0, 0, 0, 0, 0};
+    const uint32_t lo = static_cast<uint32_t>(frames), hi = static_cast<uint32_t>(frames >> 32);
+    std::memcpy(out.data() + 4, &lo, 4);
+    std::memcpy(out.data() + 8, &hi, 4);
+    return out;
+}
+
+std::optional<uint64_t> decode_credit(const dds::Bytes& cdr) {
+    bag::cdr::Reader r(cdr);
+    const uint64_t lo = r.u32(), hi = r.u32();
+    if (!r.ok()) return std::nullopt;
+    return lo | (hi << 32);
 }
 }  // namespace
 
@@ -118,6 +143,9 @@ private:
         bool matched = false;               ///< wait_for_readers reached (or given up)
         Clock::time_point first_try{};
         uint64_t sent = 0;
+        std::optional<dds::Reader> credits;  ///< lockstep QoS: the receiver's frames written
+        uint64_t credit = 0;                 ///< the latest of those
+        uint64_t credit_offset = 0;          ///< frames counted as credited after a credit timeout
         std::atomic<uint64_t> dropped{0};   ///< handed to ctx_.count_dropped by the node's thread
         log::Throttle waiting{std::chrono::seconds(5)};
         log::Throttle bad;
@@ -131,6 +159,7 @@ private:
         std::vector<std::optional<dds::Reader>> readers;  ///< one per needed part
         std::optional<dds::WaitSet> waitset;
         std::optional<dds_bridge::Assembler> assembler;
+        std::optional<dds::Writer> credits;  ///< lockstep QoS: frames written, for the sender
         uint64_t written = 0;
         uint64_t incomplete_logged = 0;
         std::atomic<uint64_t> dropped{0};
@@ -145,6 +174,7 @@ private:
     bool open_outgoing(Outgoing& o);
     bool open_incoming(Incoming& in);
     bool ready_to_send(Outgoing& o);
+    bool wait_for_credit(Outgoing& o);
     void forward(Outgoing& o, const ring::Sample& s);
     bool receive_some(Incoming& in);
     void deliver(Incoming& in, std::vector<dds::Bytes>&& parts);
@@ -224,6 +254,16 @@ bool DdsBridge::open_outgoing(Outgoing& o) {
         }
         o.writers.push_back(std::move(w.value()));
     }
+    if (cfg_.qos.profile == dds::QosProfile::kLockstep) {
+        auto c = dds::Reader::create(*participant_, "rt/" + o.map.dds + std::string(kCreditSuffix),
+                                     dds::dds_type_name(kCreditType).value(), cfg_.qos);
+        if (!c) {
+            log::warn_throttled(o.waiting, "topic {}: {}", o.map.ring, c.error().message);
+            o.writers.clear();
+            return false;
+        }
+        o.credits.emplace(std::move(c.value()));
+    }
     o.reader.emplace(std::move(r.value()));
     o.first_try = Clock::now();
     std::vector<std::string> suffixes;
@@ -273,6 +313,16 @@ bool DdsBridge::open_incoming(Incoming& in) {
         log::warn_throttled(in.waiting, "topic {}: {}", in.map.ring, ws.error().message);
         in.readers.clear();
         return false;
+    }
+    if (cfg_.qos.profile == dds::QosProfile::kLockstep) {
+        auto c = dds::Writer::create(*participant_, "rt/" + in.map.dds + std::string(kCreditSuffix),
+                                     dds::dds_type_name(kCreditType).value(), cfg_.qos);
+        if (!c) {
+            log::warn_throttled(in.waiting, "topic {}: {}", in.map.ring, c.error().message);
+            in.readers.clear();
+            return false;
+        }
+        in.credits.emplace(std::move(c.value()));
     }
     in.waitset.emplace(std::move(ws.value()));
     in.assembler.emplace(in.parts);
@@ -333,6 +383,26 @@ void DdsBridge::forward(Outgoing& o, const ring::Sample& s) {
     finished(true, start);
 }
 
+/// Lockstep QoS: true once fewer than `depth` frames are in flight (so the next may be taken
+/// from the ring; the ring then holds the capture chain back as a local reader would).
+bool DdsBridge::wait_for_credit(Outgoing& o) {
+    if (!o.credits) return true;
+    const auto deadline = Clock::now() + seconds(cfg_.lockstep_timeout_s);
+    while (running()) {
+        while (auto b = o.credits->take())
+            if (auto c = decode_credit(*b)) o.credit = *c;
+        if (o.sent < o.credit + o.credit_offset + cfg_.qos.depth) return true;
+        if (Clock::now() > deadline) {
+            log::warn_throttled(o.bad, "{}: no credit from the receiver for {} s ({} sent, {} written there); "
+                                "counting afresh", o.map.ring, cfg_.lockstep_timeout_s, o.sent, o.credit);
+            o.credit_offset = o.sent - o.credit;
+            return true;
+        }
+        std::this_thread::sleep_for(std::chrono::microseconds(500));
+    }
+    return false;
+}
+
 void DdsBridge::send_loop(Outgoing& o) {
     const auto idle = seconds(cfg_.wait_timeout_s);
     while (running()) {
@@ -344,6 +414,7 @@ void DdsBridge::send_loop(Outgoing& o) {
             std::this_thread::sleep_for(std::chrono::milliseconds(5));
             continue;
         }
+        if (!wait_for_credit(o)) continue;
         auto s = o.reader->wait(idle);
         if (s) forward(o, *s);
     }
@@ -363,6 +434,9 @@ void DdsBridge::deliver(Incoming& in, std::vector<dds::Bytes>&& parts) {
     if (!size) return drop(in, "frame for", in.map.ring, size.error().message);  // the slot stays acquired for the next
     in.writer->commit(*size);
     ++in.written;
+    if (in.credits)
+        if (auto r = in.credits->write(encode_credit(in.written)); !r)
+            log::warn_throttled(in.bad, "{}: credit: {}", in.map.ring, r.error().message);
     finished(false, start);
 }
 

@@ -169,8 +169,9 @@ void fill_qos(dds_qos_t* q, const Qos& qos, bool reader) {
     }
     dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_MSECS(qos.max_blocking.count()));
     dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);
-    // A full reader history refuses samples (the writer keeps and resends them): back-pressure.
-    dds_qset_resource_limits(q, static_cast<int32_t>(qos.depth), DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
+    // No resource limits: a reader whose KEEP_ALL history is full blocks Cyclone's delivery
+    // thread, which serves every reader of the domain, so one slow topic would stall the others
+    // (the two-launch test deadlocked that way). dds_bridge bounds what is in flight itself.
     (void)reader;
 }
 

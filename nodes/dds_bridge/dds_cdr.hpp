@@ -25,14 +25,17 @@ using Bytes = std::vector<uint8_t>;
 /// QoS of a topic's readers and writers.
 enum class QosProfile {
     kSensor,    ///< ROS 2's sensor data QoS: best effort, keep last `depth`, volatile
-    kLockstep,  ///< reliable, keep all (reader history bounded by `depth` samples), volatile: a slow
-                ///< reader holds the writer back, so no frame is lost (offline runs, tests)
+    kLockstep,  ///< reliable, keep all, volatile: no sample is lost. The reader's history is not
+                ///< bounded here: a full KEEP_ALL history makes Cyclone stall its one delivery
+                ///< thread, i.e. every topic of the domain, so flow control is the caller's
+                ///< (dds_bridge's credits)
 };
 
 struct Qos {
     QosProfile profile = QosProfile::kSensor;
     uint32_t depth = 5;
-    /// kLockstep: how long one write may block on a full reader before it returns a timeout.
+    /// kLockstep: how long one write may block (writer history above its high watermark) before
+    /// it returns a timeout.
     std::chrono::milliseconds max_blocking{1000};
 };
 

@@ -42,9 +42,11 @@ fs::path bin(const char* name) { return fs::path(HOLO_BINARY_DIR) / "bin" / name
 fs::path src(const char* rel) { return fs::path(HOLO_SOURCE_DIR) / rel; }
 fs::path exhibit() { return src("configs/exhibits/living_room.yaml"); }
 
-std::vector<std::string> common_args() {
+// Deadlines far above any wait a loaded CI machine causes: a merger that gives up on a late
+// camera, or a bridge that drops a frame, would change the views of that frame.
+std::vector<std::string> render_args() {
     return {"exhibit:=" + exhibit().string(), "lockstep:=true", "view_size:=" + std::to_string(kSize),
-            "method:=ours", "supersample:=1"};
+            "method:=ours", "supersample:=1", "merge_deadline_ms:=60000"};
 }
 std::vector<std::string> camera_args() {
     return {"start_frame:=" + std::to_string(kStart), "frames:=" + std::to_string(kFrames),
@@ -81,7 +83,7 @@ TEST(DdsSplit, RenderSideViewsEqualASingleMachineRun) {
     const std::string tag = std::to_string(getpid());
 
     // One machine.
-    std::vector<std::string> one = common_args();
+    std::vector<std::string> one = render_args();
     for (auto& a : camera_args()) one.push_back(a);
     auto single = eval::run_graph(graph_run(src("launch/synthetic.yaml"), one, "ddsone" + tag, work.path() / "single.log"));
     ASSERT_TRUE(single.ok()) << single.error().message;
@@ -99,8 +101,9 @@ TEST(DdsSplit, RenderSideViewsEqualASingleMachineRun) {
     // bridge waits for), the capture side once the render bridge writes cam<k>/fg.
     const std::string domain = "domain_id:=" + std::to_string(120 + getpid() % 50);
     const std::string ren_prefix = "ddsren" + tag, cap_prefix = "ddscap" + tag;
-    std::vector<std::string> ren_args = common_args();
+    std::vector<std::string> ren_args = render_args();
     ren_args.push_back(domain);
+    ren_args.push_back("lockstep_timeout_s:=120");
     auto render = std::async(std::launch::async, [&] {
         return eval::run_graph(graph_run(src("launch/dds_render.yaml"), ren_args, ren_prefix, work.path() / "render.log"));
     });
@@ -116,10 +119,11 @@ TEST(DdsSplit, RenderSideViewsEqualASingleMachineRun) {
     }
     ASSERT_TRUE(bridge_up) << "the render side's bridge did not open cam<k>/fg:\n" << tail(work.path() / "render.log");
     std::vector<std::string> cap = {bin("holo-launch").string(), src("launch/dds_capture.yaml").string()};
-    for (auto& a : common_args())
-        if (a.rfind("view_size", 0) != 0 && a.rfind("method", 0) != 0 && a.rfind("supersample", 0) != 0) cap.push_back(a);
     for (auto& a : camera_args()) cap.push_back(a);
-    for (auto a : {domain, std::string("wait_for_readers:=1"), std::string("match_timeout_s:=120")}) cap.push_back(a);
+    for (auto a : {"exhibit:=" + exhibit().string(), std::string("lockstep:=true"), domain,
+                   std::string("wait_for_readers:=1"), std::string("match_timeout_s:=120"),
+                   std::string("lockstep_timeout_s:=120")})
+        cap.push_back(a);
     for (auto a : {std::string("--prefix"), cap_prefix, std::string("--name"), cap_prefix}) cap.push_back(a);
     process::SpawnOptions so;
     so.argv = cap;
