@@ -2,22 +2,9 @@
 
 #include <cstring>
 
+#include "msgs/plane_mat.hpp"
+
 namespace holo {
-
-namespace {
-
-/// A plane of a received message as a cv::Mat header (no copy; read only).
-cv::Mat view(const void* base, const msgs::Plane& p, int type) {
-    return cv::Mat(int(p.height), int(p.width), type,
-                   const_cast<std::byte*>(static_cast<const std::byte*>(base) + p.offset), p.step);
-}
-
-void copy_plane(const cv::Mat& src, void* base, const msgs::Plane& p) {
-    cv::Mat dst(int(p.height), int(p.width), src.type(), static_cast<std::byte*>(base) + p.offset, p.step);
-    src.copyTo(dst);
-}
-
-}  // namespace
 
 Result<BackgroundSubtractorNode::Config> BackgroundSubtractorNode::Config::parse(Params& p) {
     Config c;
@@ -80,8 +67,8 @@ void BackgroundSubtractorNode::spin_once() {
     const size_t bytes = msgs::mask_frame_size(w, h);
     if (bytes > out_.slot_size()) return drop("output slots are too small for this frame size", seq);
 
-    const cv::Mat color = view(s->data(), f.color, CV_8UC3);
-    const cv::Mat depth = view(s->data(), f.depth, CV_32F);
+    const cv::Mat color = msgs::plane_mat(s->data(), f.color, CV_8UC3);
+    const cv::Mat depth = msgs::plane_mat(s->data(), f.depth, CV_32F);
     bgs::BackgroundSubtractor::Output r;
     {
         auto t = ctx_.step("mask");
@@ -119,9 +106,9 @@ void BackgroundSubtractorNode::spin_once() {
         m->flags |= msgs::kFlagRestart;
     }
     m->foreground_pixels = uint32_t(r.foreground_pixels);
-    copy_plane(color, m, m->color);
-    copy_plane(depth, m, m->depth);
-    copy_plane(mask_, m, m->mask);
+    msgs::copy_to_plane(color, m, m->color);
+    msgs::copy_to_plane(depth, m, m->depth);
+    msgs::copy_to_plane(mask_, m, m->mask);
     out_.commit(bytes);
     ++frames_;
 }

@@ -2,19 +2,11 @@
 
 #include <string>
 
+#include "msgs/plane_mat.hpp"
+
 namespace holo {
 
 namespace {
-
-cv::Mat view(const void* base, const msgs::Plane& p, int type) {
-    return cv::Mat(int(p.height), int(p.width), type,
-                   const_cast<std::byte*>(static_cast<const std::byte*>(base) + p.offset), p.step);
-}
-
-void copy_plane(const cv::Mat& src, void* base, const msgs::Plane& p) {
-    cv::Mat dst(int(p.height), int(p.width), src.type(), static_cast<std::byte*>(base) + p.offset, p.step);
-    src.copyTo(dst);
-}
 
 bool plane_ok(const msgs::Plane& p, msgs::Encoding e, uint32_t w, uint32_t h, size_t size) {
     return p.offset != 0 && p.encoding == e && p.width == w && p.height == h && msgs::plane_fits(p, size);
@@ -104,9 +96,9 @@ void TemporalDepthFilterNode::spin_once() {
     const size_t bytes = msgs::foreground_frame_size(w, h);
     if (bytes > out_.slot_size()) return drop("output slots are too small for this frame size", seq);
 
-    const cv::Mat color = view(s->data(), f.color, CV_8UC3);
-    const cv::Mat depth = view(s->data(), f.depth, CV_32F);
-    const cv::Mat mask = view(s->data(), f.mask, CV_8U);
+    const cv::Mat color = msgs::plane_mat(s->data(), f.color, CV_8UC3);
+    const cv::Mat depth = msgs::plane_mat(s->data(), f.depth, CV_32F);
+    const cv::Mat mask = msgs::plane_mat(s->data(), f.mask, CV_8U);
     tdf::DepthFilter::Output r = kernel_.process(color, depth, mask, seq, f.flags);
     ctx_.record_step("flow", r.flow_ms);
     ctx_.record_step(std::string(tdf::method_name(cfg_.filter.method)), r.filter_ms);
@@ -138,11 +130,11 @@ void TemporalDepthFilterNode::spin_once() {
     m->flags = f.flags;
     if (r.reinit != tdf::Reinit::kNone) m->flags |= msgs::kFlagRestart;
     m->method = uint32_t(cfg_.filter.method);
-    copy_plane(color, m, m->color);
-    copy_plane(r.depth, m, m->depth);
-    copy_plane(mask, m, m->mask);
+    msgs::copy_to_plane(color, m, m->color);
+    msgs::copy_to_plane(r.depth, m, m->depth);
+    msgs::copy_to_plane(mask, m, m->mask);
     if (!r.confidence.empty()) {
-        copy_plane(r.confidence, m, m->confidence);
+        msgs::copy_to_plane(r.confidence, m, m->confidence);
     } else {
         m->confidence = msgs::Plane{};  // absent for baselines without one
     }
