@@ -22,7 +22,7 @@
 #include <vector>
 
 #include "shared/eval/graph_runner.hpp"
-#include "shared/eval/process.hpp"
+#include "shared/eval/logged_run.hpp"
 #include "shared/eval/ground_truth.hpp"
 #include "shared/process/process.hpp"
 #include "shared/ring/ring.hpp"
@@ -78,8 +78,8 @@ TEST(DdsSplit, RenderSideViewsEqualASingleMachineRun) {
                             "holo_background_subtractor", "holo_temporal_depth_filter"})
         ASSERT_TRUE(fs::exists(bin(exe))) << bin(exe) << " not built";
     holo::testing::TempDir work("dds_split");
-    ASSERT_TRUE(eval::prefill_camera_cache(bin("holo-scene"), exhibit(), kStart, kFrames,
-                                           work.path() / "cameras.log").ok());
+    auto cache = eval::prefill_camera_cache(bin("holo-scene"), exhibit(), kStart, kFrames, work.path() / "cameras.log");
+    ASSERT_TRUE(cache.ok()) << cache.error().message;
     const std::string tag = std::to_string(getpid());
 
     // One machine.
