@@ -10,6 +10,10 @@ if(TARGET holo::testing AND TARGET holo-topic)  # `holo topic` against corrupt r
   holo_add_gtest(ring_cli SOURCES topic_cli_test.cpp DEPS holo::ring holo::testing LABEL integration TIMEOUT 120)
   add_dependencies(test_ring_cli holo-topic)
 endif()
+if(TARGET holo::testing AND TARGET holo_demo_publisher)  # header.seq across a SIGKILL and a restart
+  holo_add_gtest(ring_respawn_seq SOURCES respawn_seq_test.cpp DEPS holo::ring holo::testing LABEL integration TIMEOUT 60)
+  add_dependencies(test_ring_respawn_seq holo_demo_publisher)
+endif()
 if(TARGET test_ring_mp)
   target_compile_definitions(test_ring_mp PRIVATE RING_HELPER="$<TARGET_FILE:ring_helper>")
   add_dependencies(test_ring_mp ring_helper)
