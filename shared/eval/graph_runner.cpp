@@ -9,7 +9,7 @@
 
 #include "msgs/camera.hpp"
 #include "msgs/point_cloud.hpp"
-#include "shared/eval/process.hpp"
+#include "shared/eval/logged_run.hpp"
 #include "shared/process/process.hpp"
 #include "shared/ring/ring.hpp"
 

@@ -6,7 +6,7 @@
 #include "shared/core/atomic_file.hpp"
 #include "shared/eval/io.hpp"
 #include "shared/eval/metrics.hpp"
-#include "shared/eval/process.hpp"
+#include "shared/eval/logged_run.hpp"
 #include "shared/eval/variants.hpp"
 #include "shared/scene/scene.hpp"
 #include "shared/synth/frame_cache.hpp"

@@ -1,4 +1,4 @@
-#include "shared/eval/process.hpp"
+#include "shared/eval/logged_run.hpp"
 
 #include <csignal>
 #include <deque>

@@ -12,7 +12,7 @@
 #include "shared/eval/ground_truth.hpp"
 #include "shared/eval/io.hpp"
 #include "shared/eval/metrics.hpp"
-#include "shared/eval/process.hpp"
+#include "shared/eval/logged_run.hpp"
 #include "shared/eval/variants.hpp"
 #include "shared/params/params.hpp"
 #include "shared/ring/ring.hpp"

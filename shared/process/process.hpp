@@ -12,7 +12,7 @@
 // threads) and the exec errno sent back through a close-on-exec pipe.
 //
 // Header-only (like shared/core) so that any target can use it without a change to its link line;
-// the definitions are in process_inline.hpp.
+// the definitions are in detail/process_inline.hpp, which only this header includes.
 // Failure policy: resource failures (open, fork, exec) are holo::Result errors; nothing here
 // throws across the API, exits, or logs.
 // Thread-safety: a Child is owned by one thread; spawn() may run in several threads at once.
@@ -190,4 +190,4 @@ private:
 
 }  // namespace holo::process
 
-#include "shared/process/process_inline.hpp"
+#include "shared/process/detail/process_inline.hpp"

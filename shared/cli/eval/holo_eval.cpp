@@ -41,7 +41,7 @@
 #include "shared/eval/ground_truth.hpp"
 #include "shared/eval/io.hpp"
 #include "shared/eval/metrics.hpp"
-#include "shared/eval/process.hpp"
+#include "shared/eval/logged_run.hpp"
 #include "shared/eval/progress.hpp"
 #include "shared/eval/report.hpp"
 #include "shared/eval/stability.hpp"

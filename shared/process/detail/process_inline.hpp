@@ -1,5 +1,6 @@
 #pragma once
-// The definitions of shared/process/process.hpp, which includes this file at its end.
+// The definitions of shared/process/process.hpp, which includes this file at its end (internal:
+// include shared/process/process.hpp, never this file).
 
 #include <fcntl.h>
 #include <spawn.h>
