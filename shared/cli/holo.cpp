@@ -1,6 +1,7 @@
 // holo: the command-line entry point. `holo VERB args...` runs `holo-VERB args...` from the
 // directory this program lives in, so each component ships its own verb (holo-launch,
-// holo-node, holo-topic, ...) and nothing here lists them by hand.
+// holo-node, holo-topic, ...). `holo --help` lists every holo-* executable found there, with the
+// one-line summary below for the verbs the project ships (a verb added without one is listed too).
 
 #include <dirent.h>
 #include <unistd.h>
@@ -36,10 +37,31 @@ std::vector<std::string> verbs(const std::string& dir) {
     return out;
 }
 
+struct Summary {
+    const char* verb;
+    const char* what;
+};
+constexpr Summary kSummaries[] = {
+    {"bag", "record, play, inspect, verify and recover MCAP bags of ring topics"},
+    {"calibrate", "a camera's pose from images of a calibration board, written into the exhibit"},
+    {"eval", "score methods against path-traced ground truth: Tables 1-3, sweeps, stability"},
+    {"launch", "start a launch file's node graph and supervise it (--check validates only)"},
+    {"node", "list, restart, stop and start the nodes of a running launch"},
+    {"scene", "exhibits: check, render camera frames, fill the frame cache, ground truth, panorama"},
+    {"topic", "list rings, measure a topic's rate, print its messages"},
+    {"zed2", "list connected ZED2 cameras, read a factory calibration file"},
+};
+
+const char* summary(const std::string& verb) {
+    for (const auto& s : kSummaries)
+        if (verb == s.verb) return s.what;
+    return "";
+}
+
 int help(const std::string& dir, FILE* to, int code) {
     std::fprintf(to, "usage: holo VERB [args...]   (runs %s/holo-VERB; `holo VERB --help` for its usage)\nverbs:\n",
                  dir.c_str());
-    for (const auto& v : verbs(dir)) std::fprintf(to, "  %s\n", v.c_str());
+    for (const auto& v : verbs(dir)) std::fprintf(to, "  %-10s %s\n", v.c_str(), summary(v));
     return code;
 }
 
