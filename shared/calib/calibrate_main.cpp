@@ -29,7 +29,10 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <optional>
 #include <string>
+#include <utility>
+#include <variant>
 #include <vector>
 
 #include <opencv2/imgcodecs.hpp>
@@ -57,13 +60,13 @@ std::vector<double> numbers(const std::string& s) {
     return out;
 }
 
-int usage(const char* why) {
-    std::fprintf(stderr,
-                 "holo-calibrate: %s\nusage: holo calibrate --exhibit NAME --camera camN --board SPEC "
+int usage(const char* why, FILE* to = stderr) {
+    std::fprintf(to,
+                 "%s%s%susage: holo calibrate --exhibit NAME --camera camN --board SPEC "
                  "--board-pose x,y,z,rx,ry,rz --intrinsics fx,fy,cx,cy[,k1,k2,p1,p2,k3] [--out DIR] "
                  "[--driver NODE] [--override-pose] [--restart NODE]... [--launch NAME | --socket PATH] "
                  "[--no-restart] IMAGE...\n",
-                 why);
+                 why ? "holo-calibrate: " : "", why ? why : "", why ? "\n" : "");
     return 2;
 }
 
@@ -94,53 +97,58 @@ int restart_node(const std::string& node, const std::vector<std::string>& extra)
     return 0;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+struct Args {
     std::string exhibit, camera, board_spec, board_pose, intrinsics, out_dir = "configs/calibration";
     std::string driver, launch, socket;
     bool restart = true, override_pose = false;
     std::vector<std::string> images, restarts;
+};
+
+/// Fills `a` from the command line; an exit code when main should return at once.
+std::optional<int> parse_args(int argc, char** argv, Args& a) {
+    const std::pair<const char*, std::string*> with_value[] = {
+        {"--socket", &a.socket},         {"--exhibit", &a.exhibit}, {"--camera", &a.camera},
+        {"--board", &a.board_spec},      {"--board-pose", &a.board_pose}, {"--intrinsics", &a.intrinsics},
+        {"--out", &a.out_dir},           {"--driver", &a.driver},  {"--launch", &a.launch},
+    };
     for (int i = 1; i < argc; ++i) {
-        std::string a = argv[i];
-        auto next = [&](std::string& v) {
-            if (i + 1 >= argc) return false;
-            v = argv[++i];
-            return true;
-        };
-        if (a == "--help" || a == "-h") return usage("help");
-        if (a == "--no-restart") restart = false;
-        else if (a == "--override-pose") override_pose = true;
-        else if (a == "--socket") { if (!next(socket)) return usage("--socket needs a path"); }
-        else if (a == "--exhibit") { if (!next(exhibit)) return usage("--exhibit needs a value"); }
-        else if (a == "--camera") { if (!next(camera)) return usage("--camera needs a value"); }
-        else if (a == "--board") { if (!next(board_spec)) return usage("--board needs a value"); }
-        else if (a == "--board-pose") { if (!next(board_pose)) return usage("--board-pose needs a value"); }
-        else if (a == "--intrinsics") { if (!next(intrinsics)) return usage("--intrinsics needs a value"); }
-        else if (a == "--out") { if (!next(out_dir)) return usage("--out needs a value"); }
-        else if (a == "--driver") { if (!next(driver)) return usage("--driver needs a node name"); }
-        else if (a == "--launch") { if (!next(launch)) return usage("--launch needs a launch name"); }
-        else if (a == "--restart") {
-            std::string n;
-            if (!next(n)) return usage("--restart needs a node name");
-            restarts.push_back(n);
+        const std::string arg = argv[i];
+        if (arg == "--help" || arg == "-h") return usage(nullptr, stdout), 0;
+        if (arg == "--no-restart") { a.restart = false; continue; }
+        if (arg == "--override-pose") { a.override_pose = true; continue; }
+        std::string* target = nullptr;
+        std::string restart_node_name;
+        for (const auto& [flag, field] : with_value)
+            if (arg == flag) target = field;
+        if (arg == "--restart") target = &restart_node_name;
+        if (target) {
+            if (i + 1 >= argc) return usage((arg + " needs a value").c_str());
+            *target = argv[++i];
+            if (arg == "--restart") a.restarts.push_back(restart_node_name);
+        } else if (arg.rfind("--", 0) == 0) {
+            return usage(("unknown option " + arg).c_str());
+        } else {
+            a.images.push_back(arg);
         }
-        else if (a.rfind("--", 0) == 0) return usage(("unknown option " + a).c_str());
-        else images.push_back(a);
     }
-    if (exhibit.empty() || camera.empty() || board_spec.empty() || board_pose.empty() || intrinsics.empty())
+    if (a.exhibit.empty() || a.camera.empty() || a.board_spec.empty() || a.board_pose.empty() || a.intrinsics.empty())
         return usage("--exhibit, --camera, --board, --board-pose and --intrinsics are required");
-    if (images.empty()) return usage("no images given");
-    auto board = parse_board(board_spec);
+    if (a.images.empty()) return usage("no images given");
+    return std::nullopt;
+}
+
+/// The camera's pose from the images, written to <out>/<exhibit>.yaml; an exit code on failure.
+std::variant<CameraCalibration, int> calibrate(const Args& a) {
+    auto board = parse_board(a.board_spec);
     if (!board) return usage(board.error().message.c_str());
-    auto bp = numbers(board_pose);
+    auto bp = numbers(a.board_pose);
     if (bp.size() != 6) return usage("--board-pose needs 6 numbers x,y,z,rx,ry,rz");
-    auto kv = numbers(intrinsics);
+    auto kv = numbers(a.intrinsics);
     if (kv.size() != 4 && kv.size() != 9) return usage("--intrinsics needs 4 or 9 numbers");
     Intrinsics k{kv[0], kv[1], kv[2], kv[3], {}};
     if (kv.size() == 9) k.distortion.assign(kv.begin() + 4, kv.end());
     std::vector<cv::Mat> views;
-    for (const auto& p : images) {
+    for (const auto& p : a.images) {
         cv::Mat m = cv::imread(p, cv::IMREAD_GRAYSCALE);
         if (m.empty()) {
             std::fprintf(stderr, "holo-calibrate: cannot read image %s\n", p.c_str());
@@ -154,50 +162,64 @@ int main(int argc, char** argv) {
         return 1;
     }
     const Pose wfb = make_pose({bp[0], bp[1], bp[2]}, {bp[3], bp[4], bp[5]});
-    CameraCalibration cal{camera, world_from_camera(wfb, est->camera_from_board), est->rms_px, est->corners,
+    CameraCalibration cal{a.camera, world_from_camera(wfb, est->camera_from_board), est->rms_px, est->corners,
                           est->views_used, board->str()};
     std::error_code ec;
-    std::filesystem::create_directories(out_dir, ec);
-    const std::string path = out_dir + "/" + exhibit + ".yaml";
-    if (auto w = write_calibration(path, exhibit, cal); !w) {
+    std::filesystem::create_directories(a.out_dir, ec);
+    const std::string path = a.out_dir + "/" + a.exhibit + ".yaml";
+    if (auto w = write_calibration(path, a.exhibit, cal); !w) {
         std::fprintf(stderr, "holo-calibrate: %s\n", w.error().message.c_str());
         return 1;
     }
     const auto& t = cal.world_from_camera;
     std::printf("%s: %d corners in %d view(s), rms %.3f px; camera at (%.4f, %.4f, %.4f) m; wrote %s\n",
-                camera.c_str(), est->corners, est->views_used, est->rms_px, t(0, 3), t(1, 3), t(2, 3),
+                a.camera.c_str(), est->corners, est->views_used, est->rms_px, t(0, 3), t(1, 3), t(2, 3),
                 path.c_str());
     std::fflush(stdout);  // before the restarts' output
-    if (!restart) return 0;
+    return cal;
+}
+
+/// Restarts the camera's driver (camera_driver<N> for camN unless --driver names it; with an
+/// explicit --restart list only when --driver is given) and then the --restart list (default:
+/// the merger). 0, or 3 when a restart failed.
+int restart_nodes(Args a, const CameraCalibration& cal) {
     std::vector<std::string> where;
-    if (!launch.empty()) where = {"--launch", launch};
-    if (!socket.empty()) where.insert(where.end(), {"--socket", socket});
-    // The driver of this camera: camera_driver<N> for camN unless --driver names it; with an
-    // explicit --restart list only when --driver is given.
-    if (driver.empty() && restarts.empty()) {
-        if (camera.size() > 3 && camera.rfind("cam", 0) == 0 &&
-            camera.find_first_not_of("0123456789", 3) == std::string::npos)
-            driver = "camera_driver" + camera.substr(3);
+    if (!a.launch.empty()) where = {"--launch", a.launch};
+    if (!a.socket.empty()) where.insert(where.end(), {"--socket", a.socket});
+    if (a.driver.empty() && a.restarts.empty()) {
+        const std::string& c = a.camera;
+        if (c.size() > 3 && c.rfind("cam", 0) == 0 && c.find_first_not_of("0123456789", 3) == std::string::npos)
+            a.driver = "camera_driver" + c.substr(3);
         else
             std::fprintf(stderr, "holo-calibrate: camera '%s' is not camN: not restarting a driver (use --driver)\n",
-                         camera.c_str());
+                         c.c_str());
     }
     int rc = 0;
-    if (!driver.empty()) {
+    if (!a.driver.empty()) {
         std::vector<std::string> extra;
-        if (override_pose) {
+        if (a.override_pose) {
+            const auto& t = cal.world_from_camera;
             std::string list = "zed2.world_from_camera:=[";
             for (int col = 0; col < 4; ++col)
-                for (int row = 0; row < 4; ++row)
-                    list += fmt::format("{}{:.9g}", col + row ? ", " : "", t(row, col));
+                for (int row = 0; row < 4; ++row) list += fmt::format("{}{:.9g}", col + row ? ", " : "", t(row, col));
             list += "]";
             extra.push_back(list);
         }
         extra.insert(extra.end(), where.begin(), where.end());
-        if (restart_node(driver, extra) != 0) rc = 3;
+        if (restart_node(a.driver, extra) != 0) rc = 3;
     }
-    if (restarts.empty()) restarts.push_back("point_cloud_merger");
-    for (const auto& n : restarts)
+    if (a.restarts.empty()) a.restarts.push_back("point_cloud_merger");
+    for (const auto& n : a.restarts)
         if (restart_node(n, where) != 0) rc = 3;
     return rc;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    Args args;
+    if (auto code = parse_args(argc, argv, args)) return *code;
+    auto cal = calibrate(args);
+    if (auto* code = std::get_if<int>(&cal)) return *code;
+    return args.restart ? restart_nodes(args, std::get<CameraCalibration>(cal)) : 0;
 }
