@@ -3,10 +3,10 @@ holo_add_library(synth
           frame_cache.cpp
   DEPS holo::core holo::scene holo_opencv OpenEXR::OpenEXR)
 
-# The `holo scene` verb needs the path tracer (a unit processed before this one); MCAP output
+# The `holo scene` verb (shared/cli/scene/) needs the path tracer (a unit processed before this one); MCAP output
 # comes with shared/bag when it is part of the build.
 if(TARGET holo_pathtracer)
-  holo_add_executable(holo-scene SOURCES holo_scene.cpp DEPS holo::synth holo::pathtracer)
+  holo_add_executable(holo-scene SOURCES ${CMAKE_SOURCE_DIR}/shared/cli/scene/holo_scene.cpp DEPS holo::synth holo::pathtracer)
   if(TARGET holo_bag)
     target_link_libraries(holo-scene PRIVATE holo::bag)
     target_compile_definitions(holo-scene PRIVATE HOLO_HAVE_BAG=1)
