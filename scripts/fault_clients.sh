@@ -2,18 +2,18 @@
 # Idle control clients against a running launch (docs/reliability.md, "Launcher and supervisor"):
 # CLIENTS connections that never send a request, reopened as the launcher closes them (after its
 # 1 s request deadline), must not delay a respawn or SIGINT by more than 100 ms. Runs the launch
-# twice, without and with the clients; per run: SAMPLES SIGKILLs of NODE timed kill -> running
-# again, `holo node list` answered, then SIGINT timed to the launcher's exit.
+# twice, without and with the clients; per run: a SIGKILL of each node of NODES timed kill ->
+# running again (its first respawn delay, 0.5 s, included) and a `holo node list` timed after each,
+# then SIGINT timed to the launcher's exit. Medians are compared.
 #   scripts/fault_clients.sh                                   # the default exhibit
-#   LAUNCH_FILE=launch/demo.yaml NODE=relay scripts/fault_clients.sh
-# Environment: CLIENTS (100), SAMPLES (10), NODE (point_cloud_merger), LAUNCH_FILE; extra arguments
-# go to the launch file.
+#   LAUNCH_FILE=launch/demo.yaml NODES="publisher relay subscriber" scripts/fault_clients.sh
+# Environment: CLIENTS (100), NODES (the foreground nodes, the merger and the compositor),
+# LAUNCH_FILE; extra arguments go to the launch file.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/fault_lib.sh
 CLIENTS="${CLIENTS:-100}"
-SAMPLES="${SAMPLES:-10}"
-NODE="${NODE:-point_cloud_merger}"
+NODES="${NODES:-background_subtractor0 background_subtractor1 background_subtractor2 background_subtractor3 temporal_depth_filter0 temporal_depth_filter1 temporal_depth_filter2 temporal_depth_filter3 point_cloud_merger compositor}"
 
 # idle_clients SOCKET COUNT: holds COUNT idle connections until killed.
 idle_clients() {
@@ -22,15 +22,21 @@ import socket, sys, time
 path, n = sys.argv[1], int(sys.argv[2])
 def conn():
     s = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
-    s.connect(path)
+    try:
+        s.connect(path)
+    except OSError:  # the launch is stopping: its socket is gone
+        s.close()
+        return None
     s.setblocking(False)
     return s
 socks = [conn() for _ in range(n)]
 while True:
     for i, s in enumerate(socks):
         try:
-            if s.recv(1, socket.MSG_PEEK) == b"":
-                s.close(); socks[i] = conn()
+            if s is None or s.recv(1, socket.MSG_PEEK) == b"":
+                if s is not None:
+                    s.close()
+                socks[i] = conn()
         except BlockingIOError:
             pass
     time.sleep(0.02)
@@ -56,17 +62,20 @@ run() {
     idle=$!
     sleep 2  # the launcher has closed the first ones (1 s deadline) and they were reopened
   fi
-  local times=() k r pid t0 back
-  for ((k = 0; k < SAMPLES; k++)); do
+  # One kill per node of NODES, so no node is killed twice within its backoff reset (11 s) and
+  # every sample has the first respawn delay (0.5 s).
+  local times=() lists=() node r pid t0 back
+  for node in $NODES; do
     until all_running; do sleep 0.2; done
-    r=$(row "$NODE"); pid="${r##* }"
+    r=$(row "$node"); pid="${r##* }"
     t0=$(now)
     kill -KILL "$pid"
-    back=$(wait_back "$NODE" "$pid" 30)
+    back=$(wait_back "$node" "$pid" 30)
     times+=("$(elapsed "$t0" "${back:-$(now)}")")
     sleep 1
+    t0=$(now); node_list > /dev/null; lists+=("$(elapsed "$t0")")
   done
-  t0=$(now); node_list > /dev/null; local list_s; list_s=$(elapsed "$t0")
+  local list_s; list_s=$(printf "%s\n" "${lists[@]}" | median)
   t0=$(now)
   kill -INT "$LAUNCHER"
   wait "$LAUNCHER" || true
@@ -78,6 +87,8 @@ run() {
 EXTRA=("$@")
 read -r _ r0 l0 s0 < <(run normal 0)
 read -r _ r1 l1 s1 < <(run idle 1)
-echo "respawn of $NODE (median of $SAMPLES, kill -> running): ${r0} s normally, ${r1} s with $CLIENTS idle clients"
-echo "holo node list: ${l0} s / ${l1} s; SIGINT -> launcher exit: ${s0} s / ${s1} s"
-awk -v a="$r0" -v b="$r1" -v c="$s0" -v d="$s1" 'BEGIN { exit !(b <= a + 0.1 && d <= c + 0.1) }'
+n=$(echo $NODES | wc -w)
+echo "respawn (median of $n nodes, kill -> running, 0.5 s delay included): ${r0} s normally, ${r1} s with $CLIENTS idle clients"
+echo "holo node list (median of $n): ${l0} s / ${l1} s; SIGINT -> launcher exit: ${s0} s / ${s1} s"
+awk -v a="$r0" -v b="$r1" -v c="$s0" -v d="$s1" -v e="$l0" -v f="$l1" \
+  'BEGIN { exit !(b <= a + 0.1 && d <= c + 0.1 && f <= e + 0.1) }'
