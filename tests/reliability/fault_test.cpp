@@ -88,10 +88,12 @@ TEST(Faults, KilledNodesComeBackWithinTheirRespawnDelayPlusOneSecond) {
     ASSERT_TRUE(wait_for([&] { return published(name, "t/relayed") > 0; }, 10)) << l.log();
     uint64_t last_published = published(name, "t/pattern");
     int kills = 0;
+    std::vector<double> times;
     for (int round = 0; round < 3; ++round) {
         for (const char* node : {"publisher", "relay", "subscriber"}) {
             const double t = kill_and_time_respawn(l, node);
             ++kills;
+            times.push_back(t);
             EXPECT_GE(t, kDelayS) << node << ": back before its respawn delay?";
             EXPECT_GT(t, 0) << node << " not back within 10 s\n" << l.log();
             EXPECT_LT(t, kDelayS + 1.0) << node << " took " << t << " s to come back";
@@ -112,6 +114,9 @@ TEST(Faults, KilledNodesComeBackWithinTheirRespawnDelayPlusOneSecond) {
     }
     EXPECT_EQ(l.nodes()["relay"].restarts, 3);
     EXPECT_EQ(kills, 9);
+    std::printf("%d SIGKILLs: kill -> running %.3f-%.3f s (median %.3f s), respawn delay %.1f s\n", kills,
+                *std::min_element(times.begin(), times.end()), *std::max_element(times.begin(), times.end()),
+                median(times), kDelayS);
 }
 
 TEST(Faults, StoppedNodeIsRestartedByTheWatchdog) {
@@ -135,6 +140,7 @@ TEST(Faults, StoppedNodeIsRestartedByTheWatchdog) {
         ASSERT_TRUE(back) << node << " still not restarted after 15 s stopped\n" << l.log();
         EXPECT_GE(t, kWatchdogS) << node;
         EXPECT_LT(t, kWatchdogS + kDelayS + 1.0) << node << " restarted after " << t << " s";
+        std::printf("%s SIGSTOPped: running again (new pid) after %.3f s (watchdog_s %.1f)\n", node, t, kWatchdogS);
         EXPECT_FALSE(shm::alive(old, 0)) << "the stopped process is gone";
         EXPECT_NE(l.log().find(fmt::format("{} (pid {}) is stalled: no heartbeat for", node, old)), std::string::npos)
             << l.log();
@@ -300,6 +306,7 @@ TEST(Faults, StartFailureIsFailedWithItsReasonAndTheExitCodeIsOne) {
         5);
     ASSERT_TRUE(failed) << list << l.log();
     EXPECT_LT(seconds_since(t0), 5.0);
+    std::printf("start failure: failed (after 2 respawns) %.3f s after the launch started\n", seconds_since(t0));
     EXPECT_NE(row_of(list, "failer")
                   .find("failed: start failed: cannot start rendering: no such panorama (exit code 75); gave up "
                         "after 2 restarts"),
@@ -331,6 +338,7 @@ TEST(Faults, StartFailureWithOnExitShutdownEndsTheLaunchWithinSeconds) {
     ASSERT_NE(st, -1) << l.log();
     EXPECT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 1) << st << "\n" << l.log();
     EXPECT_LT(t, 5.0) << l.log();
+    std::printf("start failure with on_exit: shutdown: launcher exit code %d after %.3f s\n", WEXITSTATUS(st), t);
     EXPECT_NE(l.log().find("stopping all nodes (failer failed and has on_exit: shutdown)"), std::string::npos)
         << l.log();
 }
@@ -348,6 +356,7 @@ TEST(Faults, ClientTimeoutHoldsAgainstAStoppedLauncher) {
     EXPECT_NE(out.find("no complete reply within 2 s"), std::string::npos) << out;
     EXPECT_GE(t, 2.0);
     EXPECT_LT(t, 3.0) << out;
+    std::printf("holo node list --timeout 2 against a stopped launcher: exit %d after %.3f s\n", rc, t);
     // Once continued, it serves the queued requests and runs on.
     EXPECT_TRUE(l.wait_all("running", 3, 10)) << l.log();
 }
