@@ -4,11 +4,15 @@
 // MCPT's samples per pixel, and writes Markdown tables, CSV and PNG charts.
 //
 //   holo eval [--quick] [--out DIR] [--work DIR] [--config FILE] [--profile NAME]
-//             [--exhibits a,b] [--objects a,b] [--methods a,b] [--no-graph] [--threads N]
+//             [--exhibits a,b] [--exhibit FILE]... [--objects a,b] [--methods a,b] [--no-graph]
+//             [--threads N]
 //   holo eval --stability [name,...]     the scenarios of configs/scenarios/stability.yaml
 //
 // --quick: profile "quick", output in <build>/eval_quick (docs/results is only written by a full
-// run). --no-graph: skip the graph runs (ground truth and the path-traced MCPT sweep only).
+// run). --exhibit FILE (repeatable): score that exhibit file, wherever it lies, instead of the
+// profile's exhibits (named by the file's stem). --no-graph: skip the graph runs (ground truth and
+// the path-traced MCPT sweep only). Each base run's four views are saved under <out>/images/ as
+// display PNG and linear EXR.
 // Exit codes: 0 ok; 1 a stage failed or a stability scenario did not hold (the summary names which
 // and why); 2 usage or bad config; 3 everything ran and held except the profile's ours-vs-IBL
 // criterion (ours lost its lead over IBL: a failure of the method, not of the harness; CTest
@@ -70,7 +74,8 @@ struct Cli {
 int usage(FILE* to = stderr) {
     std::fprintf(to,
                  "usage: holo eval [--quick] [--out DIR] [--work DIR] [--config FILE] [--profile NAME]\n"
-                 "                 [--exhibits a,b] [--objects a,b] [--methods a,b] [--no-graph] [--threads N]\n"
+                 "                 [--exhibits a,b] [--exhibit FILE]... [--objects a,b] [--methods a,b] [--no-graph]\n"
+                 "                 [--threads N]\n"
                  "       holo eval --stability [name,...] [--out DIR] [--work DIR] [--no-graph]\n");
     return 2;
 }
@@ -82,7 +87,7 @@ std::optional<int> parse_cli(int argc, char** argv, Cli& cli) {
         const std::string a = argv[i];
         const bool has_value = i + 1 < argc;
         auto value = [&]() { return std::string(argv[++i]); };
-        static const std::set<std::string> kWithValue = {"--profile", "--config", "--out", "--work", "--exhibits",
+        static const std::set<std::string> kWithValue = {"--profile", "--config", "--out", "--work", "--exhibits", "--exhibit",
                                                          "--objects", "--methods", "--threads"};
         if (kWithValue.count(a) && !has_value) {
             std::fprintf(stderr, "holo eval: %s needs a value\n", a.c_str());
@@ -94,6 +99,7 @@ std::optional<int> parse_cli(int argc, char** argv, Cli& cli) {
         else if (a == "--out") cli.out = value();
         else if (a == "--work") cli.work = value();
         else if (a == "--exhibits") cli.exhibits = strings::split(value());
+        else if (a == "--exhibit") cli.exhibits.push_back(value());
         else if (a == "--objects") cli.objects = strings::split(value());
         else if (a == "--methods") cli.methods = strings::split(value());
         else if (a == "--no-graph") cli.no_graph = true;
@@ -384,15 +390,21 @@ int run_stability_only(Eval& ev) {
 /// exhibit's first object when the profile names ideal-sensor methods.
 Result<void> plan_variants(Eval& ev) {
     const Profile& prof = ev.prof;
+    // A profile names exhibits of configs/exhibits (or configs/scenarios); --exhibit FILE gives any
+    // exhibit file, named in the results by its stem.
     auto exhibit_file = [&](const std::string& e) {
+        if (e.find('/') != std::string::npos || fs::path(e).extension() == ".yaml") return fs::absolute(e);
         fs::path a = ev.root / "configs/exhibits" / (e + ".yaml");
         return fs::exists(a) ? a : ev.root / "configs/scenarios" / (e + ".yaml");
     };
-    for (const auto& e : prof.exhibits)
+    for (const auto& named : prof.exhibits)
         for (const auto& o : prof.objects) {
+            const fs::path exhibit_path = exhibit_file(named);
+            if (!fs::exists(exhibit_path)) return make_error("{}: no such exhibit file (exhibit '{}')", exhibit_path.string(), named);
+            const std::string e = exhibit_path.stem().string();
             Variant v{e, o, ev.cli.work / "exhibits" / fmt::format("{}__{}.yaml", e, o), {}};
             VariantSpec spec;
-            spec.exhibit = exhibit_file(e);
+            spec.exhibit = exhibit_path;
             spec.object = ev.root / "configs/scenarios/objects" / (o + ".yaml");
             spec.overrides = {{"views.width", std::to_string(prof.view_size)},
                               {"views.height", std::to_string(prof.view_size)}};
@@ -618,9 +630,16 @@ RunResult score_graph_run(Eval& ev, const GraphJob& job, const GraphResult& g) {
             continue;
         }
         parts.push_back(*e);
-        if (job.knob == "base") {  // the first view of the base runs, for the README
-            const fs::path png = ev.cli.out / "images" / fmt::format("{}_{}_{}_f{}_view0.png", v.exhibit, v.object, job.method, f);
-            (void)write_png(png, to_8bit(to_display(it->second.radiance[0])));
+        if (job.knob == "base") {
+            // Every view of the base runs: the display PNG (for the README) and the linear
+            // radiance as EXR beside it (for scoring with other tools).
+            for (size_t k = 0; k < 4; ++k) {
+                const fs::path stem =
+                    ev.cli.out / "images" / fmt::format("{}_{}_{}_f{}_view{}", v.exhibit, v.object, job.method, f, k);
+                const cv::Mat& radiance = it->second.radiance[k];
+                (void)write_png(fs::path(stem).concat(".png"), to_8bit(to_display(radiance)));
+                (void)write_exr_rgb(fs::path(stem).concat(".exr"), radiance);
+            }
         }
     }
     r.error = pool(parts);
