@@ -276,6 +276,22 @@ Result<std::vector<Metadata>> Reader::metadata() const {
     return out;
 }
 
+// The Statistics record against what one pass over the data section counted.
+static Result<void> check_statistics(const Statistics& st, const Statistics& seen) {
+    auto mismatch = [](std::string_view what, uint64_t stored, uint64_t found) {
+        return make_error("MCAP: statistics say {} {}, the data section holds {}", stored, what, found);
+    };
+    if (st.message_count != seen.message_count) return mismatch("messages", st.message_count, seen.message_count);
+    if (st.chunk_count != seen.chunk_count) return mismatch("chunks", st.chunk_count, seen.chunk_count);
+    if (st.attachment_count != seen.attachment_count)
+        return mismatch("attachments", st.attachment_count, seen.attachment_count);
+    if (st.metadata_count != seen.metadata_count)
+        return mismatch("metadata records", st.metadata_count, seen.metadata_count);
+    if (!st.channel_message_counts.empty() && st.channel_message_counts != seen.channel_message_counts)
+        return make_error("MCAP: statistics' per-channel message counts disagree with the data");
+    return {};
+}
+
 Result<VerifyReport> Reader::verify() {
     VerifyReport rep;
     rep.summary = summary_.has_summary_section;
@@ -356,20 +372,7 @@ Result<VerifyReport> Reader::verify() {
     rep.messages = seen.message_count;
     if (const auto& st = summary_.statistics) {
         rep.statistics = true;
-        auto mismatch = [](std::string_view what, uint64_t stored, uint64_t found) {
-            return make_error("MCAP: statistics say {} {}, the data section holds {}", stored, what, found);
-        };
-        if (st->message_count != seen.message_count)
-            return mismatch("messages", st->message_count, seen.message_count);
-        if (st->chunk_count != seen.chunk_count)
-            return mismatch("chunks", st->chunk_count, seen.chunk_count);
-        if (st->attachment_count != seen.attachment_count)
-            return mismatch("attachments", st->attachment_count, seen.attachment_count);
-        if (st->metadata_count != seen.metadata_count)
-            return mismatch("metadata records", st->metadata_count, seen.metadata_count);
-        if (!st->channel_message_counts.empty() &&
-            st->channel_message_counts != seen.channel_message_counts)
-            return make_error("MCAP: statistics' per-channel message counts disagree with the data");
+        if (auto c = check_statistics(*st, seen); !c) return c.error();
     }
     for (const ChunkIndex& ci : summary_.chunk_indexes) {
         auto it = chunks.find(ci.chunk_start_offset);
