@@ -19,6 +19,7 @@ launch:
   - arg: {name: lockstep, default: "false", description: "every node and the bridge take every frame (reliable DDS QoS); offline runs and tests"}
   - arg: {name: dds_config, default: "$(dirname)/../configs/dds/loopback.xml", description: "Cyclone DDS XML: loopback only by default; two PCs: configs/dds/network.xml (nodes/dds_bridge/README.md)"}
   - arg: {name: domain_id, default: "0", description: "DDS domain (ROS_DOMAIN_ID)"}
+  - arg: {name: qos, default: "lockstep", description: "DDS QoS, the same on both sides: lockstep (reliable, credit flow control: a live sender skips ring frames instead of DDS losing them; docs/perf/dds.md) | sensor (ROS 2's best effort) | auto"}
   - arg: {name: lockstep_timeout_s, default: "10", description: "lockstep: how long the bridge waits for a slow reader before it drops a frame"}
   - arg: {name: wait_for_readers, default: "0", description: "hold the first frame of each topic until this many DDS readers matched (lockstep runs: 1)"}
   - arg: {name: match_timeout_s, default: "10", description: "then send anyway (a warning)"}
@@ -35,6 +36,7 @@ launch:
         domain_id: $(var domain_id)
         config: "$(var dds_config)"
         lockstep_timeout_s: $(var lockstep_timeout_s)
+        qos: $(var qos)
         send: [cam0/fg, cam1/fg, cam2/fg, cam3/fg]
         wait_for_readers: $(var wait_for_readers)
         match_timeout_s: $(var match_timeout_s)

@@ -29,6 +29,7 @@ launch:
   - arg: {name: display_slot, default: "12MiB"}
   - arg: {name: dds_config, default: "$(dirname)/../configs/dds/loopback.xml", description: "Cyclone DDS XML: loopback only by default; two PCs: configs/dds/network.xml (nodes/dds_bridge/README.md)"}
   - arg: {name: domain_id, default: "0", description: "DDS domain (ROS_DOMAIN_ID)"}
+  - arg: {name: qos, default: "lockstep", description: "DDS QoS, the same on both sides: lockstep (reliable, credit flow control: a live sender skips ring frames instead of DDS losing them; docs/perf/dds.md) | sensor (ROS 2's best effort) | auto"}
   - arg: {name: lockstep_timeout_s, default: "10", description: "lockstep: how long the bridge waits for a slow reader before it drops a frame"}
 
   - topic: {name: cam0/fg, type: holo/ForegroundFrame, slot_size: 3MiB}
@@ -54,6 +55,7 @@ launch:
         domain_id: $(var domain_id)
         config: "$(var dds_config)"
         lockstep_timeout_s: $(var lockstep_timeout_s)
+        qos: $(var qos)
         receive: [cam0/fg, cam1/fg, cam2/fg, cam3/fg]
       writes: {cam0/fg: holo/ForegroundFrame, cam1/fg: holo/ForegroundFrame, cam2/fg: holo/ForegroundFrame, cam3/fg: holo/ForegroundFrame}
       lockstep: $(var lockstep)

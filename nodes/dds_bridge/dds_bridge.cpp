@@ -369,9 +369,10 @@ void DdsBridge::forward(Outgoing& o, const ring::Sample& s) {
     for (size_t i = 0; i < o.encoded.size(); ++i) {
         if (o.encoded[i].empty()) continue;
         const auto deadline = Clock::now() + seconds(cfg_.lockstep_timeout_s);
-        // Sensor QoS: one attempt, the buffer moves into DDS. Lockstep QoS: a write blocks at most
+        // Live rings, or the sensor QoS: one attempt, the buffer moves into DDS (a live frame that
+        // waited is stale). Lockstep rings with the lockstep QoS: a write blocks at most
         // max_blocking (DDS then owns and drops that copy); retry with a fresh copy up to the deadline.
-        const bool retry = cfg_.qos.profile == dds::QosProfile::kLockstep;
+        const bool retry = lockstep_ && cfg_.qos.profile == dds::QosProfile::kLockstep;
         for (;;) {
             auto r = o.writers[i].write(retry ? dds::Bytes(o.encoded[i]) : std::move(o.encoded[i]));
             if (r) break;
@@ -383,10 +384,12 @@ void DdsBridge::forward(Outgoing& o, const ring::Sample& s) {
     finished(true, start);
 }
 
-/// Lockstep QoS: true once fewer than `depth` frames are in flight (so the next may be taken
-/// from the ring; the ring then holds the capture chain back as a local reader would).
+/// Lockstep QoS: true once fewer than `depth` frames are in flight to the receiving bridge(s) (so
+/// the next may be taken from the ring; a lockstep ring then holds the capture chain back as a
+/// local reader would, a live one skips to the newest frame).
 bool DdsBridge::wait_for_credit(Outgoing& o) {
-    if (!o.credits) return true;
+    // No receiving bridge (only ROS 2 tools, or nobody): nothing to wait for.
+    if (!o.credits || o.credits->matched() == 0) return true;
     const auto deadline = Clock::now() + seconds(cfg_.lockstep_timeout_s);
     while (running()) {
         while (auto b = o.credits->take())
