@@ -176,6 +176,15 @@ int main(int argc, char** argv) {
     });
     Step t_grid = timed([&] { fg.grid.build(fg.discs); });
     Step t_trace = timed([&] { for (int k = 0; k < 4; ++k) trace_foreground(hits[k], sc, fg, opt, buf[k]); });
+    std::vector<std::vector<glm::vec3>> psi_d_now;
+    std::vector<std::vector<float>> phi_w_now;
+    for (int k = 0; k < 4; ++k) psi_d_now.push_back(buf[k].psi_d.px), phi_w_now.push_back(buf[k].phi_w.px);
+    TraceOptions one_mask = opt;  // the previous step 3c: one direction mask per view
+    one_mask.centre_mask = false;
+    Step t_trace_one_mask = timed([&] { for (int k = 0; k < 4; ++k) trace_foreground(hits[k], sc, fg, one_mask, buf[k]); });
+    bool trace_equal = true;
+    for (int k = 0; k < 4; ++k)
+        trace_equal = trace_equal && buf[k].psi_d.px == psi_d_now[size_t(k)] && buf[k].phi_w.px == phi_w_now[size_t(k)];
     TraceOptions paper = opt;  // the paper's step 3 exactly: rays that find no disc stay empty
     paper.miss_fallback = false;
     Step t_trace_paper = timed([&] { for (int k = 0; k < 4; ++k) trace_foreground(hits[k], sc, fg, paper, buf[k]); });
@@ -225,6 +234,8 @@ int main(int argc, char** argv) {
     line("ours  step 3a pyramids rho_gamma + rho_g", t_pyr, "  (4 cameras 640x360, 6 layers)");
     line("ours  step 3b voxel grid build", t_grid, "");
     line("ours  step 3c foreground trace", t_trace, "  (miss_fallback on, the default)");
+    line("ours  step 3c, one direction mask per view", t_trace_one_mask,
+         trace_equal ? "  (previous step 3c; psi_d, w equal)" : "  (previous step 3c; psi_d or w DIFFER)");
     line("ours  step 3c foreground trace, paper's", t_trace_paper, "  (miss_fallback off)");
     line("ours  step 4  static IBL (rho_theta)", t_static, "  (with psi_r: when an eye moves)");
     line("ours  step 5  composite + split-sum", t_comp, "  (reflectance from step 4)");

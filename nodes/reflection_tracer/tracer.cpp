@@ -104,7 +104,11 @@ void trace_foreground(const HitBuffer& hits, const StaticScene& scene, const For
     const bool any = !fg.grid.empty();
     // The ball around this view's ray origins decides which directions can reach the cloud at all;
     // rays in the others skip the walk (the mask is conservative: the output does not change).
-    DirectionMask mask;
+    // The fallback rays all start at the object centre: with opt.centre_mask they get a mask of
+    // their own (a ball of ~0 radius there, which culls far more directions than the hits' ball
+    // grown to hold the centre); without it the one mask's ball holds the centre too.
+    DirectionMask mask, centre_mask;
+    const bool own_centre_mask = opt.miss_fallback && opt.centre_mask;
     if (any) {
         glm::vec3 lo(1e30f), hi(-1e30f);
         for (size_t i = 0; i < hits.valid.size(); ++i)
@@ -112,11 +116,12 @@ void trace_foreground(const HitBuffer& hits, const StaticScene& scene, const For
                 lo = glm::min(lo, hits.position[i]);
                 hi = glm::max(hi, hits.position[i]);
             }
-        if (opt.miss_fallback) {  // the fallback rays start at the centre: keep it in the ball
+        if (opt.miss_fallback && !own_centre_mask) {
             lo = glm::min(lo, opt.object_centre);
             hi = glm::max(hi, opt.object_centre);
         }
         if (lo.x <= hi.x) mask = fg.grid.direction_mask(0.5f * (lo + hi), 0.5f * glm::length(hi - lo) * 1.001f + 1e-5f);
+        if (own_centre_mask) centre_mask = fg.grid.direction_mask(opt.object_centre, 1e-5f);
     }
     parallel_for(hits.height, opt.threads, [&](int y) {
         for (int x = 0; x < hits.width; ++x) {
@@ -126,13 +131,14 @@ void trace_foreground(const HitBuffer& hits, const StaticScene& scene, const For
             if (!hits.valid[i] || !any) continue;
             const glm::vec3& o = hits.position[i];
             const glm::vec3& d = hits.reflected[i];
-            if (!mask.may_hit(d)) continue;
+            const bool may_hit = mask.may_hit(d);
+            if (!may_hit && !own_centre_mask) continue;  // the one mask covers the fallback too
             // Rays that cannot reach the cloud's bounds cost one slab test (intersect's own clip;
             // a separate ray_hits_bounds pre-test repeated it for every ray).
-            GridHit h = fg.grid.intersect(o, d, 1e-4f, 1e4f);
+            GridHit h = may_hit ? fg.grid.intersect(o, d, 1e-4f, 1e4f) : GridHit{};
             glm::vec3 from = o;
             float parallax = 0.0f;  // radians: how far off the centre's view of x may be
-            if (!h && opt.miss_fallback) {
+            if (!h && opt.miss_fallback && (!own_centre_mask || centre_mask.may_hit(d))) {
                 from = opt.object_centre;
                 h = fg.grid.intersect(from, d, 1e-4f, 1e4f);
                 if (h) parallax = glm::length(o - from) / std::max(h.t, 1e-3f);

@@ -71,6 +71,9 @@ struct TraceOptions {
     /// nothing: parts of an actor no camera sees behind the parts it does see). false = the
     /// paper's step 3 exactly (such pixels show the static background).
     bool miss_fallback = true;
+    /// The fallback rays are culled by a direction mask of the object centre alone (false: by
+    /// the one mask of the view, whose ball then holds the centre too; the same output).
+    bool centre_mask = true;
     int spp = 4;                     ///< ssrt, mcpt: samples per pixel
     uint32_t frame = 0;              ///< seeds the per-pixel random numbers of ssrt and mcpt
     int ibl_env_width = 256;         ///< ibl: environment map regenerated at the object centre
