@@ -26,4 +26,4 @@ if [ ! -x .venv/bin/python ]; then
 fi
 .venv/bin/pip install -q --disable-pip-version-check mcap mcap-ros2-support
 # The independent DDS reader of tests/dds (bundles its own libddsc; talks to the bridge over loopback).
-.venv/bin/pip install -q --disable-pip-version-check cyclonedds
+.venv/bin/pip install -q --disable-pip-version-check cyclonedds==11.0.1
