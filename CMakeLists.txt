@@ -20,6 +20,7 @@ set(HOLO_SANITIZE "" CACHE STRING "Sanitizer to build with: address, thread or e
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_SOURCE_DIR}/shared/cmake)
 include(holo_dependencies)
 include(holo_functions)
+include(holo_fuzz)
 
 enable_testing()
 

@@ -17,23 +17,8 @@ holo_add_executable(holo-bag SOURCES ${CMAKE_SOURCE_DIR}/shared/cli/bag/holo_bag
 # needs clang and lives in its own small CMake project (fuzz/CMakeLists.txt), which
 # -DHOLO_BUILD_FUZZERS=ON builds with clang++ and runs for a bounded time from CTest.
 holo_add_gtest(bag_fuzz_corpus SOURCES fuzz/corpus_test.cpp DEPS holo::bag LABEL unit TIMEOUT 60)
-if(HOLO_BUILD_FUZZERS AND HOLO_BUILD_TESTS)
-  find_program(HOLO_CLANGXX NAMES clang++ clang++-14)
-  if(NOT HOLO_CLANGXX)
-    message(FATAL_ERROR "HOLO_BUILD_FUZZERS needs clang++ (apt-get install clang)")
-  endif()
-  include(ExternalProject)
-  ExternalProject_Add(bag_fuzzer
-    SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/fuzz
-    BINARY_DIR ${CMAKE_BINARY_DIR}/bag_fuzz
-    CMAKE_ARGS -DCMAKE_CXX_COMPILER=${HOLO_CLANGXX} -DCMAKE_BUILD_TYPE=RelWithDebInfo
-    INSTALL_COMMAND "" BUILD_ALWAYS ON)
-  add_test(NAME bag.fuzz_reader
-           COMMAND ${CMAKE_COMMAND} -DFUZZER=${CMAKE_BINARY_DIR}/bag_fuzz/fuzz_bag_reader
-                   -DSEEDS=${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus -DWORK=${CMAKE_BINARY_DIR}/bag_fuzz/work
-                   -DSECONDS=20 -P ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzzer.cmake)
-  set_tests_properties(bag.fuzz_reader PROPERTIES LABELS unit TIMEOUT 60)
-endif()
+holo_add_fuzzer(NAME bag_fuzz DIR fuzz EXECUTABLE fuzz_bag_reader TEST bag.fuzz_reader MAX_LEN 65536
+                SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus)
 
 find_package(ZLIB)  # the benchmark compares the CRC with zlib's
 if(ZLIB_FOUND)

@@ -11,21 +11,5 @@ endif()
 # the libFuzzer target needs clang and lives in its own small CMake project (fuzz/CMakeLists.txt),
 # which -DHOLO_BUILD_FUZZERS=ON builds with clang++ and runs for a bounded time from CTest.
 holo_add_gtest(launch_fuzz_corpus SOURCES fuzz/corpus_test.cpp DEPS holo::launch LABEL unit TIMEOUT 60)
-if(HOLO_BUILD_FUZZERS AND HOLO_BUILD_TESTS)
-  find_program(HOLO_CLANGXX NAMES clang++ clang++-14)
-  if(NOT HOLO_CLANGXX)
-    message(FATAL_ERROR "HOLO_BUILD_FUZZERS needs clang++ (apt-get install clang)")
-  endif()
-  include(ExternalProject)
-  ExternalProject_Add(launch_fuzzer
-    SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/fuzz
-    BINARY_DIR ${CMAKE_BINARY_DIR}/launch_fuzz
-    CMAKE_ARGS -DCMAKE_CXX_COMPILER=${HOLO_CLANGXX} -DCMAKE_BUILD_TYPE=RelWithDebInfo
-    INSTALL_COMMAND "" BUILD_ALWAYS ON)
-  add_test(NAME launch.fuzz_parser
-           COMMAND ${CMAKE_COMMAND} -DFUZZER=${CMAKE_BINARY_DIR}/launch_fuzz/fuzz_launch_parser
-                   "-DSEEDS=${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus,${CMAKE_SOURCE_DIR}/launch,${CMAKE_SOURCE_DIR}/tests/launch/data"
-                   -DWORK=${CMAKE_BINARY_DIR}/launch_fuzz/work -DSECONDS=20
-                   -P ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzzer.cmake)
-  set_tests_properties(launch.fuzz_parser PROPERTIES LABELS unit TIMEOUT 60)
-endif()
+holo_add_fuzzer(NAME launch_fuzz DIR fuzz EXECUTABLE fuzz_launch_parser TEST launch.fuzz_parser MAX_LEN 16384
+                SEEDS "${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus,${CMAKE_SOURCE_DIR}/launch,${CMAKE_SOURCE_DIR}/tests/launch/data")
