@@ -90,7 +90,11 @@ DepthFilter::Output DepthFilter::process(const cv::Mat& color, const cv::Mat& de
 
     const bool uses_flow = params_.method == Method::kPullPush || params_.method == Method::kTaa;
     int64_t t0 = cv::getTickCount();
-    if (uses_flow) flow_.compute(color, out.flow);
+    if (uses_flow) {
+        reuse_or_detach(flow_buf_);  // kept from frame to frame while the caller lets go of it
+        flow_.compute(color, flow_buf_);
+        out.flow = flow_buf_;
+    }
     out.flow_ms = ms_since(t0);
 
     t0 = cv::getTickCount();

@@ -90,6 +90,7 @@ private:
     DepthFilterParams params_;
     SequenceGuard guard_;
     FlowEstimator flow_;
+    cv::Mat flow_buf_;  // the last flow, reused (reuse_or_detach)
     PullPushFilter pull_push_;
     MedianFilter median_;
     TaaFilter taa_;

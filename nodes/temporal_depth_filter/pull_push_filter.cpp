@@ -17,6 +17,10 @@ double ms_since(int64_t t0) {
 
 }  // namespace
 
+void reuse_or_detach(cv::Mat& buffer) {
+    if (buffer.u != nullptr && buffer.u->refcount > 1) buffer.release();  // someone else holds it
+}
+
 DiscretePdf::DiscretePdf(int bins, float max_value)
     : hist_(size_t(std::max(bins, 1)), 0), cum_(size_t(std::max(bins, 1)), 0.0f),
       max_(max_value), inv_width_(float(std::max(bins, 1)) / max_value) {
@@ -472,8 +476,14 @@ void PullPushFilter::process(const cv::Mat& color, const cv::Mat& depth, const c
                    !params_.whole_layers);
     }
     const PairLayer& shown = fill_output ? published_[0] : pyramid_[0];
-    out_depth = shown.depth.clone();
-    out_confidence = shown.confidence.clone();
+    // The output planes are kept from frame to frame (no allocation, no fresh pages to fault in)
+    // while the caller has let go of the last ones; a caller that still holds them gets new ones.
+    reuse_or_detach(out_depth_buf_);
+    reuse_or_detach(out_conf_buf_);
+    shown.depth.copyTo(out_depth_buf_);
+    shown.confidence.copyTo(out_conf_buf_);
+    out_depth = out_depth_buf_;
+    out_confidence = out_conf_buf_;
     for (int v = 0; v < d.rows; ++v) {
         const uint8_t* m = mask.ptr<uint8_t>(v);
         float* od = out_depth.ptr<float>(v);

@@ -151,6 +151,10 @@ int resolve_too_close(cv::Mat& depth, const cv::Mat& mask, float prior_m, cv::Ma
 /// may lie farther than the prior: depth = min(depth, prior_m) where taken and depth > 0.
 void bound_too_close(cv::Mat& depth, const cv::Mat& taken, float prior_m);
 
+/// Releases `buffer` when another cv::Mat shares its data, so that writing into it next cannot
+/// change what that other holder sees; a buffer held only here is left for reuse.
+void reuse_or_detach(cv::Mat& buffer);
+
 /// The filter's state across frames. Thread-safety: one instance per camera stream, one thread
 /// at a time; process() itself runs its per-pixel loops through cv::parallel_for_.
 class PullPushFilter {
@@ -199,6 +203,7 @@ private:
     int too_close_ = 0;
     cv::Mat prev_color_, prev_depth_, prev_mask_;
     cv::Mat depth_work_;  // this frame's sanitised depth
+    cv::Mat out_depth_buf_, out_conf_buf_;  // the last output planes, reused (reuse_or_detach)
     cv::Mat too_close_taken_;  // R14: pixels of this frame measured at the prior
     std::vector<PairLayer> pyramid_;
     std::vector<LayerBox> boxes_;  // per layer: the pairs pulled and pushed this frame

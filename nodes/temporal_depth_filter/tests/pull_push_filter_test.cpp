@@ -516,5 +516,47 @@ TEST(PullPushFilter, MaskBoxGivesTheOutputOfWholeLayers) {
     }
 }
 
+
+// The output planes are reused from frame to frame once the caller has let go of them (the
+// node's pattern: a fresh Output per frame), and never while the caller still holds them.
+TEST(PullPushFilter, OutputPlanesAreReusedOnlyWhenTheCallerLetGoOfThem) {
+    PullPushFilter f;
+    const testing::FigureFrame f0 = testing::figure_frame(0), f1 = testing::figure_frame(1),
+                               f2 = testing::figure_frame(2), f3 = testing::figure_frame(3);
+    const uchar* first = nullptr;
+    {
+        cv::Mat d, c;
+        f.process(f0.color, f0.depth, f0.mask, cv::Mat(), d, c);
+        first = d.data;
+    }
+    cv::Mat kept, kept_copy;
+    {
+        cv::Mat d, c;
+        f.process(f1.color, f1.depth, f1.mask, f1.flow, d, c);
+        EXPECT_EQ(d.data, first);  // the first frame's plane, let go of, is written again
+        kept = d;
+        kept_copy = d.clone();
+    }
+    cv::Mat d2, c2;
+    f.process(f2.color, f2.depth, f2.mask, f2.flow, d2, c2);
+    EXPECT_NE(d2.data, kept.data);  // still held: the next frame gets a plane of its own
+    EXPECT_EQ(cv::norm(kept, kept_copy, cv::NORM_INF), 0.0);
+    EXPECT_GT(cv::norm(d2, kept_copy, cv::NORM_INF), 0.0);  // the frames do differ
+    // The same output as a filter that allocates every plane: a second filter fed the same frames
+    // into Mats it keeps.
+    PullPushFilter g;
+    std::vector<cv::Mat> keep_all;
+    cv::Mat d3_ref;
+    for (const testing::FigureFrame* fr : {&f0, &f1, &f2, &f3}) {
+        cv::Mat d, c;
+        g.process(fr->color, fr->depth, fr->mask, fr == &f0 ? cv::Mat() : fr->flow, d, c);
+        keep_all.push_back(d);
+        d3_ref = d;
+    }
+    cv::Mat d3, c3;
+    f.process(f3.color, f3.depth, f3.mask, f3.flow, d3, c3);
+    EXPECT_EQ(cv::norm(d3, d3_ref, cv::NORM_INF), 0.0);
+}
+
 }  // namespace
 }  // namespace holo::tdf
