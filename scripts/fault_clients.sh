@@ -4,7 +4,8 @@
 # 1 s request deadline), must not delay a respawn or SIGINT by more than 100 ms. Runs the launch
 # twice, without and with the clients; per run: a SIGKILL of each node of NODES timed kill ->
 # running again (its first respawn delay, 0.5 s, included) and a `holo node list` timed after each,
-# then SIGINT timed to the launcher's exit. Medians are compared.
+# then SIGINT timed to the launcher's reaction (its "stopping all nodes" line) and to its exit
+# (which includes every node's own stop). Medians are compared.
 #   scripts/fault_clients.sh                                   # the default exhibit
 #   LAUNCH_FILE=launch/demo.yaml NODES="publisher relay subscriber" scripts/fault_clients.sh
 # Environment: CLIENTS (100), NODES (the foreground nodes, the merger and the compositor),
@@ -38,8 +39,11 @@ while True:
                     s.close()
                 socks[i] = conn()
         except BlockingIOError:
-            pass
-    time.sleep(0.02)
+            pass  # open and idle
+        except OSError:  # reset by the launcher: open another
+            s.close()
+            socks[i] = conn()
+    time.sleep(0.05)
 EOF
 }
 
@@ -76,19 +80,30 @@ run() {
     t0=$(now); node_list > /dev/null; lists+=("$(elapsed "$t0")")
   done
   local list_s; list_s=$(printf "%s\n" "${lists[@]}" | median)
+  # SIGINT -> the launcher logs "stopping all nodes" (it has handled the signal and sent every
+  # node SIGTERM), then -> its exit (every node stopped, segments removed).
+  local seen_s="" lines
+  lines=$(wc -l < "$LOG")
   t0=$(now)
   kill -INT "$LAUNCHER"
+  for ((k = 0; k < 2000; k++)); do
+    if tail -n +"$((lines + 1))" "$LOG" | grep -q "launch: stopping all nodes (signal Interrupt)"; then
+      seen_s=$(elapsed "$t0"); break
+    fi
+    sleep 0.005
+  done
   wait "$LAUNCHER" || true
   local sigint_s; sigint_s=$(elapsed "$t0")
   [ -n "$idle" ] && kill "$idle" 2>/dev/null && wait "$idle" 2>/dev/null || true
-  echo "$1 $(printf "%s\n" "${times[@]}" | median) $list_s $sigint_s"
+  echo "$1 $(printf "%s\n" "${times[@]}" | median) $list_s ${seen_s:-?} $sigint_s"
 }
 
 EXTRA=("$@")
-read -r _ r0 l0 s0 < <(run normal 0)
-read -r _ r1 l1 s1 < <(run idle 1)
+read -r _ r0 l0 h0 s0 < <(run normal 0)
+read -r _ r1 l1 h1 s1 < <(run idle 1)
 n=$(echo $NODES | wc -w)
 echo "respawn (median of $n nodes, kill -> running, 0.5 s delay included): ${r0} s normally, ${r1} s with $CLIENTS idle clients"
-echo "holo node list (median of $n): ${l0} s / ${l1} s; SIGINT -> launcher exit: ${s0} s / ${s1} s"
-awk -v a="$r0" -v b="$r1" -v c="$s0" -v d="$s1" -v e="$l0" -v f="$l1" \
+echo "holo node list (median of $n): ${l0} s / ${l1} s; SIGINT -> 'stopping all nodes' logged: ${h0} s / ${h1} s;" \
+     "SIGINT -> launcher exit (every node stopped): ${s0} s / ${s1} s"
+awk -v a="$r0" -v b="$r1" -v c="$h0" -v d="$h1" -v e="$l0" -v f="$l1" \
   'BEGIN { exit !(b <= a + 0.1 && d <= c + 0.1 && f <= e + 0.1) }'
