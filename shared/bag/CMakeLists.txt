@@ -2,7 +2,7 @@
 pkg_check_modules(DEFLATE REQUIRED IMPORTED_TARGET libdeflate)
 
 holo_add_library(bag
-  SOURCES mcap.cpp compression.cpp mcap_writer.cpp mcap_reader.cpp recover.cpp ros2.cpp ros_mirror.cpp bag.cpp
+  SOURCES mcap.cpp compression.cpp mcap_writer.cpp mcap_reader.cpp recover.cpp ros2.cpp ros_mirror.cpp bag.cpp ros2_bag.cpp
   DEPS holo::core holo::msgs PkgConfig::LZ4 PkgConfig::ZSTD PkgConfig::DEFLATE)
 
 holo_add_gtest(bag

@@ -1,5 +1,8 @@
 #include "shared/bag/ros2.hpp"
 
+#include <cmath>
+#include <limits>
+
 #include "shared/bag/cdr.hpp"
 
 namespace holo::bag::ros2 {
@@ -66,6 +69,25 @@ constexpr std::string_view kPointCloud2Def =
     "uint8 datatype\n"
     "uint32 count\n";
 
+constexpr std::string_view kTFMessageDef =
+    "geometry_msgs/TransformStamped[] transforms\n" HOLO_ROS_SEP
+    "MSG: geometry_msgs/TransformStamped\n"
+    "std_msgs/Header header\n"
+    "string child_frame_id\n"
+    "geometry_msgs/Transform transform\n" HOLO_ROS_HEADER_DEPS HOLO_ROS_SEP
+    "MSG: geometry_msgs/Transform\n"
+    "geometry_msgs/Vector3 translation\n"
+    "geometry_msgs/Quaternion rotation\n" HOLO_ROS_SEP
+    "MSG: geometry_msgs/Vector3\n"
+    "float64 x\n"
+    "float64 y\n"
+    "float64 z\n" HOLO_ROS_SEP
+    "MSG: geometry_msgs/Quaternion\n"
+    "float64 x 0\n"
+    "float64 y 0\n"
+    "float64 z 0\n"
+    "float64 w 1\n";
+
 void header(cdr::Writer& w, const msgs::Header& h) {
     Stamp s = to_stamp(h.stamp_ns);
     w.i32(s.sec);
@@ -84,6 +106,7 @@ void read_header(cdr::Reader& r, Stamp& s, std::string& frame_id) {
 const MsgType kImage{"sensor_msgs/msg/Image", kImageDef};
 const MsgType kCameraInfo{"sensor_msgs/msg/CameraInfo", kCameraInfoDef};
 const MsgType kPointCloud2{"sensor_msgs/msg/PointCloud2", kPointCloud2Def};
+const MsgType kTFMessage{"tf2_msgs/msg/TFMessage", kTFMessageDef};
 
 Stamp to_stamp(int64_t ns) {
     int64_t sec = ns / 1000000000;
@@ -180,6 +203,105 @@ bool encode_point_cloud(const msgs::PointCloud& pc, mcap::ByteSpan slot, mcap::B
     }
     w.boolean(true);
     return true;
+}
+
+bool transform_from_matrix(const double m[16], TransformStamped& t) {
+    // Column-major: element (row, col) is m[col * 4 + row].
+    auto r = [&](int row, int col) { return m[col * 4 + row]; };
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) {
+            double dot = 0;
+            for (int k = 0; k < 3; ++k) dot += r(k, i) * r(k, j);
+            if (!(std::abs(dot - (i == j ? 1.0 : 0.0)) < 1e-3)) return false;  // also rejects NaN
+        }
+    const double det = r(0, 0) * (r(1, 1) * r(2, 2) - r(1, 2) * r(2, 1)) -
+                       r(0, 1) * (r(1, 0) * r(2, 2) - r(1, 2) * r(2, 0)) +
+                       r(0, 2) * (r(1, 0) * r(2, 1) - r(1, 1) * r(2, 0));
+    if (!(det > 0.5)) return false;
+    for (int i = 0; i < 3; ++i) t.translation[i] = r(i, 3);
+    if (!std::isfinite(t.translation[0] + t.translation[1] + t.translation[2])) return false;
+    // Shepperd's method: the largest of w, x, y, z first, for a well-conditioned division.
+    const double tr = r(0, 0) + r(1, 1) + r(2, 2);
+    double x, y, z, w;
+    if (tr > 0) {
+        double s = std::sqrt(tr + 1.0) * 2;
+        w = 0.25 * s, x = (r(2, 1) - r(1, 2)) / s, y = (r(0, 2) - r(2, 0)) / s, z = (r(1, 0) - r(0, 1)) / s;
+    } else if (r(0, 0) > r(1, 1) && r(0, 0) > r(2, 2)) {
+        double s = std::sqrt(1.0 + r(0, 0) - r(1, 1) - r(2, 2)) * 2;
+        w = (r(2, 1) - r(1, 2)) / s, x = 0.25 * s, y = (r(0, 1) + r(1, 0)) / s, z = (r(0, 2) + r(2, 0)) / s;
+    } else if (r(1, 1) > r(2, 2)) {
+        double s = std::sqrt(1.0 + r(1, 1) - r(0, 0) - r(2, 2)) * 2;
+        w = (r(0, 2) - r(2, 0)) / s, x = (r(0, 1) + r(1, 0)) / s, y = 0.25 * s, z = (r(1, 2) + r(2, 1)) / s;
+    } else {
+        double s = std::sqrt(1.0 + r(2, 2) - r(0, 0) - r(1, 1)) * 2;
+        w = (r(1, 0) - r(0, 1)) / s, x = (r(0, 2) + r(2, 0)) / s, y = (r(1, 2) + r(2, 1)) / s, z = 0.25 * s;
+    }
+    const double n = std::sqrt(x * x + y * y + z * z + w * w);
+    if (w < 0) x = -x, y = -y, z = -z, w = -w;  // one of the two equal quaternions, for stable output
+    t.rotation[0] = x / n, t.rotation[1] = y / n, t.rotation[2] = z / n, t.rotation[3] = w / n;
+    return true;
+}
+
+void encode_tf_message(std::span<const TransformStamped> transforms, mcap::Bytes& out) {
+    cdr::Writer w(out);
+    w.u32(static_cast<uint32_t>(transforms.size()));
+    for (const TransformStamped& t : transforms) {
+        w.i32(t.stamp.sec);
+        w.u32(t.stamp.nanosec);
+        w.str(t.frame_id);
+        w.str(t.child_frame_id);
+        for (double v : t.translation) w.f64(v);
+        for (double v : t.rotation) w.f64(v);
+    }
+}
+
+Result<std::vector<TransformStamped>> decode_tf_message(mcap::ByteSpan b) {
+    cdr::Reader r(b);
+    std::vector<TransformStamped> out;
+    const uint32_t n = r.u32();
+    for (uint32_t i = 0; i < n && r.ok(); ++i) {
+        TransformStamped t;
+        read_header(r, t.stamp, t.frame_id);
+        t.child_frame_id = r.str();
+        for (double& v : t.translation) v = r.f64();
+        for (double& v : t.rotation) v = r.f64();
+        out.push_back(std::move(t));
+    }
+    if (!r.ok()) return make_error("tf2_msgs/TFMessage: CDR data too short");
+    return out;
+}
+
+void shift_stamp(mcap::Bytes& cdr, int64_t offset_ns) {
+    // std_msgs/Header first: int32 sec at byte 4 (after the encapsulation), uint32 nanosec at 8.
+    if (cdr.size() < 12 || offset_ns == 0) return;
+    Stamp s;
+    std::memcpy(&s.sec, cdr.data() + 4, 4);
+    std::memcpy(&s.nanosec, cdr.data() + 8, 4);
+    s = to_stamp(from_stamp(s) + offset_ns);
+    std::memcpy(cdr.data() + 4, &s.sec, 4);
+    std::memcpy(cdr.data() + 8, &s.nanosec, 4);
+}
+
+uint64_t unknown_depth_to_nan(mcap::Bytes& cdr) {
+    auto img = decode_image(cdr);
+    if (!img || img->encoding != "32FC1" || img->is_bigendian) return 0;
+    if (uint64_t{img->step} * img->height > img->data.size() || uint64_t{img->width} * 4 > img->step)
+        return 0;
+    uint8_t* data = cdr.data() + (img->data.data() - cdr.data());
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    uint64_t changed = 0;
+    for (uint32_t v = 0; v < img->height; ++v) {
+        uint8_t* row = data + size_t{img->step} * v;
+        for (uint32_t u = 0; u < img->width; ++u) {
+            float d;
+            std::memcpy(&d, row + 4 * u, 4);
+            if (d == 0.0f) {
+                std::memcpy(row + 4 * u, &nan, 4);
+                ++changed;
+            }
+        }
+    }
+    return changed;
 }
 
 Result<Image> decode_image(mcap::ByteSpan b) {
