@@ -160,6 +160,10 @@ private:
         std::optional<dds::WaitSet> waitset;
         std::optional<dds_bridge::Assembler> assembler;
         std::optional<dds::Writer> credits;  ///< lockstep QoS: frames written, for the sender
+        std::optional<uint64_t> last_sender_frame;
+        uint64_t lost = 0;                   ///< frames DDS lost whole (gaps in sender_frame)
+        uint64_t incomplete_at_last = 0;     ///< assembler->incomplete() at the last delivery
+        log::Throttle lost_log{std::chrono::seconds(5)};
         uint64_t written = 0;
         uint64_t incomplete_logged = 0;
         std::atomic<uint64_t> dropped{0};
@@ -178,6 +182,7 @@ private:
     void forward(Outgoing& o, const ring::Sample& s);
     bool receive_some(Incoming& in);
     void deliver(Incoming& in, std::vector<dds::Bytes>&& parts);
+    void count_lost(Incoming& in, const dds::Bytes& meta);
     template <typename T>
     void drop(T& entry, const char* what, const std::string& topic, const std::string& why) {
         entry.dropped.fetch_add(1, std::memory_order_relaxed);
@@ -363,7 +368,8 @@ void DdsBridge::finished(bool send, Clock::time_point since) {
 void DdsBridge::forward(Outgoing& o, const ring::Sample& s) {
     const auto start = Clock::now();
     auto bytes = s.data();
-    if (auto r = dds_bridge::encode(o.type, {reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size()}, o.encoded);
+    if (auto r = dds_bridge::encode(o.type, {reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size()}, o.encoded,
+                                    o.sent);
         !r)
         return drop(o, "frame of", o.map.ring, r.error().message);
     for (size_t i = 0; i < o.encoded.size(); ++i) {
@@ -423,8 +429,30 @@ void DdsBridge::send_loop(Outgoing& o) {
     }
 }
 
+/// Frames that lost every part never reach the assembler: the sender's frame counter shows them.
+void DdsBridge::count_lost(Incoming& in, const dds::Bytes& meta) {
+    auto m = dds_bridge::decode_meta(meta);
+    if (!m) return;
+    // The frames the assembler dropped as incomplete since the last delivery are in the gap too
+    // and counted already.
+    const uint64_t incomplete = in.assembler->incomplete();
+    if (in.last_sender_frame && m->sender_frame > *in.last_sender_frame + 1) {
+        const uint64_t gap = m->sender_frame - *in.last_sender_frame - 1;
+        const uint64_t counted = incomplete - in.incomplete_at_last;
+        if (gap > counted) {
+            in.lost += gap - counted;
+            in.dropped.fetch_add(gap - counted, std::memory_order_relaxed);
+            log::warn_throttled(in.lost_log, "rt/{}: {} frame(s) lost whole in DDS ({} in all)", in.map.dds,
+                                gap - counted, in.lost);
+        }
+    }
+    in.last_sender_frame = m->sender_frame;  // a restarted sender counts from 0 again: no gap
+    in.incomplete_at_last = incomplete;
+}
+
 void DdsBridge::deliver(Incoming& in, std::vector<dds::Bytes>&& parts) {
     const auto start = Clock::now();
+    if (!parts.empty()) count_lost(in, parts.back());
     std::vector<const dds::Bytes*> ptrs;
     for (const auto& p : parts) ptrs.push_back(p.empty() ? nullptr : &p);
     // Lockstep rings: waits here (this topic's thread only) until every reader took the last frame.

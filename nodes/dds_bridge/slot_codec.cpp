@@ -73,7 +73,8 @@ void write_header(bag::cdr::Writer& w, int64_t stamp_ns, std::string_view frame_
     w.str(frame_id);
 }
 
-Bytes encode_meta(const bag::SlotType& t, const msgs::Header& h, ByteSpan slot, size_t fixed, uint32_t mask) {
+Bytes encode_meta(const bag::SlotType& t, const msgs::Header& h, ByteSpan slot, size_t fixed, uint32_t mask,
+                  uint64_t sender_frame) {
     Bytes out;
     bag::cdr::Writer w(out);
     write_header(w, h.stamp_ns, std::string_view(h.frame_id, strnlen(h.frame_id, sizeof(h.frame_id))));
@@ -84,6 +85,8 @@ Bytes encode_meta(const bag::SlotType& t, const msgs::Header& h, ByteSpan slot, 
     w.u32(static_cast<uint32_t>(slot.size()));
     w.u32(mask);
     w.bytes(slot.first(fixed));
+    w.u32(static_cast<uint32_t>(sender_frame));
+    w.u32(static_cast<uint32_t>(sender_frame >> 32));
     return out;
 }
 
@@ -155,7 +158,7 @@ std::vector<Part> parts_of(const bag::SlotType& t) {
     return out;
 }
 
-Result<void> encode(const bag::SlotType& t, ByteSpan slot, std::vector<Bytes>& out) {
+Result<void> encode(const bag::SlotType& t, ByteSpan slot, std::vector<Bytes>& out, uint64_t sender_frame) {
     const auto layout = checked_layout(t);
     const size_t fixed = layout ? layout->fixed : slot.size();
     if (slot.size() < sizeof(msgs::Header) || slot.size() < fixed)
@@ -171,7 +174,7 @@ Result<void> encode(const bag::SlotType& t, ByteSpan slot, std::vector<Bytes>& o
     }
     msgs::Header h;
     std::memcpy(&h, slot.data(), sizeof h);
-    out.back() = encode_meta(t, h, slot, fixed, mask);
+    out.back() = encode_meta(t, h, slot, fixed, mask, sender_frame);
     return {};
 }
 
@@ -191,6 +194,9 @@ Result<Meta> decode_meta(ByteSpan cdr) {
     m.slot_bytes = r.u32();
     m.parts_mask = r.u32();
     m.fixed = r.bytes();
+    const uint64_t flo = r.u32();
+    const uint64_t fhi = r.u32();
+    m.sender_frame = flo | (fhi << 32);
     if (!r.ok()) return make_error("{}: CDR data too short ({} bytes)", kMetaType, cdr.size());
     return m;
 }

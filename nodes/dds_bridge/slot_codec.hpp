@@ -17,6 +17,8 @@
 //     uint32 slot_bytes           # the size of the message in its ring slot
 //     uint32 parts_mask           # bit i: part i was sent in this frame (an absent plane is not)
 //     uint8[] fixed               # the fixed struct; the whole slot for types without a mirror
+//     uint32 sender_frame_lo      # frames the sending bridge sent on this topic before this one,
+//     uint32 sender_frame_hi      #   low and high 32 bits: a gap is frames DDS lost whole
 
 #include <cstddef>
 #include <deque>
@@ -49,7 +51,7 @@ std::vector<Part> parts_of(const bag::SlotType& t);
 
 /// Encodes one slot into out[i] per part (empty: absent in this slot, nothing to send).
 /// An error names what is malformed (a plane or point array outside the slot).
-Result<void> encode(const bag::SlotType& t, ByteSpan slot, std::vector<Bytes>& out);
+Result<void> encode(const bag::SlotType& t, ByteSpan slot, std::vector<Bytes>& out, uint64_t sender_frame = 0);
 
 struct Meta {
     int64_t stamp_ns = 0;
@@ -58,6 +60,7 @@ struct Meta {
     uint32_t slot_bytes = 0;
     uint32_t parts_mask = 0;
     ByteSpan fixed;  ///< into the CDR the meta was decoded from
+    uint64_t sender_frame = 0;
 };
 Result<Meta> decode_meta(ByteSpan cdr);
 

@@ -71,7 +71,7 @@ TEST(SlotCodec, RgbdFrameRoundTripIsByteIdentical) {
     const auto t = bag::slot_type_of<msgs::RgbdFrame>();
     const Bytes slot = make_rgbd(33, 17, 12'000'000'345);
     std::vector<Bytes> parts;
-    ASSERT_TRUE(encode(t, slot, parts).ok());
+    ASSERT_TRUE(encode(t, slot, parts, 0x1'0000'0007ull).ok());
     ASSERT_EQ(parts.size(), 4u);
     auto color = bag::ros2::decode_image(parts[0]);
     ASSERT_TRUE(color.ok());
@@ -87,6 +87,7 @@ TEST(SlotCodec, RgbdFrameRoundTripIsByteIdentical) {
     EXPECT_EQ(meta->slot_bytes, slot.size());
     EXPECT_EQ(meta->parts_mask, 0b111u);
     EXPECT_EQ(meta->fixed.size(), sizeof(msgs::RgbdFrame));
+    EXPECT_EQ(meta->sender_frame, 0x1'0000'0007ull);
 
     auto got = round_trip(t, slot, slot.size() + 4096);
     ASSERT_TRUE(got.ok()) << got.error().message;
