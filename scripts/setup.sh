@@ -19,6 +19,8 @@ $SUDO apt-get install -y -q --no-install-recommends \
   python3 python3-venv python3-matplotlib python3-numpy \
   xvfb xauth libgl1-mesa-dri mesa-utils umockdev libumockdev-dev
 $SUDO apt-get install -y -q --no-install-recommends cyclonedds-dev cyclonedds-tools
+# nodes/foxglove_bridge: the WebSocket server (websocketpp, Boost.Asio) and JSON.
+$SUDO apt-get install -y -q --no-install-recommends libwebsocketpp-dev libboost-system-dev libjsoncpp-dev
 
 # Independent readers for the bag tests (Debian 12 refuses system-wide pip installs).
 if [ ! -x .venv/bin/python ]; then
@@ -27,3 +29,5 @@ fi
 .venv/bin/pip install -q --disable-pip-version-check mcap mcap-ros2-support
 # The independent DDS reader of tests/dds (bundles its own libddsc; talks to the bridge over loopback).
 .venv/bin/pip install -q --disable-pip-version-check cyclonedds==11.0.1
+# The independent Foxglove WebSocket client of tests/foxglove.
+.venv/bin/pip install -q --disable-pip-version-check websockets==17.4

@@ -26,6 +26,10 @@ holo_require(PCL libpcl-dev 1.13 COMPONENTS common filters kdtree search)
 holo_require(OpenGL libgl-dev)
 # Eclipse Cyclone DDS (C API, target CycloneDDS::ddsc) for nodes/dds_bridge; idlc comes with cyclonedds-tools.
 holo_require(CycloneDDS "cyclonedds-dev cyclonedds-tools" 0.10)
+# WebSocket server (header-only websocketpp on Boost.Asio) and JSON for nodes/foxglove_bridge.
+holo_require(websocketpp libwebsocketpp-dev)
+holo_require(Boost libboost-system-dev 1.74 COMPONENTS system)
+holo_require(jsoncpp libjsoncpp-dev)
 
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)

@@ -1,0 +1,43 @@
+#pragma once
+// Which Foxglove channels a ring topic becomes, and the CDR of one slot on each. A holo message
+// on ring topic T becomes the ROS 2 messages a bag mirrors it on (shared/bag/ros_mirror: T/color,
+// T/depth, T/mask, T/camera_info, T/view0..3, T/points, ...), each a channel `/T/<part>` with
+// encoding `cdr` and a `ros2msg` schema, encoded by the bag's own encoders. A holo/NodeTiming
+// topic becomes one channel `/T` of type holo_msgs/msg/NodeTiming (below), so Foxglove's Plot
+// panel draws a node's step times (`/timing/reflection_tracer.step_ms[0]`, `.total_ms`).
+//
+//   holo_msgs/msg/NodeTiming:
+//     std_msgs/Header header
+//     string node
+//     string[] step_names
+//     float64[] step_ms        # step_ms[i] is step_names[i]
+//     float64 total_ms
+
+#include <string>
+#include <vector>
+
+#include "shared/bag/ros_mirror.hpp"
+#include "shared/core/result.hpp"
+
+namespace holo::foxglove {
+
+using Bytes = std::vector<uint8_t>;
+using ByteSpan = std::span<const uint8_t>;
+
+struct ChannelSpec {
+    std::string topic;        ///< "/cam0/fg/color"
+    std::string schema_name;  ///< "sensor_msgs/msg/Image"
+    std::string schema;       ///< ros2msg text
+};
+
+/// The channels of a ring topic of type `t` (empty: no ROS 2 message for that type).
+std::vector<ChannelSpec> channels_of(const bag::SlotType& t, std::string_view ring_topic);
+
+/// Encodes one slot into out[i] per channel (empty: absent in this slot). An error names what is
+/// malformed.
+Result<void> encode(const bag::SlotType& t, ByteSpan slot, std::vector<Bytes>& out);
+
+extern const std::string_view kNodeTimingName;
+extern const std::string_view kNodeTimingDef;
+
+}  // namespace holo::foxglove

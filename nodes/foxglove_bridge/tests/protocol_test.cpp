@@ -1,0 +1,109 @@
+// The Foxglove protocol pieces (JSON in and out, the Message Data header) and the channel mapping.
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "msgs/render.hpp"
+#include "nodes/foxglove_bridge/channels.hpp"
+#include "nodes/foxglove_bridge/protocol.hpp"
+#include "shared/bag/cdr.hpp"
+
+namespace holo::foxglove {
+namespace {
+
+TEST(FoxgloveProtocol, ParsesSubscribeAndUnsubscribe) {
+    auto m = parse_client_message(R"({"op":"subscribe","subscriptions":[{"id":0,"channelId":3},{"id":7,"channelId":5}]})");
+    ASSERT_TRUE(m.ok()) << m.error().message;
+    auto* s = std::get_if<Subscribe>(&*m);
+    ASSERT_NE(s, nullptr);
+    ASSERT_EQ(s->subscriptions.size(), 2u);
+    EXPECT_EQ(s->subscriptions[1].id, 7u);
+    EXPECT_EQ(s->subscriptions[1].channel_id, 5u);
+    auto u = parse_client_message(R"({"op":"unsubscribe","subscriptionIds":[0,7]})");
+    ASSERT_TRUE(u.ok());
+    ASSERT_NE(std::get_if<Unsubscribe>(&*u), nullptr);
+    EXPECT_EQ(std::get<Unsubscribe>(*u).subscription_ids, (std::vector<uint32_t>{0, 7}));
+    auto x = parse_client_message(R"({"op":"getParameters","parameterNames":[]})");
+    ASSERT_TRUE(x.ok());
+    EXPECT_EQ(std::get<Unsupported>(*x).op, "getParameters");
+}
+
+TEST(FoxgloveProtocol, RejectsMalformedClientMessages) {
+    for (const char* bad : {"", "{", "[]", "42", R"({"op":1})", R"({"op":"subscribe"})",
+                            R"({"op":"subscribe","subscriptions":[{"id":-1,"channelId":1}]})",
+                            R"({"op":"subscribe","subscriptions":[{"id":1.5,"channelId":1}]})",
+                            R"({"op":"subscribe","subscriptions":[{"id":4294967296,"channelId":1}]})",
+                            R"({"op":"subscribe","subscriptions":[7]})",
+                            R"({"op":"unsubscribe","subscriptionIds":["a"]})"})
+        EXPECT_FALSE(parse_client_message(bad).ok()) << bad;
+}
+
+TEST(FoxgloveProtocol, AdvertiseAndHeader) {
+    Channel c{4, "/cam0/fg/color", "cdr", "sensor_msgs/msg/Image", "uint32 height\n\"q\"", "ros2msg"};
+    const std::string a = advertise({&c});
+    EXPECT_NE(a.find(R"("op":"advertise")"), std::string::npos) << a;
+    EXPECT_NE(a.find(R"("id":4)"), std::string::npos) << a;
+    EXPECT_NE(a.find(R"("schemaEncoding":"ros2msg")"), std::string::npos) << a;
+    EXPECT_NE(a.find(R"(uint32 height\n\"q\")"), std::string::npos) << a;  // escaped
+    EXPECT_NE(server_info("x", "1").find(R"("op":"serverInfo")"), std::string::npos);
+    uint8_t h[kMessageDataHeader];
+    message_data_header(0x01020304u, 0x1122334455667788ull, h);
+    const uint8_t want[] = {1, 4, 3, 2, 1, 0x88, 0x77, 0x66, 0x55, 0x44, 0x33, 0x22, 0x11};
+    EXPECT_EQ(std::memcmp(h, want, sizeof want), 0);
+}
+
+TEST(FoxgloveChannels, NodeTimingAndMirroredTypes) {
+    const auto views = channels_of(bag::slot_type_of<msgs::HdrViews>(), "tracer/views");
+    ASSERT_EQ(views.size(), 8u);
+    EXPECT_EQ(views[0].topic, "/tracer/views/view0");
+    EXPECT_EQ(views[0].schema_name, "sensor_msgs/msg/Image");
+    EXPECT_TRUE(channels_of(bag::slot_type_of<msgs::EyePosition>(), "eye").empty());
+
+    const auto t = channels_of(bag::slot_type_of<msgs::NodeTiming>(), "timing/tracer");
+    ASSERT_EQ(t.size(), 1u);
+    EXPECT_EQ(t[0].topic, "/timing/tracer");
+    msgs::NodeTiming m{};
+    m.header.stamp_ns = 1'500'000'000;
+    std::strcpy(m.node, "tracer");
+    m.step_count = 2;
+    std::strcpy(m.step_name[0], "trace");
+    std::strcpy(m.step_name[1], "mask");
+    m.step_ms[0] = 12.5;
+    m.step_ms[1] = 0.25;
+    m.total_ms = 13.0;
+    std::vector<uint8_t> slot(sizeof m);
+    std::memcpy(slot.data(), &m, sizeof m);
+    std::vector<Bytes> out;
+    ASSERT_TRUE(encode(bag::slot_type_of<msgs::NodeTiming>(), slot, out).ok());
+    ASSERT_EQ(out.size(), 1u);
+    bag::cdr::Reader r(out[0]);
+    EXPECT_EQ(r.i32(), 1);
+    EXPECT_EQ(r.u32(), 500'000'000u);
+    r.str();
+    EXPECT_EQ(r.str(), "tracer");
+    ASSERT_EQ(r.u32(), 2u);
+    EXPECT_EQ(r.str(), "trace");
+    EXPECT_EQ(r.str(), "mask");
+    ASSERT_EQ(r.u32(), 2u);
+    EXPECT_EQ(r.f64(), 12.5);
+    EXPECT_EQ(r.f64(), 0.25);
+    EXPECT_EQ(r.f64(), 13.0);
+    EXPECT_TRUE(r.ok());
+
+    // Bad frames are errors, never a crash: too short, too many steps, a plane outside its slot.
+    EXPECT_FALSE(encode(bag::slot_type_of<msgs::NodeTiming>(), std::span(slot).first(10), out).ok());
+    m.step_count = 99;
+    std::memcpy(slot.data(), &m, sizeof m);
+    EXPECT_FALSE(encode(bag::slot_type_of<msgs::NodeTiming>(), slot, out).ok());
+    msgs::HdrViews v{};
+    v.views[0].offset = 1 << 20;
+    v.views[0].width = v.views[0].height = 64;
+    v.views[0].step = 64 * 12;
+    v.views[0].encoding = msgs::Encoding::kRgb32F;
+    std::vector<uint8_t> vs(sizeof v);
+    std::memcpy(vs.data(), &v, sizeof v);
+    EXPECT_FALSE(encode(bag::slot_type_of<msgs::HdrViews>(), vs, out).ok());
+}
+
+}  // namespace
+}  // namespace holo::foxglove
