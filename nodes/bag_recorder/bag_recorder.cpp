@@ -4,6 +4,8 @@
 // declares no typed ports and opens its rings itself, waiting for topics that do not exist yet.
 // Nothing is lost silently: in lockstep it reads every frame; in live mode the frames the ring
 // skipped are counted per topic, logged (throttled) and stored in the bag's metadata at the end.
+// `profile: ros2` writes a bag for ROS 2 tools instead (shared/bag/ros2_bag.hpp): only cdr
+// channels, wall-clock stamps, NaN unknown depth, /tf_static and /tf; no raw slots.
 
 #include <time.h>
 
@@ -12,6 +14,7 @@
 #include <memory>
 
 #include "shared/bag/bag.hpp"
+#include "shared/bag/ros2_bag.hpp"
 #include "shared/log/log.hpp"
 #include "shared/node/node.hpp"
 #include "shared/ring/ring.hpp"
@@ -23,6 +26,7 @@ public:
     struct Config {
         std::string output;
         std::vector<std::string> topics;
+        std::string profile = "x-holo";
         std::string compression = "zstd";
         uint64_t chunk_size = 4u << 20;
         /// `lockstep` when given; unset, the node runtime's --lockstep flag (the launch file's
@@ -33,13 +37,18 @@ public:
         std::vector<std::string> attach;
         std::string launch_file;
         double wait_timeout_s = 0.05;
-        /// Opened by parse: an output that cannot be created is a configuration error.
+        /// Opened by parse: an output that cannot be created is a configuration error. One of the
+        /// two, by `profile`.
         std::shared_ptr<bag::BagWriter> writer;
+        std::shared_ptr<bag::Ros2BagWriter> ros2;
+        /// CLOCK_REALTIME - CLOCK_MONOTONIC when the output was opened (holo.clock metadata).
+        int64_t wall_offset_ns = 0;
 
         static Result<Config> parse(Params& p) {
             Config c;
             c.output = p.get<std::string>("output", "");
             c.topics = p.get_list<std::string>("topics", {});
+            c.profile = p.get_choice("profile", c.profile, {"x-holo", "ros2"});
             c.compression = p.get_choice("compression", c.compression, {"none", "lz4", "zstd"});
             c.chunk_size = p.get_bytes("chunk_size", c.chunk_size, {64u << 10, 1ull << 30});
             const bool lockstep = p.get("lockstep", false);  // read even when absent: the key is known
@@ -53,20 +62,36 @@ public:
             if (c.topics.empty()) p.add_error("topics", "is required (a list of ring topics)");
             if (auto r = p.finish(); !r) return r.error();
 
-            bag::BagWriter::Options opt;
-            opt.mcap.compression = mcap_compression(c.compression);
-            opt.mcap.chunk_size = c.chunk_size;
-            opt.mcap.library = "holo bag_recorder";
-            opt.mcap.background = c.background;
-            opt.ros_mirror = c.ros_mirror;
-            auto w = bag::BagWriter::create(c.output, opt);
-            if (!w) return make_error("{}: output: {}", p.location("output").str(), w.error().message);
-            c.writer = std::move(w.value());
+            bag::mcap::WriterOptions mo;
+            mo.compression = mcap_compression(c.compression);
+            mo.chunk_size = c.chunk_size;
+            mo.library = "holo bag_recorder";
+            mo.background = c.background;
+            c.wall_offset_ns = bag::realtime_minus_monotonic_ns();
+            if (c.profile == "ros2") {
+                auto w = bag::Ros2BagWriter::create(c.output, {mo, c.wall_offset_ns});
+                if (!w) return make_error("{}: output: {}", p.location("output").str(), w.error().message);
+                c.ros2 = std::move(w.value());
+            } else {
+                bag::BagWriter::Options opt;
+                opt.mcap = mo;
+                opt.ros_mirror = c.ros_mirror;
+                auto w = bag::BagWriter::create(c.output, opt);
+                if (!w) return make_error("{}: output: {}", p.location("output").str(), w.error().message);
+                c.writer = std::move(w.value());
+            }
             std::vector<std::string> files = c.attach;
             if (!c.launch_file.empty()) files.push_back(c.launch_file);
             for (const auto& f : files)
-                if (auto a = c.writer->attach_file(f); !a)
+                if (auto a = c.writer ? c.writer->attach_file(f) : c.ros2->attach_file(f); !a)
                     return make_error("{}: attach: {}", p.location("attach").str(), a.error().message);
+            // Written now, not at the end: a killed recording keeps it (holo bag recover), and
+            // `holo bag export` needs it to put the monotonic stamps on the wall clock.
+            auto clock = bag::clock_metadata(c.wall_offset_ns);
+            if (auto m = c.writer ? c.writer->add_metadata(std::string(bag::kClockMetadata), clock)
+                                  : c.ros2->add_metadata(std::string(bag::kClockMetadata), clock);
+                !m)
+                return make_error("{}: output: {}", p.location("output").str(), m.error().message);
             return c;
         }
     };
@@ -74,16 +99,18 @@ public:
     static std::vector<PortDecl> ports() { return {}; }
 
     BagRecorder(NodeContext& ctx, const Config& cfg)
-        : ctx_(ctx), cfg_(cfg), lockstep_(cfg.lockstep.value_or(ctx.lockstep())), bag_(cfg.writer) {
+        : ctx_(ctx), cfg_(cfg), lockstep_(cfg.lockstep.value_or(ctx.lockstep())), bag_(cfg.writer),
+          ros2_(cfg.ros2) {
         for (const auto& t : cfg_.topics) topics_.emplace_back().name = t;  // deque: Topic holds throttles, which do not move
         start_ns_ = now_ns();
-        log::info("recording {} topic(s) to {} ({}, {})", topics_.size(), cfg_.output,
-                  cfg_.compression, lockstep_ ? "lockstep" : "live");
+        log::info("recording {} topic(s) to {} (profile {}, {}, {})", topics_.size(), cfg_.output,
+                  cfg_.profile, cfg_.compression, lockstep_ ? "lockstep" : "live");
     }
 
     ~BagRecorder() {
         bag::mcap::StringMap m{{"node", ctx_.name()},
                           {"mode", lockstep_ ? "lockstep" : "live"},
+                          {"profile", cfg_.profile},
                           {"start_ns", std::to_string(start_ns_)},
                           {"end_ns", std::to_string(now_ns())}};
         uint64_t missed = 0;
@@ -92,12 +119,20 @@ public:
             missed += miss;
             m[t.name + ".recorded"] = std::to_string(t.recorded);
             m[t.name + ".missed"] = std::to_string(miss);
-            m[t.name + ".malformed"] = t.handle ? std::to_string(bag_->stats(*t.handle).malformed) : "0";
+            m[t.name + ".malformed"] = std::to_string(malformed(t));
+            if (ros2_ && t.handle) {
+                const auto& st = ros2_->stats(*t.handle);
+                m[t.name + ".no_ros_type"] = std::to_string(st.no_ros_type);
+                m[t.name + ".nan_pixels"] = std::to_string(st.nan_pixels);
+            }
             log::info("{}: {} recorded, {} missed by the ring", t.name, t.recorded, miss);
         }
-        if (auto r = bag_->add_metadata("holo.recording", std::move(m)); !r)
+        if (auto r = bag_ ? bag_->add_metadata("holo.recording", std::move(m))
+                          : ros2_->add_metadata("holo.recording", std::move(m));
+            !r)
             log::error("metadata: {}", r.error().message);
-        if (auto r = bag_->close(); !r) log::error("closing {}: {}", cfg_.output, r.error().message);
+        if (auto r = bag_ ? bag_->close() : ros2_->close(); !r)
+            log::error("closing {}: {}", cfg_.output, r.error().message);
         else log::info("wrote {} ({} frames missed)", cfg_.output, missed);
     }
 
@@ -164,12 +199,15 @@ private:
         }
         if (!t.handle) {
             bag::SlotType type{st->type.name, st->type.version, st->type.hash};
-            auto h = bag_->add_topic(t.name, type, st->slot_size);
+            auto h = bag_ ? bag_->add_topic(t.name, type, st->slot_size) : ros2_->add_topic(t.name, type);
             if (!h) {
                 log::warn_throttled(t.waiting, "topic {}: {}", t.name, h.error().message);
                 return false;
             }
             t.handle = h.value();
+            if (ros2_ && !ros2_->has_ros_type(*t.handle))
+                log::warn("{}: {} has no ROS 2 message type; a ros2-profile bag leaves it out "
+                          "(record the x-holo profile to keep it)", t.name, st->type.str());
         }
         t.reader.emplace(std::move(r.value()));
         log::info("recording {} ({}, {}-byte slots)", t.name, st->type.str(), st->slot_size);
@@ -181,13 +219,20 @@ private:
         auto bytes = s.data();
         bag::mcap::ByteSpan slot(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size());
         // log_time = the ring's commit time: one clock for every topic, taken by the writer.
-        if (auto r = bag_->write_slot(*t.handle, static_cast<uint64_t>(s.publish_ns()), slot); !r) {
+        const uint64_t log_time = static_cast<uint64_t>(s.publish_ns());
+        if (auto r = bag_ ? bag_->write_slot(*t.handle, log_time, slot) : ros2_->write_slot(*t.handle, log_time, slot);
+            !r) {
             ctx_.count_dropped();
             log::warn_throttled(write_fail_, "{}: frame {} not recorded: {}", t.name, s.seq(),
                                 r.error().message);
             return;
         }
         ++t.recorded;
+    }
+
+    uint64_t malformed(const Topic& t) const {
+        if (!t.handle) return 0;
+        return bag_ ? bag_->stats(*t.handle).malformed : ros2_->stats(*t.handle).malformed;
     }
 
     void report_misses(Topic& t) {
@@ -203,7 +248,8 @@ private:
     NodeContext& ctx_;
     Config cfg_;
     bool lockstep_;
-    std::shared_ptr<bag::BagWriter> bag_;
+    std::shared_ptr<bag::BagWriter> bag_;      ///< profile x-holo
+    std::shared_ptr<bag::Ros2BagWriter> ros2_;  ///< profile ros2
     std::deque<Topic> topics_;
     size_t next_wait_ = 0;
     int64_t start_ns_ = 0;

@@ -3,6 +3,7 @@
 //   holo bag play FILE.mcap [options]                  runs the bag_player node
 //   holo bag info FILE.mcap [--verify]                 prints the summary (and checks every CRC/index)
 //   holo bag recover BROKEN.mcap -o FIXED.mcap         rebuilds a cut-off recording
+//   holo bag export IN.mcap OUT.mcap                   writes the ros2-profile bag of an x-holo bag
 // record and play exec the node executables next to this one, so a bag recorded by hand and one
 // recorded from a launch file are made by the same code.
 
@@ -16,6 +17,7 @@
 
 #include "shared/bag/bag.hpp"
 #include "shared/bag/recover.hpp"
+#include "shared/bag/ros2_bag.hpp"
 
 namespace {
 
@@ -23,13 +25,17 @@ using namespace holo::bag;
 
 constexpr const char* kUsage =
     "usage:\n"
-    "  holo bag record -o FILE.mcap [--compression none|lz4|zstd] [--chunk-size BYTES]\n"
-    "                  [--lockstep] [--no-ros] [--background] [--attach FILE]... [--launch FILE]\n"
-    "                  [--prefix P] TOPIC...\n"
+    "  holo bag record -o FILE.mcap [--profile x-holo|ros2] [--compression none|lz4|zstd]\n"
+    "                  [--chunk-size BYTES] [--lockstep] [--no-ros] [--background] [--attach FILE]...\n"
+    "                  [--launch FILE] [--prefix P] TOPIC...\n"
+    "                  --profile ros2: only ROS 2 messages (cdr), wall-clock stamps, /tf_static, /tf,\n"
+    "                  for ros2 bag play; such a bag does not replay with holo bag play\n"
     "  holo bag play FILE.mcap [--rate R] [--loop] [--start S] [--lockstep] [--remap from:=to]...\n"
     "                  [--topics T...] [--wait-for-readers N] [--prefix P]\n"
     "  holo bag info FILE.mcap [--verify]      --verify: every CRC and index the file has, and which it lacks\n"
     "  holo bag recover BROKEN.mcap -o FIXED.mcap [--compression none|lz4|zstd]\n"
+    "  holo bag export IN.mcap OUT.mcap [--compression none|lz4|zstd] [--wall-offset-ns N]\n"
+    "                  the ros2-profile bag (as record --profile ros2 writes) of an x-holo bag\n"
     "--prefix: the shm prefix of the rings (default $HOLO_SHM_PREFIX, else \"holo\"); a running\n"
     "launch uses its launch name (holo launch launch/demo.yaml -> --prefix demo).\n";
 
@@ -73,6 +79,7 @@ int record(std::vector<std::string> a) {
         };
         if (a[i] == "-o" || a[i] == "--output") output = next("-o");
         else if (a[i] == "--compression") node.push_back("compression:=" + next("--compression"));
+        else if (a[i] == "--profile") node.push_back("profile:=" + next("--profile"));
         else if (a[i] == "--chunk-size") node.push_back("chunk_size:=" + next("--chunk-size"));
         else if (a[i] == "--lockstep") node.push_back("lockstep:=true");
         else if (a[i] == "--no-ros") node.push_back("ros_mirror:=false");
@@ -222,6 +229,50 @@ int recover_cmd(std::vector<std::string> a) {
     return 0;
 }
 
+int export_cmd(std::vector<std::string> a) {
+    std::vector<std::string> files;
+    ExportOptions o;
+    for (size_t i = 0; i < a.size(); ++i) {
+        auto next = [&](const char* what) -> std::string {
+            if (i + 1 >= a.size()) throw std::runtime_error(std::string(what) + " needs a value");
+            return a[++i];
+        };
+        if (a[i] == "--compression") {
+            auto c = mcap::parse_compression(next("--compression"));
+            if (!c) return usage_error(c.error().message);
+            o.compression = c.value();
+        } else if (a[i] == "--wall-offset-ns") {
+            const std::string v = next("--wall-offset-ns");
+            char* end = nullptr;
+            errno = 0;
+            const long long n = std::strtoll(v.c_str(), &end, 10);
+            if (v.empty() || *end || errno) return usage_error("--wall-offset-ns: not an integer: '" + v + "'");
+            o.wall_offset_ns = n;
+        } else if (a[i].starts_with("-")) return usage_error("unknown option " + a[i]);
+        else files.push_back(a[i]);
+    }
+    if (files.size() != 2) return usage_error("export needs IN.mcap OUT.mcap");
+    auto r = export_ros2(files[0], files[1], o);
+    if (!r) {
+        std::fprintf(stderr, "holo bag export: %s\n", r.error().message.c_str());
+        return 1;
+    }
+    std::printf("exported %llu slots as %llu ROS 2 messages (%llu /tf_static, %llu /tf) into %s (profile ros2)\n",
+                (unsigned long long)r->slots, (unsigned long long)r->messages, (unsigned long long)r->tf_static,
+                (unsigned long long)r->tf, files[1].c_str());
+    std::printf("wall clock = monotonic + %.6f s, %s\n", r->wall_offset_ns * 1e-9, r->clock_source.c_str());
+    for (const auto& [topic, st] : r->topics) {
+        std::printf("  %-28s %7llu slots -> %7llu msgs", topic.c_str(), (unsigned long long)st.slots,
+                    (unsigned long long)st.messages);
+        if (st.nan_pixels) std::printf(", %llu unknown depth px as NaN", (unsigned long long)st.nan_pixels);
+        if (st.no_ros_type) std::printf(", left out (no ROS 2 type)");
+        if (st.malformed) std::printf(", %llu malformed", (unsigned long long)st.malformed);
+        if (st.no_pose) std::printf(", %llu poses not rigid", (unsigned long long)st.no_pose);
+        std::printf("\n");
+    }
+    return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -236,8 +287,9 @@ int main(int argc, char** argv) {
         if (verb == "play") return play(args);
         if (verb == "info") return info(args);
         if (verb == "recover") return recover_cmd(args);
+        if (verb == "export") return export_cmd(args);
     } catch (const std::exception& e) {
         return usage_error(e.what());
     }
-    return usage_error("unknown command '" + verb + "' (record, play, info, recover)");
+    return usage_error("unknown command '" + verb + "' (record, play, info, recover, export)");
 }
