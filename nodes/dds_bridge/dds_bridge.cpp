@@ -4,11 +4,12 @@
 // on plus a holo_msgs/SlotMeta (nodes/dds_bridge/slot_codec.hpp); `receive` topics are rebuilt
 // from those and written into rings in the project's own layout. The rings come from params, so
 // the node declares no ports and opens them itself (the launch file lists them as reads/writes).
+// Each bridged topic runs on a thread of its own; with the lockstep QoS the receiver's credits
+// (slot_codec.hpp) bound the frames in flight. README.md says why for both.
 
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
-#include <cstring>
 #include <deque>
 #include <mutex>
 #include <memory>
@@ -19,7 +20,6 @@
 
 #include "nodes/dds_bridge/dds_cdr.hpp"
 #include "nodes/dds_bridge/slot_codec.hpp"
-#include "shared/bag/cdr.hpp"
 #include "shared/log/log.hpp"
 #include "shared/node/node.hpp"
 #include "shared/ring/ring.hpp"
@@ -50,29 +50,6 @@ std::vector<TopicMap> parse_topics(Params& p, std::string_view key) {
         out.push_back(std::move(m));
     }
     return out;
-}
-// Lockstep flow control. DDS gives no back-pressure across processes without stalling every
-// topic (dds_cdr.hpp, kLockstep), so the receiver tells the sender, per topic, how many frames it
-// has written into its ring (rt/<name>/holo_credit, holo_msgs/msg/Credit: uint64 frames, low and
-// high 32 bits), and the sender keeps at most `depth` frames in flight. A sender that waited
-// lockstep_timeout_s for a credit (the receiver restarted, or went away) starts counting afresh.
-constexpr std::string_view kCreditSuffix = "/holo_credit";
-constexpr std::string_view kCreditType = "holo_msgs/msg/Credit";
-
-dds::Bytes encode_credit(uint64_t frames) {
-    // XCDR1 little-endian, as bag::cdr::Writer writes it: the header, then two aligned uint32.
-    dds::Bytes out = {0x00, 0x01, 0x00, 0x00, 0, 0, 0, 0, 0, 0, 0, 0};
-    const uint32_t lo = static_cast<uint32_t>(frames), hi = static_cast<uint32_t>(frames >> 32);
-    std::memcpy(out.data() + 4, &lo, 4);
-    std::memcpy(out.data() + 8, &hi, 4);
-    return out;
-}
-
-std::optional<uint64_t> decode_credit(const dds::Bytes& cdr) {
-    bag::cdr::Reader r(cdr);
-    const uint64_t lo = r.u32(), hi = r.u32();
-    if (!r.ok()) return std::nullopt;
-    return lo | (hi << 32);
 }
 }  // namespace
 
@@ -260,8 +237,8 @@ bool DdsBridge::open_outgoing(Outgoing& o) {
         o.writers.push_back(std::move(w.value()));
     }
     if (cfg_.qos.profile == dds::QosProfile::kLockstep) {
-        auto c = dds::Reader::create(*participant_, "rt/" + o.map.dds + std::string(kCreditSuffix),
-                                     dds::dds_type_name(kCreditType).value(), cfg_.qos);
+        auto c = dds::Reader::create(*participant_, "rt/" + o.map.dds + std::string(dds_bridge::kCreditSuffix),
+                                     dds::dds_type_name(dds_bridge::kCreditType).value(), cfg_.qos);
         if (!c) {
             log::warn_throttled(o.waiting, "topic {}: {}", o.map.ring, c.error().message);
             o.writers.clear();
@@ -320,8 +297,8 @@ bool DdsBridge::open_incoming(Incoming& in) {
         return false;
     }
     if (cfg_.qos.profile == dds::QosProfile::kLockstep) {
-        auto c = dds::Writer::create(*participant_, "rt/" + in.map.dds + std::string(kCreditSuffix),
-                                     dds::dds_type_name(kCreditType).value(), cfg_.qos);
+        auto c = dds::Writer::create(*participant_, "rt/" + in.map.dds + std::string(dds_bridge::kCreditSuffix),
+                                     dds::dds_type_name(dds_bridge::kCreditType).value(), cfg_.qos);
         if (!c) {
             log::warn_throttled(in.waiting, "topic {}: {}", in.map.ring, c.error().message);
             in.readers.clear();
@@ -399,7 +376,7 @@ bool DdsBridge::wait_for_credit(Outgoing& o) {
     const auto deadline = Clock::now() + seconds(cfg_.lockstep_timeout_s);
     while (running()) {
         while (auto b = o.credits->take())
-            if (auto c = decode_credit(*b)) o.credit = *c;
+            if (auto c = dds_bridge::decode_credit(*b)) o.credit = *c;
         if (o.sent < o.credit + o.credit_offset + cfg_.qos.depth) return true;
         if (Clock::now() > deadline) {
             log::warn_throttled(o.bad, "{}: no credit from the receiver for {} s ({} sent, {} written there); "
@@ -466,7 +443,7 @@ void DdsBridge::deliver(Incoming& in, std::vector<dds::Bytes>&& parts) {
     in.writer->commit(*size);
     ++in.written;
     if (in.credits)
-        if (auto r = in.credits->write(encode_credit(in.written)); !r)
+        if (auto r = in.credits->write(dds_bridge::encode_credit(in.written)); !r)
             log::warn_throttled(in.bad, "{}: credit: {}", in.map.ring, r.error().message);
     finished(false, start);
 }

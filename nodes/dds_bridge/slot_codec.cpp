@@ -245,6 +245,24 @@ Result<size_t> decode(const bag::SlotType& ring_type, std::span<const Bytes* con
     return size;
 }
 
+Bytes encode_credit(uint64_t frames) {
+    // As bag::cdr::Writer would write it (the encapsulation header, two aligned uint32), spelt
+    // out: GCC 12 warns falsely (-Warray-bounds) on the Writer's inserts into a 4-byte vector.
+    Bytes out = {0x00, 0x01, 0x00, 0x00, 0, 0, 0, 0, 0, 0, 0, 0};
+    const uint32_t lo = static_cast<uint32_t>(frames), hi = static_cast<uint32_t>(frames >> 32);
+    std::memcpy(out.data() + 4, &lo, 4);
+    std::memcpy(out.data() + 8, &hi, 4);
+    return out;
+}
+
+std::optional<uint64_t> decode_credit(ByteSpan cdr) {
+    bag::cdr::Reader r(cdr);
+    const uint64_t lo = r.u32();
+    const uint64_t hi = r.u32();
+    if (!r.ok()) return std::nullopt;
+    return lo | (hi << 32);
+}
+
 std::optional<int64_t> part_stamp(ByteSpan cdr) {
     if (cdr.size() < 12 || cdr[0] != 0x00 || cdr[1] != 0x01) return std::nullopt;
     bag::ros2::Stamp s;

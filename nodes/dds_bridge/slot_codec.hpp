@@ -73,6 +73,17 @@ Result<size_t> decode(const bag::SlotType& ring_type, std::span<const Bytes* con
 /// The stamp every part's CDR starts with (std_msgs/Header after the encapsulation header).
 std::optional<int64_t> part_stamp(ByteSpan cdr);
 
+/// Lockstep flow control. DDS gives no back-pressure across processes without stalling every
+/// topic (dds_cdr.hpp, kLockstep), so the receiving bridge tells the sender, per topic, how many
+/// frames it has written into its ring, and the sender keeps at most `depth` frames in flight:
+///   holo_msgs/msg/Credit on rt/<name>/holo_credit:
+///     uint32 frames_lo           # frames written, low and high 32 bits
+///     uint32 frames_hi
+inline constexpr std::string_view kCreditSuffix = "/holo_credit";
+inline constexpr std::string_view kCreditType = "holo_msgs/msg/Credit";
+Bytes encode_credit(uint64_t frames);
+std::optional<uint64_t> decode_credit(ByteSpan cdr);
+
 /// Collects the parts of each frame (matched by stamp; DDS delivers each topic in order but the
 /// topics of one frame in any order) until the meta and every part it announces have arrived.
 /// A frame older than one that completes is dropped as incomplete (best effort lost a part).

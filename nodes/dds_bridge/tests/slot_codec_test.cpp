@@ -189,6 +189,15 @@ TEST(SlotCodec, AnotherTypeOrATooSmallSlotIsAnError) {
     EXPECT_FALSE(encode(t, Bytes(100), parts).ok());
 }
 
+TEST(SlotCodec, CreditRoundTrip) {
+    const Bytes c = encode_credit(0x2'0000'0003ull);
+    ASSERT_EQ(c.size(), 12u);  // encapsulation header and two uint32
+    EXPECT_EQ(c[0], 0x00);
+    EXPECT_EQ(c[1], 0x01);
+    EXPECT_EQ(decode_credit(c), 0x2'0000'0003ull);
+    EXPECT_FALSE(decode_credit(Bytes{0x00, 0x01, 0x00, 0x00, 1, 2}));
+}
+
 TEST(Assembler, CollectsPartsInAnyOrder) {
     const auto t = bag::slot_type_of<msgs::RgbdFrame>();
     Assembler a(parts_of(t));
