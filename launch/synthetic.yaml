@@ -3,7 +3,7 @@
 # compositor. `holo eval` drives this file (configs/scenarios/eval.yaml); by hand:
 #   holo launch launch/synthetic.yaml --duration 20
 #   holo launch launch/synthetic.yaml method:=ibl display:=window
-#   holo launch launch/synthetic.yaml exhibit:=configs/exhibits/living_room.yaml output_dir:=/tmp/holo_out
+#   holo launch launch/synthetic.yaml exhibit:=configs/exhibits/living_room.yaml output_dir:=out/views
 # Format: docs/launch_format.md. Per-node parameters: nodes/<node>/README.md.
 launch:
   - arg: {name: exhibit, default: "$(dirname)/../configs/exhibits/living_room.yaml", description: "exhibit YAML"}

@@ -1,7 +1,7 @@
 // Converts the npm package `teapot` (Martin Newell's Utah teapot, public domain; CommonJS port by
 // Mikola Lysenko) to configs/meshes/teapot.obj. Run once:
 //   cd /tmp && npm pack teapot && tar xzf teapot-1.0.0.tgz
-//   node configs/meshes/convert_teapot.js /tmp/package/teapot.js > configs/meshes/teapot.obj
+//   node configs/meshes/convert_teapot.js $PKG/teapot.js > configs/meshes/teapot.obj
 // The package's frame is y up; the OBJ is written z up (x, y, z) -> (x, -z, y), units unchanged
 // (about 15.75 units tall, centred on the origin, spout along +x: exhibits scale and place it).
 const t = require(require('path').resolve(process.argv[2]));

@@ -1,7 +1,7 @@
 // bench_frame_cache: what one synthetic camera frame costs the driver to load from its frame cache,
-// PNG + EXR decoded (read_cached_frame, the driver before session 3) against the raw copy
+// PNG + EXR decoded (read_cached_frame, the cache format itself) against the raw copy
 // (read_raw_frame), CPU and wall ms per frame over a camera's whole cache, and a memcpy of the same
-// bytes as the baseline (docs/perf/graph.md, session 3).
+// bytes as the baseline (docs/perf/graph.md).
 //
 //   bench_frame_cache CACHE_DIR [--camera K] [--frames N]
 // CACHE_DIR is a filled cache (<cache root>/frames/<exhibit>-<hash>-<sensor>); raw copies that are

@@ -173,7 +173,7 @@ public:
 
 private:
     // Demand pacing: a synthetic or bag camera that plays faster than the back end consumes makes
-    // every node between them process frames no view uses (docs/perf/graph.md, session 3). With
+    // every node between them process frames no view uses (docs/perf/graph.md). With
     // a pace topic the driver holds its next frame while it has published pace_lead frames more
     // than the pace topic has since the driver's first frame; after pace_timeout_ms without
     // progress it publishes anyway, so a back end that drops frames cannot stall the camera.

@@ -77,7 +77,7 @@ GrabOutcome SyntheticBackend::grab(std::span<std::byte> slot, std::chrono::milli
     const int64_t index = background ? synth::kBackgroundIndex : cfg_.start_frame + position_;
     if (cfg_.mode == "cache") {
         // The raw copy beside the PNG and EXR when there is one (made on the first play): decoding
-        // both was the driver's whole CPU budget (docs/perf/graph.md, session 3).
+        // both was the driver's whole CPU budget (docs/perf/graph.md).
         const uint64_t failures = play_stats_.raw_failures;
         auto r = synth::play_cached_frame(cache_dir_, static_cast<int>(cfg_.camera_index), index, frame_.rgb8,
                                           frame_.depth, play_stats_);

@@ -1,8 +1,7 @@
 // bench_compositor: CPU ms of one compose() of the default exhibit's four 512x512 views into the
 // 1536x1536 cross canvas (the compositor's tone_map_layout step, background cleared once as the
-// node does), the session-2 compose() (tests/compose_reference.hpp), the current one with its
-// tone-map rows on SSE2 only, and the current one (AVX2 rows where the CPU has them) in the same run, with a memcpy of the views' 12.6 MB as the baseline (docs/perf/graph.md,
-// session 3). Fails (exit 1) when the two canvases differ in any byte.
+// node does), the per-pixel reference compose() (tests/compose_reference.hpp), the current one with its
+// tone-map rows on SSE2 only, and the current one (AVX2 rows where the CPU has them) in the same run, with a memcpy of the views' 12.6 MB as the baseline (docs/perf/graph.md). Fails (exit 1) when the two canvases differ in any byte.
 //
 //   bench_compositor [--size N] [--reps R]
 
@@ -70,7 +69,7 @@ int main(int argc, char** argv) {
             std::fprintf(stderr, "the canvases differ\n");
             return 1;
         }
-        std::printf("| pass %d: compose, session 2 (reference) | %.2f |\n", pass, (t1 - t0) / reps);
+        std::printf("| pass %d: compose, per-pixel reference | %.2f |\n", pass, (t1 - t0) / reps);
         std::printf("| pass %d: compose, tone-map rows on SSE2 only | %.2f |\n", pass, (t2e - t2s) / reps);
         std::printf("| pass %d: compose, now (AVX2 rows where the CPU has them) | %.2f |\n", pass, (t2 - t1) / reps);
         std::printf("| pass %d: baseline memcpy of the four views (%.1f MB) | %.2f |\n", pass,

@@ -189,7 +189,7 @@ def main(argv):
                 ["fg_points", "view_pixels", "ms"]), args.out)
         p = os.path.join(args.inp, "stability.csv")
         if os.path.exists(p):
-            with open(p, newline="") as f:  # region_error: since session 3 (optional)
+            with open(p, newline="") as f:  # region_error: optional (older CSVs lack it)
                 has_region = "region_error" in (csv.DictReader(f).fieldnames or [])
             lines += plot_stability(read_csv(
                 p, ["scenario", "method", "frame", "error", "event_frame"],

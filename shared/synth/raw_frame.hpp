@@ -1,7 +1,7 @@
 #pragma once
 // Raw playback copies of frame-cache entries. A cache frame is a PNG (colour) and a ZIP-compressed
 // float EXR (depth): compact and viewable, but decoding both costs a synthetic camera driver about
-// 12 ms of CPU per 640x360 frame, its whole budget (docs/perf/graph.md, session 3). The raw copy
+// 12 ms of CPU per 640x360 frame, its whole budget (docs/perf/graph.md). The raw copy
 // beside them, dir/cam<k>/rgbd_<index>.raw, holds the same pixels uncompressed (a header, then the
 // RGB8 rows, then the float depth rows), so playing it is two reads from the page cache. Both
 // formats are lossless, so a raw copy holds exactly the bytes the PNG and EXR decode to.

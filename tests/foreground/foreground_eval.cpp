@@ -13,7 +13,7 @@
 //                         [--sequences still,moving] [--seed 1]
 //                         [--exhibit configs/exhibits/X.yaml --camera 0 --start 0]
 // With --exhibit the sequence is frames start .. start+frames-1 of that exhibit's camera, rendered
-// by shared/synth with its ZED2-like sensor model (engineer H4's), after 10 background frames; the
+// by shared/synth with its ZED2-like sensor model (shared/synth/sensor_model.hpp), after 10 background frames; the
 // figure's true mask is where the true depth is more than 2 cm nearer than the static room's.
 
 #include <cmath>

@@ -71,7 +71,7 @@ struct GraphCase {
 //    75: ours 0.0836, ibl 0.0828 (1.01): there even exact masks and depth give 1.04 at 96 px
 //    (0.90 at 160 px), the region being the vase's grazing silhouette where the reflection shows
 //    the visitor's shirt behind the book, which no base camera sees (section 4).
-//  - session 3, 2 x 2 supersampling (kSupersample) and the tracer's miss_fallback (a mirror ray
+//  - with 2 x 2 supersampling (kSupersample) and the tracer's miss_fallback (a mirror ray
 //    that finds no disc is cast again from the object centre, docs/perf/reflection.md 4.2):
 //    living_room frame 30: ours 0.0545, ibl 0.0813 (0.67); kitchen frame 75: ours 0.0978, ibl
 //    0.1458 (0.67).

@@ -1,5 +1,5 @@
 #pragma once
-// compose() as it was before session 3 (one canvas_pixel() and one tone_map() call per view pixel),
+// compose() one pixel at a time (one canvas_pixel() and one tone_map() call per view pixel),
 // kept as the reference the faster compose() must equal byte for byte (display_kernels_test) and
 // as the baseline of bench_compositor.
 

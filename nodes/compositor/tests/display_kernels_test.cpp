@@ -186,8 +186,8 @@ TEST(Layout, FourMonitorStripAppliesEachMonitorsTransform) {
     EXPECT_EQ(canvas_pixel(l, 3, 5, 0), glm::ivec2(48, 5));
 }
 
-// compose() walks each view by rows of the canvas and tone-maps a band of rows at a time
-// (session 3); it must write exactly the bytes of the per-pixel reference, for every operator,
+// compose() walks each view by rows of the canvas and tone-maps a band of rows at a time;
+// it must write exactly the bytes of the per-pixel reference, for every operator,
 // exposure and layout, clipped views, odd sizes and awkward floats (negative, -0, denormal, 1e15;
 // not above ~1e19, where ACES overflows to inf / inf and the reference indexes its table with NaN).
 TEST(Layout, ComposeEqualsThePerPixelReferenceByteForByte) {
