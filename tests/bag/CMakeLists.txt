@@ -39,3 +39,14 @@ if(TARGET holo::ring AND TARGET holo::node AND TARGET holo::testing AND TARGET h
                  DEPS holo::bag holo::ring holo::testing LABEL integration TIMEOUT 120)
   add_dependencies(test_bag_damage holo_bag_player holo-bag)
 endif()
+
+# ros2-profile bags (holo_bag_recorder profile ros2, `holo bag export`) read with no topic filter
+# by the same Python packages (check_ros2_bag.py); needs the recorder, so only with the runtime.
+if(HOLO_BUILD_TESTS AND HOLO_BAG_VIA_RINGS)
+  add_test(NAME bag.ros2_reader
+           COMMAND ${CMAKE_COMMAND} -DPY=${HOLO_PYTHON}
+                   -DSCRIPT=${CMAKE_CURRENT_SOURCE_DIR}/check_ros2_bag.py
+                   "-DARGS=$<TARGET_FILE:bag_sample>|$<TARGET_FILE:holo-bag>|${CMAKE_CURRENT_BINARY_DIR}/ros2_reader"
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/run_python_check.cmake)
+  set_tests_properties(bag.ros2_reader PROPERTIES LABELS integration TIMEOUT 120)
+endif()

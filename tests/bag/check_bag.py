@@ -34,7 +34,7 @@ def check_bag(path, via_rings=False):
         check(summary is not None and summary.statistics is not None, "summary with statistics")
         topics = {c.topic: c for c in summary.channels.values()}
         for t in ["/cam0/rgbd", "/cam0/rgbd/color", "/cam0/rgbd/depth", "/cam0/rgbd/camera_info",
-                  "/merger/cloud", "/merger/cloud/points", "/demo/blob"]:
+                  "/merger/cloud", "/merger/cloud/points", "/demo/blob", "/eye0/position"]:
             check(t in topics, f"channel {t}")
         check(topics["/cam0/rgbd/color"].message_encoding == "cdr", "cdr encoding")
         check(summary.schemas[topics["/cam0/rgbd/color"].schema_id].name == "sensor_msgs/msg/Image",
@@ -43,7 +43,7 @@ def check_bag(path, via_rings=False):
         check(reader.get_header().profile == "x-holo", "profile")
         check("offered_qos_profiles" in topics["/cam0/rgbd/depth"].metadata, "ros2 profile QoS key")
         counts = summary.statistics.channel_message_counts
-        check(summary.statistics.message_count == FRAMES * (1 + 3 + 1 + 1 + 1),
+        check(summary.statistics.message_count == FRAMES * (1 + 3 + 1 + 1 + 1 + 1),
               f"message count {summary.statistics.message_count}")
         check(counts[topics["/cam0/rgbd"].id] == FRAMES, "raw rgbd count")
         check(len(summary.chunk_indexes) >= (1 if via_rings else 2), "chunks")
@@ -114,7 +114,7 @@ def check_bag(path, via_rings=False):
         md = {m.name: m.metadata for m in reader.iter_metadata()}
         if via_rings:
             rec = md["holo.recording"]
-            for t in ["cam0/rgbd", "merger/cloud", "demo/blob"]:
+            for t in ["cam0/rgbd", "merger/cloud", "demo/blob", "eye0/position"]:
                 check(rec[t + ".recorded"] == str(FRAMES) and rec[t + ".missed"] == "0",
                       f"recording metadata {rec}")
         else:
