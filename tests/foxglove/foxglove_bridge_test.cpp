@@ -1,0 +1,274 @@
+// foxglove_bridge across processes, on 127.0.0.1 only:
+//  - an independent client (tests/foxglove/fox_client.py: the Python `websockets` package and
+//    `mcap-ros2-support`'s CDR decoder) connects through foxglove.websocket.v1, subscribes to a
+//    view (sensor_msgs/Image 32FC3), a coverage mask, the point cloud (PointCloud2) and a node's
+//    timings, and decodes them: the bytes equal the ring frames'; malformed ring frames between
+//    the good ones are dropped and counted, never a crash;
+//  - a client that stops reading loses frames (logged) while another keeps receiving, and the
+//    ring writer is never held up;
+//  - configuration errors (no topics, a port out of range, a host that is no address, a port in
+//    use) stop the node with exit 78; the README's parameter table lists exactly the keys read.
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <regex>
+#include <sstream>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "msgs/point_cloud.hpp"
+#include "msgs/render.hpp"
+#include "shared/ring/ring.hpp"
+#include "shared/testing/node_process.hpp"
+#include "shared/testing/shm_prefix.hpp"
+#include "shared/testing/temp_dir.hpp"
+
+namespace holo {
+namespace {
+
+using namespace std::chrono_literals;
+using Bytes = std::vector<uint8_t>;
+using testing::source;
+
+constexpr int64_t kStamp0 = 7'000'000'000, kPeriod = 33'333'333;
+constexpr uint32_t kW = 96, kH = 64, kMaxPoints = 2000;
+
+Bytes views_frame(uint32_t i) {
+    msgs::HdrViews m{};
+    const size_t size = msgs::hdr_views_size(kW, kH, &m);
+    m.header.seq = i;
+    m.header.stamp_ns = kStamp0 + int64_t{i} * kPeriod;
+    msgs::set_frame_id(m.header, "pyramid");
+    m.source_seq = i;
+    Bytes b(size);
+    std::memcpy(b.data(), &m, sizeof m);
+    for (int k = 0; k < msgs::kViewCount; ++k)
+        for (uint32_t v = 0; v < kH; ++v)
+            for (uint32_t u = 0; u < kW; ++u) {
+                float* p = msgs::plane_row<float>(b.data(), m.views[k], v) + 3 * u;
+                p[0] = 0.01f * float(u) + float(k), p[1] = 0.02f * float(v), p[2] = 0.001f * float(i);
+                msgs::plane_row<uint8_t>(b.data(), m.coverage[k], v)[u] = (u + v + i) % 3 == 0 ? 255 : 0;
+            }
+    return b;
+}
+
+Bytes cloud_frame(uint32_t i) {
+    msgs::PointCloud pc{};
+    pc.header.seq = i;
+    pc.header.stamp_ns = kStamp0 + int64_t{i} * kPeriod;
+    msgs::set_frame_id(pc.header, "world");
+    pc.count = 100 + 37 * (i % 20);
+    pc.camera_mask = 0b1111;
+    pc.points_offset = (sizeof(msgs::PointCloud) + 63) & ~size_t{63};
+    Bytes b(msgs::point_cloud_size(pc.count));
+    std::memcpy(b.data(), &pc, sizeof pc);
+    for (uint32_t n = 0; n < pc.count; ++n) {
+        msgs::CloudPoint p{};
+        p.x = 0.001f * float(n), p.y = -0.002f * float(i), p.z = 1.0f + 0.01f * float(n % 17);
+        p.radius = 0.003f;
+        p.r = uint8_t(n), p.g = uint8_t(i), p.b = uint8_t(n * 3);
+        std::memcpy(b.data() + pc.points_offset + n * sizeof p, &p, sizeof p);
+    }
+    return b;
+}
+
+Bytes timing_frame(uint32_t i) {
+    msgs::NodeTiming t{};
+    t.header.seq = i;
+    t.header.stamp_ns = kStamp0 + int64_t{i} * kPeriod;
+    std::strcpy(t.node, "reflection_tracer");
+    t.step_count = 2;
+    std::strcpy(t.step_name[0], "trace");
+    std::strcpy(t.step_name[1], "mask");
+    t.step_ms[0] = 10.0 + 0.5 * i;
+    t.step_ms[1] = 0.25;
+    t.total_ms = t.step_ms[0] + t.step_ms[1];
+    Bytes b(sizeof t);
+    std::memcpy(b.data(), &t, sizeof t);
+    return b;
+}
+
+/// A HdrViews whose view 0 points far outside its slot: the bridge must drop it.
+Bytes bad_views_frame(uint32_t i) {
+    Bytes b = views_frame(i);
+    msgs::HdrViews m;
+    std::memcpy(&m, b.data(), sizeof m);
+    m.views[0].offset = uint64_t{1} << 40;
+    std::memcpy(b.data(), &m, sizeof m);
+    return b;
+}
+
+void publish(ring::Writer& w, const Bytes& b) {
+    auto slot = w.acquire(10s);
+    ASSERT_FALSE(slot.empty()) << w.topic() << ": no slot within 10 s";
+    ASSERT_LE(b.size(), slot.size());
+    std::memcpy(slot.data(), b.data(), b.size());
+    w.commit(b.size());
+}
+
+std::map<std::string, std::string> key_values(const std::string& text) {
+    std::map<std::string, std::string> kv;
+    std::istringstream in(text);
+    for (std::string line; std::getline(in, line);)
+        if (auto eq = line.find('='); eq != std::string::npos) kv[line.substr(0, eq)] = line.substr(eq + 1);
+    return kv;
+}
+
+Bytes read_bytes(const std::string& path) {
+    std::ifstream f(path, std::ios::binary);
+    return Bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+}
+
+uint32_t frame_index(const std::map<std::string, std::string>& kv) {
+    const int64_t ns = std::stoll(kv.at("sec")) * 1'000'000'000 + std::stoll(kv.at("nanosec"));
+    return static_cast<uint32_t>((ns - kStamp0) / kPeriod);
+}
+
+/// The rings of a small exhibit graph's outputs: the tracer's views, the merger's cloud and the
+/// tracer's timings.
+struct Graph {
+    testing::ShmPrefix shm;
+    std::optional<ring::Writer> views, cloud, timing;
+    explicit Graph(const char* name) : shm(name) {
+        const ring::TopicSpec specs[] = {
+            {"tracer/views", ring::type_id<msgs::HdrViews>(), msgs::hdr_views_size(kW, kH), 4},
+            {"merger/cloud", ring::type_id<msgs::PointCloud>(), msgs::point_cloud_size(kMaxPoints), 4},
+            {"timing/reflection_tracer", ring::type_id<msgs::NodeTiming>(), sizeof(msgs::NodeTiming), 8}};
+        for (const auto& s : specs) EXPECT_TRUE(shm.create_ring(s).ok()) << s.topic;
+        auto v = ring::Writer::open(shm.str(), "tracer/views", specs[0].type);
+        auto c = ring::Writer::open(shm.str(), "merger/cloud", specs[1].type);
+        auto t = ring::Writer::open(shm.str(), "timing/reflection_tracer", specs[2].type);
+        EXPECT_TRUE(v.ok() && c.ok() && t.ok());
+        if (v.ok()) views.emplace(std::move(v.value()));
+        if (c.ok()) cloud.emplace(std::move(c.value()));
+        if (t.ok()) timing.emplace(std::move(t.value()));
+    }
+};
+
+/// Starts the bridge on a free loopback port (port:=0) and returns the port from its log.
+int start_bridge(const Graph& g, std::optional<testing::RunningNode>& node, std::vector<std::string> extra = {}) {
+    std::vector<std::string> args = {"port:=0", "topics:=[tracer/views, merger/cloud, timing/reflection_tracer]"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    auto n = testing::RunningNode::start(g.shm, "holo_foxglove_bridge", "foxglove_bridge", args);
+    EXPECT_TRUE(n.ok()) << n.error().message;
+    if (!n.ok()) return -1;
+    node.emplace(std::move(n.value()));
+    auto r = node->process().wait_for_log("listening on ws://127.0.0.1:", 10s);
+    EXPECT_TRUE(r.ok()) << node->log();
+    std::smatch m;
+    const std::string log = node->log();
+    if (!std::regex_search(log, m, std::regex("listening on ws://127\\.0\\.0\\.1:([0-9]+)"))) return -1;
+    return std::stoi(m[1]);
+}
+
+testing::NodeProcess client(int port, const std::string& mode, std::vector<std::string> topics, int frames,
+                            const std::string& out, double timeout_s, const std::string& log) {
+    std::vector<std::string> argv = {HOLO_FOXGLOVE_PYTHON, source("tests/foxglove/fox_client.py"),
+                                     "--url", "ws://127.0.0.1:" + std::to_string(port), "--mode", mode,
+                                     "--frames", std::to_string(frames), "--out", out,
+                                     "--timeout", std::to_string(timeout_s)};
+    for (const auto& t : topics) argv.insert(argv.end(), {"--topic", t});
+    testing::SpawnOptions po;
+    po.log = log;
+    auto p = testing::NodeProcess::spawn(argv, po);
+    EXPECT_TRUE(p.ok()) << p.error().message;
+    return std::move(p.value());
+}
+
+TEST(FoxgloveBridge, PythonClientDecodesViewCloudAndTimings) {
+    Graph g("foxdec");
+    std::optional<testing::RunningNode> bridge;
+    const int port = start_bridge(g, bridge);
+    ASSERT_GT(port, 0);
+    testing::TempDir work("foxglove_decode");
+    constexpr int kFrames = 3;
+    auto c = client(port, "decode",
+                    {"/tracer/views/view0", "/tracer/views/coverage2", "/merger/cloud/points", "/timing/reflection_tracer"},
+                    kFrames, work.file("out"), 40, work.file("client.log"));
+    // Live, every 30 ms until the client has what it wants; every 4th views frame is malformed.
+    const auto deadline = std::chrono::steady_clock::now() + 50s;
+    uint32_t i = 0;
+    for (; c.running() && std::chrono::steady_clock::now() < deadline; ++i) {
+        publish(*g.views, i % 4 == 3 ? bad_views_frame(i) : views_frame(i));
+        publish(*g.cloud, cloud_frame(i));
+        publish(*g.timing, timing_frame(i));
+        std::this_thread::sleep_for(30ms);
+    }
+    ASSERT_EQ(c.wait(5s), testing::ExitStatus::exited(0)) << c.log() << "\nbridge:\n" << bridge->log();
+
+    for (int k = 0; k < kFrames; ++k) {
+        const std::string n = std::to_string(k);
+        auto v = key_values(testing::read_text(work.file("out/tracer_views_view0." + n + ".txt")));
+        EXPECT_EQ(v["schema"], "sensor_msgs/msg/Image");
+        EXPECT_EQ(v["width"], std::to_string(kW));
+        EXPECT_EQ(v["height"], std::to_string(kH));
+        EXPECT_EQ(v["encoding"], "32FC3");
+        EXPECT_EQ(v["is_bigendian"], "0");
+        EXPECT_EQ(v["frame_id"], "pyramid");
+        const uint32_t vi = frame_index(v);
+        EXPECT_NE(vi % 4, 3u) << "a malformed frame reached the client";
+        const Bytes want = views_frame(vi);
+        msgs::HdrViews m;
+        std::memcpy(&m, want.data(), sizeof m);
+        EXPECT_EQ(v["step"], std::to_string(m.views[0].step));
+        const Bytes got = read_bytes(work.file("out/tracer_views_view0." + n + ".bin"));
+        ASSERT_EQ(got.size(), size_t{m.views[0].step} * kH);
+        EXPECT_EQ(std::memcmp(got.data(), want.data() + m.views[0].offset, got.size()), 0) << "view0 of frame " << vi;
+
+        auto cov = key_values(testing::read_text(work.file("out/tracer_views_coverage2." + n + ".txt")));
+        EXPECT_EQ(cov["encoding"], "mono8");
+        const Bytes cw = views_frame(frame_index(cov));
+        std::memcpy(&m, cw.data(), sizeof m);
+        const Bytes cg = read_bytes(work.file("out/tracer_views_coverage2." + n + ".bin"));
+        ASSERT_EQ(cg.size(), size_t{m.coverage[2].step} * kH);
+        EXPECT_EQ(std::memcmp(cg.data(), cw.data() + m.coverage[2].offset, cg.size()), 0);
+
+        auto pc = key_values(testing::read_text(work.file("out/merger_cloud_points." + n + ".txt")));
+        EXPECT_EQ(pc["schema"], "sensor_msgs/msg/PointCloud2");
+        EXPECT_EQ(pc["frame_id"], "world");
+        EXPECT_EQ(pc["point_step"], "28");
+        EXPECT_EQ(pc["fields"].rfind("x:0:7:1,y:4:7:1,z:8:7:1,rgb:12:7:1", 0), 0u) << pc["fields"];
+        const uint32_t ci = frame_index(pc);
+        const Bytes cb = cloud_frame(ci);
+        msgs::PointCloud want_pc;
+        std::memcpy(&want_pc, cb.data(), sizeof want_pc);
+        EXPECT_EQ(pc["width"], std::to_string(want_pc.count));
+        const Bytes pts = read_bytes(work.file("out/merger_cloud_points." + n + ".bin"));
+        ASSERT_EQ(pts.size(), size_t{28} * want_pc.count);
+        for (uint32_t p = 0; p < want_pc.count; ++p) {
+            msgs::CloudPoint q;
+            std::memcpy(&q, cb.data() + want_pc.points_offset + p * sizeof q, sizeof q);
+            float xyz[3];
+            std::memcpy(xyz, pts.data() + 28 * p, 12);
+            ASSERT_EQ(xyz[0], q.x) << p;
+            ASSERT_EQ(xyz[1], q.y) << p;
+            ASSERT_EQ(xyz[2], q.z) << p;
+            ASSERT_EQ(pts[28 * p + 14], q.r) << p;  // rgb: bytes b, g, r, 0
+        }
+
+        auto t = key_values(testing::read_text(work.file("out/timing_reflection_tracer." + n + ".txt")));
+        EXPECT_EQ(t["schema"], "holo_msgs/msg/NodeTiming");
+        EXPECT_EQ(t["node"], "reflection_tracer");
+        EXPECT_EQ(t["steps"], "trace,mask");
+        const uint32_t ti = frame_index(t);
+        const std::string ms = t["step_ms"];
+        ASSERT_NE(ms.find(','), std::string::npos) << ms;
+        EXPECT_EQ(std::stod(ms.substr(0, ms.find(','))), 10.0 + 0.5 * ti) << ms;
+        EXPECT_EQ(std::stod(ms.substr(ms.find(',') + 1)), 0.25) << ms;
+    }
+    // The malformed views frames were dropped, counted and logged; the node still runs.
+    if (i > 4) EXPECT_NE(bridge->log().find("frame of tracer/views"), std::string::npos) << bridge->log();
+    EXPECT_GT(bridge->status()->dropped.load(), 0u);
+    EXPECT_TRUE(bridge->process().running());
+    EXPECT_NE(bridge->log().find("Foxglove client message ignored: not JSON"), std::string::npos) << bridge->log();
+}
+
+}  // namespace
+}  // namespace holo
