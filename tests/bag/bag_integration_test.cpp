@@ -144,9 +144,13 @@ TEST(BagRings, RecordThenPlayIsByteExact) {
     EXPECT_EQ(per_topic["/cam0/rgbd/camera_info"], kFrames);
     auto md = r->metadata();
     ASSERT_TRUE(md.ok());
-    ASSERT_EQ(md->size(), 1u);
-    EXPECT_EQ(md->at(0).metadata.at("cam0/rgbd.recorded"), std::to_string(kFrames));
-    EXPECT_EQ(md->at(0).metadata.at("cam0/rgbd.missed"), "0");
+    // holo.clock (written at the start) and holo.recording (at the end).
+    ASSERT_EQ(md->size(), 2u);
+    EXPECT_EQ(md->at(0).name, "holo.clock");
+    EXPECT_GT(std::stoll(md->at(0).metadata.at("realtime_minus_monotonic_ns")), 0);
+    EXPECT_EQ(md->at(1).name, "holo.recording");
+    EXPECT_EQ(md->at(1).metadata.at("cam0/rgbd.recorded"), std::to_string(kFrames));
+    EXPECT_EQ(md->at(1).metadata.at("cam0/rgbd.missed"), "0");
 
     // Play into rings a launcher made, read them in lockstep: the slots come back exactly.
     testing::ShmPrefix prefix2_shm("bagrtp");
@@ -298,9 +302,10 @@ TEST(BagRings, LiveRecorderCountsWhatTheRingSkipped) {
     EXPECT_EQ(got[2], sent[21]);
     auto md = bag::mcap::Reader::open(path)->metadata();
     ASSERT_TRUE(md.ok());
-    EXPECT_EQ(md->at(0).metadata.at("demo/blob.recorded"), "3");
-    EXPECT_EQ(md->at(0).metadata.at("demo/blob.missed"), "19");
-    EXPECT_EQ(md->at(0).metadata.at("mode"), "live");
+    ASSERT_EQ(md->size(), 2u);
+    EXPECT_EQ(md->at(1).metadata.at("demo/blob.recorded"), "3");
+    EXPECT_EQ(md->at(1).metadata.at("demo/blob.missed"), "19");
+    EXPECT_EQ(md->at(1).metadata.at("mode"), "live");
 }
 
 /// A bag of `frames` RgbdFrames on cam0/rgbd, frame i logged at (i + 1) ms.
