@@ -6,7 +6,7 @@ holo_add_library(bag
   DEPS holo::core holo::msgs PkgConfig::LZ4 PkgConfig::ZSTD PkgConfig::DEFLATE)
 
 holo_add_gtest(bag
-  SOURCES mcap_test.cpp ros2_test.cpp recover_test.cpp
+  SOURCES mcap_test.cpp ros2_test.cpp ros2_bag_test.cpp recover_test.cpp
   DEPS holo::bag $<TARGET_NAME_IF_EXISTS:holo::testing> LABEL unit TIMEOUT 60)  # holo::testing: configured later, if at all
 
 # `holo bag` (shared/cli/bag/): record/play exec the bag_recorder/bag_player nodes built beside it.
