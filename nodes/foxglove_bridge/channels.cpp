@@ -1,6 +1,10 @@
 #include "nodes/foxglove_bridge/channels.hpp"
 
+#include <array>
+#include <cmath>
 #include <cstring>
+
+#include <fmt/format.h>
 
 #include "msgs/render.hpp"
 #include "shared/bag/cdr.hpp"
@@ -50,18 +54,61 @@ Result<void> encode_timing(ByteSpan slot, Bytes& out) {
     return {};
 }
 
+bool is_views(const bag::SlotType& t) { return t == bag::slot_type_of<msgs::HdrViews>(); }
+
+/// Linear radiance to 8-bit display values: exposure, clamp, gamma 1/2.2 (a 4096-entry table).
+uint8_t tonemap(float v, float exposure) {
+    static const auto table = [] {
+        std::array<uint8_t, 4097> t{};
+        for (size_t i = 0; i < t.size(); ++i)
+            t[i] = static_cast<uint8_t>(std::lround(255.0 * std::pow(double(i) / 4096.0, 1.0 / 2.2)));
+        return t;
+    }();
+    const float x = v * exposure;
+    if (!(x > 0.0f)) return 0;  // also NaN
+    if (x >= 1.0f) return 255;
+    return table[static_cast<size_t>(x * 4096.0f)];
+}
+
+/// View k of a HdrViews slot (already checked by bag::mirror) as an rgb8 sensor_msgs/Image.
+void encode_preview(const msgs::HdrViews& m, int k, ByteSpan slot, float exposure, std::vector<uint8_t>& rgb,
+                    Bytes& out) {
+    const msgs::Plane& src = m.views[k];
+    out.clear();
+    if (src.offset == 0 || src.encoding != msgs::Encoding::kRgb32F) return;
+    constexpr size_t kAt = 64;  // the preview plane's offset in its scratch "slot" (0 means absent)
+    rgb.assign(kAt + size_t{src.width} * 3 * src.height, 0);
+    for (uint32_t v = 0; v < src.height; ++v) {
+        const uint8_t* row = slot.data() + src.offset + size_t{v} * src.step;
+        uint8_t* dst = rgb.data() + kAt + size_t{v} * src.width * 3;
+        for (uint32_t i = 0; i < src.width * 3; ++i) {
+            float f;
+            std::memcpy(&f, row + 4 * size_t{i}, 4);
+            dst[i] = tonemap(f, exposure);
+        }
+    }
+    const msgs::Plane p{src.width, src.height, src.width * 3, msgs::Encoding::kRgb8, kAt};
+    bag::ros2::encode_image(m.header, p, rgb, out);
+}
+
 }  // namespace
 
-std::vector<ChannelSpec> channels_of(const bag::SlotType& t, std::string_view ring_topic) {
+std::vector<ChannelSpec> channels_of(const bag::SlotType& t, std::string_view ring_topic,
+                                     const PreviewOptions& preview) {
     const std::string base = "/" + std::string(ring_topic);
     if (is_timing(t)) return {ChannelSpec{base, std::string(kNodeTimingName), std::string(kNodeTimingDef)}};
     std::vector<ChannelSpec> out;
     for (const bag::MirrorPart& p : bag::mirror_parts(t))
         out.push_back({base + std::string(p.suffix), std::string(p.type->name), std::string(p.type->definition)});
+    if (is_views(t) && preview.enabled)
+        for (int k = 0; k < msgs::kViewCount; ++k)
+            out.push_back({fmt::format("{}/view{}_rgb8", base, k), std::string(bag::ros2::kImage.name),
+                           std::string(bag::ros2::kImage.definition)});
     return out;
 }
 
-Result<void> encode(const bag::SlotType& t, ByteSpan slot, std::vector<Bytes>& out) {
+Result<void> encode(const bag::SlotType& t, ByteSpan slot, std::vector<Bytes>& out, const PreviewOptions& preview,
+                    uint64_t wanted) {
     if (is_timing(t)) {
         out.resize(1);
         return encode_timing(slot, out[0]);
@@ -69,6 +116,16 @@ Result<void> encode(const bag::SlotType& t, ByteSpan slot, std::vector<Bytes>& o
     if (!bag::mirror(t, slot, out))
         return make_error("a {} of {} bytes that does not convert (shorter than its struct, or a plane or "
                           "point array outside the slot)", t.name, slot.size());
+    if (is_views(t) && preview.enabled) {
+        const size_t first = out.size();
+        out.resize(first + msgs::kViewCount);
+        msgs::HdrViews m;
+        std::memcpy(&m, slot.data(), sizeof m);  // mirror checked the size and the planes
+        thread_local std::vector<uint8_t> scratch;
+        for (int k = 0; k < msgs::kViewCount; ++k)
+            if (first + k >= 64 || ((wanted >> (first + k)) & 1))
+                encode_preview(m, k, slot, preview.exposure, scratch, out[first + k]);
+    }
     return {};
 }
 

@@ -12,6 +12,10 @@
 //     string[] step_names
 //     float64[] step_ms        # step_ms[i] is step_names[i]
 //     float64 total_ms
+//
+// Foxglove's Image panel does not draw 32FC3, the tracer's linear HDR views: with `preview` on, a
+// HdrViews topic also gets `/T/view<k>_rgb8` channels (sensor_msgs/Image rgb8: exposure, clamp to
+// [0, 1], gamma 1/2.2), after the mirrored ones.
 
 #include <string>
 #include <vector>
@@ -30,12 +34,19 @@ struct ChannelSpec {
     std::string schema;       ///< ros2msg text
 };
 
-/// The channels of a ring topic of type `t` (empty: no ROS 2 message for that type).
-std::vector<ChannelSpec> channels_of(const bag::SlotType& t, std::string_view ring_topic);
+struct PreviewOptions {
+    bool enabled = true;
+    float exposure = 1.0f;
+};
 
-/// Encodes one slot into out[i] per channel (empty: absent in this slot). An error names what is
-/// malformed.
-Result<void> encode(const bag::SlotType& t, ByteSpan slot, std::vector<Bytes>& out);
+/// The channels of a ring topic of type `t` (empty: no ROS 2 message for that type).
+std::vector<ChannelSpec> channels_of(const bag::SlotType& t, std::string_view ring_topic,
+                                     const PreviewOptions& preview = {});
+
+/// Encodes one slot into out[i] per channel (empty: absent in this slot, or a preview channel i
+/// whose bit in `wanted` is clear). An error names what is malformed.
+Result<void> encode(const bag::SlotType& t, ByteSpan slot, std::vector<Bytes>& out,
+                    const PreviewOptions& preview = {}, uint64_t wanted = ~uint64_t{0});
 
 extern const std::string_view kNodeTimingName;
 extern const std::string_view kNodeTimingDef;

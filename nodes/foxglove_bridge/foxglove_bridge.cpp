@@ -43,6 +43,7 @@ public:
         double max_client_buffer_mb = 32.0;
         double max_queued_mb = 64.0;
         double wait_timeout_s = 0.05;
+        foxglove::PreviewOptions preview;
         /// Created by parse: an address that does not bind is a configuration error.
         std::shared_ptr<foxglove::Server> server;
 
@@ -54,6 +55,8 @@ public:
             c.max_client_buffer_mb = p.get("max_client_buffer_mb", c.max_client_buffer_mb, Range<double>{0.1, 4096.0});
             c.max_queued_mb = p.get("max_queued_mb", c.max_queued_mb, Range<double>{0.1, 4096.0});
             c.wait_timeout_s = p.get("wait_timeout_s", c.wait_timeout_s, Range<double>{0.001, 10.0});
+            c.preview.enabled = p.get("preview_rgb8", c.preview.enabled);
+            c.preview.exposure = p.get("preview_exposure", c.preview.exposure, Range<float>{1e-6f, 1e6f});
             if (c.topics.empty()) p.add_error("topics", "no topics (list the ring topics to show)");
             for (size_t i = 0; i < c.topics.size(); ++i)
                 if (auto n = ring::segment_name("x", c.topics[i]); !n)
@@ -123,7 +126,7 @@ private:
             return false;
         }
         t.type = bag::SlotType{st->type.name, st->type.version, st->type.hash};
-        const auto specs = foxglove::channels_of(t.type, t.ring);
+        const auto specs = foxglove::channels_of(t.type, t.ring, cfg_.preview);
         if (specs.empty()) {
             log::warn("topic {} ({}) has no ROS 2 message this bridge can show; not advertised", t.ring, st->type.str());
             t.unsupported = true;
@@ -148,13 +151,14 @@ private:
     }
 
     void forward(Topic& t, const ring::Sample& s) {
-        bool any = false;
-        for (uint32_t id : t.channels) any = any || server_->subscribed(id);
-        if (!any) return;  // nobody looks: no encode work
+        uint64_t wanted = 0;
+        for (size_t i = 0; i < t.channels.size(); ++i)
+            if (server_->subscribed(t.channels[i])) wanted |= i < 64 ? uint64_t{1} << i : 0;
+        if (!wanted) return;  // nobody looks: no encode work
         const auto start = Clock::now();
         const uint64_t ts = wall_ns();
         auto bytes = s.data();
-        if (auto r = foxglove::encode(t.type, {reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size()}, t.encoded);
+        if (auto r = foxglove::encode(t.type, {reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size()}, t.encoded, cfg_.preview, wanted);
             !r) {
             t.dropped.fetch_add(1, std::memory_order_relaxed);
             log::warn_throttled(t.bad, "frame of {}: {}; dropped", t.ring, r.error().message);

@@ -223,6 +223,7 @@ Result<std::unique_ptr<Server>> Server::start(const ServerOptions& options) {
 
 Server::~Server() {
     Impl& d = *impl_;
+    if (!d.io.joinable()) return;  // start() failed before the I/O thread: nothing runs
     boost::asio::post(d.ws.get_io_service(), [&d] {
         websocketpp::lib::error_code ec;
         d.ws.stop_listening(ec);

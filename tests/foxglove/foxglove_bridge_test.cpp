@@ -12,8 +12,11 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <regex>
@@ -39,10 +42,11 @@ using testing::source;
 
 constexpr int64_t kStamp0 = 7'000'000'000, kPeriod = 33'333'333;
 constexpr uint32_t kW = 96, kH = 64, kMaxPoints = 2000;
+constexpr uint32_t kBigW = 512, kBigH = 512;  // the exhibit's view size: 3 MB per 32FC3 view
 
-Bytes views_frame(uint32_t i) {
+Bytes views_frame(uint32_t i, uint32_t w = kW, uint32_t h = kH) {
     msgs::HdrViews m{};
-    const size_t size = msgs::hdr_views_size(kW, kH, &m);
+    const size_t size = msgs::hdr_views_size(w, h, &m);
     m.header.seq = i;
     m.header.stamp_ns = kStamp0 + int64_t{i} * kPeriod;
     msgs::set_frame_id(m.header, "pyramid");
@@ -50,8 +54,8 @@ Bytes views_frame(uint32_t i) {
     Bytes b(size);
     std::memcpy(b.data(), &m, sizeof m);
     for (int k = 0; k < msgs::kViewCount; ++k)
-        for (uint32_t v = 0; v < kH; ++v)
-            for (uint32_t u = 0; u < kW; ++u) {
+        for (uint32_t v = 0; v < h; ++v)
+            for (uint32_t u = 0; u < w; ++u) {
                 float* p = msgs::plane_row<float>(b.data(), m.views[k], v) + 3 * u;
                 p[0] = 0.01f * float(u) + float(k), p[1] = 0.02f * float(v), p[2] = 0.001f * float(i);
                 msgs::plane_row<uint8_t>(b.data(), m.coverage[k], v)[u] = (u + v + i) % 3 == 0 ? 255 : 0;
@@ -136,9 +140,9 @@ uint32_t frame_index(const std::map<std::string, std::string>& kv) {
 struct Graph {
     testing::ShmPrefix shm;
     std::optional<ring::Writer> views, cloud, timing;
-    explicit Graph(const char* name) : shm(name) {
+    explicit Graph(const char* name, uint32_t w = kW, uint32_t h = kH) : shm(name) {
         const ring::TopicSpec specs[] = {
-            {"tracer/views", ring::type_id<msgs::HdrViews>(), msgs::hdr_views_size(kW, kH), 4},
+            {"tracer/views", ring::type_id<msgs::HdrViews>(), msgs::hdr_views_size(w, h), 4},
             {"merger/cloud", ring::type_id<msgs::PointCloud>(), msgs::point_cloud_size(kMaxPoints), 4},
             {"timing/reflection_tracer", ring::type_id<msgs::NodeTiming>(), sizeof(msgs::NodeTiming), 8}};
         for (const auto& s : specs) EXPECT_TRUE(shm.create_ring(s).ok()) << s.topic;
@@ -190,7 +194,8 @@ TEST(FoxgloveBridge, PythonClientDecodesViewCloudAndTimings) {
     testing::TempDir work("foxglove_decode");
     constexpr int kFrames = 3;
     auto c = client(port, "decode",
-                    {"/tracer/views/view0", "/tracer/views/coverage2", "/merger/cloud/points", "/timing/reflection_tracer"},
+                    {"/tracer/views/view0", "/tracer/views/coverage2", "/tracer/views/view1_rgb8", "/merger/cloud/points",
+                     "/timing/reflection_tracer"},
                     kFrames, work.file("out"), 40, work.file("client.log"));
     // Live, every 30 ms until the client has what it wants; every 4th views frame is malformed.
     const auto deadline = std::chrono::steady_clock::now() + 50s;
@@ -230,6 +235,23 @@ TEST(FoxgloveBridge, PythonClientDecodesViewCloudAndTimings) {
         ASSERT_EQ(cg.size(), size_t{m.coverage[2].step} * kH);
         EXPECT_EQ(std::memcmp(cg.data(), cw.data() + m.coverage[2].offset, cg.size()), 0);
 
+        // The rgb8 preview of view 1: exposure 1, clamped, gamma 1/2.2 (the bridge's 4096-step table).
+        auto pv = key_values(testing::read_text(work.file("out/tracer_views_view1_rgb8." + n + ".txt")));
+        EXPECT_EQ(pv["encoding"], "rgb8");
+        EXPECT_EQ(pv["step"], std::to_string(kW * 3));
+        const Bytes pw = views_frame(frame_index(pv));
+        std::memcpy(&m, pw.data(), sizeof m);
+        const Bytes pg = read_bytes(work.file("out/tracer_views_view1_rgb8." + n + ".bin"));
+        ASSERT_EQ(pg.size(), size_t{kW} * 3 * kH);
+        int worst = 0;
+        for (uint32_t y = 0; y < kH; ++y)
+            for (uint32_t x = 0; x < kW * 3; ++x) {
+                const float f = msgs::plane_row<float>(pw.data(), m.views[1], y)[x];
+                const double want = 255.0 * std::pow(std::clamp(double(f), 0.0, 1.0), 1.0 / 2.2);
+                worst = std::max(worst, int(std::lround(std::abs(want - pg[size_t{y} * kW * 3 + x]))));
+            }
+        EXPECT_LE(worst, 2) << "rgb8 preview off by " << worst;
+
         auto pc = key_values(testing::read_text(work.file("out/merger_cloud_points." + n + ".txt")));
         EXPECT_EQ(pc["schema"], "sensor_msgs/msg/PointCloud2");
         EXPECT_EQ(pc["frame_id"], "world");
@@ -268,6 +290,98 @@ TEST(FoxgloveBridge, PythonClientDecodesViewCloudAndTimings) {
     EXPECT_GT(bridge->status()->dropped.load(), 0u);
     EXPECT_TRUE(bridge->process().running());
     EXPECT_NE(bridge->log().find("Foxglove client message ignored: not JSON"), std::string::npos) << bridge->log();
+}
+
+TEST(FoxgloveBridge, SlowClientLosesFramesOthersDoNot) {
+    Graph g("foxslow", kBigW, kBigH);
+    std::optional<testing::RunningNode> bridge;
+    const int port = start_bridge(g, bridge, {"max_client_buffer_mb:=8"});
+    ASSERT_GT(port, 0);
+    testing::TempDir work("foxglove_slow");
+    // The slow one takes the four 3 MB views and then reads nothing; the other the timings.
+    auto slow = client(port, "slow", {"/tracer/views/view0", "/tracer/views/view1", "/tracer/views/view2",
+                                      "/tracer/views/view3"}, 0, work.file("slow"), 60, work.file("slow.log"));
+    const auto subscribed_by = std::chrono::steady_clock::now() + 30s;
+    while (!std::filesystem::exists(work.file("slow/slow_subscribed.txt")) && slow.running() &&
+           std::chrono::steady_clock::now() < subscribed_by)
+        std::this_thread::sleep_for(20ms);
+    ASSERT_TRUE(std::filesystem::exists(work.file("slow/slow_subscribed.txt"))) << slow.log();
+    constexpr int kCountS = 6;
+    auto fast = client(port, "count", {"/timing/reflection_tracer", "/tracer/views/coverage0"}, 40,
+                       work.file("fast"), kCountS, work.file("fast.log"));
+    // Frames every 30 ms while the counting client runs (its window plus start-up, at most 40 s).
+    std::vector<Bytes> views;
+    for (uint32_t k = 0; k < 4; ++k) views.push_back(views_frame(k, kBigW, kBigH));
+    const auto deadline = std::chrono::steady_clock::now() + 40s;
+    double worst_publish_ms = 0;
+    for (uint32_t i = 0; fast.running() && std::chrono::steady_clock::now() < deadline; ++i) {
+        const auto t0 = std::chrono::steady_clock::now();
+        publish(*g.views, views[i % 4]);
+        publish(*g.timing, timing_frame(i));
+        worst_publish_ms = std::max(worst_publish_ms,
+                                    std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+        std::this_thread::sleep_for(30ms);
+    }
+    ASSERT_EQ(fast.wait(5s), testing::ExitStatus::exited(0)) << fast.log() << "\nbridge:\n" << bridge->log();
+    EXPECT_TRUE(slow.running()) << slow.log();
+    EXPECT_NE(bridge->log().find("is behind"), std::string::npos) << bridge->log();
+    EXPECT_GT(bridge->status()->dropped.load(), 0u);
+    EXPECT_TRUE(bridge->process().running());
+    std::printf("counting client: %s; worst ring publish %.2f ms; bridge dropped %llu\n",
+                testing::read_text(work.file("fast/count.txt")).c_str(), worst_publish_ms,
+                static_cast<unsigned long long>(bridge->status()->dropped.load()));
+    // The bridge stops promptly with the stalled client still connected.
+    const auto t0 = std::chrono::steady_clock::now();
+    EXPECT_EQ(bridge->process().stop(SIGTERM, 10s), testing::ExitStatus::exited(0)) << bridge->log();
+    EXPECT_LT(std::chrono::steady_clock::now() - t0, 5s);
+}
+
+TEST(FoxgloveBridge, ConfigurationErrorsStopTheNode) {
+    const std::string exe = testing::bin("holo_foxglove_bridge");
+    auto none = testing::run({exe, "--name", "x"}, 20s);
+    EXPECT_EQ(none.status, testing::ExitStatus::exited(78)) << none.text;
+    EXPECT_NE(none.text.find("no topics"), std::string::npos) << none.text;
+    auto range = testing::run({exe, "--name", "x", "topics:=[a/b]", "port:=70000"}, 20s);
+    EXPECT_EQ(range.status, testing::ExitStatus::exited(78)) << range.text;
+    auto host = testing::run({exe, "--name", "x", "topics:=[a/b]", "host:=localhost.invalid"}, 20s);
+    EXPECT_EQ(host.status, testing::ExitStatus::exited(78)) << host.text;
+    EXPECT_NE(host.text.find("not an IP address"), std::string::npos) << host.text;
+    // A port in use: a first bridge holds it.
+    Graph g("foxcfg");
+    std::optional<testing::RunningNode> first;
+    const int port = start_bridge(g, first);
+    ASSERT_GT(port, 0);
+    auto busy = testing::run({exe, "--name", "y", "--prefix", g.shm.str(), "topics:=[a/b]",
+                              "port:=" + std::to_string(port)}, 20s);
+    EXPECT_EQ(busy.status, testing::ExitStatus::exited(78)) << busy.text;
+    EXPECT_NE(busy.text.find("cannot listen"), std::string::npos) << busy.text;
+}
+
+/// The keys of the README's parameter table (first column, backquoted).
+std::set<std::string> readme_keys() {
+    std::ifstream f(source("nodes/foxglove_bridge/README.md"));
+    std::set<std::string> keys;
+    std::string line;
+    bool in_params = false;
+    while (std::getline(f, line)) {
+        if (line.starts_with("## ")) in_params = line == "## Parameters";
+        if (in_params && line.starts_with("| `")) keys.insert(line.substr(3, line.find('`', 3) - 3));
+    }
+    return keys;
+}
+
+TEST(FoxgloveBridge, ReadmeParameterTableMatchesWhatTheNodeReads) {
+    const std::string out = testing::run({testing::bin("holo_foxglove_bridge"), "--name", "docs", "no_such_key:=1"}, 20s).text;
+    const size_t at = out.find("known keys here: ");
+    ASSERT_NE(at, std::string::npos) << out;
+    std::set<std::string> read;
+    const std::string list = out.substr(at + 17, out.find('\n', at) - at - 17);
+    for (size_t s = 0; s < list.size();) {
+        const size_t e = list.find(", ", s);
+        read.insert(list.substr(s, e == std::string::npos ? std::string::npos : e - s));
+        s = e == std::string::npos ? list.size() : e + 2;
+    }
+    EXPECT_EQ(readme_keys(), read);
 }
 
 }  // namespace
