@@ -249,8 +249,26 @@ std::string load_average() {
 // differed from it), the machine, start time and load.
 Provenance provenance(const fs::path& root, int argc, char** argv) {
     Provenance p;
+    // The command as a reader can repeat it: a --work / --out folder outside the repository is
+    // written as $WORK (and $WORK/...), one inside it relative to the repository, so no machine's
+    // paths end up in the committed results.
     p.command = "holo eval";
-    for (int i = 1; i < argc; ++i) p.command += std::string(" ") + argv[i];
+    std::string work;
+    for (int i = 1; i < argc; ++i)
+        if (std::string(argv[i]) == "--work" && i + 1 < argc) work = fs::weakly_canonical(argv[i + 1]).string();
+    auto portable = [&](const std::string& path) {
+        const std::string abs = fs::weakly_canonical(path).string();
+        const std::string r = fs::weakly_canonical(root).string();
+        if (abs.rfind(r + "/", 0) == 0) return abs.substr(r.size() + 1);
+        if (!work.empty() && (abs == work || abs.rfind(work + "/", 0) == 0)) return "$WORK" + abs.substr(work.size());
+        return std::string("$DIR");
+    };
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        p.command += " " + a;
+        if ((a == "--work" || a == "--out" || a == "--exhibit" || a == "--config") && i + 1 < argc)
+            p.command += " " + portable(argv[++i]);
+    }
     const std::string q = "git -C '" + root.string() + "' ";
     p.commit = capture(q + "rev-parse HEAD 2>/dev/null");
     p.commit_subject = capture(q + "log -1 --format=%s 2>/dev/null");
