@@ -137,7 +137,7 @@ async def decode_mode(a):
                 with open(os.path.join(a.out, name + ".bin"), "wb") as f:
                     f.write(data)
             got[sub] += 1
-        log("decoded", {subs[k]["topic"]: n for k, n in got.items()}, "server", info and info.get("name"))
+        log("decoded", {subs[k]["topic"]: n for k, n in got.items()}, "from", first.get("name"))
 
 
 async def subscribe_all(ws, topics, deadline):

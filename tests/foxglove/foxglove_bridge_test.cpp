@@ -99,6 +99,10 @@ Bytes timing_frame(uint32_t i) {
     return b;
 }
 
+const std::vector<std::string> kDecodeTopics = {"/tracer/views/view0", "/tracer/views/coverage2",
+                                                "/tracer/views/view1_rgb8", "/merger/cloud/points",
+                                                "/timing/reflection_tracer"};
+
 /// A HdrViews whose view 0 points far outside its slot: the bridge must drop it.
 Bytes bad_views_frame(uint32_t i) {
     Bytes b = views_frame(i);
@@ -186,28 +190,9 @@ testing::NodeProcess client(int port, const std::string& mode, std::vector<std::
     return std::move(p.value());
 }
 
-TEST(FoxgloveBridge, PythonClientDecodesViewCloudAndTimings) {
-    Graph g("foxdec");
-    std::optional<testing::RunningNode> bridge;
-    const int port = start_bridge(g, bridge);
-    ASSERT_GT(port, 0);
-    testing::TempDir work("foxglove_decode");
-    constexpr int kFrames = 3;
-    auto c = client(port, "decode",
-                    {"/tracer/views/view0", "/tracer/views/coverage2", "/tracer/views/view1_rgb8", "/merger/cloud/points",
-                     "/timing/reflection_tracer"},
-                    kFrames, work.file("out"), 40, work.file("client.log"));
-    // Live, every 30 ms until the client has what it wants; every 4th views frame is malformed.
-    const auto deadline = std::chrono::steady_clock::now() + 50s;
-    uint32_t i = 0;
-    for (; c.running() && std::chrono::steady_clock::now() < deadline; ++i) {
-        publish(*g.views, i % 4 == 3 ? bad_views_frame(i) : views_frame(i));
-        publish(*g.cloud, cloud_frame(i));
-        publish(*g.timing, timing_frame(i));
-        std::this_thread::sleep_for(30ms);
-    }
-    ASSERT_EQ(c.wait(5s), testing::ExitStatus::exited(0)) << c.log() << "\nbridge:\n" << bridge->log();
-
+/// What fox_client.py decoded (`frames` messages of each channel of kDecodeTopics) equals the
+/// ring frames the stamps name.
+void check_decoded(const testing::TempDir& work, int kFrames) {
     for (int k = 0; k < kFrames; ++k) {
         const std::string n = std::to_string(k);
         auto v = key_values(testing::read_text(work.file("out/tracer_views_view0." + n + ".txt")));
@@ -285,11 +270,67 @@ TEST(FoxgloveBridge, PythonClientDecodesViewCloudAndTimings) {
         EXPECT_EQ(std::stod(ms.substr(0, ms.find(','))), 10.0 + 0.5 * ti) << ms;
         EXPECT_EQ(std::stod(ms.substr(ms.find(',') + 1)), 0.25) << ms;
     }
+}
+
+TEST(FoxgloveBridge, PythonClientDecodesViewCloudAndTimings) {
+    Graph g("foxdec");
+    std::optional<testing::RunningNode> bridge;
+    const int port = start_bridge(g, bridge);
+    ASSERT_GT(port, 0);
+    testing::TempDir work("foxglove_decode");
+    constexpr int kFrames = 3;
+    auto c = client(port, "decode", kDecodeTopics, kFrames, work.file("out"), 40, work.file("client.log"));
+    // Live, every 30 ms until the client has what it wants; every 4th views frame is malformed.
+    const auto deadline = std::chrono::steady_clock::now() + 50s;
+    uint32_t i = 0;
+    for (; c.running() && std::chrono::steady_clock::now() < deadline; ++i) {
+        publish(*g.views, i % 4 == 3 ? bad_views_frame(i) : views_frame(i));
+        publish(*g.cloud, cloud_frame(i));
+        publish(*g.timing, timing_frame(i));
+        std::this_thread::sleep_for(30ms);
+    }
+    ASSERT_EQ(c.wait(5s), testing::ExitStatus::exited(0)) << c.log() << "\nbridge:\n" << bridge->log();
+
+    check_decoded(work, kFrames);
     // The malformed views frames were dropped, counted and logged; the node still runs.
     if (i > 4) EXPECT_NE(bridge->log().find("frame of tracer/views"), std::string::npos) << bridge->log();
     EXPECT_GT(bridge->status()->dropped.load(), 0u);
     EXPECT_TRUE(bridge->process().running());
     EXPECT_NE(bridge->log().find("Foxglove client message ignored: not JSON"), std::string::npos) << bridge->log();
+}
+
+TEST(FoxgloveBridge, LaunchedGraphServesTheClient) {
+    // holo-launch creates the rings and starts the bridge (tests/foxglove/small_graph.yaml); this
+    // process is the graph's writer.
+    testing::ShmPrefix shm("foxlaunch");
+    testing::TempDir work("foxglove_launch");
+    testing::SpawnOptions lo;
+    lo.log = work.file("launch.log");
+    auto launch = testing::NodeProcess::spawn({testing::bin("holo-launch"), source("tests/foxglove/small_graph.yaml"),
+                                               "--prefix", shm.str(), "--name", shm.str(), "--duration", "120"},
+                                              lo);
+    ASSERT_TRUE(launch.ok()) << launch.error().message;
+    ASSERT_TRUE(launch->wait_for_log("listening on ws://127.0.0.1:", 30s).ok()) << launch->log();
+    std::smatch m;
+    const std::string text = launch->log();
+    ASSERT_TRUE(std::regex_search(text, m, std::regex("listening on ws://127\\.0\\.0\\.1:([0-9]+)"))) << text;
+    const int port = std::stoi(m[1]);
+    auto views = ring::Writer::open(shm.str(), "tracer/views", ring::type_id<msgs::HdrViews>());
+    auto cloud = ring::Writer::open(shm.str(), "merger/cloud", ring::type_id<msgs::PointCloud>());
+    auto timing = ring::Writer::open(shm.str(), "timing/reflection_tracer", ring::type_id<msgs::NodeTiming>());
+    ASSERT_TRUE(views.ok() && cloud.ok() && timing.ok()) << launch->log();
+    constexpr int kFrames = 2;
+    auto c = client(port, "decode", kDecodeTopics, kFrames, work.file("out"), 40, work.file("client.log"));
+    const auto deadline = std::chrono::steady_clock::now() + 50s;
+    for (uint32_t i = 0; c.running() && std::chrono::steady_clock::now() < deadline; ++i) {
+        publish(*views, views_frame(i));
+        publish(*cloud, cloud_frame(i));
+        publish(*timing, timing_frame(i));
+        std::this_thread::sleep_for(30ms);
+    }
+    ASSERT_EQ(c.wait(5s), testing::ExitStatus::exited(0)) << c.log() << "\nlaunch:\n" << launch->log();
+    check_decoded(work, kFrames);
+    EXPECT_EQ(launch->stop(SIGINT, 20s), testing::ExitStatus::exited(0)) << launch->log();
 }
 
 TEST(FoxgloveBridge, SlowClientLosesFramesOthersDoNot) {
