@@ -50,3 +50,15 @@ if(HOLO_BUILD_TESTS AND HOLO_BAG_VIA_RINGS)
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/run_python_check.cmake)
   set_tests_properties(bag.ros2_reader PROPERTIES LABELS integration TIMEOUT 120)
 endif()
+
+# A real graph (camera_driver, synthetic exhibit, live) recorded by an x-holo and a ros2 recorder
+# at once (ros2_graph.yaml); check_ros2_graph.py compares the two and the export of the first.
+if(HOLO_BUILD_TESTS AND HOLO_BAG_VIA_RINGS AND TARGET holo_camera_driver AND TARGET holo-launch
+   AND TARGET holo-topic)
+  add_test(NAME bag.ros2_graph
+           COMMAND ${CMAKE_COMMAND} -DPY=${HOLO_PYTHON}
+                   -DSCRIPT=${CMAKE_CURRENT_SOURCE_DIR}/check_ros2_graph.py
+                   "-DARGS=$<TARGET_FILE:holo-launch>|$<TARGET_FILE:holo-bag>|$<TARGET_FILE:holo-topic>|${CMAKE_SOURCE_DIR}|${CMAKE_CURRENT_BINARY_DIR}/ros2_graph"
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/run_python_check.cmake)
+  set_tests_properties(bag.ros2_graph PROPERTIES LABELS integration TIMEOUT 300)
+endif()
