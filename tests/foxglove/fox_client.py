@@ -138,6 +138,17 @@ async def decode_mode(a):
                     f.write(data)
             got[sub] += 1
         log("decoded", {subs[k]["topic"]: n for k, n in got.items()}, "from", first.get("name"))
+        with open(os.path.join(a.out, "done.txt"), "w") as f:
+            f.write("ok\n")
+        # --linger-until FILE: stay subscribed (reading and discarding) until FILE exists, so the
+        # test can go on publishing (e.g. until the bridge counted a malformed frame).
+        while a.linger_until and not os.path.exists(a.linger_until):
+            try:
+                await asyncio.wait_for(ws.recv(), timeout=0.05)
+            except (TimeoutError, asyncio.TimeoutError):
+                pass
+            if time.monotonic() > deadline:
+                raise TimeoutError(f"{a.linger_until} did not appear")
 
 
 async def subscribe_all(ws, topics, deadline):
@@ -187,6 +198,7 @@ def main():
     p.add_argument("--frames", type=int, default=1)
     p.add_argument("--out", required=True)
     p.add_argument("--timeout", type=float, default=30.0)
+    p.add_argument("--linger-until", default="")
     a = p.parse_args()
     os.makedirs(a.out, exist_ok=True)
     try:

@@ -177,12 +177,14 @@ int start_bridge(const Graph& g, std::optional<testing::RunningNode>& node, std:
 }
 
 testing::NodeProcess client(int port, const std::string& mode, std::vector<std::string> topics, int frames,
-                            const std::string& out, double timeout_s, const std::string& log) {
+                            const std::string& out, double timeout_s, const std::string& log,
+                            const std::string& linger_until = "") {
     std::vector<std::string> argv = {HOLO_FOXGLOVE_PYTHON, source("tests/foxglove/fox_client.py"),
                                      "--url", "ws://127.0.0.1:" + std::to_string(port), "--mode", mode,
                                      "--frames", std::to_string(frames), "--out", out,
                                      "--timeout", std::to_string(timeout_s)};
     for (const auto& t : topics) argv.insert(argv.end(), {"--topic", t});
+    if (!linger_until.empty()) argv.insert(argv.end(), {"--linger-until", linger_until});
     testing::SpawnOptions po;
     po.log = log;
     auto p = testing::NodeProcess::spawn(argv, po);
@@ -192,7 +194,7 @@ testing::NodeProcess client(int port, const std::string& mode, std::vector<std::
 
 /// What fox_client.py decoded (`frames` messages of each channel of kDecodeTopics) equals the
 /// ring frames the stamps name.
-void check_decoded(const testing::TempDir& work, int kFrames) {
+void check_decoded(const testing::TempDir& work, int kFrames, bool bad_every_4th) {
     for (int k = 0; k < kFrames; ++k) {
         const std::string n = std::to_string(k);
         auto v = key_values(testing::read_text(work.file("out/tracer_views_view0." + n + ".txt")));
@@ -203,7 +205,7 @@ void check_decoded(const testing::TempDir& work, int kFrames) {
         EXPECT_EQ(v["is_bigendian"], "0");
         EXPECT_EQ(v["frame_id"], "pyramid");
         const uint32_t vi = frame_index(v);
-        EXPECT_NE(vi % 4, 3u) << "a malformed frame reached the client";
+        if (bad_every_4th) EXPECT_NE(vi % 4, 3u) << "a malformed frame reached the client";
         const Bytes want = views_frame(vi);
         msgs::HdrViews m;
         std::memcpy(&m, want.data(), sizeof m);
@@ -279,7 +281,10 @@ TEST(FoxgloveBridge, PythonClientDecodesViewCloudAndTimings) {
     ASSERT_GT(port, 0);
     testing::TempDir work("foxglove_decode");
     constexpr int kFrames = 3;
-    auto c = client(port, "decode", kDecodeTopics, kFrames, work.file("out"), 40, work.file("client.log"));
+    // The client stays subscribed after it decoded its frames until the bridge counted a malformed
+    // one (a frame is converted only while someone subscribes, and a live reader may skip one).
+    const std::string stop = work.file("stop");
+    auto c = client(port, "decode", kDecodeTopics, kFrames, work.file("out"), 40, work.file("client.log"), stop);
     // Live, every 30 ms until the client has what it wants; every 4th views frame is malformed.
     const auto deadline = std::chrono::steady_clock::now() + 50s;
     uint32_t i = 0;
@@ -287,13 +292,15 @@ TEST(FoxgloveBridge, PythonClientDecodesViewCloudAndTimings) {
         publish(*g.views, i % 4 == 3 ? bad_views_frame(i) : views_frame(i));
         publish(*g.cloud, cloud_frame(i));
         publish(*g.timing, timing_frame(i));
+        if (std::filesystem::exists(work.file("out/done.txt")) && bridge->status()->dropped.load() > 0)
+            std::ofstream(stop) << "stop\n";
         std::this_thread::sleep_for(30ms);
     }
     ASSERT_EQ(c.wait(5s), testing::ExitStatus::exited(0)) << c.log() << "\nbridge:\n" << bridge->log();
 
-    check_decoded(work, kFrames);
+    check_decoded(work, kFrames, true);
     // The malformed views frames were dropped, counted and logged; the node still runs.
-    if (i > 4) EXPECT_NE(bridge->log().find("frame of tracer/views"), std::string::npos) << bridge->log();
+    EXPECT_NE(bridge->log().find("frame of tracer/views"), std::string::npos) << bridge->log();
     EXPECT_GT(bridge->status()->dropped.load(), 0u);
     EXPECT_TRUE(bridge->process().running());
     EXPECT_NE(bridge->log().find("Foxglove client message ignored: not JSON"), std::string::npos) << bridge->log();
@@ -329,7 +336,7 @@ TEST(FoxgloveBridge, LaunchedGraphServesTheClient) {
         std::this_thread::sleep_for(30ms);
     }
     ASSERT_EQ(c.wait(5s), testing::ExitStatus::exited(0)) << c.log() << "\nlaunch:\n" << launch->log();
-    check_decoded(work, kFrames);
+    check_decoded(work, kFrames, false);
     EXPECT_EQ(launch->stop(SIGINT, 20s), testing::ExitStatus::exited(0)) << launch->log();
 }
 

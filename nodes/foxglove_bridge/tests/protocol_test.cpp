@@ -54,8 +54,10 @@ TEST(FoxgloveProtocol, AdvertiseAndHeader) {
 
 TEST(FoxgloveChannels, NodeTimingAndMirroredTypes) {
     const auto views = channels_of(bag::slot_type_of<msgs::HdrViews>(), "tracer/views");
-    ASSERT_EQ(views.size(), 8u);
+    ASSERT_EQ(views.size(), 12u);  // 4 views, 4 coverage masks, 4 rgb8 previews
     EXPECT_EQ(views[0].topic, "/tracer/views/view0");
+    EXPECT_EQ(views[11].topic, "/tracer/views/view3_rgb8");
+    EXPECT_EQ(channels_of(bag::slot_type_of<msgs::HdrViews>(), "tracer/views", PreviewOptions{false, 1.0f}).size(), 8u);
     EXPECT_EQ(views[0].schema_name, "sensor_msgs/msg/Image");
     EXPECT_TRUE(channels_of(bag::slot_type_of<msgs::EyePosition>(), "eye").empty());
 
