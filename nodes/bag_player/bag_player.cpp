@@ -100,8 +100,12 @@ public:
                 if (bag::slot_type(ch)) recorded.insert(bag::slot_topic(ch));
             const std::string have = recorded.empty() ? "none" : fmt::format("{}", fmt::join(recorded, ", "));
             if (recorded.empty())
-                return make_error("{}: input: {} holds no holo slot channel (encoding {}) to play",
-                                  p.location("input").str(), c.input, bag::kSlotEncoding);
+                return make_error("{}: input: {} holds no holo slot channel (encoding {}) to play{}",
+                                  p.location("input").str(), c.input, bag::kSlotEncoding,
+                                  c.bag->header().profile == "ros2"
+                                      ? " (a ros2-profile bag, for ros2 bag play: holo bag play needs "
+                                        "an x-holo recording)"
+                                      : "");
             for (const auto& t : c.topics)
                 if (!recorded.count(t))
                     return make_error("{}: topics: '{}' is not in {} (recorded: {})",

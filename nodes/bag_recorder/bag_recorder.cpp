@@ -58,6 +58,8 @@ public:
             c.attach = p.get_list<std::string>("attach", {});
             c.launch_file = p.get<std::string>("launch_file", "");
             c.wait_timeout_s = p.get("wait_timeout_s", c.wait_timeout_s, Range<double>{0.001, 10.0});
+            if (c.profile == "ros2" && !c.ros_mirror)
+                p.add_error("ros_mirror", "false: a ros2-profile bag is nothing but the ROS 2 messages");
             if (c.output.empty()) p.add_error("output", "is required (the .mcap file to write)");
             if (c.topics.empty()) p.add_error("topics", "is required (a list of ring topics)");
             if (auto r = p.finish(); !r) return r.error();
