@@ -11,6 +11,8 @@ Bags checked:
   1. recorded by holo_bag_recorder with profile ros2 from real rings (bag_sample --via-rings 1),
   2. recorded by holo_bag_recorder with profile x-holo from real rings, then `holo bag export`,
   3. written directly (no holo.clock metadata: the export estimates the clock), then exported.
+The QoS YAML is parsed with PyYAML (Debian's python3-yaml, seen through the venv's system site
+packages), as rosbag2 parses it with yaml-cpp.
 """
 import math
 import os
@@ -19,6 +21,7 @@ import subprocess
 import sys
 import time
 
+import yaml
 from mcap.reader import make_reader
 from mcap.stream_reader import StreamReader
 from mcap_ros2.decoder import DecoderFactory
@@ -68,13 +71,14 @@ def check_bag(path, recorded_live):
         check({s.encoding for s in summary.schemas.values()} == {"ros2msg"}, "ros2msg schemas")
         check(summary.schemas[topics["/tf_static"].schema_id].name == "tf2_msgs/msg/TFMessage",
               "TFMessage schema")
+        keys = {"history", "depth", "reliability", "durability", "deadline", "lifespan", "liveliness",
+                "liveliness_lease_duration", "avoid_ros_namespace_conventions"}
         for c in summary.channels.values():
-            qos = c.metadata.get("offered_qos_profiles", "")
-            check(qos.startswith("- history:") and "reliability: 1" in qos, f"{c.topic} QoS {qos!r}")
-        check("durability: 1" in topics["/tf_static"].metadata["offered_qos_profiles"],
-              "/tf_static offered transient local")
-        check("durability: 2" in topics["/cam0/rgbd/depth"].metadata["offered_qos_profiles"],
-              "sensor topics offered volatile")
+            qos = yaml.safe_load(c.metadata.get("offered_qos_profiles", ""))
+            check(isinstance(qos, list) and len(qos) == 1 and set(qos[0]) == keys, f"{c.topic} QoS {qos!r}")
+            check(qos[0]["reliability"] == 1 and qos[0]["deadline"] == {"sec": 0, "nsec": 0}, f"{c.topic} QoS")
+            check(qos[0]["durability"] == (1 if c.topic == "/tf_static" else 2),
+                  f"{c.topic}: durability {qos[0]['durability']} (transient local for /tf_static only)")
 
         seen = {t: 0 for t in want}
         offsets = set()  # wall stamp - bag_sample's monotonic stamp: one offset for everything
