@@ -153,10 +153,13 @@ def main():
             time.sleep(0.5)
             out = subprocess.run([holo_topic, "list", "--prefix", tag], capture_output=True, text=True,
                                  timeout=30).stdout
+            col = None  # found by the header's name, not by position
             for line in out.splitlines():
                 cols = line.split()
-                if cols and cols[0] == TOPIC[1:]:
-                    published = int(cols[5])
+                if "PUBLISHED" in cols:
+                    col = cols.index("PUBLISHED")
+                elif col is not None and cols and cols[0] == TOPIC[1:]:
+                    published = int(cols[col])
         check(published == 1 + FRAMES, f"the camera published {published} of {1 + FRAMES} frames")
         time.sleep(5)  # the lockstep recorders take the last frame
         proc.send_signal(signal.SIGTERM)
