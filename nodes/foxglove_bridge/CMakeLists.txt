@@ -7,3 +7,4 @@ holo_add_gtest(foxglove_bridge SOURCES tests/protocol_test.cpp DEPS holo::foxglo
 # websocketpp 0.8.2 (Debian 12) names its constructors with template-ids, which C++20 forbids:
 # its one includer, server.cpp, is compiled as C++17 (server.hpp keeps websocketpp out of the rest).
 set_source_files_properties(server.cpp PROPERTIES COMPILE_OPTIONS "-std=c++17")
+holo_add_benchmark(foxglove_encode SOURCES bench_encode.cpp DEPS holo::foxglove_bridge_core)

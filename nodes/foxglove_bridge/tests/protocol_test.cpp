@@ -105,6 +105,33 @@ TEST(FoxgloveChannels, NodeTimingAndMirroredTypes) {
     std::vector<uint8_t> vs(sizeof v);
     std::memcpy(vs.data(), &v, sizeof v);
     EXPECT_FALSE(encode(bag::slot_type_of<msgs::HdrViews>(), vs, out).ok());
+    // Only the preview of view 0 wanted (channel 8): checked without the mirror.
+    EXPECT_FALSE(encode(bag::slot_type_of<msgs::HdrViews>(), vs, out, PreviewOptions{}, uint64_t{1} << 8).ok());
+    v.views[0].offset = sizeof v;
+    v.views[0].step = 64;  // rows shorter than 64 pixels of 12 bytes
+    vs.assign(sizeof v + 64 * 64 * 12, 0);
+    std::memcpy(vs.data(), &v, sizeof v);
+    EXPECT_FALSE(encode(bag::slot_type_of<msgs::HdrViews>(), vs, out, PreviewOptions{}, uint64_t{1} << 8).ok());
+}
+
+TEST(FoxgloveChannels, PreviewAloneEqualsPreviewWithEverything) {
+    msgs::HdrViews m{};
+    const size_t size = msgs::hdr_views_size(32, 16, &m);
+    std::vector<uint8_t> slot(size);
+    std::memcpy(slot.data(), &m, sizeof m);
+    for (size_t i = sizeof m; i < size; i += 4) {
+        const float f = float(i % 997) / 500.0f;
+        std::memcpy(slot.data() + i, &f, 4);
+    }
+    std::vector<Bytes> all, alone;
+    ASSERT_TRUE(encode(bag::slot_type_of<msgs::HdrViews>(), slot, all).ok());
+    ASSERT_TRUE(encode(bag::slot_type_of<msgs::HdrViews>(), slot, alone, PreviewOptions{}, uint64_t{1} << 10).ok());
+    ASSERT_EQ(all.size(), 12u);
+    ASSERT_EQ(alone.size(), 12u);
+    EXPECT_FALSE(all[10].empty());
+    EXPECT_EQ(all[10], alone[10]);
+    EXPECT_TRUE(alone[0].empty());
+    EXPECT_TRUE(alone[11].empty());
 }
 
 }  // namespace
