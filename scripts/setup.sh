@@ -16,7 +16,7 @@ $SUDO apt-get install -y -q --no-install-recommends \
   libflann-dev libyaml-cpp-dev libgtest-dev libgmock-dev libbenchmark-dev \
   liblz4-dev libzstd-dev libassimp-dev libtinyobjloader-dev libfmt-dev libeigen3-dev libtbb-dev \
   libgl-dev libdeflate-dev zlib1g-dev clang libclang-rt-14-dev \
-  python3 python3-venv python3-matplotlib python3-numpy \
+  python3 python3-venv python3-matplotlib python3-numpy python3-yaml \
   xvfb xauth libgl1-mesa-dri mesa-utils umockdev libumockdev-dev graphviz
 $SUDO apt-get install -y -q --no-install-recommends cyclonedds-dev cyclonedds-tools
 # nodes/foxglove_bridge: the WebSocket server (websocketpp, Boost.Asio) and JSON.
