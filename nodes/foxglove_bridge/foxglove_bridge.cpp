@@ -86,6 +86,10 @@ public:
         stop_ = true;
         for (Topic& t : topics_)
             if (t.thread.joinable()) t.thread.join();
+        const auto st = server_->stats();
+        log::info("Foxglove server: {} connection(s), {} messages ({:.1f} MB) sent, {} dropped for slow clients, "
+                  "{} while the I/O thread was behind, {} bad client messages", st.connections, st.messages_sent,
+                  double(st.bytes_sent) / 1e6, st.dropped_slow, st.dropped_busy, st.bad_client_messages);
         server_.reset();
     }
 

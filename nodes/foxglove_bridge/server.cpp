@@ -43,6 +43,7 @@ struct Server::Impl {
     log::Throttle slow_log{std::chrono::seconds(5)};
     log::Throttle busy_log{std::chrono::seconds(5)};
     log::Throttle bad_log{std::chrono::seconds(5)};
+    log::Throttle refused_log{std::chrono::seconds(5)};
 
     void send_text(Hdl h, const std::string& text) {
         websocketpp::lib::error_code ec;
@@ -188,7 +189,7 @@ Result<std::unique_ptr<Server>> Server::start(const ServerOptions& options) {
                     con->select_subprotocol(p, ec);
                     return !ec;
                 }
-            log::warn_throttled(d.bad_log, "WebSocket client {} refused: it does not offer subprotocol {}",
+            log::warn_throttled(d.refused_log, "WebSocket client {} refused: it does not offer subprotocol {}",
                                 con->get_remote_endpoint(), kSubprotocol);
             return false;
         });

@@ -92,8 +92,18 @@ def describe(ch, msg):
     return kv, data
 
 
+async def refused_without_subprotocol(url, timeout):
+    """A client that does not offer foxglove.websocket.v1 must be refused at the handshake."""
+    try:
+        async with websockets.connect(url, open_timeout=timeout, ping_interval=None) as ws:
+            raise RuntimeError(f"connected without the subprotocol (server chose {ws.subprotocol!r})")
+    except websockets.exceptions.InvalidHandshake:
+        return
+
+
 async def decode_mode(a):
     deadline = time.monotonic() + a.timeout
+    await refused_without_subprotocol(a.url, a.timeout)
     async with websockets.connect(a.url, subprotocols=[SUBPROTOCOL], max_size=None,
                                   open_timeout=a.timeout, ping_interval=None) as ws:
         if ws.subprotocol != SUBPROTOCOL:
@@ -149,6 +159,23 @@ async def decode_mode(a):
                 pass
             if time.monotonic() > deadline:
                 raise TimeoutError(f"{a.linger_until} did not appear")
+        # Unsubscribe, then a request the server answers with an error status: it handles client
+        # messages in order, so once that status is here no Message Data may follow.
+        await ws.send(json.dumps({"op": "unsubscribe", "subscriptionIds": list(subs)}))
+        await ws.send(json.dumps({"op": "unsubscribe", "subscriptionIds": [4000000000]}))
+        while True:
+            m = await recv(ws, deadline)
+            if isinstance(m, str) and json.loads(m).get("op") == "status" and "4000000000" in m:
+                break
+        quiet_until = time.monotonic() + 0.5
+        while time.monotonic() < quiet_until:
+            try:
+                m = await asyncio.wait_for(ws.recv(), timeout=0.05)
+            except (TimeoutError, asyncio.TimeoutError):
+                continue
+            if isinstance(m, bytes):
+                raise RuntimeError("Message Data after unsubscribe")
+        log("unsubscribed: no Message Data after it")
 
 
 async def subscribe_all(ws, topics, deadline):
