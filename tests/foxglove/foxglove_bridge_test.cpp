@@ -3,7 +3,9 @@
 //    `mcap-ros2-support`'s CDR decoder) connects through foxglove.websocket.v1, subscribes to a
 //    view (sensor_msgs/Image 32FC3), a coverage mask, the point cloud (PointCloud2) and a node's
 //    timings, and decodes them: the bytes equal the ring frames'; malformed ring frames between
-//    the good ones are dropped and counted, never a crash;
+//    the good ones are dropped and counted, never a crash; a client without the subprotocol is
+//    refused, a malformed client message answered with an error status, and after an unsubscribe
+//    no Message Data follows; the same decode through holo-launch (tests/foxglove/small_graph.yaml);
 //  - a client that stops reading loses frames (logged) while another keeps receiving, and the
 //    ring writer is never held up;
 //  - configuration errors (no topics, a port out of range, a host that is no address, a port in
