@@ -3,6 +3,7 @@
 #include <json/json.h>
 
 #include <cstring>
+#include <exception>
 #include <limits>
 #include <memory>
 
@@ -90,8 +91,12 @@ Result<ClientMessage> parse_client_message(std::string_view text) {
     std::unique_ptr<Json::CharReader> reader(b.newCharReader());
     Json::Value v;
     std::string errors;
-    if (!reader->parse(text.data(), text.data() + text.size(), &v, &errors))
-        return make_error("not JSON: {}", errors.substr(0, errors.find('\n')));
+    try {  // jsoncpp throws past its stackLimit (deep nesting) instead of reporting an error
+        if (!reader->parse(text.data(), text.data() + text.size(), &v, &errors))
+            return make_error("not JSON: {}", errors.substr(0, errors.find('\n')));
+    } catch (const std::exception& e) {
+        return make_error("not JSON: {}", e.what());
+    }
     if (!v.isObject() || !v["op"].isString()) return make_error("not a JSON object with a string 'op'");
     const std::string op = v["op"].asString();
     if (op == "subscribe") {

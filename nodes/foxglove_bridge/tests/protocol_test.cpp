@@ -1,6 +1,7 @@
 // The Foxglove protocol pieces (JSON in and out, the Message Data header) and the channel mapping.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 
 #include "msgs/render.hpp"
@@ -132,6 +133,76 @@ TEST(FoxgloveChannels, PreviewAloneEqualsPreviewWithEverything) {
     EXPECT_EQ(all[10], alone[10]);
     EXPECT_TRUE(alone[0].empty());
     EXPECT_TRUE(alone[11].empty());
+}
+
+/// Mutated headers of every type the bridge converts (plane records, counts, offsets, sizes): each
+/// either converts or is an error, never a crash or a read outside the slot (ASan builds check the
+/// latter).
+TEST(FoxgloveChannels, MutatedFramesNeverCrash) {
+    struct Case {
+        bag::SlotType type;
+        std::vector<uint8_t> slot;
+    };
+    std::vector<Case> cases;
+    {
+        msgs::HdrViews m{};
+        std::vector<uint8_t> b(msgs::hdr_views_size(16, 8, &m));
+        std::memcpy(b.data(), &m, sizeof m);
+        cases.push_back({bag::slot_type_of<msgs::HdrViews>(), b});
+    }
+    {
+        msgs::PointCloud pc{};
+        pc.count = 10;
+        pc.points_offset = (sizeof pc + 63) & ~size_t{63};
+        std::vector<uint8_t> b(msgs::point_cloud_size(pc.count));
+        std::memcpy(b.data(), &pc, sizeof pc);
+        cases.push_back({bag::slot_type_of<msgs::PointCloud>(), b});
+    }
+    {
+        msgs::NodeTiming t{};
+        t.step_count = 3;
+        std::vector<uint8_t> b(sizeof t);
+        std::memcpy(b.data(), &t, sizeof t);
+        cases.push_back({bag::slot_type_of<msgs::NodeTiming>(), b});
+    }
+    uint32_t x = 2463534242u;
+    auto next = [&x] {
+        x ^= x << 13, x ^= x >> 17, x ^= x << 5;
+        return x;
+    };
+    int converted = 0, refused = 0;
+    for (const Case& c : cases)
+        for (int n = 0; n < 3000; ++n) {
+            std::vector<uint8_t> slot = c.slot;
+            const size_t head = std::min<size_t>(slot.size(), 512);
+            for (int k = 0, m = 1 + int(next() % 4); k < m; ++k) {
+                const size_t at = next() % head;
+                const uint32_t v = next();
+                std::memcpy(slot.data() + at, &v, std::min<size_t>(4, slot.size() - at));
+            }
+            if (next() % 8 == 0) slot.resize(next() % (slot.size() + 1));
+            std::vector<Bytes> out;
+            const uint64_t wanted = next() % 2 ? ~uint64_t{0} : uint64_t{next()};
+            if (encode(c.type, slot, out, PreviewOptions{}, wanted).ok()) ++converted;
+            else ++refused;
+        }
+    EXPECT_GT(converted, 0);
+    EXPECT_GT(refused, 0);
+}
+
+TEST(FoxgloveProtocol, MutatedClientMessagesNeverCrash) {
+    const std::string good = R"({"op":"subscribe","subscriptions":[{"id":0,"channelId":3}]})";
+    uint32_t x = 88172645u;
+    for (int n = 0; n < 5000; ++n) {
+        std::string s = good;
+        for (int k = 0; k < 3; ++k) {
+            x ^= x << 13, x ^= x >> 17, x ^= x << 5;
+            s[x % s.size()] = static_cast<char>(x >> 24);
+        }
+        (void)parse_client_message(s);
+    }
+    std::string deep(100000, '[');
+    EXPECT_FALSE(parse_client_message(deep).ok());
 }
 
 }  // namespace
