@@ -74,15 +74,6 @@ std::string advertise(const std::vector<const Channel*>& channels) {
     return write(v);
 }
 
-std::string unadvertise(const std::vector<uint32_t>& channel_ids) {
-    Json::Value v(Json::objectValue);
-    v["op"] = "unadvertise";
-    Json::Value list(Json::arrayValue);
-    for (uint32_t id : channel_ids) list.append(id);
-    v["channelIds"] = std::move(list);
-    return write(v);
-}
-
 Result<ClientMessage> parse_client_message(std::string_view text) {
     Json::CharReaderBuilder b;
     b["collectComments"] = false;

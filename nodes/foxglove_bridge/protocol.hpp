@@ -1,7 +1,7 @@
 #pragma once
 // The Foxglove WebSocket protocol v1 (subprotocol `foxglove.websocket.v1`,
 // https://github.com/foxglove/ws-protocol/blob/main/docs/spec.md), the part this server speaks:
-// serverInfo, status, advertise and unadvertise (JSON, server to client), subscribe and
+// serverInfo, status and advertise (JSON, server to client; channels are never withdrawn), subscribe and
 // unsubscribe (JSON, client to server) and Message Data (binary opcode 0x01: uint32 subscription
 // id, uint64 timestamp in ns, the payload; integers little-endian). Pure functions, unit-tested;
 // the WebSocket server around them is server.hpp.
@@ -35,7 +35,6 @@ enum class StatusLevel : int { kInfo = 0, kWarning = 1, kError = 2 };
 std::string server_info(std::string_view name, std::string_view session_id);
 std::string status(StatusLevel level, std::string_view message);
 std::string advertise(const std::vector<const Channel*>& channels);
-std::string unadvertise(const std::vector<uint32_t>& channel_ids);
 
 struct Subscription {
     uint32_t id = 0;
