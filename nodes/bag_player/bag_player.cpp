@@ -30,7 +30,7 @@
 namespace holo {
 
 /// sysexits EX_DATAERR: the bag is damaged (the replay stopped at a read error).
-inline constexpr int kExitBagDamaged = 65;
+inline constexpr int kExitBagDamaged = holo::kExitDataError;
 /// Set when the replay stopped at a read error; main() turns a clean stop into kExitBagDamaged.
 std::atomic<bool> g_bag_damaged{false};
 

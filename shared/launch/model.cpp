@@ -129,6 +129,7 @@ public:
                                   declared.empty() ? "none" : declared));
             }
         if (top) model_.args = scope.vars;
+        if (top && root.has("shm_group")) read_shm_group(root);
         if (auto r = root.finish(); !r) errors_.push_back(r.error().message);
         stack_.pop_back();
     }
@@ -136,6 +137,19 @@ public:
     std::vector<std::string>& errors() { return errors_; }
 
 private:
+    /// `shm_group: NAME|GID` (top file only): the segments are shared with that group (0660).
+    void read_shm_group(Params& root) {
+        const std::string group = root.get("shm_group", std::string());
+        auto access = shm::group_access(group);
+        if (!access) {
+            root.add_error("shm_group", fmt::format("expected a group this user belongs to (a name or a gid): {}",
+                                                    access.error().message));
+            return;
+        }
+        model_.shm_group = group;
+        model_.shm_access = *access;
+    }
+
     Result<std::string> read_text(const std::string& path) {
         if (options_.read_file) return options_.read_file(path);
         std::error_code ec;

@@ -24,6 +24,7 @@
 #include "shared/core/result.hpp"
 #include "shared/node/node.hpp"
 #include "shared/params/params.hpp"
+#include "shared/shm/shm.hpp"
 
 namespace holo::launch {
 
@@ -112,6 +113,10 @@ struct LaunchModel {
     std::vector<TopicDecl> topics;
     std::vector<NodeDecl> nodes;
     std::map<std::string, std::string> args;  ///< top-level arguments after overrides
+    /// Who may map the launch's ring and status segments: owner only (0600, the default), or a
+    /// group named by the top file's `shm_group:` key (0660; the user must be a member).
+    std::string shm_group;
+    shm::ShmAccess shm_access;
     /// Entries an `if:` / `unless:` left out, e.g. "node eye_tracker0 (launch/x.yaml:12:5)", in
     /// file order: their keys were checked, nothing of them runs.
     std::vector<std::string> skipped;

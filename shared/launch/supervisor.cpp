@@ -65,6 +65,7 @@ std::string describe_status(int status) {
         const int c = WEXITSTATUS(status);
         if (c == kExitConfig) return fmt::format("exit code {} (bad configuration)", c);
         if (c == kExitResource) return fmt::format("exit code {} (resource failure)", c);
+        if (c == kExitDataError) return fmt::format("exit code {} (damaged input data)", c);
         return fmt::format("exit code {}", c);
     }
     if (WIFSIGNALED(status)) return fmt::format("signal {} ({})", WTERMSIG(status), strsignal(WTERMSIG(status)));
@@ -198,7 +199,7 @@ private:
                 }
         }
         for (const auto& spec : specs_) {
-            if (auto r = ring::create_segment(opt_.prefix, spec); !r)
+            if (auto r = ring::create_segment(opt_.prefix, spec, model_.shm_access); !r)
                 return make_error("topic {}: {}", spec.topic, r.error().message);
             created_.push_back(spec.topic);
         }
@@ -210,7 +211,7 @@ private:
             auto c = std::make_unique<Child>();
             c->decl = n;
             c->status_name = node_status::segment_name(opt_.prefix, n.name);
-            auto m = shm::Mapping::create(c->status_name, node_status::segment_bytes());
+            auto m = shm::Mapping::create(c->status_name, node_status::segment_bytes(), nullptr, model_.shm_access);
             if (!m) return make_error("node {}: status segment: {}", n.name, m.error().message);
             c->status_map = std::move(m).value();
             c->status = reinterpret_cast<node_status::Status*>(c->status_map.data());
@@ -441,6 +442,12 @@ private:
             answer_pending(i, false, fmt::format("{} exited ({})", c.decl.name, how));
             finished(i);
             return;
+        }
+        if (WIFEXITED(status) && WEXITSTATUS(status) == kExitDataError) {
+            log::error("{} exited: its input data is damaged ({}); not respawning (it would meet the same damage)",
+                       c.decl.name, how);
+            return fail(i, "damaged input data (see the launch log)",
+                        fmt::format("{} failed: damaged input data (see the launch log)", c.decl.name));
         }
         if (WIFEXITED(status) && WEXITSTATUS(status) == kExitConfig) {
             log::error("{} exited with a configuration error ({}); not respawning (fix the params and `holo node start {}`)",

@@ -73,6 +73,9 @@ inline constexpr int kExitResource = 71;  ///< EX_OSERR: a ring or status segmen
 /// EX_TEMPFAIL: the node's constructor called NodeContext::fail_start (start-up failed; the
 /// launcher respawns it under its policy, since a race such as a cache being written can heal).
 inline constexpr int kExitStartFailed = 75;
+/// EX_DATAERR: the node's input data is damaged (bag_player at a bad chunk); not respawned, since
+/// a new process would meet the same damage.
+inline constexpr int kExitDataError = 65;
 
 enum class PortDirection { kIn, kOut };
 

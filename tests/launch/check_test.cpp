@@ -261,6 +261,14 @@ TEST(LaunchCheck, RingsLargerThanSharedMemoryAreAnError) {
     EXPECT_EQ(rc, 1) << out;
 }
 
+TEST(LaunchCheck, ShmGroupMustBeAGroupOfTheUser) {
+    const std::string f = data("bad_shm_group.yaml");
+    const std::string e = check(f);
+    EXPECT_NE(e.find(f + ":2:"), std::string::npos) << e;
+    EXPECT_NE(e.find("shm_group: expected a group this user belongs to (a name or a gid)"), std::string::npos) << e;
+    EXPECT_NE(e.find("holo-no-such-group-xyz"), std::string::npos) << e;
+}
+
 // The default exhibit starts an eye tracker per camera only when the views follow the eyes
 // (eye_tracking:=true); eye/<k> stays declared for the tracer's eye ports either way.
 TEST(LaunchCheck, SyntheticExhibitRunsEyeTrackersOnlyWhenTracking) {

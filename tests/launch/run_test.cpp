@@ -3,10 +3,12 @@
 // SIGKILLed launcher.
 
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <sys/un.h>
 
 #include <chrono>
 #include <cstring>
+#include <fstream>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -19,6 +21,7 @@
 #include "shared/node/status.hpp"
 #include "shared/ring/ring.hpp"
 #include "shared/shm/shm.hpp"
+#include "shared/testing/temp_dir.hpp"
 #include "tests/launch/launch_test_util.hpp"
 
 namespace holo {
@@ -47,6 +50,32 @@ TEST(LaunchRun, CleanStopLeavesShmAsItWas) {
     }
     EXPECT_TRUE(test::shm_entries(name).empty());
     EXPECT_FALSE(std::filesystem::exists("/tmp/holo-test-" + name + ".sock"));
+}
+
+// shm_group: the launch's ring and status segments are 0660 and belong to that group (the user's
+// own primary group here, which every user is a member of); without it they are 0600.
+TEST(LaunchRun, ShmGroupSharesTheSegmentsWithThatGroup) {
+    const std::string name = test::unique_name("group");
+    const gid_t gid = ::getgid();
+    holo::testing::TempDir dir("shm_group");
+    const std::string file = dir.file("group.yaml");
+    {
+        std::ifstream in(data("four_nodes.yaml"));
+        std::ofstream out(file);
+        out << "shm_group: " << gid << "\n" << in.rdbuf();
+    }
+    LaunchProcess l(file, name, {"--duration", "5"});
+    ASSERT_TRUE(l.wait_all("running", 4)) << l.log();
+    const auto entries = test::shm_entries(name);
+    ASSERT_EQ(entries.size(), 2u + 4u) << l.log();
+    for (const auto& e : entries) {
+        struct stat st {};
+        ASSERT_EQ(::stat(("/dev/shm/" + e).c_str(), &st), 0) << e;
+        EXPECT_EQ(st.st_mode & 0777, 0660u) << e;
+        EXPECT_EQ(st.st_gid, gid) << e;
+    }
+    const int st = l.wait_exit(20);
+    EXPECT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << st << "\n" << l.log();
 }
 
 TEST(LaunchRun, KilledLauncherLeavesNothingThatBlocksTheNextStart) {
