@@ -1,5 +1,6 @@
 #include "shared/testing/ring_wait.hpp"
 
+#include <cstring>
 #include <thread>
 
 namespace holo::testing {
@@ -12,6 +13,15 @@ bool wait_until(const std::function<bool()>& pred, std::chrono::milliseconds tim
         std::this_thread::sleep_for(poll);
     }
     return pred();
+}
+
+Result<void> publish_bytes(ring::Writer& w, const void* data, size_t size, std::chrono::milliseconds timeout) {
+    auto slot = w.acquire(timeout);
+    if (slot.empty()) return make_error("{}: no slot within {} ms", w.topic(), timeout.count());
+    if (size > slot.size()) return make_error("{}: a {}-byte frame does not fit {}-byte slots", w.topic(), size, slot.size());
+    std::memcpy(slot.data(), data, size);
+    w.commit(size);
+    return {};
 }
 
 std::vector<std::vector<std::byte>> read_samples(ring::Reader& r, size_t n, std::chrono::milliseconds timeout) {

@@ -12,6 +12,7 @@
 #include <string_view>
 #include <vector>
 
+#include "shared/core/result.hpp"
 #include "shared/ring/ring.hpp"
 
 namespace holo::testing {
@@ -27,6 +28,10 @@ std::vector<Byte> copy_bytes(const ring::Sample& s) {
     const auto* p = reinterpret_cast<const Byte*>(d.data());
     return std::vector<Byte>(p, p + d.size());
 }
+
+/// Publishes `size` bytes at `data` as one frame of `w`, waiting at most `timeout` for a slot; an
+/// error names the topic when no slot came or the frame does not fit one.
+Result<void> publish_bytes(ring::Writer& w, const void* data, size_t size, std::chrono::milliseconds timeout);
 
 /// Copies of up to `n` samples from `r`, as they come, until `timeout` passes.
 std::vector<std::vector<std::byte>> read_samples(ring::Reader& r, size_t n, std::chrono::milliseconds timeout);

@@ -73,11 +73,8 @@ Bytes blob_frame(uint32_t i) {
 }
 
 void publish(ring::Writer& w, const Bytes& b) {
-    auto slot = w.acquire(5s);
-    ASSERT_FALSE(slot.empty()) << w.topic() << ": no slot";
-    ASSERT_LE(b.size(), slot.size());
-    std::memcpy(slot.data(), b.data(), b.size());
-    w.commit(b.size());
+    auto r = holo::testing::publish_bytes(w, b.data(), b.size(), 5s);
+    ASSERT_TRUE(r) << r.error().message;
 }
 
 Bytes copy(const ring::Sample& s) { return testing::copy_bytes<uint8_t>(s); }

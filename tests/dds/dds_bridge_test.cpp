@@ -123,11 +123,8 @@ Bytes eye_frame(uint32_t i) {
 }
 
 void publish(ring::Writer& w, const Bytes& b) {
-    auto slot = w.acquire(10s);
-    ASSERT_FALSE(slot.empty()) << w.topic() << ": no slot within 10 s";
-    ASSERT_LE(b.size(), slot.size());
-    std::memcpy(slot.data(), b.data(), b.size());
-    w.commit(b.size());
+    auto r = holo::testing::publish_bytes(w, b.data(), b.size(), 10s);
+    ASSERT_TRUE(r) << r.error().message;
 }
 
 std::map<std::string, std::string> key_values(const std::string& text) {

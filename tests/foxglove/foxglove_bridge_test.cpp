@@ -32,6 +32,7 @@
 #include "msgs/render.hpp"
 #include "shared/ring/ring.hpp"
 #include "shared/testing/node_process.hpp"
+#include "shared/testing/ring_wait.hpp"
 #include "shared/testing/shm_prefix.hpp"
 #include "shared/testing/temp_dir.hpp"
 
@@ -116,11 +117,8 @@ Bytes bad_views_frame(uint32_t i) {
 }
 
 void publish(ring::Writer& w, const Bytes& b) {
-    auto slot = w.acquire(10s);
-    ASSERT_FALSE(slot.empty()) << w.topic() << ": no slot within 10 s";
-    ASSERT_LE(b.size(), slot.size());
-    std::memcpy(slot.data(), b.data(), b.size());
-    w.commit(b.size());
+    auto r = holo::testing::publish_bytes(w, b.data(), b.size(), 10s);
+    ASSERT_TRUE(r) << r.error().message;
 }
 
 std::map<std::string, std::string> key_values(const std::string& text) {
