@@ -36,6 +36,7 @@
 #include <vector>
 
 #include "msgs/test_pattern.hpp"
+#include "shared/core/fd_io.hpp"
 #include "shared/ring/ring.hpp"
 #include "shared/shm/shm.hpp"
 
@@ -58,27 +59,6 @@ uint64_t touch(const std::byte* p, size_t n) {
     return s;
 }
 
-bool write_all(int fd, const void* p, size_t n) {
-    const char* c = static_cast<const char*>(p);
-    while (n > 0) {
-        ssize_t k = ::write(fd, c, n);
-        if (k <= 0) return false;
-        c += k;
-        n -= static_cast<size_t>(k);
-    }
-    return true;
-}
-bool read_all(int fd, void* p, size_t n) {
-    char* c = static_cast<char*>(p);
-    while (n > 0) {
-        ssize_t k = ::read(fd, c, n);
-        if (k <= 0) return false;
-        c += k;
-        n -= static_cast<size_t>(k);
-    }
-    return true;
-}
-
 struct Case {
     size_t size;
     bool copy;
@@ -97,7 +77,7 @@ enum class Phase { kLatency, kThroughput, kLive };
         ::_exit(2);
     }
     char one = 1;
-    write_all(ready_fd, &one, 1);
+    fdio::write_all(ready_fd, &one, 1);
     std::vector<int64_t> lat;
     lat.reserve(frames);
     std::vector<std::byte> buf(c.size);
@@ -121,8 +101,8 @@ enum class Phase { kLatency, kThroughput, kLive };
     }
     g_sink = sum;
     uint64_t n = lat.size();
-    write_all(out_fd, &n, sizeof(n));
-    write_all(out_fd, lat.data(), n * sizeof(int64_t));
+    fdio::write_all(out_fd, &n, sizeof(n));
+    fdio::write_all(out_fd, lat.data(), n * sizeof(int64_t));
     ::_exit(0);
 }
 
@@ -153,7 +133,7 @@ Run run(const std::string& prefix, Case c, Phase phase, uint64_t frames,
     ::close(ready[1]);
     ::close(out[1]);
     char one;
-    read_all(ready[0], &one, 1);
+    fdio::read_all(ready[0], &one, 1);
     auto w = ring::Writer::open(prefix, topic, ring::type_id<msgs::Blob>());
     if (!w) {
         std::fprintf(stderr, "writer: %s\n", w.error().message.c_str());
@@ -181,9 +161,9 @@ Run run(const std::string& prefix, Case c, Phase phase, uint64_t frames,
     res.writer_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     uint64_t n = 0;
-    read_all(out[0], &n, sizeof(n));
+    fdio::read_all(out[0], &n, sizeof(n));
     res.lat.resize(n);
-    read_all(out[0], res.lat.data(), n * sizeof(int64_t));
+    fdio::read_all(out[0], res.lat.data(), n * sizeof(int64_t));
     res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     res.frames = n;
     int st = 0;

@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 
 #include "shared/core/atomic_file.hpp"
+#include "shared/core/fd_io.hpp"
 #include "shared/synth/synthetic_camera.hpp"
 
 namespace holo::synth {
@@ -40,30 +41,6 @@ bool stamp_of(const std::filesystem::path& p, SourceStamp& out) {
     if (::stat(p.c_str(), &st) != 0) return false;
     out.size = int64_t(st.st_size);
     out.mtime_ns = int64_t(st.st_mtim.tv_sec) * 1000000000 + st.st_mtim.tv_nsec;
-    return true;
-}
-
-bool read_all(int fd, void* dst, size_t n) {
-    auto* p = static_cast<char*>(dst);
-    while (n > 0) {
-        ssize_t r = ::read(fd, p, n);
-        if (r < 0 && errno == EINTR) continue;
-        if (r <= 0) return false;
-        p += r;
-        n -= size_t(r);
-    }
-    return true;
-}
-
-bool write_all(int fd, const void* src, size_t n) {
-    const auto* p = static_cast<const char*>(src);
-    while (n > 0) {
-        ssize_t r = ::write(fd, p, n);
-        if (r < 0 && errno == EINTR) continue;
-        if (r <= 0) return false;
-        p += r;
-        n -= size_t(r);
-    }
     return true;
 }
 
@@ -102,9 +79,9 @@ Result<void> write_raw_frame(const std::filesystem::path& dir, int camera, int64
     {
         Fd f{::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644)};
         if (f.fd < 0) return make_error("{}: cannot create: {}", tmp, std::strerror(errno));
-        good = write_all(f.fd, &h, sizeof(h));
-        for (int v = 0; good && v < rgb8.rows; ++v) good = write_all(f.fd, rgb8.ptr(v), size_t(rgb8.cols) * 3);
-        for (int v = 0; good && v < depth.rows; ++v) good = write_all(f.fd, depth.ptr(v), size_t(depth.cols) * 4);
+        good = fdio::write_all(f.fd, &h, sizeof(h));
+        for (int v = 0; good && v < rgb8.rows; ++v) good = fdio::write_all(f.fd, rgb8.ptr(v), size_t(rgb8.cols) * 3);
+        for (int v = 0; good && v < depth.rows; ++v) good = fdio::write_all(f.fd, depth.ptr(v), size_t(depth.cols) * 4);
         if (!good) {
             const int e = errno;
             ::unlink(tmp.c_str());
@@ -126,7 +103,7 @@ Result<bool> read_raw_frame(const std::filesystem::path& dir, int camera, int64_
     if (f.fd < 0) return false;
     RawHeader h{};
     struct stat st {};
-    if (::fstat(f.fd, &st) != 0 || !read_all(f.fd, &h, sizeof(h)))
+    if (::fstat(f.fd, &st) != 0 || !fdio::read_all(f.fd, &h, sizeof(h)))
         return make_error("{}: cannot read its header", path.string());
     if (std::memcmp(h.magic, kMagic, sizeof(kMagic)) != 0 || h.version != kRawVersion || h.width == 0 ||
         h.height == 0 || size_t(st.st_size) != sizeof(h) + payload_bytes(h.width, h.height))
@@ -142,8 +119,8 @@ Result<bool> read_raw_frame(const std::filesystem::path& dir, int camera, int64_
     if (!depth.isContinuous()) depth.release();
     rgb8.create(int(h.height), int(h.width), CV_8UC3);
     depth.create(int(h.height), int(h.width), CV_32FC1);
-    if (!read_all(f.fd, rgb8.data, size_t(h.width) * h.height * 3) ||
-        !read_all(f.fd, depth.data, size_t(h.width) * h.height * 4))
+    if (!fdio::read_all(f.fd, rgb8.data, size_t(h.width) * h.height * 3) ||
+        !fdio::read_all(f.fd, depth.data, size_t(h.width) * h.height * 4))
         return make_error("{}: truncated", path.string());
     return true;
 }

@@ -40,6 +40,7 @@
 #include "msgs/render.hpp"
 #include "nodes/dds_bridge/dds_cdr.hpp"
 #include "nodes/dds_bridge/slot_codec.hpp"
+#include "shared/core/fd_io.hpp"
 #include "shared/ring/ring.hpp"
 #include "shared/shm/shm.hpp"
 
@@ -63,26 +64,6 @@ uint64_t touch(const uint8_t* p, size_t n) {
     return s;
 }
 
-bool write_all(int fd, const void* p, size_t n) {
-    const char* c = static_cast<const char*>(p);
-    while (n > 0) {
-        ssize_t k = ::write(fd, c, n);
-        if (k <= 0) return false;
-        c += k;
-        n -= static_cast<size_t>(k);
-    }
-    return true;
-}
-bool read_all(int fd, void* p, size_t n) {
-    char* c = static_cast<char*>(p);
-    while (n > 0) {
-        ssize_t k = ::read(fd, c, n);
-        if (k <= 0) return false;
-        c += k;
-        n -= static_cast<size_t>(k);
-    }
-    return true;
-}
 /// True when `fd` has a byte to read (the parent's "done" on the control pipe).
 bool readable(int fd) {
     pollfd p{fd, POLLIN, 0};
@@ -194,7 +175,7 @@ dds::Qos qos_of(Path p) {
             std::fprintf(stderr, "reader: %s\n", r.error().message.c_str());
             ::_exit(2);
         }
-        write_all(ready_fd, &one, 1);
+        fdio::write_all(ready_fd, &one, 1);
         while (!finished()) {
             auto s = r->wait(50ms);
             if (!s) continue;
@@ -233,7 +214,7 @@ dds::Qos qos_of(Path p) {
         if (!ws) ::_exit(2);
         dds_bridge::Assembler asm_(parts);
         std::vector<std::byte> slot(f.slot.size());
-        write_all(ready_fd, &one, 1);
+        fdio::write_all(ready_fd, &one, 1);
         while (!finished()) {
             ws->wait(50ms);
             for (size_t i = 0; i < readers.size(); ++i) {
@@ -263,8 +244,8 @@ dds::Qos qos_of(Path p) {
     }
     g_sink = sum;
     const uint64_t n = got.size();
-    write_all(out_fd, &n, sizeof n);
-    write_all(out_fd, got.data(), n * sizeof(Arrival));
+    fdio::write_all(out_fd, &n, sizeof n);
+    fdio::write_all(out_fd, got.data(), n * sizeof(Arrival));
     ::_exit(0);
 }
 
@@ -298,7 +279,7 @@ Run run(const Frame& f, Path path, uint64_t frames, std::chrono::microseconds pa
     ::close(ctl[0]);
     ::close(out[1]);
     char one;
-    read_all(ready[0], &one, 1);
+    fdio::read_all(ready[0], &one, 1);
 
     Bytes src = f.slot;
     Run res;
@@ -359,11 +340,11 @@ Run run(const Frame& f, Path path, uint64_t frames, std::chrono::microseconds pa
         }
     }
     const char done = 1;
-    write_all(ctl[1], &done, 1);
+    fdio::write_all(ctl[1], &done, 1);
     uint64_t n = 0;
-    read_all(out[0], &n, sizeof n);
+    fdio::read_all(out[0], &n, sizeof n);
     std::vector<Arrival> got(n);
-    read_all(out[0], got.data(), n * sizeof(Arrival));
+    fdio::read_all(out[0], got.data(), n * sizeof(Arrival));
     int st = 0;
     ::waitpid(child, &st, 0);
     for (int fd : {ready[0], ctl[1], out[0]}) ::close(fd);
