@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -32,98 +33,117 @@ int usage(int code) {
     return code;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-    holo::log::init("launch");
-    std::string file;
-    bool check = false;
-    bool print = false;
-    std::string name;
+struct Cli {
+    std::string file, name;
+    bool check = false, print = false, clean = false;
     holo::launch::SupervisorOptions so;
     std::vector<std::string> args;
+};
+
+/// Fills `cli` from the arguments; an exit code when main should return at once.
+std::optional<int> parse(int argc, char** argv, Cli& cli) {
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         auto value = [&](std::string& out) {
             if (i + 1 >= argc) {
                 std::fprintf(stderr, "holo launch: %s needs a value\n", a.c_str());
-                std::exit(2);
+                return false;
             }
             out = argv[++i];
+            return true;
         };
         auto number = [&](double& out) {
             std::string v;
-            value(v);
+            if (!value(v)) return false;
             char* end = nullptr;
             out = std::strtod(v.c_str(), &end);
             if (end == v.c_str() || *end || out < 0) {
-                std::fprintf(stderr, "holo launch: %s expects a non-negative number of seconds, found '%s'\n", a.c_str(), v.c_str());
-                std::exit(2);
+                std::fprintf(stderr, "holo launch: %s expects a non-negative number of seconds, found '%s'\n", a.c_str(),
+                             v.c_str());
+                return false;
             }
+            return true;
         };
+        bool ok = true;
         if (a == "--help" || a == "-h") return usage(0);
-        else if (a == "--check") check = true;
-        else if (a == "--clean") {
-            const auto removed = holo::launch::reclaim_stale_launches();
-            for (const auto& n : removed) std::printf("removed %s\n", n.c_str());
-            const auto sockets = holo::launch::remove_stale_sockets();
-            for (const auto& n : sockets) std::printf("removed %s\n", n.c_str());
-            std::printf("%zu stale segment(s) of dead launches removed\n", removed.size());
-            std::printf("%zu stale control socket(s) of dead launches removed\n", sockets.size());
-            return 0;
-        }
-        else if (a == "--print") print = true;
-        else if (a == "--name") value(name);
-        else if (a == "--prefix") value(so.prefix);
-        else if (a == "--socket") value(so.socket_path);
-        else if (a == "--bin-dir") value(so.bin_dir);
-        else if (a == "--duration") number(so.duration_s);
-        else if (a == "--stop-timeout") number(so.stop_timeout_s);
-        else if (a.find(":=") != std::string::npos && a[0] != '-') args.push_back(a);
+        else if (a == "--check") cli.check = true;
+        else if (a == "--clean") cli.clean = true;
+        else if (a == "--print") cli.print = true;
+        else if (a == "--name") ok = value(cli.name);
+        else if (a == "--prefix") ok = value(cli.so.prefix);
+        else if (a == "--socket") ok = value(cli.so.socket_path);
+        else if (a == "--bin-dir") ok = value(cli.so.bin_dir);
+        else if (a == "--duration") ok = number(cli.so.duration_s);
+        else if (a == "--stop-timeout") ok = number(cli.so.stop_timeout_s);
+        else if (a.find(":=") != std::string::npos && a[0] != '-') cli.args.push_back(a);
         else if (a[0] == '-') {
             std::fprintf(stderr, "holo launch: unknown option '%s'\n", a.c_str());
             return usage(2);
-        } else if (file.empty()) file = a;
+        } else if (cli.file.empty()) cli.file = a;
         else {
-            std::fprintf(stderr, "holo launch: more than one launch file ('%s', '%s')\n", file.c_str(), a.c_str());
+            std::fprintf(stderr, "holo launch: more than one launch file ('%s', '%s')\n", cli.file.c_str(), a.c_str());
             return usage(2);
         }
+        if (!ok) return 2;
     }
-    if (file.empty()) return usage(2);
-    holo::launch::LoadOptions lo;
-    lo.arg_overrides = args;
-    lo.bin_dir = so.bin_dir;
-    auto model = holo::launch::load(file, lo);
-    if (!model) {
-        std::fprintf(stderr, "%s\n", model.error().message.c_str());
-        return 1;
-    }
-    if (!name.empty()) model->name = name;
-    if (auto r = holo::launch::validate(*model); !r) {
-        std::fprintf(stderr, "%s\n", r.error().message.c_str());
-        return 1;
-    }
-    if (check && print) {
-        const std::string prefix = so.prefix.empty() ? holo::launch::default_prefix(model->name) : so.prefix;
-        for (const auto& t : model->topics)
+    if (!cli.clean && cli.file.empty()) return usage(2);
+    return std::nullopt;
+}
+
+/// `--clean`: what SIGKILLed launches left in /dev/shm and their control sockets.
+int clean() {
+    const auto removed = holo::launch::reclaim_stale_launches();
+    for (const auto& n : removed) std::printf("removed %s\n", n.c_str());
+    const auto sockets = holo::launch::remove_stale_sockets();
+    for (const auto& n : sockets) std::printf("removed %s\n", n.c_str());
+    std::printf("%zu stale segment(s) of dead launches removed\n", removed.size());
+    std::printf("%zu stale control socket(s) of dead launches removed\n", sockets.size());
+    return 0;
+}
+
+/// `--check [--print]`: the topics, each node's command line and what if/unless left out.
+int report_check(const Cli& cli, const holo::launch::LaunchModel& model) {
+    if (cli.print) {
+        const std::string prefix = cli.so.prefix.empty() ? holo::launch::default_prefix(model.name) : cli.so.prefix;
+        for (const auto& t : model.topics)
             std::printf("topic %s %s slot_size %llu slots %s\n", t.name.c_str(), t.type.c_str(),
                         static_cast<unsigned long long>(t.slot_size), t.slots ? std::to_string(t.slots).c_str() : "auto");
-        for (const auto& n : model->nodes) {
+        for (const auto& n : model.nodes) {
             std::string line = "node " + n.name + ":";
             for (const auto& a : holo::launch::node_command(n, prefix, "", "", {}))
                 line += " " + (a.find_first_of(" \"'{}[]") == std::string::npos ? a : "'" + a + "'");
             std::printf("%s\n", line.c_str());
         }
+        for (const auto& s : model.skipped) std::printf("skipped %s\n", s.c_str());
     }
-    if (check && print)
-        for (const auto& s : model->skipped) std::printf("skipped %s\n", s.c_str());
-    if (check) {
-        std::printf("%s: ok (%zu nodes, %zu topics", file.c_str(), model->nodes.size(), model->topics.size());
-        if (!model->skipped.empty()) std::printf("; %zu entries left out by if/unless", model->skipped.size());
-        std::printf(")\n");
-        return 0;
+    std::printf("%s: ok (%zu nodes, %zu topics", cli.file.c_str(), model.nodes.size(), model.topics.size());
+    if (!model.skipped.empty()) std::printf("; %zu entries left out by if/unless", model.skipped.size());
+    std::printf(")\n");
+    return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    holo::log::init("launch");
+    Cli cli;
+    if (auto code = parse(argc, argv, cli)) return *code;
+    if (cli.clean) return clean();
+    holo::launch::LoadOptions lo;
+    lo.arg_overrides = cli.args;
+    lo.bin_dir = cli.so.bin_dir;
+    auto model = holo::launch::load(cli.file, lo);
+    if (!model) {
+        std::fprintf(stderr, "%s\n", model.error().message.c_str());
+        return 1;
     }
+    if (!cli.name.empty()) model->name = cli.name;
+    if (auto r = holo::launch::validate(*model); !r) {
+        std::fprintf(stderr, "%s\n", r.error().message.c_str());
+        return 1;
+    }
+    if (cli.check) return report_check(cli, *model);
     for (const auto& s : model->skipped) holo::log::info("left out by if/unless: {}", s);
-    so.arg_overrides = args;
-    return holo::launch::supervise(std::move(model).value(), so);
+    cli.so.arg_overrides = cli.args;
+    return holo::launch::supervise(std::move(model).value(), cli.so);
 }
