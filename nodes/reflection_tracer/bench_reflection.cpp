@@ -68,18 +68,9 @@ double best_of(int n, F&& f) {
     return best;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-    std::string exhibit = argc > 1 ? argv[1] : std::string(HOLO_SOURCE_DIR) + "/configs/exhibits/living_room.yaml";
-    int view_size = argc > 2 ? std::atoi(argv[2]) : 512;
-    int embree_threads = argc > 3 ? std::atoi(argv[3]) : 1;
-    const bool frame_only = argc > 4 && std::string(argv[4]) == "frame";
-    set_embree_threads(embree_threads);
-    std::printf("bench_reflection: exhibit %s, views %dx%d, Embree device threads %d\n\n", exhibit.c_str(),
-                view_size, view_size, embree_threads);
-
-    // 1 + 2: structures and rays.
+/// 1 + 2: the point structures (voxel grid at several densities, Embree's disc BVH) built over
+/// visitor-like clouds and walked by random rays from around the object.
+void bench_structures() {
     std::mt19937 rng(5);
     std::uniform_real_distribution<float> u(-1.0f, 1.0f);
     std::vector<glm::vec3> orig, dir;
@@ -90,9 +81,8 @@ int main(int argc, char** argv) {
         orig.push_back(glm::vec3(0, 0, 0.125f) + 0.08f * n);
         dir.push_back(d);
     }
-    if (!frame_only) std::printf("%-34s %9s %10s %12s %8s\n", "structure", "points", "build ms", "Mrays/s/thr", "hit %");
+    std::printf("%-34s %9s %10s %12s %8s\n", "structure", "points", "build ms", "Mrays/s/thr", "hit %");
     for (float spacing : {0.0105f, 0.0066f}) {
-        if (frame_only) break;
         std::vector<PointSource> src;
         std::vector<Disc> discs = visitors(spacing, src);
         auto t = Clock::now();
@@ -121,26 +111,15 @@ int main(int argc, char** argv) {
         }
     }
 
-    // 3: a frame of four views per step.
-    SetupOptions so;
-    so.exhibit = exhibit;
-    so.view_size = view_size;
-    auto setup = load_setup(so);
-    if (!setup) {
-        std::fprintf(stderr, "%s\n", setup.error().message.c_str());
-        return 1;
-    }
-    MeshBvh mesh;
-    mesh.build(setup->mesh);
-    std::array<HitBuffer, 4> hits;
-    std::array<ViewBuffers, 4> buf;
-    double t_hits = best_of(1, [&] { for (int k = 0; k < 4; ++k) mesh.hit_points(setup->views[k], hits[k], 2); });
+}
 
+/// Four 640x360 source cameras around the object with a foreground block (for the pyramids and
+/// the lookups) and a visitors' disc cloud.
+Foreground synthetic_foreground(std::vector<Image3>& colors, std::vector<ImageF>& masks) {
     Foreground fg;
     fg.discs = visitors(0.0105f, fg.sources);
-    // Four 640x360 source cameras with a foreground block, for the pyramids and the lookups.
-    std::vector<Image3> colors(4, Image3(640, 360, glm::vec3(0.3f, 0.2f, 0.1f)));
-    std::vector<ImageF> masks(4, ImageF(640, 360, 0.0f));
+    colors.assign(4, Image3(640, 360, glm::vec3(0.3f, 0.2f, 0.1f)));
+    masks.assign(4, ImageF(640, 360, 0.0f));
     for (int c = 0; c < 4; ++c)
         for (int y = 40; y < 330; ++y)
             for (int x = 200; x < 440; ++x) masks[size_t(c)].at(x, y) = 1.0f;
@@ -157,10 +136,18 @@ int main(int argc, char** argv) {
         glm::mat4 wfc(glm::vec4(r, 0), glm::vec4(dn, 0), glm::vec4(f, 0), glm::vec4(0.31f * f, 1));
         cam.camera_from_world = glm::inverse(wfc);
     }
+    return fg;
+}
+
+/// 3: one frame of four views, step by step, for ours and IBL, with the variants each step is
+/// compared against in the same run and a memcpy baseline.
+void bench_frame(const Setup& setup, int view_size, double t_hits, std::array<HitBuffer, 4>& hits,
+                 std::vector<Image3>& colors, std::vector<ImageF>& masks, Foreground& fg) {
+    std::array<ViewBuffers, 4> buf;
     TraceOptions opt;
     opt.threads = 2;
-    opt.object_centre = setup->object_centre;
-    const StaticScene& sc = setup->scene;
+    opt.object_centre = setup.object_centre;
+    const StaticScene& sc = setup.scene;
     const int reps = 5;
     struct Step {
         double wall = 0, cpu = 0;
@@ -249,7 +236,10 @@ int main(int argc, char** argv) {
     line("baseline: memcpy of the four HDR views", t_copy, "");
     std::printf("  trace output: %zu pixels with w > 0, sum psi_d %.6e, sum w %.6e\n", weighted, sum_d, sum_w);
 
-    // The trace's own rays (one per covered pixel), one thread, against raw Embree on the same discs.
+}
+
+/// The trace's own reflected rays, one thread, intersection only: grid densities against Embree.
+void bench_trace_rays(const std::array<HitBuffer, 4>& hits, const Foreground& fg) {
     std::vector<glm::vec3> ro, rd;
     for (auto& h : hits)
         for (size_t i = 0; i < h.valid.size(); ++i)
@@ -284,5 +274,36 @@ int main(int argc, char** argv) {
         std::printf("  %-40s %10.2f %12.2f %8.2f   (baseline; grid 8 pts/cell found %zu hits)\n",
                     "embree disc BVH, medium quality", bb, ro.size() / er * 1e-3, 100.0 * nh / ro.size(), ref_hits);
     }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    std::string exhibit = argc > 1 ? argv[1] : std::string(HOLO_SOURCE_DIR) + "/configs/exhibits/living_room.yaml";
+    int view_size = argc > 2 ? std::atoi(argv[2]) : 512;
+    int embree_threads = argc > 3 ? std::atoi(argv[3]) : 1;
+    const bool frame_only = argc > 4 && std::string(argv[4]) == "frame";
+    set_embree_threads(embree_threads);
+    std::printf("bench_reflection: exhibit %s, views %dx%d, Embree device threads %d\n\n", exhibit.c_str(),
+                view_size, view_size, embree_threads);
+    if (!frame_only) bench_structures();
+
+    SetupOptions so;
+    so.exhibit = exhibit;
+    so.view_size = view_size;
+    auto setup = load_setup(so);
+    if (!setup) {
+        std::fprintf(stderr, "%s\n", setup.error().message.c_str());
+        return 1;
+    }
+    MeshBvh mesh;
+    mesh.build(setup->mesh);
+    std::array<HitBuffer, 4> hits;
+    const double t_hits = best_of(1, [&] { for (int k = 0; k < 4; ++k) mesh.hit_points(setup->views[k], hits[k], 2); });
+    std::vector<Image3> colors;
+    std::vector<ImageF> masks;
+    Foreground fg = synthetic_foreground(colors, masks);
+    bench_frame(*setup, view_size, t_hits, hits, colors, masks, fg);
+    bench_trace_rays(hits, fg);
     return 0;
 }
