@@ -282,6 +282,11 @@ int main(int argc, char** argv) {
     }
     std::string verb = argv[1];
     std::vector<std::string> args(argv + 2, argv + argc);
+    for (const auto& a : args)
+        if (a == "--help" || a == "-h") {  // `holo bag record --help`: the usage, exit 0
+            std::fputs(kUsage, stdout);
+            return 0;
+        }
     try {
         if (verb == "record") return record(args);
         if (verb == "play") return play(args);

@@ -76,8 +76,8 @@ Args parse_args(int argc, char** argv, int first) {
     return a;
 }
 
-int usage() {
-    std::fprintf(stderr,
+int usage(FILE* to = stderr) {
+    std::fprintf(to,
                  "usage:\n"
                  "  holo scene render EXHIBIT --frames N -o DIR|FILE.mcap [--start K] [--ideal] [--threads T]\n"
                  "                    [--no-ros-mirror]\n"
@@ -592,6 +592,8 @@ int cmd_check(const Args& a) {
 
 int main(int argc, char** argv) {
     if (argc < 2) return usage();
+    for (int i = 1; i < argc; ++i)
+        if (std::string(argv[i]) == "--help" || std::string(argv[i]) == "-h") return usage(stdout), 0;
     std::string verb = argv[1];
     Args a = parse_args(argc, argv, 2);
     if (verb == "render") return cmd_render(a);

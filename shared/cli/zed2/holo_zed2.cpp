@@ -66,6 +66,10 @@ int calib(const std::string& path, const std::string& res_name) {
 
 int main(int argc, char** argv) {
     const std::string verb = argc > 1 ? argv[1] : "";
+    if (verb == "--help" || verb == "-h") {
+        std::printf("usage: holo zed2 list | holo zed2 calib SN<serial>.conf [2k|fhd|hd|vga]\n");
+        return 0;
+    }
     if (verb == "list" && argc == 2) return list();
     if (verb == "calib" && (argc == 3 || argc == 4)) return calib(argv[2], argc == 4 ? argv[3] : "hd");
     std::fprintf(stderr, "usage: holo zed2 list | holo zed2 calib SN<serial>.conf [2k|fhd|hd|vga]\n");

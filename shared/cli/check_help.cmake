@@ -1,0 +1,21 @@
+# Every command answers --help with its usage on stdout and exit 0, also after a sub-verb
+# (`holo bag record --help`); a usage error exits 2. Run by CTest cli.help:
+#   cmake -DHOLO=build/bin/holo -DVERBS="bag;bag record;..." -P check_help.cmake
+set(failures "")
+foreach(v IN LISTS VERBS)
+  separate_arguments(words UNIX_COMMAND "${v}")
+  execute_process(COMMAND ${HOLO} ${words} --help RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    list(APPEND failures "'holo ${v} --help' exited ${rc} (expected 0): ${err}")
+  elseif(NOT out MATCHES "usage")
+    list(APPEND failures "'holo ${v} --help' printed no usage on stdout")
+  endif()
+endforeach()
+execute_process(COMMAND ${HOLO} no-such-verb RESULT_VARIABLE rc OUTPUT_QUIET ERROR_QUIET)
+if(NOT rc EQUAL 2)
+  list(APPEND failures "'holo no-such-verb' exited ${rc} (expected 2)")
+endif()
+if(failures)
+  list(JOIN failures "\n  " text)
+  message(FATAL_ERROR "command help:\n  ${text}")
+endif()
