@@ -366,11 +366,19 @@ private:
                 emit_params(m.sub(key), path + key + ".", n);
                 continue;
             }
+            const std::string arg = path + key + ":=" + m.flow(key);
+            if (arg.find('\0') != std::string::npos) {
+                // argv cannot carry a NUL: the node would read the value cut short (found by the
+                // fuzz target's read-back check).
+                m.add_error(key, fmt::format("a parameter contains a NUL byte (a command-line argument ends at the "
+                                             "first NUL); found '{}'", arg.substr(0, arg.find('\0'))));
+                continue;
+            }
             const Location loc = m.location(key);
             n.param_args.push_back("--origin");
             n.param_args.push_back(fmt::format("{}:{}", loc.file, loc.line));
             n.param_args.push_back("--param");
-            n.param_args.push_back(path + key + ":=" + m.flow(key));
+            n.param_args.push_back(arg);
         }
     }
 

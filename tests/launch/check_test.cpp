@@ -251,6 +251,14 @@ TEST(LaunchCheck, NulByteInArgsIsAnError) {
     EXPECT_NE(e.find("found 'rate_hz:=5'"), std::string::npos) << e;
 }
 
+TEST(LaunchCheck, NulByteInAParameterIsAnError) {
+    const std::string f = data("bad_nul_param.yaml");
+    const std::string e = check(f);
+    EXPECT_NE(e.find(f + ":4:"), std::string::npos) << e;
+    EXPECT_NE(e.find("a parameter contains a NUL byte"), std::string::npos) << e;
+    EXPECT_NE(e.find("found 'ab'"), std::string::npos) << e;
+}
+
 TEST(LaunchCheck, RingsLargerThanSharedMemoryAreAnError) {
     const std::string f = data("too_big.yaml");
     const std::string e = check(f);
