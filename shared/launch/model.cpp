@@ -370,8 +370,11 @@ private:
             if (arg.find('\0') != std::string::npos) {
                 // argv cannot carry a NUL: the node would read the value cut short (found by the
                 // fuzz target's read-back check).
-                m.add_error(key, fmt::format("a parameter contains a NUL byte (a command-line argument ends at the "
-                                             "first NUL); found '{}'", arg.substr(0, arg.find('\0'))));
+                std::string shown;  // the NUL written as \0, so the message is not cut there either
+                for (char c : path + key) shown += c == '\0' ? std::string("\\0") : std::string(1, c);
+                m.add_error(key.find('\0') == std::string::npos ? key : "",
+                            fmt::format("a parameter contains a NUL byte (a command-line argument ends at the first "
+                                        "NUL); found '{}' ({})", arg.substr(0, arg.find('\0')), shown));
                 continue;
             }
             const Location loc = m.location(key);
