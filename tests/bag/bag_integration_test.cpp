@@ -16,6 +16,7 @@
 #include "shared/bag/test_util.hpp"
 #include "shared/ring/ring.hpp"
 #include "shared/ring/test_frames.hpp"
+#include "shared/testing/node_docs.hpp"
 #include "shared/testing/node_process.hpp"
 #include "shared/testing/ring_wait.hpp"
 #include "shared/testing/shm_prefix.hpp"
@@ -383,39 +384,11 @@ TEST(BagRings, LockstepReplayIsDeterministic) {
               uint8_t(255 - msgs::plane_row<uint8_t>(input[0].data(), f.color, 0)[0]));
 }
 
-/// The keys of a node README's parameter table (first column, backquoted).
-std::set<std::string> readme_keys(const std::string& readme) {
-    std::ifstream f(readme);
-    std::set<std::string> keys;
-    std::string line;
-    bool in_params = false;
-    while (std::getline(f, line)) {
-        if (line.starts_with("## ")) in_params = line == "## Parameters";
-        if (in_params && line.starts_with("| `")) keys.insert(line.substr(3, line.find('`', 3) - 3));
-    }
-    return keys;
-}
-
-/// The keys a node reads, from its unknown-key error ("known keys here: a, b, c").
-std::set<std::string> node_keys(const std::string& exe) {
-    const std::string out = testing::run({bin(exe), "--name", "docs", "no_such_key:=1"}, 10s).text;
-    std::set<std::string> keys;
-    size_t at = out.find("known keys here: ");
-    if (at == std::string::npos) return keys;
-    std::string list = out.substr(at + 17, out.find('\n', at) - at - 17);
-    for (size_t b = 0; b < list.size();) {
-        size_t e = list.find(", ", b);
-        keys.insert(list.substr(b, e == std::string::npos ? std::string::npos : e - b));
-        b = e == std::string::npos ? list.size() : e + 2;
-    }
-    return keys;
-}
-
 TEST(BagNodes, ReadmeParameterTablesMatchWhatTheNodesRead) {
     for (const auto& [exe, readme] : {std::pair{"holo_bag_recorder", "nodes/bag_recorder/README.md"},
                                       std::pair{"holo_bag_player", "nodes/bag_player/README.md"}}) {
-        auto documented = readme_keys(std::string(HOLO_SOURCE_DIR) + "/" + readme);
-        auto read = node_keys(exe);
+        auto documented = testing::readme_param_keys(testing::source(readme));
+        auto read = testing::node_param_keys(exe);
         EXPECT_FALSE(read.empty()) << exe << " did not list its keys";
         EXPECT_EQ(documented, read) << readme << " vs " << exe;
     }

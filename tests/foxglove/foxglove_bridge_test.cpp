@@ -31,6 +31,7 @@
 #include "msgs/point_cloud.hpp"
 #include "msgs/render.hpp"
 #include "shared/ring/ring.hpp"
+#include "shared/testing/node_docs.hpp"
 #include "shared/testing/node_process.hpp"
 #include "shared/testing/ring_wait.hpp"
 #include "shared/testing/shm_prefix.hpp"
@@ -406,30 +407,10 @@ TEST(FoxgloveBridge, ConfigurationErrorsStopTheNode) {
 }
 
 /// The keys of the README's parameter table (first column, backquoted).
-std::set<std::string> readme_keys() {
-    std::ifstream f(source("nodes/foxglove_bridge/README.md"));
-    std::set<std::string> keys;
-    std::string line;
-    bool in_params = false;
-    while (std::getline(f, line)) {
-        if (line.starts_with("## ")) in_params = line == "## Parameters";
-        if (in_params && line.starts_with("| `")) keys.insert(line.substr(3, line.find('`', 3) - 3));
-    }
-    return keys;
-}
-
 TEST(FoxgloveBridge, ReadmeParameterTableMatchesWhatTheNodeReads) {
-    const std::string out = testing::run({testing::bin("holo_foxglove_bridge"), "--name", "docs", "no_such_key:=1"}, 20s).text;
-    const size_t at = out.find("known keys here: ");
-    ASSERT_NE(at, std::string::npos) << out;
-    std::set<std::string> read;
-    const std::string list = out.substr(at + 17, out.find('\n', at) - at - 17);
-    for (size_t s = 0; s < list.size();) {
-        const size_t e = list.find(", ", s);
-        read.insert(list.substr(s, e == std::string::npos ? std::string::npos : e - s));
-        s = e == std::string::npos ? list.size() : e + 2;
-    }
-    EXPECT_EQ(readme_keys(), read);
+    const auto read = testing::node_param_keys("holo_foxglove_bridge");
+    EXPECT_FALSE(read.empty()) << "holo_foxglove_bridge did not list its keys";
+    EXPECT_EQ(testing::readme_param_keys(testing::source("nodes/foxglove_bridge/README.md")), read);
 }
 
 }  // namespace
