@@ -15,6 +15,7 @@
 
 #include "msgs/camera.hpp"
 #include "shared/bag/bag.hpp"
+#include "shared/bag/detail/mcap_codec.hpp"
 
 namespace {
 

@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <memory>
 
-#include "shared/bag/mcap.hpp"
+#include "shared/bag/detail/mcap_codec.hpp"
 
 namespace holo::bag::mcap {
 

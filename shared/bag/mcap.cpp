@@ -1,4 +1,4 @@
-#include "shared/bag/mcap.hpp"
+#include "shared/bag/detail/mcap_codec.hpp"
 
 #include <libdeflate.h>
 

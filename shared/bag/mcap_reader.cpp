@@ -1,4 +1,5 @@
 #include "shared/bag/mcap_reader.hpp"
+#include "shared/bag/detail/mcap_codec.hpp"
 
 #include <fcntl.h>
 #include <sys/mman.h>

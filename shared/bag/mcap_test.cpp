@@ -1,5 +1,6 @@
 #include "shared/bag/mcap_reader.hpp"
 #include "shared/bag/mcap_writer.hpp"
+#include "shared/bag/detail/mcap_codec.hpp"
 
 #include <gtest/gtest.h>
 

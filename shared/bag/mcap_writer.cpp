@@ -1,4 +1,5 @@
 #include "shared/bag/mcap_writer.hpp"
+#include "shared/bag/detail/mcap_codec.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>
