@@ -16,6 +16,8 @@ holo_require(yaml-cpp libyaml-cpp-dev)
 holo_require(fmt libfmt-dev)
 holo_require(Eigen3 libeigen3-dev)
 holo_require(OpenEXR libopenexr-dev)
+# PNG files through libpng, not OpenCV imgcodecs (shared/synth/image_io.cpp says why).
+holo_require(PNG libpng-dev)
 holo_require(glfw3 libglfw3-dev)
 holo_require(glm libglm-dev)
 holo_require(GTest libgtest-dev)
@@ -30,6 +32,8 @@ holo_require(CycloneDDS "cyclonedds-dev cyclonedds-tools" 0.10)
 holo_require(websocketpp libwebsocketpp-dev)
 holo_require(Boost libboost-system-dev 1.74 COMPONENTS system)
 holo_require(jsoncpp libjsoncpp-dev)
+# Argument parsing of the holo verbs (shared/cli/common/args.hpp).
+holo_require(CLI11 libcli11-dev 2.1)
 
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)

@@ -1,13 +1,16 @@
 #include "shared/node/node.hpp"
 
 #include <signal.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <map>
+#include <sstream>
 
 #include "msgs/render.hpp"
 #include "shared/log/log.hpp"
@@ -38,6 +41,32 @@ void install_signal_handlers() {
     sigaddset(&stop, SIGTERM);
     sigaddset(&stop, SIGINT);
     sigprocmask(SIG_UNBLOCK, &stop, nullptr);
+}
+
+double process_cpu_ms() {
+    timespec t{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return double(t.tv_sec) * 1e3 + double(t.tv_nsec) * 1e-6;
+}
+
+// Wall time since the kernel started this process (exec included), from /proc/self/stat's
+// starttime (clock ticks since boot, so 10 ms steps); negative when it cannot be read.
+double ms_since_process_start() {
+    std::ifstream f("/proc/self/stat");
+    std::string line;
+    if (!std::getline(f, line)) return -1;
+    const size_t paren = line.rfind(')');
+    if (paren == std::string::npos) return -1;
+    std::istringstream rest(line.substr(paren + 2));
+    std::string field;
+    // Fields 3.. follow the name; starttime is field 22.
+    for (int i = 3; i < 22 && rest >> field; ++i) {}
+    unsigned long long ticks = 0;
+    if (!(rest >> ticks)) return -1;
+    timespec now{};
+    clock_gettime(CLOCK_BOOTTIME, &now);
+    const double hz = double(sysconf(_SC_CLK_TCK));
+    return (double(now.tv_sec) + double(now.tv_nsec) * 1e-9 - double(ticks) / hz) * 1e3;
 }
 
 void copy_name(char* dst, size_t n, std::string_view s) {
@@ -86,6 +115,7 @@ struct node_detail::Runtime::State {
     std::string exe;
     std::string name;
     std::string prefix;
+    double cpu_ms_at_init = 0;  ///< CPU the process used before main (loading its libraries)
     std::string status_name;
     std::string timing_topic;
     bool lockstep = false;
@@ -315,6 +345,7 @@ std::optional<int> Runtime::init(int argc, char** argv, std::vector<PortDecl> po
     // SIGTERM blocked until here).
     install_signal_handlers();
     State& s = *s_;
+    s.cpu_ms_at_init = process_cpu_ms();
     s.ports = std::move(ports);
     s.exe = argc > 0 ? argv[0] : "holo_node";
     std::string base = s.exe.substr(s.exe.find_last_of('/') + 1);
@@ -527,7 +558,11 @@ void Runtime::set_ready() {
         s_->status->ready_ns.store(shm::now_ns());
         s_->status->state.store(static_cast<uint32_t>(node_status::State::kReady));
     }
-    log::info("ready (prefix {}, {} ports)", s_->prefix, s_->port_impls.size());
+    // What the start-up cost, for the respawn budget (docs/reliability.md): the CPU before main is
+    // the dynamic loader's (relocating the node's shared libraries), the rest the node's own.
+    const double cpu = process_cpu_ms();
+    log::info("ready (prefix {}, {} ports; start-up {:.0f} ms CPU, {:.0f} of it before main, {:.0f} ms since exec)",
+              s_->prefix, s_->port_impls.size(), cpu, s_->cpu_ms_at_init, ms_since_process_start());
 }
 
 void Runtime::begin_spin() {

@@ -1,6 +1,10 @@
 #include "shared/synth/image_io.hpp"
 
+#include <cerrno>
 #include <cmath>
+#include <csetjmp>
+#include <cstdio>
+#include <cstring>
 #include <vector>
 
 #include <OpenEXR/ImfChannelList.h>
@@ -8,8 +12,8 @@
 #include <OpenEXR/ImfHeader.h>
 #include <OpenEXR/ImfInputFile.h>
 #include <OpenEXR/ImfOutputFile.h>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <png.h>
 
 #include "shared/core/atomic_file.hpp"
 
@@ -71,28 +75,87 @@ Result<cv::Mat> read_exr(const std::filesystem::path& path) {
     }
 }
 
+namespace {
+
+// libpng directly rather than OpenCV's imgcodecs: that library loads about 140 shared libraries
+// (GDAL, GDCM, HEIF, ...), and relocating them cost every node that writes or plays a PNG (the
+// camera drivers, the tracer, the compositor) about 80 ms of CPU per start, most of its start-up
+// (docs/reliability.md, "Start-up").
+struct PngWriteError {
+    std::jmp_buf jump;
+    char message[200] = "";
+};
+
+void on_png_error(png_structp png, png_const_charp msg) {
+    auto* e = static_cast<PngWriteError*>(png_get_error_ptr(png));
+    std::snprintf(e->message, sizeof(e->message), "%s", msg);
+    std::longjmp(e->jump, 1);
+}
+
+void on_png_warning(png_structp, png_const_charp) {}
+
+// Writes `rows` (8-bit RGB or grey) to `f`. Only plain data lives across setjmp: a longjmp
+// skips no destructor.
+bool write_png_rows(std::FILE* f, int width, int height, bool rgb, png_bytep* rows, PngWriteError& err) {
+    png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &err, on_png_error, on_png_warning);
+    if (!png) {
+        std::snprintf(err.message, sizeof(err.message), "out of memory");
+        return false;
+    }
+    png_infop info = png_create_info_struct(png);
+    if (!info || setjmp(err.jump)) {
+        png_destroy_write_struct(&png, info ? &info : nullptr);
+        if (!err.message[0]) std::snprintf(err.message, sizeof(err.message), "out of memory");
+        return false;
+    }
+    png_init_io(png, f);
+    png_set_IHDR(png, info, png_uint_32(width), png_uint_32(height), 8, rgb ? PNG_COLOR_TYPE_RGB : PNG_COLOR_TYPE_GRAY,
+                 PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+    // OpenCV's defaults (its imwrite wrote these files): the sub filter, zlib's fastest level and
+    // run-length matching: a 1536x1536 canvas encodes in a few tens of milliseconds.
+    png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
+    png_set_compression_level(png, 1);
+    png_set_compression_strategy(png, 3 /* Z_RLE */);
+    png_write_info(png, info);
+    png_write_image(png, rows);
+    png_write_end(png, info);
+    png_destroy_write_struct(&png, &info);
+    return true;
+}
+
+}  // namespace
+
 Result<void> write_png(const std::filesystem::path& path, const cv::Mat& image) {
     if (image.empty() || (image.type() != CV_8UC3 && image.type() != CV_8UC1))
         return make_error("{}: write_png needs CV_8UC3 or CV_8UC1", path.string());
-    cv::Mat out;
-    if (image.channels() == 3)
-        cv::cvtColor(image, out, cv::COLOR_RGB2BGR);
-    else
-        out = image;
+    std::vector<png_bytep> rows(size_t(image.rows));
+    for (int y = 0; y < image.rows; ++y) rows[size_t(y)] = const_cast<png_bytep>(image.ptr<uint8_t>(y));
     return files::write_atomic(path, [&](const std::filesystem::path& tmp) -> Result<void> {
-        try {
-            if (!cv::imwrite(tmp.string(), out)) return make_error("{}: cannot write PNG", path.string());
-        } catch (const cv::Exception& e) {
-            return make_error("{}: cannot write PNG: {}", path.string(), e.what());
-        }
+        std::FILE* f = std::fopen(tmp.c_str(), "wb");
+        if (!f) return make_error("{}: cannot write PNG: {}", path.string(), std::strerror(errno));
+        PngWriteError err;
+        const bool wrote = write_png_rows(f, image.cols, image.rows, image.channels() == 3, rows.data(), err);
+        const bool closed = std::fclose(f) == 0;
+        if (!wrote) return make_error("{}: cannot write PNG: {}", path.string(), err.message);
+        if (!closed) return make_error("{}: cannot write PNG: short write", path.string());
         return ok();
     });
 }
 
 Result<cv::Mat> read_png(const std::filesystem::path& path, bool grey) {
-    cv::Mat img = cv::imread(path.string(), grey ? cv::IMREAD_GRAYSCALE : cv::IMREAD_COLOR);
-    if (img.empty()) return make_error("{}: cannot read image", path.string());
-    if (!grey) cv::cvtColor(img, img, cv::COLOR_BGR2RGB);
+    png_image im{};
+    im.version = PNG_IMAGE_VERSION;
+    if (!png_image_begin_read_from_file(&im, path.c_str()))
+        return make_error("{}: cannot read image: {}", path.string(), im.message);
+    im.format = grey ? PNG_FORMAT_GRAY : PNG_FORMAT_RGB;
+    cv::Mat img(int(im.height), int(im.width), grey ? CV_8UC1 : CV_8UC3);
+    // A background for images with alpha (composited onto black, as a plain RGB read would show them).
+    const png_color black{0, 0, 0};
+    if (!png_image_finish_read(&im, &black, img.data, png_int_32(img.step[0]), nullptr)) {
+        const std::string why = im.message;
+        png_image_free(&im);
+        return make_error("{}: cannot read image: {}", path.string(), why);
+    }
     return img;
 }
 

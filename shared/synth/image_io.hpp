@@ -1,6 +1,6 @@
 #pragma once
 // Image files of the synthetic pipeline: OpenEXR (linear float, lossless ZIP) through the OpenEXR 3
-// library, PNG through OpenCV, and the sRGB transfer function. Images are cv::Mat in RGB channel
+// library, 8-bit PNG through libpng, and the sRGB transfer function. Images are cv::Mat in RGB channel
 // order (not OpenCV's BGR): CV_32FC3 radiance, CV_32FC1 depth, CV_8UC3 sRGB colour.
 // Thread-safety: every function is reentrant.
 

@@ -1,7 +1,7 @@
 holo_add_gtest(scene_loader SOURCES loader_test.cpp mesh_test.cpp DEPS holo::scene LABEL unit TIMEOUT 60)
 holo_add_gtest(scene_ggx SOURCES ggx_test.cpp DEPS holo::material GTest::gtest LABEL unit TIMEOUT 60)
 if(TARGET holo_synth)
-  holo_add_gtest(scene_render SOURCES render_test.cpp actors_test.cpp DEPS holo::synth LABEL unit TIMEOUT 60)
+  holo_add_gtest(scene_render SOURCES render_test.cpp actors_test.cpp image_io_test.cpp DEPS holo::synth LABEL unit TIMEOUT 60)
   holo_add_gtest(scene_sensor SOURCES sensor_test.cpp DEPS holo::synth LABEL unit TIMEOUT 60)
 endif()
 if(TARGET holo_pathtracer)
