@@ -5,10 +5,13 @@ endif()
 holo_add_library(rt_kernels
   SOURCES ibl.cpp point_grid.cpp tracer.cpp embree_backend.cpp
   DEPS holo::image holo::material holo::core holo::msgs glm::glm embree Threads::Threads)
+# The quality governor (frame_budget_ms): front file, controller, render-scale resampling.
+holo_add_library(rt_governor SOURCES governor.cpp DEPS holo::rt_kernels holo::params fmt::fmt)
 if(TARGET holo::node AND TARGET holo::synth)
   holo_add_library(rt_setup SOURCES scene_setup.cpp DEPS holo::rt_kernels holo::scene holo::synth)
   holo_add_node(reflection_tracer SOURCES main.cpp reflection_tracer_node.cpp
                 DEPS holo::rt_setup holo::node holo::log)
+  target_link_libraries(holo_reflection_tracer PRIVATE holo::rt_governor)
 endif()
 add_subdirectory(tests)
 if(TARGET holo_rt_setup)
