@@ -17,10 +17,14 @@ Result<void> SyntheticBackend::open() {
     if (!ex) return ex.error();
     exhibit_ = std::move(ex.value());
     if (!cfg_.sensor) exhibit_.sensor.enabled = false;
-    auto cam = synth::SyntheticCamera::create(exhibit_, static_cast<int>(cfg_.camera_index), cfg_.threads);
-    if (!cam) return cam.error();
-    camera_ = std::move(cam.value());
-    info_ = camera_->info();
+    if (cfg_.camera_index >= uint32_t(scene::kSideCount))
+        return make_error("camera index {} out of range [0, 3]", cfg_.camera_index);
+    // The renderer (the exhibit's ray scenes) only when frames are rendered here: live mode, or a
+    // cache that is not complete. Playing a complete cache needs none, and building it was most
+    // of a respawned driver's start-up after the libraries (docs/reliability.md, "Start-up").
+    if (cfg_.mode != "cache")
+        if (auto r = create_camera(); !r) return r;
+    info_ = exhibit_.camera_info(static_cast<int>(cfg_.camera_index));
     const std::string file = calibration_file(cfg_.calibration, exhibit_.calibration.string());
     auto pose = calibrated_pose(file, cfg_.camera_index);
     if (!pose) return pose.error();
@@ -38,6 +42,13 @@ Result<void> SyntheticBackend::open() {
     return ok();
 }
 
+Result<void> SyntheticBackend::create_camera() {
+    auto cam = synth::SyntheticCamera::create(exhibit_, static_cast<int>(cfg_.camera_index), cfg_.threads);
+    if (!cam) return cam.error();
+    camera_ = std::move(cam.value());
+    return ok();
+}
+
 Result<void> SyntheticBackend::fill_cache() {
     // `holo scene cache` fills all four cameras before a graph starts (scripts/run_exhibit.sh);
     // a driver that finds its range incomplete renders it here, before it reports ready.
@@ -45,6 +56,7 @@ Result<void> SyntheticBackend::fill_cache() {
     if (synth::cache_complete(cache_dir_, int(cfg_.camera_index), range)) return ok();
     log::info("cam{}: rendering {} frames into the cache {} (once; `holo scene cache` does it before a launch)",
               cfg_.camera_index, frames_, cache_dir_.string());
+    if (auto r = create_camera(); !r) return r;
     auto t0 = std::chrono::steady_clock::now();
     uint64_t raw_failures = 0;
     if (auto r = synth::fill_camera_cache(*camera_, cache_dir_, range, {.should_stop = cfg_.should_stop},

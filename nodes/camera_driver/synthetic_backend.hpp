@@ -55,10 +55,11 @@ public:
     const std::filesystem::path& cache_dir() const { return cache_dir_; }
 
 private:
+    Result<void> create_camera();
     Result<void> fill_cache();
     SyntheticConfig cfg_;
     scene::Exhibit exhibit_;
-    std::unique_ptr<synth::SyntheticCamera> camera_;
+    std::unique_ptr<synth::SyntheticCamera> camera_;  ///< live mode and cache filling only
     msgs::CameraInfo info_{};
     std::filesystem::path cache_dir_;
     std::string pose_;        ///< where CameraInfo.world_from_camera came from (describe())
