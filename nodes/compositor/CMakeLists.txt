@@ -11,4 +11,7 @@ if(TARGET holo::node AND TARGET holo::synth)
                      holo_opencv)
 endif()
 add_subdirectory(tests)
-holo_add_benchmark(compositor SOURCES bench_compositor.cpp DEPS holo::compositor_kernels)
+# The previous kernel (tests/compose_previous.hpp) is compiled into the benchmark with the same flag
+# as display_kernels.cpp, so the baseline's row loop is vectorised as it was in the node.
+set_source_files_properties(bench_compositor.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
+holo_add_benchmark(compositor SOURCES bench_compositor.cpp DEPS holo::compositor_kernels benchmark::benchmark)

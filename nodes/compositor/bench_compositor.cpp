@@ -1,80 +1,107 @@
-// bench_compositor: CPU ms of one compose() of the default exhibit's four 512x512 views into the
+// bench_compositor: CPU time of one compose() of the default exhibit's four 512x512 views into the
 // 1536x1536 cross canvas (the compositor's tone_map_layout step, background cleared once as the
-// node does), the per-pixel reference compose() (tests/compose_reference.hpp), the current one with its
-// tone-map rows on SSE2 only, and the current one (AVX2 rows where the CPU has them) in the same run, with a memcpy of the views' 12.6 MB as the baseline (docs/perf/graph.md). Fails (exit 1) when the two canvases differ in any byte.
+// node does), against the kernels it is measured beside in the same run: the per-pixel reference
+// (tests/compose_reference.hpp), the previous band kernel (tests/compose_previous.hpp: sRGB bytes
+// written one by one behind a bounds check per pixel), the current one with its tone-map rows on
+// SSE2 only, and a memcpy of the views' 12.6 MB (what reading them out of the ring slot cost).
+// Exits 1 before timing anything when any two canvases differ in a byte.
 //
-//   bench_compositor [--size N] [--reps R]
+//   build/bin/bench_compositor [--benchmark_repetitions=6]
 
-#include <time.h>
+#include <benchmark/benchmark.h>
 
 #include <cstdio>
 #include <cstring>
 #include <random>
-#include <string>
 #include <vector>
 
 #include "nodes/compositor/display_kernels.hpp"
+#include "nodes/compositor/tests/compose_previous.hpp"
 #include "nodes/compositor/tests/compose_reference.hpp"
 
 namespace {
 
-double cpu_ms() {
-    timespec t{};
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-    return double(t.tv_sec) * 1e3 + double(t.tv_nsec) * 1e-6;
+using namespace holo::compositor;
+
+constexpr int kSize = 512;
+
+struct Scene {
+    std::vector<std::vector<glm::vec3>> views;
+    const glm::vec3* ptrs[4];
+    Layout layout = cross_layout(kSize, kSize);
+    size_t stride = size_t(layout.width) * 4;
+    Scene() {
+        // HDR radiance as the tracer writes it: mostly 0..1.5, some highlights, a few negatives.
+        std::mt19937 rng(7);
+        std::uniform_real_distribution<float> u(-0.05f, 1.5f);
+        views.assign(4, std::vector<glm::vec3>(size_t(kSize) * kSize));
+        for (auto& v : views)
+            for (auto& p : v) p = glm::vec3(u(rng), u(rng), u(rng)) * (rng() % 50 == 0 ? 8.0f : 1.0f);
+        for (int k = 0; k < 4; ++k) ptrs[k] = views[size_t(k)].data();
+    }
+    std::vector<uint8_t> canvas() const { return std::vector<uint8_t>(stride * size_t(layout.height)); }
+};
+
+const Scene& scene() {
+    static const Scene s;
+    return s;
 }
+
+enum Kernel { kReference, kPrevious, kNowSse2, kNowAvx2 };
+
+void run(Kernel k, uint8_t* canvas, bool clear) {
+    const Scene& s = scene();
+    switch (k) {
+        case kReference: reference::compose(s.layout, s.ptrs, 1.0f, ToneOperator::kAces, canvas, s.stride, clear); break;
+        case kPrevious: previous::compose(s.layout, s.ptrs, 1.0f, ToneOperator::kAces, canvas, s.stride, clear); break;
+        case kNowSse2: compose(s.layout, s.ptrs, 1.0f, ToneOperator::kAces, canvas, s.stride, clear, false); break;
+        case kNowAvx2: compose(s.layout, s.ptrs, 1.0f, ToneOperator::kAces, canvas, s.stride, clear, true); break;
+    }
+}
+
+void BM_Compose(benchmark::State& state) {
+    const Kernel k = Kernel(state.range(0));
+    std::vector<uint8_t> canvas = scene().canvas();
+    run(k, canvas.data(), true);  // the node clears the background once per layout
+    for (auto _ : state) {
+        run(k, canvas.data(), false);
+        benchmark::DoNotOptimize(canvas.data());
+        benchmark::ClobberMemory();
+    }
+}
+
+void BM_MemcpyViews(benchmark::State& state) {
+    std::vector<glm::vec3> copy(scene().views[0].size());
+    for (auto _ : state) {
+        for (int k = 0; k < 4; ++k) std::memcpy(copy.data(), scene().ptrs[k], copy.size() * sizeof(glm::vec3));
+        benchmark::DoNotOptimize(copy.data());
+        benchmark::ClobberMemory();
+    }
+}
+
+BENCHMARK(BM_Compose)->Name("compose/per_pixel_reference")->Arg(kReference)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Compose)->Name("compose/previous_band_kernel")->Arg(kPrevious)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Compose)->Name("compose/now_sse2_rows")->Arg(kNowSse2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Compose)->Name("compose/now")->Arg(kNowAvx2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MemcpyViews)->Name("memcpy_four_views_12.6MB")->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
 int main(int argc, char** argv) {
-    using namespace holo::compositor;
-    int size = 512, reps = 20;
-    for (int i = 1; i + 1 < argc; i += 2) {
-        std::string a = argv[i];
-        if (a == "--size") size = std::stoi(argv[i + 1]);
-        else if (a == "--reps") reps = std::stoi(argv[i + 1]);
-    }
-    // HDR radiance as the tracer writes it: mostly 0..1.5, some highlights, a few negatives.
-    std::mt19937 rng(7);
-    std::uniform_real_distribution<float> u(-0.05f, 1.5f);
-    std::vector<std::vector<glm::vec3>> views(4, std::vector<glm::vec3>(size_t(size) * size));
-    for (auto& v : views)
-        for (auto& p : v) p = glm::vec3(u(rng), u(rng), u(rng)) * (rng() % 50 == 0 ? 8.0f : 1.0f);
-    const glm::vec3* ptrs[4] = {views[0].data(), views[1].data(), views[2].data(), views[3].data()};
-    Layout l = cross_layout(size, size);
-    const size_t stride = size_t(l.width) * 4;
-    std::vector<uint8_t> a(stride * l.height), b(stride * l.height);
-    std::printf("4 views of %dx%d into a %dx%d cross canvas, %d repetitions each, tone map aces\n\n", size, size,
-                l.width, l.height, reps);
-    std::printf("| what | CPU ms per frame |\n| --- | ---: |\n");
-    for (int pass = 0; pass < 2; ++pass) {
-        reference::compose(l, ptrs, 1.0f, ToneOperator::kAces, a.data(), stride, true);
-        compose(l, ptrs, 1.0f, ToneOperator::kAces, b.data(), stride, true);
-        double t0 = cpu_ms();
-        for (int r = 0; r < reps; ++r) reference::compose(l, ptrs, 1.0f, ToneOperator::kAces, a.data(), stride, false);
-        double t1 = cpu_ms();
-        for (int r = 0; r < reps; ++r) compose(l, ptrs, 1.0f, ToneOperator::kAces, b.data(), stride, false);
-        double t2 = cpu_ms();
-        std::vector<uint8_t> c(stride * l.height);
-        compose(l, ptrs, 1.0f, ToneOperator::kAces, c.data(), stride, true, false);
-        const double t2s = cpu_ms();
-        for (int r = 0; r < reps; ++r) compose(l, ptrs, 1.0f, ToneOperator::kAces, c.data(), stride, false, false);
-        const double t2e = cpu_ms();
-        std::vector<glm::vec3> copy(views[0].size());
-        const double tm = cpu_ms();
-        for (int r = 0; r < reps; ++r)
-            for (int k = 0; k < 4; ++k) std::memcpy(copy.data(), views[size_t(k)].data(), copy.size() * 12);
-        double t3 = cpu_ms();
-        if (std::memcmp(a.data(), b.data(), a.size()) != 0 || std::memcmp(a.data(), c.data(), a.size()) != 0) {
-            std::fprintf(stderr, "the canvases differ\n");
+    std::vector<uint8_t> want = scene().canvas();
+    run(kReference, want.data(), true);
+    for (Kernel k : {kPrevious, kNowSse2, kNowAvx2}) {
+        std::vector<uint8_t> got = scene().canvas();
+        run(k, got.data(), true);
+        if (got != want) {
+            std::fprintf(stderr, "bench_compositor: kernel %d's canvas differs from the reference\n", int(k));
             return 1;
         }
-        std::printf("| pass %d: compose, per-pixel reference | %.2f |\n", pass, (t1 - t0) / reps);
-        std::printf("| pass %d: compose, tone-map rows on SSE2 only | %.2f |\n", pass, (t2e - t2s) / reps);
-        std::printf("| pass %d: compose, now (AVX2 rows where the CPU has them) | %.2f |\n", pass, (t2 - t1) / reps);
-        std::printf("| pass %d: baseline memcpy of the four views (%.1f MB) | %.2f |\n", pass,
-                    4.0 * double(copy.size()) * 12 / 1e6, (t3 - tm) / reps);
     }
-    std::printf("\nthe canvases are equal byte for byte\n");
+    std::printf("the four kernels' canvases are equal byte for byte\n");
+    benchmark::Initialize(&argc, argv);
+    if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 2;
+    benchmark::RunSpecifiedBenchmarks();
+    benchmark::Shutdown();
     return 0;
 }

@@ -1,5 +1,6 @@
 #include "nodes/compositor/compositor_node.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstring>
 #include <filesystem>
@@ -83,7 +84,8 @@ bool CompositorNode::take(const Received<msgs::HdrViews>& s) {
         layout_ = cfg_.layout == "cross" ? compositor::cross_layout(view_w_, view_h_, cfg_.canvas_px, cfg_.distance_px)
                                          : compositor::four_monitor_layout(view_w_, view_h_, cfg_.monitor_transforms);
         canvas_.assign(size_t(layout_.width) * layout_.height * 4, 0);
-        background_ok_ = false;
+        clean_.clear();
+        shown_ = nullptr;
         window_.reset();
         if (cfg_.display != "headless") {
             compositor::WindowMode mode = cfg_.display == "window" ? compositor::WindowMode::kWindow
@@ -100,10 +102,14 @@ bool CompositorNode::take(const Received<msgs::HdrViews>& s) {
     }
     const int64_t now = mono_ns();
     for (int k = 0; k < 4; ++k) {
-        std::vector<glm::vec3>& v = last_[size_t(k)];
-        v.resize(size_t(w) * h);
-        for (uint32_t y = 0; y < h; ++y)
-            std::memcpy(&v[size_t(y) * w], msgs::plane_row<float>(s.data(), m.views[k], y), size_t(w) * 12);
+        // The views are composed where they lie in the slot; only the overlay, which redraws its
+        // text on a clean canvas when a view turns stale, needs a copy to compose again from.
+        if (cfg_.overlay) {
+            std::vector<glm::vec3>& v = last_[size_t(k)];
+            v.resize(size_t(w) * h);
+            for (uint32_t y = 0; y < h; ++y)
+                std::memcpy(&v[size_t(y) * w], msgs::plane_row<float>(s.data(), m.views[k], y), size_t(w) * 12);
+        }
         last_ns_[size_t(k)] = now;
     }
     if (prev_arrival_ns_ != 0) {
@@ -117,8 +123,8 @@ bool CompositorNode::take(const Received<msgs::HdrViews>& s) {
     return true;
 }
 
-void CompositorNode::draw_overlay() {
-    cv::Mat img(layout_.height, layout_.width, CV_8UC4, canvas_.data());
+void CompositorNode::draw_overlay(uint8_t* canvas) {
+    cv::Mat img(layout_.height, layout_.width, CV_8UC4, canvas);
     std::vector<std::string> lines;
     lines.push_back(fmt::format("{:.1f} fps  capture->display {:.1f} ms  seq {}", fps_, latency_ms_, last_header_.seq));
     for (const msgs::NodeTiming& t : timings_) {
@@ -135,16 +141,18 @@ void CompositorNode::draw_overlay() {
     }
 }
 
-void CompositorNode::write_files(uint64_t seq) {
+void CompositorNode::write_files(uint64_t seq, const uint8_t* canvas, const Received<msgs::HdrViews>& views) {
     if (cfg_.output_dir.empty() || frames_ % uint64_t(cfg_.write_every) != 0) return;
     if (cfg_.max_files > 0 && files_ >= uint64_t(cfg_.max_files)) return;
-    cv::Mat rgba(layout_.height, layout_.width, CV_8UC4, canvas_.data());
+    cv::Mat rgba(layout_.height, layout_.width, CV_8UC4, const_cast<uint8_t*>(canvas));
     cv::Mat rgb;
     cv::cvtColor(rgba, rgb, cv::COLOR_RGBA2RGB);
     auto r = synth::write_png(fmt::format("{}/display_{:06d}.png", cfg_.output_dir, seq), rgb);
     if (r && cfg_.write_exr) {
         for (int k = 0; k < 4 && r; ++k) {
-            cv::Mat v(view_h_, view_w_, CV_32FC3, last_[size_t(k)].data());
+            const msgs::Plane& p = views.msg().views[k];
+            cv::Mat v(view_h_, view_w_, CV_32FC3, const_cast<float*>(msgs::plane_row<float>(views.data(), p, 0)),
+                      p.step);
             r = synth::write_exr(fmt::format("{}/view{}_{:06d}.exr", cfg_.output_dir, k, seq), v);
         }
     }
@@ -155,29 +163,55 @@ void CompositorNode::write_files(uint64_t seq) {
     ++files_;
 }
 
-void CompositorNode::compose_and_emit(bool fresh) {
+void CompositorNode::compose_and_emit(const Received<msgs::HdrViews>* views) {
+    const bool fresh = views != nullptr;
     const int64_t now = mono_ns();
     uint32_t stale = 0;
     for (int k = 0; k < 4; ++k)
         if (double(now - last_ns_[size_t(k)]) * 1e-6 > cfg_.stale_timeout_ms) stale |= 1u << k;
     if (!fresh && stale == stale_mask_) {
         // Nothing changed: keep the window alive without recomposing.
-        if (window_ && double(now - last_present_ns_) * 1e-6 > 30.0) {
-            window_->present(canvas_.data(), layout_.width, layout_.height);
+        if (window_ && shown_ && double(now - last_present_ns_) * 1e-6 > 30.0) {
+            window_->present(shown_, layout_.width, layout_.height);
             last_present_ns_ = now;
         }
         return;
     }
     stale_mask_ = stale;
+    // The canvas is composed straight into the display ring's slot (publishing copies nothing);
+    // canvas_ stands in when the canvas does not fit a slot or no slot is free.
+    const size_t stride = size_t(layout_.width) * 4;
+    const size_t bytes = ((sizeof(msgs::DisplayFrame) + 63) & ~size_t{63}) + stride * size_t(layout_.height);
+    msgs::DisplayFrame* m = bytes <= out_.slot_size() ? out_.loan() : nullptr;
+    uint8_t* canvas = canvas_.data();
+    if (m) {
+        m->image = msgs::Plane{uint32_t(layout_.width), uint32_t(layout_.height), 0, msgs::Encoding::kRgba8, 0};
+        msgs::Plane* ps[] = {&m->image};
+        msgs::layout_planes<msgs::DisplayFrame>(ps);
+        canvas = msgs::plane_row<uint8_t>(m, m->image, 0);
+    }
     {
         auto t = ctx_.step("tone_map_layout");
-        const glm::vec3* ptrs[4];
-        for (int k = 0; k < 4; ++k) ptrs[k] = last_[size_t(k)].data();
-        // The background between the views is cleared once per layout; the overlay's text lies
-        // outside the views, so with the overlay on it is cleared every frame.
-        compositor::compose(layout_, ptrs, cfg_.exposure, cfg_.tone, canvas_.data(), size_t(layout_.width) * 4,
-                            !background_ok_ || cfg_.overlay);
-        background_ok_ = true;
+        // The background between the views is cleared once per canvas (each ring slot and canvas_)
+        // and layout; the overlay's text lies outside the views, so with the overlay on it is
+        // cleared every frame.
+        const bool clean =
+            !cfg_.overlay && std::find(clean_.begin(), clean_.end(), canvas) != clean_.end();
+        if (fresh) {
+            const msgs::HdrViews& hv = views->msg();
+            const glm::vec3* ptrs[4];
+            for (int k = 0; k < 4; ++k) ptrs[k] = msgs::plane_row<glm::vec3>(views->data(), hv.views[k], 0);
+            compositor::compose(layout_, ptrs, hv.views[0].step, cfg_.exposure, cfg_.tone, canvas, stride, !clean);
+        } else if (cfg_.overlay) {
+            const glm::vec3* ptrs[4];
+            for (int k = 0; k < 4; ++k) ptrs[k] = last_[size_t(k)].data();
+            compositor::compose(layout_, ptrs, cfg_.exposure, cfg_.tone, canvas, stride, true);
+        } else if (shown_ != canvas) {
+            // No new views, a view turned stale: the last canvas, framed below. Its background is
+            // clean, so this one's is too. (Views turn fresh again only with new views.)
+            std::memcpy(canvas, shown_, stride * size_t(layout_.height));
+        }
+        if (!cfg_.overlay && !clean) clean_.push_back(canvas);
         // A stale view gets a red frame around its region so the exhibit shows it is frozen.
         for (int k = 0; k < 4; ++k) {
             if (!(stale & (1u << k))) continue;
@@ -186,35 +220,27 @@ void CompositorNode::compose_and_emit(bool fresh) {
                     if (x > 2 && y > 2 && x < view_w_ - 3 && y < view_h_ - 3) continue;
                     glm::ivec2 c = compositor::canvas_pixel(layout_, k, x, y);
                     if (c.x < 0 || c.y < 0 || c.x >= layout_.width || c.y >= layout_.height) continue;
-                    uint8_t* p = &canvas_[(size_t(c.y) * layout_.width + c.x) * 4];
+                    uint8_t* p = &canvas[size_t(c.y) * stride + size_t(c.x) * 4];
                     p[0] = 255; p[1] = 0; p[2] = 0;
                 }
         }
-        if (cfg_.overlay) draw_overlay();
+        if (cfg_.overlay) draw_overlay(canvas);
     }
+    shown_ = canvas;
     if (window_) {
         auto t = ctx_.step("present");
-        window_->present(canvas_.data(), layout_.width, layout_.height);
+        window_->present(canvas, layout_.width, layout_.height);
         last_present_ns_ = now;
     }
     {
         auto t = ctx_.step("publish");
-        const size_t bytes = (sizeof(msgs::DisplayFrame) + 63 & ~size_t{63}) + canvas_.size();
-        if (bytes <= out_.slot_size()) {
-            if (msgs::DisplayFrame* m = out_.loan()) {
-                m->header = last_header_;
-                msgs::set_frame_id(m->header, "display");
-                m->layout = cfg_.layout == "cross" ? 0 : 1;
-                m->stale_mask = stale;
-                msgs::Plane* ps[] = {&m->image};
-                m->image = msgs::Plane{uint32_t(layout_.width), uint32_t(layout_.height), 0, msgs::Encoding::kRgba8, 0};
-                msgs::layout_planes<msgs::DisplayFrame>(ps);
-                for (int y = 0; y < layout_.height; ++y)
-                    std::memcpy(msgs::plane_row<uint8_t>(m, m->image, uint32_t(y)),
-                                &canvas_[size_t(y) * layout_.width * 4], size_t(layout_.width) * 4);
-                out_.commit(bytes);
-            }
-        } else {
+        if (m) {
+            m->header = last_header_;
+            msgs::set_frame_id(m->header, "display");
+            m->layout = cfg_.layout == "cross" ? 0 : 1;
+            m->stale_mask = stale;
+            out_.commit(bytes);
+        } else if (bytes > out_.slot_size()) {
             log::warn_throttled(drop_throttle_, "display frame of {} bytes does not fit {}-byte slots", bytes,
                                 out_.slot_size());
         }
@@ -224,7 +250,7 @@ void CompositorNode::compose_and_emit(bool fresh) {
         // (docs/perf/graph.md): timed, so it shows in the NodeTiming steps.
         if (!cfg_.output_dir.empty()) {
             auto t = ctx_.step("write_files");
-            write_files(last_header_.seq);
+            write_files(last_header_.seq, canvas, *views);
         }
         ++frames_;
     }
@@ -234,10 +260,10 @@ void CompositorNode::spin_once() {
     for (int i = 0; i < 4; ++i)
         if (auto t = timing_in_[size_t(i)].wait(std::chrono::nanoseconds(0))) timings_[size_t(i)] = t->msg();
     auto s = in_.wait(std::chrono::milliseconds(10));
-    bool fresh = s && take(*s);
-    s.reset();
+    const bool fresh = s && take(*s);
     if (!have_views_) return;
-    compose_and_emit(fresh);
+    compose_and_emit(fresh ? &*s : nullptr);
+    s.reset();
     if (window_ && window_->closed()) {
         log::info("window closed; continuing headless");
         window_.reset();

@@ -48,9 +48,9 @@ public:
 
 private:
     bool take(const Received<msgs::HdrViews>& s);
-    void compose_and_emit(bool fresh);
-    void draw_overlay();
-    void write_files(uint64_t seq);
+    void compose_and_emit(const Received<msgs::HdrViews>* views);  // nullptr: no new views
+    void draw_overlay(uint8_t* canvas);
+    void write_files(uint64_t seq, const uint8_t* canvas, const Received<msgs::HdrViews>& views);
 
     NodeContext& ctx_;
     Config cfg_;
@@ -60,13 +60,14 @@ private:
     std::unique_ptr<compositor::DisplayWindow> window_;
     compositor::Layout layout_;
     int view_w_ = 0, view_h_ = 0;
-    std::array<std::vector<glm::vec3>, 4> last_;   ///< the last good view k
+    std::array<std::vector<glm::vec3>, 4> last_;   ///< the last good view k (kept with the overlay on)
     std::array<int64_t, 4> last_ns_{};
     msgs::Header last_header_{};
     bool have_views_ = false;
     uint32_t stale_mask_ = 0;
-    std::vector<uint8_t> canvas_;
-    bool background_ok_ = false;  ///< canvas_ outside the views is cleared (redone after a layout change)
+    std::vector<uint8_t> canvas_;  ///< the canvas when it does not fit a display slot or none is free
+    std::vector<const uint8_t*> clean_;  ///< canvases (slots, canvas_) cleared outside the views for layout_
+    const uint8_t* shown_ = nullptr;     ///< the last canvas composed
     std::array<msgs::NodeTiming, 4> timings_{};
     double fps_ = 0.0;
     int64_t prev_arrival_ns_ = 0;

@@ -121,30 +121,47 @@ __attribute__((target("avx2"))) void tone_row_avx2(const float* in, int n, float
     }
 }
 
-// View rows are tone-mapped a band of kBand rows at a time into sRGB bytes, then written out so
-// that consecutive writes are neighbours on the canvas: for the views the glass rotates by 90
-// degrees a view row is a canvas column, and writing it pixel by pixel touched one cache line per
-// pixel, rows 6 KB apart (most of compose()'s time).
+// View rows are tone-mapped a band of kBand rows at a time into packed RGB pixels (R in the low
+// byte), then written out so that consecutive writes are neighbours on the canvas: for the views
+// the glass rotates by 90 degrees a view row is a canvas column, and writing it pixel by pixel
+// touched one cache line per pixel, rows 6 KB apart. The clipping to the canvas is worked out once
+// per canvas run, not per pixel, and a pixel is one 32-bit read-modify-write that keeps the
+// canvas's alpha byte.
 constexpr int kBand = 32;
 
+inline void put_rgb(uint8_t* p, uint32_t rgb) {
+    uint32_t old;
+    std::memcpy(&old, p, 4);
+    old = (old & 0xff000000u) | rgb;
+    std::memcpy(p, &old, 4);
+}
+
+// The indices i in [0, n) for which start + i * step lies in [0, limit); step is -1, 0 or 1.
+inline void clip_run(int start, int step, int n, int limit, int& i0, int& i1) {
+    i0 = 0;
+    i1 = n;
+    if (step > 0) {
+        i0 = std::max(0, -start);
+        i1 = std::min(n, limit - start);
+    } else if (step < 0) {
+        i0 = std::max(0, start - limit + 1);
+        i1 = std::min(n, start + 1);
+    } else if (start < 0 || start >= limit) {
+        i1 = 0;
+    }
+    if (i1 < i0) i1 = i0;
+}
+
 template <ToneOperator Op>
-void compose_views(const Layout& l, std::span<const glm::vec3* const> views, float exposure, uint8_t* canvas,
-                   size_t stride, const std::array<uint8_t, 4097>& lut, bool allow_avx2) {
+void compose_views(const Layout& l, std::span<const glm::vec3* const> views, size_t view_stride, float exposure,
+                   uint8_t* canvas, size_t stride, const std::array<uint8_t, 4097>& lut, bool allow_avx2) {
     static const bool cpu_avx2 = __builtin_cpu_supports("avx2");
     const bool avx2 = cpu_avx2 && allow_avx2;
     const int w = l.view_width;
-    const size_t band_row = size_t(w) * 3;
-    std::vector<int32_t> idx(band_row);
-    std::vector<uint8_t> band(band_row * kBand);
-    auto put = [&](glm::ivec2 c, const uint8_t* rgb) {
-        if (c.x < 0 || c.y < 0 || c.x >= l.width || c.y >= l.height) return;
-        uint8_t* p = canvas + size_t(c.y) * stride + size_t(c.x) * 4;
-        p[0] = rgb[0];
-        p[1] = rgb[1];
-        p[2] = rgb[2];
-    };
+    std::vector<int32_t> idx(size_t(w) * 3);
+    std::vector<uint32_t> band(size_t(w) * kBand);
     for (int k = 0; k < 4 && k < int(views.size()); ++k) {
-        const glm::vec3* v = views[size_t(k)];
+        const auto* v = reinterpret_cast<const uint8_t*>(views[size_t(k)]);
         if (!v) continue;
         // canvas_pixel() is affine in (x, y): m is a signed permutation and the doubled
         // coordinates move by even steps, so one step in x or y moves the canvas pixel by a
@@ -153,27 +170,43 @@ void compose_views(const Layout& l, std::span<const glm::vec3* const> views, flo
         const glm::ivec2 dx = l.views[size_t(k)].m[0], dy = l.views[size_t(k)].m[1];
         for (int y0 = 0; y0 < l.view_height; y0 += kBand) {
             const int rows = std::min(kBand, l.view_height - y0);
-            for (int r = 0; r < rows; ++r) {
-                if (avx2)
-                    tone_row_avx2<Op>(&v[size_t(y0 + r) * size_t(w)].x, 3 * w, exposure, idx.data());
-                else
-                    tone_row<Op>(&v[size_t(y0 + r) * size_t(w)].x, 3 * w, exposure, idx.data());
-                uint8_t* o = &band[size_t(r) * band_row];
-                for (size_t i = 0; i < band_row; ++i) o[i] = lut[size_t(idx[i])];
-            }
             const glm::ivec2 c0 = c00 + y0 * dy;
+            // Rows of the band that land on the canvas at all (a clipped view skips the others).
+            int r0, r1;
+            if (dx.y == 0)
+                clip_run(c0.y, dy.y, rows, l.height, r0, r1);
+            else
+                clip_run(c0.x, dy.x, rows, l.width, r0, r1);
+            for (int r = r0; r < r1; ++r) {
+                const float* in = reinterpret_cast<const float*>(v + size_t(y0 + r) * view_stride);
+                if (avx2)
+                    tone_row_avx2<Op>(in, 3 * w, exposure, idx.data());
+                else
+                    tone_row<Op>(in, 3 * w, exposure, idx.data());
+                uint32_t* o = &band[size_t(r) * size_t(w)];
+                const int32_t* q = idx.data();
+                for (int x = 0; x < w; ++x, q += 3)
+                    o[x] = uint32_t(lut[size_t(q[0])]) | uint32_t(lut[size_t(q[1])]) << 8 |
+                           uint32_t(lut[size_t(q[2])]) << 16;
+            }
             if (dx.y == 0) {
                 // View rows run along canvas rows.
-                for (int r = 0; r < rows; ++r) {
-                    glm::ivec2 c = c0 + r * dy;
-                    const uint8_t* rgb = &band[size_t(r) * band_row];
-                    for (int x = 0; x < w; ++x, c += dx, rgb += 3) put(c, rgb);
+                int x0, x1;
+                clip_run(c0.x, dx.x, w, l.width, x0, x1);
+                for (int r = r0; r < r1; ++r) {
+                    const glm::ivec2 c = c0 + r * dy;
+                    uint8_t* row = canvas + size_t(c.y) * stride;
+                    const uint32_t* px = &band[size_t(r) * size_t(w)];
+                    for (int x = x0; x < x1; ++x) put_rgb(row + size_t(c.x + x * dx.x) * 4, px[x]);
                 }
             } else {
                 // View columns run along canvas rows.
-                for (int x = 0; x < w; ++x) {
-                    glm::ivec2 c = c0 + x * dx;
-                    for (int r = 0; r < rows; ++r, c += dy) put(c, &band[size_t(r) * band_row + size_t(x) * 3]);
+                int x0, x1;
+                clip_run(c0.y, dx.y, w, l.height, x0, x1);
+                for (int x = x0; x < x1; ++x) {
+                    uint8_t* row = canvas + size_t(c0.y + x * dx.y) * stride;
+                    for (int r = r0; r < r1; ++r)
+                        put_rgb(row + size_t(c0.x + r * dy.x) * 4, band[size_t(r) * size_t(w) + size_t(x)]);
                 }
             }
         }
@@ -182,13 +215,16 @@ void compose_views(const Layout& l, std::span<const glm::vec3* const> views, flo
 
 }  // namespace
 
-void compose(const Layout& l, std::span<const glm::vec3* const> views, float exposure,
+void compose(const Layout& l, std::span<const glm::vec3* const> views, size_t view_stride, float exposure,
              ToneOperator op, uint8_t* canvas, size_t stride, bool clear_background, bool allow_avx2) {
-    for (int y = 0; clear_background && y < l.height; ++y) {
-        uint8_t* row = canvas + size_t(y) * stride;
-        std::memset(row, 0, size_t(l.width) * 4);
-        for (int x = 0; x < l.width; ++x) row[4 * x + 3] = 255;
+    if (clear_background) {
+        const uint32_t black = 0xff000000u;  // RGBA 0, 0, 0, 255 in memory order
+        for (int y = 0; y < l.height; ++y) {
+            uint8_t* row = canvas + size_t(y) * stride;
+            for (int x = 0; x < l.width; ++x) std::memcpy(row + size_t(x) * 4, &black, 4);
+        }
     }
+    if (view_stride == 0) view_stride = size_t(l.view_width) * sizeof(glm::vec3);
     // A 4096-entry table of the sRGB curve keeps the per-pixel cost at a lookup.
     static const auto lut = [] {
         std::array<uint8_t, 4097> t{};
@@ -196,12 +232,21 @@ void compose(const Layout& l, std::span<const glm::vec3* const> views, float exp
         return t;
     }();
     switch (op) {
-        case ToneOperator::kAces: compose_views<ToneOperator::kAces>(l, views, exposure, canvas, stride, lut, allow_avx2); break;
-        case ToneOperator::kReinhard:
-            compose_views<ToneOperator::kReinhard>(l, views, exposure, canvas, stride, lut, allow_avx2);
+        case ToneOperator::kAces:
+            compose_views<ToneOperator::kAces>(l, views, view_stride, exposure, canvas, stride, lut, allow_avx2);
             break;
-        case ToneOperator::kClamp: compose_views<ToneOperator::kClamp>(l, views, exposure, canvas, stride, lut, allow_avx2); break;
+        case ToneOperator::kReinhard:
+            compose_views<ToneOperator::kReinhard>(l, views, view_stride, exposure, canvas, stride, lut, allow_avx2);
+            break;
+        case ToneOperator::kClamp:
+            compose_views<ToneOperator::kClamp>(l, views, view_stride, exposure, canvas, stride, lut, allow_avx2);
+            break;
     }
+}
+
+void compose(const Layout& l, std::span<const glm::vec3* const> views, float exposure, ToneOperator op,
+             uint8_t* canvas, size_t stride, bool clear_background, bool allow_avx2) {
+    compose(l, views, 0, exposure, op, canvas, stride, clear_background, allow_avx2);
 }
 
 }  // namespace holo::compositor

@@ -71,6 +71,11 @@ Layout four_monitor_layout(int view_w, int view_h, const std::array<IMat2, 4>& t
 void compose(const Layout& layout, std::span<const glm::vec3* const> views, float exposure,
              ToneOperator op, uint8_t* canvas, size_t stride, bool clear_background = true,
              bool allow_avx2 = true);
+/// The same with view rows `view_stride` bytes apart (0 = w * 12, packed), so the views can be
+/// read where they lie, e.g. in a ring slot.
+void compose(const Layout& layout, std::span<const glm::vec3* const> views, size_t view_stride, float exposure,
+             ToneOperator op, uint8_t* canvas, size_t stride, bool clear_background = true,
+             bool allow_avx2 = true);
 
 /// Where view pixel centre (x, y) lands on the canvas (pixel indices).
 glm::ivec2 canvas_pixel(const Layout& layout, int view, int x, int y);
