@@ -79,6 +79,33 @@ profiles:
     sweeps: {}
     require: {ours_over_ibl_max: 1.0}   # ours must keep its lead over IBL (issue 6)
     stability: [exposure_jump]          # must hold (configs/scenarios/stability.yaml)
+  budget_check:           # CTest eval_budget_check: the error budget is complete (shared/eval/budget.hpp)
+    exhibits: [living_room]
+    objects: [vase]
+    methods: [ours]
+    start_frame: 72       # the quick profile's scored frame 75 (book and ball in front of sides 0, 1)
+    frames: 4
+    eval_frames: [75]
+    view_size: 64
+    gt_spp: 32
+    budget:
+      stages: [radiance, static, psi_r]  # the tracer's stages; with all three ours is the ground truth's estimator
+      steps: all          # only the run with every stage swapped
+      spp_factor: 4       # its paths per pixel and the floor's: 4 x gt_spp
+      floor_max: 1.25     # must land within 1.25 x the noise floor (expected ratio 1: same estimator, other seed)
+  budget:                 # docs/results/budget/: the error budget of every exhibit x object
+    exhibits: [living_room, kitchen, gallery]
+    objects: [vase, kettle, tripod]
+    methods: [ours]
+    start_frame: 60       # as the full profile
+    frames: 16
+    eval_frames: [70, 75]
+    view_size: 96
+    gt_spp: 256
+    budget:
+      stages: [radiance, static, psi_r]
+      spp_factor: 4
+      floor_max: 1.25
   full:                   # the documented results (docs/results/); sized for about 30-40 min on
                           # the 2-core machine shared with other sessions (docs/results/README.md)
     exhibits: [living_room, kitchen, gallery]

@@ -21,6 +21,11 @@ launch:
   - arg: {name: views_slot, default: "16MiB"}
   - arg: {name: display_slot, default: "12MiB"}
   - arg: {name: eye_tracking, default: "false", description: "move the views to the tracked eyes"}
+  - arg: {name: truth, default: "", description: "reflection_tracer: stages swapped for ground truth (holo eval --budget; '' = none)"}
+  - arg: {name: truth_spp, default: "64"}
+  - arg: {name: truth_frames, default: ""}
+  - arg: {name: start_frame, default: "0", description: "with truth: the exhibit frame of the first non-background seq"}
+  - arg: {name: background_frames, default: "0"}
   - arg: {name: supersample, default: "1", description: "reflection_tracer: N x N samples per view pixel, box-filtered (anti-aliasing; N^2 the tracer's per-pixel work)"}
 
   - topic: {name: merger/cloud, type: holo/PointCloud, slot_size: 4MiB}
@@ -57,6 +62,11 @@ launch:
         threads: $(var threads)
         eye_tracking: $(var eye_tracking)
         supersample: $(var supersample)
+        truth: "$(var truth)"
+        truth_spp: $(var truth_spp)
+        truth_frames: "$(var truth_frames)"
+        truth_start_frame: $(var start_frame)
+        truth_background_frames: $(var background_frames)
       remap: ["cloud:=merger/cloud", "fg0:=cam0/fg", "fg1:=cam1/fg", "fg2:=cam2/fg", "fg3:=cam3/fg",
               "views:=tracer/views", "eye0:=eye/0", "eye1:=eye/1", "eye2:=eye/2", "eye3:=eye/3"]
       lockstep: $(var lockstep)

@@ -9,8 +9,8 @@ holo_add_library(rt_kernels
 holo_add_library(rt_governor SOURCES governor.cpp DEPS holo::rt_kernels holo::params fmt::fmt)
 if(TARGET holo::node AND TARGET holo::synth)
   holo_add_library(rt_setup SOURCES scene_setup.cpp DEPS holo::rt_kernels holo::scene holo::synth)
-  holo_add_node(reflection_tracer SOURCES main.cpp reflection_tracer_node.cpp
-                DEPS holo::rt_setup holo::node holo::log)
+  holo_add_node(reflection_tracer SOURCES main.cpp reflection_tracer_node.cpp truth_swap.cpp
+                DEPS holo::rt_setup holo::node holo::log holo::pathtracer)
   target_link_libraries(holo_reflection_tracer PRIVATE holo::rt_governor)
 endif()
 add_subdirectory(tests)

@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <cstring>
+
+#include "shared/core/strings.hpp"
 
 namespace holo {
 
@@ -52,6 +55,29 @@ Result<ReflectionTracerNode::Config> ReflectionTracerNode::Config::parse(Params&
     c.grid_points_per_cell = p.get("grid_points_per_cell", c.grid_points_per_cell, Range<float>{0.1f, 100.0f});
     c.eye_tracking = p.get("eye_tracking", c.eye_tracking);
     c.eye_epsilon_m = p.get("eye_epsilon_m", c.eye_epsilon_m, Range<float>{0.0f, 1.0f});
+    // The error budget's swaps (truth_swap.hpp; holo eval --budget): off unless `truth` names a stage.
+    if (auto stages = rt::parse_truth_stages(p.get<std::string>("truth", "")); !stages)
+        p.add_error("truth", stages.error().message);
+    else
+        c.truth.stages = *stages;
+    c.truth.spp = p.get("truth_spp", c.truth.spp, Range<int>{1, 1 << 20});
+    c.truth.bounces = p.get("truth_bounces", c.truth.bounces, Range<int>{1, 64});
+    c.truth.seed = uint64_t(p.get("truth_seed", int(c.truth.seed), Range<int>{0, 1 << 30}));
+    c.truth.start_frame = p.get("truth_start_frame", c.truth.start_frame, Range<int>{0, 1 << 24});
+    c.truth.background_frames = p.get("truth_background_frames", c.truth.background_frames, Range<int>{0, 1 << 20});
+    for (const std::string& f : strings::split(p.get<std::string>("truth_frames", ""), ',')) {
+        char* end = nullptr;
+        const long v = std::strtol(f.c_str(), &end, 10);
+        if (end == f.c_str() || *end != 0 || v < 0)
+            p.add_error("truth_frames", fmt::format("expected exhibit frames as 'a,b,...' (whole numbers >= 0), found '{}'", f));
+        else
+            c.truth.frames.push_back(int(v));
+    }
+    if (c.truth.stages.any() && t.method != rt::Method::kOurs)
+        p.add_error("truth", fmt::format("swaps stages of method ours only, found method {}", method));
+    c.truth.exhibit = s.exhibit;
+    c.truth.view_size = s.view_size;
+    c.truth.threads = t.threads;
     return p.result(c);
 }
 
@@ -77,6 +103,14 @@ ReflectionTracerNode::ReflectionTracerNode(NodeContext& ctx, const Config& cfg)
     bvh_.build(setup_.mesh);
     views_ = setup_.views;
     cfg_.trace.object_centre = setup_.object_centre;
+    if (cfg.truth.stages.any()) {
+        auto t = rt::TruthSwap::create(cfg.truth);
+        if (!t) {
+            ctx.fail_start(fmt::format("truth: {}", t.error().message));
+            return;
+        }
+        truth_ = std::move(t).value();
+    }
     log::info("method {}, {} triangles, {} materials, rho_theta {} levels {} ({:.0f} ms), views {}x{}",
               int(cfg.trace.method), setup_.mesh.triangles.size(), setup_.scene.materials.size(),
               setup_.scene.environment.levels.size(),
@@ -269,6 +303,15 @@ void ReflectionTracerNode::render() {
     }
 }
 
+void ReflectionTracerNode::apply_truth(uint64_t seq) {
+    if (!truth_ || !truth_->begin_frame(seq)) return;
+    auto t = ctx_.step("truth");
+    const int n = cfg_.supersample;
+    for (int k = 0; k < 4; ++k)
+        truth_->apply(k, seq, n > 1 ? views_[size_t(k)].supersampled(n) : views_[size_t(k)], hits_[size_t(k)],
+                      setup_.scene, n, buffers_[size_t(k)], [this] { ctx_.heartbeat(); });
+}
+
 void ReflectionTracerNode::publish(const msgs::Header& header) {
     auto t = ctx_.step("publish");
     const int w = views_[0].width, h = views_[0].height;
@@ -320,6 +363,7 @@ void ReflectionTracerNode::spin_once() {
     if (!build_foreground(*s)) return;
     s.reset();  // release the cloud's slot before the long part
     render();
+    apply_truth(header.seq);
     publish(header);
     ++frames_;
     if (frames_ == 1 || frames_ % 300 == 0)

@@ -16,6 +16,7 @@
 #include "nodes/reflection_tracer/embree_backend.hpp"
 #include "nodes/reflection_tracer/scene_setup.hpp"
 #include "nodes/reflection_tracer/tracer.hpp"
+#include "nodes/reflection_tracer/truth_swap.hpp"
 #include "shared/log/log.hpp"
 #include "shared/node/node.hpp"
 
@@ -31,6 +32,7 @@ public:
         bool eye_tracking = false;       ///< read eye0..eye3 and move the views
         float eye_epsilon_m = 0.002f;    ///< eye motion below this keeps psi_r
         int supersample = 1;             ///< psi_r samples per pixel per axis, box-filtered
+        rt::TruthOptions truth;          ///< holo eval's error budget: stages swapped for truth (off)
         static Result<Config> parse(Params& p);
     };
     static std::vector<PortDecl> ports() {
@@ -58,6 +60,7 @@ private:
     void read_eyes();
     bool build_foreground(const Received<msgs::PointCloud>& s);
     void render();
+    void apply_truth(uint64_t seq);
     void publish(const msgs::Header& header);
     void drop(const char* what, uint64_t seq, const char* why);
 
@@ -80,6 +83,7 @@ private:
     std::array<std::deque<Pyramid>, 4> pyramids_;
     rt::Foreground fg_now_;
     rt::BaselineCache baseline_;
+    std::unique_ptr<rt::TruthSwap> truth_;  // only with `truth` (truth_swap.hpp)
     uint64_t frames_ = 0, pyramid_mismatch_ = 0;
     log::Throttle drop_throttle_;
     log::Throttle mismatch_throttle_;

@@ -9,7 +9,7 @@ set_property(GLOBAL PROPERTY HOLO_EVAL_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 function(_holo_eval_driver)
   get_property(dir GLOBAL PROPERTY HOLO_EVAL_DIR)
   if(TARGET holo_ring AND TARGET holo_params AND TARGET holo_pathtracer AND TARGET holo_scene AND TARGET holo_synth)
-    holo_add_library(eval_driver SOURCES ${dir}/config.cpp ${dir}/report.cpp ${dir}/graph_runner.cpp
+    holo_add_library(eval_driver SOURCES ${dir}/config.cpp ${dir}/report.cpp ${dir}/budget.cpp ${dir}/graph_runner.cpp
       ${dir}/stability.cpp ${dir}/ground_truth.cpp DEPS holo::eval holo::ring holo::params holo::scene holo::synth)
     holo_add_gtest(eval_driver SOURCES ${dir}/driver_test.cpp DEPS holo::eval_driver LABEL unit TIMEOUT 60)
     # The command itself lives with the other commands (shared/cli/eval/); it drives this library.

@@ -1,5 +1,7 @@
 #include "shared/eval/config.hpp"
 
+#include <algorithm>
+
 #include "shared/params/params.hpp"
 
 namespace holo::eval {
@@ -77,6 +79,19 @@ Result<EvalConfig> load_eval_config(const std::string& path) {
         {
             Params rq = q.sub("require");
             pr.ours_over_ibl_max = rq.get<double>("ours_over_ibl_max", 0.0, Range<double>{0.0, 100.0});
+        }
+        {
+            Params b = q.sub("budget");
+            static const std::vector<std::string> kStages = {"mask", "depth", "cloud", "radiance", "static", "psi_r"};
+            pr.budget_stages = b.get_list<std::string>("stages", {});
+            for (const auto& st : pr.budget_stages)
+                if (std::find(kStages.begin(), kStages.end(), st) == kStages.end())
+                    b.add_error("stages", "unknown stage '" + st + "' (allowed: mask, depth, cloud, radiance, static, psi_r)");
+            pr.budget_all_only = b.get_choice("steps", "cumulative", {"cumulative", "all"}) == "all";
+            pr.budget_spp_factor = b.get<int>("spp_factor", pr.budget_spp_factor, Range<int>{1, 64});
+            pr.budget_floor_max = b.get<double>("floor_max", 0.0, Range<double>{0.0, 100.0});
+            if (!pr.budget_stages.empty() && std::find(pr.methods.begin(), pr.methods.end(), "ours") == pr.methods.end())
+                b.add_error("stages", "the budget swaps stages of ours: the profile's methods must list ours");
         }
         Params sw = q.sub("sweeps");
         for (const auto& m : sw.keys()) {

@@ -68,6 +68,15 @@ struct Profile {
     /// Stability scenarios (configs/scenarios/stability.yaml) run by this profile after the graph
     /// runs; ["all"] = every scenario. A scenario that does not hold fails `holo eval`.
     std::vector<std::string> stability;
+    /// The error budget (`budget:`; shared/eval/budget.hpp): ours' stages swapped for ground truth
+    /// one after another in this order (cumulative), on every exhibit x object of the profile.
+    /// Empty = no budget runs.
+    std::vector<std::string> budget_stages;
+    bool budget_all_only = false;    ///< `steps: all`: only the run with every stage swapped
+    int budget_spp_factor = 4;       ///< the swaps' paths per pixel = this x gt_spp (and the floor's)
+    /// Pass criterion: with every stage swapped, ours' region MSE must be below this x the ground
+    /// truth's noise floor (0 = not checked).
+    double budget_floor_max = 0.0;
 };
 
 struct EvalConfig {

@@ -151,5 +151,34 @@ TEST(EvalConfig, ProfilesCarryTheirCriteria) {
     }
 }
 
+// The error budget's profiles: the suite's check swaps every tracer stage and has a floor
+// criterion; an unknown stage is an error naming it and the allowed ones.
+TEST(EvalConfig, BudgetProfilesAndAnUnknownStage) {
+    auto c = load_eval_config(kRoot + "/configs/scenarios/eval.yaml");
+    ASSERT_TRUE(c) << c.error().message;
+    const Profile& b = c->profiles.at("budget_check");
+    EXPECT_EQ(b.budget_stages, (std::vector<std::string>{"radiance", "static", "psi_r"}));
+    EXPECT_TRUE(b.budget_all_only);
+    EXPECT_GT(b.budget_floor_max, 1.0);
+    EXPECT_TRUE(c->profiles.at("full").budget_stages.empty());
+
+    auto p = std::filesystem::temp_directory_path() / ("holo_eval_budget_" + std::to_string(::getpid()) + ".yaml");
+    {
+        FILE* f = std::fopen(p.c_str(), "w");
+        std::fputs("graph:\n  launch: x.yaml\n  method_args: {ours: []}\n"
+                   "profiles:\n  q: {methods: [ours], frames: 4, eval_frames: [1],\n"
+                   "      budget: {stages: [mask, shading], steps: all}}\n", f);
+        std::fclose(f);
+    }
+    auto bad = load_eval_config(p.string());
+    std::filesystem::remove(p);
+    ASSERT_FALSE(bad);
+    const std::string& m = bad.error().message;
+    EXPECT_NE(m.find(".yaml:6:"), std::string::npos) << m;  // the line of the stages list
+    EXPECT_NE(m.find("budget.stages"), std::string::npos) << m;
+    EXPECT_NE(m.find("'shading'"), std::string::npos) << m;
+    EXPECT_NE(m.find("psi_r"), std::string::npos) << m;
+}
+
 }  // namespace
 }  // namespace holo::eval

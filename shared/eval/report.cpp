@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include "shared/eval/budget.hpp"
 #include "shared/eval/io.hpp"
 
 namespace holo::eval {
@@ -292,7 +293,8 @@ Result<void> write_report(const Report& r) {
     for (const auto& e : exhibits_of(r)) {
         std::vector<const RunResult*> rows;
         for (const auto& x : r.runs)
-            if (x.exhibit == e && x.object == r.profile.objects.front() && x.frame.count > 0 && x.knob != "sensor")
+            if (x.exhibit == e && x.object == r.profile.objects.front() && x.frame.count > 0 && x.knob != "sensor" &&
+                x.knob != "truth")  // the error budget's runs are not a speed setting
                 rows.push_back(&x);
         std::vector<bool> front = front_flags(rows);
         for (size_t i = 0; i < rows.size(); ++i) {
@@ -337,6 +339,9 @@ Result<void> write_report(const Report& r) {
     }
     summary += "## Table 1\n\n" + t1md;
     if (std::string ti = table1_ideal(r); !ti.empty()) summary += "\n### Table 1 with the sensor model off\n\n" + ti;
+    if (!r.profile.budget_stages.empty())
+        summary += fmt::format("\n## Error budget\n\nStages of ours swapped for ground truth ({}): budget.md, budget.csv.\n",
+                               fmt::join(r.profile.budget_stages, ", "));
     summary += "\n## Table 3\n\n" + t3md + "\n## MCPT comparison\n\n" + mcmd;
     summary += "\n## Ground-truth dynamic region (pixels over the four views)\n\n";
     std::vector<std::vector<std::string>> gtrows;
@@ -352,7 +357,7 @@ Result<void> write_report(const Report& r) {
              {"runs.csv", runs.str()}, {"table1.csv", t1.str()}, {"speed_accuracy.csv", sa.str()},
              {"step_scaling.csv", sc.str()}, {"summary.md", summary}})
         if (auto w = write_text_file(r.out / name, text); !w) return w;
-    return ok();
+    return write_budget(r);
 }
 
 }  // namespace holo::eval

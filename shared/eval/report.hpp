@@ -57,6 +57,9 @@ struct Report {
     std::filesystem::path out;
     std::vector<RunResult> runs;
     std::map<std::tuple<std::string, std::string, int>, size_t> gt_region_px;
+    /// The ground truth's noise floor per exhibit x object (budget.hpp): the ground truth at
+    /// spp_factor x gt_spp with another seed, scored against the gt_spp one, pooled over frames.
+    std::map<std::pair<std::string, std::string>, RegionError> budget_floor;
     std::vector<std::string> failures;   ///< stages that failed (with reasons)
     std::vector<std::string> blocked;    ///< stages not run (missing dependencies)
 };

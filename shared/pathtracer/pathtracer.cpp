@@ -49,9 +49,11 @@ bool primary_object_hit(const scene::RayScene& rs, const glm::vec3& eye, const g
     return false;
 }
 
-/// One path from the eye through image point (x, y); returns radiance and counts rays.
+/// One path from the eye through image point (x, y); returns radiance and counts rays. `end`, when
+/// given, receives the kind of surface the path ended on (kNone: it left the scene, was absorbed
+/// or missed the object) and its throughput there, for the split of split.hpp.
 glm::vec3 trace_path(const scene::RayScene& rs, const glm::vec3& eye, glm::vec3 dir, const Options& opt, Pcg32& rng,
-                     uint64_t& rays, bool* primary_object) {
+                     uint64_t& rays, bool* primary_object, PathEnd* end = nullptr) {
     glm::vec3 throughput(1.0f), org = eye;
     const float inf = std::numeric_limits<float>::infinity();
     scene::Hit hit;
@@ -64,7 +66,10 @@ glm::vec3 trace_path(const scene::RayScene& rs, const glm::vec3& eye, glm::vec3 
             ++rays;
             if (!rs.intersect(org, dir, kEps, inf, hit)) return throughput * opt.environment;
         }
-        if (hit.kind != scene::HitKind::kObject) return throughput * rs.emitted(hit);
+        if (hit.kind != scene::HitKind::kObject) {
+            if (end) *end = {hit.kind, throughput};
+            return throughput * rs.emitted(hit);
+        }
         if (bounce >= opt.max_bounces) return glm::vec3(0.0f);
         glm::vec3 wo_world = -dir;
         // Two-sided: a mesh seen from behind (an open vessel's inside) reflects like its front.
@@ -171,6 +176,32 @@ ViewImage render_view(const scene::RayScene& rs, const msgs::CameraInfo& view, c
     mean.convertTo(img.radiance, CV_32FC3);
     for (uint64_t r : rays_per_row) img.rays += r;
     return img;
+}
+
+void trace_split(const scene::RayScene& rs, const glm::vec3& eye, const JitterRay& ray, int spp, uint64_t key,
+                 const Options& opt, SplitRadiance& acc, uint64_t* rays_out) {
+    uint64_t rays = 0;
+    const uint64_t k = splitmix(key);
+    for (int s = 0; s < spp; ++s) {
+        Pcg32 rng(splitmix(k + 0x9E3779B97F4A7C15ull * static_cast<uint64_t>(s + 1)), 0);
+        const float jx = rng.uniform(), jy = rng.uniform();
+        bool on_object = false;
+        PathEnd end;
+        glm::vec3 l = trace_path(rs, eye, ray(jx, jy), opt, rng, rays, &on_object, &end);
+        ++acc.samples;
+        if (!on_object) continue;
+        ++acc.on_object;
+        if (!std::isfinite(l.x + l.y + l.z)) continue;
+        const double weight = (double(end.throughput.x) + end.throughput.y + end.throughput.z) / 3.0;
+        if (end.kind == scene::HitKind::kActor) {
+            acc.actors += glm::dvec3(l);
+            acc.actor_weight += weight;
+        } else if (end.kind == scene::HitKind::kBackground) {
+            acc.room += glm::dvec3(l);
+            acc.room_weight += weight;
+        }
+    }
+    if (rays_out) *rays_out += rays;
 }
 
 namespace {

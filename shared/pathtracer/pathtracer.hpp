@@ -49,6 +49,34 @@ using PassCallback = std::function<void(const ViewImage& partial, int spp_done)>
 ViewImage render_view(const scene::RayScene& scene, const msgs::CameraInfo& view, const Options& options,
                       const PassCallback& on_pass = {});
 
+/// Where a path ended: the kind of the first non-object surface it met (kNone when it left the
+/// scene, missed the object or ran out of bounces) and its throughput there.
+struct PathEnd {
+    scene::HitKind kind = scene::HitKind::kNone;
+    glm::vec3 throughput{0.0f};
+};
+
+/// Paths of one image sample split by where they end: on an actor (the dynamic foreground) or on
+/// the room (the static background). Sums, so several calls accumulate; radiance / samples is the
+/// sample's estimate as render_view forms it (paths that miss the object add nothing).
+struct SplitRadiance {
+    glm::dvec3 actors{0.0}, room{0.0};         ///< radiance of the paths that end there
+    double actor_weight = 0.0, room_weight = 0.0;  ///< their throughput (mean of R, G, B)
+    int samples = 0;                           ///< paths traced
+    int on_object = 0;                         ///< of those, whose primary ray met the object
+};
+
+/// The primary ray's direction for the jitter (jx, jy) in [0, 1)^2 drawn for each path.
+using JitterRay = std::function<glm::vec3(float jx, float jy)>;
+
+/// Adds `spp` paths from `eye` along ray(jx, jy) to `acc`, traced exactly as render_view traces a
+/// pixel's samples (the primary ray passes through everything but the object, GGX sampling,
+/// opt.max_bounces). Path s draws its random numbers from hash(key, s): calls with different keys
+/// are independent of each other and of render_view (whose keys hash the pixel and opt.seed).
+/// Reentrant; adds the rays traced to *rays when given.
+void trace_split(const scene::RayScene& scene, const glm::vec3& eye, const JitterRay& ray, int spp, uint64_t key,
+                 const Options& options, SplitRadiance& acc, uint64_t* rays = nullptr);
+
 /// The dynamic foreground reflection region (paper Table 1): covered pixels whose RGB differs by a
 /// Euclidean distance >= threshold between the render with actors and the one without, measured
 /// on display values (linear radiance clamped to [0, 1] and sRGB-encoded, as the paper's images

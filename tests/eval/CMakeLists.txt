@@ -36,6 +36,16 @@ function(_holo_eval_graph_tests)
              WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
     set_tests_properties(eval_quick PROPERTIES LABELS integration TIMEOUT 600
                          ENVIRONMENT "HOLO_CACHE_DIR=${CMAKE_BINARY_DIR}/cache")
+    # The error budget is complete (shared/eval/budget.hpp): with the tracer's stages swapped for
+    # ground truth (radiance, static, psi_r), ours on living_room/vase (64 x 64 views, frame 75)
+    # lands within 1.25 x the ground truth's noise floor (profile budget_check; holo eval exits 1
+    # otherwise). Two graph runs and two small ground truths: about 15 s on the 2-core machine.
+    add_test(NAME eval_budget_check
+             COMMAND ${CMAKE_BINARY_DIR}/bin/holo-eval --profile budget_check
+                     --work ${CMAKE_BINARY_DIR}/eval_budget_check --out ${CMAKE_BINARY_DIR}/eval_budget_check/results
+             WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+    set_tests_properties(eval_budget_check PROPERTIES LABELS integration TIMEOUT 300
+                         ENVIRONMENT "HOLO_CACHE_DIR=${CMAKE_BINARY_DIR}/cache")
   else()
     message(STATUS "tests/eval: replay and quick-eval tests need holo-eval and the graph's executables")
   endif()

@@ -36,10 +36,12 @@
 #include <vector>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <opencv2/imgproc.hpp>
 #include <unistd.h>
 
 #include "shared/core/strings.hpp"
+#include "shared/eval/budget.hpp"
 #include "shared/eval/config.hpp"
 #include "shared/eval/graph_runner.hpp"
 #include "shared/eval/ground_truth.hpp"
@@ -462,6 +464,9 @@ void plan_graph_jobs(Eval& ev) {
             if (!contains(methods, m)) methods.push_back(m);
         for (const auto& m : methods) {
             if (contains(prof.methods, m)) ev.graph_jobs.push_back({vi, m, "base", "-"});
+            if (m == "ours")  // the error budget (shared/eval/budget.hpp): ours with stages swapped
+                for (size_t i = prof.budget_all_only ? prof.budget_stages.size() - 1 : 0; i < prof.budget_stages.size(); ++i)
+                    ev.graph_jobs.push_back({vi, m, "truth", budget_step_value(prof.budget_stages, i)});
             if (v.object != prof.objects.front() || !prof.sweeps.count(m)) continue;
             if (!contains(prof.sweep_every_exhibit, m) && !contains(prof.sweep_exhibits, v.exhibit)) continue;
             for (const auto& sw : prof.sweeps.at(m))
@@ -487,8 +492,11 @@ std::optional<int> plan_progress(Eval& ev) {
     const double px4 = ev.view_px4();
     for (const auto& v : ev.variants)
         if (v.ideal_of < 0)
-            for (size_t i = 0; i < prof.eval_frames.size(); ++i)
+            for (size_t i = 0; i < prof.eval_frames.size(); ++i) {
                 ev.progress.add_job("gt", px4 * prof.gt_spp * 2.0 * 1.5, 1.2e6);
+                if (!prof.budget_stages.empty())
+                    ev.progress.add_job("gt", px4 * prof.gt_spp * prof.budget_spp_factor * 2.0 * 1.5, 1.2e6);
+            }
     for (const auto& v : ev.variants) {
         if (v.object != prof.objects.front() || v.ideal_of >= 0) continue;
         for (int spp : prof.mcpt_spp) ev.progress.add_job("pt", px4 * spp * 1.5 * prof.eval_frames.size(), 1.2e6);
@@ -496,6 +504,40 @@ std::optional<int> plan_progress(Eval& ev) {
     if (ev.graph)
         for (size_t i = 0; i < ev.graph_jobs.size(); ++i) ev.progress.add_job("graph", ev.prof.frames, 2.0);
     return std::nullopt;
+}
+
+/// The error budget's noise floor of one frame (budget.hpp): the ground truth at spp_factor x
+/// gt_spp with another seed, scored against the gt_spp one like a method's views.
+void run_noise_floor(Eval& ev, Variant& v, int f) {
+    const Profile& prof = ev.prof;
+    ev.progress.start("gt", ev.view_px4() * prof.gt_spp * prof.budget_spp_factor * 3.0,
+                      fmt::format("noise floor {} {} f{}", v.exhibit, v.object, f));
+    GtRequest rq;
+    rq.exhibit = v.file;
+    rq.frame = f;
+    rq.spp = prof.gt_spp * prof.budget_spp_factor;
+    rq.seed = 2;
+    rq.threads = ev.cli.threads;
+    const fs::path dir = ev.cli.work / "gt" / fmt::format("{}__{}", v.exhibit, v.object) /
+                         fmt::format("f{:05d}_x{}_seed2", f, prof.budget_spp_factor);
+    auto hi = ensure_gt(ev.holo_scene, rq, dir,
+                        ev.cli.work / "logs" / fmt::format("gt_{}__{}_f{}_floor.log", v.exhibit, v.object, f));
+    ev.progress.finish();
+    if (!hi) {
+        ev.fail(fmt::format("noise floor {} {} frame {}: {}", v.exhibit, v.object, f, hi.error().message));
+        return;
+    }
+    ViewSet vs;
+    vs.radiance = hi->radiance;
+    vs.coverage = hi->coverage;
+    auto e = score_views(vs, v.gt.at(f));
+    if (!e) {
+        ev.fail(fmt::format("noise floor {} {} frame {}: {}", v.exhibit, v.object, f, e.error().message));
+        return;
+    }
+    RegionError& acc = ev.rep.budget_floor[{v.exhibit, v.object}];
+    const RegionError parts[] = {acc, *e};
+    acc = pool(parts);
 }
 
 /// The path-traced ground truth of every scored frame (cached by `holo scene gt`).
@@ -523,6 +565,7 @@ void run_ground_truth(Eval& ev) {
                 continue;
             }
             v.gt[f] = std::move(gt).value();
+            if (!prof.budget_stages.empty()) run_noise_floor(ev, v, f);
             size_t region = 0;
             for (const auto& r : v.gt[f].region) region += size_t(cv::countNonZero(r));
             ev.rep.gt_region_px[{v.exhibit, v.object, f}] = region;
@@ -603,7 +646,7 @@ GraphRun graph_run_of(Eval& ev, const GraphJob& job, int run_id) {
                                                      {"bg", std::to_string(gc.background_frames)},
                                                      {"size", std::to_string(ev.prof.view_size)}};
     std::string knob_arg;
-    if (job.knob != "base" && job.knob != "sensor") knob_arg = substitute(gc.knob_args.at(job.knob), {{"value", job.value}});
+    if (job.knob != "base" && job.knob != "sensor" && job.knob != "truth") knob_arg = substitute(gc.knob_args.at(job.knob), {{"value", job.value}});
     const std::string knob_name = knob_arg.substr(0, knob_arg.find(":="));
     for (const auto& a : gc.args) {
         std::string s = substitute(a, vars);
@@ -612,6 +655,13 @@ GraphRun graph_run_of(Eval& ev, const GraphJob& job, int run_id) {
     }
     for (const auto& a : gc.method_args.at(job.method)) run.args.push_back(substitute(a, vars));
     if (!knob_arg.empty()) run.args.push_back(knob_arg);
+    if (job.knob == "truth") {  // budget.hpp: the stages' `truth` parameters, on the scored frames only
+        std::string stages = job.value;
+        std::replace(stages.begin(), stages.end(), '+', ',');
+        run.args.push_back("truth:=" + stages);
+        run.args.push_back(fmt::format("truth_spp:={}", ev.prof.budget_spp_factor * ev.prof.gt_spp));
+        run.args.push_back(fmt::format("truth_frames:={}", fmt::join(ev.prof.eval_frames, ",")));
+    }
     run.prefix = fmt::format("ev{}_{}", ::getpid(), run_id);
     for (int f : ev.prof.eval_frames) run.wanted.insert(ev.seq_of(f));
     run.last_seq = ev.seq_of(*std::max_element(ev.prof.eval_frames.begin(), ev.prof.eval_frames.end()));
@@ -754,6 +804,14 @@ void check_lead(Eval& ev) {
     }
 }
 
+/// The error budget's criterion: every stage swapped lands at the ground truth's noise floor.
+void check_budget(Eval& ev) {
+    for (Criterion& c : budget_criteria(ev.rep)) {
+        if (!c.holds) ev.fail("criterion: " + c.what + ": " + c.detail);
+        ev.rep.criteria.push_back(std::move(c));
+    }
+}
+
 /// The profile's stability scenarios (docs/results/stability.md for a full run).
 void run_profile_stability(Eval& ev) {
     if (!ev.stab) return;
@@ -807,6 +865,7 @@ int main(int argc, char** argv) {
     run_mcpt_sweep(ev);
     if (ev.graph) run_graph_jobs(ev);
     check_lead(ev);
+    check_budget(ev);
     run_profile_stability(ev);
     return finish(ev);
 }
