@@ -84,6 +84,24 @@ function(holo_add_gtest name)
                        DISCOVERY_TIMEOUT 60 WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 endfunction()
 
+# An integration gtest of a node process checked by an independent Python program from the
+# project's venv (scripts/setup.sh installs its packages): the interpreter's path is compiled in as
+# PYTHON_DEFINE, HOLO_PYTHON overrides it, and a missing interpreter or package fails the test (an
+# independent check that silently skips is no check). The test depends on the node's binary.
+function(holo_add_python_checked_gtest name)
+  cmake_parse_arguments(A "" "NODE;PYTHON_DEFINE;TIMEOUT" "SOURCES;DEPS" ${ARGN})
+  if(NOT HOLO_BUILD_TESTS)
+    return()
+  endif()
+  set(python "${HOLO_PYTHON}")
+  if(NOT python)
+    set(python "${CMAKE_SOURCE_DIR}/.venv/bin/python")
+  endif()
+  holo_add_gtest(${name} SOURCES ${A_SOURCES} DEPS ${A_DEPS} LABEL integration TIMEOUT ${A_TIMEOUT})
+  target_compile_definitions(test_${name} PRIVATE ${A_PYTHON_DEFINE}="${python}")
+  add_dependencies(test_${name} ${A_NODE})
+endfunction()
+
 function(holo_add_benchmark name)
   cmake_parse_arguments(A "" "" "SOURCES;DEPS" ${ARGN})
   if(NOT HOLO_BUILD_BENCHMARKS)
