@@ -5,9 +5,12 @@ holo_add_library(compositor_kernels SOURCES display_kernels.cpp DEPS glm::glm)
 # the scalar reference byte for byte.
 set_source_files_properties(display_kernels.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
 holo_add_library(compositor_window SOURCES display_window.cpp DEPS holo::core glfw OpenGL::GL)
+if(TARGET holo::node)
+  holo_add_library(compositor_health SOURCES graph_health.cpp DEPS holo::node holo::shm fmt::fmt)
+endif()
 if(TARGET holo::node AND TARGET holo::synth)
   holo_add_node(compositor SOURCES main.cpp compositor_node.cpp
-                DEPS holo::compositor_kernels holo::compositor_window holo::node holo::log holo::synth
+                DEPS holo::compositor_kernels holo::compositor_window holo::compositor_health holo::node holo::log holo::synth
                      holo_opencv)
 endif()
 add_subdirectory(tests)

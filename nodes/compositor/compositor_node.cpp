@@ -139,6 +139,23 @@ void CompositorNode::draw_overlay(uint8_t* canvas) {
         cv::putText(img, l, {8, y}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255, 255), 1, cv::LINE_AA);
         y += 18;
     }
+    // Nodes that are not delivering and the ones they starve (graph_health.hpp), in red.
+    for (const std::string& l : health_) {
+        cv::putText(img, l, {8, y}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 64, 64, 255), 1, cv::LINE_AA);
+        y += 18;
+    }
+}
+
+void CompositorNode::refresh_health() {
+    const int64_t now = mono_ns();
+    if (!cfg_.overlay || now - health_at_ns_ < 500'000'000) return;
+    health_at_ns_ = now;
+    std::vector<std::string> lines = compositor::health_lines(compositor::read_graph_health(ctx_.shm_prefix(), now));
+    if (lines == health_) return;
+    for (const std::string& l : lines)
+        if (std::find(health_.begin(), health_.end(), l) == health_.end()) log::info("overlay: {}", l);
+    health_ = std::move(lines);
+    health_changed_ = true;  // redrawn without new views: a stalled tracer sends none
 }
 
 void CompositorNode::write_files(uint64_t seq, const uint8_t* canvas, const Received<msgs::HdrViews>& views) {
@@ -169,7 +186,7 @@ void CompositorNode::compose_and_emit(const Received<msgs::HdrViews>* views) {
     uint32_t stale = 0;
     for (int k = 0; k < 4; ++k)
         if (double(now - last_ns_[size_t(k)]) * 1e-6 > cfg_.stale_timeout_ms) stale |= 1u << k;
-    if (!fresh && stale == stale_mask_) {
+    if (!fresh && stale == stale_mask_ && !health_changed_) {
         // Nothing changed: keep the window alive without recomposing.
         if (window_ && shown_ && double(now - last_present_ns_) * 1e-6 > 30.0) {
             window_->present(shown_, layout_.width, layout_.height);
@@ -178,6 +195,7 @@ void CompositorNode::compose_and_emit(const Received<msgs::HdrViews>* views) {
         return;
     }
     stale_mask_ = stale;
+    health_changed_ = false;
     // The canvas is composed straight into the display ring's slot (publishing copies nothing);
     // canvas_ stands in when the canvas does not fit a slot or no slot is free.
     const size_t stride = size_t(layout_.width) * 4;
@@ -261,6 +279,7 @@ void CompositorNode::spin_once() {
         if (auto t = timing_in_[size_t(i)].wait(std::chrono::nanoseconds(0))) timings_[size_t(i)] = t->msg();
     auto s = in_.wait(std::chrono::milliseconds(10));
     const bool fresh = s && take(*s);
+    refresh_health();
     if (!have_views_) return;
     compose_and_emit(fresh ? &*s : nullptr);
     s.reset();

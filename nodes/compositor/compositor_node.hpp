@@ -14,6 +14,7 @@
 #include "msgs/render.hpp"
 #include "nodes/compositor/display_kernels.hpp"
 #include "nodes/compositor/display_window.hpp"
+#include "nodes/compositor/graph_health.hpp"
 #include "shared/log/log.hpp"
 #include "shared/node/node.hpp"
 
@@ -50,6 +51,7 @@ private:
     bool take(const Received<msgs::HdrViews>& s);
     void compose_and_emit(const Received<msgs::HdrViews>* views);  // nullptr: no new views
     void draw_overlay(uint8_t* canvas);
+    void refresh_health();  ///< overlay on: the graph's health every 500 ms (graph_health.hpp)
     void write_files(uint64_t seq, const uint8_t* canvas, const Received<msgs::HdrViews>& views);
 
     NodeContext& ctx_;
@@ -74,6 +76,9 @@ private:
     double latency_ms_ = 0.0;
     uint64_t frames_ = 0, files_ = 0;
     int64_t last_present_ns_ = 0;
+    std::vector<std::string> health_;  ///< the overlay's lines about other nodes (compositor::health_lines)
+    int64_t health_at_ns_ = 0;
+    bool health_changed_ = false;      ///< health_ changed since the canvas was composed
     log::Throttle drop_throttle_;
     log::Throttle file_throttle_;
 };

@@ -1,2 +1,5 @@
 holo_add_gtest(compositor_kernels SOURCES display_kernels_test.cpp DEPS holo::compositor_kernels
                LABEL unit TIMEOUT 30)
+if(TARGET holo::compositor_health)
+  holo_add_gtest(compositor_health SOURCES graph_health_test.cpp DEPS holo::compositor_health LABEL unit TIMEOUT 30)
+endif()
