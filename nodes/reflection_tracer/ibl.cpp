@@ -23,10 +23,36 @@ glm::vec2 equirect_pixel(const glm::vec3& d, int width, int height) {
     return {(0.5f - phi / (2.0f * ggx::kPi)) * float(width), theta / ggx::kPi * float(height)};
 }
 
+glm::vec2 equirect_unit(const glm::vec3& d) {
+    float phi = std::atan2(d.y, d.x);
+    float theta = std::acos(std::clamp(d.z, -1.0f, 1.0f));
+    return {0.5f - phi / (2.0f * ggx::kPi), theta / ggx::kPi};
+}
+
 namespace {
-glm::vec3 lookup_level(const Image3& img, const glm::vec3& d) {
-    glm::vec2 p = equirect_pixel(d, img.width, img.height);
-    return sample_bilinear_wrap_x(img, p.x, p.y);
+
+// sample_bilinear_wrap_x's arithmetic, with the wrap of a column at most one width outside the
+// map (all an equirect_unit coordinate in [0, 1] gives) by a compare instead of a division.
+glm::vec3 sample_unit(const Image3& img, const glm::vec2& uv) {
+    const float x = uv.x * float(img.width), y = uv.y * float(img.height);
+    float fx = x - 0.5f, fy = y - 0.5f;
+    float x0f = std::floor(fx), y0f = std::floor(fy);
+    float ax = fx - x0f, ay = fy - y0f;
+    int x0 = int(x0f), y0 = int(y0f);
+    const int w = img.width;
+    auto wrap = [w](int v) {
+        if (v < 0) v += w;
+        if (v >= w) v -= w;
+        if (v < 0 || v >= w) { v %= w; if (v < 0) v += w; }  // farther out: as the general wrap
+        return v;
+    };
+    int xa = wrap(x0), xb = wrap(x0 + 1);
+    int ya = std::clamp(y0, 0, img.height - 1), yb = std::clamp(y0 + 1, 0, img.height - 1);
+    const glm::vec3* ra = &img.px[size_t(ya) * size_t(w)];
+    const glm::vec3* rb = &img.px[size_t(yb) * size_t(w)];
+    glm::vec3 top = ra[xa] * (1.0f - ax) + ra[xb] * ax;
+    glm::vec3 bot = rb[xa] * (1.0f - ax) + rb[xb] * ax;
+    return top * (1.0f - ay) + bot * ay;
 }
 
 glm::vec3 lookup_lod(const std::vector<Image3>& chain, const glm::vec3& d, float lod) {
@@ -34,21 +60,34 @@ glm::vec3 lookup_lod(const std::vector<Image3>& chain, const glm::vec3& d, float
     int l0 = int(lod);
     int l1 = std::min(l0 + 1, int(chain.size()) - 1);
     float f = lod - float(l0);
-    glm::vec3 a = lookup_level(chain[size_t(l0)], d);
+    const glm::vec2 uv = equirect_unit(d);
+    glm::vec3 a = sample_unit(chain[size_t(l0)], uv);
     if (f <= 0.0f || l1 == l0) return a;
-    return a * (1.0f - f) + lookup_level(chain[size_t(l1)], d) * f;
+    return a * (1.0f - f) + sample_unit(chain[size_t(l1)], uv) * f;
+}
+
+void box_downsample(const Image3& s, Image3& d) {
+    for (int y = 0; y < d.height; ++y)
+        for (int x = 0; x < d.width; ++x)
+            d.at(x, y) = (s.at(2 * x, 2 * y) + s.at(2 * x + 1, 2 * y) + s.at(2 * x, 2 * y + 1) +
+                          s.at(2 * x + 1, 2 * y + 1)) * 0.25f;
 }
 }  // namespace
 
 glm::vec3 EnvPyramid::lookup(const glm::vec3& d, float roughness) const {
     if (levels.empty()) return glm::vec3(0.0f);
+    return lookup_unit(equirect_unit(d), roughness);
+}
+
+glm::vec3 EnvPyramid::lookup_unit(const glm::vec2& uv, float roughness) const {
+    if (levels.empty()) return glm::vec3(0.0f);
     float f = std::clamp(roughness, 0.0f, 1.0f) * float(levels.size() - 1);
     int l0 = std::min(int(f), int(levels.size()) - 1);
     int l1 = std::min(l0 + 1, int(levels.size()) - 1);
     float t = f - float(l0);
-    glm::vec3 a = lookup_level(levels[size_t(l0)], d);
+    glm::vec3 a = sample_unit(levels[size_t(l0)], uv);
     if (t <= 1e-6f || l1 == l0) return a;
-    return a * (1.0f - t) + lookup_level(levels[size_t(l1)], d) * t;
+    return a * (1.0f - t) + sample_unit(levels[size_t(l1)], uv) * t;
 }
 
 std::vector<Image3> box_mip_chain(const Image3& img, int min_width) {
@@ -56,13 +95,48 @@ std::vector<Image3> box_mip_chain(const Image3& img, int min_width) {
     while (chain.back().width / 2 >= std::max(min_width, 2) && chain.back().height / 2 >= 1) {
         const Image3& s = chain.back();
         Image3 d(s.width / 2, s.height / 2);
-        for (int y = 0; y < d.height; ++y)
-            for (int x = 0; x < d.width; ++x)
-                d.at(x, y) = (s.at(2 * x, 2 * y) + s.at(2 * x + 1, 2 * y) + s.at(2 * x, 2 * y + 1) +
-                              s.at(2 * x + 1, 2 * y + 1)) * 0.25f;
+        box_downsample(s, d);
         chain.push_back(std::move(d));
     }
     return chain;
+}
+
+LobeTable make_lobe_table(float roughness, int samples, int source_width, int source_height,
+                          int chain_levels) {
+    // Filtered importance sampling (Krivanek & Colbert 2008): each sample reads the source mip
+    // whose texel covers the sample's share of solid angle, so few samples give no fireflies.
+    LobeTable t;
+    const float texel_solid_angle = 4.0f * ggx::kPi / float(source_width * source_height);
+    const uint32_t n = uint32_t(std::max(samples, 1));
+    const glm::vec3 wo(0.0f, 0.0f, 1.0f);
+    const float alpha = ggx::alpha_from_roughness(roughness);
+    const ggx::Material mat{glm::vec3(1.0f), roughness};
+    for (uint32_t i = 0; i < n; ++i) {
+        glm::vec2 xi = hammersley(i, n);
+        ggx::Sample s = ggx::sample(mat, wo, xi.x, xi.y);
+        if (s.wi.z <= 0.0f) continue;
+        float pdf = ggx::pdf_visible(wo, s.wi, alpha);
+        float lod = pdf > 0.0f ? 0.5f * std::log2(1.0f / (float(n) * pdf * texel_solid_angle)) + 1.0f
+                               : float(chain_levels - 1);
+        t.taps.push_back({s.wi, s.weight.x, lod});
+        t.max_angle_rad = std::max(t.max_angle_rad, std::acos(std::clamp(s.wi.z, -1.0f, 1.0f)));
+        t.max_lod = std::max(t.max_lod, lod);
+    }
+    return t;
+}
+
+glm::vec3 prefilter_texel(const std::vector<Image3>& chain, const LobeTable& lobe,
+                          const glm::vec3& r) {
+    glm::vec3 t, b;
+    ggx::basis(r, t, b);
+    glm::vec3 sum(0.0f);
+    float wsum = 0.0f;
+    for (const LobeTable::Tap& tap : lobe.taps) {
+        glm::vec3 d = t * tap.wi.x + b * tap.wi.y + r * tap.wi.z;
+        sum += lookup_lod(chain, d, tap.lod) * tap.weight;
+        wsum += tap.weight;
+    }
+    return wsum > 0.0f ? sum / wsum : glm::vec3(0.0f);
 }
 
 EnvPyramid prefilter_environment(const Image3& panorama, const PrefilterOptions& opt) {
@@ -71,15 +145,10 @@ EnvPyramid prefilter_environment(const Image3& panorama, const PrefilterOptions&
     out.levels.push_back(panorama);
     if (levels == 1) return out;
     std::vector<Image3> chain = box_mip_chain(panorama, 8);
-    // Filtered importance sampling (Krivanek & Colbert 2008): each sample reads the source mip
-    // whose texel covers the sample's share of solid angle, so few samples give no fireflies.
-    const float texel_solid_angle = 4.0f * ggx::kPi / float(panorama.width * panorama.height);
-    const uint32_t n = uint32_t(std::max(opt.samples, 1));
-    const glm::vec3 wo(0.0f, 0.0f, 1.0f);
     for (int m = 1; m < levels; ++m) {
         float roughness = float(m) / float(levels - 1);
-        float alpha = ggx::alpha_from_roughness(roughness);
-        ggx::Material mat{glm::vec3(1.0f), roughness};
+        const LobeTable lobe = make_lobe_table(roughness, opt.samples, panorama.width,
+                                               panorama.height, int(chain.size()));
         int w = std::max(opt.min_width, opt.base_width >> (m - 1));
         w = std::min(w, panorama.width);
         Image3 level(w, std::max(w / 2, 1));
@@ -87,28 +156,178 @@ EnvPyramid prefilter_environment(const Image3& panorama, const PrefilterOptions&
             for (int x = 0; x < level.width; ++x) {
                 glm::vec3 r = equirect_direction(float(x) + 0.5f, float(y) + 0.5f, level.width,
                                                  level.height);
-                glm::vec3 t, b;
-                ggx::basis(r, t, b);
-                glm::vec3 sum(0.0f);
-                float wsum = 0.0f;
-                for (uint32_t i = 0; i < n; ++i) {
-                    glm::vec2 xi = hammersley(i, n);
-                    ggx::Sample s = ggx::sample(mat, wo, xi.x, xi.y);
-                    if (s.wi.z <= 0.0f) continue;
-                    float pdf = ggx::pdf_visible(wo, s.wi, alpha);
-                    float lod = pdf > 0.0f
-                        ? 0.5f * std::log2(1.0f / (float(n) * pdf * texel_solid_angle)) + 1.0f
-                        : float(chain.size() - 1);
-                    glm::vec3 d = t * s.wi.x + b * s.wi.y + r * s.wi.z;
-                    sum += lookup_lod(chain, d, lod) * s.weight.x;
-                    wsum += s.weight.x;
-                }
-                level.at(x, y) = wsum > 0.0f ? sum / wsum : glm::vec3(0.0f);
+                level.at(x, y) = prefilter_texel(chain, lobe, r);
             }
         }, 2);
         out.levels.push_back(std::move(level));
     }
     return out;
+}
+
+std::vector<DynamicEnvironment::Cone> DynamicEnvironment::tile_cones(int width, int height,
+                                                                     int tile, int& tiles_x,
+                                                                     int& tiles_y) {
+    tiles_x = (width + tile - 1) / tile;
+    tiles_y = (height + tile - 1) / tile;
+    std::vector<Cone> cones;
+    cones.reserve(size_t(tiles_x) * size_t(tiles_y));
+    for (int ty = 0; ty < tiles_y; ++ty)
+        for (int tx = 0; tx < tiles_x; ++tx) {
+            const float x0 = float(tx * tile), x1 = float(std::min(width, (tx + 1) * tile));
+            const float y0 = float(ty * tile), y1 = float(std::min(height, (ty + 1) * tile));
+            Cone c;
+            c.axis = equirect_direction(0.5f * (x0 + x1), 0.5f * (y0 + y1), width, height);
+            // The farthest direction of a latitude-longitude box from its centre lies on its
+            // boundary: walk it densely, then widen by a margin for the walk's own spacing.
+            float r = 0.0f;
+            constexpr int kSteps = 16;
+            for (int i = 0; i <= kSteps; ++i) {
+                const float a = float(i) / float(kSteps);
+                const glm::vec2 pts[4] = {{x0 + a * (x1 - x0), y0}, {x0 + a * (x1 - x0), y1},
+                                          {x0, y0 + a * (y1 - y0)}, {x1, y0 + a * (y1 - y0)}};
+                for (const glm::vec2& p : pts) {
+                    glm::vec3 d = equirect_direction(p.x, p.y, width, height);
+                    r = std::max(r, std::acos(std::clamp(glm::dot(d, c.axis), -1.0f, 1.0f)));
+                }
+            }
+            c.radius = r * 1.05f + 2.0f * ggx::kPi / float(width);
+            cones.push_back(c);
+        }
+    return cones;
+}
+
+void DynamicEnvironment::set_static(const Image3& s, const PrefilterOptions& opt) {
+    static_ = prefilter_environment(s, opt);
+    env_ = static_;
+    delta_chain_ = box_mip_chain(s, 8);
+    for (Image3& l : delta_chain_) std::fill(l.px.begin(), l.px.end(), glm::vec3(0.0f));
+    tiles0_ = tile_cones(s.width, s.height, kTile0, tiles_x0_, tiles_y0_);
+    active_.assign(tiles0_.size(), 0);
+    active_list_.clear();
+    active_list_.reserve(tiles0_.size());
+    levels_.assign(static_.levels.size(), Level{});
+    const int n = int(static_.levels.size());
+    levels_[0].dirs.resize(s.px.size());
+    for (int y = 0; y < s.height; ++y)
+        for (int x = 0; x < s.width; ++x)
+            levels_[0].dirs[size_t(y) * size_t(s.width) + size_t(x)] =
+                equirect_direction(float(x) + 0.5f, float(y) + 0.5f, s.width, s.height);
+    const int top = int(delta_chain_.size()) - 1;
+    for (int m = 1; m < n; ++m) {
+        Level& L = levels_[size_t(m)];
+        const Image3& img = static_.levels[size_t(m)];
+        L.lobe = make_lobe_table(float(m) / float(n - 1), opt.samples, s.width, s.height,
+                                 int(delta_chain_.size()));
+        L.weight_sum = 0.0f;
+        for (const LobeTable::Tap& t : L.lobe.taps) L.weight_sum += t.weight;
+        // A tap at lod l reads mips floor(l) and floor(l) + 1 (clamped to the chain) bilinearly:
+        // the 2 x 2 texels around it, whose extent lies within 1.5 texels of that mip in either
+        // axis (2^mip source texels, at most 2 pi / width radians each), so within
+        // sqrt(2) 1.5 < 2.25 such texels of the tap's direction.
+        auto reach = [&](const LobeTable::Tap& t) {
+            const float lod = std::clamp(t.lod, 0.0f, float(top));
+            const int mip = std::min(int(lod) + 1, top);
+            return std::acos(std::clamp(t.wi.z, -1.0f, 1.0f)) +
+                   2.25f * float(1 << mip) * 2.0f * ggx::kPi / float(s.width);
+        };
+        std::stable_sort(L.lobe.taps.begin(), L.lobe.taps.end(),
+                         [&](const LobeTable::Tap& a, const LobeTable::Tap& b) {
+                             return reach(a) > reach(b);
+                         });
+        L.reach.clear();
+        for (const LobeTable::Tap& t : L.lobe.taps) L.reach.push_back(reach(t));
+        L.tiles = tile_cones(img.width, img.height, kTile, L.tiles_x, L.tiles_y);
+        L.taps.assign(L.tiles.size(), 0);
+        L.had_taps.assign(L.tiles.size(), 0);
+        L.dirs.resize(img.px.size());
+        for (int y = 0; y < img.height; ++y)
+            for (int x = 0; x < img.width; ++x)
+                L.dirs[size_t(y) * size_t(img.width) + size_t(x)] =
+                    equirect_direction(float(x) + 0.5f, float(y) + 0.5f, img.width, img.height);
+    }
+}
+
+void DynamicEnvironment::clear_marks() { std::fill(active_.begin(), active_.end(), 0); }
+
+void DynamicEnvironment::update(int threads, uint32_t level_mask) {
+    const Image3& e0 = env_.levels[0];
+    const Image3& s0 = static_.levels[0];
+    Image3& d0 = delta_chain_[0];
+    active_list_.clear();
+    for (size_t t = 0; t < active_.size(); ++t)
+        if (active_[t]) active_list_.push_back(uint32_t(t));
+    // D = E - S on the marked tiles, 0 elsewhere (E = S there by contract).
+    for (int y = 0; y < d0.height; ++y) {
+        const size_t row = size_t(y / kTile0) * size_t(tiles_x0_);
+        for (int x = 0; x < d0.width; ++x) {
+            const size_t i = size_t(y) * size_t(d0.width) + size_t(x);
+            d0.px[i] = active_[row + size_t(x / kTile0)] ? e0.px[i] - s0.px[i] : glm::vec3(0.0f);
+        }
+    }
+    for (size_t l = 1; l < delta_chain_.size(); ++l) box_downsample(delta_chain_[l - 1], delta_chain_[l]);
+
+    size_t summed = 0, total = 0;
+    for (size_t m = 1; m < levels_.size(); ++m) {
+        Level& L = levels_[m];
+        std::swap(L.taps, L.had_taps);
+        if (m >= 32 || !(level_mask & (1u << m))) {  // not read this frame: S's alone
+            std::fill(L.taps.begin(), L.taps.end(), uint16_t(0));
+            Image3& out = env_.levels[m];
+            for (size_t o = 0; o < L.tiles.size(); ++o) {
+                if (!L.had_taps[o]) continue;
+                const int tx = int(o) % L.tiles_x, ty = int(o) / L.tiles_x;
+                for (int y = ty * kTile; y < std::min(out.height, (ty + 1) * kTile); ++y)
+                    for (int x = tx * kTile; x < std::min(out.width, (tx + 1) * kTile); ++x)
+                        out.at(x, y) = static_.levels[m].at(x, y);
+            }
+            continue;
+        }
+        const size_t n_taps = L.lobe.taps.size();
+        for (size_t o = 0; o < L.tiles.size(); ++o) {
+            // The nearest a texel of this tile comes to a marked tile, in radians: the taps
+            // that reach at least that far are the ones that can read D.
+            float gap = 1e9f;
+            for (uint32_t a : active_list_) {
+                const float cosang = std::clamp(glm::dot(L.tiles[o].axis, tiles0_[a].axis), -1.0f, 1.0f);
+                gap = std::min(gap, std::acos(cosang) - L.tiles[o].radius - tiles0_[a].radius);
+                if (gap <= 0.0f) break;
+            }
+            size_t k = 0;
+            while (k < n_taps && L.reach[k] >= gap) ++k;
+            L.taps[o] = uint16_t(std::min<size_t>(k, 65535));
+        }
+        const Image3& s = static_.levels[m];
+        Image3& out = env_.levels[m];
+        parallel_for(out.height, threads, [&](int y) {
+            const size_t row = size_t(y / kTile) * size_t(L.tiles_x);
+            for (int x = 0; x < out.width; ++x) {
+                const size_t t = row + size_t(x / kTile);
+                const size_t i = size_t(y) * size_t(out.width) + size_t(x);
+                if (L.taps[t] > 0) {
+                    const glm::vec3& r = L.dirs[i];
+                    glm::vec3 tb, bb;
+                    ggx::basis(r, tb, bb);
+                    glm::vec3 sum(0.0f);
+                    for (size_t k = 0; k < L.taps[t]; ++k) {
+                        const LobeTable::Tap& tap = L.lobe.taps[k];
+                        glm::vec3 d = tb * tap.wi.x + bb * tap.wi.y + r * tap.wi.z;
+                        sum += lookup_lod(delta_chain_, d, tap.lod) * tap.weight;
+                    }
+                    out.px[i] = s.px[i] + (L.weight_sum > 0.0f ? sum / L.weight_sum : glm::vec3(0.0f));
+                } else if (L.had_taps[t] > 0) {
+                    out.px[i] = s.px[i];
+                }
+            }
+        }, 2);
+        for (size_t o = 0; o < L.tiles.size(); ++o) {
+            const int tx = int(o) % L.tiles_x, ty = int(o) / L.tiles_x;
+            const size_t texels = size_t(std::min(kTile, out.width - tx * kTile)) *
+                                  size_t(std::min(kTile, out.height - ty * kTile));
+            total += texels * n_taps;
+            summed += texels * L.taps[o];
+        }
+    }
+    recomputed_share_ = total ? double(summed) / double(total) : 0.0;
 }
 
 glm::vec2 integrate_dfg(float n_dot_v, float roughness, int samples) {

@@ -118,6 +118,12 @@ ReflectionTracerNode::ReflectionTracerNode(NodeContext& ctx, const Config& cfg)
               views_[0].width, views_[0].height);
 }
 
+int ReflectionTracerNode::pyramid_levels() const {
+    // ibl and mcpt read the foreground at layer 0 only (the sharp image), ssrt not at all; the
+    // blurred layers are ours' alone.
+    return cfg_.trace.method == rt::Method::kOurs ? cfg_.levels : 1;
+}
+
 void ReflectionTracerNode::drop(const char* what, uint64_t seq, const char* why) {
     ctx_.count_dropped();
     log::warn_throttled(drop_throttle_, "{}: dropped seq {}: {}", what, seq, why);
@@ -210,7 +216,7 @@ bool ReflectionTracerNode::build_foreground(const Received<msgs::PointCloud>& s)
         }
         if (!it->built) {
             auto tp = ctx_.step("pyramids");
-            rt::build_foreground_pyramid(it->color, it->mask, cfg_.levels, it->pyramid);
+            rt::build_foreground_pyramid(it->color, it->mask, pyramid_levels(), it->pyramid);
             it->built = true;
         }
         const msgs::CameraInfo& info = m.cameras[c];
@@ -283,7 +289,13 @@ void ReflectionTracerNode::render() {
                 rt::build_dynamic_environment(sc, fg_now_, opt, baseline_);
             }
             auto t = ctx_.step("ibl_all");
-            for (int k = 0; k < 4; ++k) rt::shade_ibl(hits_[size_t(k)], sc, baseline_, opt, buffers_[size_t(k)]);
+            for (int k = 0; k < 4; ++k) {
+                if (static_dirty_[size_t(k)]) {  // the per-pixel inputs that follow psi_r
+                    rt::prepare_ibl(hits_[size_t(k)], sc, opt, buffers_[size_t(k)]);
+                    static_dirty_[size_t(k)] = false;
+                }
+                rt::shade_ibl(hits_[size_t(k)], sc, baseline_, opt, buffers_[size_t(k)]);
+            }
             break;
         }
         case rt::Method::kSsrt: {

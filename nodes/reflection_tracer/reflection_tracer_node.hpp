@@ -63,6 +63,7 @@ private:
     void apply_truth(uint64_t seq);
     void publish(const msgs::Header& header);
     void drop(const char* what, uint64_t seq, const char* why);
+    int pyramid_levels() const;
 
     NodeContext& ctx_;
     Config cfg_;

@@ -14,6 +14,8 @@ void ViewBuffers::resize(int w, int h) {
     psi_f = Image3(w, h);
     reflectance = Image3(w, h);
     reflectance_ready = false;
+    ibl_pixels.clear();
+    ibl_ready = false;
     coverage.assign(size_t(w) * size_t(h), 0);
 }
 
@@ -215,37 +217,127 @@ void downsample_view(const ViewBuffers& in, int n, Image3& radiance, std::vector
         }
 }
 
+namespace {
+// Names the S a DynamicEnvironment holds: the map's size and prefilter options, and rho_theta's
+// level 0 (its address, size and a sparse sample of its texels).
+uint64_t ibl_key(const StaticScene& scene, int width, const PrefilterOptions& po) {
+    uint64_t h = 1469598103934665603ull;
+    auto mix = [&](const void* p, size_t n) {
+        const auto* b = static_cast<const unsigned char*>(p);
+        for (size_t i = 0; i < n; ++i) { h ^= b[i]; h *= 1099511628211ull; }
+    };
+    int hdr[4] = {width, po.levels, po.min_width, po.samples};
+    mix(hdr, sizeof(hdr));
+    if (scene.environment.levels.empty()) return h;
+    const Image3& l0 = scene.environment.levels[0];
+    const void* data = l0.px.data();
+    mix(&data, sizeof(data));
+    int wh[2] = {l0.width, l0.height};
+    mix(wh, sizeof(wh));
+    for (size_t i = 0; i < l0.px.size(); i += std::max<size_t>(1, l0.px.size() / 61))
+        mix(&l0.px[i], sizeof(glm::vec3));
+    return h;
+}
+}  // namespace
+
+uint32_t ibl_levels_read(const StaticScene& scene, int levels) {
+    // EnvPyramid::lookup's choice of levels for each material's roughness.
+    uint32_t mask = 1u;
+    for (const ggx::Material& m : scene.materials) {
+        float f = std::clamp(m.roughness, 0.0f, 1.0f) * float(levels - 1);
+        int l0 = std::min(int(f), levels - 1);
+        int l1 = std::min(l0 + 1, levels - 1);
+        if (l0 < 32) mask |= 1u << l0;
+        if (f - float(l0) > 1e-6f && l1 < 32) mask |= 1u << l1;
+    }
+    return mask;
+}
+
 void build_dynamic_environment(const StaticScene& scene, const Foreground& fg,
                                const TraceOptions& opt, BaselineCache& cache) {
     const int w = std::max(opt.ibl_env_width, 8);
-    Image3 env(w, w / 2);
-    const glm::vec3 c = opt.object_centre;
-    parallel_for(env.height, opt.threads, [&](int y) {
-        for (int x = 0; x < env.width; ++x) {
-            glm::vec3 d = equirect_direction(float(x) + 0.5f, float(y) + 0.5f, env.width, env.height);
-            glm::vec3 bg = scene.environment.lookup(d, 0.0f);
-            glm::vec3 col = bg;
-            if (!fg.grid.empty()) {
-                GridHit h = fg.grid.intersect(c, d, 1e-4f, 1e4f);
-                if (h) {
-                    FgSample s = foreground_radiance(fg, h.index, c + d * h.t, 0.0f, h.t, 0.0f, opt);
-                    col = composite(s.radiance, s.weight, bg);
-                }
-            }
-            env.at(x, y) = col;
-        }
-    });
     PrefilterOptions po;
     po.levels = int(std::max<size_t>(scene.environment.levels.size(), 2));
     po.base_width = w / 2;
     po.min_width = 16;
     po.samples = opt.ibl_samples;
     po.threads = opt.threads;
-    cache.dynamic_env = prefilter_environment(env, po);
+    const uint64_t key = ibl_key(scene, w, po);
+    DynamicEnvironment& de = cache.ibl;
+    if (!de.ready() || cache.ibl_key != key) {
+        // S: the panorama along each texel's direction, prefiltered once.
+        Image3 s(w, w / 2);
+        parallel_for(s.height, opt.threads, [&](int y) {
+            for (int x = 0; x < s.width; ++x)
+                s.at(x, y) = scene.environment.lookup(
+                    equirect_direction(float(x) + 0.5f, float(y) + 0.5f, s.width, s.height), 0.0f);
+        });
+        de.set_static(s, po);
+        cache.ibl_key = key;
+    }
+    const glm::vec3 c = opt.object_centre;
+    const bool any = !fg.grid.empty();
+    // Directions from the centre that cannot reach the cloud (a conservative mask) keep S.
+    const DirectionMask mask = any ? fg.grid.direction_mask(c, 1e-5f) : DirectionMask{};
+    const Image3& bg = de.static_map();
+    Image3& env = de.map();
+    de.clear_marks();
+    // One tile row per chunk, so each tile's mark is written by one thread.
+    parallel_for(env.height, opt.threads, [&](int y) {
+        for (int x = 0; x < env.width; ++x) {
+            const size_t i = size_t(y) * size_t(env.width) + size_t(x);
+            glm::vec3 col = bg.px[i];
+            const glm::vec3& d = de.direction(i);
+            if (any && mask.may_hit(d)) {
+                GridHit h = fg.grid.intersect(c, d, 1e-4f, 1e4f);
+                if (h) {
+                    FgSample s = foreground_radiance(fg, h.index, c + d * h.t, 0.0f, h.t, 0.0f, opt);
+                    col = composite(s.radiance, s.weight, bg.px[i]);
+                    if (col != bg.px[i]) de.mark_tile(x, y);
+                }
+            }
+            env.px[i] = col;
+        }
+    }, DynamicEnvironment::kTile0);
+    de.update(opt.threads, ibl_levels_read(scene, int(de.environment().levels.size())));
+}
+
+void prepare_ibl(const HitBuffer& hits, const StaticScene& scene, const TraceOptions& opt,
+                 ViewBuffers& out) {
+    out.resize(hits.width, hits.height);
+    out.ibl_pixels.clear();
+    for (size_t i = 0; i < hits.valid.size(); ++i) {
+        out.coverage[i] = hits.valid[i] ? 255 : 0;
+        out.psi_d.px[i] = glm::vec3(0.0f);
+        out.phi_w.px[i] = 0.0f;
+        if (!hits.valid[i]) {
+            out.psi_s.px[i] = out.psi_f.px[i] = glm::vec3(0.0f);
+            continue;
+        }
+        const ggx::Material& m = material_of(scene, hits.material[i]);
+        out.ibl_pixels.push_back({equirect_unit(hits.reflected[i]), m.roughness, uint32_t(i),
+                                  scene.lut.reflectance(m.f0, hits.n_dot_v[i], m.roughness)});
+    }
+    (void)opt;
+    out.ibl_ready = true;
 }
 
 void shade_ibl(const HitBuffer& hits, const StaticScene& scene, const BaselineCache& cache,
                const TraceOptions& opt, ViewBuffers& out) {
+    const EnvPyramid& env = cache.dynamic_env();
+    if (out.ibl_ready && out.psi_f.width == hits.width && out.psi_f.height == hits.height) {
+        // lookup(reflected) = lookup_unit(equirect_unit(reflected)), bit for bit
+        constexpr int kBlock = 2048;
+        const int blocks = int((out.ibl_pixels.size() + kBlock - 1) / kBlock);
+        parallel_for(blocks, opt.threads, [&](int b) {
+            const size_t end = std::min(out.ibl_pixels.size(), size_t(b + 1) * kBlock);
+            for (size_t k = size_t(b) * kBlock; k < end; ++k) {
+                const ViewBuffers::IblPixel& p = out.ibl_pixels[k];
+                out.psi_f.px[p.index] = env.lookup_unit(p.uv, p.roughness) * p.reflectance;
+            }
+        }, 1);
+        return;
+    }
     out.resize(hits.width, hits.height);
     parallel_for(hits.height, opt.threads, [&](int y) {
         for (int x = 0; x < hits.width; ++x) {
@@ -258,7 +350,7 @@ void shade_ibl(const HitBuffer& hits, const StaticScene& scene, const BaselineCa
                 continue;
             }
             const ggx::Material& m = material_of(scene, hits.material[i]);
-            out.psi_s.px[i] = cache.dynamic_env.lookup(hits.reflected[i], m.roughness);
+            out.psi_s.px[i] = env.lookup(hits.reflected[i], m.roughness);
             out.psi_f.px[i] =
                 out.psi_s.px[i] * scene.lut.reflectance(m.f0, hits.n_dot_v[i], m.roughness);
         }

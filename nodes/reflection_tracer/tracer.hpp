@@ -95,6 +95,16 @@ struct ViewBuffers {
     /// with psi_s (it depends on psi_r only) and applied by composite_view.
     Image3 reflectance;
     bool reflectance_ready = false;
+    /// ibl, written by prepare_ibl (all depend on psi_r only): the covered pixels, and for each
+    /// its reflected direction as equirect_unit coordinates, roughness and reflectance.
+    struct IblPixel {
+        glm::vec2 uv;
+        float roughness;
+        uint32_t index;
+        glm::vec3 reflectance;
+    };
+    std::vector<IblPixel> ibl_pixels;
+    bool ibl_ready = false;
     std::vector<uint8_t> coverage;
     void resize(int w, int h);
 };
@@ -106,7 +116,11 @@ void downsample_view(const ViewBuffers& in, int n, Image3& radiance, std::vector
 
 /// Per-frame work shared by the views of the "ibl" and "ssrt" baselines.
 struct BaselineCache {
-    EnvPyramid dynamic_env;  ///< ibl
+    /// ibl: the environment at the object centre, S (the panorama seen from there) prefiltered
+    /// once and the foreground's share re-prefiltered per frame; ibl_key names the S it holds.
+    DynamicEnvironment ibl;
+    uint64_t ibl_key = 0;
+    const EnvPyramid& dynamic_env() const { return ibl.environment(); }
     Image3 ssrt_color;       ///< ssrt: reprojected colour at O
     ImageF ssrt_distance;    ///< ssrt: distance from O, 0 = hole
 };
@@ -140,9 +154,21 @@ void shade_static(const HitBuffer& hits, const StaticScene& scene, const TraceOp
 void composite_view(const HitBuffer& hits, const StaticScene& scene, const TraceOptions& opt,
                     ViewBuffers& out);
 
-/// ibl: regenerates the environment at opt.object_centre from the panorama and the cloud.
+/// ibl: regenerates the environment at opt.object_centre from the panorama and the cloud: an
+/// ibl_env_width map of the panorama with the cloud's first hit along each texel's direction
+/// composited over it, prefiltered with ibl_samples GGX samples per texel into the levels of
+/// rho_theta (DynamicEnvironment: only what the foreground changes is prefiltered again).
 void build_dynamic_environment(const StaticScene& scene, const Foreground& fg,
                                const TraceOptions& opt, BaselineCache& cache);
+/// The levels of an environment of `levels` levels that EnvPyramid::lookup reads for the scene's
+/// materials (bit m = level m); build_dynamic_environment brings only these up to date.
+uint32_t ibl_levels_read(const StaticScene& scene, int levels);
+/// ibl: the per-pixel inputs of shade_ibl that depend on psi_r only (run again whenever the hits
+/// change), and the outputs of the uncovered pixels; shade_ibl then writes psi_f of the covered
+/// pixels alone (psi_s is left as it is). On buffers this has not run on, shade_ibl computes
+/// every pixel itself, psi_s included.
+void prepare_ibl(const HitBuffer& hits, const StaticScene& scene, const TraceOptions& opt,
+                 ViewBuffers& out);
 void shade_ibl(const HitBuffer& hits, const StaticScene& scene, const BaselineCache& cache,
                const TraceOptions& opt, ViewBuffers& out);
 

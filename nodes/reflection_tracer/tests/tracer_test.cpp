@@ -5,6 +5,7 @@
 #include <random>
 
 #include "nodes/reflection_tracer/embree_backend.hpp"
+#include "nodes/reflection_tracer/tests/ibl_reference.hpp"
 
 namespace holo::rt {
 namespace {
@@ -403,6 +404,109 @@ TEST(Tracer, BaselinesAgreeWithOursWithoutForeground) {
     EXPECT_LT(err_ibl / n, 0.03);
 }
 
+TEST(Tracer, IblEnvironmentEqualsTheWholeMapPrefilteredFrameByFrame) {
+    // A patch of wall moving across the view of the object centre, then gone: the map built from
+    // S prefiltered once plus the foreground's share must equal the whole map prefiltered, in
+    // every level, every frame (float rounding apart), and must recompute only part of it.
+    StaticScene scene = mirror_scene(0.0f, 6);
+    for (float r : {0.3f, 0.5f, 0.7f, 0.9f}) scene.materials.push_back({glm::vec3(0.9f), r});
+    ASSERT_EQ(ibl_levels_read(scene, 6), 0x3fu);  // every level is read
+    Image3 color(64, 64, glm::vec3(0.1f, 0.9f, 0.3f));
+    ImageF mask(64, 64, 1.0f);
+    TraceOptions opt;
+    opt.ibl_env_width = 128;
+    BaselineCache cache;
+    const glm::vec2 corners[] = {{-0.6f, -0.5f}, {-0.2f, -0.3f}, {0.3f, 0.2f}, {0.3f, 0.2f}};
+    for (int frame = 0; frame < 5; ++frame) {
+        Foreground fg;
+        if (frame < 4) {
+            for (float y = corners[frame].x; y <= corners[frame].x + 0.4f; y += 0.01f)
+                for (float z = corners[frame].y; z <= corners[frame].y + 0.3f; z += 0.01f) {
+                    fg.discs.push_back({{-2.0f, y, z}, 0.0075f});
+                    fg.sources.push_back({0, glm::vec3(1.0f)});
+                }
+            fg.grid.build(fg.discs);
+            fg.cameras[0] = wall_camera(color, mask, 1);
+        }
+        build_dynamic_environment(scene, fg, opt, cache);
+        EnvPyramid ref = testing::dynamic_environment_reference(scene, fg, opt);
+        ASSERT_EQ(cache.dynamic_env().levels.size(), 6u);
+        const double diff = testing::max_relative_difference(cache.dynamic_env(), ref);
+        if (frame < 4) {
+            EXPECT_LT(diff, 2e-6) << "frame " << frame;
+            EXPECT_GT(cache.ibl.recomputed_share(), 0.0) << "frame " << frame;
+            EXPECT_LT(cache.ibl.recomputed_share(), 0.8) << "frame " << frame;
+            // the patch is there: green in the mirror level, looking at it from the centre
+            const float yc = corners[frame].x + 0.2f, zc = corners[frame].y + 0.15f;
+            const glm::vec3 at = cache.dynamic_env().lookup(glm::normalize(glm::vec3(-2.0f, yc, zc)), 0.0f);
+            EXPECT_NEAR(at.g, 0.9f, 1e-3f) << "frame " << frame;
+        } else {
+            EXPECT_EQ(diff, 0.0);  // nothing but S: its own prefilter, bit for bit
+            EXPECT_EQ(cache.ibl.recomputed_share(), 0.0);
+        }
+    }
+}
+
+TEST(Tracer, IblEnvironmentBringsUpToDateOnlyTheLevelsTheMaterialsRead) {
+    // Roughness 0.12 of 6 levels reads levels 0 and 1 (f = 0.6); the others keep S's prefilter.
+    StaticScene scene = mirror_scene(0.12f, 6);
+    EXPECT_EQ(ibl_levels_read(scene, 6), 0x3u);
+    Foreground fg = disc_wall(0.01f, 0.5f);
+    Image3 color(64, 64, glm::vec3(0.0f, 1.0f, 0.0f));
+    ImageF mask(64, 64, 1.0f);
+    fg.cameras[0] = wall_camera(color, mask, 1);
+    TraceOptions opt;
+    opt.ibl_env_width = 64;
+    BaselineCache cache;
+    build_dynamic_environment(scene, fg, opt, cache);
+    EnvPyramid ref = testing::dynamic_environment_reference(scene, fg, opt);
+    EnvPyramid without = testing::dynamic_environment_reference(scene, Foreground{}, opt);
+    const EnvPyramid& got = cache.dynamic_env();
+    for (size_t l = 0; l < 6; ++l) {
+        EnvPyramid a, b;
+        a.levels = {got.levels[l]};
+        b.levels = {l < 2 ? ref.levels[l] : without.levels[l]};
+        EXPECT_LT(testing::max_relative_difference(a, b), 2e-6) << "level " << l;
+    }
+    EXPECT_GT(testing::max_relative_difference(ref, without), 0.1);  // the wall is seen
+    HitBuffer hits;
+    hit_points_sphere(side_view(32), {0, 0, 0}, 0.5f, 0, hits);
+    int covered = 0;
+    for (size_t i = 0; i < hits.valid.size(); ++i)
+        if (hits.valid[i]) {
+            // what the material reads is the whole map's prefilter
+            const glm::vec3 a = got.lookup(hits.reflected[i], 0.12f), b = ref.lookup(hits.reflected[i], 0.12f);
+            EXPECT_NEAR(a.g, b.g, 1e-5f);
+            ++covered;
+        }
+    EXPECT_GT(covered, 100);
+}
+
+TEST(Tracer, IblShadingFromPreparedInputsEqualsTheDirectLookup) {
+    StaticScene scene = mirror_scene(0.3f, 6);
+    Foreground fg = disc_wall(0.01f, 0.5f);
+    Image3 color(64, 64, glm::vec3(0.0f, 1.0f, 0.0f));
+    ImageF mask(64, 64, 1.0f);
+    fg.cameras[0] = wall_camera(color, mask, 1);
+    TraceOptions opt;
+    opt.ibl_env_width = 64;
+    BaselineCache cache;
+    build_dynamic_environment(scene, fg, opt, cache);
+    HitBuffer hits;
+    hit_points_sphere(side_view(32), {0, 0, 0}, 0.5f, 0, hits);
+    ViewBuffers direct, prepared;
+    shade_ibl(hits, scene, cache, opt, direct);
+    prepare_ibl(hits, scene, opt, prepared);
+    shade_ibl(hits, scene, cache, opt, prepared);
+    int covered = 0;
+    for (size_t i = 0; i < hits.valid.size(); ++i) {
+        EXPECT_EQ(direct.psi_f.px[i], prepared.psi_f.px[i]);
+        EXPECT_EQ(direct.coverage[i], prepared.coverage[i]);
+        covered += hits.valid[i] ? 1 : 0;
+    }
+    EXPECT_GT(covered, 100);
+}
+
 TEST(Tracer, IblBaselineSeesTheForegroundFromTheObjectCentre) {
     StaticScene scene = mirror_scene(0.0f);
     Foreground fg = disc_wall(0.01f, 1.5f);
@@ -413,9 +517,9 @@ TEST(Tracer, IblBaselineSeesTheForegroundFromTheObjectCentre) {
     opt.ibl_env_width = 64;
     BaselineCache cache;
     build_dynamic_environment(scene, fg, opt, cache);
-    EXPECT_NEAR(cache.dynamic_env.lookup({-1, 0, 0}, 0.0f).g, 1.0f, 1e-3f);
-    EXPECT_NEAR(cache.dynamic_env.lookup({-1, 0, 0}, 0.0f).r, 0.0f, 1e-3f);
-    EXPECT_NEAR(cache.dynamic_env.lookup({1, 0, 0}, 0.0f).r, 1.0f, 0.02f);  // panorama: 0.5+0.5
+    EXPECT_NEAR(cache.dynamic_env().lookup({-1, 0, 0}, 0.0f).g, 1.0f, 1e-3f);
+    EXPECT_NEAR(cache.dynamic_env().lookup({-1, 0, 0}, 0.0f).r, 0.0f, 1e-3f);
+    EXPECT_NEAR(cache.dynamic_env().lookup({1, 0, 0}, 0.0f).r, 1.0f, 0.02f);  // panorama: 0.5+0.5
 }
 
 }  // namespace

@@ -1,0 +1,179 @@
+// bench_ibl: the IBL baseline's per-frame kernels against the code they replace, in one run
+// (Google Benchmark), on the living-room exhibit's panorama, object and four 512x512 views, with
+// visitors around the object seen by four 640x360 source cameras:
+//   env_map: build_dynamic_environment (S prefiltered once, only the foreground's share per frame)
+//     against the whole map traced and prefiltered every frame (tests/ibl_reference.hpp); the
+//     visitors move 2 cm between frames, so each iteration is a new foreground;
+//   shade: shade_ibl from prepare_ibl's per-pixel inputs against the direction lookups per pixel;
+//   pyramids: the source cameras' pyramids at the one layer ibl reads against all six layers.
+//
+//   build/bin/bench_ibl [EXHIBIT] [--benchmark_repetitions=6 ...]
+
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "nodes/reflection_tracer/embree_backend.hpp"
+#include "nodes/reflection_tracer/scene_setup.hpp"
+#include "nodes/reflection_tracer/tests/ibl_reference.hpp"
+#include "nodes/reflection_tracer/tracer.hpp"
+
+namespace {
+
+using namespace holo::rt;
+
+std::string g_exhibit = std::string(HOLO_SOURCE_DIR) + "/configs/exhibits/living_room.yaml";
+
+struct World {
+    Setup setup;
+    std::array<HitBuffer, 4> hits;
+    std::array<Foreground, 2> fg;  // the visitors, and the visitors 2 cm further round
+    std::vector<Image3> colors;
+    std::vector<ImageF> masks;
+    bool ok = false;
+};
+
+// Standing visitors as bench_reflection has them: discs on vertical cylinders 1.0-1.6 m from the
+// axis, shifted by `shift_m` along their tangent.
+void visitors(Foreground& fg, float shift_m) {
+    const float spacing = 0.0105f;
+    const float cx[4] = {1.2f, 0.0f, -1.5f, 0.0f}, cy[4] = {0.0f, 1.0f, 0.0f, -1.3f};
+    for (int k = 0; k < 4; ++k)
+        for (float z = -0.9f; z < 0.8f; z += spacing)
+            for (float a = 0; a < 6.2831f; a += spacing / 0.2f) {
+                glm::vec3 p(cx[k] + 0.2f * std::cos(a), cy[k] + 0.2f * std::sin(a), z);
+                p += shift_m * glm::normalize(glm::vec3(-cy[k], cx[k], 0.0f));
+                fg.discs.push_back({p, 0.75f * spacing});
+                fg.sources.push_back({uint8_t(k), glm::vec3(0.5f)});
+            }
+    fg.grid.build(fg.discs);
+}
+
+void cameras(World& w) {
+    w.colors.assign(4, Image3(640, 360, glm::vec3(0.3f, 0.2f, 0.1f)));
+    w.masks.assign(4, ImageF(640, 360, 0.0f));
+    for (int c = 0; c < 4; ++c)
+        for (int y = 40; y < 330; ++y)
+            for (int x = 200; x < 440; ++x) w.masks[size_t(c)].at(x, y) = 1.0f;
+    for (Foreground& fg : w.fg)
+        for (int c = 0; c < 4; ++c) {
+            FgCamera& cam = fg.cameras[size_t(c)];
+            cam.present = true;
+            cam.fx = cam.fy = 224.0f;
+            cam.cx = 320.0f;
+            cam.cy = 180.0f;
+            cam.width = 640;
+            cam.height = 360;
+            float a = float(c) * 1.5707963f;
+            glm::vec3 f(std::cos(a), std::sin(a), 0.0f), r = glm::cross(f, glm::vec3(0, 0, 1)),
+                dn = glm::cross(f, r);
+            glm::mat4 wfc(glm::vec4(r, 0), glm::vec4(dn, 0), glm::vec4(f, 0), glm::vec4(0.31f * f, 1));
+            cam.camera_from_world = glm::inverse(wfc);
+            build_foreground_pyramid(w.colors[size_t(c)], w.masks[size_t(c)], 1, cam.pyramid);
+        }
+}
+
+World& world() {
+    static World w = [] {
+        World w;
+        SetupOptions so;
+        so.exhibit = g_exhibit;
+        so.view_size = 512;
+        auto s = load_setup(so);
+        if (!s) {
+            std::fprintf(stderr, "bench_ibl: %s\n", s.error().message.c_str());
+            return w;
+        }
+        w.setup = std::move(s).value();
+        MeshBvh mesh;
+        mesh.build(w.setup.mesh);
+        for (int k = 0; k < 4; ++k) mesh.hit_points(w.setup.views[size_t(k)], w.hits[size_t(k)], 2);
+        visitors(w.fg[0], 0.0f);
+        visitors(w.fg[1], 0.02f);
+        cameras(w);
+        w.ok = true;
+        return w;
+    }();
+    return w;
+}
+
+TraceOptions options(const World& w) {
+    TraceOptions o;
+    o.method = Method::kIbl;
+    o.threads = 2;
+    o.object_centre = w.setup.object_centre;
+    return o;
+}
+
+void env_map_incremental(benchmark::State& state) {
+    World& w = world();
+    if (!w.ok) return state.SkipWithError("no exhibit");
+    const TraceOptions opt = options(w);
+    BaselineCache cache;
+    build_dynamic_environment(w.setup.scene, w.fg[1], opt, cache);  // S's prefilter, once
+    size_t i = 0;
+    double share = 0.0;
+    for (auto _ : state) {
+        build_dynamic_environment(w.setup.scene, w.fg[i++ & 1u], opt, cache);
+        share += cache.ibl.recomputed_share();
+    }
+    state.counters["recomputed_share"] = share / double(std::max<size_t>(i, 1));
+    // over the levels the exhibit's materials read (the others are not brought up to date)
+    state.counters["max_rel_diff"] = testing::max_relative_difference(
+        cache.dynamic_env(), testing::dynamic_environment_reference(w.setup.scene, w.fg[(i - 1) & 1u], opt),
+        ibl_levels_read(w.setup.scene, int(cache.dynamic_env().levels.size())));
+    state.counters["levels_read"] = double(ibl_levels_read(w.setup.scene, int(cache.dynamic_env().levels.size())));
+}
+
+void env_map_whole_reference(benchmark::State& state) {
+    World& w = world();
+    if (!w.ok) return state.SkipWithError("no exhibit");
+    const TraceOptions opt = options(w);
+    size_t i = 0;
+    for (auto _ : state) {
+        EnvPyramid e = testing::dynamic_environment_reference(w.setup.scene, w.fg[i++ & 1u], opt);
+        benchmark::DoNotOptimize(e.levels.data());
+    }
+}
+
+void shade(benchmark::State& state, bool prepared) {
+    World& w = world();
+    if (!w.ok) return state.SkipWithError("no exhibit");
+    const TraceOptions opt = options(w);
+    BaselineCache cache;
+    build_dynamic_environment(w.setup.scene, w.fg[0], opt, cache);
+    std::array<ViewBuffers, 4> buf;
+    if (prepared)
+        for (int k = 0; k < 4; ++k) prepare_ibl(w.hits[size_t(k)], w.setup.scene, opt, buf[size_t(k)]);
+    for (auto _ : state)
+        for (int k = 0; k < 4; ++k) shade_ibl(w.hits[size_t(k)], w.setup.scene, cache, opt, buf[size_t(k)]);
+}
+void shade_prepared(benchmark::State& s) { shade(s, true); }
+void shade_direct_reference(benchmark::State& s) { shade(s, false); }
+
+void pyramids(benchmark::State& state) {
+    World& w = world();
+    if (!w.ok) return state.SkipWithError("no exhibit");
+    const int levels = int(state.range(0));
+    std::array<ForegroundPyramid, 4> p;
+    for (auto _ : state)
+        for (int c = 0; c < 4; ++c) build_foreground_pyramid(w.colors[size_t(c)], w.masks[size_t(c)], levels, p[size_t(c)]);
+}
+
+BENCHMARK(env_map_incremental)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+BENCHMARK(env_map_whole_reference)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+BENCHMARK(shade_prepared)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+BENCHMARK(shade_direct_reference)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+BENCHMARK(pyramids)->Arg(1)->Arg(6)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    benchmark::Initialize(&argc, argv);
+    if (argc > 1) g_exhibit = argv[1];
+    benchmark::RunSpecifiedBenchmarks();
+    benchmark::Shutdown();
+    return 0;
+}
