@@ -194,6 +194,7 @@ private:
             }
             pace_in_ = std::make_unique<ring::Reader>(std::move(r.value()));
             if (auto s = pace_in_->latest()) pace_base_ = pace_seen_ = s->seq();
+            pace_writer_ = pace_writer();
         }
         // Unsigned wrap-around is intended: a re-based pace_base_ may lie above pace_seen_.
         auto allowed = [&] { return (pace_seen_ - pace_base_) + uint64_t(cfg_.pace_lead); };
@@ -214,10 +215,28 @@ private:
             if (ctx_.stop_requested()) return true;
             // At most 50 ms per wait, so a stop request is seen promptly.
             const auto left = std::chrono::duration_cast<std::chrono::nanoseconds>(limit - waited);
-            if (auto s = pace_in_->wait(std::min<std::chrono::nanoseconds>(left, std::chrono::milliseconds(50))))
+            if (auto s = pace_in_->wait(std::min<std::chrono::nanoseconds>(left, std::chrono::milliseconds(50)))) {
                 pace_seen_ = std::max(pace_seen_, s->seq());
+                continue;
+            }
+            if (const int32_t w = pace_writer(); w != 0 && w != pace_writer_) {
+                // The pace topic's writer was restarted (a respawned tracer): it has no frame to
+                // work on, and the frames this driver led by went to the process that died. Lead
+                // afresh from here instead of holding until pace_timeout_ms, so the new writer
+                // gets frames as soon as it is ready.
+                pace_writer_ = w;
+                pace_base_ = pace_seen_ - published_;
+                log::info("{}: new writer (pid {}); pacing from here", cfg_.pace_topic, w);
+                return false;
+            }
         }
         return false;
+    }
+
+    /// The pid of the pace topic's writer (0: none, or the topic cannot be read).
+    int32_t pace_writer() const {
+        auto st = ring::topic_stats(ctx_.shm_prefix(), cfg_.pace_topic);
+        return st ? st->writer_pid : 0;
     }
 
     void open_backend() {
@@ -257,6 +276,7 @@ private:
     uint64_t pace_base_ = 0;          ///< its publish counter when attached
     uint64_t pace_seen_ = 0;          ///< the newest counter seen
     uint64_t pace_timeouts_ = 0;      ///< frames let through without progress
+    int32_t pace_writer_ = 0;         ///< the pace topic's writer when last looked at
     bool pace_off_ = false;           ///< the pace topic could not be attached
     log::Throttle warn_, open_warn_{std::chrono::seconds(10)}, pace_warn_{std::chrono::seconds(10)};
 };

@@ -3,6 +3,8 @@
 // republishes recorded slots byte for byte; bad parameters end the process with kExitConfig.
 
 #include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <gtest/gtest.h>
 
@@ -170,6 +172,35 @@ TEST(CameraDriverNode, PaceTopicHoldsFramesUntilTheBackEndCatchesUp) {
     view();
     EXPECT_TRUE(testing::wait_until([&] { return published() >= at4 + 1; }, 250ms)) << "a view releases one at once";
     EXPECT_EQ(timed->stop(SIGTERM, 10s), ExitStatus::exited(0));
+
+    // A new writer of the pace topic (a respawned tracer) releases the lead at once, without
+    // waiting for pace_timeout_ms: the frames the driver led by went to the process that died.
+    auto held = NodeProcess::spawn({bin("holo_camera_driver"), "--name", "cam0", "--prefix", prefix.str(), "--remap",
+                                    "rgbd:=cam0/rgbd", "backend:=bag", "bag.path:=" + path, "bag.loop:=true",
+                                    "bag.realtime:=false", "rate_hz:=500", "pace_topic:=back/views", "pace_lead:=2",
+                                    "pace_timeout_ms:=100000"});
+    ASSERT_TRUE(held.ok()) << held.error().message;
+    const uint64_t start = published();
+    ASSERT_TRUE(testing::wait_until([&] { return published() >= start + 2; }, 30s));
+    std::this_thread::sleep_for(300ms);
+    ASSERT_EQ(published(), start + 2) << "held two frames ahead";
+    { ring::Writer gone = std::move(views).value(); }  // the tracer dies
+    const pid_t respawned = ::fork();
+    if (respawned == 0) {
+        auto w = ring::Writer::open(prefix.str(), "back/views", ring::type_id<msgs::NodeTiming>());
+        ::sleep(w ? 20 : 0);
+        ::_exit(w ? 0 : 1);
+    }
+    ASSERT_GT(respawned, 0);
+    const auto t0 = std::chrono::steady_clock::now();
+    EXPECT_TRUE(testing::wait_until([&] { return published() >= start + 4; }, 3s))
+        << "two more frames for the new writer";
+    EXPECT_LT(std::chrono::steady_clock::now() - t0, 3s);
+    std::this_thread::sleep_for(300ms);
+    EXPECT_EQ(published(), start + 4) << "then held again";
+    ::kill(respawned, SIGKILL);
+    ::waitpid(respawned, nullptr, 0);
+    EXPECT_EQ(held->stop(SIGTERM, 10s), ExitStatus::exited(0));
 }
 
 TEST(CameraDriverNode, BadBackendIsAConfigError) {
