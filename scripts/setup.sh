@@ -21,6 +21,8 @@ $SUDO apt-get install -y -q --no-install-recommends \
 $SUDO apt-get install -y -q --no-install-recommends cyclonedds-dev cyclonedds-tools
 # nodes/foxglove_bridge: the WebSocket server (websocketpp, Boost.Asio) and JSON.
 $SUDO apt-get install -y -q --no-install-recommends libwebsocketpp-dev libboost-system-dev libjsoncpp-dev
+# shared/cli: argument parsing of every holo verb.
+$SUDO apt-get install -y -q --no-install-recommends libcli11-dev
 
 # Independent readers for the bag tests (Debian 12 refuses system-wide pip installs).
 if [ ! -x .venv/bin/python ]; then

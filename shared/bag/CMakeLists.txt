@@ -10,7 +10,7 @@ holo_add_gtest(bag
   DEPS holo::bag $<TARGET_NAME_IF_EXISTS:holo::testing> LABEL unit TIMEOUT 60)  # holo::testing: configured later, if at all
 
 # `holo bag` (shared/cli/bag/): record/play exec the bag_recorder/bag_player nodes built beside it.
-holo_add_executable(holo-bag SOURCES ${CMAKE_SOURCE_DIR}/shared/cli/bag/holo_bag.cpp DEPS holo::bag)
+holo_add_executable(holo-bag SOURCES ${CMAKE_SOURCE_DIR}/shared/cli/bag/holo_bag.cpp DEPS holo::bag holo::cli holo::launch)
 
 # Fuzzing. The seed corpus (fuzz/corpus: bags from bag_sample and from Python's mcap writer) is
 # replayed, with deterministic mutations, by a plain test on every build; the libFuzzer target

@@ -46,9 +46,10 @@ constexpr Summary kSummaries[] = {
     {"calibrate", "a camera's pose from images of a calibration board, written into the exhibit"},
     {"eval", "score methods against path-traced ground truth: Tables 1-3, sweeps, stability"},
     {"launch", "start a launch file's node graph and supervise it (--check validates only)"},
-    {"node", "list, restart, stop and start the nodes of a running launch"},
+    {"node", "list, describe, restart, stop and start the nodes of a running launch"},
+    {"param", "list, get and set a running node's parameters (set: a hot restart with the override)"},
     {"scene", "exhibits: check, render camera frames, fill the frame cache, ground truth, panorama"},
-    {"topic", "list rings, measure a topic's rate, print its messages"},
+    {"topic", "list rings, describe one, measure its rate and bandwidth, print its messages' fields"},
     {"zed2", "list connected ZED2 cameras, read a factory calibration file"},
 };
 

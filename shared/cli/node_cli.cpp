@@ -1,92 +1,33 @@
-// holo-node (`holo node`): lists, restarts, stops and starts the nodes of a running launch
-// through its control socket (shared/launch/control.hpp).
+// holo-node (`holo node`): lists, describes, restarts, stops and starts the nodes of a running
+// launch through its control socket (shared/launch/control.hpp).
+// Exit codes: 0 done; 1 the launcher refused or could not be reached; 2 a usage error.
 
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <vector>
 
+#include "shared/cli/common/args.hpp"
 #include "shared/launch/control.hpp"
 
 namespace {
 
-constexpr const char* kUsage =
-    "usage: holo node list [-v]                                 state, pid, restarts, rates (-v: steps, ports)\n"
-    "       holo node restart NAME [key:=value ...] [--reload-params]   restart one node; others keep running\n"
-    "       holo node stop NAME | holo node start NAME\n"
-    "       holo node launches                                   running launches and their sockets\n"
-    "options (any verb): --launch NAME | --socket PATH  (default: the only running launch)\n"
-    "                    --timeout S  (the whole exchange: connect, request, reply; default 60)\n"
+constexpr const char* kStates =
     "list STATE: pending, starting, running, stalled (no heartbeat for 5 s, or the node's watchdog_s),\n"
     "starved (an input's writer is failed, stalled, backing off or stopped; DETAIL names it), backoff,\n"
-    "stopping, stopped, exited, failed (DETAIL: why).\n";
+    "stopping, stopped, exited, failed (DETAIL: why).";
 
-}  // namespace
+int launches() {
+    for (const auto& s : holo::launch::list_sockets()) {
+        auto r = holo::launch::request(s, "info", 2.0);
+        std::printf("%-20s %s  %s\n", std::filesystem::path(s).stem().c_str(), s.c_str(),
+                    r && r->ok ? "running" : "stale (no launcher answers)");
+    }
+    return 0;
+}
 
-int main(int argc, char** argv) {
-    std::string launch_name, socket;
-    double timeout = 60;
-    std::vector<std::string> words;
-    for (int i = 1; i < argc; ++i) {
-        const std::string a = argv[i];
-        if ((a == "--launch" || a == "--socket" || a == "--timeout") && i + 1 < argc) {
-            const std::string v = argv[++i];
-            if (a == "--launch") launch_name = v;
-            else if (a == "--socket") socket = v;
-            else {
-                char* end = nullptr;
-                timeout = std::strtod(v.c_str(), &end);
-                if (end == v.c_str() || *end || !(timeout > 0)) {
-                    std::fprintf(stderr, "holo node: --timeout expects a positive number of seconds, found '%s'\n",
-                                 v.c_str());
-                    return 2;
-                }
-            }
-        } else if (a == "--help" || a == "-h") {
-            std::fputs(kUsage, stdout);
-            return 0;
-        } else {
-            words.push_back(a);
-        }
-    }
-    if (words.empty()) {
-        std::fputs(kUsage, stderr);
-        return 2;
-    }
-    const std::string verb = words[0];
-    if (verb == "launches") {
-        for (const auto& s : holo::launch::list_sockets()) {
-            auto r = holo::launch::request(s, "info", 2.0);
-            std::printf("%-20s %s  %s\n", std::filesystem::path(s).stem().c_str(), s.c_str(),
-                        r && r->ok ? "running" : "stale (no launcher answers)");
-        }
-        return 0;
-    }
-    std::string line;
-    if (verb == "list") {
-        line = "list";
-        for (size_t i = 1; i < words.size(); ++i)
-            if (words[i] == "-v") line += " -v";
-            else {
-                std::fprintf(stderr, "holo node list: unexpected '%s'\n", words[i].c_str());
-                return 2;
-            }
-    } else if (verb == "restart" || verb == "stop" || verb == "start") {
-        if (words.size() < 2) {
-            std::fprintf(stderr, "holo node %s: needs a node name\n%s", verb.c_str(), kUsage);
-            return 2;
-        }
-        if (verb != "restart" && words.size() > 2) {
-            std::fprintf(stderr, "holo node %s: takes only a node name\n", verb.c_str());
-            return 2;
-        }
-        for (const auto& w : words) line += (line.empty() ? "" : " ") + w;
-    } else {
-        std::fprintf(stderr, "holo node: unknown verb '%s'\n%s", verb.c_str(), kUsage);
-        return 2;
-    }
-    auto path = holo::launch::select_socket(launch_name, socket);
+int send(const holo::cli::LaunchTarget& t, const std::string& line, double timeout) {
+    auto path = holo::launch::select_socket(t.launch_name, t.socket);
     if (!path) {
         std::fprintf(stderr, "holo node: %s\n", path.error().message.c_str());
         return 1;
@@ -98,4 +39,50 @@ int main(int argc, char** argv) {
     }
     std::fputs(reply->text.c_str(), reply->ok ? stdout : stderr);
     return reply->ok ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    CLI::App app{"List, describe, restart, stop and start the nodes of a running launch.", "holo node"};
+    holo::cli::configure(app);
+    app.footer(kStates);
+    holo::cli::LaunchTarget target;
+    holo::cli::add_launch_options(app, target);
+    double timeout = 60;
+    app.add_option("--timeout", timeout, "seconds for the whole exchange: connect, request, reply (default 60)")
+        ->check(holo::cli::positive_seconds());
+    app.require_subcommand(1);
+
+    bool verbose = false;
+    auto* list = holo::cli::add_verb(app, "list", "state, pid, restarts, rates of every node");
+    list->add_flag("-v,--verbose", verbose, "also each node's steps and ports");
+
+    std::string name;
+    auto* info = holo::cli::add_verb(app, "info", "one node: executable, state, topics it writes and reads, parameters");
+    info->add_option("NAME", name, "the node")->required();
+
+    std::vector<std::string> overrides;
+    bool reload = false;
+    auto* restart = holo::cli::add_verb(app, "restart", "restart one node (the others keep running), with overrides");
+    restart->add_option("NAME", name, "the node")->required();
+    restart->add_option("OVERRIDES", overrides, "key:=value parameters it runs with from now on")
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+        ->check(holo::cli::assignment());
+    restart->add_flag("--reload-params", reload, "read the launch file and params file again (drops overrides)");
+
+    auto* stop = holo::cli::add_verb(app, "stop", "stop one node (not respawned until started)");
+    stop->add_option("NAME", name, "the node")->required();
+    auto* start = holo::cli::add_verb(app, "start", "start a stopped or failed node");
+    start->add_option("NAME", name, "the node")->required();
+    auto* all = holo::cli::add_verb(app, "launches", "running launches and their control sockets");
+
+    if (auto code = holo::cli::parse(app, argc, argv)) return *code;
+    if (*all) return launches();
+    if (*list) return send(target, verbose ? "list -v" : "list", timeout);
+    if (*info) return send(target, "node " + name, timeout);
+    std::string line = (*restart ? "restart " : *stop ? "stop " : "start ") + name;
+    for (const auto& o : overrides) line += " " + o;
+    if (reload) line += " --reload-params";
+    return send(target, line, timeout);
 }

@@ -1,5 +1,5 @@
-holo_add_library(launch SOURCES model.cpp control.cpp supervisor.cpp DEPS holo::node holo::ring holo::params holo::log holo::process)
-holo_add_executable(holo-launch SOURCES launch_main.cpp DEPS holo::launch)
+holo_add_library(launch SOURCES model.cpp control.cpp supervisor.cpp introspect.cpp DEPS holo::node holo::ring holo::params holo::log holo::process)
+holo_add_executable(holo-launch SOURCES ${CMAKE_SOURCE_DIR}/shared/cli/launch/holo_launch.cpp DEPS holo::launch holo::cli)  # the command: shared/cli/launch/
 holo_add_benchmark(launch_restart SOURCES bench_restart.cpp DEPS holo::launch holo::ring holo::msgs holo::process)
 # The whole exhibit graph, live, ours then IBL in one run (docs/perf/graph.md). Needs the nodes built.
 if(TARGET holo_opencv)

@@ -22,6 +22,7 @@
 
 #include "msgs/render.hpp"
 #include "shared/launch/control.hpp"
+#include "shared/launch/introspect.hpp"
 #include "shared/log/log.hpp"
 #include "shared/node/status.hpp"
 #include "shared/process/process.hpp"
@@ -637,8 +638,10 @@ private:
         if (shown == "starved") return fmt::format("starved ({})", starved_by(i, now_ns));
         if (shown == "stalled") return fmt::format("stalled: no heartbeat for {:.1f} s", silent_s(c, now_ns));
         if (shown == "backoff") return fmt::format("backoff: {}", c.reason);
+        if (shown == "running") return node_status::read_note(*c.status);
         return {};
     }
+
 
     std::string node_list(bool verbose) const {
         std::string out = fmt::format("{:<20} {:<9} {:>8} {:>8} {:>9} {:>10} {:>8} {:>9}  {:<24} {}\n", "NAME", "STATE",
@@ -705,20 +708,29 @@ private:
         }
         if (verb == "list") return answer(fd, true, node_list(w.size() > 1 && w[1] == "-v"));
         if (verb == "topics") return answer(fd, true, topic_list());
+        if (verb == "topic") {
+            if (w.size() != 2) return answer(fd, false, "topic needs a topic name");
+            return answer_result(fd, topic_info(w[1]));
+        }
+        if (verb == "node" || verb == "params") {
+            if (w.size() < 2 || w.size() > 3 || (verb == "node" && w.size() != 2))
+                return answer(fd, false, fmt::format("{} needs a node name{}", verb, verb == "params" ? " (and a key)" : ""));
+            const int ci = find_child(w[1]);
+            if (ci < 0) return answer(fd, false, no_such_node(w[1]));
+            if (verb == "node") return answer_result(fd, node_info(static_cast<size_t>(ci)));
+            return answer_result(fd, node_params_text(static_cast<size_t>(ci), w.size() == 3 ? w[2] : ""));
+        }
         if (verb == "shutdown") {
             answer(fd, true, "stopping");
             begin_shutdown("shutdown requested");
             return;
         }
         if (verb != "restart" && verb != "stop" && verb != "start")
-            return answer(fd, false, fmt::format("unknown request '{}'; expected info, list, topics, restart, stop, start, shutdown", verb));
+            return answer(fd, false, fmt::format("unknown request '{}'; expected info, list, topics, topic, node, params, "
+                                                 "restart, stop, start, shutdown", verb));
         if (w.size() < 2) return answer(fd, false, fmt::format("{} needs a node name", verb));
         const int ci = find_child(w[1]);
-        if (ci < 0) {
-            std::string names;
-            for (const auto& c : children_) names += (names.empty() ? "" : ", ") + c->decl.name;
-            return answer(fd, false, fmt::format("no node '{}' in launch '{}' (nodes: {})", w[1], model_.name, names));
-        }
+        if (ci < 0) return answer(fd, false, no_such_node(w[1]));
         if (shutting_down_) return answer(fd, false, "the launch is shutting down");
         Child& c = *children_[static_cast<size_t>(ci)];
         if (verb == "stop") {
@@ -764,6 +776,105 @@ private:
             if (verb == "restart") ++c.restarts;
             spawn(static_cast<size_t>(ci));
         }
+    }
+
+    std::string no_such_node(const std::string& name) const {
+        std::string names;
+        for (const auto& c : children_) names += (names.empty() ? "" : ", ") + c->decl.name;
+        return fmt::format("no node '{}' in launch '{}' (nodes: {})", name, model_.name, names);
+    }
+
+    void answer_result(int fd, const Result<std::string>& r) {
+        answer(fd, r.ok(), r ? r.value() : r.error().message);
+    }
+
+    /// The params file as the node reads it: the snapshot taken at launch or --reload-params.
+    std::string params_snapshot(const Child& c) const {
+        std::string text;
+        if (c.params_fd < 0) return text;
+        char buf[4096];
+        for (off_t at = 0;;) {
+            const ssize_t n = pread(c.params_fd, buf, sizeof(buf), at);
+            if (n < 0 && errno == EINTR) continue;
+            if (n <= 0) break;
+            text.append(buf, static_cast<size_t>(n));
+            at += n;
+        }
+        return text;
+    }
+
+    /// `holo param get NODE [KEY]`: the values the node runs with that the launch sets (params
+    /// file, launch file, overrides), each with its origin. A key nothing sets is an error naming
+    /// where the default is documented: the node alone knows its defaults.
+    Result<std::string> node_params_text(size_t i, const std::string& key) const {
+        const Child& c = *children_[i];
+        auto p = node_params(c.decl, params_snapshot(c), c.overrides);
+        if (!p) return p.error();
+        const auto lines = select_params(param_lines(*p), key);
+        if (lines.empty() && !key.empty())
+            return make_error("{}: parameter '{}' is not set by {}{} or an override; the node uses its default "
+                              "(nodes/{}/README.md lists them)",
+                              c.decl.name, key, model_.file,
+                              c.decl.params_file.empty() ? "" : fmt::format(", {}", c.decl.params_file_shown),
+                              c.decl.executable);
+        return format_params(lines);
+    }
+
+    /// `holo node info NAME`: what the node is, its state, its topics and its parameters.
+    Result<std::string> node_info(size_t i) const {
+        const Child& c = *children_[i];
+        const int64_t now = shm::now_ns();
+        const std::string state = shown_state(i, now);
+        std::string out = fmt::format("name: {}\nexecutable: {} ({})\nstate: {}\npid: {}\nrestarts: {}\n", c.decl.name,
+                                      c.decl.executable, c.decl.exe_path, state, c.pid, c.restarts);
+        if (const std::string d = detail(i, state, now); !d.empty()) out += fmt::format("detail: {}\n", d);
+        out += fmt::format("respawn: {}\nwatchdog_s: {}\nlockstep: {}\ndeclared_at: {}\n",
+                           c.decl.respawn.enabled ? "true" : "false", c.decl.watchdog_s, c.decl.lockstep ? "true" : "false",
+                           c.decl.loc.str());
+        const auto* s = c.status;
+        out += fmt::format("rate_hz: {:.1f}\nframes: {}\ndropped: {}\n", c.rate_hz, s->frames.load(),
+                           s->dropped.load() + s->exceptions.load());
+        for (const bool publishers : {true, false}) {
+            out += publishers ? "publishers:\n" : "subscribers:\n";
+            for (const auto& b : bindings(c.decl))
+                if ((b.port.direction == PortDirection::kOut) == publishers)
+                    out += fmt::format("  {}: {} ({})\n", b.topic, b.port.type_name, b.who);
+        }
+        if (!c.decl.timing_topic.empty()) out += fmt::format("  {}: holo/NodeTiming (timing)\n", c.decl.timing_topic);
+        out += "parameters:\n";
+        auto p = node_params(c.decl, params_snapshot(c), c.overrides);
+        if (!p) return p.error();
+        for (const auto& l : param_lines(*p)) out += fmt::format("  {}: {}  # {}\n", l.key, l.value, l.origin);
+        return out;
+    }
+
+    /// `holo topic info NAME`: its type and ring, who writes and who reads it.
+    Result<std::string> topic_info(const std::string& name) {
+        auto st = ring::topic_stats(opt_.prefix, name);
+        if (!st) return st.error();
+        std::string out = fmt::format("topic: {}\ntype: {} (version {}, hash {:016x})\nslot_size: {}\nslots: {}\n"
+                                      "published: {}\nrate_hz: {:.1f}\nwriter_pid: {}\nreaders_attached: {}\n"
+                                      "missed: {}\nfaults: {}\n",
+                                      name, st->type.name, st->type.version, st->type.hash, st->slot_size, st->slot_count,
+                                      st->published, topic_rate_[name], st->writer_alive ? std::to_string(st->writer_pid) : "-",
+                                      st->readers_attached, st->missed, st->reader_faults);
+        for (const bool publishers : {true, false}) {
+            size_t n = 0;
+            std::string who;
+            for (const auto& c : children_) {
+                for (const auto& b : bindings(c->decl))
+                    if (b.topic == name && (b.port.direction == PortDirection::kOut) == publishers) {
+                        who += fmt::format("  {} ({})\n", c->decl.name, b.who);
+                        ++n;
+                    }
+                if (publishers && c->decl.timing_topic == name) {
+                    who += fmt::format("  {} (timing)\n", c->decl.name);
+                    ++n;
+                }
+            }
+            out += fmt::format("{}: {}\n{}", publishers ? "publisher_count" : "subscription_count", n, who);
+        }
+        return out;
     }
 
     Result<void> reload_params(Child& c) {

@@ -1,4 +1,6 @@
 // holo-launch (`holo launch`): runs a launch file, or checks it with --check (docs/launch_format.md).
+// Exit codes: 0 a clean stop (or a valid file with --check); 1 a bad launch file or a node that
+// failed for good; 2 a usage error.
 
 #include <cstdio>
 #include <cstdlib>
@@ -6,32 +8,13 @@
 #include <string>
 #include <vector>
 
+#include "shared/cli/common/args.hpp"
 #include "shared/launch/control.hpp"
 #include "shared/launch/model.hpp"
 #include "shared/launch/supervisor.hpp"
 #include "shared/log/log.hpp"
 
 namespace {
-
-constexpr const char* kUsage =
-    "usage: holo launch FILE.yaml [arg:=value ...] [options]\n"
-    "       holo launch --check FILE.yaml [arg:=value ...]\n"
-    "       holo launch --clean   remove what SIGKILLed launches left in /dev/shm (every start does it too)\n"
-    "options:\n"
-    "  --check            validate (keys, args, executables, params files, ports, topic types and\n"
-    "                     writers) without starting anything; errors name file:line\n"
-    "  --print            with --check: also print the topics and each node's command line\n"
-    "  --name NAME        launch name (default: the file's stem); selects it for `holo node`\n"
-    "  --prefix PREFIX    shm prefix of its rings (default: the launch name)\n"
-    "  --socket PATH      control socket (default: $XDG_RUNTIME_DIR/holo/NAME.sock or /tmp/holo-$UID/NAME.sock)\n"
-    "  --duration S       stop cleanly after S seconds\n"
-    "  --stop-timeout S   SIGTERM -> SIGKILL delay when stopping nodes (default 5)\n"
-    "  --bin-dir DIR      where holo_<executable> binaries are (default: this program's directory)\n";
-
-int usage(int code) {
-    std::fputs(kUsage, code == 0 ? stdout : stderr);
-    return code;
-}
 
 struct Cli {
     std::string file, name;
@@ -42,51 +25,43 @@ struct Cli {
 
 /// Fills `cli` from the arguments; an exit code when main should return at once.
 std::optional<int> parse(int argc, char** argv, Cli& cli) {
-    for (int i = 1; i < argc; ++i) {
-        const std::string a = argv[i];
-        auto value = [&](std::string& out) {
-            if (i + 1 >= argc) {
-                std::fprintf(stderr, "holo launch: %s needs a value\n", a.c_str());
-                return false;
-            }
-            out = argv[++i];
-            return true;
-        };
-        auto number = [&](double& out) {
-            std::string v;
-            if (!value(v)) return false;
-            char* end = nullptr;
-            out = std::strtod(v.c_str(), &end);
-            if (end == v.c_str() || *end || out < 0) {
-                std::fprintf(stderr, "holo launch: %s expects a non-negative number of seconds, found '%s'\n", a.c_str(),
-                             v.c_str());
-                return false;
-            }
-            return true;
-        };
-        bool ok = true;
-        if (a == "--help" || a == "-h") return usage(0);
-        else if (a == "--check") cli.check = true;
-        else if (a == "--clean") cli.clean = true;
-        else if (a == "--print") cli.print = true;
-        else if (a == "--name") ok = value(cli.name);
-        else if (a == "--prefix") ok = value(cli.so.prefix);
-        else if (a == "--socket") ok = value(cli.so.socket_path);
-        else if (a == "--bin-dir") ok = value(cli.so.bin_dir);
-        else if (a == "--duration") ok = number(cli.so.duration_s);
-        else if (a == "--stop-timeout") ok = number(cli.so.stop_timeout_s);
-        else if (a.find(":=") != std::string::npos && a[0] != '-') cli.args.push_back(a);
-        else if (a[0] == '-') {
-            std::fprintf(stderr, "holo launch: unknown option '%s'\n", a.c_str());
-            return usage(2);
-        } else if (cli.file.empty()) cli.file = a;
+    CLI::App app{"Start a launch file's node graph and supervise it; --check validates it without starting anything "
+                 "(docs/launch_format.md).",
+                 "holo launch"};
+    holo::cli::configure(app);
+    std::vector<std::string> words;
+    app.add_option("FILE", words, "the launch file, then arg:=value overrides of its arguments (in any order)")
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+    app.add_flag("--check", cli.check,
+                 "validate (keys, args, executables, params files, ports, topic types and writers) without "
+                 "starting anything; errors name file:line");
+    app.add_flag("--print", cli.print, "with --check: also print the topics and each node's command line");
+    app.add_flag("--clean", cli.clean, "remove what SIGKILLed launches left in /dev/shm (every start does it too)");
+    app.add_option("--name", cli.name, "launch name (default: the file's stem); selects it for `holo node`");
+    app.add_option("--prefix", cli.so.prefix, "shm prefix of its rings (default: the launch name)");
+    app.add_option("--socket", cli.so.socket_path,
+                   "control socket (default: $XDG_RUNTIME_DIR/holo/NAME.sock or /tmp/holo-$UID/NAME.sock)")
+        ->type_name("PATH");
+    app.add_option("--duration", cli.so.duration_s, "stop cleanly after S seconds")
+        ->check(holo::cli::nonnegative_seconds());
+    app.add_option("--stop-timeout", cli.so.stop_timeout_s, "SIGTERM -> SIGKILL delay when stopping nodes (default 5)")
+        ->check(holo::cli::nonnegative_seconds());
+    app.add_option("--bin-dir", cli.so.bin_dir, "where holo_<executable> binaries are (default: this program's directory)")
+        ->type_name("DIR");
+    if (auto code = holo::cli::parse(app, argc, argv)) return code;
+    for (const auto& w : words) {
+        if (w.find(":=") != std::string::npos) cli.args.push_back(w);
+        else if (cli.file.empty()) cli.file = w;
         else {
-            std::fprintf(stderr, "holo launch: more than one launch file ('%s', '%s')\n", cli.file.c_str(), a.c_str());
-            return usage(2);
+            std::fprintf(stderr, "holo launch: more than one launch file ('%s', '%s')\n", cli.file.c_str(), w.c_str());
+            return holo::cli::kExitUsage;
         }
-        if (!ok) return 2;
     }
-    if (!cli.clean && cli.file.empty()) return usage(2);
+    if (!cli.clean && cli.file.empty()) {
+        std::fprintf(stderr, "holo launch: FILE is required (a launch file, or --clean)\nrun 'holo launch --help' for "
+                             "the usage\n");
+        return holo::cli::kExitUsage;
+    }
     return std::nullopt;
 }
 
