@@ -1,5 +1,7 @@
 #include "nodes/temporal_depth_filter/depth_filter.hpp"
 
+#include <cmath>
+
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -52,8 +54,17 @@ bool FlowEstimator::compute(const cv::Mat& color, cv::Mat& flow) {
         // one that is exactly the predecessor offset the filter needs.
         if (scale_ < 1.0f) {
             dis_->calc(gray_, prev_gray_, small_flow_);
-            cv::resize(small_flow_, flow, color.size(), 0, 0, cv::INTER_LINEAR);
-            flow *= 1.0 / double(scale_);
+            const double inv = 1.0 / double(scale_);
+            int e = 0;
+            if (std::frexp(inv, &e) == 0.5) {
+                // A power of two scales every product and sum of the interpolation exactly, so
+                // the small flow is scaled (a quarter of the pixels or fewer): the same values.
+                small_flow_ *= inv;
+                cv::resize(small_flow_, flow, color.size(), 0, 0, cv::INTER_LINEAR);
+            } else {
+                cv::resize(small_flow_, flow, color.size(), 0, 0, cv::INTER_LINEAR);
+                flow *= inv;
+            }
         } else {
             dis_->calc(gray_, prev_gray_, flow);
         }
@@ -82,7 +93,14 @@ void DepthFilter::reset() {
 }
 
 DepthFilter::Output DepthFilter::process(const cv::Mat& color, const cv::Mat& depth,
-                                         const cv::Mat& mask, uint64_t seq, uint32_t flags) {
+                                         const cv::Mat& mask, uint64_t seq, uint32_t flags,
+                                         const cv::Mat& depth_out, const cv::Mat& confidence_out) {
+    const bool into = !depth_out.empty();
+    HOLO_CHECK(!into || (depth_out.type() == CV_32F && depth_out.size() == depth.size() &&
+                         confidence_out.type() == CV_32F && confidence_out.size() == depth.size()),
+               "output planes: depth type %d %dx%d, confidence type %d %dx%d for a %dx%d frame",
+               depth_out.type(), depth_out.cols, depth_out.rows, confidence_out.type(), confidence_out.cols,
+               confidence_out.rows, depth.cols, depth.rows);
     constexpr uint32_t kFlagRestart = 1u << 1;  // msgs::kFlagRestart; the kernel takes no msgs dependency
     Output out;
     out.reinit = guard_.check(depth.cols, depth.rows, seq, (flags & kFlagRestart) != 0);
@@ -101,7 +119,13 @@ DepthFilter::Output DepthFilter::process(const cv::Mat& color, const cv::Mat& de
     cv::Mat d;
     if (params_.method == Method::kPullPush) {
         // The filter sanitises its own copy of the depth; no second copy here.
-        pull_push_.process(color, depth, mask, out.flow, out.depth, out.confidence);
+        if (into) {
+            pull_push_.process_into(color, depth, mask, out.flow, depth_out, confidence_out);
+            out.depth = depth_out;
+            out.confidence = confidence_out;
+        } else {
+            pull_push_.process(color, depth, mask, out.flow, out.depth, out.confidence);
+        }
         out.sanitized = pull_push_.last_sanitized();
         out.too_close = pull_push_.last_too_close();
     } else {
@@ -124,6 +148,10 @@ DepthFilter::Output DepthFilter::process(const cv::Mat& color, const cv::Mat& de
     // (the pull-push bounds its own output and state).
     if (params_.method != Method::kPullPush && out.too_close > 0)
         bound_too_close(out.depth, too_close_, params_.pull_push.too_close_depth_m);
+    if (into && params_.method != Method::kPullPush) {
+        out.depth.copyTo(depth_out);
+        out.depth = depth_out;
+    }
     out.filter_ms = ms_since(t0);
     return out;
 }

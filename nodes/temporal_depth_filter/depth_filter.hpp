@@ -79,9 +79,12 @@ public:
         double flow_ms = 0;  ///< wall time of the flow step
         double filter_ms = 0;
     };
-    /// flags: msgs kFlagRestart etc. of the incoming frame.
+    /// flags: msgs kFlagRestart etc. of the incoming frame. depth_out and confidence_out, when
+    /// given (CV_32F, the frame's size, e.g. views of a ring slot), receive the output depth and
+    /// the pull-push's confidence (left as they are by the baselines, which have none), and
+    /// Output::depth / confidence are those planes.
     Output process(const cv::Mat& color, const cv::Mat& depth, const cv::Mat& mask, uint64_t seq,
-                   uint32_t flags);
+                   uint32_t flags, const cv::Mat& depth_out = cv::Mat(), const cv::Mat& confidence_out = cv::Mat());
     void reset();
     const PullPushFilter& pull_push() const { return pull_push_; }
     const DepthFilterParams& params() const { return params_; }

@@ -124,6 +124,39 @@ int resolve_too_close(cv::Mat& depth, const cv::Mat& mask, float prior_m, cv::Ma
     return n;
 }
 
+void prepare_depth(const cv::Mat& depth, const cv::Mat& mask, float prior_m, float min_depth_m,
+                   float max_depth_m, cv::Mat& out, cv::Mat& taken, int* too_close, int* sanitized) {
+    HOLO_CHECK(depth.type() == CV_32F && mask.type() == CV_8U && depth.size() == mask.size(),
+               "prepare_depth: depth type %d %dx%d, mask type %d %dx%d", depth.type(), depth.cols,
+               depth.rows, mask.type(), mask.cols, mask.rows);
+    out.create(depth.size(), CV_32F);  // reused frame after frame
+    taken.create(depth.size(), CV_8U);
+    const bool resolve = prior_m > 0.0f;
+    int n = 0, replaced = 0;
+    for (int v = 0; v < depth.rows; ++v) {
+        const float* in = depth.ptr<float>(v);
+        const uint8_t* m = mask.ptr<uint8_t>(v);
+        float* o = out.ptr<float>(v);
+        uint8_t* t = taken.ptr<uint8_t>(v);
+        for (int u = 0; u < depth.cols; ++u) {
+            float d = in[u];
+            uint8_t tk = 0;
+            if (resolve && m[u] != 0 && d < 0.0f) {  // resolve_too_close
+                d = prior_m;
+                tk = 255;
+                ++n;
+            } else if (!(d >= min_depth_m && d <= max_depth_m)) {  // sanitize_depth, NaN included
+                if (d != 0.0f && !(d < 0.0f)) ++replaced;
+                d = 0.0f;
+            }
+            o[u] = d;
+            t[u] = tk;
+        }
+    }
+    *too_close = n;
+    *sanitized = replaced;
+}
+
 void bound_too_close(cv::Mat& depth, const cv::Mat& taken, float prior_m) {
     if (taken.empty() || !(prior_m > 0.0f)) return;
     HOLO_CHECK(depth.type() == CV_32F && taken.type() == CV_8U && depth.size() == taken.size(),
@@ -390,6 +423,19 @@ void PullPushFilter::build_layer1(const cv::Mat& color, const cv::Mat& depth, co
 
 void PullPushFilter::process(const cv::Mat& color, const cv::Mat& depth, const cv::Mat& mask,
                              const cv::Mat& flow, cv::Mat& out_depth, cv::Mat& out_confidence) {
+    // The output planes are kept from frame to frame (no allocation, no fresh pages to fault in)
+    // while the caller has let go of the last ones; a caller that still holds them gets new ones.
+    reuse_or_detach(out_depth_buf_);
+    reuse_or_detach(out_conf_buf_);
+    out_depth_buf_.create(depth.size(), CV_32F);
+    out_conf_buf_.create(depth.size(), CV_32F);
+    process_into(color, depth, mask, flow, out_depth_buf_, out_conf_buf_);
+    out_depth = out_depth_buf_;
+    out_confidence = out_conf_buf_;
+}
+
+void PullPushFilter::process_into(const cv::Mat& color, const cv::Mat& depth, const cv::Mat& mask,
+                                  const cv::Mat& flow, const cv::Mat& out_depth, const cv::Mat& out_confidence) {
     HOLO_CHECK(color.type() == CV_8UC3 && depth.type() == CV_32F && mask.type() == CV_8U,
                "types color %d depth %d mask %d", color.type(), depth.type(), mask.type());
     HOLO_CHECK(color.size() == depth.size() && mask.size() == depth.size(),
@@ -397,13 +443,18 @@ void PullPushFilter::process(const cv::Mat& color, const cv::Mat& depth, const c
                depth.cols, depth.rows, mask.cols, mask.rows);
     HOLO_CHECK(flow.empty() || (flow.type() == CV_32FC2 && flow.size() == depth.size()),
                "flow type %d size %dx%d", flow.type(), flow.cols, flow.rows);
+    HOLO_CHECK(out_depth.type() == CV_32F && out_confidence.type() == CV_32F && out_depth.size() == depth.size() &&
+                   out_confidence.size() == depth.size(),
+               "output planes: depth type %d %dx%d, confidence type %d %dx%d for a %dx%d frame", out_depth.type(),
+               out_depth.cols, out_depth.rows, out_confidence.type(), out_confidence.cols, out_confidence.rows,
+               depth.cols, depth.rows);
     if (!prev_depth_.empty() && prev_depth_.size() != depth.size()) reset();
 
     int64_t t0 = cv::getTickCount();
-    depth.copyTo(depth_work_);  // reused frame after frame
-    cv::Mat& d = depth_work_;
-    too_close_ = resolve_too_close(d, mask, params_.too_close_depth_m, &too_close_taken_);  // R14
-    sanitized_ = sanitize_depth(d, params_.min_depth_m, params_.max_depth_m, too_close_taken_);
+    // R14 and the invalid values, on a copy of the depth reused frame after frame.
+    prepare_depth(depth, mask, params_.too_close_depth_m, params_.min_depth_m, params_.max_depth_m, depth_work_,
+                  too_close_taken_, &too_close_, &sanitized_);
+    const cv::Mat& d = depth_work_;
 
     // Levels beyond a 1x1 layer add nothing; cap them for tiny images.
     int levels = 1;
@@ -476,39 +527,40 @@ void PullPushFilter::process(const cv::Mat& color, const cv::Mat& depth, const c
                    !params_.whole_layers);
     }
     const PairLayer& shown = fill_output ? published_[0] : pyramid_[0];
-    // The output planes are kept from frame to frame (no allocation, no fresh pages to fault in)
-    // while the caller has let go of the last ones; a caller that still holds them gets new ones.
-    reuse_or_detach(out_depth_buf_);
-    reuse_or_detach(out_conf_buf_);
-    shown.depth.copyTo(out_depth_buf_);
-    shown.confidence.copyTo(out_conf_buf_);
-    out_depth = out_depth_buf_;
-    out_confidence = out_conf_buf_;
+    // The output: the pairs of the mask that hold a depth; 0 (confidence 1) everywhere else.
     for (int v = 0; v < d.rows; ++v) {
         const uint8_t* m = mask.ptr<uint8_t>(v);
-        float* od = out_depth.ptr<float>(v);
-        float* oc = out_confidence.ptr<float>(v);
+        const float* sd = shown.depth.ptr<float>(v);
+        const float* sc = shown.confidence.ptr<float>(v);
+        float* od = const_cast<cv::Mat&>(out_depth).ptr<float>(v);
+        float* oc = const_cast<cv::Mat&>(out_confidence).ptr<float>(v);
         for (int u = 0; u < d.cols; ++u) {
-            if (m[u] == 0 || od[u] <= 0.0f) {
-                od[u] = 0.0f;
-                oc[u] = 1.0f;
-            }
+            const bool empty = m[u] == 0 || sd[u] <= 0.0f;  // a NaN is kept, as a copy would
+            od[u] = empty ? 0.0f : sd[u];
+            oc[u] = empty ? 1.0f : sc[u];
         }
     }
     // R14: line 17 and the blend push may carry a too-close pixel back out to d_pre or the
     // coarse average; the sensor bounds it at the prior (in the output and in the state).
-    if (too_close_ > 0) bound_too_close(out_depth, too_close_taken_, params_.too_close_depth_m);
+    if (too_close_ > 0) {
+        cv::Mat od = out_depth;
+        bound_too_close(od, too_close_taken_, params_.too_close_depth_m);
+    }
     times_.push_ms = ms_since(t0);
 
-    color.copyTo(prev_color_);
+    // Frame i+1 reads colour and depth of frame i only where this mask is set (find_precursor),
+    // so only the mask's box of them is kept.
+    prev_color_.create(color.size(), color.type());
+    prev_depth_.create(d.size(), CV_32F);
+    const LayerBox& b = boxes_[0];
+    const cv::Rect box = b.empty() ? cv::Rect() : cv::Rect(b.x0, b.y0, b.width(), b.height());
+    if (!b.empty()) color(box).copyTo(prev_color_(box));
     mask.copyTo(prev_mask_);
     if (params_.recursive && fill_output) {
         state_depth_from(pyramid_[0], mask, prev_depth_);
         if (too_close_ > 0) bound_too_close(prev_depth_, too_close_taken_, params_.too_close_depth_m);
-    } else if (params_.recursive) {
-        out_depth.copyTo(prev_depth_);
-    } else {
-        d.copyTo(prev_depth_);
+    } else if (!b.empty()) {
+        (params_.recursive ? out_depth : d)(box).copyTo(prev_depth_(box));
     }
     ++frame_index_;
 }

@@ -151,6 +151,12 @@ int resolve_too_close(cv::Mat& depth, const cv::Mat& mask, float prior_m, cv::Ma
 /// may lie farther than the prior: depth = min(depth, prior_m) where taken and depth > 0.
 void bound_too_close(cv::Mat& depth, const cv::Mat& taken, float prior_m);
 
+/// copy, resolve_too_close and sanitize_depth in one pass: out = depth with the too-close codes
+/// inside the mask measured at prior_m (marked 255 in `taken`, 0 elsewhere) and every other value
+/// outside [min_depth_m, max_depth_m] set to 0. The same values and counts as the three calls.
+void prepare_depth(const cv::Mat& depth, const cv::Mat& mask, float prior_m, float min_depth_m,
+                   float max_depth_m, cv::Mat& out, cv::Mat& taken, int* too_close, int* sanitized);
+
 /// Releases `buffer` when another cv::Mat shares its data, so that writing into it next cannot
 /// change what that other holder sees; a buffer held only here is left for reuse.
 void reuse_or_detach(cv::Mat& buffer);
@@ -170,6 +176,11 @@ public:
     /// Writes out_depth (CV_32F, 0 outside the mask) and out_confidence (CV_32F).
     void process(const cv::Mat& color, const cv::Mat& depth, const cv::Mat& mask,
                  const cv::Mat& flow, cv::Mat& out_depth, cv::Mat& out_confidence);
+    /// The same, writing every pixel of the caller's planes out_depth and out_confidence (CV_32F,
+    /// the depth's size; views of memory the caller owns, e.g. a ring slot, so nothing is copied
+    /// afterwards). The filter keeps no reference to them.
+    void process_into(const cv::Mat& color, const cv::Mat& depth, const cv::Mat& mask,
+                      const cv::Mat& flow, const cv::Mat& out_depth, const cv::Mat& out_confidence);
 
     /// NaN / infinite / out-of-range depth values the last process() call treated as invalid.
     int last_sanitized() const { return sanitized_; }
@@ -201,6 +212,8 @@ private:
     int warmup_done_ = 0;
     int sanitized_ = 0;
     int too_close_ = 0;
+    // Frame i-1. Colour and depth are read only where prev_mask_ is set, so they are copied
+    // over the mask's box only (outside it they hold older frames).
     cv::Mat prev_color_, prev_depth_, prev_mask_;
     cv::Mat depth_work_;  // this frame's sanitised depth
     cv::Mat out_depth_buf_, out_conf_buf_;  // the last output planes, reused (reuse_or_detach)

@@ -99,7 +99,16 @@ void TemporalDepthFilterNode::spin_once() {
     const cv::Mat color = msgs::plane_mat(s->data(), f.color, CV_8UC3);
     const cv::Mat depth = msgs::plane_mat(s->data(), f.depth, CV_32F);
     const cv::Mat mask = msgs::plane_mat(s->data(), f.mask, CV_8U);
-    tdf::DepthFilter::Output r = kernel_.process(color, depth, mask, seq, f.flags);
+    // The filter writes its depth and confidence straight into the output slot; without a free
+    // slot the frame is still filtered (frame i+1 needs it) and the ring counts the drop.
+    msgs::ForegroundFrame* m = out_.loan();
+    cv::Mat depth_out, confidence_out;
+    if (m != nullptr) {
+        msgs::foreground_frame_size(w, h, m);
+        depth_out = msgs::plane_mat(m, m->depth, CV_32F);
+        confidence_out = msgs::plane_mat(m, m->confidence, CV_32F);
+    }
+    tdf::DepthFilter::Output r = kernel_.process(color, depth, mask, seq, f.flags, depth_out, confidence_out);
     ctx_.record_step("flow", r.flow_ms);
     ctx_.record_step(std::string(tdf::method_name(cfg_.filter.method)), r.filter_ms);
     if (r.reinit == tdf::Reinit::kFirst) {
@@ -121,9 +130,7 @@ void TemporalDepthFilterNode::spin_once() {
     }
 
     auto t = ctx_.step("publish");
-    msgs::ForegroundFrame* m = out_.loan();
     if (m == nullptr) return;
-    msgs::foreground_frame_size(w, h, m);
     m->header = f.header;
     m->info = f.info;
     m->camera_index = f.camera_index;
@@ -131,13 +138,8 @@ void TemporalDepthFilterNode::spin_once() {
     if (r.reinit != tdf::Reinit::kNone) m->flags |= msgs::kFlagRestart;
     m->method = uint32_t(cfg_.filter.method);
     msgs::copy_to_plane(color, m, m->color);
-    msgs::copy_to_plane(r.depth, m, m->depth);
     msgs::copy_to_plane(mask, m, m->mask);
-    if (!r.confidence.empty()) {
-        msgs::copy_to_plane(r.confidence, m, m->confidence);
-    } else {
-        m->confidence = msgs::Plane{};  // absent for baselines without one
-    }
+    if (r.confidence.empty()) m->confidence = msgs::Plane{};  // absent for baselines without one
     out_.commit(bytes);
 }
 

@@ -1,5 +1,5 @@
 holo_add_gtest(temporal_depth_filter_kernel
-  SOURCES pull_push_filter_test.cpp depth_filter_test.cpp
+  SOURCES pull_push_filter_test.cpp depth_filter_test.cpp pull_push_previous.cpp
   DEPS holo::temporal_depth_filter_kernel
   LABEL unit TIMEOUT 60)
 if(TARGET holo::node)

@@ -1,5 +1,7 @@
 #include "nodes/temporal_depth_filter/depth_filter.hpp"
 
+#include <cstring>
+
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
@@ -111,6 +113,32 @@ TEST(Flow, DisFindsThePredecessorOfAShiftedImage) {
         cv::Scalar mean = cv::mean(flow(cv::Rect(20, 20, w - 40, h - 40)));
         EXPECT_NEAR(mean[0], -3.0, 0.3) << "scale " << scale;
         EXPECT_NEAR(mean[1], 0.0, 0.3) << "scale " << scale;
+    }
+}
+
+// At a scale whose inverse is a power of two the small flow is scaled before the upsampling:
+// bit for bit the flow of upsampling first and scaling after (0.3 takes that second path).
+TEST(Flow, ScalingBeforeTheUpsamplingGivesTheSameFlow) {
+    const int w = 320, h = 180;
+    cv::Mat a = textured_color(w + 16, h + 8, 5);
+    cv::Mat f0 = a(cv::Rect(8, 4, w, h)).clone(), f1 = a(cv::Rect(3, 6, w, h)).clone();
+    for (float scale : {0.5f, 0.25f, 0.3f}) {
+        FlowEstimator fe(cv::DISOpticalFlow::PRESET_ULTRAFAST, scale);
+        cv::Mat flow;
+        fe.compute(f0, flow);
+        ASSERT_TRUE(fe.compute(f1, flow));
+        cv::Ptr<cv::DISOpticalFlow> dis = cv::DISOpticalFlow::create(cv::DISOpticalFlow::PRESET_ULTRAFAST);
+        cv::Mat g0, g1, s0, s1, small, want;
+        cv::cvtColor(f0, g0, cv::COLOR_RGB2GRAY);
+        cv::cvtColor(f1, g1, cv::COLOR_RGB2GRAY);
+        cv::resize(g0, s0, cv::Size(), scale, scale, cv::INTER_AREA);
+        cv::resize(g1, s1, cv::Size(), scale, scale, cv::INTER_AREA);
+        dis->calc(s1, s0, small);
+        cv::resize(small, want, f1.size(), 0, 0, cv::INTER_LINEAR);
+        want *= 1.0 / double(scale);
+        ASSERT_EQ(flow.size(), want.size());
+        EXPECT_EQ(std::memcmp(flow.data, want.data, want.total() * want.elemSize()), 0) << "scale " << scale;
+        EXPECT_GT(cv::norm(want, cv::NORM_INF), 1.0);  // a real motion, not a zero field
     }
 }
 

@@ -1,12 +1,14 @@
 #include "nodes/temporal_depth_filter/pull_push_filter.hpp"
 
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
 
 #include "nodes/temporal_depth_filter/tests/moving_figure.hpp"
+#include "nodes/temporal_depth_filter/tests/pull_push_previous.hpp"
 
 namespace holo::tdf {
 namespace {
@@ -559,4 +561,117 @@ TEST(PullPushFilter, OutputPlanesAreReusedOnlyWhenTheCallerLetGoOfThem) {
 }
 
 }  // namespace
+}  // namespace holo::tdf
+
+namespace holo::tdf {
+
+namespace previous_check {
+
+bool same_bits(const cv::Mat& a, const cv::Mat& b) {
+    if (a.size() != b.size() || a.type() != b.type()) return false;
+    for (int v = 0; v < a.rows; ++v)
+        if (std::memcmp(a.ptr(v), b.ptr(v), a.cols * a.elemSize()) != 0) return false;
+    return true;
+}
+
+// The figure with what a live camera adds around and inside it: a wall behind it (2.5 m) with
+// NaN, too-close codes (< 0) and out-of-range values, too-close codes inside the mask, and with
+// `wild` a flow that sends many predecessors outside frame i-1's mask and its box.
+testing::FigureFrame live_frame(int i, int variant, bool wild) {
+    testing::FigureFrame f = testing::figure_frame(i, variant == 2, 7, uint32_t(variant + 1));
+    cv::RNG rng(uint32_t(1000 + i));
+    for (int v = 0; v < f.depth.rows; ++v)
+        for (int u = 0; u < f.depth.cols; ++u) {
+            float& d = f.depth.at<float>(v, u);
+            const float r = rng.uniform(0.0f, 1.0f);
+            if (f.mask.at<uint8_t>(v, u) == 0) {
+                d = r < 0.01f   ? std::numeric_limits<float>::quiet_NaN()
+                    : r < 0.02f ? -1.0f
+                    : r < 0.03f ? 50.0f
+                                : 2.5f;
+            } else if (r < 0.01f) {
+                d = -1.0f;
+            }
+            if (wild) {
+                cv::Vec2f& fl = f.flow.at<cv::Vec2f>(v, u);
+                fl += cv::Vec2f(rng.uniform(-30.0f, 30.0f), rng.uniform(-30.0f, 30.0f));
+            }
+        }
+    return f;
+}
+
+}  // namespace previous_check
+
+// prepare_depth() is resolve_too_close() then sanitize_depth() on a copy, in one pass.
+TEST(PrepareDepth, EqualsResolveThenSanitizeOnACopy) {
+    for (float prior : {0.2f, 0.0f}) {
+        const testing::FigureFrame f = previous_check::live_frame(3, 0, false);
+        cv::Mat want = f.depth.clone(), want_taken;
+        const int want_close = resolve_too_close(want, f.mask, prior, &want_taken);
+        const int want_sanitized = sanitize_depth(want, 0.2f, 10.0f, want_taken);
+        cv::Mat got, taken;
+        int got_close = -1, got_sanitized = -1;
+        prepare_depth(f.depth, f.mask, prior, 0.2f, 10.0f, got, taken, &got_close, &got_sanitized);
+        EXPECT_TRUE(previous_check::same_bits(got, want)) << "prior " << prior;
+        EXPECT_TRUE(previous_check::same_bits(taken, want_taken)) << "prior " << prior;
+        EXPECT_EQ(got_close, want_close);
+        EXPECT_EQ(got_sanitized, want_sanitized);
+        EXPECT_GT(want_sanitized, 1000);  // the NaN and out-of-range values of the wall
+        if (prior > 0.0f) EXPECT_GT(want_close, 100);
+    }
+}
+
+// The filter that writes into the caller's planes, keeps frame i-1 over the mask's box only and
+// prepares the depth in one pass gives, bit for bit, the output of the filter without those
+// savings (tests/pull_push_previous.*) in every frame: warm-up and corrected frames, an empty
+// frame, the figure across the border, predecessors sent outside frame i-1's box, three readings
+// of Algorithm 1, with process() and with process_into() strided planes.
+TEST(PullPushFilter, EqualsThePreviousFilterFrameByFrame) {
+    for (int variant = 0; variant < 4; ++variant) {
+        PullPushParams p;
+        p.warmup_frames = 5;
+        if (variant == 1) {
+            p.push_mode = PushMode::kFill;
+            p.hole_from_precursor = true;
+            p.max_depth_jump_m = 0.05f;
+        }
+        if (variant == 2) {
+            p.push_keep_within_m = 0.01f;
+            p.warmup_fill_only = true;
+            p.levels = 6;
+        }
+        if (variant == 3) p.recursive = false;
+        tdf_previous::PullPushParams q;
+        q.warmup_frames = p.warmup_frames;
+        q.push_mode = tdf_previous::PushMode(int(p.push_mode));
+        q.hole_from_precursor = p.hole_from_precursor;
+        q.max_depth_jump_m = p.max_depth_jump_m;
+        q.push_keep_within_m = p.push_keep_within_m;
+        q.warmup_fill_only = p.warmup_fill_only;
+        q.levels = p.levels;
+        q.recursive = p.recursive;
+        PullPushFilter now(p), into(p);
+        tdf_previous::PullPushFilter before(q);
+        cv::Mat slot(360 + 4, 640 + 8, CV_32FC2, cv::Scalar(7.0f, 7.0f));  // two planes side by side, padded rows
+        for (int i = 0; i < 14; ++i) {
+            const testing::FigureFrame f = previous_check::live_frame(i, variant, variant >= 2);
+            const cv::Mat flow = i == 0 ? cv::Mat() : f.flow;
+            cv::Mat d_now, c_now, d_before, c_before;
+            now.process(f.color, f.depth, f.mask, flow, d_now, c_now);
+            before.process(f.color, f.depth, f.mask, flow, d_before, c_before);
+            cv::Mat planes = slot(cv::Rect(2, 2, 640, 360));
+            cv::Mat d_into(360, 640, CV_32F, planes.data, planes.step), c_into(360, 640, CV_32F, planes.data + 640 * 4, planes.step);
+            into.process_into(f.color, f.depth, f.mask, flow, d_into, c_into);
+            EXPECT_TRUE(previous_check::same_bits(d_now, d_before)) << "variant " << variant << " frame " << i;
+            EXPECT_TRUE(previous_check::same_bits(c_now, c_before)) << "variant " << variant << " frame " << i;
+            EXPECT_TRUE(previous_check::same_bits(d_into, d_before)) << "variant " << variant << " frame " << i;
+            EXPECT_TRUE(previous_check::same_bits(c_into, c_before)) << "variant " << variant << " frame " << i;
+            EXPECT_EQ(now.last_sanitized(), before.last_sanitized());
+            EXPECT_EQ(now.last_too_close(), before.last_too_close());
+            if (i != 7) EXPECT_GT(cv::countNonZero(d_now > 0.0f), cv::countNonZero(f.depth > 0.0f & f.mask)) << i;
+        }
+        EXPECT_TRUE(now.distributions_held());
+    }
+}
+
 }  // namespace holo::tdf
