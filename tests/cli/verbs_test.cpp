@@ -5,10 +5,13 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cstdlib>
+#include <cstring>
 #include <regex>
 #include <string>
 
+#include "shared/testing/temp_dir.hpp"
 #include "tests/launch/launch_test_util.hpp"
 
 namespace holo {
@@ -133,6 +136,34 @@ TEST_F(CliVerbs, ParamGetSetRestartsWithTheOverride) {
     EXPECT_EQ(rc, 0) << out;
 }
 
+TEST_F(CliVerbs, BagRecordAllForADuration) {
+    holo::testing::TempDir dir("cli_bag");
+    const std::string bag = dir.file("all.mcap");
+    const auto t0 = std::chrono::steady_clock::now();
+    auto [rc, out] = test::run(test::bin("holo") + " bag record -a --duration 2 --no-ros -o " + bag + " --prefix " +
+                               launch_->name());
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ASSERT_EQ(rc, 0) << out;
+    EXPECT_NE(out.find("-a: 2 topics of prefix '" + launch_->name() + "'"), std::string::npos) << out;
+    EXPECT_GE(s, 2.0) << out;
+    EXPECT_LT(s, 15.0) << out;
+    std::tie(rc, out) = test::run(test::bin("holo") + " bag info --verify " + bag);
+    ASSERT_EQ(rc, 0) << out;
+    EXPECT_NE(out.find("verify:      ok"), std::string::npos) << out;
+    // Both topics of the demo, each with frames from the 2 s (30 Hz; a loaded machine gives fewer).
+    for (const char* topic : {"demo/pattern ", "demo/relayed "}) {
+        const size_t at = out.find(topic);
+        ASSERT_NE(at, std::string::npos) << topic << "\n" << out;
+        const double n = std::strtod(out.c_str() + at + std::strlen(topic), nullptr);
+        EXPECT_GE(n, 10) << topic << "\n" << out;
+        EXPECT_LE(n, 90) << topic << "\n" << out;
+    }
+    // -a and named topics together is a usage error.
+    std::tie(rc, out) = test::run(test::bin("holo") + " bag record -a -o " + bag + " demo/pattern");
+    EXPECT_EQ(rc, 2) << out;
+    EXPECT_NE(out.find("name topics or pass -a, not both"), std::string::npos) << out;
+}
+
 TEST(CliUsage, BadValuesExit2NamingOptionAndText) {
     const std::string holo = test::bin("holo");
     struct Case {
@@ -149,6 +180,9 @@ TEST(CliUsage, BadValuesExit2NamingOptionAndText) {
         {"param set publisher", "ASSIGNMENTS is required"},
         {"launch --duration soon launch/demo.yaml", "--duration: expected a non-negative number of seconds, found 'soon'"},
         {"launch", "FILE"},
+        {"bag record -o x.mcap --duration 0 t", "--duration: expected a number of seconds above 0, found '0'"},
+        {"bag record -o x.mcap", "at least one topic (or -a)"},
+        {"bag play x.mcap --rate fast", "--rate: expected a number above 0, found 'fast'"},
     };
     for (const auto& c : cases) {
         auto [rc, out] = test::run(holo + " " + c.args);
