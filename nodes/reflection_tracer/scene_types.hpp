@@ -2,6 +2,7 @@
 // Plain inputs of the tracer kernels: view cameras, the virtual object's mesh and materials, and
 // the reflection framebuffer psi_r (paper Section 3.3).
 
+#include <atomic>
 #include <cstdint>
 #include <vector>
 
@@ -88,8 +89,14 @@ struct HitBuffer {
     std::vector<glm::vec3> reflected;  ///< unit mirror direction of the view ray
     std::vector<float> n_dot_v;
     std::vector<uint16_t> material;
+    /// Which fill of the buffer this is: a number no other fill of any HitBuffer had, taken by
+    /// resize() (every fill starts with it). Per-view caches of what depends on psi_r alone
+    /// (ViewBuffers) are keyed on it.
+    uint64_t generation = 0;
 
     void resize(int w, int h) {
+        static std::atomic<uint64_t> fills{0};
+        generation = ++fills;
         width = w; height = h;
         size_t n = size_t(w) * size_t(h);
         valid.assign(n, 0);

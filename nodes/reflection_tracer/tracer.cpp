@@ -17,6 +17,18 @@ void ViewBuffers::resize(int w, int h) {
     ibl_pixels.clear();
     ibl_ready = false;
     coverage.assign(size_t(w) * size_t(h), 0);
+    covered.clear();
+    covered_generation = fg_cleared = composite_cleared = 0;
+}
+
+const std::vector<ViewBuffers::Covered>& ViewBuffers::covered_of(const HitBuffer& hits) {
+    if (covered_generation == hits.generation && hits.generation != 0) return covered;
+    covered.clear();
+    for (size_t i = 0; i < hits.valid.size(); ++i)
+        if (hits.valid[i])
+            covered.push_back({uint32_t(i), uint32_t(DirectionMask::cell_of(hits.reflected[i]))});
+    covered_generation = hits.generation;
+    return covered;
 }
 
 void hit_points_sphere(const ViewCamera& cam, const glm::vec3& centre, float radius,
@@ -125,22 +137,33 @@ void trace_foreground(const HitBuffer& hits, const StaticScene& scene, const For
         if (lo.x <= hi.x) mask = fg.grid.direction_mask(0.5f * (lo + hi), 0.5f * glm::length(hi - lo) * 1.001f + 1e-5f);
         if (own_centre_mask) centre_mask = fg.grid.direction_mask(opt.object_centre, 1e-5f);
     }
-    parallel_for(hits.height, opt.threads, [&](int y) {
-        for (int x = 0; x < hits.width; ++x) {
-            size_t i = size_t(y) * size_t(hits.width) + size_t(x);
+    const std::vector<ViewBuffers::Covered>& cov = out.covered_of(hits);
+    if (out.fg_cleared != hits.generation || hits.generation == 0) {
+        std::fill(out.psi_d.px.begin(), out.psi_d.px.end(), glm::vec3(0.0f));
+        std::fill(out.phi_w.px.begin(), out.phi_w.px.end(), 0.0f);
+        out.fg_cleared = hits.generation;
+    }
+    constexpr int kBlock = 1024;
+    const int blocks = int((cov.size() + kBlock - 1) / kBlock);
+    parallel_for(blocks, opt.threads, [&](int b) {
+        const size_t end = std::min(cov.size(), size_t(b + 1) * kBlock);
+        for (size_t k = size_t(b) * kBlock; k < end; ++k) {
+            const size_t i = cov[k].index;
             out.psi_d.px[i] = glm::vec3(0.0f);
             out.phi_w.px[i] = 0.0f;
-            if (!hits.valid[i] || !any) continue;
+            if (!any) continue;
             const glm::vec3& o = hits.position[i];
             const glm::vec3& d = hits.reflected[i];
-            const bool may_hit = mask.may_hit(d);
+            // The cell of d, computed once per fill of psi_r (DirectionMask::may_hit's own test).
+            const bool may_hit = mask.all || mask.flag[cov[k].cell] != 0;
             if (!may_hit && !own_centre_mask) continue;  // the one mask covers the fallback too
             // Rays that cannot reach the cloud's bounds cost one slab test (intersect's own clip;
             // a separate ray_hits_bounds pre-test repeated it for every ray).
             GridHit h = may_hit ? fg.grid.intersect(o, d, 1e-4f, 1e4f) : GridHit{};
             glm::vec3 from = o;
             float parallax = 0.0f;  // radians: how far off the centre's view of x may be
-            if (!h && opt.miss_fallback && (!own_centre_mask || centre_mask.may_hit(d))) {
+            if (!h && opt.miss_fallback &&
+                (!own_centre_mask || centre_mask.all || centre_mask.flag[cov[k].cell] != 0)) {
                 from = opt.object_centre;
                 h = fg.grid.intersect(from, d, 1e-4f, 1e4f);
                 if (h) parallax = glm::length(o - from) / std::max(h.t, 1e-3f);
@@ -152,7 +175,7 @@ void trace_foreground(const HitBuffer& hits, const StaticScene& scene, const For
             out.psi_d.px[i] = s.radiance;
             out.phi_w.px[i] = s.weight;
         }
-    });
+    }, 1);
 }
 
 void shade_static(const HitBuffer& hits, const StaticScene& scene, const TraceOptions& opt,
@@ -176,15 +199,21 @@ void shade_static(const HitBuffer& hits, const StaticScene& scene, const TraceOp
 void composite_view(const HitBuffer& hits, const StaticScene& scene, const TraceOptions& opt,
                     ViewBuffers& out) {
     out.resize(hits.width, hits.height);
-    const bool ready = out.reflectance_ready;
-    parallel_for(hits.height, opt.threads, [&](int y) {
-        for (int x = 0; x < hits.width; ++x) {
-            size_t i = size_t(y) * size_t(hits.width) + size_t(x);
+    const std::vector<ViewBuffers::Covered>& cov = out.covered_of(hits);
+    if (out.composite_cleared != hits.generation || hits.generation == 0) {
+        for (size_t i = 0; i < hits.valid.size(); ++i) {
             out.coverage[i] = hits.valid[i] ? 255 : 0;
-            if (!hits.valid[i]) {
-                out.psi_f.px[i] = glm::vec3(0.0f);
-                continue;
-            }
+            if (!hits.valid[i]) out.psi_f.px[i] = glm::vec3(0.0f);
+        }
+        out.composite_cleared = hits.generation;
+    }
+    const bool ready = out.reflectance_ready;
+    constexpr int kBlock = 4096;
+    const int blocks = int((cov.size() + kBlock - 1) / kBlock);
+    parallel_for(blocks, opt.threads, [&](int b) {
+        const size_t end = std::min(cov.size(), size_t(b + 1) * kBlock);
+        for (size_t k = size_t(b) * kBlock; k < end; ++k) {
+            const size_t i = cov[k].index;
             glm::vec3 refl;
             if (ready) {
                 refl = out.reflectance.px[i];
@@ -194,7 +223,7 @@ void composite_view(const HitBuffer& hits, const StaticScene& scene, const Trace
             }
             out.psi_f.px[i] = composite(out.psi_d.px[i], out.phi_w.px[i], out.psi_s.px[i]) * refl;
         }
-    }, 16);
+    }, 1);
 }
 
 void downsample_view(const ViewBuffers& in, int n, Image3& radiance, std::vector<uint8_t>& coverage) {

@@ -106,6 +106,19 @@ struct ViewBuffers {
     std::vector<IblPixel> ibl_pixels;
     bool ibl_ready = false;
     std::vector<uint8_t> coverage;
+    /// ours: the covered pixels of the hits these buffers were last used with, each with the
+    /// direction-mask cell of its reflected ray (both depend on psi_r only); trace_foreground and
+    /// composite_view walk these alone, having zeroed the other pixels' outputs once per fill.
+    struct Covered {
+        uint32_t index;
+        uint32_t cell;
+    };
+    std::vector<Covered> covered;
+    uint64_t covered_generation = 0;  ///< HitBuffer::generation `covered` was built from
+    uint64_t fg_cleared = 0;          ///< generation whose uncovered psi_d, w are zero
+    uint64_t composite_cleared = 0;   ///< generation whose coverage and uncovered psi_f are set
+    /// `covered` for these hits (rebuilt when they were filled again).
+    const std::vector<Covered>& covered_of(const HitBuffer& hits);
     void resize(int w, int h);
 };
 

@@ -6,6 +6,7 @@
 
 #include "nodes/reflection_tracer/embree_backend.hpp"
 #include "nodes/reflection_tracer/tests/ibl_reference.hpp"
+#include "nodes/reflection_tracer/tests/trace_reference.hpp"
 
 namespace holo::rt {
 namespace {
@@ -638,6 +639,49 @@ TEST(Tracer, MissFallbackCastsAgainFromTheObjectCentre) {
     EXPECT_GT(direct, 10);
     EXPECT_GT(fallback, 3);
     EXPECT_GT(neither, 10);
+}
+
+TEST(Tracer, CoveredPixelsAloneGiveTheBuffersOfTheWholeViewPass) {
+    // trace_foreground and composite_view walk the covered pixels only and clear the rest once
+    // per fill of psi_r: the same psi_d, w, psi_f and coverage as the pass over every pixel,
+    // with the fallback on and off, and after the hits are filled again from another eye into
+    // the same buffers (pixels covered before and not now must read 0).
+    StaticScene scene = mirror_scene(0.2f);
+    Foreground fg;
+    const float h = 0.01f;
+    for (float y = -1.5f; y <= 1.5f; y += h)
+        for (float z = -1.5f; z <= 1.5f; z += h) {
+            if (std::abs(y - 0.3f) < 0.04f && std::abs(z) < 0.25f) continue;
+            fg.discs.push_back({{1.5f, y, z}, 0.75f * h});
+            fg.sources.push_back({0, glm::vec3(0.0f, 1.0f, 0.0f)});
+        }
+    fg.grid.build(fg.discs);
+    fg.cameras[0] = forward_camera(glm::vec3(0.2f, 1.0f, 0.4f), 16.0f);
+    const ViewCamera views[2] = {side_view(64),
+                                 ViewCamera::look_at({2.0f, 1.5f, 0.8f}, {0.0f, 0.0f, 0.0f}, 25.0f, 64, 64)};
+    const float radii[2] = {0.5f, 0.3f};
+    for (bool fallback : {true, false}) {
+        TraceOptions opt;
+        opt.miss_fallback = fallback;
+        ViewBuffers now, ref;
+        for (int pass = 0; pass < 2; ++pass) {
+            HitBuffer hits;
+            hit_points_sphere(views[pass], {0, 0, 0}, radii[pass], 0, hits);
+            trace_foreground(hits, scene, fg, opt, now);
+            shade_static(hits, scene, opt, now);
+            composite_view(hits, scene, opt, now);
+            testing::trace_foreground_reference(hits, scene, fg, opt, ref);
+            shade_static(hits, scene, opt, ref);
+            testing::composite_view_reference(hits, scene, opt, ref);
+            EXPECT_EQ(now.psi_d.px, ref.psi_d.px) << "pass " << pass;
+            EXPECT_EQ(now.phi_w.px, ref.phi_w.px) << "pass " << pass;
+            EXPECT_EQ(now.psi_f.px, ref.psi_f.px) << "pass " << pass;
+            EXPECT_EQ(now.coverage, ref.coverage) << "pass " << pass;
+            int weighted = 0;
+            for (float w : now.phi_w.px) weighted += w > 0.0f ? 1 : 0;
+            EXPECT_GT(weighted, 10) << "pass " << pass;
+        }
+    }
 }
 
 // supersample: sample (i, j) of pixel (x, y) lies at (x + (i + 0.5) / n, y + (j + 0.5) / n), so

@@ -1,13 +1,15 @@
-// bench_ibl: the IBL baseline's per-frame kernels against the code they replace, in one run
-// (Google Benchmark), on the living-room exhibit's panorama, object and four 512x512 views, with
-// visitors around the object seen by four 640x360 source cameras:
+// bench_tracer: the reflection tracer's per-frame kernels against the code they replace, in one
+// run (Google Benchmark), on the living-room exhibit's panorama, object and four 512x512 views,
+// with visitors around the object seen by four 640x360 source cameras:
 //   env_map: build_dynamic_environment (S prefiltered once, only the foreground's share per frame)
 //     against the whole map traced and prefiltered every frame (tests/ibl_reference.hpp); the
 //     visitors move 2 cm between frames, so each iteration is a new foreground;
 //   shade: shade_ibl from prepare_ibl's per-pixel inputs against the direction lookups per pixel;
-//   pyramids: the source cameras' pyramids at the one layer ibl reads against all six layers.
+//   pyramids: the source cameras' pyramids at the one layer ibl reads against all six layers;
+//   trace_fg, composite (ours, steps 3 and 5): the covered pixels alone against the pass over
+//     every pixel of the view (tests/trace_reference.hpp).
 //
-//   build/bin/bench_ibl [EXHIBIT] [--benchmark_repetitions=6 ...]
+//   build/bin/bench_tracer [EXHIBIT] [--benchmark_repetitions=6 ...]
 
 #include <benchmark/benchmark.h>
 
@@ -18,6 +20,7 @@
 #include "nodes/reflection_tracer/embree_backend.hpp"
 #include "nodes/reflection_tracer/scene_setup.hpp"
 #include "nodes/reflection_tracer/tests/ibl_reference.hpp"
+#include "nodes/reflection_tracer/tests/trace_reference.hpp"
 #include "nodes/reflection_tracer/tracer.hpp"
 
 namespace {
@@ -83,7 +86,7 @@ World& world() {
         so.view_size = 512;
         auto s = load_setup(so);
         if (!s) {
-            std::fprintf(stderr, "bench_ibl: %s\n", s.error().message.c_str());
+            std::fprintf(stderr, "bench_tracer: %s\n", s.error().message.c_str());
             return w;
         }
         w.setup = std::move(s).value();
@@ -162,6 +165,46 @@ void pyramids(benchmark::State& state) {
         for (int c = 0; c < 4; ++c) build_foreground_pyramid(w.colors[size_t(c)], w.masks[size_t(c)], levels, p[size_t(c)]);
 }
 
+// ours: the frame's trace and composite of the four views (reflectance from shade_static).
+template <bool kCovered>
+void ours_step(benchmark::State& state, bool composite) {
+    World& w = world();
+    if (!w.ok) return state.SkipWithError("no exhibit");
+    TraceOptions opt = options(w);
+    opt.method = Method::kOurs;
+    Foreground& fg = w.fg[0];
+    std::array<ForegroundPyramid, 4> pyr;
+    for (int c = 0; c < 4; ++c) {
+        build_foreground_pyramid(w.colors[size_t(c)], w.masks[size_t(c)], 6, pyr[size_t(c)]);
+        std::swap(fg.cameras[size_t(c)].pyramid, pyr[size_t(c)]);
+    }
+    std::array<ViewBuffers, 4> buf;
+    for (int k = 0; k < 4; ++k) {
+        trace_foreground(w.hits[size_t(k)], w.setup.scene, fg, opt, buf[size_t(k)]);
+        shade_static(w.hits[size_t(k)], w.setup.scene, opt, buf[size_t(k)]);
+    }
+    for (auto _ : state)
+        for (int k = 0; k < 4; ++k) {
+            const HitBuffer& h = w.hits[size_t(k)];
+            if (composite) {
+                if (kCovered) composite_view(h, w.setup.scene, opt, buf[size_t(k)]);
+                else testing::composite_view_reference(h, w.setup.scene, opt, buf[size_t(k)]);
+            } else {
+                if (kCovered) trace_foreground(h, w.setup.scene, fg, opt, buf[size_t(k)]);
+                else testing::trace_foreground_reference(h, w.setup.scene, fg, opt, buf[size_t(k)]);
+            }
+        }
+    for (int c = 0; c < 4; ++c) std::swap(fg.cameras[size_t(c)].pyramid, pyr[size_t(c)]);
+}
+void trace_fg_covered(benchmark::State& s) { ours_step<true>(s, false); }
+void trace_fg_every_pixel_reference(benchmark::State& s) { ours_step<false>(s, false); }
+void composite_covered(benchmark::State& s) { ours_step<true>(s, true); }
+void composite_every_pixel_reference(benchmark::State& s) { ours_step<false>(s, true); }
+
+BENCHMARK(trace_fg_covered)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+BENCHMARK(trace_fg_every_pixel_reference)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+BENCHMARK(composite_covered)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+BENCHMARK(composite_every_pixel_reference)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 BENCHMARK(env_map_incremental)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 BENCHMARK(env_map_whole_reference)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 BENCHMARK(shade_prepared)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
