@@ -5,7 +5,9 @@
 // it has one for the camera, read at every open, so `holo calibrate` + a restart applies it.
 
 #include <chrono>
+#include <cstring>
 #include <memory>
+#include <optional>
 #include <thread>
 
 #include "nodes/camera_driver/bag_backend.hpp"
@@ -115,6 +117,7 @@ public:
         if (cfg_.backend == "synthetic") {
             camera_driver::SyntheticConfig sc = cfg_.synthetic;
             sc.should_stop = [this] { return ctx_.stop_requested(); };
+            sc.resume_after_seq = newest_published_seq();
             backend_ = std::make_unique<camera_driver::SyntheticBackend>(std::move(sc));
         }
         else if (cfg_.backend == "bag")
@@ -231,6 +234,19 @@ private:
             }
         }
         return false;
+    }
+
+    /// The header seq of the newest frame on this driver's own output ring (frames a previous
+    /// process of this node published before it died), if any.
+    std::optional<uint64_t> newest_published_seq() const {
+        auto r = ring::Reader::open(ctx_.shm_prefix(), ctx_.topic_of("rgbd"), ring::type_id<msgs::RgbdFrame>(),
+                                    ring::Mode::kLive);
+        if (!r) return std::nullopt;
+        auto s = r->latest();
+        if (!s || s->data().size() < sizeof(msgs::Header)) return std::nullopt;
+        msgs::Header h;  // the first field of every message
+        std::memcpy(&h, s->data().data(), sizeof(h));
+        return h.seq;
     }
 
     /// The pid of the pace topic's writer (0: none, or the topic cannot be read).

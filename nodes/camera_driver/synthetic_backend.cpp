@@ -34,6 +34,16 @@ Result<void> SyntheticBackend::open() {
     frames_ = cfg_.frames > 0 ? cfg_.frames : exhibit_.timeline.frame_count();
     if (frames_ <= 0) return make_error("{}: the timeline has no frames (duration_s 0)", cfg_.exhibit);
     position_ = -cfg_.background_frames;
+    if (cfg_.resume_after_seq) {
+        // Seqs 0 .. background_frames - 1 were the background frames, then seq background_frames + k
+        // is sequence position k (mod frames when looping).
+        const int64_t next = int64_t(*cfg_.resume_after_seq) + 1 - cfg_.background_frames;
+        if (next >= 0) {
+            position_ = cfg_.loop ? next % frames_ : std::min<int64_t>(next, frames_);
+            wrapped_ = next >= frames_;
+            emitted_ = *cfg_.resume_after_seq + 1;
+        }
+    }
     if (cfg_.mode == "cache") {
         cache_dir_ = cfg_.cache_dir.empty() ? synth::default_frame_cache_dir(exhibit_)
                                             : std::filesystem::path(cfg_.cache_dir);

@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <optional>
 
 #include "nodes/camera_driver/calibration_pose.hpp"
 #include "nodes/camera_driver/camera_backend.hpp"
@@ -41,6 +42,10 @@ struct SyntheticConfig {
     /// Polled between frames while the cache fills (minutes); true abandons the fill (no marker is
     /// written, so the next start renders it again). The node passes its stop flag.
     std::function<bool()> should_stop;
+    /// The header seq of the newest frame on the output ring when this process started (a
+    /// respawn), if any: the sequence resumes after it, at the timeline position that seq stands
+    /// for, as a real camera's stream continues in time. Unset: from the background frames.
+    std::optional<uint64_t> resume_after_seq;
 };
 
 class SyntheticBackend final : public CameraBackend {

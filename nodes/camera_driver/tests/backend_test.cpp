@@ -97,6 +97,58 @@ TEST(SyntheticBackend, BackgroundFirstThenTheSequenceThenEnd) {
     fs::remove_all(dir);
 }
 
+// A respawned driver (resume_after_seq: the newest header seq on its ring) goes on where the dead
+// one stopped: the next seq, at the timeline position that seq stands for, as a real camera's
+// stream continues in time; the restart flag still marks the first frame after a wrap.
+TEST(SyntheticBackend, ARespawnResumesTheSequenceAfterTheNewestSeq) {
+    fs::path dir = temp_dir("resume");
+    SyntheticConfig c = small_config("live", dir);  // living_room: the vase turns from frame to frame
+    c.frames = 3;
+    c.loop = true;
+    auto grab = [](SyntheticBackend& b, int n) {
+        std::vector<std::vector<std::byte>> out;
+        std::vector<std::byte> slot(b.frame_bytes());
+        for (int i = 0; i < n; ++i) {
+            GrabOutcome o = b.grab(slot, std::chrono::milliseconds(2000));
+            EXPECT_EQ(o.status, GrabStatus::kFrame) << o.message;
+            out.emplace_back(slot.begin(), slot.begin() + static_cast<long>(o.bytes));
+        }
+        return out;
+    };
+    auto same_image = [](const std::vector<std::byte>& a, const std::vector<std::byte>& b) {
+        cv::Mat ca, da, cb, db;
+        EXPECT_TRUE(synth::unpack_rgbd_frame(a.data(), a.size(), ca, da).ok());
+        EXPECT_TRUE(synth::unpack_rgbd_frame(b.data(), b.size(), cb, db).ok());
+        return cv::norm(ca, cb, cv::NORM_INF) == 0.0 && cv::norm(da, db, cv::NORM_INF) == 0.0;
+    };
+    SyntheticBackend first(c);
+    ASSERT_TRUE(first.open().ok());
+    const auto all = grab(first, 6);  // seq 0 background, 1..3 positions 0..2, 4 position 0 again, 5
+    ASSERT_EQ(all.size(), 6u);
+    EXPECT_NE(header_of(all[4]).flags & msgs::kFlagRestart, 0u);
+    EXPECT_FALSE(same_image(all[1], all[2])) << "positions differ";
+
+    c.resume_after_seq = 2;
+    SyntheticBackend resumed(c);
+    ASSERT_TRUE(resumed.open().ok());
+    const auto after = grab(resumed, 3);
+    for (size_t i = 0; i < after.size(); ++i) {
+        const msgs::RgbdFrame f = header_of(after[i]);
+        EXPECT_EQ(f.header.seq, 3 + i);
+        EXPECT_EQ(f.flags & msgs::kFlagBackground, 0u) << "no background frames again";
+        EXPECT_EQ(f.flags & msgs::kFlagRestart, header_of(all[3 + i]).flags & msgs::kFlagRestart) << "seq " << 3 + i;
+        EXPECT_TRUE(same_image(after[i], all[3 + i])) << "seq " << 3 + i << " shows the same position";
+    }
+
+    c.resume_after_seq = 0;  // only the background frame was out
+    SyntheticBackend early(c);
+    ASSERT_TRUE(early.open().ok());
+    const auto one = grab(early, 1);
+    EXPECT_EQ(header_of(one[0]).header.seq, 1u);
+    EXPECT_TRUE(same_image(one[0], all[1]));
+    fs::remove_all(dir);
+}
+
 TEST(SyntheticBackend, CachePlaysWhatLiveRenders) {
     fs::path dir = temp_dir("cache");
     SyntheticBackend live(small_config("live", dir));
