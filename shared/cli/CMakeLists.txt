@@ -13,3 +13,8 @@ if(HOLO_BUILD_TESTS)
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_help.cmake)
   set_tests_properties(cli.help PROPERTIES LABELS unit TIMEOUT 60)
 endif()
+
+# Bash completion: the build's copy is what users source (shared/cli/README.md); cmake --install
+# puts it where bash-completion finds it.
+configure_file(completion/holo.bash ${CMAKE_BINARY_DIR}/share/bash-completion/completions/holo COPYONLY)
+install(FILES completion/holo.bash DESTINATION share/bash-completion/completions RENAME holo)

@@ -73,6 +73,10 @@ int main(int argc, char** argv) {
     if (argc < 2) return help(dir, stderr, 2);
     const std::string verb = argv[1];
     if (verb == "--help" || verb == "-h" || verb == "help") return help(dir, stdout, 0);
+    if (verb == "--complete") {  // the verbs, for bash completion (shared/cli/completion/holo.bash)
+        for (const auto& v : verbs(dir)) std::printf("%s\n", v.c_str());
+        return 0;
+    }
     if (verb.find('/') != std::string::npos || verb[0] == '-') {
         std::fprintf(stderr, "holo: '%s' is not a verb\n", verb.c_str());
         return help(dir, stderr, 2);

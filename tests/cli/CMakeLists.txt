@@ -12,3 +12,7 @@ foreach(dep holo holo-launch holo-node holo-topic holo-param holo-bag holo_bag_r
   endif()
 endforeach()
 holo_add_gtest(cli_message_fields SOURCES message_fields_test.cpp DEPS holo::cli holo::msgs LABEL unit TIMEOUT 30)
+add_test(NAME cli.completion
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/completion_test.sh ${CMAKE_BINARY_DIR}/bin/holo
+                 ${CMAKE_BINARY_DIR}/share/bash-completion/completions/holo)
+set_tests_properties(cli.completion PROPERTIES LABELS unit TIMEOUT 60)

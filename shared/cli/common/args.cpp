@@ -1,5 +1,6 @@
 #include "shared/cli/common/args.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -144,10 +145,15 @@ std::string completion_words(const CLI::App& app, const std::string& sub_verb) {
     std::string out;
     for (const CLI::App* s : at->get_subcommands([](const CLI::App*) { return true; }))
         out += s->get_name() + "\n";
-    // The sub-verb's own options, then the verb's (which it takes too).
+    // The sub-verb's own options, then the verb's (which it takes too), each once.
+    std::vector<std::string> seen;
     for (const CLI::App* a = at; a; a = a == &app ? nullptr : &app)
         for (const CLI::Option* o : a->get_options())
-            for (const auto& n : o->get_lnames()) out += "--" + n + "\n";
+            for (const auto& n : o->get_lnames())
+                if (std::find(seen.begin(), seen.end(), n) == seen.end()) {
+                    seen.push_back(n);
+                    out += "--" + n + "\n";
+                }
     return out;
 }
 
