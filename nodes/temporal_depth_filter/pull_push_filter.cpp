@@ -124,33 +124,59 @@ int resolve_too_close(cv::Mat& depth, const cv::Mat& mask, float prior_m, cv::Ma
     return n;
 }
 
+namespace {
+
+// Values sanitize_depth() counts as faults (NaN and out of range; 0 and too close are codes).
+inline int count_invalid(const float* row, int u0, int u1, float lo, float hi) {
+    int n = 0;
+    for (int u = u0; u < u1; ++u) {
+        const float d = row[u];
+        n += int(!(d >= lo && d <= hi) & (d != 0.0f) & !(d < 0.0f));
+    }
+    return n;
+}
+
+}  // namespace
+
 void prepare_depth(const cv::Mat& depth, const cv::Mat& mask, float prior_m, float min_depth_m,
                    float max_depth_m, cv::Mat& out, cv::Mat& taken, int* too_close, int* sanitized) {
+    prepare_depth(depth, mask, prior_m, min_depth_m, max_depth_m, LayerBox::whole(depth.cols, depth.rows), out,
+                  taken, too_close, sanitized);
+}
+
+void prepare_depth(const cv::Mat& depth, const cv::Mat& mask, float prior_m, float min_depth_m,
+                   float max_depth_m, const LayerBox& box, cv::Mat& out, cv::Mat& taken, int* too_close,
+                   int* sanitized) {
     HOLO_CHECK(depth.type() == CV_32F && mask.type() == CV_8U && depth.size() == mask.size(),
                "prepare_depth: depth type %d %dx%d, mask type %d %dx%d", depth.type(), depth.cols,
                depth.rows, mask.type(), mask.cols, mask.rows);
     out.create(depth.size(), CV_32F);  // reused frame after frame
     taken.create(depth.size(), CV_8U);
+    taken.setTo(0);
     const bool resolve = prior_m > 0.0f;
     int n = 0, replaced = 0;
     for (int v = 0; v < depth.rows; ++v) {
         const float* in = depth.ptr<float>(v);
+        if (box.empty() || v < box.y0 || v > box.y1) {
+            replaced += count_invalid(in, 0, depth.cols, min_depth_m, max_depth_m);
+            continue;
+        }
+        replaced += count_invalid(in, 0, box.x0, min_depth_m, max_depth_m);
+        replaced += count_invalid(in, box.x1 + 1, depth.cols, min_depth_m, max_depth_m);
         const uint8_t* m = mask.ptr<uint8_t>(v);
         float* o = out.ptr<float>(v);
         uint8_t* t = taken.ptr<uint8_t>(v);
-        for (int u = 0; u < depth.cols; ++u) {
+        for (int u = box.x0; u <= box.x1; ++u) {
             float d = in[u];
-            uint8_t tk = 0;
             if (resolve && m[u] != 0 && d < 0.0f) {  // resolve_too_close
                 d = prior_m;
-                tk = 255;
+                t[u] = 255;
                 ++n;
             } else if (!(d >= min_depth_m && d <= max_depth_m)) {  // sanitize_depth, NaN included
                 if (d != 0.0f && !(d < 0.0f)) ++replaced;
                 d = 0.0f;
             }
             o[u] = d;
-            t[u] = tk;
         }
     }
     *too_close = n;
@@ -363,14 +389,15 @@ void PullPushFilter::reset() {
 }
 
 void PullPushFilter::build_layer1(const cv::Mat& color, const cv::Mat& depth, const cv::Mat& mask,
-                                  const cv::Mat& flow, bool gather, bool correct) {
+                                  const cv::Mat& flow, bool gather, bool correct, const LayerBox& region) {
     PairLayer& l1 = pyramid_[0];
     const bool have_prev = !flow.empty() && !prev_depth_.empty();
     if (gather) {
         alpha_samples_.create(depth.size(), CV_32F);
         diff_samples_.create(depth.size(), CV_32F);
     }
-    cv::parallel_for_(cv::Range(0, depth.rows), [&](const cv::Range& rows) {
+    if (region.empty()) return;
+    cv::parallel_for_(cv::Range(region.y0, region.y1 + 1), [&](const cv::Range& rows) {
         for (int v = rows.start; v < rows.end; ++v) {
             const float* dr = depth.ptr<float>(v);
             const uint8_t* mr = mask.ptr<uint8_t>(v);
@@ -379,7 +406,7 @@ void PullPushFilter::build_layer1(const cv::Mat& color, const cv::Mat& depth, co
             float* oc = l1.confidence.ptr<float>(v);
             float* as = gather ? alpha_samples_.ptr<float>(v) : nullptr;
             float* ds = gather ? diff_samples_.ptr<float>(v) : nullptr;
-            for (int u = 0; u < depth.cols; ++u) {
+            for (int u = region.x0; u <= region.x1; ++u) {
                 if (as != nullptr) as[u] = ds[u] = -1.0f;
                 // Only the foreground of phi_i enters the pyramid, so a hole is filled from the
                 // figure's own depth and never from the wall behind it (R5).
@@ -451,17 +478,23 @@ void PullPushFilter::process_into(const cv::Mat& color, const cv::Mat& depth, co
     if (!prev_depth_.empty() && prev_depth_.size() != depth.size()) reset();
 
     int64_t t0 = cv::getTickCount();
-    // R14 and the invalid values, on a copy of the depth reused frame after frame.
-    prepare_depth(depth, mask, params_.too_close_depth_m, params_.min_depth_m, params_.max_depth_m, depth_work_,
-                  too_close_taken_, &too_close_, &sanitized_);
-    const cv::Mat& d = depth_work_;
-
     // Levels beyond a 1x1 layer add nothing; cap them for tiny images.
     int levels = 1;
-    for (int w = d.cols, h = d.rows; levels < params_.levels && (w > 1 || h > 1); ++levels) {
+    for (int w = depth.cols, h = depth.rows; levels < params_.levels && (w > 1 || h > 1); ++levels) {
         w = (w + 1) / 2;
         h = (h + 1) / 2;
     }
+    // Only the mask's box and its ancestors matter: every pair outside them is empty, and the
+    // output keeps only pixels of the mask (params_.whole_layers: every layer in full instead).
+    boxes_.resize(size_t(levels));
+    boxes_[0] = params_.whole_layers ? LayerBox::whole(depth.cols, depth.rows) : LayerBox::of_mask(mask);
+    const LayerBox& b = boxes_[0];
+    // R14 and the invalid values, on a copy of the depth reused frame after frame; layer 1 reads
+    // it only inside the box.
+    prepare_depth(depth, mask, params_.too_close_depth_m, params_.min_depth_m, params_.max_depth_m, b, depth_work_,
+                  too_close_taken_, &too_close_, &sanitized_);
+    const cv::Mat& d = depth_work_;
+
     pyramid_.resize(size_t(levels));
     pyramid_[0].depth.create(d.size(), CV_32F);
     pyramid_[0].confidence.create(d.size(), CV_32F);
@@ -471,7 +504,15 @@ void PullPushFilter::process_into(const cv::Mat& color, const cv::Mat& depth, co
     const bool have_prev = !flow.empty() && !prev_depth_.empty();
     const bool gather = have_prev && warmup_done_ < params_.warmup_frames;
     const bool correct = have_prev && !gather;
-    build_layer1(color, d, mask, flow, gather, correct);
+    // Layer 1 over the box and the one-pixel ring around it that the first pull reads; the pairs
+    // beyond are never read. The warm-up's samples are gathered over the whole frame.
+    LayerBox region = LayerBox::whole(d.cols, d.rows);
+    if (!gather && !b.empty())
+        region = LayerBox{std::max(b.x0 - 1, 0), std::max(b.y0 - 1, 0), std::min(b.x1 + 1, d.cols - 1),
+                          std::min(b.y1 + 1, d.rows - 1)};
+    else if (!gather)
+        region = LayerBox{};
+    build_layer1(color, d, mask, flow, gather, correct, region);
     times_.layer1_ms = ms_since(t0);
 
     t0 = cv::getTickCount();
@@ -493,10 +534,6 @@ void PullPushFilter::process_into(const cv::Mat& color, const cv::Mat& depth, co
     times_.pdf_ms = ms_since(t0);
 
     t0 = cv::getTickCount();
-    // Only the mask's box and its ancestors matter: every pair outside them is empty, and the
-    // output keeps only pixels of the mask (params_.whole_layers: every layer in full instead).
-    boxes_.resize(size_t(levels));
-    boxes_[0] = params_.whole_layers ? LayerBox::whole(d.cols, d.rows) : LayerBox::of_mask(mask);
     for (int l = 1; l < levels; ++l) {
         pull_layer(pyramid_[size_t(l - 1)], pyramid_[size_t(l)], params_.confidence_tolerance, boxes_[size_t(l - 1)],
                    !params_.whole_layers);
@@ -529,12 +566,18 @@ void PullPushFilter::process_into(const cv::Mat& color, const cv::Mat& depth, co
     const PairLayer& shown = fill_output ? published_[0] : pyramid_[0];
     // The output: the pairs of the mask that hold a depth; 0 (confidence 1) everywhere else.
     for (int v = 0; v < d.rows; ++v) {
+        float* od = const_cast<cv::Mat&>(out_depth).ptr<float>(v);
+        float* oc = const_cast<cv::Mat&>(out_confidence).ptr<float>(v);
+        const bool in_rows = !b.empty() && v >= b.y0 && v <= b.y1;
+        const int u0 = in_rows ? b.x0 : d.cols, u1 = in_rows ? b.x1 + 1 : d.cols;
+        std::fill(od, od + u0, 0.0f);
+        std::fill(oc, oc + u0, 1.0f);
+        std::fill(od + u1, od + d.cols, 0.0f);
+        std::fill(oc + u1, oc + d.cols, 1.0f);
         const uint8_t* m = mask.ptr<uint8_t>(v);
         const float* sd = shown.depth.ptr<float>(v);
         const float* sc = shown.confidence.ptr<float>(v);
-        float* od = const_cast<cv::Mat&>(out_depth).ptr<float>(v);
-        float* oc = const_cast<cv::Mat&>(out_confidence).ptr<float>(v);
-        for (int u = 0; u < d.cols; ++u) {
+        for (int u = u0; u < u1; ++u) {
             const bool empty = m[u] == 0 || sd[u] <= 0.0f;  // a NaN is kept, as a copy would
             od[u] = empty ? 0.0f : sd[u];
             oc[u] = empty ? 1.0f : sc[u];
@@ -552,7 +595,6 @@ void PullPushFilter::process_into(const cv::Mat& color, const cv::Mat& depth, co
     // so only the mask's box of them is kept.
     prev_color_.create(color.size(), color.type());
     prev_depth_.create(d.size(), CV_32F);
-    const LayerBox& b = boxes_[0];
     const cv::Rect box = b.empty() ? cv::Rect() : cv::Rect(b.x0, b.y0, b.width(), b.height());
     if (!b.empty()) color(box).copyTo(prev_color_(box));
     mask.copyTo(prev_mask_);

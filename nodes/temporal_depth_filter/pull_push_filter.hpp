@@ -156,6 +156,11 @@ void bound_too_close(cv::Mat& depth, const cv::Mat& taken, float prior_m);
 /// outside [min_depth_m, max_depth_m] set to 0. The same values and counts as the three calls.
 void prepare_depth(const cv::Mat& depth, const cv::Mat& mask, float prior_m, float min_depth_m,
                    float max_depth_m, cv::Mat& out, cv::Mat& taken, int* too_close, int* sanitized);
+/// The same where `box` holds every non-zero pixel of the mask: `out` is written inside the box
+/// only (outside it keeps what it held), `taken` and the counts are those of the whole frame.
+void prepare_depth(const cv::Mat& depth, const cv::Mat& mask, float prior_m, float min_depth_m,
+                   float max_depth_m, const LayerBox& box, cv::Mat& out, cv::Mat& taken, int* too_close,
+                   int* sanitized);
 
 /// Releases `buffer` when another cv::Mat shares its data, so that writing into it next cannot
 /// change what that other holder sees; a buffer held only here is left for reuse.
@@ -203,7 +208,7 @@ public:
 
 private:
     void build_layer1(const cv::Mat& color, const cv::Mat& depth, const cv::Mat& mask,
-                      const cv::Mat& flow, bool gather, bool correct);
+                      const cv::Mat& flow, bool gather, bool correct, const LayerBox& region);
 
     PullPushParams params_;
     DiscretePdf pdf_alpha_;
