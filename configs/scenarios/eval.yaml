@@ -38,6 +38,10 @@ graph:
     voxel_m: "voxel_size_m:={value}"
     ssrt_steps: "ssrt_steps:={value}"
     spp: "spp:={value}"
+    # The quality governor's knobs (profile governor_front); a template may set several arguments.
+    render_scale: "render_scale:={value}"
+    render_scale_ss1: "render_scale:={value} supersample:=1"
+    supersample: "supersample:={value}"
   # Table 3: which node steps make each paper step ("node" or "node:step", '*' at the end of a
   # name matches any suffix, e.g. camera_driver* for the four drivers; their times are summed
   # per frame, over parallel cameras too: the paper's steps ran one after the other on one GPU).
@@ -79,6 +83,21 @@ profiles:
     sweeps: {}
     require: {ours_over_ibl_max: 1.0}   # ours must keep its lead over IBL (issue 6)
     stability: [exposure_jump]          # must hold (configs/scenarios/stability.yaml)
+  governor_front:         # the reflection_tracer governor's front: holo eval --profile governor_front, then
+                          # holo eval --export-front (configs/exhibits/fronts/, docs/perf/governor.md)
+    exhibits: [living_room]
+    objects: [vase]
+    methods: [ours]
+    start_frame: 56       # frames 56..75: the tracer's CPU ms per frame over 17 of them
+    frames: 20
+    eval_frames: [69, 72, 75]  # scored (pooled); frame 75 as quick (the book and the ball in front of sides 0, 1)
+    view_size: 256        # nearer the exhibit's 512 than the tables' 96: the knobs' cost ratios grow with it
+    gt_spp: 256
+    sweeps:               # from the base (render_scale 1, supersample 2 as every run): one knob at a time
+      ours:
+        render_scale_ss1: [0.5, 0.625, 0.75, 0.875]
+        supersample: [1, 3]
+        render_scale: [0.75]
   budget_check:           # CTest eval_budget_check: the error budget is complete (shared/eval/budget.hpp)
     exhibits: [living_room]
     objects: [vase]

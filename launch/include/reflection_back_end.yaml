@@ -13,6 +13,9 @@ launch:
   - arg: {name: merge_sync, default: "seq", description: "seq (lockstep, bags) | stamp (live cameras)"}
   - arg: {name: ssrt_steps, default: "64"}
   - arg: {name: spp, default: "4"}
+  - arg: {name: render_scale, default: "1", description: "reflection_tracer: views rendered at this fraction of their size and resampled (0.05..1)"}
+  - arg: {name: frame_budget_ms, default: "0", description: "reflection_tracer: > 0 turns on the quality governor, which holds this frame time (0 = off)"}
+  - arg: {name: governor_front, default: "", description: "reflection_tracer: the governor's speed-accuracy front (configs/exhibits/fronts/)"}
   - arg: {name: threads, default: "2"}
   - arg: {name: layout, default: "cross"}
   - arg: {name: display, default: "headless"}
@@ -59,6 +62,9 @@ launch:
         levels: $(var pyramid_layers)
         ssrt_steps: $(var ssrt_steps)
         spp: $(var spp)
+        render_scale: $(var render_scale)
+        frame_budget_ms: $(var frame_budget_ms)
+        governor_front: "$(var governor_front)"
         threads: $(var threads)
         eye_tracking: $(var eye_tracking)
         supersample: $(var supersample)

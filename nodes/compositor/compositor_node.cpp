@@ -133,6 +133,9 @@ void CompositorNode::draw_overlay(uint8_t* canvas) {
         for (uint32_t i = 0; i < t.step_count && i < uint32_t(msgs::NodeTiming::kMaxSteps); ++i)
             l += fmt::format(" {:.24s} {:.1f}", t.step_name[i], t.step_ms[i]);
         lines.push_back(l);
+        // The node's own status line (e.g. the tracer's quality level), as `holo node list` shows it.
+        if (std::string note = ctx_.note_of(std::string(t.node, strnlen(t.node, sizeof(t.node)))); !note.empty())
+            lines.push_back("  " + note);
     }
     int y = 20;
     for (const std::string& l : lines) {

@@ -27,16 +27,16 @@ Result<Front> parse(Result<Params> loaded) {
         v.name = l.get<std::string>("name", "");
         v.knobs.render_scale = l.get("render_scale", 1.0f, Range<float>{0.05f, 1.0f});
         v.knobs.supersample = l.get("supersample", 1, Range<int>{1, 4});
-        if (!l.has("frame_ms")) l.add_error("frame_ms", "required: the level's measured frame time in ms");
-        v.frame_ms = l.get("frame_ms", 0.0, Range<double>{1e-6, 1e6});
-        v.cpu_ms = l.get("cpu_ms", 0.0, Range<double>{0.0, 1e6});
+        if (!l.has("cpu_ms")) l.add_error("cpu_ms", "required: the level's measured CPU ms per frame");
+        v.cpu_ms = l.get("cpu_ms", 0.0, Range<double>{1e-6, 1e6});
+        v.frame_ms = l.get("frame_ms", 0.0, Range<double>{0.0, 1e6});
         if (!l.has("error")) l.add_error("error", "required: the level's measured error (MSE)");
         v.error = l.get("error", 0.0, Range<double>{0.0, 1e6});
         if (i > 0) {
             const FrontLevel& prev = f.levels.back();
-            if (!(v.frame_ms > prev.frame_ms))
-                l.add_error("frame_ms", fmt::format("expected more than the level before ({} ms): levels go "
-                                                    "cheapest first, found {}", prev.frame_ms, v.frame_ms));
+            if (!(v.cpu_ms > prev.cpu_ms))
+                l.add_error("cpu_ms", fmt::format("expected more than the level before ({} ms): levels go "
+                                                  "cheapest first, found {}", prev.cpu_ms, v.cpu_ms));
             if (!(v.error < prev.error))
                 l.add_error("error", fmt::format("expected less than the level before ({}): a front level "
                                                  "is more accurate than every cheaper one, found {}",
@@ -63,14 +63,14 @@ std::string level_label(const FrontLevel& l) {
 Governor::Governor(Front front, GovernorOptions opt, int start_level)
     : front_(std::move(front)), opt_(opt) {
     const int n = std::max<int>(1, int(front_.levels.size()));
-    if (front_.levels.empty()) front_.levels.push_back(FrontLevel{"", {}, 1.0, 0.0, 0.0});
+    if (front_.levels.empty()) front_.levels.push_back(FrontLevel{"", {}, 0.0, 1.0, 0.0});
     level_ = std::clamp(start_level, 0, n - 1);
     barred_until_.assign(size_t(n), 0);
     failures_.assign(size_t(n), 0);
 }
 
 double Governor::predict(int to) const {
-    return smoothed_ms_ * front_.levels[size_t(to)].frame_ms / front_.levels[size_t(level_)].frame_ms;
+    return smoothed_ms_ * front_.levels[size_t(to)].cpu_ms / front_.levels[size_t(level_)].cpu_ms;
 }
 
 void Governor::set_level(int to, Change c) {
@@ -84,6 +84,7 @@ void Governor::set_level(int to, Change c) {
 Governor::Decision Governor::update(double frame_ms) {
     ++frame_;
     ++since_change_;
+    last_ms_ = frame_ms;
     Decision d;
     d.level = level_;
     if (!std::isfinite(frame_ms) || frame_ms < 0) return d;
@@ -141,8 +142,8 @@ Governor::Decision Governor::update(double frame_ms) {
 }
 
 std::string Governor::status() const {
-    return fmt::format("quality {}/{} ({}) {:.1f} of {:.1f} ms", level_, top(),
-                       level_label(front_.levels[size_t(level_)]), smoothed_ms_, opt_.budget_ms);
+    return fmt::format("quality {}/{} ({}): {:.1f} ms of {:.1f} (last {:.1f})", level_, top(),
+                       level_label(front_.levels[size_t(level_)]), smoothed_ms_, opt_.budget_ms, last_ms_);
 }
 
 ViewCamera resized_view(const ViewCamera& v, int width, int height) {

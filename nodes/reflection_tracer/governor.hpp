@@ -14,8 +14,8 @@
 // The controller (docs/perf/governor.md): a frame counts as over when it takes longer than the
 // budget. After `down_after` such frames in a row it steps down at once to the best level whose
 // predicted time fits `down_target` x budget (prediction: the current level's smoothed measured
-// time scaled by the front's cost ratio, so the front's absolute times, measured on another
-// machine or view size, only order the levels). It steps up one level at a time, only after
+// frame time scaled by the front's ratio of CPU ms, so the front's absolute figures, measured on
+// another machine or view size, only order and space the levels). It steps up one level at a time, only after
 // `up_after` judged frames at the current level whose smoothed time predicts the next level
 // under `up_margin` x budget. An up-step that is stepped down from again within `up_after`
 // frames bars that level for `retry_after` frames, doubling with each failure (up to 16x), so a
@@ -43,12 +43,12 @@ struct QualityKnobs {
 struct FrontLevel {
     std::string name;       ///< for logs and the status line ("" = made from the knobs)
     QualityKnobs knobs;
-    double frame_ms = 0;    ///< the tracer's measured frame time (wall) at this level
-    double cpu_ms = 0;      ///< its CPU ms per frame (0 = not measured); informative
+    double frame_ms = 0;    ///< the tracer's median frame time (wall) where it was measured; informative
+    double cpu_ms = 0;      ///< the tracer's CPU ms per frame at this level: the level's cost
     double error = 0;       ///< its measured error (MSE in the dynamic region); informative
 };
 
-/// A front: levels cheapest first, each one slower and more accurate than the one before.
+/// A front: levels cheapest first, each one costlier (cpu_ms) and more accurate than the one before.
 struct Front {
     std::string exhibit;    ///< what it was measured on
     std::string method;     ///< the tracer method it is for (ours, ibl, ssrt, mcpt)
@@ -93,7 +93,8 @@ public:
     const GovernorOptions& options() const { return opt_; }
     /// The smoothed frame time at the current level (0 before the first judged frame).
     double smoothed_ms() const { return smoothed_ms_; }
-    /// "level 2/4 (scale 0.75 ss 1) 28.1 ms of 33.0": the status line.
+    /// "quality 2/4 (scale 0.75 ss 1): 28.1 ms of 33.0 (last 30.2)": the level, the smoothed
+    /// frame time, the budget and the last frame's time (what `holo node list` shows).
     std::string status() const;
 
 private:
@@ -108,6 +109,7 @@ private:
     int over_run_ = 0;          ///< judged frames over budget in a row
     double run_min_ms_ = 0;     ///< the fastest of them
     double smoothed_ms_ = 0;
+    double last_ms_ = 0;
     Change last_change_ = Change::kNone;
     int64_t frame_ = 0;
     std::vector<int64_t> barred_until_;   ///< per level: no up-step into it before this frame

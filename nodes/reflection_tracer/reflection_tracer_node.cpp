@@ -44,6 +44,22 @@ Result<ReflectionTracerNode::Config> ReflectionTracerNode::Config::parse(Params&
     t.lobe_scale = p.get("lobe_scale", t.lobe_scale, Range<float>{0.0f, 100.0f});
     t.miss_fallback = p.get("miss_fallback", t.miss_fallback);
     c.supersample = p.get("supersample", c.supersample, Range<int>{1, 4});
+    c.render_scale = p.get("render_scale", c.render_scale, Range<float>{0.05f, 1.0f});
+    c.frame_budget_ms = p.get("frame_budget_ms", c.frame_budget_ms, Range<double>{0.0, 10000.0});
+    c.governor_front = p.get<std::string>("governor_front", "");
+    if (c.frame_budget_ms > 0) {
+        if (c.governor_front.empty()) {
+            p.add_error("governor_front", "required with frame_budget_ms > 0: the exhibit's speed-accuracy front "
+                                          "(configs/exhibits/fronts/), found nothing");
+        } else if (auto f = rt::load_front(c.governor_front); !f) {
+            p.add_error("governor_front", f.error().message);
+        } else if (f->method != method) {
+            p.add_error("governor_front", fmt::format("{} is the front of method {}; this node runs method {}",
+                                                      c.governor_front, f->method, method));
+        } else {
+            c.front = std::move(f).value();
+        }
+    }
     t.spp = p.get("spp", t.spp, Range<int>{1, 65536});
     t.ibl_env_width = p.get("ibl_env_width", t.ibl_env_width, Range<int>{16, 4096});
     t.ibl_samples = p.get("ibl_samples", t.ibl_samples, Range<int>{1, 4096});
@@ -100,6 +116,15 @@ ReflectionTracerNode::ReflectionTracerNode(NodeContext& ctx, const Config& cfg)
     }
     setup_ = std::move(s.value());
     setup_ok_ = true;
+    if (cfg.frame_budget_ms > 0) {
+        rt::GovernorOptions o;
+        o.budget_ms = cfg.frame_budget_ms;
+        governor_ = std::make_unique<rt::Governor>(cfg.front, o, int(cfg.front.levels.size()) - 1);
+        apply_quality(governor_->front().levels[size_t(governor_->level())].knobs);
+        log::info("governor: budget {:.1f} ms, {} levels from {}; starting at level {} ({})", o.budget_ms,
+                  cfg.front.levels.size(), cfg.governor_front, governor_->level(),
+                  rt::level_label(governor_->front().levels[size_t(governor_->level())]));
+    }
     bvh_.build(setup_.mesh);
     views_ = setup_.views;
     cfg_.trace.object_centre = setup_.object_centre;
@@ -122,6 +147,32 @@ int ReflectionTracerNode::pyramid_levels() const {
     // ibl and mcpt read the foreground at layer 0 only (the sharp image), ssrt not at all; the
     // blurred layers are ours' alone.
     return cfg_.trace.method == rt::Method::kOurs ? cfg_.levels : 1;
+}
+
+rt::ViewCamera ReflectionTracerNode::render_view(int k) const {
+    rt::ViewCamera v = views_[size_t(k)];
+    if (cfg_.render_scale < 1.0f)
+        v = rt::resized_view(v, rt::render_size(v.width, cfg_.render_scale), rt::render_size(v.height, cfg_.render_scale));
+    return cfg_.supersample > 1 ? v.supersampled(cfg_.supersample) : v;
+}
+
+void ReflectionTracerNode::apply_quality(const rt::QualityKnobs& k) {
+    if (k.supersample == cfg_.supersample && k.render_scale == cfg_.render_scale) return;
+    cfg_.supersample = k.supersample;
+    cfg_.render_scale = k.render_scale;
+    hits_dirty_.fill(true);  // psi_r (and with it psi_s) at the new resolution on the next frame
+}
+
+void ReflectionTracerNode::govern(double frame_ms) {
+    if (!governor_) return;
+    const rt::Governor::Decision d = governor_->update(frame_ms);
+    if (d.change != rt::Governor::Change::kNone) {
+        const rt::FrontLevel& l = governor_->front().levels[size_t(d.level)];
+        log::info("governor: {} to level {} ({}): {}", d.change == rt::Governor::Change::kDown ? "down" : "up",
+                  d.level, rt::level_label(l), d.why);
+        apply_quality(l.knobs);
+    }
+    ctx_.set_note(governor_->status());
 }
 
 void ReflectionTracerNode::drop(const char* what, uint64_t seq, const char* why) {
@@ -253,9 +304,7 @@ void ReflectionTracerNode::render() {
         auto t = ctx_.step("trace_hit_points");
         for (int k = 0; k < 4; ++k) {
             if (!hits_dirty_[size_t(k)]) continue;
-            bvh_.hit_points(cfg_.supersample > 1 ? views_[size_t(k)].supersampled(cfg_.supersample)
-                                                 : views_[size_t(k)],
-                            hits_[size_t(k)], cfg_.trace.threads);
+            bvh_.hit_points(render_view(k), hits_[size_t(k)], cfg_.trace.threads);
             hits_dirty_[size_t(k)] = false;
             static_dirty_[size_t(k)] = true;
         }
@@ -348,6 +397,11 @@ void ReflectionTracerNode::publish(const msgs::Header& header) {
             radiance = &down_radiance_;
             coverage = &down_coverage_;
         }
+        if (radiance->width != w || radiance->height != h) {  // render_scale < 1: to the published size
+            rt::resample_view(*radiance, *coverage, w, h, up_radiance_, up_coverage_);
+            radiance = &up_radiance_;
+            coverage = &up_coverage_;
+        }
         for (int y = 0; y < h; ++y) {
             std::memcpy(msgs::plane_row<float>(m, m->views[k], uint32_t(y)), &radiance->px[size_t(y) * w],
                         size_t(w) * sizeof(glm::vec3));
@@ -365,6 +419,7 @@ void ReflectionTracerNode::spin_once() {
     read_foreground_frames();
     auto s = cloud_.wait(std::chrono::milliseconds(5));
     if (!s) return;
+    const auto work_start = std::chrono::steady_clock::now();
     if (!setup_ok_) {
         drop("cloud", s->msg().header.seq, "no scene (see the start-up error)");
         return;
@@ -377,6 +432,7 @@ void ReflectionTracerNode::spin_once() {
     render();
     apply_truth(header.seq);
     publish(header);
+    govern(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - work_start).count());
     ++frames_;
     if (frames_ == 1 || frames_ % 300 == 0)
         log::info("frame {} seq {}: {} points, grid {}x{}x{}", frames_, header.seq, fg_now_.discs.size(),

@@ -8,12 +8,14 @@
 #include <array>
 #include <cstdint>
 #include <deque>
+#include <memory>
 #include <vector>
 
 #include "msgs/foreground.hpp"
 #include "msgs/point_cloud.hpp"
 #include "msgs/render.hpp"
 #include "nodes/reflection_tracer/embree_backend.hpp"
+#include "nodes/reflection_tracer/governor.hpp"
 #include "nodes/reflection_tracer/scene_setup.hpp"
 #include "nodes/reflection_tracer/tracer.hpp"
 #include "nodes/reflection_tracer/truth_swap.hpp"
@@ -32,6 +34,10 @@ public:
         bool eye_tracking = false;       ///< read eye0..eye3 and move the views
         float eye_epsilon_m = 0.002f;    ///< eye motion below this keeps psi_r
         int supersample = 1;             ///< psi_r samples per pixel per axis, box-filtered
+        float render_scale = 1.0f;       ///< views rendered at this fraction, resampled (governor.hpp)
+        double frame_budget_ms = 0;      ///< > 0: the quality governor holds this frame time
+        std::string governor_front;      ///< its speed-accuracy front (a file; required with a budget)
+        rt::Front front;                 ///< the parsed front
         rt::TruthOptions truth;          ///< holo eval's error budget: stages swapped for truth (off)
         static Result<Config> parse(Params& p);
     };
@@ -63,6 +69,9 @@ private:
     void apply_truth(uint64_t seq);
     void publish(const msgs::Header& header);
     void drop(const char* what, uint64_t seq, const char* why);
+    rt::ViewCamera render_view(int k) const;
+    void apply_quality(const rt::QualityKnobs& k);
+    void govern(double frame_ms);
     int pyramid_levels() const;
 
     NodeContext& ctx_;
@@ -84,6 +93,9 @@ private:
     std::array<std::deque<Pyramid>, 4> pyramids_;
     rt::Foreground fg_now_;
     rt::BaselineCache baseline_;
+    std::unique_ptr<rt::Governor> governor_;  // only with frame_budget_ms > 0
+    rt::Image3 up_radiance_;               // publish: one view resampled (render_scale < 1)
+    std::vector<uint8_t> up_coverage_;
     std::unique_ptr<rt::TruthSwap> truth_;  // only with `truth` (truth_swap.hpp)
     uint64_t frames_ = 0, pyramid_mismatch_ = 0;
     log::Throttle drop_throttle_;

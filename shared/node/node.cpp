@@ -140,6 +140,10 @@ struct node_detail::Runtime::State {
     log::Throttle exception_throttle;
     bool start_failed = false;
     std::string fail_reason;
+    /// Other nodes' status segments, mapped read-only by note_of(), and when to try again to
+    /// open one that was not there.
+    std::map<std::string, shm::Mapping> peer_status;
+    std::map<std::string, int64_t> peer_retry_ns;
 };
 
 namespace {
@@ -327,6 +331,37 @@ void NodeContext::count_dropped(uint64_t n) {
     auto& s = rt_->state();
     s.dropped += n;
     if (s.status) s.status->dropped.store(s.dropped, std::memory_order_relaxed);
+}
+
+void NodeContext::set_note(std::string_view note) {
+    auto& s = rt_->state();
+    if (!s.status) return;
+    const uint32_t seq = s.status->note_seq.load(std::memory_order_relaxed);
+    s.status->note_seq.store(seq + 1, std::memory_order_relaxed);
+    std::atomic_thread_fence(std::memory_order_release);
+    char text[node_status::kNoteBytes];
+    copy_name(text, sizeof(text), note);
+    for (size_t i = 0; i < sizeof(text); ++i)
+        std::atomic_ref<char>(s.status->note[i]).store(text[i], std::memory_order_relaxed);
+    s.status->note_seq.store(seq + 2, std::memory_order_release);
+}
+
+std::string NodeContext::note_of(std::string_view node) {
+    auto& s = rt_->state();
+    const std::string key(node);
+    auto it = s.peer_status.find(key);
+    if (it == s.peer_status.end()) {
+        const int64_t now = shm::now_ns();
+        int64_t& retry = s.peer_retry_ns[key];
+        if (now < retry) return {};
+        retry = now + 1'000'000'000;  // no launch, or not started yet: look again in a second
+        auto m = shm::Mapping::open(node_status::segment_name(s.prefix, node), false);
+        if (!m || m->size() < sizeof(node_status::Status)) return {};
+        const auto* st = reinterpret_cast<const node_status::Status*>(m->data());
+        if (st->magic != node_status::kStatusMagic || st->version != node_status::kStatusVersion) return {};
+        it = s.peer_status.emplace(key, std::move(m).value()).first;
+    }
+    return node_status::read_note(*reinterpret_cast<const node_status::Status*>(it->second.data()));
 }
 
 // ---- Runtime ----
@@ -635,6 +670,19 @@ void Runtime::set_stopping() {
 }  // namespace node_detail
 
 namespace node_status {
+
+std::string read_note(const Status& st) {
+    for (int attempt = 0; attempt < 3; ++attempt) {
+        const uint32_t before = st.note_seq.load(std::memory_order_acquire);
+        if (before & 1u) continue;
+        char text[kNoteBytes];
+        for (size_t i = 0; i < sizeof(text); ++i)
+            text[i] = std::atomic_ref<char>(const_cast<char&>(st.note[i])).load(std::memory_order_relaxed);
+        std::atomic_thread_fence(std::memory_order_acquire);
+        if (st.note_seq.load(std::memory_order_relaxed) == before) return std::string(text, strnlen(text, sizeof(text)));
+    }
+    return {};
+}
 
 std::string segment_name(std::string_view prefix, std::string_view node) {
     return fmt::format("/holo-node.{}.{}", prefix, node);

@@ -276,6 +276,13 @@ public:
     void record_step(std::string_view name, double ms);
     /// Counts a dropped bad frame (shown by `holo node list`); log it with a Throttle yourself.
     void count_dropped(uint64_t n = 1);
+    /// A one-line status of the node's own (at most 127 bytes), shown in the DETAIL column of
+    /// `holo node list` while the node runs, e.g. the tracer's quality level. Cheap: call it per frame.
+    void set_note(std::string_view note);
+    /// The note of node `node` of the same launch (what `holo node list` shows for it), for a
+    /// display of other nodes' state (the compositor's overlay); "" when it set none or this node
+    /// runs outside a launch.
+    std::string note_of(std::string_view node);
 
     /// Declares that start-up failed (for a constructor, which cannot fail in form): `reason`
     /// (e.g. "cannot start rendering: ...") is logged, written into the status segment with state

@@ -21,7 +21,7 @@
 namespace holo::node_status {
 
 inline constexpr uint32_t kStatusMagic = 0x484e5354;  // "HNST"
-inline constexpr uint32_t kStatusVersion = 3;
+inline constexpr uint32_t kStatusVersion = 4;
 inline constexpr int kMaxSteps = 12;
 inline constexpr int kMaxPorts = 16;
 
@@ -29,6 +29,7 @@ inline constexpr int kMaxPorts = 16;
 /// fail_reason says why, and the process exits with kExitStartFailed.
 enum class State : uint32_t { kStarting = 0, kReady = 1, kStopping = 2, kFailed = 3 };
 inline constexpr size_t kFailReasonBytes = 256;
+inline constexpr size_t kNoteBytes = 128;
 
 struct PortCounters {
     char name[32];
@@ -71,10 +72,18 @@ struct Status {
     PortCounters ports[kMaxPorts];
     /// NUL-terminated, written before state becomes kFailed (release).
     char fail_reason[kFailReasonBytes];
+    /// The node's own one-line status (NodeContext::set_note, e.g. the tracer's quality level),
+    /// NUL-terminated. A seqlock: note_seq is odd while the node writes the text, so a reader that
+    /// sees the same even value before and after copying it has whole text.
+    std::atomic<uint32_t> note_seq;
+    char note[kNoteBytes];
 };
 
 /// "/holo-node.<prefix>.<node>"
 std::string segment_name(std::string_view prefix, std::string_view node);
+/// The node's note (NodeContext::set_note), read under its seqlock; "" when none was set or the
+/// node was writing it at each of three tries.
+std::string read_note(const Status& st);
 /// Bytes of the object (page-rounded sizeof(Status)).
 size_t segment_bytes();
 

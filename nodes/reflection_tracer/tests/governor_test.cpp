@@ -13,10 +13,10 @@ constexpr const char* kFront = R"(exhibit: living_room
 method: ours
 source: "holo eval --profile governor_front"
 levels:
-  - {render_scale: 0.5, supersample: 1, frame_ms: 10.0, cpu_ms: 18.0, error: 0.080}
-  - {render_scale: 0.75, supersample: 1, frame_ms: 16.0, cpu_ms: 29.0, error: 0.060}
-  - {render_scale: 1.0, supersample: 1, frame_ms: 24.0, cpu_ms: 44.0, error: 0.050}
-  - {name: "full ss2", render_scale: 1.0, supersample: 2, frame_ms: 60.0, cpu_ms: 110.0, error: 0.045}
+  - {render_scale: 0.5, supersample: 1, frame_ms: 18.0, cpu_ms: 10.0, error: 0.080}
+  - {render_scale: 0.75, supersample: 1, frame_ms: 29.0, cpu_ms: 16.0, error: 0.060}
+  - {render_scale: 1.0, supersample: 1, frame_ms: 44.0, cpu_ms: 24.0, error: 0.050}
+  - {name: "full ss2", render_scale: 1.0, supersample: 2, frame_ms: 110.0, cpu_ms: 60.0, error: 0.045}
 )";
 
 Front front() {
@@ -32,8 +32,8 @@ TEST(GovernorFront, ParsesLevelsCheapestFirst) {
     ASSERT_EQ(f.levels.size(), 4u);
     EXPECT_FLOAT_EQ(f.levels[1].knobs.render_scale, 0.75f);
     EXPECT_EQ(f.levels[3].knobs.supersample, 2);
-    EXPECT_DOUBLE_EQ(f.levels[2].frame_ms, 24.0);
-    EXPECT_DOUBLE_EQ(f.levels[2].cpu_ms, 44.0);
+    EXPECT_DOUBLE_EQ(f.levels[2].cpu_ms, 24.0);
+    EXPECT_DOUBLE_EQ(f.levels[2].frame_ms, 44.0);
     EXPECT_DOUBLE_EQ(f.levels[0].error, 0.08);
     EXPECT_EQ(level_label(f.levels[1]), "scale 0.75 ss 1");
     EXPECT_EQ(level_label(f.levels[3]), "full ss2");
@@ -46,18 +46,18 @@ TEST(GovernorFront, BadFilesNameFileLineAndKey) {
         std::vector<std::string> wanted;
     };
     const Case cases[] = {
-        {"method: ours\nlevels:\n  - {render_scale: 0.5, frame_ms: 10, error: 0.1}\n"
-         "  - {render_scale: 1.0, frame_ms: 20, error: 0.05, view_size: 256}\n",
+        {"method: ours\nlevels:\n  - {render_scale: 0.5, cpu_ms: 10, error: 0.1}\n"
+         "  - {render_scale: 1.0, cpu_ms: 20, error: 0.05, view_size: 256}\n",
          {"bad.yaml:4", "view_size"}},
-        {"levels:\n  - {render_scale: 1.5, frame_ms: 10, error: 0.1}\n", {"bad.yaml:2", "render_scale", "1"}},
-        {"levels:\n  - {render_scale: 0.5, frame_ms: 10, error: 0.1}\n  - {render_scale: 1, frame_ms: 8, error: 0.05}\n",
-         {"bad.yaml:3", "frame_ms", "cheapest first"}},
-        {"levels:\n  - {render_scale: 0.5, frame_ms: 10, error: 0.1}\n  - {render_scale: 1, frame_ms: 20, error: 0.2}\n",
+        {"levels:\n  - {render_scale: 1.5, cpu_ms: 10, error: 0.1}\n", {"bad.yaml:2", "render_scale", "1"}},
+        {"levels:\n  - {render_scale: 0.5, cpu_ms: 10, error: 0.1}\n  - {render_scale: 1, cpu_ms: 8, error: 0.05}\n",
+         {"bad.yaml:3", "cpu_ms", "cheapest first"}},
+        {"levels:\n  - {render_scale: 0.5, cpu_ms: 10, error: 0.1}\n  - {render_scale: 1, cpu_ms: 20, error: 0.2}\n",
          {"bad.yaml:3", "error", "more accurate"}},
-        {"levels:\n  - {render_scale: 0.5, error: 0.1}\n", {"bad.yaml:2", "frame_ms", "required"}},
+        {"levels:\n  - {render_scale: 0.5, error: 0.1}\n", {"bad.yaml:2", "cpu_ms", "required"}},
         {"method: ours\n", {"bad.yaml", "levels", "required"}},
-        {"method: fastest\nlevels:\n  - {frame_ms: 10, error: 0.1}\n", {"bad.yaml:1", "method", "ours"}},
-        {"levels:\n  - {supersample: two, frame_ms: 10, error: 0.1}\n", {"bad.yaml:2", "supersample", "two"}},
+        {"method: fastest\nlevels:\n  - {cpu_ms: 10, error: 0.1}\n", {"bad.yaml:1", "method", "ours"}},
+        {"levels:\n  - {supersample: two, cpu_ms: 10, error: 0.1}\n", {"bad.yaml:2", "supersample", "two"}},
     };
     for (const Case& c : cases) {
         auto f = parse_front(c.yaml, "bad.yaml");
@@ -70,7 +70,7 @@ TEST(GovernorFront, BadFilesNameFileLineAndKey) {
     EXPECT_NE(missing.error().message.find("/nonexistent/front.yaml"), std::string::npos) << missing.error().message;
 }
 
-// A simulated tracer: level i takes front frame_ms x load, with +-noise relative jitter.
+// A simulated tracer: level i takes its front cpu_ms x load, with +-noise relative jitter.
 struct Plant {
     const Front& f;
     double load = 1.0;
@@ -78,7 +78,7 @@ struct Plant {
     std::mt19937 rng{7};
     double frame(int level) {
         std::uniform_real_distribution<double> u(-noise, noise);
-        return f.levels[size_t(level)].frame_ms * load * (1.0 + u(rng));
+        return f.levels[size_t(level)].cpu_ms * load * (1.0 + u(rng));
     }
 };
 
@@ -151,7 +151,7 @@ TEST(Governor, AFailedUpStepIsRetriedRarely) {
     o.budget_ms = 33.0;
     struct WrongPlant {
         const Front& f;
-        double frame(int level) const { return f.levels[size_t(level)].frame_ms * (level == 2 ? 1.6 * 1.05 : 1.05); }
+        double frame(int level) const { return f.levels[size_t(level)].cpu_ms * (level == 2 ? 1.6 * 1.05 : 1.05); }
     } wp{f};
     Governor g(f, o, 1);
     int ups = 0, over = 0;
@@ -184,10 +184,10 @@ TEST(Governor, AtTheCheapestLevelItStaysAndReports) {
     GovernorOptions o;
     o.budget_ms = 5.0;  // below every level
     Governor g(f, o, 3);
-    for (int i = 0; i < 100; ++i) g.update(f.levels[size_t(g.level())].frame_ms);
+    for (int i = 0; i < 100; ++i) g.update(f.levels[size_t(g.level())].cpu_ms);
     EXPECT_EQ(g.level(), 0);
     EXPECT_NE(g.status().find("quality 0/3"), std::string::npos) << g.status();
-    EXPECT_NE(g.status().find("of 5.0 ms"), std::string::npos) << g.status();
+    EXPECT_NE(g.status().find("10.0 ms of 5.0 (last 10.0)"), std::string::npos) << g.status();
 }
 
 TEST(RenderScale, ResizedViewCastsTheSameRays) {

@@ -40,9 +40,11 @@
 #include <opencv2/imgproc.hpp>
 #include <unistd.h>
 
+#include "shared/core/atomic_file.hpp"
 #include "shared/core/strings.hpp"
 #include "shared/eval/budget.hpp"
 #include "shared/eval/config.hpp"
+#include "shared/eval/front_export.hpp"
 #include "shared/eval/graph_runner.hpp"
 #include "shared/eval/ground_truth.hpp"
 #include "shared/eval/io.hpp"
@@ -71,6 +73,7 @@ struct Cli {
     bool stability = false;
     std::vector<std::string> scenarios;
     int threads = 0;
+    fs::path export_front, from;  ///< --export-front FILE [--from DIR]
 };
 
 int usage(FILE* to = stderr) {
@@ -78,7 +81,8 @@ int usage(FILE* to = stderr) {
                  "usage: holo eval [--quick] [--out DIR] [--work DIR] [--config FILE] [--profile NAME]\n"
                  "                 [--exhibits a,b] [--exhibit FILE]... [--objects a,b] [--methods a,b] [--no-graph]\n"
                  "                 [--threads N]\n"
-                 "       holo eval --stability [name,...] [--out DIR] [--work DIR] [--no-graph]\n");
+                 "       holo eval --stability [name,...] [--out DIR] [--work DIR] [--no-graph]\n"
+                 "       holo eval --profile NAME --export-front FILE [--from DIR]   (the governor's front of a sweep)\n");
     return 2;
 }
 
@@ -90,7 +94,7 @@ std::optional<int> parse_cli(int argc, char** argv, Cli& cli) {
         const bool has_value = i + 1 < argc;
         auto value = [&]() { return std::string(argv[++i]); };
         static const std::set<std::string> kWithValue = {"--profile", "--config", "--out", "--work", "--exhibits", "--exhibit",
-                                                         "--objects", "--methods", "--threads"};
+                                                         "--objects", "--methods", "--threads", "--export-front", "--from"};
         if (kWithValue.count(a) && !has_value) {
             std::fprintf(stderr, "holo eval: %s needs a value\n", a.c_str());
             return 2;
@@ -105,6 +109,8 @@ std::optional<int> parse_cli(int argc, char** argv, Cli& cli) {
         else if (a == "--objects") cli.objects = strings::split(value());
         else if (a == "--methods") cli.methods = strings::split(value());
         else if (a == "--no-graph") cli.no_graph = true;
+        else if (a == "--export-front") cli.export_front = value();
+        else if (a == "--from") cli.from = value();
         else if (a == "--stability") {
             cli.stability = true;
             if (has_value && argv[i + 1][0] != '-') cli.scenarios = strings::split(value());
@@ -379,6 +385,35 @@ std::optional<int> configure(Eval& ev, int argc, char** argv) {
     return std::nullopt;
 }
 
+/// `holo eval --export-front FILE [--from DIR]`: the reflection_tracer governor's front from the
+/// runs.csv of the profile's finished sweep (in DIR, default the profile's --out), for the
+/// profile's first exhibit, object and method.
+int run_export_front(Eval& ev) {
+    FrontExportOptions o;
+    o.exhibit = ev.prof.sweep_exhibits.empty() ? ev.prof.exhibits.front() : ev.prof.sweep_exhibits.front();
+    o.object = ev.prof.objects.front();
+    o.method = ev.prof.methods.front();
+    for (const std::string& a : ev.cfg.graph.args)  // the base run's value of a governed parameter
+        for (auto& [name, v] : o.base)
+            if (a.rfind(name + ":=", 0) == 0) v = a.substr(name.size() + 2);
+    o.knob_args = ev.cfg.graph.knob_args;
+    const fs::path from = ev.cli.from.empty() ? ev.cli.out : ev.cli.from;
+    o.source = fmt::format("holo eval --profile {0}, then holo eval --profile {0} --export-front {1}; commit {2}, {3}",
+                           ev.prof.name, ev.cli.export_front.string(), ev.rep.provenance.commit, ev.rep.provenance.machine);
+    auto text = export_front(from / "runs.csv", o);
+    if (!text) {
+        std::fprintf(stderr, "holo eval: --export-front: %s\n", text.error().message.c_str());
+        return 1;
+    }
+    if (auto w = files::write_file_atomic(ev.cli.export_front, *text); !w) {
+        std::fprintf(stderr, "holo eval: --export-front: %s\n", w.error().message.c_str());
+        return 1;
+    }
+    std::fprintf(stderr, "holo eval: the front of %s x %s x %s in %s\n", o.exhibit.c_str(), o.object.c_str(),
+                 o.method.c_str(), ev.cli.export_front.c_str());
+    return 0;
+}
+
 /// `holo eval --stability`: only the scenarios, their report and charts.
 int run_stability_only(Eval& ev) {
     auto sc = load_stability_config((ev.root / "configs/scenarios/stability.yaml").string());
@@ -647,14 +682,19 @@ GraphRun graph_run_of(Eval& ev, const GraphJob& job, int run_id) {
                                                      {"size", std::to_string(ev.prof.view_size)}};
     std::string knob_arg;
     if (job.knob != "base" && job.knob != "sensor" && job.knob != "truth") knob_arg = substitute(gc.knob_args.at(job.knob), {{"value", job.value}});
-    const std::string knob_name = knob_arg.substr(0, knob_arg.find(":="));
+    // A knob's template may set several launch arguments, separated by spaces.
+    const std::vector<std::string> knob_args = strings::split(knob_arg, ' ');
     for (const auto& a : gc.args) {
         std::string s = substitute(a, vars);
-        if (!knob_name.empty() && s.rfind(knob_name + ":=", 0) == 0) continue;  // the sweep overrides it
+        if (std::any_of(knob_args.begin(), knob_args.end(), [&](const std::string& k) {
+                const size_t eq = k.find(":=");
+                return eq != std::string::npos && s.rfind(k.substr(0, eq + 2), 0) == 0;
+            }))
+            continue;  // the sweep overrides it
         run.args.push_back(s);
     }
     for (const auto& a : gc.method_args.at(job.method)) run.args.push_back(substitute(a, vars));
-    if (!knob_arg.empty()) run.args.push_back(knob_arg);
+    for (const auto& k : knob_args) run.args.push_back(k);
     if (job.knob == "truth") {  // budget.hpp: the stages' `truth` parameters, on the scored frames only
         std::string stages = job.value;
         std::replace(stages.begin(), stages.end(), '+', ',');
@@ -855,6 +895,7 @@ int main(int argc, char** argv) {
     if (auto code = parse_cli(argc, argv, ev.cli)) return *code;
     if (auto code = configure(ev, argc, argv)) return *code;
     if (ev.cli.stability) return run_stability_only(ev);
+    if (!ev.cli.export_front.empty()) return run_export_front(ev);
     if (auto r = plan_variants(ev); !r) {
         std::fprintf(stderr, "holo eval: %s\n", r.error().message.c_str());
         return 2;
