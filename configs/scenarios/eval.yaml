@@ -122,7 +122,7 @@ profiles:
     view_size: 96
     gt_spp: 256
     budget:
-      stages: [radiance, static, psi_r]
+      stages: [mask, depth, cloud, radiance, static, psi_r]
       spp_factor: 4
       floor_max: 1.25
   full:                   # the documented results (docs/results/); sized for about 30-40 min on

@@ -47,6 +47,7 @@ launch:
         voxel_leaf_m: $(var voxel_size_m)
         max_points: $(var point_budget)
         levels: $(var pyramid_layers)
+        truth: "$(var truth)"
       remap: ["fg0:=cam0/fg", "fg1:=cam1/fg", "fg2:=cam2/fg", "fg3:=cam3/fg", "cloud:=merger/cloud"]
       lockstep: $(var lockstep)
       timing_topic: timing/point_cloud_merger

@@ -10,6 +10,10 @@ launch:
   - arg: {name: index}
   - arg: {name: lockstep, default: "false"}
   - arg: {name: eye_tracking, default: "true", description: "run the eye tracker of this side (true | false)"}
+  - arg: {name: truth, default: "", description: "holo eval's error budget: stages swapped for ground truth (the subtractor acts on mask, the depth filter on depth; '' = none)"}
+  - arg: {name: exhibit, default: "", description: "with truth: the exhibit the driver plays"}
+  - arg: {name: start_frame, default: "0", description: "with truth: the driver's start_frame"}
+  - arg: {name: background_frames, default: "0", description: "with truth: the driver's background_frames"}
 
   - topic: {name: cam$(var index)/rgbd, type: holo/RgbdFrame, slot_size: 2MiB}
   - topic: {name: cam$(var index)/mask, type: holo/MaskFrame, slot_size: 3MiB}
@@ -23,6 +27,7 @@ launch:
   - node:
       name: background_subtractor$(var index)
       executable: background_subtractor
+      params: {truth: "$(var truth)", truth_exhibit: "$(var exhibit)", truth_start_frame: $(var start_frame), truth_background_frames: $(var background_frames)}
       remap: ["rgbd:=cam$(var index)/rgbd", "mask:=cam$(var index)/mask"]
       lockstep: $(var lockstep)
       timing_topic: timing/background_subtractor$(var index)
@@ -31,6 +36,7 @@ launch:
   - node:
       name: temporal_depth_filter$(var index)
       executable: temporal_depth_filter
+      params: {truth: "$(var truth)", truth_exhibit: "$(var exhibit)", truth_start_frame: $(var start_frame), truth_background_frames: $(var background_frames)}
       remap: ["mask:=cam$(var index)/mask", "foreground:=cam$(var index)/fg"]
       lockstep: $(var lockstep)
       timing_topic: timing/temporal_depth_filter$(var index)

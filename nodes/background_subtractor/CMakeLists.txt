@@ -4,7 +4,7 @@ holo_add_library(background_subtractor_kernel
 if(TARGET holo::node)
   holo_add_node(background_subtractor
     SOURCES main.cpp background_subtractor_node.cpp
-    DEPS holo::background_subtractor_kernel holo::node holo::msgs holo::log)
+    DEPS holo::background_subtractor_kernel holo::node holo::msgs holo::log holo::synth)
 endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/CMakeLists.txt)
   add_subdirectory(tests)

@@ -32,6 +32,16 @@ Result<BackgroundSubtractorNode::Config> BackgroundSubtractorNode::Config::parse
         p.add_error("max_depth_m", fmt::format("must be greater than min_depth_m ({}), found {}",
                                                m.min_depth_m, m.max_depth_m));
     }
+    // The error budget's swap (shared/synth/truth_frames.hpp; holo eval): off unless `truth` names mask.
+    if (auto on = synth::truth_names(p.get<std::string>("truth", ""), "mask"); !on)
+        p.add_error("truth", on.error().message);
+    else
+        c.truth_mask = *on;
+    c.truth.exhibit = p.get<std::string>("truth_exhibit", "");
+    c.truth.start_frame = p.get("truth_start_frame", c.truth.start_frame, Range<int>{0, 1 << 24});
+    c.truth.background_frames = p.get("truth_background_frames", c.truth.background_frames, Range<int>{0, 1 << 20});
+    if (c.truth_mask && c.truth.exhibit.empty())
+        p.add_error("truth_exhibit", "required with truth mask: the exhibit file the camera drivers play, found nothing");
     return p.result(c);
 }
 
@@ -40,7 +50,25 @@ BackgroundSubtractorNode::BackgroundSubtractorNode(NodeContext& ctx, const Confi
       cfg_(cfg),
       in_(ctx.subscriber<msgs::RgbdFrame>("rgbd")),
       out_(ctx.publisher<msgs::MaskFrame>("mask")),
-      kernel_(cfg.mask, cfg.max_seq_gap) {}
+      kernel_(cfg.mask, cfg.max_seq_gap) {
+    if (cfg.truth_mask) {
+        auto t = synth::TruthFrames::create(cfg.truth);
+        if (!t) {
+            ctx.fail_start(fmt::format("truth: {}", t.error().message));
+            return;
+        }
+        truth_ = std::move(t).value();
+        log::info("truth: publishing the true foreground mask of {}", cfg.truth.exhibit);
+    }
+}
+
+void BackgroundSubtractorNode::apply_truth(const msgs::RgbdFrame& f, bgs::BackgroundSubtractor::Output& r) {
+    if (!truth_) return;
+    auto t = ctx_.step("truth");
+    cv::Mat depth;
+    truth_->render(f.header.seq, (f.flags & msgs::kFlagBackground) != 0, f.info, mask_, depth);
+    r.foreground_pixels = cv::countNonZero(mask_);
+}
 
 void BackgroundSubtractorNode::drop(const char* why, uint64_t seq) {
     ctx_.count_dropped();
@@ -74,6 +102,7 @@ void BackgroundSubtractorNode::spin_once() {
         auto t = ctx_.step("mask");
         r = kernel_.process(color, depth, seq, f.flags, mask_);
     }
+    apply_truth(f, r);
     const auto& times = kernel_.masker().last_times();
     if (!r.background_frame) {
         if (cfg_.mask.compensate_gain) ctx_.record_step("gain", times.gain_ms);

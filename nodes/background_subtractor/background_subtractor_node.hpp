@@ -4,6 +4,7 @@
 // by MOG2 with depth as a second cue, cleaned up, and published with their colour and depth so
 // temporal_depth_filter needs a single input. The maths is in mask_kernel.hpp.
 
+#include <memory>
 #include <vector>
 
 #include "msgs/camera.hpp"
@@ -11,6 +12,7 @@
 #include "nodes/background_subtractor/mask_kernel.hpp"
 #include "shared/log/log.hpp"
 #include "shared/node/node.hpp"
+#include "shared/synth/truth_frames.hpp"
 
 namespace holo {
 
@@ -19,6 +21,8 @@ public:
     struct Config {
         bgs::MaskParams mask;
         uint64_t max_seq_gap = 30;
+        bool truth_mask = false;          ///< holo eval's error budget: publish the true mask (off)
+        synth::TruthFrames::Options truth;
         static Result<Config> parse(Params& p);
     };
     static std::vector<PortDecl> ports() {
@@ -29,6 +33,7 @@ public:
 
 private:
     void drop(const char* why, uint64_t seq);
+    void apply_truth(const msgs::RgbdFrame& f, bgs::BackgroundSubtractor::Output& r);
 
     NodeContext& ctx_;
     Config cfg_;
@@ -36,6 +41,7 @@ private:
     Publisher<msgs::MaskFrame> out_;
     bgs::BackgroundSubtractor kernel_;
     cv::Mat mask_;
+    std::unique_ptr<synth::TruthFrames> truth_;  // only with `truth: mask`
     uint64_t frames_ = 0;
     bool gain_applied_ = false;  // last logged state of the gain compensation
     log::Throttle drop_throttle_;

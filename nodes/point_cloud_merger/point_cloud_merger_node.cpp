@@ -5,6 +5,8 @@
 #include <cstring>
 #include <thread>
 
+#include "shared/core/strings.hpp"
+
 namespace holo {
 
 namespace {
@@ -44,6 +46,20 @@ Result<PointCloudMergerNode::Config> PointCloudMergerNode::Config::parse(Params&
     m.expand_levels = p.get("levels", m.expand_levels, Range<int>{1, 12});
     m.expand_stride = p.get("expand_stride", m.expand_stride, Range<int>{1, 16});
     m.radius_scale = p.get("radius_scale", m.radius_scale, Range<float>{0.1f, 10.0f});
+    // The error budget's swap (holo eval, shared/eval/budget.hpp): with `truth` naming cloud the
+    // cloud is the exact lift of every masked pixel (no voxel thinning, outlier removal, d_bor
+    // expansion or point budget; the slot still caps it). Off by default.
+    for (const std::string& name : strings::split(p.get<std::string>("truth", ""), ',')) {
+        static const std::vector<std::string> kStages = {"mask", "depth", "cloud", "radiance", "static", "psi_r"};
+        if (std::find(kStages.begin(), kStages.end(), name) == kStages.end())
+            p.add_error("truth", fmt::format("unknown stage '{}' (allowed: mask, depth, cloud, radiance, static, psi_r)", name));
+        if (name != "cloud") continue;
+        m.voxel_leaf_m = 0.0f;
+        m.outlier = merger::OutlierFilter::kNone;
+        m.expand = false;
+        m.pixel_stride = 1;
+        m.max_points = 2000000;
+    }
     return p.result(c);
 }
 

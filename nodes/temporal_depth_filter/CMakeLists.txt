@@ -4,7 +4,7 @@ holo_add_library(temporal_depth_filter_kernel
 if(TARGET holo::node)
   holo_add_node(temporal_depth_filter
     SOURCES main.cpp temporal_depth_filter_node.cpp
-    DEPS holo::temporal_depth_filter_kernel holo::node holo::msgs holo::log)
+    DEPS holo::temporal_depth_filter_kernel holo::node holo::msgs holo::log holo::synth)
 endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/CMakeLists.txt)
   add_subdirectory(tests)

@@ -65,6 +65,16 @@ Result<TemporalDepthFilterNode::Config> TemporalDepthFilterNode::Config::parse(P
     f.rs_delta_m = p.get("rs_delta_m", f.rs_delta_m, Range<float>{0.0f, 10.0f});
     f.rs_persistence = p.get("rs_persistence", f.rs_persistence, Range<int>{0, 8});
     f.max_seq_gap = p.get("max_seq_gap", f.max_seq_gap, Range<uint64_t>{1, 1000000});
+    // The error budget's swap (shared/synth/truth_frames.hpp; holo eval): off unless `truth` names depth.
+    if (auto on = synth::truth_names(p.get<std::string>("truth", ""), "depth"); !on)
+        p.add_error("truth", on.error().message);
+    else
+        c.truth_depth = *on;
+    c.truth.exhibit = p.get<std::string>("truth_exhibit", "");
+    c.truth.start_frame = p.get("truth_start_frame", c.truth.start_frame, Range<int>{0, 1 << 24});
+    c.truth.background_frames = p.get("truth_background_frames", c.truth.background_frames, Range<int>{0, 1 << 20});
+    if (c.truth_depth && c.truth.exhibit.empty())
+        p.add_error("truth_exhibit", "required with truth depth: the exhibit file the camera drivers play, found nothing");
     return p.result(c);
 }
 
@@ -75,6 +85,25 @@ TemporalDepthFilterNode::TemporalDepthFilterNode(NodeContext& ctx, const Config&
       out_(ctx.publisher<msgs::ForegroundFrame>("foreground")),
       kernel_(cfg.filter) {
     log::info("method {}", tdf::method_name(cfg.filter.method));
+    if (cfg.truth_depth) {
+        auto t = synth::TruthFrames::create(cfg.truth);
+        if (!t) {
+            ctx.fail_start(fmt::format("truth: {}", t.error().message));
+            return;
+        }
+        truth_ = std::move(t).value();
+        log::info("truth: publishing the true depth of {}", cfg.truth.exhibit);
+    }
+}
+
+void TemporalDepthFilterNode::apply_truth(const msgs::MaskFrame& f, const cv::Mat& mask, cv::Mat& depth) {
+    if (!truth_) return;
+    auto t = ctx_.step("truth");
+    cv::Mat true_mask, true_depth;
+    truth_->render(f.header.seq, (f.flags & msgs::kFlagBackground) != 0, f.info, true_mask, true_depth);
+    // In place (the filter's output may be the ring slot itself), 0 outside the mask as the filter's.
+    depth.setTo(0.0f);
+    true_depth.copyTo(depth, mask);
 }
 
 void TemporalDepthFilterNode::drop(const char* why, uint64_t seq) {
@@ -109,6 +138,7 @@ void TemporalDepthFilterNode::spin_once() {
         confidence_out = msgs::plane_mat(m, m->confidence, CV_32F);
     }
     tdf::DepthFilter::Output r = kernel_.process(color, depth, mask, seq, f.flags, depth_out, confidence_out);
+    apply_truth(f, mask, r.depth);
     ctx_.record_step("flow", r.flow_ms);
     ctx_.record_step(std::string(tdf::method_name(cfg_.filter.method)), r.filter_ms);
     if (r.reinit == tdf::Reinit::kFirst) {

@@ -1,6 +1,6 @@
 holo_add_library(synth
   SOURCES image_io.cpp renderer.cpp sensor_model.cpp rgbd_pack.cpp synthetic_camera.cpp raw_frame.cpp coverage.cpp
-          frame_cache.cpp
+          frame_cache.cpp truth_frames.cpp
   DEPS holo::core holo::scene holo_opencv OpenEXR::OpenEXR PNG::PNG)
 
 # The `holo scene` verb (shared/cli/scene/) needs the path tracer (a unit processed before this one); MCAP output

@@ -5,6 +5,6 @@ holo_add_gtest(background_subtractor_kernel
 if(TARGET holo::node)
   holo_add_gtest(background_subtractor_config
     SOURCES config_test.cpp ../background_subtractor_node.cpp
-    DEPS holo::background_subtractor_kernel holo::node
+    DEPS holo::background_subtractor_kernel holo::node holo::synth
     LABEL unit TIMEOUT 30)
 endif()

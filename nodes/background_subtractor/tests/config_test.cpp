@@ -11,6 +11,29 @@ Result<BackgroundSubtractorNode::Config> parse(const char* yaml) {
     return BackgroundSubtractorNode::Config::parse(p.value());
 }
 
+// holo eval's error-budget swap: off by default, on for "mask" (with the exhibit it needs), and an
+// unknown stage or a missing exhibit is an error naming the key.
+TEST(BackgroundSubtractorConfig, TruthMaskIsOffByDefaultAndChecked) {
+    auto d = parse("");
+    ASSERT_TRUE(d.ok()) << d.error().message;
+    EXPECT_FALSE(d->truth_mask);
+    auto on = parse("truth: \"depth, mask\"\ntruth_exhibit: x.yaml\ntruth_start_frame: 60\ntruth_background_frames: 5\n");
+    ASSERT_TRUE(on.ok()) << on.error().message;
+    EXPECT_TRUE(on->truth_mask);
+    EXPECT_EQ(on->truth.start_frame, 60);
+    EXPECT_EQ(on->truth.background_frames, 5);
+    auto other = parse("truth: \"depth,cloud\"\n");
+    ASSERT_TRUE(other.ok()) << other.error().message;
+    EXPECT_FALSE(other->truth_mask);
+    auto bad = parse("truth: shading\n");
+    ASSERT_FALSE(bad.ok());
+    EXPECT_NE(bad.error().message.find("launch/test.yaml:1"), std::string::npos) << bad.error().message;
+    EXPECT_NE(bad.error().message.find("'shading'"), std::string::npos) << bad.error().message;
+    auto no_exhibit = parse("truth: mask\n");
+    ASSERT_FALSE(no_exhibit.ok());
+    EXPECT_NE(no_exhibit.error().message.find("truth_exhibit"), std::string::npos) << no_exhibit.error().message;
+}
+
 TEST(BackgroundSubtractorConfig, DefaultsAndEveryKey) {
     auto d = parse("");
     ASSERT_TRUE(d.ok()) << d.error().message;

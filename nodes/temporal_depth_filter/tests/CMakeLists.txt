@@ -5,7 +5,7 @@ holo_add_gtest(temporal_depth_filter_kernel
 if(TARGET holo::node)
   holo_add_gtest(temporal_depth_filter_config
     SOURCES config_test.cpp ../temporal_depth_filter_node.cpp
-    DEPS holo::temporal_depth_filter_kernel holo::node
+    DEPS holo::temporal_depth_filter_kernel holo::node holo::synth
     LABEL unit TIMEOUT 30)
 endif()
 # msgs' too-close depth code from the sensor model through the filter (README R14).

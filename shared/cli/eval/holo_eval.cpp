@@ -300,6 +300,11 @@ struct Variant {
 struct GraphJob {
     size_t variant;
     std::string method, knob, value;
+    /// >= 0: a run that plays the profile's frames up to this scored frame and scores only it (the
+    /// error budget's truth runs: a frame of truth takes longer than the upstream nodes' lockstep
+    /// writers wait, so it must be the last frame played). Runs of one job split by frame are
+    /// pooled into one result.
+    int frame = -1;
 };
 
 /// One evaluation: what it runs and what it found so far.
@@ -501,7 +506,8 @@ void plan_graph_jobs(Eval& ev) {
             if (contains(prof.methods, m)) ev.graph_jobs.push_back({vi, m, "base", "-"});
             if (m == "ours")  // the error budget (shared/eval/budget.hpp): ours with stages swapped
                 for (size_t i = prof.budget_all_only ? prof.budget_stages.size() - 1 : 0; i < prof.budget_stages.size(); ++i)
-                    ev.graph_jobs.push_back({vi, m, "truth", budget_step_value(prof.budget_stages, i)});
+                    for (int f : prof.eval_frames)
+                        ev.graph_jobs.push_back({vi, m, "truth", budget_step_value(prof.budget_stages, i), f});
             if (v.object != prof.objects.front() || !prof.sweeps.count(m)) continue;
             if (!contains(prof.sweep_every_exhibit, m) && !contains(prof.sweep_exhibits, v.exhibit)) continue;
             for (const auto& sw : prof.sweeps.at(m))
@@ -675,8 +681,9 @@ GraphRun graph_run_of(Eval& ev, const GraphJob& job, int run_id) {
     run.cloud_topic = gc.cloud_topic;
     run.gate.cameras = gc.gate_cameras;
     run.gate.after = gc.gate_after;
+    const int frames = job.frame >= 0 ? job.frame - ev.prof.start_frame + 1 : ev.prof.frames;
     const std::map<std::string, std::string> vars = {{"exhibit", v.file.string()},
-                                                     {"frames", std::to_string(ev.prof.frames)},
+                                                     {"frames", std::to_string(frames)},
                                                      {"start", std::to_string(ev.prof.start_frame)},
                                                      {"bg", std::to_string(gc.background_frames)},
                                                      {"size", std::to_string(ev.prof.view_size)}};
@@ -700,11 +707,14 @@ GraphRun graph_run_of(Eval& ev, const GraphJob& job, int run_id) {
         std::replace(stages.begin(), stages.end(), '+', ',');
         run.args.push_back("truth:=" + stages);
         run.args.push_back(fmt::format("truth_spp:={}", ev.prof.budget_spp_factor * ev.prof.gt_spp));
-        run.args.push_back(fmt::format("truth_frames:={}", fmt::join(ev.prof.eval_frames, ",")));
+        run.args.push_back(job.frame >= 0 ? fmt::format("truth_frames:={}", job.frame)
+                                          : fmt::format("truth_frames:={}", fmt::join(ev.prof.eval_frames, ",")));
     }
     run.prefix = fmt::format("ev{}_{}", ::getpid(), run_id);
-    for (int f : ev.prof.eval_frames) run.wanted.insert(ev.seq_of(f));
-    run.last_seq = ev.seq_of(*std::max_element(ev.prof.eval_frames.begin(), ev.prof.eval_frames.end()));
+    for (int f : ev.prof.eval_frames)
+        if (job.frame < 0 || f == job.frame) run.wanted.insert(ev.seq_of(f));
+    run.last_seq = ev.seq_of(job.frame >= 0 ? job.frame
+                                            : *std::max_element(ev.prof.eval_frames.begin(), ev.prof.eval_frames.end()));
     // CPU-time window: from the third played frame (start-up and the first frames' warm-up left
     // out) to the last scored one.
     run.cpu_from_seq = std::min(run.last_seq - 1, ev.seq_of(ev.prof.start_frame + 2));
@@ -727,6 +737,7 @@ RunResult score_graph_run(Eval& ev, const GraphJob& job, const GraphResult& g) {
     r.value = job.value;
     std::vector<RegionError> parts;
     for (const auto& [f, gt] : v.gt) {
+        if (job.frame >= 0 && f != job.frame) continue;
         auto it = g.views.find(ev.seq_of(f));
         if (it == g.views.end()) {
             ev.rep.failures.push_back(fmt::format("graph {} {} {}: frame {} never delivered", v.exhibit, v.object, job.method, f));
@@ -792,9 +803,11 @@ void run_graph_jobs(Eval& ev) {
             break;
         }
         const Variant& v = ev.variants[job.variant];
+        const int frames = job.frame >= 0 ? job.frame - ev.prof.start_frame + 1 : ev.prof.frames;
         ev.progress.start("graph", ev.prof.frames,
-                          fmt::format("graph {} {} {} {}={}", v.exhibit, v.object, job.method, job.knob, job.value));
-        if (auto pf = prefill_camera_cache(ev.holo_scene, v.file, ev.prof.start_frame, ev.prof.frames,
+                          fmt::format("graph {} {} {} {}={}{}", v.exhibit, v.object, job.method, job.knob, job.value,
+                                      job.frame >= 0 ? fmt::format(" f{}", job.frame) : ""));
+        if (auto pf = prefill_camera_cache(ev.holo_scene, v.file, ev.prof.start_frame, frames,
                                            ev.cli.work / "logs" / fmt::format("cameras_{}__{}.log", v.exhibit, v.object));
             !pf) {
             // Not fatal: the drivers then render their frames themselves (slower start, the camera
@@ -811,7 +824,18 @@ void run_graph_jobs(Eval& ev) {
                                 g.error().message));
             continue;
         }
-        ev.rep.runs.push_back(score_graph_run(ev, job, *g));
+        RunResult r = score_graph_run(ev, job, *g);
+        auto same = std::find_if(ev.rep.runs.begin(), ev.rep.runs.end(), [&](const RunResult& x) {
+            return job.frame >= 0 && x.exhibit == r.exhibit && x.object == r.object && x.method == r.method &&
+                   x.knob == r.knob && x.value == r.value;
+        });
+        if (same == ev.rep.runs.end()) {
+            ev.rep.runs.push_back(std::move(r));
+        } else {  // another frame of a job split by frame: one pooled error
+            const RegionError parts[] = {same->error, r.error};
+            same->error = pool(parts);
+            same->frames_delivered += r.frames_delivered;
+        }
     }
 }
 
