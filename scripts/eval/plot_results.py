@@ -12,6 +12,11 @@ Reads whichever of these exist in --in and writes one PNG per chart to --out:
   stability.csv       scenario,method,frame,error,event_frame[,region_error]
       -> stability_<scenario>.png: error over time per method (whole object; dashed: the
          dynamic region when the CSV has it), the event marked.
+  budget.csv          exhibit,object,step,swapped,mse,region_px,drop,share
+      -> budget.png: the error budget, one row per exhibit/object and one column per stage swapped
+         for ground truth (cumulative, in pipeline order): each cell the share of ours' error
+         above the noise floor that the stage removes (red: removes, blue: adds), annotated in %;
+         the last column what remains with every stage swapped over the floor.
 Prints one line per chart ("wrote <file>: <n> points ...") and exits 1 on a malformed CSV,
 naming the file, the line and the column.
 """
@@ -169,6 +174,42 @@ def plot_stability(rows, out_dir):
     return written
 
 
+def plot_budget(rows, out_dir):
+    cases = []
+    for r in rows:
+        c = (r["exhibit"], r["object"])
+        if c not in cases:
+            cases.append(c)
+    stages = [r["step"] for r in rows if (r["exhibit"], r["object"]) == cases[0]
+              and r["step"] not in ("ours", "noise floor")]
+    grid, notes = [], []
+    for c in cases:
+        by = {r["step"]: r for r in rows if (r["exhibit"], r["object"]) == c}
+        ours, floor = by.get("ours", {}).get("mse", math.nan), by.get("noise floor", {}).get("mse", math.nan)
+        last = by.get(stages[-1], {}).get("mse", math.nan) if stages else math.nan
+        rest = (last - floor) / (ours - floor) if finite(ours) and math.isfinite(floor) and ours > floor else math.nan
+        grid.append([by.get(s, {}).get("share", math.nan) for s in stages] + [rest])
+        notes.append(f"{c[0]}/{c[1]}  (ours {ours * 100:.2f}, floor {floor * 100:.2f})")
+    cols = stages + ["rest"]
+    fig, ax = plt.subplots(figsize=(1.3 * len(cols) + 4, 0.45 * len(cases) + 1.8))
+    vals = [[v if math.isfinite(v) else 0.0 for v in row] for row in grid]
+    im = ax.imshow(vals, cmap="coolwarm", vmin=-1.0, vmax=1.0, aspect="auto")
+    for i, row in enumerate(grid):
+        for j, v in enumerate(row):
+            ax.text(j, i, f"{v * 100:.0f} %" if math.isfinite(v) else "n/a", ha="center", va="center", fontsize=8)
+    ax.set_xticks(range(len(cols)))
+    ax.set_xticklabels(cols, fontsize=8)
+    ax.set_yticks(range(len(cases)))
+    ax.set_yticklabels(notes, fontsize=8)
+    ax.set_title("Error budget of ours: share of (ours - noise floor) each swapped stage removes\n"
+                 "(region MSE x 10^-2 in the labels; stages swapped cumulatively, left to right)", fontsize=9)
+    fig.colorbar(im, ax=ax, fraction=0.03)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out_dir, "budget.png"), dpi=110)
+    plt.close(fig)
+    return [f"wrote budget.png: {len(cases)} cases, {len(stages)} stages"]
+
+
 def main(argv):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--in", dest="inp", required=True, help="folder holding the CSV files")
@@ -194,11 +235,16 @@ def main(argv):
             lines += plot_stability(read_csv(
                 p, ["scenario", "method", "frame", "error", "event_frame"],
                 ["frame", "error", "event_frame"] + (["region_error"] if has_region else [])), args.out)
+        p = os.path.join(args.inp, "budget.csv")
+        if os.path.exists(p):
+            lines += plot_budget(read_csv(
+                p, ["exhibit", "object", "step", "swapped", "mse", "region_px", "drop", "share"],
+                ["mse", "region_px", "drop", "share"]), args.out)
     except CsvError as e:
         print(f"error: {e}", file=sys.stderr)
         return 1
     if not lines:
-        print(f"error: {args.inp}: none of speed_accuracy.csv, step_scaling.csv, stability.csv",
+        print(f"error: {args.inp}: none of speed_accuracy.csv, step_scaling.csv, stability.csv, budget.csv",
               file=sys.stderr)
         return 1
     print("\n".join(lines))

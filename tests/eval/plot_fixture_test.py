@@ -30,6 +30,8 @@ def main():
         assert "wrote speed_accuracy_toy.png: 7 points, 3 on the Pareto front" in lines, lines
         assert "wrote step_time_vs_points.png: 5 points" in lines, lines
         assert "wrote stability_camera_stop.png: 8 points, 1 event(s)" in lines, lines
+        assert "wrote budget.png: 2 cases, 6 stages" in lines, lines
+        assert os.path.getsize(os.path.join(out, "budget.png")) > 10000, "budget.png looks empty"
         for name, size in (("speed_accuracy_toy.png", (770, 550)),
                            ("step_time_vs_points.png", (770, 550)),
                            ("step_time_vs_pixels.png", (770, 550)),
