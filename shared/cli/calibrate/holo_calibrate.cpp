@@ -38,6 +38,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "shared/calib/board_pose.hpp"
+#include "shared/cli/common/args.hpp"
 #include "shared/process/process.hpp"
 
 namespace {
@@ -106,34 +107,37 @@ struct Args {
 
 /// Fills `a` from the command line; an exit code when main should return at once.
 std::optional<int> parse_args(int argc, char** argv, Args& a) {
-    const std::pair<const char*, std::string*> with_value[] = {
-        {"--socket", &a.socket},         {"--exhibit", &a.exhibit}, {"--camera", &a.camera},
-        {"--board", &a.board_spec},      {"--board-pose", &a.board_pose}, {"--intrinsics", &a.intrinsics},
-        {"--out", &a.out_dir},           {"--driver", &a.driver},  {"--launch", &a.launch},
-    };
-    for (int i = 1; i < argc; ++i) {
-        const std::string arg = argv[i];
-        if (arg == "--help" || arg == "-h") return usage(nullptr, stdout), 0;
-        if (arg == "--no-restart") { a.restart = false; continue; }
-        if (arg == "--override-pose") { a.override_pose = true; continue; }
-        std::string* target = nullptr;
-        std::string restart_node_name;
-        for (const auto& [flag, field] : with_value)
-            if (arg == flag) target = field;
-        if (arg == "--restart") target = &restart_node_name;
-        if (target) {
-            if (i + 1 >= argc) return usage((arg + " needs a value").c_str());
-            *target = argv[++i];
-            if (arg == "--restart") a.restarts.push_back(restart_node_name);
-        } else if (arg.rfind("--", 0) == 0) {
-            return usage(("unknown option " + arg).c_str());
-        } else {
-            a.images.push_back(arg);
-        }
-    }
-    if (a.exhibit.empty() || a.camera.empty() || a.board_spec.empty() || a.board_pose.empty() || a.intrinsics.empty())
-        return usage("--exhibit, --camera, --board, --board-pose and --intrinsics are required");
-    if (a.images.empty()) return usage("no images given");
+    CLI::App app{"A camera's pose from images of a calibration board, written into the exhibit's calibration "
+                 "file; then the nodes that read it are restarted.",
+                 "holo calibrate"};
+    holo::cli::configure(app);
+    app.add_option("IMAGES", a.images, "images of the board seen by the camera")
+        ->required()
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+    app.add_option("--exhibit", a.exhibit, "the exhibit (configs/exhibits/NAME.yaml)")->required()->type_name("NAME");
+    app.add_option("--camera", a.camera, "the camera (cam0..cam3)")->required()->type_name("camN");
+    app.add_option("--board", a.board_spec, "charuco:COLSxROWS:SQUARE_M:MARKER_M:DICT")->required()->type_name("SPEC");
+    app.add_option("--board-pose", a.board_pose, "world_from_board: metres and a Rodrigues vector in radians")
+        ->required()
+        ->type_name("x,y,z,rx,ry,rz");
+    app.add_option("--intrinsics", a.intrinsics, "the camera's intrinsics (pixels) and plumb-bob distortion")
+        ->required()
+        ->type_name("fx,fy,cx,cy[,k1,k2,p1,p2,k3]");
+    app.add_option("--out", a.out_dir, "where <exhibit>.yaml is written (default configs/calibration)")->type_name("DIR");
+    app.add_option("--driver", a.driver, "the camera's driver node (default camera_driver<N> for camN)")
+        ->type_name("NODE");
+    app.add_flag("--override-pose", a.override_pose,
+                 "also pass zed2.world_from_camera:=[16 numbers] to the driver's restart");
+    app.add_option("--restart", a.restarts, "a node to restart after writing (repeatable; replaces the default list)")
+        ->type_name("NODE")
+        ->allow_extra_args(false)
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+    app.add_option("--launch", a.launch, "the running launch of this name")->type_name("NAME");
+    app.add_option("--socket", a.socket, "the launch's control socket")->type_name("PATH");
+    bool no_restart = false;
+    app.add_flag("--no-restart", no_restart, "write the calibration, restart nothing");
+    if (auto code = holo::cli::parse(app, argc, argv)) return code;
+    a.restart = !no_restart;
     return std::nullopt;
 }
 

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <string>
 
+#include "shared/cli/common/args.hpp"
 #include "shared/zed2/calibration.hpp"
 #include "shared/zed2/discovery.hpp"
 #include "shared/zed2/stereo.hpp"
@@ -65,13 +66,16 @@ int calib(const std::string& path, const std::string& res_name) {
 }  // namespace
 
 int main(int argc, char** argv) {
-    const std::string verb = argc > 1 ? argv[1] : "";
-    if (verb == "--help" || verb == "-h") {
-        std::printf("usage: holo zed2 list | holo zed2 calib SN<serial>.conf [2k|fhd|hd|vga]\n");
-        return 0;
-    }
-    if (verb == "list" && argc == 2) return list();
-    if (verb == "calib" && (argc == 3 || argc == 4)) return calib(argv[2], argc == 4 ? argv[3] : "hd");
-    std::fprintf(stderr, "usage: holo zed2 list | holo zed2 calib SN<serial>.conf [2k|fhd|hd|vga]\n");
-    return 2;
+    CLI::App app{"What the ZED backend sees, for setting up an exhibit.", "holo zed2"};
+    holo::cli::configure(app);
+    app.require_subcommand(1);
+    auto* list_cmd = holo::cli::add_verb(app, "list", "cameras on USB: model, serial, USB ports, V4L2 node, calibration file");
+    std::string file, resolution = "hd";
+    auto* calib_cmd = holo::cli::add_verb(app, "calib", "parse an SN<serial>.conf and print the rectified camera");
+    calib_cmd->add_option("FILE", file, "the factory calibration file")->required()->type_name("SN<serial>.conf");
+    calib_cmd->add_option("RESOLUTION", resolution, "the capture resolution (default hd)")
+        ->check(CLI::IsMember({"2k", "fhd", "hd", "vga"}));
+    if (auto code = holo::cli::parse(app, argc, argv)) return *code;
+    if (*list_cmd) return list();
+    return calib(file, resolution);
 }
