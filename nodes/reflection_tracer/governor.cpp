@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 
 #include <fmt/format.h>
 
@@ -67,13 +68,34 @@ Governor::Governor(Front front, GovernorOptions opt, int start_level)
     level_ = std::clamp(start_level, 0, n - 1);
     barred_until_.assign(size_t(n), 0);
     failures_.assign(size_t(n), 0);
+    for (int i = 0; i + 1 < n; ++i)
+        step_ratio_.push_back(front_.levels[size_t(i + 1)].cpu_ms / front_.levels[size_t(i)].cpu_ms);
 }
 
 double Governor::predict(int to) const {
-    return smoothed_ms_ * front_.levels[size_t(to)].cpu_ms / front_.levels[size_t(level_)].cpu_ms;
+    double r = 1.0;
+    for (int i = level_; i < to; ++i) r *= step_ratio_[size_t(i)];
+    for (int i = to; i < level_; ++i) r /= step_ratio_[size_t(i)];
+    return smoothed_ms_ * r;
 }
 
-void Governor::set_level(int to, Change c) {
+void Governor::learn_step_ratio() {
+    // The level left a few frames ago, one step away, and this one: both measured under nearly the
+    // same load, so their ratio is this machine's, not the front's (which only seeds it).
+    if (from_level_ < 0 || judged_ != opt_.learn_after) return;
+    const int lo = std::min(from_level_, level_);
+    const double upper = from_level_ > level_ ? from_ms_ : smoothed_ms_;
+    const double lower = from_level_ > level_ ? smoothed_ms_ : from_ms_;
+    if (lower > 0) {
+        const double measured = std::clamp(upper / lower, 1.02, 20.0);
+        step_ratio_[size_t(lo)] = measured;
+    }
+    from_level_ = -1;
+}
+
+void Governor::set_level(int to, Change c, double left_ms) {
+    from_level_ = std::abs(to - level_) == 1 ? level_ : -1;
+    from_ms_ = left_ms;
     level_ = to;
     last_change_ = c;
     since_change_ = 0;
@@ -91,6 +113,7 @@ Governor::Decision Governor::update(double frame_ms) {
     if (since_change_ <= opt_.settle) return d;  // the change's own re-trace
     smoothed_ms_ = judged_ == 0 ? frame_ms : (1.0 - opt_.smoothing) * smoothed_ms_ + opt_.smoothing * frame_ms;
     ++judged_;
+    learn_step_ratio();
     if (frame_ms > opt_.budget_ms) {
         run_min_ms_ = over_run_ == 0 ? frame_ms : std::min(run_min_ms_, frame_ms);
         ++over_run_;
@@ -119,7 +142,7 @@ Governor::Decision Governor::update(double frame_ms) {
         d.why = fmt::format("{} frames over the {:.1f} ms budget (smoothed {:.1f} ms at level {}); level {} "
                             "predicted {:.1f} ms", over_run_, budget, smoothed_ms_, level_, to,
                             predict(to) * scale);
-        set_level(to, Change::kDown);
+        set_level(to, Change::kDown, now_ms);
         d.level = to;
         d.change = Change::kDown;
         return d;
@@ -132,7 +155,7 @@ Governor::Decision Governor::update(double frame_ms) {
             d.why = fmt::format("smoothed {:.1f} ms at level {} over {} frames; level {} predicted {:.1f} ms, under "
                                 "{:.0f} % of the {:.1f} ms budget", smoothed_ms_, level_, judged_, level_ + 1, next,
                                 100.0 * opt_.up_margin, budget);
-            set_level(level_ + 1, Change::kUp);
+            set_level(level_ + 1, Change::kUp, smoothed_ms_);
             d.level = level_;
             d.change = Change::kUp;
             return d;

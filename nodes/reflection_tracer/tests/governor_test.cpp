@@ -143,8 +143,8 @@ TEST(Governor, StepsDownFastUnderLoadAndBackUpWhenItEnds) {
 }
 
 // The front's times are off for this machine: level 2 is really 1.6 x what the front predicts,
-// so every up-step from level 1 lands over budget. The governor must try, fall back, and try
-// again only rarely (an exponential backoff), not oscillate.
+// so an up-step from level 1 lands over budget. The governor tries, falls back, learns the ratio
+// it measured and does not oscillate (the backoff bars the level meanwhile).
 TEST(Governor, AFailedUpStepIsRetriedRarely) {
     Front f = front();
     GovernorOptions o;
@@ -162,9 +162,33 @@ TEST(Governor, AFailedUpStepIsRetriedRarely) {
         if (g.update(ms).change == Governor::Change::kUp) ++ups;
     }
     EXPECT_EQ(g.level(), 1);
-    EXPECT_GE(ups, 2) << "it keeps probing now and then";
-    EXPECT_LE(ups, 20) << "but with a backoff (" << ups << " up-steps in " << frames << " frames)";
+    EXPECT_GE(ups, 1) << "it probes the level the front says fits";
+    EXPECT_LE(ups, 2) << "and learns that it does not (" << ups << " up-steps in " << frames << " frames)";
     EXPECT_LT(double(over) / frames, 0.02) << over << " frames over budget";
+}
+
+// The front overstates level 2's cost (1.5 x level 1; on this machine 1.2 x), so from level 1 the
+// governor would never try level 2 although it fits. Once it has measured both under one load (a
+// step down under a hog), it uses the measured ratio and steps up when the load is gone.
+TEST(Governor, LearnsTheRatioBetweenLevelsOnThisMachine) {
+    Front f = front();
+    GovernorOptions o;
+    o.budget_ms = 33.0;
+    double load = 1.0;
+    auto truth = [&](int level) {
+        const double ms[] = {10.0, 20.0, 24.0, 60.0};  // level 2 / level 1 = 1.2; the front says 1.5
+        return ms[level] * load;
+    };
+    Governor g(f, o, 1);
+    for (int i = 0; i < 300; ++i) g.update(truth(g.level()));
+    EXPECT_EQ(g.level(), 1) << "predicted 20 x 1.5 = 30 ms > 80 % of 33: level 2 is not tried";
+    Governor g2(f, o, 2);
+    load = 1.4;  // level 2: 33.6 ms, over budget -> level 1 (28 ms); the step measures 1.2
+    for (int i = 0; i < 100; ++i) g2.update(truth(g2.level()));
+    ASSERT_EQ(g2.level(), 1);
+    load = 1.0;
+    for (int i = 0; i < 300; ++i) g2.update(truth(g2.level()));
+    EXPECT_EQ(g2.level(), 2) << "20 x 1.2 = 24 ms <= 80 % of 33: back to level 2";
 }
 
 TEST(Governor, ASingleSlowFrameDoesNotStepDown) {
