@@ -1,9 +1,10 @@
 // bench_tracer: the reflection tracer's per-frame kernels against the code they replace, in one
 // run (Google Benchmark), on the living-room exhibit's panorama, object and four 512x512 views,
 // with visitors around the object seen by four 640x360 source cameras:
-//   env_map: build_dynamic_environment (S prefiltered once, only the foreground's share per frame)
-//     against the whole map traced and prefiltered every frame (tests/ibl_reference.hpp); the
-//     visitors move 2 cm between frames, so each iteration is a new foreground;
+//   env_map: build_dynamic_environment (S prefiltered once, only the foreground's share per frame,
+//     its taps placed with equirect_unit_fast; _libm_atan2: with equirect_unit) against the whole
+//     map traced and prefiltered every frame (tests/ibl_reference.hpp); the visitors move 2 cm
+//     between frames, so each iteration is a new foreground;
 //   shade: shade_ibl from prepare_ibl's per-pixel inputs against the direction lookups per pixel;
 //   pyramids: the source cameras' pyramids at the one layer ibl reads against all six layers;
 //   trace_fg, composite (ours, steps 3 and 5): the covered pixels alone against the pass over
@@ -110,11 +111,12 @@ TraceOptions options(const World& w) {
     return o;
 }
 
-void env_map_incremental(benchmark::State& state) {
+void env_map(benchmark::State& state, bool fast_longitude) {
     World& w = world();
     if (!w.ok) return state.SkipWithError("no exhibit");
     const TraceOptions opt = options(w);
     BaselineCache cache;
+    cache.ibl.set_fast_longitude(fast_longitude);
     build_dynamic_environment(w.setup.scene, w.fg[1], opt, cache);  // S's prefilter, once
     size_t i = 0;
     double share = 0.0;
@@ -129,6 +131,9 @@ void env_map_incremental(benchmark::State& state) {
         ibl_levels_read(w.setup.scene, int(cache.dynamic_env().levels.size())));
     state.counters["levels_read"] = double(ibl_levels_read(w.setup.scene, int(cache.dynamic_env().levels.size())));
 }
+
+void env_map_incremental(benchmark::State& s) { env_map(s, true); }
+void env_map_incremental_libm_atan2(benchmark::State& s) { env_map(s, false); }
 
 void env_map_whole_reference(benchmark::State& state) {
     World& w = world();
@@ -206,6 +211,7 @@ BENCHMARK(trace_fg_every_pixel_reference)->Unit(benchmark::kMillisecond)->Measur
 BENCHMARK(composite_covered)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 BENCHMARK(composite_every_pixel_reference)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 BENCHMARK(env_map_incremental)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+BENCHMARK(env_map_incremental_libm_atan2)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 BENCHMARK(env_map_whole_reference)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 BENCHMARK(shade_prepared)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 BENCHMARK(shade_direct_reference)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();

@@ -30,6 +30,40 @@ glm::vec2 equirect_unit(const glm::vec3& d) {
 }
 
 namespace {
+// atan(x) for x >= 0 (Cephes' atanf: reduction to |x| <= tan(pi / 8), then a degree-9 odd
+// polynomial; within 2 float ulps of the true value).
+inline float atan_nonneg(float x) {
+    float base = 0.0f;
+    if (x > 2.414213562373095f) {
+        base = 0.5f * ggx::kPi;
+        x = -1.0f / x;
+    } else if (x > 0.4142135623730950f) {
+        base = 0.25f * ggx::kPi;
+        x = (x - 1.0f) / (x + 1.0f);
+    }
+    const float z = x * x;
+    return base + ((((8.05374449538e-2f * z - 1.38776856032e-1f) * z + 1.99777106478e-1f) * z -
+                    3.33329491539e-1f) * z * x + x);
+}
+
+// atan2(y, x) in (-pi, pi] from atan_nonneg.
+inline float atan2_fast(float y, float x) {
+    const float ax = std::abs(x), ay = std::abs(y);
+    float a;
+    if (ax >= ay) a = ax > 0.0f ? atan_nonneg(ay / ax) : 0.0f;
+    else a = 0.5f * ggx::kPi - atan_nonneg(ax / ay);
+    if (x < 0.0f) a = ggx::kPi - a;
+    return y < 0.0f ? -a : a;
+}
+}  // namespace
+
+glm::vec2 equirect_unit_fast(const glm::vec3& d) {
+    const float phi = atan2_fast(d.y, d.x);
+    const float theta = std::acos(std::clamp(d.z, -1.0f, 1.0f));  // as equirect_unit's
+    return {0.5f - phi / (2.0f * ggx::kPi), theta / ggx::kPi};
+}
+
+namespace {
 
 // sample_bilinear_wrap_x's arithmetic, with the wrap of a column at most one width outside the
 // map (all an equirect_unit coordinate in [0, 1] gives) by a compare instead of a division.
@@ -61,6 +95,18 @@ glm::vec3 lookup_lod(const std::vector<Image3>& chain, const glm::vec3& d, float
     int l1 = std::min(l0 + 1, int(chain.size()) - 1);
     float f = lod - float(l0);
     const glm::vec2 uv = equirect_unit(d);
+    glm::vec3 a = sample_unit(chain[size_t(l0)], uv);
+    if (f <= 0.0f || l1 == l0) return a;
+    return a * (1.0f - f) + sample_unit(chain[size_t(l1)], uv) * f;
+}
+
+// lookup_lod at an equirect_unit_fast direction (the foreground's share of a prefiltered level).
+glm::vec3 lookup_lod_fast(const std::vector<Image3>& chain, const glm::vec3& d, float lod) {
+    lod = std::clamp(lod, 0.0f, float(chain.size() - 1));
+    int l0 = int(lod);
+    int l1 = std::min(l0 + 1, int(chain.size()) - 1);
+    float f = lod - float(l0);
+    const glm::vec2 uv = equirect_unit_fast(d);
     glm::vec3 a = sample_unit(chain[size_t(l0)], uv);
     if (f <= 0.0f || l1 == l0) return a;
     return a * (1.0f - f) + sample_unit(chain[size_t(l1)], uv) * f;
@@ -311,7 +357,9 @@ void DynamicEnvironment::update(int threads, uint32_t level_mask) {
                     for (size_t k = 0; k < L.taps[t]; ++k) {
                         const LobeTable::Tap& tap = L.lobe.taps[k];
                         glm::vec3 d = tb * tap.wi.x + bb * tap.wi.y + r * tap.wi.z;
-                        sum += lookup_lod(delta_chain_, d, tap.lod) * tap.weight;
+                        sum += (fast_longitude_ ? lookup_lod_fast(delta_chain_, d, tap.lod)
+                                                : lookup_lod(delta_chain_, d, tap.lod)) *
+                               tap.weight;
                     }
                     out.px[i] = s.px[i] + (L.weight_sum > 0.0f ? sum / L.weight_sum : glm::vec3(0.0f));
                 } else if (L.had_taps[t] > 0) {

@@ -21,6 +21,9 @@ glm::vec3 equirect_direction(float u, float v, int width, int height);  ///< (u,
 glm::vec2 equirect_pixel(const glm::vec3& d, int width, int height);
 /// equirect_pixel(d, w, h) = equirect_unit(d) * (w, h), with the same arithmetic (bit for bit).
 glm::vec2 equirect_unit(const glm::vec3& d);
+/// equirect_unit with an atan2 of its own for the longitude (Cephes' polynomial, no libm call):
+/// u within 3e-7 of equirect_unit's, v the same (Equirect.FastEquirectIsWithinFloatRounding).
+glm::vec2 equirect_unit_fast(const glm::vec3& d);
 
 /// rho_theta: level m is the panorama prefiltered for roughness m / (levels - 1).
 struct EnvPyramid {
@@ -66,7 +69,8 @@ glm::vec3 prefilter_texel(const std::vector<Image3>& chain, const LobeTable& lob
 /// a foreground D that covers part of it (the IBL baseline's map at the object centre). Both the
 /// box mip chain and the prefilter are linear, so prefilter(S + D) = prefilter(S) + prefilter(D):
 /// S's levels are prefiltered once (set_static), and per frame a texel of a level is S's texel
-/// plus D's prefiltered texel summed over only the taps that can read D: a tap reads texels within
+/// plus D's prefiltered texel (its taps placed by equirect_unit_fast) summed over only the taps
+/// that can read D: a tap reads texels within
 /// its angle from the texel's direction plus the footprint of the mips it reads (filtered
 /// importance sampling sends the lobe's tails to coarse mips, so some taps reach far), and D is
 /// non-zero only on the tiles marked this frame. Taps are sorted by that reach, so each tile of a
@@ -95,6 +99,8 @@ public:
     const EnvPyramid& environment() const { return env_; }
     /// Direction of level-0 texel i (row-major), its centre's.
     const glm::vec3& direction(size_t i) const { return levels_[0].dirs[i]; }
+    /// false: D's taps placed by equirect_unit (libm's atan2) instead (bench_tracer compares).
+    void set_fast_longitude(bool on) { fast_longitude_ = on; }
     /// Taps summed by the last update over those a whole prefilter sums, levels >= 1 (0..1).
     double recomputed_share() const { return recomputed_share_; }
 
@@ -124,6 +130,7 @@ private:
     std::vector<uint8_t> active_;   // level-0 tiles where D may be non-zero this frame
     std::vector<uint32_t> active_list_;
     double recomputed_share_ = 0.0;
+    bool fast_longitude_ = true;
 };
 
 /// Split-sum lookup table: for (n.v, roughness), A and B such that the directional albedo of the

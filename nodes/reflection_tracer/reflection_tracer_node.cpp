@@ -435,8 +435,12 @@ void ReflectionTracerNode::spin_once() {
     govern(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - work_start).count());
     ++frames_;
     if (frames_ == 1 || frames_ % 300 == 0)
-        log::info("frame {} seq {}: {} points, grid {}x{}x{}", frames_, header.seq, fg_now_.discs.size(),
-                  fg_now_.grid.dims().x, fg_now_.grid.dims().y, fg_now_.grid.dims().z);
+        log::info("frame {} seq {}: {} points, grid {}x{}x{}{}", frames_, header.seq, fg_now_.discs.size(),
+                  fg_now_.grid.dims().x, fg_now_.grid.dims().y, fg_now_.grid.dims().z,
+                  cfg_.trace.method == rt::Method::kIbl
+                      ? fmt::format("; ibl environment: {:.0f} % of a whole prefilter's taps",
+                                    100.0 * baseline_.ibl.recomputed_share())
+                      : std::string());
 }
 
 }  // namespace holo

@@ -41,6 +41,26 @@ glm::vec3 albedo_by_quadrature(const ggx::Material& m, float n_dot_v) {
     return glm::vec3(sum * (double(ggx::kPi) / 2 / nt) * (2 * double(ggx::kPi) / np));
 }
 
+TEST(Equirect, FastEquirectIsWithinFloatRounding) {
+    // Every octant, the poles, the seam at phi = pi and the axes.
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+    std::vector<glm::vec3> dirs = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1},
+                                   {-1, 1e-7f, 0}, {-1, -1e-7f, 0}, {1e-6f, 0, 1}, {0, 1e-6f, -1}};
+    for (int i = 0; i < 200000; ++i) {
+        glm::vec3 d(u(rng), u(rng), u(rng));
+        if (glm::length(d) > 1e-3f) dirs.push_back(glm::normalize(d));
+    }
+    float worst = 0.0f;
+    for (const glm::vec3& d : dirs) {
+        glm::vec2 a = equirect_unit(d), b = equirect_unit_fast(d);
+        float du = std::abs(a.x - b.x);
+        du = std::min(du, std::abs(1.0f - du));  // u wraps at the seam
+        worst = std::max({worst, du, std::abs(a.y - b.y)});
+    }
+    EXPECT_LT(worst, 3e-7f);
+}
+
 TEST(DfgLut, MatchesNumericalIntegration) {
     DfgLut lut = build_dfg_lut(32, 1024);
     ggx::Material m{{0.95f, 0.64f, 0.54f}, 0.0f};
