@@ -6,7 +6,7 @@ holo_add_library(synth
 # The `holo scene` verb (shared/cli/scene/) needs the path tracer (a unit processed before this one); MCAP output
 # comes with shared/bag when it is part of the build.
 if(TARGET holo_pathtracer)
-  holo_add_executable(holo-scene SOURCES ${CMAKE_SOURCE_DIR}/shared/cli/scene/holo_scene.cpp DEPS holo::synth holo::pathtracer)
+  holo_add_executable(holo-scene SOURCES ${CMAKE_SOURCE_DIR}/shared/cli/scene/holo_scene.cpp DEPS holo::synth holo::pathtracer holo::cli)
   if(TARGET holo_bag)
     target_link_libraries(holo-scene PRIVATE holo::bag)
     target_compile_definitions(holo-scene PRIVATE HOLO_HAVE_BAG=1)

@@ -121,6 +121,18 @@ CLI::Validator positive_number() {
         "X>0", "positive_number");
 }
 
+CLI::Validator whole_number(long long min) {
+    return CLI::Validator(
+        [min](std::string& s) {
+            errno = 0;
+            char* end = nullptr;
+            const long long x = std::strtoll(s.c_str(), &end, 10);
+            const bool ok = !s.empty() && end != s.c_str() && *end == '\0' && errno != ERANGE && x >= min;
+            return ok ? std::string() : found("a whole number >= " + std::to_string(min), s);
+        },
+        "N>=" + std::to_string(min), "whole_number");
+}
+
 CLI::Validator assignment() {
     return CLI::Validator(
         [](std::string& s) {

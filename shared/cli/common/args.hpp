@@ -42,6 +42,8 @@ CLI::Validator nonnegative_seconds();
 CLI::Validator positive_count();
 /// A number > 0 (no unit).
 CLI::Validator positive_number();
+/// A whole number >= `min`.
+CLI::Validator whole_number(long long min);
 /// "key:=value" with a non-empty key.
 CLI::Validator assignment();
 

@@ -28,6 +28,7 @@
 #include <fmt/format.h>
 #include <opencv2/imgproc.hpp>
 
+#include "shared/cli/common/args.hpp"
 #include "shared/core/atomic_file.hpp"
 #include "shared/pathtracer/pathtracer.hpp"
 #include "shared/scene/scene.hpp"
@@ -57,24 +58,46 @@ struct Args {
     int get_int(const std::string& k, int def) const { return has(k) ? std::atoi(get(k).c_str()) : def; }
 };
 
-const std::vector<std::string> kFlags = {"--ideal", "--no-cache", "--no-ros-mirror", "--progressive"};
-
-Args parse_args(int argc, char** argv, int first) {
-    Args a;
-    for (int i = first; i < argc; ++i) {
-        std::string s = argv[i];
-        if (s.rfind("--", 0) == 0 || s == "-o") {
-            bool flag = std::find(kFlags.begin(), kFlags.end(), s) != kFlags.end();
-            if (flag || i + 1 >= argc)
-                a.opts[s] = "1";
-            else
-                a.opts[s] = argv[++i];
-        } else {
-            a.positional.push_back(s);
-        }
+/// The verb's options fill `a` (a value as its text, a flag as "1"), checked by the parser. The
+/// callbacks hold `a` (which outlives parsing), not this builder.
+class Options {
+public:
+    Options(CLI::App* sub, Args& a) : sub_(sub), a_(a) {}
+    Options& value(const std::string& flag, const std::string& what, const CLI::Validator& check = {}) {
+        const std::string key = flag.substr(0, flag.find(','));
+        auto* o = sub_->add_option_function<std::string>(flag, [&a = a_, key](const std::string& v) { a.opts[key] = v; },
+                                                          what);
+        if (check.get_name() != "") o->check(check);
+        last_ = o;
+        return *this;
     }
-    return a;
-}
+    Options& whole(const std::string& flag, const std::string& what, long long min) {
+        return value(flag, what, holo::cli::whole_number(min));
+    }
+    Options& flag(const std::string& flag, const std::string& what) {
+        sub_->add_flag_callback(flag, [&a = a_, flag] { a.opts[flag] = "1"; }, what);
+        return *this;
+    }
+    Options& required() {
+        last_->required();
+        return *this;
+    }
+    /// EXHIBIT (one) or EXHIBIT... (several).
+    Options& exhibits(bool several) {
+        auto* o = sub_->add_option("EXHIBIT", a_.positional,
+                                   several ? "exhibits: files, or names in configs/exhibits" : "an exhibit: a file, or a "
+                                                                                            "name in configs/exhibits")
+                      ->required()
+                      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+        if (!several) o->expected(1);
+        return *this;
+    }
+
+private:
+    CLI::App* sub_;
+    Args& a_;
+    CLI::Option* last_ = nullptr;
+};
 
 int usage(FILE* to = stderr) {
     std::fprintf(to,
@@ -591,17 +614,86 @@ int cmd_check(const Args& a) {
 }  // namespace
 
 int main(int argc, char** argv) {
-    if (argc < 2) return usage();
-    for (int i = 1; i < argc; ++i)
-        if (std::string(argv[i]) == "--help" || std::string(argv[i]) == "-h") return usage(stdout), 0;
-    std::string verb = argv[1];
-    Args a = parse_args(argc, argv, 2);
-    if (verb == "render") return cmd_render(a);
-    if (verb == "cache") return cmd_cache(a);
-    if (verb == "gt") return cmd_gt(a);
-    if (verb == "panorama") return cmd_panorama(a);
-    if (verb == "docs") return cmd_docs(a);
-    if (verb == "actors") return cmd_actors(a);
-    if (verb == "check") return cmd_check(a);
-    return usage();
+    CLI::App app{"Exhibits: check them, render camera frames, fill the frame cache, ground truth, the panorama and "
+                 "the documentation pictures.",
+                 "holo scene"};
+    holo::cli::configure(app);
+    app.require_subcommand(1);
+    Args a;
+    const char* kThreads = "worker threads (0: one per core)";
+    auto* render = holo::cli::add_verb(app, "render", "the four cameras' RGBD frames, into a folder or a bag");
+    Options(render, a)
+        .exhibits(false)
+        .value("-o", "output folder, or FILE.mcap")
+        .required()
+        .whole("--frames", "frames to render (default: the timeline's)", 1)
+        .whole("--start", "first frame", 0)
+        .flag("--ideal", "no sensor model: exact depth, no noise")
+        .whole("--threads", kThreads, 0)
+        .flag("--no-ros-mirror", "bag: raw slots only, no ROS 2 copies");
+    auto* cache = holo::cli::add_verb(app, "cache", "fill the four synthetic drivers' frame caches before a launch");
+    Options(cache, a)
+        .exhibits(false)
+        .whole("--frames", "frames (default: the timeline's)", 1)
+        .whole("--start", "first frame", 0)
+        .flag("--ideal", "no sensor model")
+        .whole("--threads", kThreads, 0)
+        .value("--dir", "cache folder (default: the cache root's frames/<exhibit>-<hash>-...)");
+    auto* gt = holo::cli::add_verb(app, "gt", "path-traced ground-truth views of one frame");
+    Options(gt, a)
+        .exhibits(false)
+        .whole("--frame", "the frame", 0)
+        .whole("--spp", "samples per pixel", 1)
+        .value("-o", "output folder")
+        .required()
+        .whole("--bounces", "path length", 1)
+        .whole("--seed", "random seed", 0)
+        .whole("--size", "view size in pixels (0: the exhibit's)", 0)
+        .value("--views", "the views to render, comma-separated (default 0,1,2,3)")
+        .whole("--threads", kThreads, 0)
+        .flag("--no-cache", "render even when the cache holds the result")
+        .flag("--progressive", "write the views after every pass");
+    auto* pano = holo::cli::add_verb(app, "panorama", "the 360-degree panorama theta of the static room");
+    Options(pano, a)
+        .exhibits(false)
+        .value("-o", "output file (theta.exr)")
+        .required()
+        .whole("--width", "pixels", 1)
+        .whole("--height", "pixels", 1)
+        .whole("--ss", "supersampling per axis", 1)
+        .whole("--threads", kThreads, 0);
+    auto* docs = holo::cli::add_verb(app, "docs", "the documentation pictures of exhibits");
+    Options(docs, a)
+        .exhibits(true)
+        .value("-o", "output folder")
+        .required()
+        .whole("--spp", "samples per pixel of the ground-truth picture", 1)
+        .whole("--frame", "the frame (default: the timeline's middle)", 0)
+        .whole("--threads", kThreads, 0);
+    auto* actors = holo::cli::add_verb(app, "actors", "which camera sees which actor: a Markdown table");
+    Options(actors, a)
+        .exhibits(true)
+        .whole("--samples", "frames sampled over the timeline", 1)
+        .value("--scale", "image scale in (0, 1] (default 0.25)",
+               CLI::Validator(
+                   [](std::string& v) {
+                       char* end = nullptr;
+                       const double x = std::strtod(v.c_str(), &end);
+                       return end != v.c_str() && !*end && x > 0 && x <= 1
+                                  ? std::string()
+                                  : "expected a number in (0, 1], found '" + v + "'";
+                   },
+                   "(0,1]", "scale"))
+        .whole("--threads", kThreads, 0);
+    auto* check = holo::cli::add_verb(app, "check", "load and validate exhibits only (errors name file:line)");
+    Options(check, a).exhibits(true);
+
+    if (auto code = holo::cli::parse(app, argc, argv)) return *code;
+    if (*render) return cmd_render(a);
+    if (*cache) return cmd_cache(a);
+    if (*gt) return cmd_gt(a);
+    if (*pano) return cmd_panorama(a);
+    if (*docs) return cmd_docs(a);
+    if (*actors) return cmd_actors(a);
+    return cmd_check(a);
 }
