@@ -274,8 +274,23 @@ std::vector<bool> front_flags(const std::vector<const RunResult*>& runs) {
 
 Result<void> write_report(const Report& r) {
     CsvTable runs({"exhibit", "object", "method", "knob", "value", "mse", "region_px", "frame_ms_mean", "frame_ms_median",
-                   "frame_ms_p95", "timed_frames", "delivered", "pipeline_fps", "views_missed", "gate_timeouts", "fg_points", "steps", "tracer_steps", "cpu_ms_per_frame"});
+                   "frame_ms_p95", "timed_frames", "delivered", "pipeline_fps", "views_missed", "gate_timeouts", "fg_points", "steps", "tracer_steps", "cpu_ms_per_frame",
+                   "frame_mse", "frame_region_px", "frame_over_ibl"});
     for (const auto& x : r.runs) {
+        // Per scored frame: MSE, dynamic-region pixels and ours-style ratio to IBL's base run of
+        // the same case and frame ("f70=...;f75=..."), so the spread behind the pooled number shows.
+        const RunResult* ibl = find(r, x.exhibit, x.object, "ibl");
+        std::string fmse, fpx, fratio;
+        for (const auto& [f, e] : x.per_frame) {
+            const char* sep = fmse.empty() ? "" : ";";
+            fmse += fmt::format("{}f{}={}", sep, f, num(e.mse, 6));
+            fpx += fmt::format("{}f{}={}", sep, f, e.pixels);
+            double ratio = std::nan("");
+            if (ibl)
+                for (const auto& [g, b] : ibl->per_frame)
+                    if (g == f && b.pixels && b.mse > 0) ratio = e.mse / b.mse;
+            fratio += fmt::format("{}f{}={}", sep, f, num(ratio, 4));
+        }
         std::string steps;
         for (const auto& [k, v] : x.steps) steps += fmt::format("{}{}={:.3f}", steps.empty() ? "" : ";", k, v);
         std::string cpu;
@@ -284,7 +299,7 @@ Result<void> write_report(const Report& r) {
         for (const auto& [k, v] : x.tracer_steps) tsteps += fmt::format("{}{}={:.3f}", tsteps.empty() ? "" : ";", k, v);
         runs.add_row({x.exhibit, x.object, x.method, x.knob, x.value, num(x.error.mse, 6),
                       std::to_string(x.error.pixels), num(x.frame.mean_ms, 5), num(x.frame.median_ms, 5), num(x.frame.p95_ms, 5),
-                      std::to_string(x.frame.count), std::to_string(x.frames_delivered), num(x.pipeline_fps, 4), std::to_string(x.views_missed), std::to_string(x.gate_timeouts), num(x.fg_points, 6), steps, tsteps, cpu});
+                      std::to_string(x.frame.count), std::to_string(x.frames_delivered), num(x.pipeline_fps, 4), std::to_string(x.views_missed), std::to_string(x.gate_timeouts), num(x.fg_points, 6), steps, tsteps, cpu, fmse, fpx, fratio});
     }
     CsvTable t1({"exhibit", "object", "method", "mse", "region_px"});
     std::string t1md = table1(r, t1);

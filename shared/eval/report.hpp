@@ -21,6 +21,7 @@ struct RunResult {
     std::string exhibit, object, method;
     std::string knob = "base", value = "-";
     RegionError error;                    ///< pooled over the four views and the evaluated frames
+    std::vector<std::pair<int, RegionError>> per_frame;  ///< by scored exhibit frame (four views pooled)
     TimingStats frame;                    ///< per-frame time of the reflection step (ms)
     std::map<std::string, double> steps;  ///< Table 3 paper steps (ms per frame)
     double pipeline_fps = 0.0;            ///< frames delivered per second by the lockstep graph

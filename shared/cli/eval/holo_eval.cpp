@@ -749,6 +749,7 @@ RunResult score_graph_run(Eval& ev, const GraphJob& job, const GraphResult& g) {
             continue;
         }
         parts.push_back(*e);
+        r.per_frame.push_back({f, *e});
         if (job.knob == "base") {
             // Every view of the base runs: the display PNG (for the README) and the linear
             // radiance as EXR beside it (for scoring with other tools).
@@ -835,6 +836,7 @@ void run_graph_jobs(Eval& ev) {
             const RegionError parts[] = {same->error, r.error};
             same->error = pool(parts);
             same->frames_delivered += r.frames_delivered;
+            same->per_frame.insert(same->per_frame.end(), r.per_frame.begin(), r.per_frame.end());
         }
     }
 }
