@@ -13,7 +13,8 @@ launch:
   - arg: {name: loop, default: "false"}
   - arg: {name: camera_mode, default: "cache", description: "synthetic driver: cache (render once) or live"}
   - arg: {name: rate_hz, default: "30"}
-  - arg: {name: pace_topic, default: "", description: "camera drivers hold a frame while 2 ahead of this topic (live runs on a small machine: tracer/views; lockstep and eval runs: off)"}
+  - arg: {name: pace_topic, default: "", description: "camera drivers hold a frame while pace_lead ahead of this topic (live runs on a small machine: tracer/views; lockstep and eval runs: off)"}
+  - arg: {name: pace_lead, default: "2", description: "with pace_topic: frames a driver may lead it by (1: no capture waits for the back end, fewer view sets per second)"}
   - arg: {name: lockstep, default: "false", description: "every node reads every frame (offline runs)"}
   - arg: {name: method, default: "ours", description: "ours | ibl | ssrt | mcpt"}
   - arg: {name: view_size, default: "0", description: "square views of this size (0 = the exhibit's)"}
@@ -47,7 +48,7 @@ launch:
   - include: {file: include/synthetic_camera.yaml, args: {index: "2", lockstep: "$(var lockstep)", eye_tracking: "$(var eye_tracking)", truth: "$(var truth)", exhibit: "$(var exhibit)", start_frame: "$(var start_frame)", background_frames: "$(var background_frames)"}}
   - include: {file: include/synthetic_camera.yaml, args: {index: "3", lockstep: "$(var lockstep)", eye_tracking: "$(var eye_tracking)", truth: "$(var truth)", exhibit: "$(var exhibit)", start_frame: "$(var start_frame)", background_frames: "$(var background_frames)"}}
   # Drivers last: every reader is attached when the first frame is published.
-  - include: {file: include/synthetic_driver.yaml, args: {index: "0", exhibit: "$(var exhibit)", start_frame: "$(var start_frame)", frames: "$(var frames)", background_frames: "$(var background_frames)", loop: "$(var loop)", mode: "$(var camera_mode)", rate_hz: "$(var rate_hz)", pace_topic: "$(var pace_topic)"}}
-  - include: {file: include/synthetic_driver.yaml, args: {index: "1", exhibit: "$(var exhibit)", start_frame: "$(var start_frame)", frames: "$(var frames)", background_frames: "$(var background_frames)", loop: "$(var loop)", mode: "$(var camera_mode)", rate_hz: "$(var rate_hz)", pace_topic: "$(var pace_topic)"}}
-  - include: {file: include/synthetic_driver.yaml, args: {index: "2", exhibit: "$(var exhibit)", start_frame: "$(var start_frame)", frames: "$(var frames)", background_frames: "$(var background_frames)", loop: "$(var loop)", mode: "$(var camera_mode)", rate_hz: "$(var rate_hz)", pace_topic: "$(var pace_topic)"}}
-  - include: {file: include/synthetic_driver.yaml, args: {index: "3", exhibit: "$(var exhibit)", start_frame: "$(var start_frame)", frames: "$(var frames)", background_frames: "$(var background_frames)", loop: "$(var loop)", mode: "$(var camera_mode)", rate_hz: "$(var rate_hz)", pace_topic: "$(var pace_topic)"}}
+  - include: {file: include/synthetic_driver.yaml, args: {index: "0", exhibit: "$(var exhibit)", start_frame: "$(var start_frame)", frames: "$(var frames)", background_frames: "$(var background_frames)", loop: "$(var loop)", mode: "$(var camera_mode)", rate_hz: "$(var rate_hz)", pace_topic: "$(var pace_topic)", pace_lead: "$(var pace_lead)"}}
+  - include: {file: include/synthetic_driver.yaml, args: {index: "1", exhibit: "$(var exhibit)", start_frame: "$(var start_frame)", frames: "$(var frames)", background_frames: "$(var background_frames)", loop: "$(var loop)", mode: "$(var camera_mode)", rate_hz: "$(var rate_hz)", pace_topic: "$(var pace_topic)", pace_lead: "$(var pace_lead)"}}
+  - include: {file: include/synthetic_driver.yaml, args: {index: "2", exhibit: "$(var exhibit)", start_frame: "$(var start_frame)", frames: "$(var frames)", background_frames: "$(var background_frames)", loop: "$(var loop)", mode: "$(var camera_mode)", rate_hz: "$(var rate_hz)", pace_topic: "$(var pace_topic)", pace_lead: "$(var pace_lead)"}}
+  - include: {file: include/synthetic_driver.yaml, args: {index: "3", exhibit: "$(var exhibit)", start_frame: "$(var start_frame)", frames: "$(var frames)", background_frames: "$(var background_frames)", loop: "$(var loop)", mode: "$(var camera_mode)", rate_hz: "$(var rate_hz)", pace_topic: "$(var pace_topic)", pace_lead: "$(var pace_lead)"}}
