@@ -155,23 +155,38 @@ TEST(Governor, StepsDownUnderACpuHogHoldsTheBudgetAndStepsBackUp) {
     GovernorRun run(l, t0);
 
     // 1. Level j's knobs without the governor: its frame time T (the tracer's mean step total).
-    std::this_thread::sleep_for(2s);
-    std::vector<double> cal;
-    for (const auto end = Clock::now() + 5s; Clock::now() < end; std::this_thread::sleep_for(200ms)) {
-        const double ms = step_ms(l.request("list", 5).text);
-        if (ms > 0) cal.push_back(ms);
+    // 2. The budget, no hog. The machine's other load may rise between the calibration and this
+    //    phase (other builds and tests): when the governor then sits at the cheapest level even
+    //    without the hog, the hog cannot show anything, and the pair is measured once more.
+    double t_level = 0, budget = 0, level_quiet = 0;
+    std::string quiet_phase;
+    for (int attempt = 0; attempt < 2; ++attempt) {
+        if (attempt > 0) {
+            auto off = l.request("restart reflection_tracer frame_budget_ms:=0", 120);
+            ASSERT_TRUE(off.ok) << off.text;
+        }
+        std::this_thread::sleep_for(2s);
+        std::vector<double> cal;
+        for (const auto end = Clock::now() + 5s; Clock::now() < end; std::this_thread::sleep_for(200ms)) {
+            const double ms = step_ms(l.request("list", 5).text);
+            if (ms > 0) cal.push_back(ms);
+        }
+        ASSERT_GE(cal.size(), 5u) << l.request("list").text;
+        t_level = median(cal);
+        budget = kBudgetOverLevel * t_level;
+        auto r = l.request(fmt::format("restart reflection_tracer frame_budget_ms:={:.1f}", budget), 120);
+        ASSERT_TRUE(r.ok) << r.text << l.log();
+        quiet_phase = attempt == 0 ? "no_hog" : "no_hog_again";
+        run.sample(quiet_phase, 8 * stretch);
+        const std::vector<Sample> quiet = run.tail(quiet_phase, 0.4);
+        ASSERT_GE(quiet.size(), 5u) << "the tracer's row never showed the governor's note:\n" << l.request("list").text;
+        level_quiet = mean(levels(quiet));
+        if (level_quiet >= 1.0) break;
+        std::printf("calibrated %.1f ms at level %zu, but without the hog the governor sat at level %.2f: the "
+                    "machine's other load rose; measuring again\n", t_level, j, level_quiet);
     }
-    ASSERT_GE(cal.size(), 5u) << l.request("list").text;
-    const double t_level = median(cal);
-    const double budget = kBudgetOverLevel * t_level;
-
-    // 2. The budget, no hog.
-    auto r = l.request(fmt::format("restart reflection_tracer frame_budget_ms:={:.1f}", budget), 120);
-    ASSERT_TRUE(r.ok) << r.text << l.log();
-    run.sample("no_hog", 8 * stretch);
-    const std::vector<Sample> quiet = run.tail("no_hog", 0.4);
-    ASSERT_GE(quiet.size(), 5u) << "the tracer's row never showed the governor's note:\n" << l.request("list").text;
-    const double level_quiet = mean(levels(quiet));
+    ASSERT_GE(level_quiet, 1.0) << "even without the hog the governor needs the cheapest level (budget " << budget
+                                << " ms): the machine's other load leaves the hog nothing to show";
 
     // 3. A hog on one core.
     auto hog = testing::NodeProcess::spawn_shell("exec taskset -c 0 sh -c 'while :; do :; done'");
