@@ -7,7 +7,7 @@
 #   label  kill|restart  node  ready_s  cpu_ms  the node's own ready line
 # ready_s is spawn -> ready as the launcher logs it; cpu_ms is the CPU the new process used until
 # then, counted from `perf record -a -F 1000` samples (blank without perf); the ready line gives
-# the node's own count (start-up CPU, the part before main, wall time since exec).
+# the node's own count (start-up CPU, the part before main, wall time since the fork).
 #   scripts/fault_startup.sh                         # build/bin, 5 rounds
 #   BIN=/path/to/other/build/bin LABEL=base scripts/fault_startup.sh
 # Environment: BIN (build/bin), LABEL (new), ROUNDS (5), OUT (fault_startup.tsv), LOG.

@@ -49,8 +49,9 @@ double process_cpu_ms() {
     return double(t.tv_sec) * 1e3 + double(t.tv_nsec) * 1e-6;
 }
 
-// Wall time since the kernel started this process (exec included), from /proc/self/stat's
-// starttime (clock ticks since boot, so 10 ms steps); negative when it cannot be read.
+// Wall time since the kernel created this process (the launcher's fork, so the exec and the
+// dynamic loader included), from /proc/self/stat's starttime (clock ticks since boot, so 10 ms
+// steps); negative when it cannot be read.
 double ms_since_process_start() {
     std::ifstream f("/proc/self/stat");
     std::string line;
@@ -596,7 +597,7 @@ void Runtime::set_ready() {
     // What the start-up cost, for the respawn budget (docs/reliability.md): the CPU before main is
     // the dynamic loader's (relocating the node's shared libraries), the rest the node's own.
     const double cpu = process_cpu_ms();
-    log::info("ready (prefix {}, {} ports; start-up {:.0f} ms CPU, {:.0f} of it before main, {:.0f} ms since exec)",
+    log::info("ready (prefix {}, {} ports; start-up {:.0f} ms CPU, {:.0f} of it before main, {:.0f} ms since fork)",
               s_->prefix, s_->port_impls.size(), cpu, s_->cpu_ms_at_init, ms_since_process_start());
 }
 
