@@ -79,22 +79,23 @@ double Governor::predict(int to) const {
     return smoothed_ms_ * r;
 }
 
-void Governor::learn_step_ratio() {
-    // The level left a few frames ago, one step away, and this one: both measured under nearly the
-    // same load, so their ratio is this machine's, not the front's (which only seeds it).
-    if (from_level_ < 0 || judged_ != opt_.learn_after) return;
-    const int lo = std::min(from_level_, level_);
-    const double upper = from_level_ > level_ ? from_ms_ : smoothed_ms_;
-    const double lower = from_level_ > level_ ? smoothed_ms_ : from_ms_;
-    if (lower > 0) {
-        const double measured = std::clamp(upper / lower, 1.02, 20.0);
-        step_ratio_[size_t(lo)] = measured;
+void Governor::learn_step_ratio(double upper_ms) {
+    // An up-step is taken only after a steady stretch, so the level below (just before) and this
+    // one (its first judged frames) are measured under about the same load: their ratio is this
+    // machine's, not the front's. Down-steps teach nothing: they come with a change of load, which
+    // would be read as the levels' ratio. The measured ratio stays within 2x of the front's either
+    // way (the front orders and spaces the levels; a load change inside the window cannot undo it).
+    if (from_level_ < 0) return;
+    const size_t lo = size_t(from_level_);
+    if (from_ms_ > 0 && upper_ms > 0) {
+        const double front = front_.levels[lo + 1].cpu_ms / front_.levels[lo].cpu_ms;
+        step_ratio_[lo] = std::clamp(upper_ms / from_ms_, std::max(1.0, 0.5 * front), 2.0 * front);
     }
     from_level_ = -1;
 }
 
 void Governor::set_level(int to, Change c, double left_ms) {
-    from_level_ = std::abs(to - level_) == 1 ? level_ : -1;
+    from_level_ = c == Change::kUp && to == level_ + 1 ? level_ : -1;
     from_ms_ = left_ms;
     level_ = to;
     last_change_ = c;
@@ -113,7 +114,7 @@ Governor::Decision Governor::update(double frame_ms) {
     if (since_change_ <= opt_.settle) return d;  // the change's own re-trace
     smoothed_ms_ = judged_ == 0 ? frame_ms : (1.0 - opt_.smoothing) * smoothed_ms_ + opt_.smoothing * frame_ms;
     ++judged_;
-    learn_step_ratio();
+    if (judged_ == opt_.learn_after) learn_step_ratio(smoothed_ms_);
     if (frame_ms > opt_.budget_ms) {
         run_min_ms_ = over_run_ == 0 ? frame_ms : std::min(run_min_ms_, frame_ms);
         ++over_run_;
@@ -127,6 +128,8 @@ Governor::Decision Governor::update(double frame_ms) {
         // the better estimate of the level's present cost then.
         const double now_ms = std::max(smoothed_ms_, run_min_ms_);
         const double scale = smoothed_ms_ > 0 ? now_ms / smoothed_ms_ : 1.0;
+        // An up-step that does not fit is measured by the frames that show it (fewer than learn_after).
+        learn_step_ratio(now_ms);
         int to = 0;
         for (int j = level_ - 1; j >= 0; --j)
             if (predict(j) * scale <= opt_.down_target * budget) {

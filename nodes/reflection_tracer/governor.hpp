@@ -18,8 +18,9 @@
 // another machine or view size, only order and space the levels). It steps up one level at a time, only after
 // `up_after` judged frames at the current level whose smoothed time predicts the next level
 // under `up_margin` x budget. The ratio between two neighbouring levels starts as the front's ratio
-// of CPU ms and is replaced by the ratio measured on this machine each time the governor moves
-// between them, so a front measured elsewhere only has to order the levels. An up-step that is stepped down from again within `up_after`
+// of CPU ms and is replaced by the ratio measured on this machine at each up-step between them
+// (within 2x of the front's), so an up-step that did not fit is not tried again on the front's
+// word alone. An up-step that is stepped down from again within `up_after`
 // frames bars that level for `retry_after` frames, doubling with each failure (up to 16x), so a
 // budget between two levels does not make it oscillate.
 
@@ -74,7 +75,7 @@ struct GovernorOptions {
     int settle = 2;             ///< frames after a change that are not judged (psi_r re-trace)
     int retry_after = 120;      ///< frames a failed up-step bars its level (doubles per failure)
     double smoothing = 0.15;    ///< weight of the newest frame in the smoothed frame time
-    int learn_after = 8;        ///< judged frames after a one-step change that measure the step's ratio
+    int learn_after = 8;        ///< judged frames after an up-step that measure the step's ratio
 };
 
 /// The controller. Not thread-safe; one per node.
@@ -102,7 +103,7 @@ public:
 
 private:
     double predict(int to) const;
-    void learn_step_ratio();
+    void learn_step_ratio(double upper_ms);
     void set_level(int to, Change c, double left_ms);
 
     Front front_;
@@ -119,7 +120,7 @@ private:
     std::vector<int64_t> barred_until_;   ///< per level: no up-step into it before this frame
     std::vector<int> failures_;           ///< per level: failed up-steps into it in a row
     std::vector<double> step_ratio_;      ///< [i]: frame time of level i + 1 / level i
-    int from_level_ = -1;                 ///< the level left by the last one-step change
+    int from_level_ = -1;                 ///< the level left by the last up-step
     double from_ms_ = 0;                  ///< its frame time then
 };
 

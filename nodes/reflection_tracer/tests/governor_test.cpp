@@ -167,28 +167,39 @@ TEST(Governor, AFailedUpStepIsRetriedRarely) {
     EXPECT_LT(double(over) / frames, 0.02) << over << " frames over budget";
 }
 
-// The front overstates level 2's cost (1.5 x level 1; on this machine 1.2 x), so from level 1 the
-// governor would never try level 2 although it fits. Once it has measured both under one load (a
-// step down under a hog), it uses the measured ratio and steps up when the load is gone.
-TEST(Governor, LearnsTheRatioBetweenLevelsOnThisMachine) {
+// A down-step comes with a change of load, and the load may change again at once (another
+// process starts and stops): the governor must not take the two levels' times then for their
+// ratio. Here level 3 is slowed 3x for a few frames, the governor steps down to level 2, the load
+// is gone at that moment; it must step back up to level 3.
+TEST(Governor, ALoadSpikeAtAStepDownDoesNotTeachAWrongRatio) {
     Front f = front();
     GovernorOptions o;
     o.budget_ms = 33.0;
-    double load = 1.0;
-    auto truth = [&](int level) {
-        const double ms[] = {10.0, 20.0, 24.0, 60.0};  // level 2 / level 1 = 1.2; the front says 1.5
-        return ms[level] * load;
-    };
-    Governor g(f, o, 1);
-    for (int i = 0; i < 300; ++i) g.update(truth(g.level()));
-    EXPECT_EQ(g.level(), 1) << "predicted 20 x 1.5 = 30 ms > 80 % of 33: level 2 is not tried";
-    Governor g2(f, o, 2);
-    load = 1.4;  // level 2: 33.6 ms, over budget -> level 1 (28 ms); the step measures 1.2
-    for (int i = 0; i < 100; ++i) g2.update(truth(g2.level()));
-    ASSERT_EQ(g2.level(), 1);
-    load = 1.0;
-    for (int i = 0; i < 300; ++i) g2.update(truth(g2.level()));
-    EXPECT_EQ(g2.level(), 2) << "20 x 1.2 = 24 ms <= 80 % of 33: back to level 2";
+    Governor g(f, o, 2);
+    for (int i = 0; i < 200; ++i) g.update(24.0);
+    ASSERT_EQ(g.level(), 2);
+    o.budget_ms = 80.0;  // level 3 (60 ms) fits 80 ms only just: 60 <= 0.8 x 80 is false
+    Governor h(f, o, 3);
+    for (int i = 0; i < 20; ++i) h.update(180.0);  // 3 x 60: down to level 2
+    ASSERT_LT(h.level(), 3);
+    for (int i = 0; i < 600; ++i) h.update(f.levels[size_t(h.level())].cpu_ms * 0.95);
+    EXPECT_EQ(h.level(), 3) << "back at level 3 once the spike is over (57 ms of 80)";
+}
+
+// An up-step measures the step's ratio on this machine: level 3 takes 1.6 x what the front says,
+// so after one try the governor predicts it correctly and stays below.
+TEST(Governor, AnUpStepMeasuresTheRatio) {
+    Front f = front();
+    GovernorOptions o;
+    o.budget_ms = 80.0;  // front: level 3 = 60 ms <= 0.8 x 80 from level 2's 24 ms; truly 96 ms
+    Governor g(f, o, 2);
+    int ups = 0;
+    for (int i = 0; i < 5000; ++i) {
+        const double ms = g.level() == 3 ? 96.0 : f.levels[size_t(g.level())].cpu_ms;
+        if (g.update(ms).change == Governor::Change::kUp) ++ups;
+    }
+    EXPECT_EQ(g.level(), 2);
+    EXPECT_EQ(ups, 1) << "tried once, measured, not again";
 }
 
 TEST(Governor, ASingleSlowFrameDoesNotStepDown) {
