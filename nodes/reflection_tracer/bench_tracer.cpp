@@ -5,7 +5,9 @@
 //     its taps placed with equirect_unit_fast; _libm_atan2: with equirect_unit) against the whole
 //     map traced and prefiltered every frame (tests/ibl_reference.hpp); the visitors move 2 cm
 //     between frames, so each iteration is a new foreground;
-//   shade: shade_ibl from prepare_ibl's per-pixel inputs against the direction lookups per pixel;
+//   shade: shade_ibl from prepare_ibl's per-pixel texels and weights against the direction lookup
+//     per pixel (_direct_reference) and against lookups from kept equirect coordinates
+//     (_uv_reference, the previous prepared path);
 //   pyramids: the source cameras' pyramids at the one layer ibl reads against all six layers;
 //   trace_fg, composite (ours, steps 3 and 5): the covered pixels alone against the pass over
 //     every pixel of the view (tests/trace_reference.hpp).
@@ -154,10 +156,48 @@ void shade(benchmark::State& state, bool prepared) {
     build_dynamic_environment(w.setup.scene, w.fg[0], opt, cache);
     std::array<ViewBuffers, 4> buf;
     if (prepared)
-        for (int k = 0; k < 4; ++k) prepare_ibl(w.hits[size_t(k)], w.setup.scene, opt, buf[size_t(k)]);
+        for (int k = 0; k < 4; ++k) prepare_ibl(w.hits[size_t(k)], w.setup.scene, cache, opt, buf[size_t(k)]);
     for (auto _ : state)
         for (int k = 0; k < 4; ++k) shade_ibl(w.hits[size_t(k)], w.setup.scene, cache, opt, buf[size_t(k)]);
 }
+// The prepared shading before the taps were kept: each covered pixel's equirect_unit
+// coordinates and roughness, looked up with lookup_unit every frame.
+void shade_uv_reference(benchmark::State& state) {
+    World& w = world();
+    if (!w.ok) return state.SkipWithError("no exhibit");
+    const TraceOptions opt = options(w);
+    BaselineCache cache;
+    build_dynamic_environment(w.setup.scene, w.fg[0], opt, cache);
+    struct Px {
+        glm::vec2 uv;
+        float roughness;
+        uint32_t index;
+        glm::vec3 reflectance;
+    };
+    std::array<std::vector<Px>, 4> px;
+    std::array<Image3, 4> out;
+    for (int k = 0; k < 4; ++k) {
+        const HitBuffer& h = w.hits[size_t(k)];
+        out[size_t(k)] = Image3(h.width, h.height);
+        for (size_t i = 0; i < h.valid.size(); ++i) {
+            if (!h.valid[i]) continue;
+            const holo::ggx::Material& m = w.setup.scene.materials[std::min<size_t>(h.material[i], w.setup.scene.materials.size() - 1)];
+            px[size_t(k)].push_back({equirect_unit(h.reflected[i]), m.roughness, uint32_t(i),
+                                     w.setup.scene.lut.reflectance(m.f0, h.n_dot_v[i], m.roughness)});
+        }
+    }
+    const EnvPyramid& env = cache.dynamic_env();
+    for (auto _ : state)
+        for (int k = 0; k < 4; ++k) {
+            const std::vector<Px>& v = px[size_t(k)];
+            const int blocks = int((v.size() + 2047) / 2048);
+            parallel_for(blocks, opt.threads, [&](int b) {
+                for (size_t j = size_t(b) * 2048; j < std::min(v.size(), size_t(b + 1) * 2048); ++j)
+                    out[size_t(k)].px[v[j].index] = env.lookup_unit(v[j].uv, v[j].roughness) * v[j].reflectance;
+            }, 1);
+        }
+}
+
 void shade_prepared(benchmark::State& s) { shade(s, true); }
 void shade_direct_reference(benchmark::State& s) { shade(s, false); }
 
@@ -214,6 +254,7 @@ BENCHMARK(env_map_incremental)->Unit(benchmark::kMillisecond)->MeasureProcessCPU
 BENCHMARK(env_map_incremental_libm_atan2)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 BENCHMARK(env_map_whole_reference)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 BENCHMARK(shade_prepared)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+BENCHMARK(shade_uv_reference)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 BENCHMARK(shade_direct_reference)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 BENCHMARK(pyramids)->Arg(1)->Arg(6)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 

@@ -89,6 +89,35 @@ glm::vec3 sample_unit(const Image3& img, const glm::vec2& uv) {
     return top * (1.0f - ay) + bot * ay;
 }
 
+// sample_unit's texels and weights, and their replay.
+void unit_taps(const Image3& img, const glm::vec2& uv, uint16_t xs[2], uint16_t ys[2], float& ax,
+               float& ay) {
+    const float x = uv.x * float(img.width), y = uv.y * float(img.height);
+    float fx = x - 0.5f, fy = y - 0.5f;
+    float x0f = std::floor(fx), y0f = std::floor(fy);
+    ax = fx - x0f;
+    ay = fy - y0f;
+    int x0 = int(x0f), y0 = int(y0f);
+    const int w = img.width;
+    auto wrap = [w](int v) {
+        v %= w;
+        return v < 0 ? v + w : v;
+    };
+    xs[0] = uint16_t(wrap(x0));
+    xs[1] = uint16_t(wrap(x0 + 1));
+    ys[0] = uint16_t(std::clamp(y0, 0, img.height - 1));
+    ys[1] = uint16_t(std::clamp(y0 + 1, 0, img.height - 1));
+}
+
+glm::vec3 sample_taps(const Image3& img, const uint16_t xs[2], const uint16_t ys[2], float ax,
+                      float ay) {
+    const glm::vec3* ra = &img.px[size_t(ys[0]) * size_t(img.width)];
+    const glm::vec3* rb = &img.px[size_t(ys[1]) * size_t(img.width)];
+    glm::vec3 top = ra[xs[0]] * (1.0f - ax) + ra[xs[1]] * ax;
+    glm::vec3 bot = rb[xs[0]] * (1.0f - ax) + rb[xs[1]] * ax;
+    return top * (1.0f - ay) + bot * ay;
+}
+
 glm::vec3 lookup_lod(const std::vector<Image3>& chain, const glm::vec3& d, float lod) {
     lod = std::clamp(lod, 0.0f, float(chain.size() - 1));
     int l0 = int(lod);
@@ -134,6 +163,28 @@ glm::vec3 EnvPyramid::lookup_unit(const glm::vec2& uv, float roughness) const {
     glm::vec3 a = sample_unit(levels[size_t(l0)], uv);
     if (t <= 1e-6f || l1 == l0) return a;
     return a * (1.0f - t) + sample_unit(levels[size_t(l1)], uv) * t;
+}
+
+EnvPyramid::Taps EnvPyramid::taps_unit(const glm::vec2& uv, float roughness) const {
+    Taps t;
+    if (levels.empty()) return t;
+    float f = std::clamp(roughness, 0.0f, 1.0f) * float(levels.size() - 1);
+    int l0 = std::min(int(f), int(levels.size()) - 1);
+    int l1 = std::min(l0 + 1, int(levels.size()) - 1);
+    t.t = f - float(l0);
+    t.level[0] = uint8_t(l0);
+    t.level[1] = uint8_t(l1);
+    t.count = (t.t <= 1e-6f || l1 == l0) ? 1 : 2;
+    for (int k = 0; k < t.count; ++k)
+        unit_taps(levels[t.level[k]], uv, t.x[k], t.y[k], t.ax[k], t.ay[k]);
+    return t;
+}
+
+glm::vec3 EnvPyramid::lookup_taps(const Taps& t) const {
+    if (t.count == 0) return glm::vec3(0.0f);
+    glm::vec3 a = sample_taps(levels[t.level[0]], t.x[0], t.y[0], t.ax[0], t.ay[0]);
+    if (t.count == 1) return a;
+    return a * (1.0f - t.t) + sample_taps(levels[t.level[1]], t.x[1], t.y[1], t.ax[1], t.ay[1]) * t.t;
 }
 
 std::vector<Image3> box_mip_chain(const Image3& img, int min_width) {

@@ -32,6 +32,18 @@ struct EnvPyramid {
     glm::vec3 lookup(const glm::vec3& d, float roughness) const;
     /// The same at d's equirect_unit coordinates (bit for bit).
     glm::vec3 lookup_unit(const glm::vec2& uv, float roughness) const;
+    /// What lookup_unit(uv, roughness) reads: per level used, the bilinear texels and weights,
+    /// and the blend of the two levels; lookup_taps replays it on the same levels' current
+    /// contents bit for bit (a pixel whose direction and material stay reads the same texels).
+    struct Taps {
+        uint16_t x[2][2], y[2][2];  ///< per level used: columns xa, xb and rows ya, yb
+        float ax[2], ay[2];
+        float t = 0.0f;             ///< weight of the second level
+        uint8_t level[2] = {0, 0};
+        uint8_t count = 0;          ///< levels used: 0 (no levels), 1 or 2
+    };
+    Taps taps_unit(const glm::vec2& uv, float roughness) const;
+    glm::vec3 lookup_taps(const Taps& t) const;
 };
 
 struct PrefilterOptions {

@@ -340,7 +340,7 @@ void ReflectionTracerNode::render() {
             auto t = ctx_.step("ibl_all");
             for (int k = 0; k < 4; ++k) {
                 if (static_dirty_[size_t(k)]) {  // the per-pixel inputs that follow psi_r
-                    rt::prepare_ibl(hits_[size_t(k)], sc, opt, buffers_[size_t(k)]);
+                    rt::prepare_ibl(hits_[size_t(k)], sc, baseline_, opt, buffers_[size_t(k)]);
                     static_dirty_[size_t(k)] = false;
                 }
                 rt::shade_ibl(hits_[size_t(k)], sc, baseline_, opt, buffers_[size_t(k)]);

@@ -331,8 +331,9 @@ void build_dynamic_environment(const StaticScene& scene, const Foreground& fg,
     de.update(opt.threads, ibl_levels_read(scene, int(de.environment().levels.size())));
 }
 
-void prepare_ibl(const HitBuffer& hits, const StaticScene& scene, const TraceOptions& opt,
-                 ViewBuffers& out) {
+void prepare_ibl(const HitBuffer& hits, const StaticScene& scene, const BaselineCache& cache,
+                 const TraceOptions& opt, ViewBuffers& out) {
+    const EnvPyramid& env = cache.dynamic_env();
     out.resize(hits.width, hits.height);
     out.ibl_pixels.clear();
     for (size_t i = 0; i < hits.valid.size(); ++i) {
@@ -344,25 +345,27 @@ void prepare_ibl(const HitBuffer& hits, const StaticScene& scene, const TraceOpt
             continue;
         }
         const ggx::Material& m = material_of(scene, hits.material[i]);
-        out.ibl_pixels.push_back({equirect_unit(hits.reflected[i]), m.roughness, uint32_t(i),
+        out.ibl_pixels.push_back({uint32_t(i), env.taps_unit(equirect_unit(hits.reflected[i]), m.roughness),
                                   scene.lut.reflectance(m.f0, hits.n_dot_v[i], m.roughness)});
     }
     (void)opt;
+    out.ibl_key = cache.ibl_key;
     out.ibl_ready = true;
 }
 
 void shade_ibl(const HitBuffer& hits, const StaticScene& scene, const BaselineCache& cache,
                const TraceOptions& opt, ViewBuffers& out) {
     const EnvPyramid& env = cache.dynamic_env();
-    if (out.ibl_ready && out.psi_f.width == hits.width && out.psi_f.height == hits.height) {
-        // lookup(reflected) = lookup_unit(equirect_unit(reflected)), bit for bit
+    if (out.ibl_ready && out.ibl_key == cache.ibl_key && out.psi_f.width == hits.width &&
+        out.psi_f.height == hits.height) {
+        // lookup(reflected) = lookup_taps(taps_unit(equirect_unit(reflected))), bit for bit
         constexpr int kBlock = 2048;
         const int blocks = int((out.ibl_pixels.size() + kBlock - 1) / kBlock);
         parallel_for(blocks, opt.threads, [&](int b) {
             const size_t end = std::min(out.ibl_pixels.size(), size_t(b + 1) * kBlock);
             for (size_t k = size_t(b) * kBlock; k < end; ++k) {
                 const ViewBuffers::IblPixel& p = out.ibl_pixels[k];
-                out.psi_f.px[p.index] = env.lookup_unit(p.uv, p.roughness) * p.reflectance;
+                out.psi_f.px[p.index] = env.lookup_taps(p.taps) * p.reflectance;
             }
         }, 1);
         return;

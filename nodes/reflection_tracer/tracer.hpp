@@ -96,14 +96,14 @@ struct ViewBuffers {
     Image3 reflectance;
     bool reflectance_ready = false;
     /// ibl, written by prepare_ibl (all depend on psi_r only): the covered pixels, and for each
-    /// its reflected direction as equirect_unit coordinates, roughness and reflectance.
+    /// the environment texels its reflected direction and roughness read, and its reflectance.
     struct IblPixel {
-        glm::vec2 uv;
-        float roughness;
         uint32_t index;
+        EnvPyramid::Taps taps;
         glm::vec3 reflectance;
     };
     std::vector<IblPixel> ibl_pixels;
+    uint64_t ibl_key = 0;  ///< BaselineCache::ibl_key of the environment ibl_pixels index
     bool ibl_ready = false;
     std::vector<uint8_t> coverage;
     /// ours: the covered pixels of the hits these buffers were last used with, each with the
@@ -177,11 +177,12 @@ void build_dynamic_environment(const StaticScene& scene, const Foreground& fg,
 /// materials (bit m = level m); build_dynamic_environment brings only these up to date.
 uint32_t ibl_levels_read(const StaticScene& scene, int levels);
 /// ibl: the per-pixel inputs of shade_ibl that depend on psi_r only (run again whenever the hits
-/// change), and the outputs of the uncovered pixels; shade_ibl then writes psi_f of the covered
+/// change, after build_dynamic_environment has sized cache's levels), and the outputs of the
+/// uncovered pixels; shade_ibl then writes psi_f of the covered
 /// pixels alone (psi_s is left as it is). On buffers this has not run on, shade_ibl computes
 /// every pixel itself, psi_s included.
-void prepare_ibl(const HitBuffer& hits, const StaticScene& scene, const TraceOptions& opt,
-                 ViewBuffers& out);
+void prepare_ibl(const HitBuffer& hits, const StaticScene& scene, const BaselineCache& cache,
+                 const TraceOptions& opt, ViewBuffers& out);
 void shade_ibl(const HitBuffer& hits, const StaticScene& scene, const BaselineCache& cache,
                const TraceOptions& opt, ViewBuffers& out);
 

@@ -497,7 +497,7 @@ TEST(Tracer, IblShadingFromPreparedInputsEqualsTheDirectLookup) {
     hit_points_sphere(side_view(32), {0, 0, 0}, 0.5f, 0, hits);
     ViewBuffers direct, prepared;
     shade_ibl(hits, scene, cache, opt, direct);
-    prepare_ibl(hits, scene, opt, prepared);
+    prepare_ibl(hits, scene, cache, opt, prepared);
     shade_ibl(hits, scene, cache, opt, prepared);
     int covered = 0;
     for (size_t i = 0; i < hits.valid.size(); ++i) {
