@@ -35,6 +35,8 @@ def main(trace, out):
         hog = [x for x, r in zip(t, rows) if r["phase"] == "hog"]
         if hog:
             ax.axvspan(min(hog), max(hog), color="C1", alpha=0.15, label="CPU hog on core 0" if ax is a else None)
+    budget = max(float(r["budget_ms"]) for r in rows)
+    a.set_ylim(0, 2.5 * budget)  # the first frames after a start or a change take longer (psi_r)
     a.set_ylabel("tracer frame time (ms)")
     a.legend(loc="upper left", fontsize=8)
     b.set_ylabel("level (0 = cheapest)")
