@@ -194,8 +194,7 @@ void ReflectionTracerNode::read_foreground_frames() {
         auto t = ctx_.step("pyramid_input");
         std::deque<Pyramid>& q = pyramids_[size_t(c)];
         // The oldest kept frame's buffers are reused (no allocation per frame once four are
-        // kept). Colour is written only where the mask is: build_foreground_pyramid reads it
-        // nowhere else.
+        // kept), and only the boxes of its mask and this one's are written.
         Pyramid p;
         if (q.size() >= 4) {
             p = std::move(q.front());
@@ -203,21 +202,9 @@ void ReflectionTracerNode::read_foreground_frames() {
         }
         p.seq = f.header.seq;
         p.built = false;
-        if (p.color.width != int(w) || p.color.height != int(h)) p.color = rt::Image3(int(w), int(h));
-        if (p.mask.width != int(w) || p.mask.height != int(h)) p.mask = rt::ImageF(int(w), int(h));
-        rt::Image3& color = p.color;
-        rt::ImageF& mask = p.mask;
-        for (uint32_t y = 0; y < h; ++y) {
-            const uint8_t* rgb = msgs::plane_row<uint8_t>(s->data(), f.color, y);
-            const uint8_t* m = msgs::plane_row<uint8_t>(s->data(), f.mask, y);
-            for (uint32_t x = 0; x < w; ++x) {
-                size_t i = size_t(y) * w + x;
-                mask.px[i] = m[x] ? 1.0f : 0.0f;
-                if (m[x])
-                    color.px[i] = glm::vec3(rt::srgb_to_linear(rgb[3 * x]), rt::srgb_to_linear(rgb[3 * x + 1]),
-                                            rt::srgb_to_linear(rgb[3 * x + 2]));
-            }
-        }
+        rt::foreground_input(msgs::plane_row<uint8_t>(s->data(), f.color, 0), f.color.step,
+                             msgs::plane_row<uint8_t>(s->data(), f.mask, 0), f.mask.step, int(w), int(h),
+                             p.color, p.mask, p.box);
         q.push_back(std::move(p));
         while (q.size() > 4) q.pop_front();
     }

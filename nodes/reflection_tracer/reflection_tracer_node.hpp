@@ -59,6 +59,7 @@ private:
         uint64_t seq = 0;
         rt::Image3 color;
         rt::ImageF mask;
+        rt::MaskBox box;  ///< where mask may be non-zero
         bool built = false;
         rt::ForegroundPyramid pyramid;
     };

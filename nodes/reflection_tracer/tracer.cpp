@@ -1,6 +1,7 @@
 #include "nodes/reflection_tracer/tracer.hpp"
 
 #include <algorithm>
+#include <cstring>
 
 #include "nodes/reflection_tracer/parallel.hpp"
 
@@ -224,6 +225,57 @@ void composite_view(const HitBuffer& hits, const StaticScene& scene, const Trace
             out.psi_f.px[i] = composite(out.psi_d.px[i], out.phi_w.px[i], out.psi_s.px[i]) * refl;
         }
     }, 1);
+}
+
+void foreground_input(const uint8_t* rgb, size_t rgb_step, const uint8_t* m, size_t mask_step,
+                      int width, int height, Image3& color, ImageF& mask, MaskBox& box) {
+    if (color.width != width || color.height != height) color = Image3(width, height);
+    if (mask.width != width || mask.height != height) {
+        mask = ImageF(width, height, 0.0f);
+        box = MaskBox{};
+    }
+    // This frame's box: rows without a set byte are found eight bytes at a time.
+    MaskBox now{width, -1, height, -1};
+    for (int y = 0; y < height; ++y) {
+        const uint8_t* row = m + size_t(y) * mask_step;
+        int x = 0;
+        for (; x + 8 <= width; x += 8) {
+            uint64_t v;
+            std::memcpy(&v, row + x, 8);
+            if (v) break;
+        }
+        while (x < width && !row[x]) ++x;
+        if (x == width) continue;
+        int last = width - 1;
+        while (!row[last]) --last;
+        now.x0 = std::min(now.x0, x);
+        now.x1 = std::max(now.x1, last);
+        now.y0 = std::min(now.y0, y);
+        now.y1 = std::max(now.y1, y);
+    }
+    MaskBox u = now;
+    if (!box.empty()) {
+        if (u.empty()) {
+            u = box;
+        } else {
+            u.x0 = std::min(u.x0, box.x0);
+            u.x1 = std::max(u.x1, box.x1);
+            u.y0 = std::min(u.y0, box.y0);
+            u.y1 = std::max(u.y1, box.y1);
+        }
+    }
+    for (int y = u.y0; y <= u.y1 && !u.empty(); ++y) {
+        const uint8_t* c = rgb + size_t(y) * rgb_step;
+        const uint8_t* row = m + size_t(y) * mask_step;
+        for (int x = u.x0; x <= u.x1; ++x) {
+            const size_t i = size_t(y) * size_t(width) + size_t(x);
+            mask.px[i] = row[x] ? 1.0f : 0.0f;
+            if (row[x])
+                color.px[i] = glm::vec3(srgb_to_linear(c[3 * x]), srgb_to_linear(c[3 * x + 1]),
+                                        srgb_to_linear(c[3 * x + 2]));
+        }
+    }
+    box = now;
 }
 
 void downsample_view(const ViewBuffers& in, int n, Image3& radiance, std::vector<uint8_t>& coverage) {

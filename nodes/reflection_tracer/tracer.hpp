@@ -127,6 +127,21 @@ struct ViewBuffers {
 /// the object add nothing), coverage = the covered share x 255.
 void downsample_view(const ViewBuffers& in, int n, Image3& radiance, std::vector<uint8_t>& coverage);
 
+/// The rows and columns of a mask that may hold non-zero values (inclusive; empty: x1 < x0).
+struct MaskBox {
+    int x0 = 0, x1 = -1, y0 = 0, y1 = -1;
+    bool empty() const { return x1 < x0 || y1 < y0; }
+};
+
+/// A received foreground frame (8-bit sRGB colour and 8-bit mask rows) as the pyramids' input:
+/// mask 1 / 0, linear colour where the mask is set (colour elsewhere is left as it was: the
+/// pyramids read it nowhere else). `color` and `mask` are reused from an earlier frame whose
+/// mask lay in `box`: only the union of that box and this frame's is written, since outside it
+/// both masks are 0. `box` becomes this frame's. The same mask and masked colour as converting
+/// every pixel (Tracer.ForegroundInputWritesOnlyTheBoxesAndEqualsTheWholeConversion).
+void foreground_input(const uint8_t* rgb, size_t rgb_step, const uint8_t* m, size_t mask_step,
+                      int width, int height, Image3& color, ImageF& mask, MaskBox& box);
+
 /// Per-frame work shared by the views of the "ibl" and "ssrt" baselines.
 struct BaselineCache {
     /// ibl: the environment at the object centre, S (the panorama seen from there) prefiltered

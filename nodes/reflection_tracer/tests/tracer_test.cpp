@@ -641,6 +641,39 @@ TEST(Tracer, MissFallbackCastsAgainFromTheObjectCentre) {
     EXPECT_GT(neither, 10);
 }
 
+TEST(Tracer, ForegroundInputWritesOnlyTheBoxesAndEqualsTheWholeConversion) {
+    // A blob moving and changing size across frames into the same buffers, a frame without
+    // foreground, and one touching every border: mask everywhere and colour under the mask equal
+    // the conversion of every pixel into fresh buffers.
+    const int w = 61, h = 37;  // not a multiple of 8: the word scan's tail
+    std::mt19937 rng(11);
+    std::vector<uint8_t> rgb(size_t(w) * h * 3), m(size_t(w) * h);
+    for (uint8_t& v : rgb) v = uint8_t(rng());
+    struct Blob { int x0, x1, y0, y1; };
+    const Blob blobs[] = {{10, 20, 5, 15}, {30, 50, 20, 30}, {0, 0, 0, -1}, {0, w - 1, 0, h - 1},
+                          {59, 60, 36, 36}, {3, 9, 2, 4}};
+    Image3 color;
+    ImageF mask;
+    MaskBox box;
+    for (const Blob& b : blobs) {
+        std::fill(m.begin(), m.end(), 0);
+        for (int y = b.y0; y <= b.y1; ++y)
+            for (int x = b.x0; x <= b.x1; ++x) m[size_t(y) * w + size_t(x)] = (x + y) % 5 ? 255 : 0;
+        foreground_input(rgb.data(), size_t(w) * 3, m.data(), size_t(w), w, h, color, mask, box);
+        int set = 0;
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+                const size_t i = size_t(y) * w + size_t(x);
+                ASSERT_EQ(mask.px[i], m[i] ? 1.0f : 0.0f) << x << "," << y;
+                if (!m[i]) continue;
+                ++set;
+                EXPECT_EQ(color.px[i], glm::vec3(srgb_to_linear(rgb[3 * i]), srgb_to_linear(rgb[3 * i + 1]),
+                                                 srgb_to_linear(rgb[3 * i + 2])));
+            }
+        EXPECT_EQ(box.empty(), set == 0);
+    }
+}
+
 TEST(Tracer, CoveredPixelsAloneGiveTheBuffersOfTheWholeViewPass) {
     // trace_foreground and composite_view walk the covered pixels only and clear the rest once
     // per fill of psi_r: the same psi_d, w, psi_f and coverage as the pass over every pixel,
