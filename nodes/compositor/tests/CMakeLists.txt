@@ -3,3 +3,8 @@ holo_add_gtest(compositor_kernels SOURCES display_kernels_test.cpp DEPS holo::co
 if(TARGET holo::compositor_health)
   holo_add_gtest(compositor_health SOURCES graph_health_test.cpp DEPS holo::compositor_health LABEL unit TIMEOUT 30)
 endif()
+if(TARGET holo_compositor)
+  holo_add_gtest(compositor_overlay SOURCES compositor_overlay_test.cpp DEPS holo::testing holo::ring holo::msgs
+                 LABEL integration TIMEOUT 60)
+  add_dependencies(test_compositor_overlay holo_compositor)
+endif()
