@@ -59,8 +59,9 @@ bool FlowEstimator::compute(const cv::Mat& color, cv::Mat& flow) {
             if (std::frexp(inv, &e) == 0.5) {
                 // A power of two scales every product and sum of the interpolation exactly, so
                 // the small flow is scaled (a quarter of the pixels or fewer): the same values.
-                small_flow_ *= inv;
-                cv::resize(small_flow_, flow, color.size(), 0, 0, cv::INTER_LINEAR);
+                // Into a buffer of its own: DIS starts the next frame from small_flow_ as it left it.
+                small_flow_.convertTo(scaled_flow_, CV_32FC2, inv);
+                cv::resize(scaled_flow_, flow, color.size(), 0, 0, cv::INTER_LINEAR);
             } else {
                 cv::resize(small_flow_, flow, color.size(), 0, 0, cv::INTER_LINEAR);
                 flow *= inv;

@@ -47,7 +47,7 @@ public:
 private:
     cv::Ptr<cv::DISOpticalFlow> dis_;
     float scale_;
-    cv::Mat prev_gray_, gray_, full_gray_, small_flow_;
+    cv::Mat prev_gray_, gray_, full_gray_, small_flow_, scaled_flow_;
 };
 
 struct DepthFilterParams {

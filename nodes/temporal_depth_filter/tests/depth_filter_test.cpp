@@ -117,28 +117,37 @@ TEST(Flow, DisFindsThePredecessorOfAShiftedImage) {
 }
 
 // At a scale whose inverse is a power of two the small flow is scaled before the upsampling:
-// bit for bit the flow of upsampling first and scaling after (0.3 takes that second path).
+// bit for bit the flow of upsampling first and scaling after (0.3 takes that second path), over
+// several frames, since DIS starts each frame from the small flow of the one before.
 TEST(Flow, ScalingBeforeTheUpsamplingGivesTheSameFlow) {
     const int w = 320, h = 180;
-    cv::Mat a = textured_color(w + 16, h + 8, 5);
-    cv::Mat f0 = a(cv::Rect(8, 4, w, h)).clone(), f1 = a(cv::Rect(3, 6, w, h)).clone();
+    cv::Mat a = textured_color(w + 40, h + 24, 5);
+    const cv::Point shifts[] = {{8, 4}, {3, 6}, {0, 9}, {6, 12}, {14, 10}};
     for (float scale : {0.5f, 0.25f, 0.3f}) {
         FlowEstimator fe(cv::DISOpticalFlow::PRESET_ULTRAFAST, scale);
-        cv::Mat flow;
-        fe.compute(f0, flow);
-        ASSERT_TRUE(fe.compute(f1, flow));
         cv::Ptr<cv::DISOpticalFlow> dis = cv::DISOpticalFlow::create(cv::DISOpticalFlow::PRESET_ULTRAFAST);
-        cv::Mat g0, g1, s0, s1, small, want;
-        cv::cvtColor(f0, g0, cv::COLOR_RGB2GRAY);
-        cv::cvtColor(f1, g1, cv::COLOR_RGB2GRAY);
-        cv::resize(g0, s0, cv::Size(), scale, scale, cv::INTER_AREA);
-        cv::resize(g1, s1, cv::Size(), scale, scale, cv::INTER_AREA);
-        dis->calc(s1, s0, small);
-        cv::resize(small, want, f1.size(), 0, 0, cv::INTER_LINEAR);
-        want *= 1.0 / double(scale);
-        ASSERT_EQ(flow.size(), want.size());
-        EXPECT_EQ(std::memcmp(flow.data, want.data, want.total() * want.elemSize()), 0) << "scale " << scale;
-        EXPECT_GT(cv::norm(want, cv::NORM_INF), 1.0);  // a real motion, not a zero field
+        cv::Mat prev_small_gray, small, flow;
+        int compared = 0;
+        for (const cv::Point& p : shifts) {
+            const cv::Mat f = a(cv::Rect(p.x, p.y, w, h)).clone();
+            const bool got = fe.compute(f, flow);
+            cv::Mat g, sg, want;
+            cv::cvtColor(f, g, cv::COLOR_RGB2GRAY);
+            cv::resize(g, sg, cv::Size(), scale, scale, cv::INTER_AREA);
+            if (!prev_small_gray.empty()) {
+                dis->calc(sg, prev_small_gray, small);
+                cv::resize(small, want, f.size(), 0, 0, cv::INTER_LINEAR);
+                want *= 1.0 / double(scale);
+                ASSERT_TRUE(got);
+                ASSERT_EQ(flow.size(), want.size());
+                EXPECT_EQ(std::memcmp(flow.data, want.data, want.total() * want.elemSize()), 0)
+                    << "scale " << scale << " frame " << compared;
+                EXPECT_GT(cv::norm(want, cv::NORM_INF), 1.0);  // a real motion, not a zero field
+                ++compared;
+            }
+            prev_small_gray = sg;
+        }
+        EXPECT_EQ(compared, 4);
     }
 }
 
