@@ -7,7 +7,13 @@
 // Protocol: the client connects, writes one request line ("list", "restart relay rate_hz:=5",
 // ...), and reads the reply until the server closes: a first line "OK" or "ERR", then text.
 // A request that changes a node (restart, stop, start) is answered once the change is done (the
-// node is ready again, or stopped) or has failed.
+// node is ready again, or stopped) or has failed. The requests (shared/launch/supervisor.cpp):
+//   info                      the launch: name, prefix, file, pid
+//   list [-v]                 the node table of `holo node list`
+//   node NAME                 one node: executable, state, topics, parameters (`holo node info`)
+//   params NAME [KEY]         the parameters the launch sets for it, with origins (`holo param`)
+//   topics | topic NAME       every topic, or one with its writers and readers (`holo topic`)
+//   restart NAME [key:=value ...] [--reload-params] | stop NAME | start NAME | shutdown
 
 #include <poll.h>
 

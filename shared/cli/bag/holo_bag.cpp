@@ -283,6 +283,7 @@ int export_cmd(const std::vector<std::string>& files, const std::string& compres
         o.compression = c.value();
     }
     if (has_offset) o.wall_offset_ns = wall_offset_ns;
+    if (files.size() != 2) return usage_error("export needs IN.mcap OUT.mcap");  // CLI11 fills a pair short
     auto r = export_ros2(files[0], files[1], o);
     if (!r) {
         std::fprintf(stderr, "holo bag export: %s\n", r.error().message.c_str());
