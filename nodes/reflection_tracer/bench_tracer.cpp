@@ -10,7 +10,9 @@
 //     (_uv_reference, the previous prepared path);
 //   pyramids: the source cameras' pyramids at the one layer ibl reads against all six layers;
 //   trace_fg, composite (ours, steps 3 and 5): the covered pixels alone against the pass over
-//     every pixel of the view (tests/trace_reference.hpp).
+//     every pixel of the view (tests/trace_reference.hpp);
+//   fg_input: a received frame's conversion into the pyramids' input over the masks' boxes
+//     against every pixel.
 //
 //   build/bin/bench_tracer [EXHIBIT] [--benchmark_repetitions=6 ...]
 
@@ -246,6 +248,49 @@ void trace_fg_every_pixel_reference(benchmark::State& s) { ours_step<false>(s, f
 void composite_covered(benchmark::State& s) { ours_step<true>(s, true); }
 void composite_every_pixel_reference(benchmark::State& s) { ours_step<false>(s, true); }
 
+// The pyramids' input of four received 640x360 frames (a 240x290 foreground block moving 4 px a
+// frame), converted over the masks' boxes against every pixel (the previous conversion).
+template <bool kBoxes>
+void fg_input(benchmark::State& state) {
+    const int w = 640, h = 360;
+    std::vector<uint8_t> rgb(size_t(w) * h * 3, 90);
+    std::array<std::vector<uint8_t>, 2> masks;
+    for (int f = 0; f < 2; ++f) {
+        masks[size_t(f)].assign(size_t(w) * h, 0);
+        for (int y = 40; y < 330; ++y)
+            for (int x = 200 + 4 * f; x < 440 + 4 * f; ++x) masks[size_t(f)][size_t(y) * w + size_t(x)] = 255;
+    }
+    std::array<Image3, 4> color;
+    std::array<ImageF, 4> mask;
+    std::array<MaskBox, 4> box;
+    size_t i = 0;
+    for (auto _ : state) {
+        const uint8_t* m = masks[i++ & 1u].data();
+        for (int c = 0; c < 4; ++c) {
+            if (kBoxes) {
+                foreground_input(rgb.data(), size_t(w) * 3, m, size_t(w), w, h, color[size_t(c)], mask[size_t(c)], box[size_t(c)]);
+                continue;
+            }
+            Image3& col = color[size_t(c)];
+            ImageF& msk = mask[size_t(c)];
+            if (col.width != w) col = Image3(w, h), msk = ImageF(w, h);
+            for (int y = 0; y < h; ++y)
+                for (int x = 0; x < w; ++x) {
+                    const size_t k = size_t(y) * w + size_t(x);
+                    msk.px[k] = m[k] ? 1.0f : 0.0f;
+                    if (m[k])
+                        col.px[k] = glm::vec3(srgb_to_linear(rgb[3 * k]), srgb_to_linear(rgb[3 * k + 1]),
+                                              srgb_to_linear(rgb[3 * k + 2]));
+                }
+        }
+        benchmark::DoNotOptimize(mask[0].px.data());
+    }
+}
+void fg_input_boxes(benchmark::State& s) { fg_input<true>(s); }
+void fg_input_every_pixel_reference(benchmark::State& s) { fg_input<false>(s); }
+
+BENCHMARK(fg_input_boxes)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+BENCHMARK(fg_input_every_pixel_reference)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 BENCHMARK(trace_fg_covered)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 BENCHMARK(trace_fg_every_pixel_reference)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 BENCHMARK(composite_covered)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();

@@ -1,6 +1,7 @@
 #include "nodes/reflection_tracer/tracer.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cstring>
 
 #include "nodes/reflection_tracer/parallel.hpp"
@@ -264,15 +265,20 @@ void foreground_input(const uint8_t* rgb, size_t rgb_step, const uint8_t* m, siz
             u.y1 = std::max(u.y1, box.y1);
         }
     }
+    // srgb_to_linear's values, read without its guard per call.
+    static const std::array<float, 256> lut = [] {
+        std::array<float, 256> t{};
+        for (int i = 0; i < 256; ++i) t[size_t(i)] = srgb_to_linear(uint8_t(i));
+        return t;
+    }();
     for (int y = u.y0; y <= u.y1 && !u.empty(); ++y) {
         const uint8_t* c = rgb + size_t(y) * rgb_step;
         const uint8_t* row = m + size_t(y) * mask_step;
+        float* mrow = &mask.px[size_t(y) * size_t(width)];
+        glm::vec3* crow = &color.px[size_t(y) * size_t(width)];
         for (int x = u.x0; x <= u.x1; ++x) {
-            const size_t i = size_t(y) * size_t(width) + size_t(x);
-            mask.px[i] = row[x] ? 1.0f : 0.0f;
-            if (row[x])
-                color.px[i] = glm::vec3(srgb_to_linear(c[3 * x]), srgb_to_linear(c[3 * x + 1]),
-                                        srgb_to_linear(c[3 * x + 2]));
+            mrow[x] = row[x] ? 1.0f : 0.0f;
+            if (row[x]) crow[x] = glm::vec3(lut[c[3 * x]], lut[c[3 * x + 1]], lut[c[3 * x + 2]]);
         }
     }
     box = now;
