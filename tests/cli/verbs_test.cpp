@@ -174,7 +174,7 @@ TEST(CliUsage, BadValuesExit2NamingOptionAndText) {
         {"topic echo X --count 1.5", "--count: expected a whole number above 0, found '1.5'"},
         {"topic echo X --timeout -1", "--timeout: expected a number of seconds above 0, found '-1'"},
         {"topic hz", "NAME is required"},
-        {"topic frobnicate", "verbs: list, info, hz, bw, echo"},
+        {"topic frobnicate", "unknown verb 'frobnicate'; verbs: list, info, hz, bw, echo"},
         {"node restart relay rate", "expected key:=value, found 'rate'"},
         {"node --timeout 0 list", "--timeout: expected a number of seconds above 0, found '0'"},
         {"param set publisher", "ASSIGNMENTS is required"},

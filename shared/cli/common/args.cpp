@@ -38,6 +38,12 @@ std::string full_name(const CLI::App* app) {
     return name;
 }
 
+/// `text` ending in a newline (CLI11 ends the help with the footer as given).
+std::string ended(std::string text) {
+    if (!text.empty() && text.back() != '\n') text += '\n';
+    return text;
+}
+
 }  // namespace
 
 void configure(CLI::App& app) {
@@ -51,6 +57,14 @@ void configure(CLI::App& app) {
 CLI::App* add_verb(CLI::App& app, const std::string& name, const std::string& what) {
     CLI::App* sub = app.add_subcommand(name, what);
     format(*sub);
+    // The verb's own options are taken after the sub-verb too: the sub-verb's help lists them.
+    sub->footer([parent = &app]() {
+        std::string out;
+        const auto f = std::dynamic_pointer_cast<CLI::Formatter>(parent->get_formatter());
+        for (const CLI::Option* o : parent->get_options())
+            if (f && o != parent->get_help_ptr()) out += f->make_option(o, false);
+        return out.empty() ? out : "Options of " + full_name(parent) + ", taken here too:\n" + out;
+    });
     sub->option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
     sub->fallthrough();
     return sub;
@@ -64,10 +78,10 @@ std::optional<int> parse(CLI::App& app, int argc, const char* const* argv) {
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp&) {
-        std::cout << app.help();
+        std::cout << ended(app.help());
         return 0;
     } catch (const CLI::CallForAllHelp&) {
-        std::cout << app.help("", CLI::AppFormatMode::All);
+        std::cout << ended(app.help("", CLI::AppFormatMode::All));
         return 0;
     } catch (const CLI::ParseError& e) {
         // The deepest sub-verb that was named, for the message and the pointer to its help.
@@ -77,7 +91,15 @@ std::optional<int> parse(CLI::App& app, int argc, const char* const* argv) {
         std::string verbs;  // a verb that needs a sub-verb names them
         for (const CLI::App* s : at->get_subcommands([](const CLI::App*) { return true; }))
             verbs += (verbs.empty() ? "; verbs: " : ", ") + s->get_name();
-        std::fprintf(stderr, "%s: %s%s\nrun '%s --help' for the usage\n", name.c_str(), e.what(), verbs.c_str(),
+        std::string what = e.what();
+        // A word where the sub-verb belongs: CLI11 says only that one is required.
+        if (!verbs.empty() && at->get_subcommands().empty())
+            for (const auto& w : at->remaining())
+                if (!w.empty() && w[0] != '-') {
+                    what = "unknown verb '" + w + "'";
+                    break;
+                }
+        std::fprintf(stderr, "%s: %s%s\nrun '%s --help' for the usage\n", name.c_str(), what.c_str(), verbs.c_str(),
                      name.c_str());
         return kExitUsage;
     }
