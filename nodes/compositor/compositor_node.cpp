@@ -71,10 +71,11 @@ bool CompositorNode::take(const Received<msgs::HdrViews>& s) {
     bool ok = w > 0 && h > 0 && w <= 8192 && h <= 8192;
     for (int k = 0; ok && k < 4; ++k)
         ok = m.views[k].offset != 0 && m.views[k].encoding == msgs::Encoding::kRgb32F &&
-             m.views[k].width == w && m.views[k].height == h && msgs::plane_fits(m.views[k], s.size());
+             m.views[k].width == w && m.views[k].height == h && msgs::plane_fits(m.views[k], s.size()) &&
+             m.views[k].step == m.views[0].step && m.views[k].step >= w * 12 && m.views[k].step % 4 == 0;
     if (!ok) {
         ctx_.count_dropped();
-        log::warn_throttled(drop_throttle_, "dropped views seq {}: planes missing, mismatched or outside the message",
+        log::warn_throttled(drop_throttle_, "dropped views seq {}: planes missing, mismatched (size, encoding, row step) or outside the message",
                             m.header.seq);
         return false;
     }

@@ -8,3 +8,9 @@ if(TARGET holo_compositor)
                  LABEL integration TIMEOUT 60)
   add_dependencies(test_compositor_overlay holo_compositor)
 endif()
+# The node binary between two rings (headless): the published canvas is compose() of each view set.
+if(TARGET holo_compositor AND TARGET holo_ring AND TARGET holo_process)
+  holo_add_gtest(compositor_node SOURCES compositor_node_test.cpp
+                 DEPS holo::compositor_kernels holo::ring holo::msgs holo::process LABEL integration TIMEOUT 60)
+  add_dependencies(test_compositor_node holo_compositor)
+endif()
