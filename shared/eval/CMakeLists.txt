@@ -14,7 +14,7 @@ function(_holo_eval_driver)
     holo_add_gtest(eval_driver SOURCES ${dir}/driver_test.cpp DEPS holo::eval_driver LABEL unit TIMEOUT 60)
     # The command itself lives with the other commands (shared/cli/eval/); it drives this library.
     holo_add_executable(holo-eval SOURCES ${CMAKE_SOURCE_DIR}/shared/cli/eval/holo_eval.cpp
-      DEPS holo::eval_driver holo::pathtracer holo::scene)
+      DEPS holo::eval_driver holo::pathtracer holo::scene holo::cli)
   else()
     message(STATUS "holo-eval not built: needs the units shared/ring, shared/params, shared/scene, shared/synth, shared/pathtracer")
   endif()

@@ -143,16 +143,19 @@ CLI::Validator positive_number() {
         "X>0", "positive_number");
 }
 
-CLI::Validator whole_number(long long min) {
+CLI::Validator whole_number(long long min, long long max) {
+    const std::string range = max == LLONG_MAX ? ">= " + std::to_string(min)
+                                               : "from " + std::to_string(min) + " to " + std::to_string(max);
     return CLI::Validator(
-        [min](std::string& s) {
+        [min, max, range](std::string& s) {
             errno = 0;
             char* end = nullptr;
             const long long x = std::strtoll(s.c_str(), &end, 10);
-            const bool ok = !s.empty() && end != s.c_str() && *end == '\0' && errno != ERANGE && x >= min;
-            return ok ? std::string() : found("a whole number >= " + std::to_string(min), s);
+            const bool ok = !s.empty() && end != s.c_str() && *end == '\0' && errno != ERANGE && x >= min && x <= max;
+            return ok ? std::string() : found("a whole number " + range, s);
         },
-        "N>=" + std::to_string(min), "whole_number");
+        max == LLONG_MAX ? "N>=" + std::to_string(min) : "N in " + std::to_string(min) + ".." + std::to_string(max),
+        "whole_number");
 }
 
 CLI::Validator assignment() {

@@ -15,6 +15,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <climits>
 #include <optional>
 #include <string>
 
@@ -42,8 +43,8 @@ CLI::Validator nonnegative_seconds();
 CLI::Validator positive_count();
 /// A number > 0 (no unit).
 CLI::Validator positive_number();
-/// A whole number >= `min`.
-CLI::Validator whole_number(long long min);
+/// A whole number in [min, max].
+CLI::Validator whole_number(long long min, long long max = LLONG_MAX);
 /// "key:=value" with a non-empty key.
 CLI::Validator assignment();
 

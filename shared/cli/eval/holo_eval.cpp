@@ -40,6 +40,7 @@
 #include <opencv2/imgproc.hpp>
 #include <unistd.h>
 
+#include "shared/cli/common/args.hpp"
 #include "shared/core/atomic_file.hpp"
 #include "shared/core/strings.hpp"
 #include "shared/eval/budget.hpp"
@@ -76,61 +77,48 @@ struct Cli {
     fs::path export_front, from;  ///< --export-front FILE [--from DIR]
 };
 
-int usage(FILE* to = stderr) {
-    std::fprintf(to,
-                 "usage: holo eval [--quick] [--out DIR] [--work DIR] [--config FILE] [--profile NAME]\n"
-                 "                 [--exhibits a,b] [--exhibit FILE]... [--objects a,b] [--methods a,b] [--no-graph]\n"
-                 "                 [--threads N]\n"
-                 "       holo eval --stability [name,...] [--out DIR] [--work DIR] [--no-graph]\n"
-                 "       holo eval --profile NAME --export-front FILE [--from DIR]   (the governor's front of a sweep)\n");
-    return 2;
-}
-
-/// Fills `cli` from the arguments; an exit code when main should return at once (help: 0, a bad
-/// argument: 2 after the usage).
+/// Fills `cli` from the arguments (CLI11, shared/cli/common/args.hpp); an exit code when main
+/// should return at once (help: 0, a bad argument: 2).
 std::optional<int> parse_cli(int argc, char** argv, Cli& cli) {
-    for (int i = 1; i < argc; ++i) {
-        const std::string a = argv[i];
-        const bool has_value = i + 1 < argc;
-        auto value = [&]() { return std::string(argv[++i]); };
-        static const std::set<std::string> kWithValue = {"--profile", "--config", "--out", "--work", "--exhibits", "--exhibit",
-                                                         "--objects", "--methods", "--threads", "--export-front", "--from"};
-        if (kWithValue.count(a) && !has_value) {
-            std::fprintf(stderr, "holo eval: %s needs a value\n", a.c_str());
-            return 2;
-        }
-        if (a == "--quick") cli.profile = "quick";
-        else if (a == "--profile") cli.profile = value();
-        else if (a == "--config") cli.config = value();
-        else if (a == "--out") cli.out = value();
-        else if (a == "--work") cli.work = value();
-        else if (a == "--exhibits") cli.exhibits = strings::split(value());
-        else if (a == "--exhibit") cli.exhibits.push_back(value());
-        else if (a == "--objects") cli.objects = strings::split(value());
-        else if (a == "--methods") cli.methods = strings::split(value());
-        else if (a == "--no-graph") cli.no_graph = true;
-        else if (a == "--export-front") cli.export_front = value();
-        else if (a == "--from") cli.from = value();
-        else if (a == "--stability") {
-            cli.stability = true;
-            if (has_value && argv[i + 1][0] != '-') cli.scenarios = strings::split(value());
-        }
-        else if (a == "--threads") {
-            const std::string v = value();
-            char* end = nullptr;
-            const long n = std::strtol(v.c_str(), &end, 10);
-            if (v.empty() || *end != '\0' || n < 0 || n > 1024) {
-                std::fprintf(stderr, "holo eval: --threads '%s': expected a whole number from 0 to 1024\n", v.c_str());
-                return 2;
-            }
-            cli.threads = int(n);
-        }
-        else if (a == "--help" || a == "-h") return usage(stdout), 0;
-        else {
-            std::fprintf(stderr, "holo eval: unknown argument '%s'\n", a.c_str());
-            return usage();
-        }
-    }
+    CLI::App app{"Score methods against path-traced ground truth: Tables 1-3, sweeps, stability (shared/eval/README.md).",
+                 "holo eval"};
+    holo::cli::configure(app);
+    bool quick = false;
+    std::string exhibits, objects, methods, out, work, export_front, from;
+    std::vector<std::string> exhibit_files, stability;
+    app.add_flag("--quick", quick, "the quick profile (--profile quick)");
+    app.add_option("--profile", cli.profile, "the profile of the evaluation config (default full)")->type_name("NAME");
+    app.add_option("--config", cli.config, "the evaluation config (default configs/scenarios/eval.yaml)")
+        ->type_name("FILE");
+    app.add_option("--out", out, "where the report goes")->type_name("DIR");
+    app.add_option("--work", work, "the work folder (runs, ground truth)")->type_name("DIR");
+    app.add_option("--exhibits", exhibits, "only these exhibits (comma-separated names)")->type_name("a,b");
+    app.add_option("--exhibit", exhibit_files, "an exhibit file, named by its stem (repeatable)")
+        ->type_name("FILE")
+        ->allow_extra_args(false)
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+    app.add_option("--objects", objects, "only these objects (comma-separated)")->type_name("a,b");
+    app.add_option("--methods", methods, "only these methods (comma-separated)")->type_name("a,b");
+    app.add_flag("--no-graph", cli.no_graph, "score without running the node graph");
+    app.add_option("--threads", cli.threads, "worker threads (0: one per core)")
+        ->check(holo::cli::whole_number(0, 1024));
+    auto* stab = app.add_option("--stability", stability, "only the stability scenarios (optionally these, comma-separated)")
+                     ->expected(0, 1)
+                     ->type_name("[name,...]");
+    app.add_option("--export-front", export_front, "write the governor's front of a sweep to FILE")->type_name("FILE");
+    app.add_option("--from", from, "with --export-front: the sweep's output folder")->type_name("DIR");
+    if (auto code = holo::cli::parse(app, argc, argv)) return code;
+    if (quick) cli.profile = "quick";
+    cli.out = out;
+    cli.work = work;
+    cli.export_front = export_front;
+    cli.from = from;
+    if (!exhibits.empty()) cli.exhibits = strings::split(exhibits);
+    cli.exhibits.insert(cli.exhibits.end(), exhibit_files.begin(), exhibit_files.end());
+    if (!objects.empty()) cli.objects = strings::split(objects);
+    if (!methods.empty()) cli.methods = strings::split(methods);
+    cli.stability = stab->count() > 0;
+    if (!stability.empty() && !stability[0].empty()) cli.scenarios = strings::split(stability[0]);
     return std::nullopt;
 }
 
