@@ -355,9 +355,12 @@ void ReflectionTracerNode::apply_truth(uint64_t seq) {
     if (!truth_ || !truth_->begin_frame(seq)) return;
     auto t = ctx_.step("truth");
     const int n = cfg_.supersample;
-    for (int k = 0; k < 4; ++k)
+    for (int k = 0; k < 4; ++k) {
         truth_->apply(k, seq, n > 1 ? views_[size_t(k)].supersampled(n) : views_[size_t(k)], hits_[size_t(k)],
                       setup_.scene, n, buffers_[size_t(k)], [this] { ctx_.heartbeat(); });
+        // The swap may write psi_f outside psi_r's coverage: composite_view clears it again.
+        buffers_[size_t(k)].composite_cleared = 0;
+    }
 }
 
 void ReflectionTracerNode::publish(const msgs::Header& header) {
