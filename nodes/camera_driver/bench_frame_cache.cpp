@@ -1,7 +1,9 @@
 // bench_frame_cache: what one synthetic camera frame costs the driver to load from its frame cache,
 // PNG + EXR decoded (read_cached_frame, the cache format itself) against the raw copy
 // (read_raw_frame), CPU and wall ms per frame over a camera's whole cache, and a memcpy of the same
-// bytes as the baseline (docs/perf/graph.md).
+// bytes as the baseline (docs/perf/graph.md); then the driver's grab of a raw copy into a ring
+// slot both ways: read into frame planes and packed into the slot (a copy of the planes), against
+// read into the slot's own planes and packed (the header only), as SyntheticBackend::grab does.
 //
 //   bench_frame_cache CACHE_DIR [--camera K] [--frames N]
 // CACHE_DIR is a filled cache (<cache root>/frames/<exhibit>-<hash>-<sensor>); raw copies that are
@@ -18,7 +20,9 @@
 
 #include <opencv2/core.hpp>
 
+#include "msgs/camera.hpp"
 #include "shared/synth/raw_frame.hpp"
+#include "shared/synth/rgbd_pack.hpp"
 #include "shared/synth/synthetic_camera.hpp"
 
 namespace {
@@ -94,5 +98,38 @@ int main(int argc, char** argv) {
         std::printf("| pass %d: raw copy (read_raw_frame) | %.3f | %.3f |\n", pass, (c2_ - c1) / n, (w2 - w1) / n);
         std::printf("| pass %d: baseline memcpy of %zu bytes | %.3f | %.3f |\n", pass, bytes, (c3 - c2_) / n, (w3 - w2) / n);
     }
+    // Grab into a ring slot: the two ways, same run.
+    msgs::CameraInfo info{};
+    info.width = uint32_t(c2.cols);
+    info.height = uint32_t(c2.rows);
+    msgs::RgbdFrame layout{};
+    std::vector<std::byte> slot(msgs::rgbd_frame_size(info.width, info.height, &layout)), slot2(slot.size());
+    cv::Mat in_rgb(c2.rows, c2.cols, CV_8UC3, slot2.data() + layout.color.offset, layout.color.step);
+    cv::Mat in_depth(c2.rows, c2.cols, CV_32FC1, slot2.data() + layout.depth.offset, layout.depth.step);
+    std::printf("\n| grab of a raw copy into a ring slot | CPU ms per frame | wall ms per frame |\n| --- | ---: | ---: |\n");
+    for (int pass = 0; pass < 2; ++pass) {
+        double c0 = cpu_ms(), w0 = wall_ms();
+        for (int k = 0; k < n; ++k) {
+            (void)synth::read_raw_frame(dir, camera, k, c2, d2);
+            synth::pack_rgbd_frame(slot, info, c2, d2, uint64_t(k), 0, uint32_t(camera), 0);
+        }
+        double c1 = cpu_ms(), w1 = wall_ms();
+        for (int k = 0; k < n; ++k) {
+            (void)synth::read_raw_frame(dir, camera, k, in_rgb, in_depth);
+            synth::pack_rgbd_frame(slot2, info, in_rgb, in_depth, uint64_t(k), 0, uint32_t(camera), 0);
+        }
+        double c2t = cpu_ms(), w2 = wall_ms();
+        if (in_rgb.data != reinterpret_cast<uchar*>(slot2.data() + layout.color.offset) ||
+            std::memcmp(slot.data() + layout.color.offset, slot2.data() + layout.color.offset,
+                        slot.size() - layout.color.offset) != 0) {
+            std::fprintf(stderr, "the slot read in place differs from the packed one\n");
+            return 1;
+        }
+        std::printf("| pass %d: read into frame planes, packed into the slot | %.3f | %.3f |\n", pass, (c1 - c0) / n,
+                    (w1 - w0) / n);
+        std::printf("| pass %d: read into the slot's planes, packed in place | %.3f | %.3f |\n", pass, (c2t - c1) / n,
+                    (w2 - w1) / n);
+    }
+    std::printf("\nthe slots are equal byte for byte\n");
     return 0;
 }

@@ -97,12 +97,27 @@ GrabOutcome SyntheticBackend::grab(std::span<std::byte> slot, std::chrono::milli
     if (background) flags |= msgs::kFlagBackground;
     if (wrapped_ && position_ == 0) flags |= msgs::kFlagRestart;
     const int64_t index = background ? synth::kBackgroundIndex : cfg_.start_frame + position_;
+    // The planes to fill: the slot's own when it holds a frame of info_'s size, so that a raw copy
+    // is read straight into the ring and pack_rgbd_frame() below copies nothing.
+    cv::Mat* rgb8 = &frame_.rgb8;
+    cv::Mat* depth = &frame_.depth;
+    cv::Mat slot_rgb8, slot_depth;
+    if (cfg_.mode == "cache" && slot.size() >= frame_bytes()) {
+        msgs::RgbdFrame layout{};
+        msgs::rgbd_frame_size(info_.width, info_.height, &layout);
+        slot_rgb8 = cv::Mat(int(info_.height), int(info_.width), CV_8UC3, slot.data() + layout.color.offset,
+                            layout.color.step);
+        slot_depth = cv::Mat(int(info_.height), int(info_.width), CV_32FC1, slot.data() + layout.depth.offset,
+                             layout.depth.step);
+        rgb8 = &slot_rgb8;
+        depth = &slot_depth;
+    }
     if (cfg_.mode == "cache") {
         // The raw copy beside the PNG and EXR when there is one (made on the first play): decoding
         // both was the driver's whole CPU budget (docs/perf/graph.md).
         const uint64_t failures = play_stats_.raw_failures;
-        auto r = synth::play_cached_frame(cache_dir_, static_cast<int>(cfg_.camera_index), index, frame_.rgb8,
-                                          frame_.depth, play_stats_);
+        auto r = synth::play_cached_frame(cache_dir_, static_cast<int>(cfg_.camera_index), index, *rgb8, *depth,
+                                          play_stats_);
         if (play_stats_.raw_failures != failures)
             log::warn_throttled(raw_throttle_, "cam{}: playing the PNG and EXR instead of a raw copy ({} times): {}",
                                 cfg_.camera_index, play_stats_.raw_failures, play_stats_.last_failure);
@@ -126,8 +141,7 @@ GrabOutcome SyntheticBackend::grab(std::span<std::byte> slot, std::chrono::milli
     }
     const int64_t now_ns =
         std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
-    out.bytes = synth::pack_rgbd_frame(slot, info_, frame_.rgb8, frame_.depth, emitted_, now_ns, cfg_.camera_index,
-                                       flags);
+    out.bytes = synth::pack_rgbd_frame(slot, info_, *rgb8, *depth, emitted_, now_ns, cfg_.camera_index, flags);
     out.status = GrabStatus::kFrame;
     ++emitted_;
     ++position_;

@@ -23,9 +23,12 @@ size_t pack_rgbd_frame(std::span<std::byte> slot, const msgs::CameraInfo& info, 
     f.flags = flags;
     std::memcpy(slot.data(), &f, sizeof(f));
     void* base = slot.data();
+    // Planes already in the slot (a driver that read them there) are left where they are.
     for (uint32_t v = 0; v < h; ++v) {
-        std::memcpy(msgs::plane_row<uint8_t>(base, f.color, v), rgb8.ptr<uint8_t>(v), size_t{w} * 3);
-        std::memcpy(msgs::plane_row<float>(base, f.depth, v), depth.ptr<float>(v), size_t{w} * 4);
+        uint8_t* c = msgs::plane_row<uint8_t>(base, f.color, v);
+        float* d = msgs::plane_row<float>(base, f.depth, v);
+        if (c != rgb8.ptr<uint8_t>(v)) std::memcpy(c, rgb8.ptr<uint8_t>(v), size_t{w} * 3);
+        if (d != depth.ptr<float>(v)) std::memcpy(d, depth.ptr<float>(v), size_t{w} * 4);
     }
     return bytes;
 }
