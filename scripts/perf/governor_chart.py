@@ -18,7 +18,8 @@ def main(trace, out):
                 notes.append(line[1:].strip())
     with open(trace) as f:
         for r in csv.DictReader(l for l in f if not l.startswith("#")):
-            rows.append(r)
+            if not r["phase"].startswith("calibrate"):  # at a budget of 10 s: not the governed run
+                rows.append(r)
     t = [float(r["t_s"]) for r in rows]
     t0 = t[0]
     t = [x - t0 for x in t]
@@ -35,7 +36,7 @@ def main(trace, out):
         hog = [x for x, r in zip(t, rows) if r["phase"] == "hog"]
         if hog:
             ax.axvspan(min(hog), max(hog), color="C1", alpha=0.15, label="CPU hog on core 0" if ax is a else None)
-    budget = max(float(r["budget_ms"]) for r in rows)
+    budget = float(rows[-1]["budget_ms"])
     a.set_ylim(0, 2.5 * budget)  # the first frames after a start or a change take longer (psi_r)
     a.set_ylabel("tracer frame time (ms)")
     a.legend(loc="upper left", fontsize=8)
