@@ -33,9 +33,11 @@ def main(trace, out):
     b.set_yticks(range(top + 1))
     b.set_ylim(-0.3, top + 0.3)
     for ax in (a, b):
-        hog = [x for x, r in zip(t, rows) if r["phase"] == "hog"]
-        if hog:
-            ax.axvspan(min(hog), max(hog), color="C1", alpha=0.15, label="CPU hog on core 0" if ax is a else None)
+        for k, phase in enumerate(("hog", "hog_2")):
+            hog = [x for x, r in zip(t, rows) if r["phase"] == phase]
+            if hog:
+                ax.axvspan(min(hog), max(hog), color="C1", alpha=0.15,
+                           label="CPU hog on core 0" if ax is a and k == 0 else None)
     budget = float(rows[-1]["budget_ms"])
     a.set_ylim(0, 2.5 * budget)  # the first frames after a start or a change take longer (psi_r)
     a.set_ylabel("tracer frame time (ms)")

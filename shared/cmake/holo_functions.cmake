@@ -66,8 +66,10 @@ if(HOLO_BUILD_TESTS AND NOT TARGET holo_gtest_main)
   target_link_libraries(holo_gtest_main PUBLIC GTest::gtest)
 endif()
 
+# SERIAL: the test runs alone under `ctest -j` (RUN_SERIAL), for a test that measures the machine's
+# time (tests/governor: a CPU hog against a budget calibrated in the run).
 function(holo_add_gtest name)
-  cmake_parse_arguments(A "" "LABEL;TIMEOUT" "SOURCES;DEPS" ${ARGN})
+  cmake_parse_arguments(A "SERIAL" "LABEL;TIMEOUT" "SOURCES;DEPS" ${ARGN})
   if(NOT HOLO_BUILD_TESTS)
     return()
   endif()
@@ -80,7 +82,11 @@ function(holo_add_gtest name)
   add_executable(test_${name} ${A_SOURCES})
   _holo_common(test_${name} DEPS ${A_DEPS} GTest::gtest holo_gtest_main GTest::gmock)
   set_target_properties(test_${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
-  gtest_discover_tests(test_${name} PROPERTIES LABELS ${A_LABEL} TIMEOUT ${A_TIMEOUT}
+  set(serial)
+  if(A_SERIAL)
+    set(serial RUN_SERIAL TRUE)
+  endif()
+  gtest_discover_tests(test_${name} PROPERTIES LABELS ${A_LABEL} TIMEOUT ${A_TIMEOUT} ${serial}
                        DISCOVERY_TIMEOUT 60 WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 endfunction()
 

@@ -27,6 +27,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -197,17 +198,39 @@ TEST(Governor, StepsDownUnderACpuHogHoldsTheBudgetAndStepsBackUp) {
                                 << " ms): the machine's other load leaves the hog nothing to show";
     ASSERT_GE(quiet_ms, kStaleBelow * budget) << "the machine's other load kept changing: three calibrations stale";
 
-    // 3. A hog on one core.
-    auto hog = testing::NodeProcess::spawn_shell(kHog);
-    ASSERT_TRUE(hog.ok()) << hog.error().message;
-    run.sample("hog", 12 * stretch);
-    const std::vector<Sample> loaded = run.tail("hog", 0.4);
-    ASSERT_GE(loaded.size(), 5u);
-    const double level_hog = mean(levels(loaded));
-    std::vector<double> loaded_ms;
-    for (const Sample& s : loaded)
-        if (s.smoothed_ms > 0) loaded_ms.push_back(s.smoothed_ms);
-    const double ms_hog = median(loaded_ms);
+    // 3. A hog on one core. Control: when the governor did not step down and the frame time did
+    //    not rise either, the machine's other load fell as the hog started (other tests ending)
+    //    and the hog showed nothing; the quiet phase and the hog are repeated once.
+    std::optional<testing::NodeProcess> hog;
+    double level_hog = 0, ms_hog = 0;
+    for (int attempt = 0; attempt < 2; ++attempt) {
+        if (attempt > 0) {
+            hog->stop(SIGKILL, 1s);
+            run.sample("no_hog_before_2", 8 * stretch);
+            const std::vector<Sample> quiet = run.tail("no_hog_before_2", 0.4);
+            ASSERT_GE(quiet.size(), 5u);
+            level_quiet = mean(levels(quiet));
+            std::vector<double> qms;
+            for (const Sample& q : quiet)
+                if (q.smoothed_ms > 0) qms.push_back(q.smoothed_ms);
+            quiet_ms = median(qms);
+        }
+        auto h = testing::NodeProcess::spawn_shell(kHog);
+        ASSERT_TRUE(h.ok()) << h.error().message;
+        hog = std::move(h).value();
+        const std::string phase = attempt == 0 ? "hog" : "hog_2";
+        run.sample(phase, 12 * stretch);
+        const std::vector<Sample> loaded = run.tail(phase, 0.4);
+        ASSERT_GE(loaded.size(), 5u);
+        level_hog = mean(levels(loaded));
+        std::vector<double> loaded_ms;
+        for (const Sample& q : loaded)
+            if (q.smoothed_ms > 0) loaded_ms.push_back(q.smoothed_ms);
+        ms_hog = median(loaded_ms);
+        if (level_hog < level_quiet || ms_hog > 1.1 * quiet_ms) break;
+        std::printf("under the hog: level %.2f at %.1f ms, without it %.2f at %.1f ms: the hog showed nothing (the "
+                    "machine's other load fell); once more\n", level_hog, ms_hog, level_quiet, quiet_ms);
+    }
 
     // 4. The hog stops: back up (the first up-step ends the phase, unless tracing for the chart).
     hog->stop(SIGKILL, 1s);
