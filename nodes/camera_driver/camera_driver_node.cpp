@@ -222,6 +222,12 @@ private:
                 pace_seen_ = std::max(pace_seen_, s->seq());
                 continue;
             }
+            // topic_stats() maps the whole pace segment (tracer/views: tens of MB, every page
+            // populated); looked up after every idle 50 ms slice it was most of the driver's CPU
+            // whenever the back end fell behind, so it is looked up at most every 500 ms.
+            const auto now = std::chrono::steady_clock::now();
+            if (now - pace_writer_checked_ < std::chrono::milliseconds(500)) continue;
+            pace_writer_checked_ = now;
             if (const int32_t w = pace_writer(); w != 0 && w != pace_writer_) {
                 // The pace topic's writer was restarted (a respawned tracer): it has no frame to
                 // work on, and the frames this driver led by went to the process that died. Lead
@@ -293,6 +299,7 @@ private:
     uint64_t pace_seen_ = 0;          ///< the newest counter seen
     uint64_t pace_timeouts_ = 0;      ///< frames let through without progress
     int32_t pace_writer_ = 0;         ///< the pace topic's writer when last looked at
+    std::chrono::steady_clock::time_point pace_writer_checked_{};  ///< when pace_writer() last ran
     bool pace_off_ = false;           ///< the pace topic could not be attached
     log::Throttle warn_, open_warn_{std::chrono::seconds(10)}, pace_warn_{std::chrono::seconds(10)};
 };
