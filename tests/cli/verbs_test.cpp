@@ -1,13 +1,15 @@
 // The holo verbs of a running launch, through the real binaries against launch/demo.yaml
 // (publisher -> relay -> subscriber, 256 KiB at 30 Hz): node info, topic info, bw and echo, param
 // get and set (a hot restart with the override; a refused value leaves the node as it was), and
-// usage errors that exit 2 naming the option, what it takes and what was found.
+// usage errors that exit 2 naming the option, what it takes and what was found, bag record -a
+// --duration, and bash completion of topic and node names from the running launch.
 
 #include <gtest/gtest.h>
 
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <regex>
 #include <string>
 
@@ -162,6 +164,33 @@ TEST_F(CliVerbs, BagRecordAllForADuration) {
     std::tie(rc, out) = test::run(test::bin("holo") + " bag record -a -o " + bag + " demo/pattern");
     EXPECT_EQ(rc, 2) << out;
     EXPECT_NE(out.find("name topics or pass -a, not both"), std::string::npos) << out;
+}
+
+// Bash completion of names from the running launch: the only launch in a private control
+// directory ($XDG_RUNTIME_DIR/holo), as a user's shell finds it.
+TEST(CliCompletion, TopicAndNodeNamesComeFromTheRunningLaunch) {
+    holo::testing::TempDir runtime("cli_xdg");
+    std::filesystem::create_directories(runtime.path() / "holo");
+    std::filesystem::permissions(runtime.path(), std::filesystem::perms::owner_all);
+    std::filesystem::permissions(runtime.path() / "holo", std::filesystem::perms::owner_all);
+    const std::string name = test::unique_name("cli_complete");
+    LaunchProcess l(demo(), name, {"--socket", (runtime.path() / "holo" / (name + ".sock")).string()});
+    ASSERT_TRUE(l.wait_all("running", 3)) << l.log();
+    auto complete = [&](const std::string& words) {
+        const std::string script = std::string(HOLO_BINARY_DIR) + "/share/bash-completion/completions/holo";
+        return test::run("XDG_RUNTIME_DIR=" + runtime.path().string() + " bash -c 'source " + script +
+                         " && COMP_WORDS=(" + test::bin("holo") + " " + words + ") && COMP_CWORD=$((${#COMP_WORDS[@]} - 1))"
+                         " && _holo && echo \"${COMPREPLY[*]}\"'");
+    };
+    auto [rc, out] = complete("topic echo \"\"");
+    ASSERT_EQ(rc, 0) << out;
+    EXPECT_EQ(out, "demo/pattern demo/relayed\n");
+    std::tie(rc, out) = complete("topic hz demo/r");
+    EXPECT_EQ(out, "demo/relayed\n");
+    std::tie(rc, out) = complete("param set \"\"");
+    EXPECT_EQ(out, "publisher relay subscriber\n");
+    std::tie(rc, out) = complete("node info s");
+    EXPECT_EQ(out, "subscriber\n");
 }
 
 TEST(CliUsage, BadValuesExit2NamingOptionAndText) {
