@@ -1,7 +1,7 @@
 holo_add_library(eval
   SOURCES metrics.cpp io.cpp views.cpp logged_run.cpp progress.cpp variants.cpp front_export.cpp
   DEPS holo::core holo::msgs holo_opencv OpenEXR::OpenEXR fmt::fmt yaml-cpp)
-holo_add_gtest(eval_metrics SOURCES metrics_test.cpp io_test.cpp DEPS holo::eval LABEL unit TIMEOUT 60)
+holo_add_gtest(eval_metrics SOURCES metrics_test.cpp io_test.cpp front_export_test.cpp DEPS holo::eval LABEL unit TIMEOUT 60)
 
 # The `holo eval` driver needs the runtime (rings, params) and the ground-truth path tracer, units
 # configured after this one (alphabetical order): decide once every unit has been added.
