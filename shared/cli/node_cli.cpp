@@ -13,8 +13,10 @@
 namespace {
 
 constexpr const char* kStates =
-    "list STATE: pending, starting, running, stalled (no heartbeat for 5 s, or the node's watchdog_s),\n"
-    "starved (an input's writer is failed, stalled, backing off or stopped; DETAIL names it), backoff,\n"
+    "list STATE: pending, starting, running, stalled (no heartbeat for 5 s, or the node's "
+    "watchdog_s),\n"
+    "starved (an input's writer is failed, stalled, backing off or stopped; DETAIL names it), "
+    "backoff,\n"
     "stopping, stopped, exited, failed (DETAIL: why).";
 
 int launches() {
@@ -44,13 +46,15 @@ int send(const holo::cli::LaunchTarget& t, const std::string& line, double timeo
 }  // namespace
 
 int main(int argc, char** argv) {
-    CLI::App app{"List, describe, restart, stop and start the nodes of a running launch.", "holo node"};
+    CLI::App app{"List, describe, restart, stop and start the nodes of a running launch.",
+                 "holo node"};
     holo::cli::configure(app);
     app.footer(kStates);
     holo::cli::LaunchTarget target;
     holo::cli::add_launch_options(app, target);
     double timeout = 60;
-    app.add_option("--timeout", timeout, "seconds for the whole exchange: connect, request, reply (default 60)")
+    app.add_option("--timeout", timeout,
+                   "seconds for the whole exchange: connect, request, reply (default 60)")
         ->check(holo::cli::positive_seconds());
     app.require_subcommand(1);
 
@@ -59,17 +63,20 @@ int main(int argc, char** argv) {
     list->add_flag("-v,--verbose", verbose, "also each node's steps and ports");
 
     std::string name;
-    auto* info = holo::cli::add_verb(app, "info", "one node: executable, state, topics it writes and reads, parameters");
+    auto* info = holo::cli::add_verb(
+        app, "info", "one node: executable, state, topics it writes and reads, parameters");
     info->add_option("NAME", name, "the node")->required();
 
     std::vector<std::string> overrides;
     bool reload = false;
-    auto* restart = holo::cli::add_verb(app, "restart", "restart one node (the others keep running), with overrides");
+    auto* restart = holo::cli::add_verb(
+        app, "restart", "restart one node (the others keep running), with overrides");
     restart->add_option("NAME", name, "the node")->required();
     restart->add_option("OVERRIDES", overrides, "key:=value parameters it runs with from now on")
         ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
         ->check(holo::cli::assignment());
-    restart->add_flag("--reload-params", reload, "read the launch file and params file again (drops overrides)");
+    restart->add_flag("--reload-params", reload,
+                      "read the launch file and params file again (drops overrides)");
 
     auto* stop = holo::cli::add_verb(app, "stop", "stop one node (not respawned until started)");
     stop->add_option("NAME", name, "the node")->required();

@@ -19,7 +19,8 @@
 
 namespace {
 
-holo::Result<holo::launch::Reply> ask(const std::string& socket, const std::string& line, double timeout) {
+holo::Result<holo::launch::Reply> ask(const std::string& socket, const std::string& line,
+                                      double timeout) {
     return holo::launch::request(socket, line, timeout);
 }
 
@@ -55,10 +56,14 @@ int main(int argc, char** argv) {
     CLI::App app{"Read and change the parameters of a node in a running launch.", "holo param"};
     holo::cli::configure(app);
     app.footer(
-        "No node changes a parameter while it runs: `set` hot-restarts the node with the new values as\n"
-        "overrides (the rings stay, the other nodes keep running; the overrides stay for later restarts).\n"
-        "A value the node refuses leaves it running with the values it had. `get` shows what the launch\n"
-        "sets (params file, launch file, overrides); a key it does not set has the node's default.");
+        "No node changes a parameter while it runs: `set` hot-restarts the node with the new "
+        "values as\n"
+        "overrides (the rings stay, the other nodes keep running; the overrides stay for later "
+        "restarts).\n"
+        "A value the node refuses leaves it running with the values it had. `get` shows what the "
+        "launch\n"
+        "sets (params file, launch file, overrides); a key it does not set has the node's "
+        "default.");
     holo::cli::LaunchTarget target;
     holo::cli::add_launch_options(app, target);
     double timeout = 60;
@@ -68,12 +73,15 @@ int main(int argc, char** argv) {
 
     std::string node, key;
     std::vector<std::string> values;
-    auto* list = holo::cli::add_verb(app, "list", "every parameter the launch sets for NODE, with its origin");
+    auto* list = holo::cli::add_verb(app, "list",
+                                     "every parameter the launch sets for NODE, with its origin");
     list->add_option("NODE", node, "the node")->required();
-    auto* get = holo::cli::add_verb(app, "get", "one parameter of NODE (a nested map: every key below it)");
+    auto* get =
+        holo::cli::add_verb(app, "get", "one parameter of NODE (a nested map: every key below it)");
     get->add_option("NODE", node, "the node")->required();
     get->add_option("KEY", key, "the parameter (dotted for nested maps: filter.sigma)")->required();
-    auto* set = holo::cli::add_verb(app, "set", "change parameters of NODE: KEY VALUE, or KEY:=VALUE ...");
+    auto* set =
+        holo::cli::add_verb(app, "set", "change parameters of NODE: KEY VALUE, or KEY:=VALUE ...");
     set->add_option("NODE", node, "the node")->required();
     set->add_option("ASSIGNMENTS", values, "KEY VALUE, or one or more KEY:=VALUE")
         ->required()
@@ -91,7 +99,8 @@ int main(int argc, char** argv) {
     std::string error;
     const auto words = assignments(values, error);
     if (words.empty()) {
-        std::fprintf(stderr, "holo param set: %s\nrun 'holo param set --help' for the usage\n", error.c_str());
+        std::fprintf(stderr, "holo param set: %s\nrun 'holo param set --help' for the usage\n",
+                     error.c_str());
         return holo::cli::kExitUsage;
     }
     std::string line = "restart " + node;
@@ -99,16 +108,20 @@ int main(int argc, char** argv) {
     auto r = ask(*socket, line, timeout);
     if (!r) return shown(r);
     if (r->ok) {
-        std::printf("%s: set %zu parameter(s) and restarted\n%s", node.c_str(), words.size(), r->text.c_str());
+        std::printf("%s: set %zu parameter(s) and restarted\n%s", node.c_str(), words.size(),
+                    r->text.c_str());
         return 0;
     }
     // Refused: the launcher dropped the overrides; bring the node back with what it ran with
     // (unless it is not in the launch at all, or the launch is stopping).
-    std::fprintf(stderr, "holo param set: %s refused the new value(s): %s", node.c_str(), r->text.c_str());
-    if (r->text.find("no node '") == std::string::npos && r->text.find("shutting down") == std::string::npos) {
+    std::fprintf(stderr, "holo param set: %s refused the new value(s): %s", node.c_str(),
+                 r->text.c_str());
+    if (r->text.find("no node '") == std::string::npos &&
+        r->text.find("shutting down") == std::string::npos) {
         auto back = ask(*socket, "start " + node, timeout);
         if (back && back->ok)
-            std::fprintf(stderr, "holo param set: %s runs again with its previous parameters\n", node.c_str());
+            std::fprintf(stderr, "holo param set: %s runs again with its previous parameters\n",
+                         node.c_str());
         else
             std::fprintf(stderr, "holo param set: %s did not start again: %s", node.c_str(),
                          back ? back->text.c_str() : (back.error().message + "\n").c_str());

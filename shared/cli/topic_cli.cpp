@@ -26,8 +26,10 @@ namespace {
 using clock_type = std::chrono::steady_clock;
 
 constexpr const char* kFooter =
-    "--timeout S: give up after S seconds without a message (echo: default 10; hz, bw: default never),\n"
-    "and on the launcher's answer after S seconds (default 5; list: 10). A corrupt ring ends hz, bw and\n"
+    "--timeout S: give up after S seconds without a message (echo: default 10; hz, bw: default "
+    "never),\n"
+    "and on the launcher's answer after S seconds (default 5; list: 10). A corrupt ring ends hz, "
+    "bw and\n"
     "echo at once with exit status 1 and the field that is wrong.";
 
 struct Options {
@@ -81,8 +83,8 @@ int list(const Options& o) {
     auto topics = holo::ring::list_topics(o.prefix, true);
     if (!topics) return failed("", topics.error().message);
     // FAULTS: corrupt records the attached readers refused (as the launcher's list shows them).
-    std::printf("%-28s %-20s %10s %5s %8s %10s %7s %8s %6s\n", "TOPIC", "TYPE", "SLOT", "SLOTS", "WRITER",
-                "PUBLISHED", "READERS", "MISSED", "FAULTS");
+    std::printf("%-28s %-20s %10s %5s %8s %10s %7s %8s %6s\n", "TOPIC", "TYPE", "SLOT", "SLOTS",
+                "WRITER", "PUBLISHED", "READERS", "MISSED", "FAULTS");
     bool all_readable = true;
     for (const auto& s : *topics) {
         if (!s.problem.empty()) {
@@ -90,10 +92,12 @@ int list(const Options& o) {
             all_readable = false;
             continue;
         }
-        std::printf("%-28s %-20s %10zu %5u %8s %10llu %7u %8llu %6llu\n", s.topic.c_str(), s.type.name.c_str(),
-                    s.slot_size, s.slot_count, s.writer_alive ? std::to_string(s.writer_pid).c_str() : "-",
+        std::printf("%-28s %-20s %10zu %5u %8s %10llu %7u %8llu %6llu\n", s.topic.c_str(),
+                    s.type.name.c_str(), s.slot_size, s.slot_count,
+                    s.writer_alive ? std::to_string(s.writer_pid).c_str() : "-",
                     static_cast<unsigned long long>(s.published), s.readers_attached,
-                    static_cast<unsigned long long>(s.missed), static_cast<unsigned long long>(s.reader_faults));
+                    static_cast<unsigned long long>(s.missed),
+                    static_cast<unsigned long long>(s.reader_faults));
     }
     return all_readable ? 0 : 1;
 }
@@ -101,21 +105,26 @@ int list(const Options& o) {
 /// `info`: the launcher's view (type, ring, writers and readers by node); with --prefix, what the
 /// segment itself records.
 int info(const Options& o) {
-    if (o.prefix.empty()) return print_reply(ask(o, "topic " + o.topic, o.timeout.value_or(kRequestTimeout)));
+    if (o.prefix.empty())
+        return print_reply(ask(o, "topic " + o.topic, o.timeout.value_or(kRequestTimeout)));
     auto st = holo::ring::topic_stats(o.prefix, o.topic);
     if (!st) return failed("info", st.error().message);
-    std::printf("topic: %s\ntype: %s\nslot_size: %zu\nslots: %u\npublished: %llu\nwriter_pid: %s\n"
-                "readers_attached: %u\nmissed: %llu\nfaults: %llu\n",
-                o.topic.c_str(), st->type.str().c_str(), st->slot_size, st->slot_count,
-                static_cast<unsigned long long>(st->published),
-                st->writer_alive ? std::to_string(st->writer_pid).c_str() : "-", st->readers_attached,
-                static_cast<unsigned long long>(st->missed), static_cast<unsigned long long>(st->reader_faults));
+    std::printf(
+        "topic: %s\ntype: %s\nslot_size: %zu\nslots: %u\npublished: %llu\nwriter_pid: %s\n"
+        "readers_attached: %u\nmissed: %llu\nfaults: %llu\n",
+        o.topic.c_str(), st->type.str().c_str(), st->slot_size, st->slot_count,
+        static_cast<unsigned long long>(st->published),
+        st->writer_alive ? std::to_string(st->writer_pid).c_str() : "-", st->readers_attached,
+        static_cast<unsigned long long>(st->missed),
+        static_cast<unsigned long long>(st->reader_faults));
     return 0;
 }
 
 /// A corrupt segment is not waited out: the reader says which record is wrong, and that is the
 /// answer (the launcher recreates segments when it starts).
-int corrupt(const char* verb, const holo::ring::Reader& r) { return failed(verb, r.fault().message); }
+int corrupt(const char* verb, const holo::ring::Reader& r) {
+    return failed(verb, r.fault().message);
+}
 
 /// One second's messages, for hz and bw.
 struct Window {
@@ -124,18 +133,22 @@ struct Window {
     std::vector<size_t> sizes;
 };
 
-void report_hz(const std::string& topic, const Window& w, double dt, uint64_t last_seq, uint64_t missed) {
+void report_hz(const std::string& topic, const Window& w, double dt, uint64_t last_seq,
+               uint64_t missed) {
     std::vector<double> iv = w.intervals_ms;
     std::sort(iv.begin(), iv.end());
     if (iv.empty())
-        std::printf("%s: %.1f Hz (%llu frames in %.2f s)\n", topic.c_str(), static_cast<double>(w.frames) / dt,
-                    static_cast<unsigned long long>(w.frames), dt);
+        std::printf("%s: %.1f Hz (%llu frames in %.2f s)\n", topic.c_str(),
+                    static_cast<double>(w.frames) / dt, static_cast<unsigned long long>(w.frames),
+                    dt);
     else
-        std::printf("%s: %.1f Hz (%llu frames in %.2f s; interval min %.2f median %.2f max %.2f ms; seq %llu; "
-                    "skipped %llu)\n",
-                    topic.c_str(), static_cast<double>(w.frames) / dt, static_cast<unsigned long long>(w.frames), dt,
-                    iv.front(), iv[iv.size() / 2], iv.back(), static_cast<unsigned long long>(last_seq),
-                    static_cast<unsigned long long>(missed));
+        std::printf(
+            "%s: %.1f Hz (%llu frames in %.2f s; interval min %.2f median %.2f max %.2f ms; seq "
+            "%llu; "
+            "skipped %llu)\n",
+            topic.c_str(), static_cast<double>(w.frames) / dt,
+            static_cast<unsigned long long>(w.frames), dt, iv.front(), iv[iv.size() / 2], iv.back(),
+            static_cast<unsigned long long>(last_seq), static_cast<unsigned long long>(missed));
 }
 
 std::string bytes_text(double b) {
@@ -154,8 +167,10 @@ void report_bw(const std::string& topic, const Window& w, double dt) {
     for (size_t s : w.sizes) total += static_cast<double>(s);
     const auto [mn, mx] = std::minmax_element(w.sizes.begin(), w.sizes.end());
     std::printf("%s: %s/s (%zu messages in %.2f s; size mean %s min %s max %s)\n", topic.c_str(),
-                bytes_text(total / dt).c_str(), w.sizes.size(), dt, bytes_text(total / static_cast<double>(w.sizes.size())).c_str(),
-                bytes_text(static_cast<double>(*mn)).c_str(), bytes_text(static_cast<double>(*mx)).c_str());
+                bytes_text(total / dt).c_str(), w.sizes.size(), dt,
+                bytes_text(total / static_cast<double>(w.sizes.size())).c_str(),
+                bytes_text(static_cast<double>(*mn)).c_str(),
+                bytes_text(static_cast<double>(*mx)).c_str());
 }
 
 /// hz and bw: reads until --duration (or forever), reporting once per second.
@@ -169,11 +184,14 @@ int measure(const Options& o, const std::string& prefix, const char* verb) {
     uint64_t last_seq = 0;
     int64_t last_ns = 0;
     bool fresh = true;  // the first delivery is the latest frame from before we attached
-    while (o.duration <= 0 || clock_type::now() - start < std::chrono::duration<double>(o.duration)) {
+    while (o.duration <= 0 ||
+           clock_type::now() - start < std::chrono::duration<double>(o.duration)) {
         auto s = reader->wait(std::chrono::milliseconds(100));
         if (reader->fault()) return corrupt(verb, *reader);
-        if (!s && o.timeout && clock_type::now() - last_frame > std::chrono::duration<double>(*o.timeout)) {
-            std::fprintf(stderr, "holo topic %s: no message on %s for %.1f s\n", verb, o.topic.c_str(), *o.timeout);
+        if (!s && o.timeout &&
+            clock_type::now() - last_frame > std::chrono::duration<double>(*o.timeout)) {
+            std::fprintf(stderr, "holo topic %s: no message on %s for %.1f s\n", verb,
+                         o.topic.c_str(), *o.timeout);
             return 1;
         }
         if (s) {
@@ -183,15 +201,18 @@ int measure(const Options& o, const std::string& prefix, const char* verb) {
             } else {
                 ++w.frames;
                 w.sizes.push_back(s->size());
-                if (last_ns) w.intervals_ms.push_back(static_cast<double>(s->publish_ns() - last_ns) * 1e-6);
+                if (last_ns)
+                    w.intervals_ms.push_back(static_cast<double>(s->publish_ns() - last_ns) * 1e-6);
             }
             last_ns = s->publish_ns();
             last_seq = s->seq();
         }
         const double dt = std::chrono::duration<double>(clock_type::now() - window_start).count();
         if (dt >= 1.0) {
-            if (bw) report_bw(o.topic, w, dt);
-            else report_hz(o.topic, w, dt, last_seq, reader->missed());
+            if (bw)
+                report_bw(o.topic, w, dt);
+            else
+                report_hz(o.topic, w, dt, last_seq, reader->missed());
             std::fflush(stdout);
             w = Window{};
             window_start = clock_type::now();
@@ -209,20 +230,24 @@ std::string summary(const holo::ring::Sample& s, const holo::ring::TypeId& type)
         holo::msgs::Header h;
         std::memcpy(&h, data.data(), sizeof(h));
         h.frame_id[sizeof(h.frame_id) - 1] = 0;
-        line += fmt::format(" | header seq {} stamp_ns {} frame_id '{}'", h.seq, h.stamp_ns, h.frame_id);
+        line += fmt::format(" | header seq {} stamp_ns {} frame_id '{}'", h.seq, h.stamp_ns,
+                            h.frame_id);
     }
     if (type.name == holo::msgs::Blob::kTypeName && s.size() >= sizeof(holo::msgs::Blob)) {
         holo::msgs::Blob b;
         std::memcpy(&b, data.data(), sizeof(b));
-        const bool fits =
-            b.payload_offset >= sizeof(b) && b.payload_offset <= s.size() && b.size <= s.size() - b.payload_offset;
-        const bool good = fits && holo::msgs::fnv1a({reinterpret_cast<const char*>(data.data() + b.payload_offset),
-                                                     static_cast<size_t>(b.size)}) == b.checksum;
-        line += fmt::format(" | blob {} bytes at {} checksum {:016x} {}", b.size, b.payload_offset, b.checksum,
-                            good ? "ok" : "BAD");
+        const bool fits = b.payload_offset >= sizeof(b) && b.payload_offset <= s.size() &&
+                          b.size <= s.size() - b.payload_offset;
+        const bool good =
+            fits &&
+            holo::msgs::fnv1a({reinterpret_cast<const char*>(data.data() + b.payload_offset),
+                               static_cast<size_t>(b.size)}) == b.checksum;
+        line += fmt::format(" | blob {} bytes at {} checksum {:016x} {}", b.size, b.payload_offset,
+                            b.checksum, good ? "ok" : "BAD");
     } else {
-        line += fmt::format(" | fnv1a {:016x}",
-                            holo::msgs::fnv1a({reinterpret_cast<const char*>(data.data()), data.size()}));
+        line += fmt::format(
+            " | fnv1a {:016x}",
+            holo::msgs::fnv1a({reinterpret_cast<const char*>(data.data()), data.size()}));
     }
     return line;
 }
@@ -238,7 +263,8 @@ int echo(const Options& o, const std::string& prefix) {
         if (reader->fault()) return corrupt("echo", *reader);
         if (!s) {
             if (clock_type::now() - last > std::chrono::duration<double>(timeout)) {
-                std::fprintf(stderr, "holo topic echo: no message on %s for %.1f s\n", o.topic.c_str(), timeout);
+                std::fprintf(stderr, "holo topic echo: no message on %s for %.1f s\n",
+                             o.topic.c_str(), timeout);
                 return 1;
             }
             continue;
@@ -249,8 +275,9 @@ int echo(const Options& o, const std::string& prefix) {
             std::printf("%s\n", line.c_str());
         } else {
             const auto data = s->data();
-            std::printf("# %s\n%s---\n", line.c_str(),
-                        holo::cli::message_fields(reader->type().name, {data.data(), data.size()}).c_str());
+            std::printf(
+                "# %s\n%s---\n", line.c_str(),
+                holo::cli::message_fields(reader->type().name, {data.data(), data.size()}).c_str());
         }
         std::fflush(stdout);
         ++printed;
@@ -261,31 +288,44 @@ int echo(const Options& o, const std::string& prefix) {
 }  // namespace
 
 int main(int argc, char** argv) {
-    CLI::App app{"List the topics of a running launch, describe one, measure its rate and bandwidth, print its "
-                 "messages.",
-                 "holo topic"};
+    CLI::App app{
+        "List the topics of a running launch, describe one, measure its rate and bandwidth, print "
+        "its "
+        "messages.",
+        "holo topic"};
     holo::cli::configure(app);
     app.footer(kFooter);
     Options o;
     holo::cli::add_launch_options(app, o.target);
-    app.add_option("--prefix", o.prefix, "read the rings of this shm prefix without asking a launcher")
+    app.add_option("--prefix", o.prefix,
+                   "read the rings of this shm prefix without asking a launcher")
         ->type_name("PREFIX");
     double timeout = 0;
     auto* timeout_opt =
-        app.add_option("--timeout", timeout, "seconds without a message (or the launcher's answer) before giving up")
+        app.add_option("--timeout", timeout,
+                       "seconds without a message (or the launcher's answer) before giving up")
             ->check(holo::cli::positive_seconds());
     app.require_subcommand(1);
 
-    auto* list_cmd = holo::cli::add_verb(app, "list", "every topic: type, ring, writer, readers, rate");
-    auto* info_cmd = holo::cli::add_verb(app, "info", "one topic: type, ring, the nodes that write and read it");
-    auto* hz_cmd = holo::cli::add_verb(app, "hz", "the rate, once per second (until Ctrl-C or --duration)");
-    auto* bw_cmd = holo::cli::add_verb(app, "bw", "the bandwidth and message sizes, once per second");
-    auto* echo_cmd = holo::cli::add_verb(app, "echo", "each message's fields (arrays elided), as YAML");
-    for (auto* c : {info_cmd, hz_cmd, bw_cmd, echo_cmd}) c->add_option("NAME", o.topic, "the topic")->required();
+    auto* list_cmd =
+        holo::cli::add_verb(app, "list", "every topic: type, ring, writer, readers, rate");
+    auto* info_cmd =
+        holo::cli::add_verb(app, "info", "one topic: type, ring, the nodes that write and read it");
+    auto* hz_cmd =
+        holo::cli::add_verb(app, "hz", "the rate, once per second (until Ctrl-C or --duration)");
+    auto* bw_cmd =
+        holo::cli::add_verb(app, "bw", "the bandwidth and message sizes, once per second");
+    auto* echo_cmd =
+        holo::cli::add_verb(app, "echo", "each message's fields (arrays elided), as YAML");
+    for (auto* c : {info_cmd, hz_cmd, bw_cmd, echo_cmd})
+        c->add_option("NAME", o.topic, "the topic")->required();
     for (auto* c : {hz_cmd, bw_cmd})
-        c->add_option("--duration", o.duration, "stop after S seconds")->check(holo::cli::positive_seconds());
-    echo_cmd->add_option("--count", o.count, "stop after N messages")->check(holo::cli::positive_count());
-    echo_cmd->add_flag("--brief", o.brief, "one line per message: ring seq, size, type, header, checksum");
+        c->add_option("--duration", o.duration, "stop after S seconds")
+            ->check(holo::cli::positive_seconds());
+    echo_cmd->add_option("--count", o.count, "stop after N messages")
+        ->check(holo::cli::positive_count());
+    echo_cmd->add_flag("--brief", o.brief,
+                       "one line per message: ring seq, size, type, header, checksum");
 
     if (auto code = holo::cli::parse(app, argc, argv)) return *code;
     if (timeout_opt->count()) o.timeout = timeout;

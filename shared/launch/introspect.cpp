@@ -6,7 +6,8 @@
 
 namespace holo::launch {
 
-Result<Params> node_params(const NodeDecl& n, const std::string& params_text, const std::vector<std::string>& overrides) {
+Result<Params> node_params(const NodeDecl& n, const std::string& params_text,
+                           const std::vector<std::string>& overrides) {
     Params p;
     if (!n.params_file.empty()) {
         auto f = Params::from_string(params_text, n.params_file);
@@ -21,7 +22,8 @@ Result<Params> node_params(const NodeDecl& n, const std::string& params_text, co
         if (flag == "--origin") {
             const size_t c = v.rfind(':');
             origin = Location{v, 0, 0};
-            if (c != std::string::npos && c + 1 < v.size() && v.find_first_not_of("0123456789", c + 1) == std::string::npos)
+            if (c != std::string::npos && c + 1 < v.size() &&
+                v.find_first_not_of("0123456789", c + 1) == std::string::npos)
                 origin = Location{v.substr(0, c), std::atoi(v.c_str() + c + 1), 0};
         } else if (flag == "--param") {
             if (auto r = p.set(v, origin); !r) return r.error();
@@ -50,8 +52,12 @@ void flatten(Params& p, const std::string& path, std::vector<ParamLine>& out) {
                 out.push_back({key, v, origin});
                 break;
             }
-            case Params::Kind::kNull: out.push_back({key, "null", origin}); break;
-            default: out.push_back({key, p.get<std::string>(k, ""), origin}); break;
+            case Params::Kind::kNull:
+                out.push_back({key, "null", origin});
+                break;
+            default:
+                out.push_back({key, p.get<std::string>(k, ""), origin});
+                break;
         }
     }
 }

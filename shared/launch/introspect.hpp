@@ -15,7 +15,8 @@ namespace holo::launch {
 /// The parameters node `n` runs with, merged in run_node's order (shared/node/node.cpp): the
 /// params file's text (`params_text`, empty for none), the launch file's inline `params:`, then
 /// `overrides` (key:=value from `holo node restart` / `holo param set`). Values keep their origin.
-Result<Params> node_params(const NodeDecl& n, const std::string& params_text, const std::vector<std::string>& overrides);
+Result<Params> node_params(const NodeDecl& n, const std::string& params_text,
+                           const std::vector<std::string>& overrides);
 
 /// One set value: the dotted key ("filter.sigma"), its text (lists as flow YAML) and where it
 /// came from ("launch/demo.yaml:17", "command line").

@@ -33,9 +33,15 @@ TEST(MessageFields, RgbdFrameShowsHeaderCalibrationAndPlanes) {
     std::vector<std::byte> buf(size);
     std::memcpy(buf.data(), &m, sizeof(m));
     const std::string y = message_fields("holo/RgbdFrame", bytes(buf));
-    EXPECT_NE(y.find("header:\n  seq: 7\n  stamp_ns: 123456789\n  frame_id: 'cam2'\n"), std::string::npos) << y;
-    EXPECT_NE(y.find("info:\n  camera_id: 'cam2'\n  width: 64\n  height: 48\n  fx: 50.5\n"), std::string::npos) << y;
-    EXPECT_NE(y.find("color:\n  width: 64\n  height: 48\n  step: 192\n  encoding: rgb8\n"), std::string::npos) << y;
+    EXPECT_NE(y.find("header:\n  seq: 7\n  stamp_ns: 123456789\n  frame_id: 'cam2'\n"),
+              std::string::npos)
+        << y;
+    EXPECT_NE(y.find("info:\n  camera_id: 'cam2'\n  width: 64\n  height: 48\n  fx: 50.5\n"),
+              std::string::npos)
+        << y;
+    EXPECT_NE(y.find("color:\n  width: 64\n  height: 48\n  step: 192\n  encoding: rgb8\n"),
+              std::string::npos)
+        << y;
     EXPECT_NE(y.find("  data: <64x48 rgb8, 9216 bytes>\n"), std::string::npos) << y;
     EXPECT_NE(y.find("  data: <64x48 32FC1, 12288 bytes>\n"), std::string::npos) << y;
     EXPECT_NE(y.find("camera_index: 2\nflags: 0x1 background\n"), std::string::npos) << y;
@@ -44,7 +50,8 @@ TEST(MessageFields, RgbdFrameShowsHeaderCalibrationAndPlanes) {
     const std::string cut = message_fields("holo/RgbdFrame", bytes(buf));
     EXPECT_NE(cut.find("  data: <outside the message>\n"), std::string::npos) << cut;
     buf.resize(10);
-    EXPECT_EQ(message_fields("holo/RgbdFrame", bytes(buf)), "<10 bytes: shorter than a holo/RgbdFrame (336 bytes)>\n");
+    EXPECT_EQ(message_fields("holo/RgbdFrame", bytes(buf)),
+              "<10 bytes: shorter than a holo/RgbdFrame (336 bytes)>\n");
 }
 
 TEST(MessageFields, BlobSaysWhetherItsChecksumHolds) {
@@ -59,7 +66,8 @@ TEST(MessageFields, BlobSaysWhetherItsChecksumHolds) {
     std::memcpy(buf.data() + sizeof(b), payload, 16);
     std::string y = message_fields("holo/Blob", bytes(buf));
     EXPECT_NE(y.find("size: 16\nchecksum: '"), std::string::npos) << y;
-    EXPECT_NE(y.find("payload_offset: 72\npayload: <16 bytes, checksum ok>\n"), std::string::npos) << y;
+    EXPECT_NE(y.find("payload_offset: 72\npayload: <16 bytes, checksum ok>\n"), std::string::npos)
+        << y;
     buf.back() = std::byte{'X'};
     y = message_fields("holo/Blob", bytes(buf));
     EXPECT_NE(y.find("payload: <16 bytes, checksum BAD>\n"), std::string::npos) << y;
@@ -77,9 +85,12 @@ TEST(MessageFields, PointCloudListsItsCamerasAndElidesThePoints) {
     std::vector<std::byte> buf(size);
     std::memcpy(buf.data(), &m, sizeof(m));
     const std::string y = message_fields("holo/PointCloud", bytes(buf));
-    EXPECT_NE(y.find("cameras:\n  '0':\n    camera_id: ''\n    width: 640\n"), std::string::npos) << y;
+    EXPECT_NE(y.find("cameras:\n  '0':\n    camera_id: ''\n    width: 640\n"), std::string::npos)
+        << y;
     EXPECT_NE(y.find("  '1': <absent>\n"), std::string::npos) << y;
-    EXPECT_NE(y.find("source_seq: [40, missing, 42, missing]\ncount: 3\ncamera_mask: 0x5\n"), std::string::npos) << y;
+    EXPECT_NE(y.find("source_seq: [40, missing, 42, missing]\ncount: 3\ncamera_mask: 0x5\n"),
+              std::string::npos)
+        << y;
     EXPECT_NE(y.find("points: <3 points, 84 bytes>\n"), std::string::npos) << y;
 }
 

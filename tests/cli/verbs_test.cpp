@@ -41,7 +41,8 @@ protected:
         launch_ = nullptr;
     }
     static std::pair<int, std::string> holo(const std::string& verb, const std::string& args) {
-        return test::run(test::bin("holo") + " " + verb + " --socket " + launch_->socket() + " " + args);
+        return test::run(test::bin("holo") + " " + verb + " --socket " + launch_->socket() + " " +
+                         args);
     }
     static LaunchProcess* launch_;
 };
@@ -53,12 +54,15 @@ TEST_F(CliVerbs, NodeInfoNamesExecutableTopicsAndParameters) {
     EXPECT_NE(out.find("name: publisher\n"), std::string::npos) << out;
     EXPECT_NE(out.find("executable: demo_publisher ("), std::string::npos) << out;
     EXPECT_NE(out.find("state: running\n"), std::string::npos) << out;
-    EXPECT_NE(out.find("publishers:\n  demo/pattern: holo/Blob (publisher.out)\n"), std::string::npos) << out;
+    EXPECT_NE(out.find("publishers:\n  demo/pattern: holo/Blob (publisher.out)\n"),
+              std::string::npos)
+        << out;
     EXPECT_NE(out.find("  rate_hz: 30  # "), std::string::npos) << out;
     EXPECT_NE(out.find("  frame_id: pattern  # "), std::string::npos) << out;
     std::tie(rc, out) = holo("node", "info relay");
     ASSERT_EQ(rc, 0) << out;
-    EXPECT_NE(out.find("subscribers:\n  demo/pattern: holo/Blob (relay.in)\n"), std::string::npos) << out;
+    EXPECT_NE(out.find("subscribers:\n  demo/pattern: holo/Blob (relay.in)\n"), std::string::npos)
+        << out;
     std::tie(rc, out) = holo("node", "info nosuch");
     EXPECT_EQ(rc, 1) << out;
     EXPECT_NE(out.find("no node 'nosuch'"), std::string::npos) << out;
@@ -68,7 +72,8 @@ TEST_F(CliVerbs, TopicInfoNamesWritersAndReaders) {
     auto [rc, out] = holo("topic", "info demo/pattern");
     ASSERT_EQ(rc, 0) << out;
     EXPECT_NE(out.find("type: holo/Blob"), std::string::npos) << out;
-    EXPECT_NE(out.find("publisher_count: 1\n  publisher (publisher.out)\n"), std::string::npos) << out;
+    EXPECT_NE(out.find("publisher_count: 1\n  publisher (publisher.out)\n"), std::string::npos)
+        << out;
     EXPECT_NE(out.find("subscription_count: 1\n  relay (relay.in)\n"), std::string::npos) << out;
     EXPECT_GT(number_after(out, "published: "), 0) << out;
     std::tie(rc, out) = holo("topic", "info no/such");
@@ -79,12 +84,13 @@ TEST_F(CliVerbs, TopicBwMeasuresThePayload) {
     auto [rc, out] = holo("topic", "bw demo/relayed --duration 2.5");
     ASSERT_EQ(rc, 0) << out;
     // 256 KiB of payload after the 72-byte Blob, 64-byte aligned (offset 128), at up to 30 Hz.
-    const std::regex line(R"(demo/relayed: ([0-9.]+) (KiB|MiB)/s \(([0-9]+) messages in [0-9.]+ s; size mean 256\.12 KiB)");
+    const std::regex line(
+        R"(demo/relayed: ([0-9.]+) (KiB|MiB)/s \(([0-9]+) messages in [0-9.]+ s; size mean 256\.12 KiB)");
     std::smatch m;
     ASSERT_TRUE(std::regex_search(out, m, line)) << out;
     const double rate = std::stod(m[1]) * (m[2] == "MiB" ? 1024 : 1);
-    EXPECT_GT(rate, 256.0 * 3) << out;       // at least 3 messages a second
-    EXPECT_LT(rate, 256.0 * 40) << out;      // at most the 30 Hz it publishes, with a margin
+    EXPECT_GT(rate, 256.0 * 3) << out;   // at least 3 messages a second
+    EXPECT_LT(rate, 256.0 * 40) << out;  // at most the 30 Hz it publishes, with a margin
 }
 
 TEST_F(CliVerbs, TopicEchoPrintsTheFields) {
@@ -96,7 +102,8 @@ TEST_F(CliVerbs, TopicEchoPrintsTheFields) {
     EXPECT_NE(out.find("payload_offset: 128\n"), std::string::npos) << out;
     EXPECT_NE(out.find("payload: <262144 bytes, checksum ok>\n---\n"), std::string::npos) << out;
     size_t messages = 0;
-    for (size_t at = out.find("\n---\n"); at != std::string::npos; at = out.find("\n---\n", at + 1)) ++messages;
+    for (size_t at = out.find("\n---\n"); at != std::string::npos; at = out.find("\n---\n", at + 1))
+        ++messages;
     EXPECT_EQ(messages, 2u) << out;
 }
 
@@ -142,11 +149,12 @@ TEST_F(CliVerbs, BagRecordAllForADuration) {
     holo::testing::TempDir dir("cli_bag");
     const std::string bag = dir.file("all.mcap");
     const auto t0 = std::chrono::steady_clock::now();
-    auto [rc, out] = test::run(test::bin("holo") + " bag record -a --duration 2 --no-ros -o " + bag + " --prefix " +
-                               launch_->name());
+    auto [rc, out] = test::run(test::bin("holo") + " bag record -a --duration 2 --no-ros -o " +
+                               bag + " --prefix " + launch_->name());
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     ASSERT_EQ(rc, 0) << out;
-    EXPECT_NE(out.find("-a: 2 topics of prefix '" + launch_->name() + "'"), std::string::npos) << out;
+    EXPECT_NE(out.find("-a: 2 topics of prefix '" + launch_->name() + "'"), std::string::npos)
+        << out;
     EXPECT_GE(s, 2.0) << out;
     EXPECT_LT(s, 15.0) << out;
     std::tie(rc, out) = test::run(test::bin("holo") + " bag info --verify " + bag);
@@ -174,12 +182,15 @@ TEST(CliCompletion, TopicAndNodeNamesComeFromTheRunningLaunch) {
     std::filesystem::permissions(runtime.path(), std::filesystem::perms::owner_all);
     std::filesystem::permissions(runtime.path() / "holo", std::filesystem::perms::owner_all);
     const std::string name = test::unique_name("cli_complete");
-    LaunchProcess l(demo(), name, {"--socket", (runtime.path() / "holo" / (name + ".sock")).string()});
+    LaunchProcess l(demo(), name,
+                    {"--socket", (runtime.path() / "holo" / (name + ".sock")).string()});
     ASSERT_TRUE(l.wait_all("running", 3)) << l.log();
     auto complete = [&](const std::string& words) {
-        const std::string script = std::string(HOLO_BINARY_DIR) + "/share/bash-completion/completions/holo";
-        return test::run("XDG_RUNTIME_DIR=" + runtime.path().string() + " bash -c 'source " + script +
-                         " && COMP_WORDS=(" + test::bin("holo") + " " + words + ") && COMP_CWORD=$((${#COMP_WORDS[@]} - 1))"
+        const std::string script =
+            std::string(HOLO_BINARY_DIR) + "/share/bash-completion/completions/holo";
+        return test::run("XDG_RUNTIME_DIR=" + runtime.path().string() + " bash -c 'source " +
+                         script + " && COMP_WORDS=(" + test::bin("holo") + " " + words +
+                         ") && COMP_CWORD=$((${#COMP_WORDS[@]} - 1))"
                          " && _holo && echo \"${COMPREPLY[*]}\"'");
     };
     auto [rc, out] = complete("topic echo \"\"");
@@ -199,17 +210,21 @@ TEST(CliUsage, BadValuesExit2NamingOptionAndText) {
         std::string args, message;
     };
     const Case cases[] = {
-        {"topic hz X --duration abc", "--duration: expected a number of seconds above 0, found 'abc'"},
+        {"topic hz X --duration abc",
+         "--duration: expected a number of seconds above 0, found 'abc'"},
         {"topic echo X --count 1.5", "--count: expected a whole number above 0, found '1.5'"},
-        {"topic echo X --timeout -1", "--timeout: expected a number of seconds above 0, found '-1'"},
+        {"topic echo X --timeout -1",
+         "--timeout: expected a number of seconds above 0, found '-1'"},
         {"topic hz", "NAME is required"},
         {"topic frobnicate", "unknown verb 'frobnicate'; verbs: list, info, hz, bw, echo"},
         {"node restart relay rate", "expected key:=value, found 'rate'"},
         {"node --timeout 0 list", "--timeout: expected a number of seconds above 0, found '0'"},
         {"param set publisher", "ASSIGNMENTS is required"},
-        {"launch --duration soon launch/demo.yaml", "--duration: expected a non-negative number of seconds, found 'soon'"},
+        {"launch --duration soon launch/demo.yaml",
+         "--duration: expected a non-negative number of seconds, found 'soon'"},
         {"launch", "FILE"},
-        {"bag record -o x.mcap --duration 0 t", "--duration: expected a number of seconds above 0, found '0'"},
+        {"bag record -o x.mcap --duration 0 t",
+         "--duration: expected a number of seconds above 0, found '0'"},
         {"bag record -o x.mcap", "at least one topic (or -a)"},
         {"bag play x.mcap --rate fast", "--rate: expected a number above 0, found 'fast'"},
     };

@@ -25,16 +25,20 @@ std::optional<double> number(const std::string& text) {
     errno = 0;
     char* end = nullptr;
     const double x = std::strtod(text.c_str(), &end);
-    if (end == text.c_str() || *end != '\0' || errno == ERANGE || !std::isfinite(x)) return std::nullopt;
+    if (end == text.c_str() || *end != '\0' || errno == ERANGE || !std::isfinite(x))
+        return std::nullopt;
     return x;
 }
 
-std::string found(const std::string& what, const std::string& text) { return "expected " + what + ", found '" + text + "'"; }
+std::string found(const std::string& what, const std::string& text) {
+    return "expected " + what + ", found '" + text + "'";
+}
 
 /// "holo node" for the App named so, "holo node restart" for its sub-verb.
 std::string full_name(const CLI::App* app) {
     std::string name = app->get_name();
-    for (const CLI::App* p = app->get_parent(); p; p = p->get_parent()) name = p->get_name() + " " + name;
+    for (const CLI::App* p = app->get_parent(); p; p = p->get_parent())
+        name = p->get_name() + " " + name;
     return name;
 }
 
@@ -86,7 +90,8 @@ std::optional<int> parse(CLI::App& app, int argc, const char* const* argv) {
     } catch (const CLI::ParseError& e) {
         // The deepest sub-verb that was named, for the message and the pointer to its help.
         const CLI::App* at = &app;
-        for (auto subs = at->get_subcommands(); !subs.empty(); subs = at->get_subcommands()) at = subs.front();
+        for (auto subs = at->get_subcommands(); !subs.empty(); subs = at->get_subcommands())
+            at = subs.front();
         const std::string name = full_name(at);
         std::string verbs;  // a verb that needs a sub-verb names them
         for (const CLI::App* s : at->get_subcommands([](const CLI::App*) { return true; }))
@@ -99,8 +104,8 @@ std::optional<int> parse(CLI::App& app, int argc, const char* const* argv) {
                     what = "unknown verb '" + w + "'";
                     break;
                 }
-        std::fprintf(stderr, "%s: %s%s\nrun '%s --help' for the usage\n", name.c_str(), what.c_str(), verbs.c_str(),
-                     name.c_str());
+        std::fprintf(stderr, "%s: %s%s\nrun '%s --help' for the usage\n", name.c_str(),
+                     what.c_str(), verbs.c_str(), name.c_str());
         return kExitUsage;
     }
     return std::nullopt;
@@ -128,8 +133,9 @@ CLI::Validator positive_count() {
     return CLI::Validator(
         [](std::string& s) {
             auto x = number(s);
-            return x && *x > 0 && *x == std::floor(*x) && *x < 9.0e18 ? std::string()
-                                                                          : found("a whole number above 0", s);
+            return x && *x > 0 && *x == std::floor(*x) && *x < 9.0e18
+                       ? std::string()
+                       : found("a whole number above 0", s);
         },
         "N>0", "positive_count");
 }
@@ -144,17 +150,20 @@ CLI::Validator positive_number() {
 }
 
 CLI::Validator whole_number(long long min, long long max) {
-    const std::string range = max == LLONG_MAX ? ">= " + std::to_string(min)
-                                               : "from " + std::to_string(min) + " to " + std::to_string(max);
+    const std::string range = max == LLONG_MAX
+                                  ? ">= " + std::to_string(min)
+                                  : "from " + std::to_string(min) + " to " + std::to_string(max);
     return CLI::Validator(
         [min, max, range](std::string& s) {
             errno = 0;
             char* end = nullptr;
             const long long x = std::strtoll(s.c_str(), &end, 10);
-            const bool ok = !s.empty() && end != s.c_str() && *end == '\0' && errno != ERANGE && x >= min && x <= max;
+            const bool ok = !s.empty() && end != s.c_str() && *end == '\0' && errno != ERANGE &&
+                            x >= min && x <= max;
             return ok ? std::string() : found("a whole number " + range, s);
         },
-        max == LLONG_MAX ? "N>=" + std::to_string(min) : "N in " + std::to_string(min) + ".." + std::to_string(max),
+        max == LLONG_MAX ? "N>=" + std::to_string(min)
+                         : "N in " + std::to_string(min) + ".." + std::to_string(max),
         "whole_number");
 }
 
@@ -168,9 +177,11 @@ CLI::Validator assignment() {
 }
 
 void add_launch_options(CLI::App& app, LaunchTarget& t) {
-    app.add_option("--launch", t.launch_name, "the running launch of this name (default: the only one running)")
+    app.add_option("--launch", t.launch_name,
+                   "the running launch of this name (default: the only one running)")
         ->type_name("NAME");
-    app.add_option("--socket", t.socket, "the launch's control socket (instead of --launch)")->type_name("PATH");
+    app.add_option("--socket", t.socket, "the launch's control socket (instead of --launch)")
+        ->type_name("PATH");
 }
 
 std::string completion_words(const CLI::App& app, const std::string& sub_verb) {

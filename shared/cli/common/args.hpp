@@ -14,7 +14,6 @@
 //   if (auto code = holo::cli::parse(app, argc, argv)) return *code;
 
 #include <CLI/CLI.hpp>
-
 #include <climits>
 #include <optional>
 #include <string>

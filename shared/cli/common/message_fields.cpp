@@ -66,8 +66,8 @@ void plane(Yaml& y, std::string_view key, const Plane& p, size_t size) {
     else if (!plane_fits(p, size))
         y.field("data", "<outside the message>");
     else
-        y.field("data", fmt::format("<{}x{} {}, {} bytes>", p.width, p.height, encoding_name(p.encoding),
-                                    uint64_t{p.step} * p.height));
+        y.field("data", fmt::format("<{}x{} {}, {} bytes>", p.width, p.height,
+                                    encoding_name(p.encoding), uint64_t{p.step} * p.height));
     y.close();
 }
 
@@ -104,13 +104,14 @@ void blob(Yaml& y, const Blob& b, std::span<const std::byte> d) {
     y.field("size", b.size);
     y.field("checksum", fmt::format("'{:016x}'", b.checksum));
     y.field("payload_offset", b.payload_offset);
-    const bool in = b.payload_offset >= sizeof(Blob) && b.payload_offset <= d.size() && b.size <= d.size() - b.payload_offset;
+    const bool in = b.payload_offset >= sizeof(Blob) && b.payload_offset <= d.size() &&
+                    b.size <= d.size() - b.payload_offset;
     if (!in) {
         y.field("payload", "<outside the message>");
         return;
     }
-    const bool good = fnv1a({reinterpret_cast<const char*>(d.data() + b.payload_offset), static_cast<size_t>(b.size)}) ==
-                      b.checksum;
+    const bool good = fnv1a({reinterpret_cast<const char*>(d.data() + b.payload_offset),
+                             static_cast<size_t>(b.size)}) == b.checksum;
     y.field("payload", fmt::format("<{} bytes, checksum {}>", b.size, good ? "ok" : "BAD"));
 }
 
@@ -127,7 +128,8 @@ void point_cloud(Yaml& y, const PointCloud& m, std::span<const std::byte> d) {
     y.close();
     std::string seqs = "[";
     for (int k = 0; k < 4; ++k)
-        seqs += (k ? ", " : "") + (m.source_seq[k] == UINT64_MAX ? std::string("missing") : std::to_string(m.source_seq[k]));
+        seqs += (k ? ", " : "") + (m.source_seq[k] == UINT64_MAX ? std::string("missing")
+                                                                 : std::to_string(m.source_seq[k]));
     y.field("source_seq", seqs + "]");
     y.field("count", m.count);
     y.field("camera_mask", fmt::format("0x{:x}", m.camera_mask));
@@ -136,7 +138,8 @@ void point_cloud(Yaml& y, const PointCloud& m, std::span<const std::byte> d) {
     y.field("points_offset", m.points_offset);
     const bool in = m.points_offset >= sizeof(PointCloud) && m.points_offset <= d.size() &&
                     uint64_t{m.count} * sizeof(CloudPoint) <= d.size() - m.points_offset;
-    y.field("points", in ? fmt::format("<{} points, {} bytes>", m.count, uint64_t{m.count} * sizeof(CloudPoint))
+    y.field("points", in ? fmt::format("<{} points, {} bytes>", m.count,
+                                       uint64_t{m.count} * sizeof(CloudPoint))
                          : std::string("<outside the message>"));
 }
 
@@ -173,8 +176,9 @@ std::string message_fields(std::string_view type, std::span<const std::byte> d) 
         plane(y, "color", m.color, d.size());
         plane(y, "depth", m.depth, d.size());
         y.field("camera_index", m.camera_index);
-        y.field("flags", fmt::format("0x{:x}{}{}", m.flags, m.flags & kFlagBackground ? " background" : "",
-                                     m.flags & kFlagRestart ? " restart" : ""));
+        y.field("flags",
+                fmt::format("0x{:x}{}{}", m.flags, m.flags & kFlagBackground ? " background" : "",
+                            m.flags & kFlagRestart ? " restart" : ""));
     } else if (type == MaskFrame::kTypeName) {
         HOLO_NEED(MaskFrame)
         const auto m = load<MaskFrame>(d);
@@ -215,7 +219,8 @@ std::string message_fields(std::string_view type, std::span<const std::byte> d) 
         for (int k = 0; k < kViewCount; ++k) plane(y, fmt::format("'{}'", k), m.views[k], d.size());
         y.close();
         y.open("coverage");
-        for (int k = 0; k < kViewCount; ++k) plane(y, fmt::format("'{}'", k), m.coverage[k], d.size());
+        for (int k = 0; k < kViewCount; ++k)
+            plane(y, fmt::format("'{}'", k), m.coverage[k], d.size());
         y.close();
         y.open("eye_world");
         for (int k = 0; k < kViewCount; ++k) y.list(fmt::format("'{}'", k), m.eye_world[k], 3);
@@ -227,7 +232,9 @@ std::string message_fields(std::string_view type, std::span<const std::byte> d) 
         const auto m = load<DisplayFrame>(d);
         header(y, m.header);
         plane(y, "image", m.image, d.size());
-        y.field("layout", m.layout == 0 ? "cross" : m.layout == 1 ? "four_monitors" : std::to_string(m.layout));
+        y.field("layout", m.layout == 0   ? "cross"
+                          : m.layout == 1 ? "four_monitors"
+                                          : std::to_string(m.layout));
         y.field("stale_mask", fmt::format("0x{:x}", m.stale_mask));
     } else if (type == EyePosition::kTypeName) {
         HOLO_NEED(EyePosition)
