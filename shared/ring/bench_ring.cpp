@@ -3,10 +3,15 @@
 //
 //   bench_ring [--sizes 1024,1048576,6291456] [--pace-us N] [--same-cpu] [--quick]
 //   bench_ring --take-cost
+//   bench_ring --stats-cost
 //
 // --take-cost: the CPU cost of the hand-off itself, in one process and one thread (no futex
 // sleep, no second core): publish() of 512 bytes then wait(0) that takes it, ns per pair, the
 // best of 7 rounds of 1e6 (the best round is the one the machine disturbed least).
+// --stats-cost: what a monitor pays to look at a ring (ring::topic_stats, as `holo topic list`, the
+// launcher's once-a-second topic rates, a camera driver's pace check and the compositor's overlay
+// do) against a Reader::open of the same segment (a node attaching, which maps every page up
+// front), for a segment the size of the exhibit's tracer/views ring; the best of 5 rounds of 40.
 // --same-cpu pins writer and reader to CPU 0 (diagnostic: the wake-up then needs no idle CPU to
 // come out of its halt state, which isolates the ring's own cost from the machine's).
 //
@@ -263,6 +268,35 @@ std::string human(size_t n) {
     return std::to_string(n) + " B";
 }
 
+// --stats-cost (see the top of the file).
+int stats_cost(const std::string& prefix) {
+    // tracer/views of the default exhibit: four 512x512 RGB float views and their coverage.
+    const size_t slot = 4 * (size_t{512} * 512 * (12 + 1)) + 4096;
+    ring::TopicSpec spec{"bench/views", ring::type_id<msgs::Blob>(), slot, 4};
+    if (!ring::create_segment(prefix, spec)) return 1;
+    auto best_ms = [](auto&& fn) {
+        double best = 1e30;
+        for (int round = 0; round < 5; ++round) {
+            const auto t0 = std::chrono::steady_clock::now();
+            for (int i = 0; i < 40; ++i)
+                if (!fn()) return -1.0;
+            best = std::min(best, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / 40);
+        }
+        return best;
+    };
+    const double stats = best_ms([&] { return ring::topic_stats(prefix, "bench/views").ok(); });
+    const double reader = best_ms([&] { return ring::Reader::open(prefix, "bench/views", spec.type).ok(); });
+    (void)ring::remove_segment(prefix, "bench/views");
+    if (stats < 0 || reader < 0) {
+        std::printf("bench_ring --stats-cost: a look-up failed\n");
+        return 1;
+    }
+    std::printf("bench_ring --stats-cost: %s segment: topic_stats %.3f ms, Reader::open %.3f ms (baseline), "
+                "ratio %.3f (best of 5 x 40)\n", human(spec.slot_size * spec.slot_count).c_str(), stats, reader,
+                stats / reader);
+    return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -288,6 +322,8 @@ int main(int argc, char** argv) {
     const std::string prefix = "bench" + std::to_string(::getpid());
     for (int i = 1; i < argc; ++i)
         if (std::string(argv[i]) == "--take-cost") return take_cost(prefix);
+    for (int i = 1; i < argc; ++i)
+        if (std::string(argv[i]) == "--stats-cost") return stats_cost(prefix);
     if (same_cpu) {
         cpu_set_t set;
         CPU_ZERO(&set);
