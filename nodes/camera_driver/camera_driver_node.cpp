@@ -222,9 +222,9 @@ private:
                 pace_seen_ = std::max(pace_seen_, s->seq());
                 continue;
             }
-            // topic_stats() maps the whole pace segment (tracer/views: tens of MB, every page
-            // populated); looked up after every idle 50 ms slice it was most of the driver's CPU
-            // whenever the back end fell behind, so it is looked up at most every 500 ms.
+            // The writer is looked up (ring::topic_stats: map, read the header, unmap) at most
+            // every 500 ms, not after every idle 50 ms slice: a respawned writer is seen well
+            // within the pace timeout either way.
             const auto now = std::chrono::steady_clock::now();
             if (now - pace_writer_checked_ < std::chrono::milliseconds(500)) continue;
             pace_writer_checked_ = now;
