@@ -112,7 +112,8 @@ profiles:
       steps: all          # only the run with every stage swapped
       spp_factor: 4       # its paths per pixel and the floor's: 4 x gt_spp
       floor_max: 1.25     # must land within 1.25 x the noise floor (expected ratio 1: same estimator, other seed)
-  budget:                 # docs/results/budget/: the error budget of every exhibit x object
+  budget:                 # docs/results/budget.md: the error budget of every exhibit x object (about 9 min per
+                          # case on the loaded 2-core machine: 12 truth runs, each playing up to its frame)
     exhibits: [living_room, kitchen, gallery]
     objects: [vase, kettle, tripod]
     methods: [ours]
