@@ -20,6 +20,7 @@
 #include "shared/testing/node_process.hpp"
 #include "shared/testing/ring_wait.hpp"
 #include "shared/testing/shm_prefix.hpp"
+#include "shared/testing/test_frames.hpp"
 
 namespace holo {
 namespace {
@@ -42,28 +43,8 @@ NodeProcess spawn(std::vector<std::string> args) {
     return p.ok() ? std::move(*p) : NodeProcess();
 }
 
-/// RgbdFrame number i: colour and depth from a small LCG, so frames differ everywhere.
-Bytes rgbd_frame(uint32_t i) {
-    msgs::RgbdFrame f{};
-    size_t size = msgs::rgbd_frame_size(kW, kH, &f);
-    f.header.seq = i;
-    f.header.stamp_ns = 5'000'000'000 + int64_t{i} * 33'333'333;
-    msgs::set_frame_id(f.header, "cam0");
-    f.info.width = kW;
-    f.info.height = kH;
-    f.info.fx = f.info.fy = 300;
-    Bytes b(size);
-    std::memcpy(b.data(), &f, sizeof f);
-    uint32_t x = 12345u + i * 7919u;
-    for (uint32_t v = 0; v < kH; ++v)
-        for (uint32_t u = 0; u < kW; ++u) {
-            x = x * 1664525u + 1013904223u;
-            uint8_t* c = msgs::plane_row<uint8_t>(b.data(), f.color, v) + 3 * u;
-            c[0] = uint8_t(x >> 24), c[1] = uint8_t(x >> 16), c[2] = uint8_t(x >> 8);
-            msgs::plane_row<float>(b.data(), f.depth, v)[u] = 0.5f + float(x % 1000) * 0.003f;
-        }
-    return b;
-}
+/// RgbdFrame number i (shared/testing/test_frames.hpp): frames differ everywhere.
+Bytes rgbd_frame(uint32_t i) { return testing::rgbd_frame(i, kW, kH, {.stamp0_ns = 5'000'000'000}); }
 
 Bytes blob_frame(uint32_t i) {
     std::vector<std::byte> slot(128 + 100 + 53 * i);

@@ -5,15 +5,10 @@ if(NOT TARGET holo::testing OR NOT TARGET holo_dds_bridge)
   return()
 endif()
 
-# The venv comes from scripts/setup.sh (.venv/bin/pip install cyclonedds). A missing interpreter
-# fails the test: an independent check that silently skips is no check.
-if(NOT HOLO_PYTHON)
-  set(HOLO_PYTHON "${CMAKE_SOURCE_DIR}/.venv/bin/python")
-endif()
-holo_add_gtest(dds_processes SOURCES dds_bridge_test.cpp DEPS holo::ring holo::testing holo::msgs
-               LABEL integration TIMEOUT 180)
-target_compile_definitions(test_dds_processes PRIVATE HOLO_DDS_PYTHON="${HOLO_PYTHON}")
-add_dependencies(test_dds_processes holo_dds_bridge)
+# The independent reader runs on the venv's Python (scripts/setup.sh: pip install cyclonedds).
+holo_add_python_checked_gtest(dds_processes SOURCES dds_bridge_test.cpp
+                              DEPS holo::ring holo::testing holo::msgs
+                              NODE holo_dds_bridge PYTHON_DEFINE HOLO_DDS_PYTHON TIMEOUT 180)
 
 holo_add_benchmark(dds SOURCES bench_dds.cpp DEPS holo::dds_bridge_core holo::ring holo::shm holo::msgs)
 

@@ -29,6 +29,7 @@
 #include "shared/testing/ring_wait.hpp"
 #include "shared/testing/shm_prefix.hpp"
 #include "shared/testing/temp_dir.hpp"
+#include "shared/testing/test_frames.hpp"
 
 namespace holo {
 namespace {
@@ -36,77 +37,19 @@ namespace {
 using namespace std::chrono_literals;
 using Bytes = std::vector<uint8_t>;
 using testing::bin;
+using testing::key_values;
+using testing::read_bytes;
 using testing::source;
 
 std::string loopback_xml() { return source("configs/dds/loopback.xml"); }
 /// A domain of this test process: other dds tests use other ranges (bench 170.., split 120..).
 uint32_t domain(uint32_t base) { return base + static_cast<uint32_t>(getpid()) % 50; }
 
-constexpr int64_t kStamp0 = 7'000'000'000, kPeriod = 33'333'333;
+constexpr int64_t kStamp0 = testing::FrameClock{}.stamp0_ns, kPeriod = testing::FrameClock{}.period_ns;
 
-/// RgbdFrame i of w x h: colour and depth from an LCG, some depth unknown (0) or too close (-inf).
-Bytes rgbd_frame(uint32_t i, uint32_t w, uint32_t h) {
-    msgs::RgbdFrame f{};
-    const size_t size = msgs::rgbd_frame_size(w, h, &f);
-    f.header.seq = i;
-    f.header.stamp_ns = kStamp0 + int64_t{i} * kPeriod;
-    msgs::set_frame_id(f.header, "cam0");
-    f.info.width = w;
-    f.info.height = h;
-    f.info.fx = 525.5;
-    f.info.fy = 524.0;
-    f.info.cx = w / 2.0;
-    f.info.cy = h / 2.0;
-    f.info.distortion[0] = -0.01;
-    f.info.world_from_camera[0] = f.info.world_from_camera[5] = f.info.world_from_camera[10] = 1.0;
-    f.info.world_from_camera[15] = 1.0;
-    f.info.world_from_camera[12] = 0.4;
-    f.info.min_depth_m = 0.2f;
-    f.info.max_depth_m = 20.0f;
-    std::memcpy(f.info.camera_id, "cam0", 4);
-    f.camera_index = 0;
-    f.flags = i == 0 ? msgs::kFlagBackground : 0;
-    Bytes b(size);
-    std::memcpy(b.data(), &f, sizeof f);
-    uint32_t x = 12345u + i * 7919u;
-    for (uint32_t v = 0; v < h; ++v)
-        for (uint32_t u = 0; u < w; ++u) {
-            x = x * 1664525u + 1013904223u;
-            uint8_t* c = msgs::plane_row<uint8_t>(b.data(), f.color, v) + 3 * u;
-            c[0] = uint8_t(x >> 24), c[1] = uint8_t(x >> 16), c[2] = uint8_t(x >> 8);
-            float d = 0.5f + float(x % 1000) * 0.003f;
-            if (x % 11 == 0) d = 0.0f;
-            if (x % 13 == 0) d = msgs::kDepthTooClose;
-            msgs::plane_row<float>(b.data(), f.depth, v)[u] = d;
-        }
-    return b;
-}
-
-Bytes cloud_frame(uint32_t i) {
-    msgs::PointCloud pc{};
-    pc.header.seq = i;
-    pc.header.stamp_ns = kStamp0 + int64_t{i} * kPeriod;
-    msgs::set_frame_id(pc.header, "world");
-    pc.count = 100 + 37 * i;
-    pc.camera_mask = 0b1111;
-    for (int k = 0; k < 4; ++k) pc.source_seq[k] = i;
-    pc.cameras[2].width = 640;
-    pc.cameras[2].fx = 500;
-    pc.points_offset = (sizeof(msgs::PointCloud) + 63) & ~size_t{63};
-    Bytes b(msgs::point_cloud_size(pc.count));
-    std::memcpy(b.data(), &pc, sizeof pc);
-    for (uint32_t n = 0; n < pc.count; ++n) {
-        msgs::CloudPoint p{};
-        p.x = 0.001f * float(n), p.y = -0.002f * float(i), p.z = 1.0f + 0.01f * float(n % 17);
-        p.radius = 0.003f;
-        p.r = uint8_t(n), p.g = uint8_t(i), p.b = uint8_t(n * 3);
-        p.camera = uint8_t(n % 4);
-        p.u = uint16_t(n % 640), p.v = uint16_t(n / 640);
-        p.expanded = n % 5 == 0;
-        std::memcpy(b.data() + pc.points_offset + n * sizeof p, &p, sizeof p);
-    }
-    return b;
-}
+/// The frames this test sends: the cameras' depth with holes, and a cloud that grows per frame.
+Bytes rgbd_frame(uint32_t i, uint32_t w, uint32_t h) { return testing::rgbd_frame(i, w, h, {}, true); }
+Bytes cloud_frame(uint32_t i) { return testing::cloud_frame(i, 100 + 37 * i); }
 
 Bytes eye_frame(uint32_t i) {
     msgs::EyePosition e{};
@@ -126,25 +69,6 @@ Bytes eye_frame(uint32_t i) {
 void publish(ring::Writer& w, const Bytes& b) {
     auto r = holo::testing::publish_bytes(w, b.data(), b.size(), 10s);
     ASSERT_TRUE(r) << r.error().message;
-}
-
-std::map<std::string, std::string> key_values(const std::string& text) {
-    std::map<std::string, std::string> kv;
-    size_t at = 0;
-    while (at < text.size()) {
-        size_t end = text.find('\n', at);
-        if (end == std::string::npos) end = text.size();
-        const std::string line = text.substr(at, end - at);
-        const size_t eq = line.find('=');
-        if (eq != std::string::npos) kv[line.substr(0, eq)] = line.substr(eq + 1);
-        at = end + 1;
-    }
-    return kv;
-}
-
-Bytes read_bytes(const std::string& path) {
-    std::ifstream f(path, std::ios::binary);
-    return Bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
 }
 
 TEST(DdsBridge, PythonCycloneddsReaderDecodesCam0Rgbd) {

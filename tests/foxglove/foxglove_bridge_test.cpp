@@ -36,15 +36,18 @@
 #include "shared/testing/ring_wait.hpp"
 #include "shared/testing/shm_prefix.hpp"
 #include "shared/testing/temp_dir.hpp"
+#include "shared/testing/test_frames.hpp"
 
 namespace holo {
 namespace {
 
 using namespace std::chrono_literals;
 using Bytes = std::vector<uint8_t>;
+using testing::key_values;
+using testing::read_bytes;
 using testing::source;
 
-constexpr int64_t kStamp0 = 7'000'000'000, kPeriod = 33'333'333;
+constexpr int64_t kStamp0 = testing::FrameClock{}.stamp0_ns, kPeriod = testing::FrameClock{}.period_ns;
 constexpr uint32_t kW = 96, kH = 64, kMaxPoints = 2000;
 constexpr uint32_t kBigW = 512, kBigH = 512;  // the exhibit's view size: 3 MB per 32FC3 view
 
@@ -67,25 +70,7 @@ Bytes views_frame(uint32_t i, uint32_t w = kW, uint32_t h = kH) {
     return b;
 }
 
-Bytes cloud_frame(uint32_t i) {
-    msgs::PointCloud pc{};
-    pc.header.seq = i;
-    pc.header.stamp_ns = kStamp0 + int64_t{i} * kPeriod;
-    msgs::set_frame_id(pc.header, "world");
-    pc.count = 100 + 37 * (i % 20);
-    pc.camera_mask = 0b1111;
-    pc.points_offset = (sizeof(msgs::PointCloud) + 63) & ~size_t{63};
-    Bytes b(msgs::point_cloud_size(pc.count));
-    std::memcpy(b.data(), &pc, sizeof pc);
-    for (uint32_t n = 0; n < pc.count; ++n) {
-        msgs::CloudPoint p{};
-        p.x = 0.001f * float(n), p.y = -0.002f * float(i), p.z = 1.0f + 0.01f * float(n % 17);
-        p.radius = 0.003f;
-        p.r = uint8_t(n), p.g = uint8_t(i), p.b = uint8_t(n * 3);
-        std::memcpy(b.data() + pc.points_offset + n * sizeof p, &p, sizeof p);
-    }
-    return b;
-}
+Bytes cloud_frame(uint32_t i) { return testing::cloud_frame(i, 100 + 37 * (i % 20)); }
 
 Bytes timing_frame(uint32_t i) {
     msgs::NodeTiming t{};
@@ -120,19 +105,6 @@ Bytes bad_views_frame(uint32_t i) {
 void publish(ring::Writer& w, const Bytes& b) {
     auto r = holo::testing::publish_bytes(w, b.data(), b.size(), 10s);
     ASSERT_TRUE(r) << r.error().message;
-}
-
-std::map<std::string, std::string> key_values(const std::string& text) {
-    std::map<std::string, std::string> kv;
-    std::istringstream in(text);
-    for (std::string line; std::getline(in, line);)
-        if (auto eq = line.find('='); eq != std::string::npos) kv[line.substr(0, eq)] = line.substr(eq + 1);
-    return kv;
-}
-
-Bytes read_bytes(const std::string& path) {
-    std::ifstream f(path, std::ios::binary);
-    return Bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
 }
 
 uint32_t frame_index(const std::map<std::string, std::string>& kv) {
