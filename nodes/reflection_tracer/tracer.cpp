@@ -248,7 +248,7 @@ void foreground_input(const uint8_t* rgb, size_t rgb_step, const uint8_t* m, siz
         while (x < width && !row[x]) ++x;
         if (x == width) continue;
         int last = width - 1;
-        while (!row[last]) --last;
+        while (last > x && !row[last]) --last;
         now.x0 = std::min(now.x0, x);
         now.x1 = std::max(now.x1, last);
         now.y0 = std::min(now.y0, y);

@@ -36,6 +36,12 @@ int shown(const holo::Result<holo::launch::Reply>& r) {
 /// KEY VALUE or KEY:=VALUE ... as key:=value words; empty with a message when malformed.
 std::vector<std::string> assignments(const std::vector<std::string>& words, std::string& error) {
     std::vector<std::string> out;
+    // The control protocol is one line of space-separated words: a value cannot hold white space.
+    for (const auto& w : words)
+        if (w.find_first_of(" \t\r\n") != std::string::npos) {
+            error = "a parameter value cannot contain white space, found '" + w + "'";
+            return {};
+        }
     const bool pair = words.size() == 2 && words[0].find(":=") == std::string::npos &&
                       words[1].find(":=") == std::string::npos;
     if (pair) return {words[0] + ":=" + words[1]};
@@ -88,6 +94,14 @@ int main(int argc, char** argv) {
         ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
 
     if (auto code = holo::cli::parse(app, argc, argv)) return *code;
+    // A malformed assignment is a usage error whether or not a launch runs.
+    std::string error;
+    const auto words = *set ? assignments(values, error) : std::vector<std::string>{};
+    if (*set && words.empty()) {
+        std::fprintf(stderr, "holo param set: %s\nrun 'holo param set --help' for the usage\n",
+                     error.c_str());
+        return holo::cli::kExitUsage;
+    }
     auto socket = holo::launch::select_socket(target.launch_name, target.socket);
     if (!socket) {
         std::fprintf(stderr, "holo param: %s\n", socket.error().message.c_str());
@@ -96,13 +110,6 @@ int main(int argc, char** argv) {
     if (*list) return shown(ask(*socket, "params " + node, timeout));
     if (*get) return shown(ask(*socket, "params " + node + " " + key, timeout));
 
-    std::string error;
-    const auto words = assignments(values, error);
-    if (words.empty()) {
-        std::fprintf(stderr, "holo param set: %s\nrun 'holo param set --help' for the usage\n",
-                     error.c_str());
-        return holo::cli::kExitUsage;
-    }
     std::string line = "restart " + node;
     for (const auto& w : words) line += " " + w;
     auto r = ask(*socket, line, timeout);

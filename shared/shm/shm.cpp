@@ -159,7 +159,7 @@ Result<Mapping> Mapping::open(const std::string& name, bool writable) {
     // A writable mapping is a node's (a writer's or a reader's): MAP_POPULATE maps every page now,
     // so its first frames do not pay a page fault per 4 KiB. A read-only one is a monitor's
     // (ring::topic_stats, list_topics, status segments), which reads a header and a table: it
-    // maps lazily, as populating a 50 MiB views ring cost ~11 ms a look-up (bench_ring --stats-cost).
+    // maps lazily, as populating a 52 MiB views ring cost ~11 ms a look-up (bench_ring --stats-cost).
     void* p = ::mmap(nullptr, bytes, writable ? PROT_READ | PROT_WRITE : PROT_READ,
                      MAP_SHARED | (writable ? MAP_POPULATE : 0), fd, 0);
     int e = errno;

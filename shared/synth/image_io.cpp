@@ -148,6 +148,14 @@ Result<cv::Mat> read_png(const std::filesystem::path& path, bool grey) {
     if (!png_image_begin_read_from_file(&im, path.c_str()))
         return make_error("{}: cannot read image: {}", path.string(), im.message);
     im.format = grey ? PNG_FORMAT_GRAY : PNG_FORMAT_RGB;
+    // The header's size, before anything is allocated from it: libpng allows 2^31 - 1 per side.
+    constexpr png_uint_32 kMaxSide = 1u << 15;
+    if (im.width == 0 || im.height == 0 || im.width > kMaxSide || im.height > kMaxSide) {
+        const png_uint_32 w = im.width, h = im.height;
+        png_image_free(&im);
+        return make_error("{}: cannot read image: {}x{} pixels (at most {} per side)", path.string(), w, h,
+                          kMaxSide);
+    }
     cv::Mat img(int(im.height), int(im.width), grey ? CV_8UC1 : CV_8UC3);
     // A background for images with alpha (composited onto black, as a plain RGB read would show them).
     const png_color black{0, 0, 0};

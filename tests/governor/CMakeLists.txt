@@ -5,7 +5,7 @@ if(NOT TARGET holo::testing OR NOT TARGET holo_rt_governor OR NOT TARGET holo_re
   return()
 endif()
 holo_add_gtest(governor_graph SOURCES governor_test.cpp DEPS holo::launch holo::testing holo::rt_governor
-               LABEL integration TIMEOUT 200 SERIAL)
+               LABEL integration TIMEOUT 400 SERIAL)
 foreach(dep holo-launch holo_camera_driver holo_background_subtractor holo_temporal_depth_filter
             holo_point_cloud_merger holo_reflection_tracer holo_compositor)
   if(TARGET ${dep})

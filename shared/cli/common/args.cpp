@@ -111,10 +111,16 @@ std::optional<int> parse(CLI::App& app, int argc, const char* const* argv) {
     return std::nullopt;
 }
 
+// Durations and timeouts become steady_clock deadlines (int64 nanoseconds): beyond about 292
+// years they overflow, so a duration is at most 10^7 s (116 days).
+constexpr double kMaxSeconds = 1e7;
+constexpr const char* kMaxSecondsText = "a number of seconds up to 10000000";
+
 CLI::Validator positive_seconds() {
     return CLI::Validator(
         [](std::string& s) {
             auto x = number(s);
+            if (x && *x > kMaxSeconds) return found(kMaxSecondsText, s);
             return x && *x > 0 ? std::string() : found("a number of seconds above 0", s);
         },
         "SECONDS>0", "positive_seconds");
@@ -124,6 +130,7 @@ CLI::Validator nonnegative_seconds() {
     return CLI::Validator(
         [](std::string& s) {
             auto x = number(s);
+            if (x && *x > kMaxSeconds) return found(kMaxSecondsText, s);
             return x && *x >= 0 ? std::string() : found("a non-negative number of seconds", s);
         },
         "SECONDS>=0", "nonnegative_seconds");
