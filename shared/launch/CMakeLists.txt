@@ -1,9 +1,10 @@
 holo_add_library(launch SOURCES model.cpp control.cpp supervisor.cpp introspect.cpp DEPS holo::node holo::ring holo::params holo::log holo::process)
 holo_add_executable(holo-launch SOURCES ${CMAKE_SOURCE_DIR}/shared/cli/launch/holo_launch.cpp DEPS holo::launch holo::cli)  # the command: shared/cli/launch/
-holo_add_benchmark(launch_restart SOURCES bench_restart.cpp DEPS holo::launch holo::ring holo::msgs holo::process)
+# Benchmarks of the launcher (sources in shared/bench/).
+holo_add_benchmark(launch_restart SOURCES ${CMAKE_SOURCE_DIR}/shared/bench/bench_launch_restart.cpp DEPS holo::launch holo::ring holo::msgs holo::process)
 # The whole exhibit graph, live, ours then IBL in one run (docs/perf/graph.md). Needs the nodes built.
 if(TARGET holo_opencv)
-  holo_add_benchmark(graph SOURCES bench_graph.cpp DEPS holo::launch holo::ring holo::msgs holo::process holo_opencv)
+  holo_add_benchmark(graph SOURCES ${CMAKE_SOURCE_DIR}/shared/bench/bench_graph.cpp DEPS holo::launch holo::ring holo::msgs holo::process holo_opencv)
 endif()
 
 # Fuzzing the launch-file parser. The seed corpus (fuzz/corpus, plus every file in launch/ and
