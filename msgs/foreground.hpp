@@ -24,7 +24,7 @@ static_assert(sizeof(MaskFrame) == 48 + 232 + 24 * 3 + 16);
 size_t mask_frame_size(uint32_t width, uint32_t height, MaskFrame* m = nullptr);
 
 /// The filtered foreground RGBD frame from temporal_depth_filter: depth filled and filtered
-/// inside the mask, 0 outside it.
+/// inside the mask, 0 outside it. The box around a mask's foreground: msgs/mask_box.hpp.
 struct ForegroundFrame {
     static constexpr std::string_view kTypeName = "holo/ForegroundFrame";
     static constexpr uint32_t kVersion = 1;

@@ -1,6 +1,6 @@
 holo_add_library(temporal_depth_filter_kernel
   SOURCES pull_push_filter.cpp baselines.cpp depth_filter.cpp
-  DEPS holo::core holo::seq holo_opencv)
+  DEPS holo::core holo::seq holo::msgs holo_opencv)
 if(TARGET holo::node)
   holo_add_node(temporal_depth_filter
     SOURCES main.cpp temporal_depth_filter_node.cpp

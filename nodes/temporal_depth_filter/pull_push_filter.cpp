@@ -5,6 +5,7 @@
 
 #include <opencv2/core/utility.hpp>
 
+#include "msgs/mask_box.hpp"
 #include "shared/core/check.hpp"
 
 namespace holo::tdf {
@@ -231,27 +232,8 @@ void empty_ring(PairLayer& l, const LayerBox& b) {
 LayerBox LayerBox::whole(int w, int h) { return LayerBox{0, 0, w - 1, h - 1}; }
 
 LayerBox LayerBox::of_mask(const cv::Mat& mask) {
-    LayerBox b{mask.cols, mask.rows, -1, -1};
-    for (int v = 0; v < mask.rows; ++v) {
-        const uint8_t* m = mask.ptr<uint8_t>(v);
-        int first = -1, last = -1;
-        for (int u = 0; u < mask.cols; ++u)
-            if (m[u] != 0) {
-                first = u;
-                break;
-            }
-        if (first < 0) continue;
-        for (int u = mask.cols - 1; u >= first; --u)
-            if (m[u] != 0) {
-                last = u;
-                break;
-            }
-        b.x0 = std::min(b.x0, first);
-        b.x1 = std::max(b.x1, last);
-        b.y0 = std::min(b.y0, v);
-        b.y1 = v;
-    }
-    return b.x1 < 0 ? LayerBox{} : b;
+    const msgs::PixelBox b = msgs::mask_box(mask.data, mask.step, mask.cols, mask.rows);
+    return b.empty() ? LayerBox{} : LayerBox{b.x0, b.y0, b.x1, b.y1};
 }
 
 LayerBox LayerBox::parent() const {

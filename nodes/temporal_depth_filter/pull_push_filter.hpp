@@ -108,7 +108,7 @@ struct LayerBox {
     int width() const { return empty() ? 0 : x1 - x0 + 1; }
     int height() const { return empty() ? 0 : y1 - y0 + 1; }
     static LayerBox whole(int w, int h);
-    /// The box of the mask's non-zero pixels (CV_8U).
+    /// The box of the mask's non-zero pixels (CV_8U; msgs::mask_box).
     static LayerBox of_mask(const cv::Mat& mask);
     /// The box of the coarser layer's pairs whose 2x2 blocks hold this box's pixels.
     LayerBox parent() const;
