@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -40,6 +41,7 @@ struct Options {
     std::optional<double> timeout;
     long count = 0;
     bool brief = false;
+    bool each = false;
 };
 
 constexpr double kEchoTimeout = 10.0;
@@ -173,7 +175,19 @@ void report_bw(const std::string& topic, const Window& w, double dt) {
                 bytes_text(static_cast<double>(*mx)).c_str());
 }
 
-/// hz and bw: reads until --duration (or forever), reporting once per second.
+/// CLOCK_MONOTONIC nanoseconds (a ring's publish stamp) as CLOCK_REALTIME seconds, so that a
+/// message's time compares with `date +%s.%N` in a script.
+double realtime_of(int64_t monotonic_ns) {
+    timespec mono{}, real{};
+    clock_gettime(CLOCK_MONOTONIC, &mono);
+    clock_gettime(CLOCK_REALTIME, &real);
+    const int64_t offset = (static_cast<int64_t>(real.tv_sec) - mono.tv_sec) * 1000000000LL +
+                           (real.tv_nsec - mono.tv_nsec);
+    return static_cast<double>(monotonic_ns + offset) * 1e-9;
+}
+
+/// hz and bw: reads until --duration (or forever), reporting once per second (hz --each: one
+/// line per message instead, its publish time and ring seq).
 int measure(const Options& o, const std::string& prefix, const char* verb) {
     const bool bw = std::strcmp(verb, "bw") == 0;
     auto reader = open_reader(prefix, o.topic);
@@ -196,7 +210,11 @@ int measure(const Options& o, const std::string& prefix, const char* verb) {
         }
         if (s) {
             last_frame = clock_type::now();
-            if (fresh) {
+            if (o.each) {
+                std::printf("%.6f %llu\n", realtime_of(s->publish_ns()),
+                            static_cast<unsigned long long>(s->seq()));
+                std::fflush(stdout);
+            } else if (fresh) {
                 fresh = false;
             } else {
                 ++w.frames;
@@ -207,6 +225,7 @@ int measure(const Options& o, const std::string& prefix, const char* verb) {
             last_ns = s->publish_ns();
             last_seq = s->seq();
         }
+        if (o.each) continue;
         const double dt = std::chrono::duration<double>(clock_type::now() - window_start).count();
         if (dt >= 1.0) {
             if (bw)
@@ -322,6 +341,9 @@ int main(int argc, char** argv) {
     for (auto* c : {hz_cmd, bw_cmd})
         c->add_option("--duration", o.duration, "stop after S seconds")
             ->check(holo::cli::positive_seconds());
+    hz_cmd->add_flag("--each", o.each,
+                     "one line per message instead: its publish time (CLOCK_REALTIME seconds) "
+                     "and ring seq");
     echo_cmd->add_option("--count", o.count, "stop after N messages")
         ->check(holo::cli::positive_count());
     echo_cmd->add_flag("--brief", o.brief,

@@ -1,8 +1,8 @@
 // The holo verbs of a running launch, through the real binaries against launch/demo.yaml
-// (publisher -> relay -> subscriber, 256 KiB at 30 Hz): node info, topic info, bw and echo, param
-// get and set (a hot restart with the override; a refused value leaves the node as it was), and
-// usage errors that exit 2 naming the option, what it takes and what was found, bag record -a
-// --duration, and bash completion of topic and node names from the running launch.
+// (publisher -> relay -> subscriber, 256 KiB at 30 Hz): node info, topic info, hz --each, bw and
+// echo, param get and set (a hot restart with the override; a refused value leaves the node as it
+// was), and usage errors that exit 2 naming the option, what it takes and what was found, bag
+// record -a --duration, and bash completion of topic and node names from the running launch.
 
 #include <gtest/gtest.h>
 
@@ -11,6 +11,7 @@
 #include <cstring>
 #include <filesystem>
 #include <regex>
+#include <sstream>
 #include <string>
 
 #include "shared/testing/temp_dir.hpp"
@@ -91,6 +92,35 @@ TEST_F(CliVerbs, TopicBwMeasuresThePayload) {
     const double rate = std::stod(m[1]) * (m[2] == "MiB" ? 1024 : 1);
     EXPECT_GT(rate, 256.0 * 3) << out;   // at least 3 messages a second
     EXPECT_LT(rate, 256.0 * 40) << out;  // at most the 30 Hz it publishes, with a margin
+}
+
+TEST_F(CliVerbs, TopicHzEachPrintsEveryMessagesPublishTime) {
+    const auto before = std::chrono::system_clock::now();
+    auto [rc, out] = holo("topic", "hz demo/relayed --each --duration 1.5");
+    const auto after = std::chrono::system_clock::now();
+    ASSERT_EQ(rc, 0) << out;
+    const auto unix_s = [](auto t) {
+        return std::chrono::duration<double>(t.time_since_epoch()).count();
+    };
+    std::istringstream in(out);
+    double t = 0, last_t = 0;
+    unsigned long long seq = 0, last_seq = 0;
+    int lines = 0;
+    for (std::string line; std::getline(in, line); ++lines) {
+        std::istringstream fields(line);
+        ASSERT_TRUE(fields >> t >> seq) << "not 'time seq': " << line;
+        // The first message may be the latest from before it attached (up to 1/30 s earlier).
+        EXPECT_GT(t, unix_s(before) - 1.0) << line;
+        EXPECT_LT(t, unix_s(after)) << line;
+        if (lines) {
+            EXPECT_GT(seq, last_seq) << line;
+            EXPECT_GE(t, last_t) << line;
+        }
+        last_t = t;
+        last_seq = seq;
+    }
+    EXPECT_GE(lines, 5) << out;  // 30 Hz for 1.5 s, with room for a slow machine
+    EXPECT_LE(lines, 50) << out;
 }
 
 TEST_F(CliVerbs, TopicEchoPrintsTheFields) {
