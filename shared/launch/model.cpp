@@ -12,11 +12,7 @@
 #include <set>
 #include <sstream>
 
-#include "msgs/camera.hpp"
-#include "msgs/foreground.hpp"
-#include "msgs/point_cloud.hpp"
-#include "msgs/render.hpp"
-#include "msgs/test_pattern.hpp"
+#include "msgs/all.hpp"
 #include "shared/process/process.hpp"
 #include "shared/ring/ring.hpp"
 #include "shared/shm/shm.hpp"
@@ -583,22 +579,20 @@ std::string topic_of(const NodeDecl& n, const std::string& port) {
 }
 
 std::optional<PortDecl> message_type(std::string_view type_name) {
-    // Every message type in msgs/ (the launcher needs version, hash and size for topics that only
-    // `writes:`/`reads:` entries touch). A new message type goes here too.
-    const PortDecl all[] = {
-        output<msgs::Blob>(""),          output<msgs::RgbdFrame>(""),       output<msgs::MaskFrame>(""),
-        output<msgs::ForegroundFrame>(""), output<msgs::FlowFrame>(""),     output<msgs::PointCloud>(""),
-        output<msgs::HdrViews>(""),      output<msgs::DisplayFrame>(""),    output<msgs::EyePosition>(""),
-        output<msgs::NodeTiming>(""),
-    };
-    for (const auto& p : all)
-        if (p.type_name == type_name) return p;
-    return std::nullopt;
+    // Every message type in msgs/ (msgs/all.hpp; the launcher needs version, hash and size for
+    // topics that only `writes:`/`reads:` entries touch).
+    std::optional<PortDecl> found;
+    msgs::visit_message_type(type_name, [&]<typename M>() { found = output<M>(""); });
+    return found;
 }
 
 std::string known_message_types() {
-    return "holo/Blob, holo/RgbdFrame, holo/MaskFrame, holo/ForegroundFrame, holo/FlowFrame, holo/PointCloud, "
-           "holo/HdrViews, holo/DisplayFrame, holo/EyePosition, holo/NodeTiming";
+    std::string names;
+    msgs::for_each_message_type([&]<typename M>() {
+        if (!names.empty()) names += ", ";
+        names += M::kTypeName;
+    });
+    return names;
 }
 
 std::vector<Binding> bindings(const NodeDecl& n) {

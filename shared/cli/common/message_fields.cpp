@@ -5,11 +5,7 @@
 #include <cstring>
 #include <type_traits>
 
-#include "msgs/camera.hpp"
-#include "msgs/foreground.hpp"
-#include "msgs/point_cloud.hpp"
-#include "msgs/render.hpp"
-#include "msgs/test_pattern.hpp"
+#include "msgs/all.hpp"
 
 namespace holo::cli {
 
@@ -87,19 +83,28 @@ void camera_info(Yaml& y, std::string_view key, const CameraInfo& c) {
     y.close();
 }
 
-template <typename M>
-bool fits(std::span<const std::byte> d) {
-    return d.size() >= sizeof(M);
-}
+using Bytes = std::span<const std::byte>;
 
 template <typename M>
-M load(std::span<const std::byte> d) {
+M load(Bytes d) {
     M m;
     std::memcpy(&m, d.data(), sizeof(M));
     return m;
 }
 
-void blob(Yaml& y, const Blob& b, std::span<const std::byte> d) {
+// A camera frame's leading fields: header, intrinsics, colour and depth, and the mask where the
+// type has one.
+template <typename M>
+void camera_frame(Yaml& y, const M& m, Bytes d) {
+    header(y, m.header);
+    camera_info(y, "info", m.info);
+    plane(y, "color", m.color, d.size());
+    plane(y, "depth", m.depth, d.size());
+    if constexpr (requires { m.mask; }) plane(y, "mask", m.mask, d.size());
+}
+
+// One overload per type of msgs::AllMessages: its fields after the fixed struct was read.
+void fields(Yaml& y, const Blob& b, Bytes d) {
     header(y, b.header);
     y.field("size", b.size);
     y.field("checksum", fmt::format("'{:016x}'", b.checksum));
@@ -115,7 +120,7 @@ void blob(Yaml& y, const Blob& b, std::span<const std::byte> d) {
     y.field("payload", fmt::format("<{} bytes, checksum {}>", b.size, good ? "ok" : "BAD"));
 }
 
-void point_cloud(Yaml& y, const PointCloud& m, std::span<const std::byte> d) {
+void fields(Yaml& y, const PointCloud& m, Bytes d) {
     header(y, m.header);
     y.open("cameras");
     for (int k = 0; k < 4; ++k) {
@@ -143,7 +148,7 @@ void point_cloud(Yaml& y, const PointCloud& m, std::span<const std::byte> d) {
                          : std::string("<outside the message>"));
 }
 
-void node_timing(Yaml& y, const NodeTiming& t) {
+void fields(Yaml& y, const NodeTiming& t, Bytes) {
     header(y, t.header);
     y.text("node", t.node, sizeof(t.node));
     y.field("step_count", t.step_count);
@@ -156,103 +161,87 @@ void node_timing(Yaml& y, const NodeTiming& t) {
     y.field("total_ms", fmt::format("{:.3f}", t.total_ms));
 }
 
+void fields(Yaml& y, const RgbdFrame& m, Bytes d) {
+    camera_frame(y, m, d);
+    y.field("camera_index", m.camera_index);
+    y.field("flags", fmt::format("0x{:x}{}{}", m.flags, m.flags & kFlagBackground ? " background" : "",
+                                 m.flags & kFlagRestart ? " restart" : ""));
+}
+
+void fields(Yaml& y, const MaskFrame& m, Bytes d) {
+    camera_frame(y, m, d);
+    y.field("camera_index", m.camera_index);
+    y.field("flags", fmt::format("0x{:x}", m.flags));
+    y.field("foreground_pixels", m.foreground_pixels);
+}
+
+void fields(Yaml& y, const ForegroundFrame& m, Bytes d) {
+    camera_frame(y, m, d);
+    plane(y, "confidence", m.confidence, d.size());
+    y.field("camera_index", m.camera_index);
+    y.field("flags", fmt::format("0x{:x}", m.flags));
+    y.field("method", m.method);
+}
+
+void fields(Yaml& y, const FlowFrame& m, Bytes d) {
+    header(y, m.header);
+    plane(y, "flow", m.flow, d.size());
+    y.field("camera_index", m.camera_index);
+}
+
+void fields(Yaml& y, const HdrViews& m, Bytes d) {
+    header(y, m.header);
+    y.open("views");
+    for (int k = 0; k < kViewCount; ++k) plane(y, fmt::format("'{}'", k), m.views[k], d.size());
+    y.close();
+    y.open("coverage");
+    for (int k = 0; k < kViewCount; ++k) plane(y, fmt::format("'{}'", k), m.coverage[k], d.size());
+    y.close();
+    y.open("eye_world");
+    for (int k = 0; k < kViewCount; ++k) y.list(fmt::format("'{}'", k), m.eye_world[k], 3);
+    y.close();
+    y.field("method", m.method);
+    y.field("source_seq", m.source_seq);
+}
+
+void fields(Yaml& y, const DisplayFrame& m, Bytes d) {
+    header(y, m.header);
+    plane(y, "image", m.image, d.size());
+    y.field("layout", m.layout == 0   ? "cross"
+                      : m.layout == 1 ? "four_monitors"
+                                      : std::to_string(m.layout));
+    y.field("stale_mask", fmt::format("0x{:x}", m.stale_mask));
+}
+
+void fields(Yaml& y, const EyePosition& m, Bytes) {
+    header(y, m.header);
+    y.list("position_world", m.position_world, 3);
+    y.field("confidence", m.confidence);
+    y.field("view_index", m.view_index);
+    y.field("tracking", m.tracking);
+}
+
+std::string too_short(std::string_view type, Bytes d, size_t need) {
+    return fmt::format("<{} bytes: shorter than a {} ({} bytes)>\n", d.size(), type, need);
+}
+
 }  // namespace
 
-std::string message_fields(std::string_view type, std::span<const std::byte> d) {
+std::string message_fields(std::string_view type, Bytes d) {
     Yaml y;
-    auto too_short = [&](size_t need) {
-        return fmt::format("<{} bytes: shorter than a {} ({} bytes)>\n", d.size(), type, need);
-    };
-#define HOLO_NEED(M) \
-    if (!fits<M>(d)) return too_short(sizeof(M));
-    if (type == Blob::kTypeName) {
-        HOLO_NEED(Blob)
-        blob(y, load<Blob>(d), d);
-    } else if (type == RgbdFrame::kTypeName) {
-        HOLO_NEED(RgbdFrame)
-        const auto m = load<RgbdFrame>(d);
-        header(y, m.header);
-        camera_info(y, "info", m.info);
-        plane(y, "color", m.color, d.size());
-        plane(y, "depth", m.depth, d.size());
-        y.field("camera_index", m.camera_index);
-        y.field("flags",
-                fmt::format("0x{:x}{}{}", m.flags, m.flags & kFlagBackground ? " background" : "",
-                            m.flags & kFlagRestart ? " restart" : ""));
-    } else if (type == MaskFrame::kTypeName) {
-        HOLO_NEED(MaskFrame)
-        const auto m = load<MaskFrame>(d);
-        header(y, m.header);
-        camera_info(y, "info", m.info);
-        plane(y, "color", m.color, d.size());
-        plane(y, "depth", m.depth, d.size());
-        plane(y, "mask", m.mask, d.size());
-        y.field("camera_index", m.camera_index);
-        y.field("flags", fmt::format("0x{:x}", m.flags));
-        y.field("foreground_pixels", m.foreground_pixels);
-    } else if (type == ForegroundFrame::kTypeName) {
-        HOLO_NEED(ForegroundFrame)
-        const auto m = load<ForegroundFrame>(d);
-        header(y, m.header);
-        camera_info(y, "info", m.info);
-        plane(y, "color", m.color, d.size());
-        plane(y, "depth", m.depth, d.size());
-        plane(y, "mask", m.mask, d.size());
-        plane(y, "confidence", m.confidence, d.size());
-        y.field("camera_index", m.camera_index);
-        y.field("flags", fmt::format("0x{:x}", m.flags));
-        y.field("method", m.method);
-    } else if (type == FlowFrame::kTypeName) {
-        HOLO_NEED(FlowFrame)
-        const auto m = load<FlowFrame>(d);
-        header(y, m.header);
-        plane(y, "flow", m.flow, d.size());
-        y.field("camera_index", m.camera_index);
-    } else if (type == PointCloud::kTypeName) {
-        HOLO_NEED(PointCloud)
-        point_cloud(y, load<PointCloud>(d), d);
-    } else if (type == HdrViews::kTypeName) {
-        HOLO_NEED(HdrViews)
-        const auto m = load<HdrViews>(d);
-        header(y, m.header);
-        y.open("views");
-        for (int k = 0; k < kViewCount; ++k) plane(y, fmt::format("'{}'", k), m.views[k], d.size());
-        y.close();
-        y.open("coverage");
-        for (int k = 0; k < kViewCount; ++k)
-            plane(y, fmt::format("'{}'", k), m.coverage[k], d.size());
-        y.close();
-        y.open("eye_world");
-        for (int k = 0; k < kViewCount; ++k) y.list(fmt::format("'{}'", k), m.eye_world[k], 3);
-        y.close();
-        y.field("method", m.method);
-        y.field("source_seq", m.source_seq);
-    } else if (type == DisplayFrame::kTypeName) {
-        HOLO_NEED(DisplayFrame)
-        const auto m = load<DisplayFrame>(d);
-        header(y, m.header);
-        plane(y, "image", m.image, d.size());
-        y.field("layout", m.layout == 0   ? "cross"
-                          : m.layout == 1 ? "four_monitors"
-                                          : std::to_string(m.layout));
-        y.field("stale_mask", fmt::format("0x{:x}", m.stale_mask));
-    } else if (type == EyePosition::kTypeName) {
-        HOLO_NEED(EyePosition)
-        const auto m = load<EyePosition>(d);
-        header(y, m.header);
-        y.list("position_world", m.position_world, 3);
-        y.field("confidence", m.confidence);
-        y.field("view_index", m.view_index);
-        y.field("tracking", m.tracking);
-    } else if (type == NodeTiming::kTypeName) {
-        HOLO_NEED(NodeTiming)
-        node_timing(y, load<NodeTiming>(d));
-    } else {
-        HOLO_NEED(Header)
+    std::string short_by;
+    const bool known = msgs::visit_message_type(type, [&]<typename M>() {
+        if (d.size() < sizeof(M))
+            short_by = too_short(type, d, sizeof(M));
+        else
+            fields(y, load<M>(d), d);
+    });
+    if (!short_by.empty()) return short_by;
+    if (!known) {
+        if (d.size() < sizeof(Header)) return too_short(type, d, sizeof(Header));
         header(y, load<Header>(d));
         y.field("fields", fmt::format("<a {}: not a type in msgs/; {} bytes>", type, d.size()));
     }
-#undef HOLO_NEED
     return std::move(y).str();
 }
 
