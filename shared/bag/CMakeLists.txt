@@ -20,7 +20,7 @@ holo_add_gtest(bag_fuzz_corpus SOURCES fuzz/corpus_test.cpp DEPS holo::bag LABEL
 holo_add_fuzzer(NAME bag_fuzz DIR fuzz EXECUTABLE fuzz_bag_reader TEST bag.fuzz_reader MAX_LEN 65536
                 SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus)
 
-find_package(ZLIB)  # the benchmark compares the CRC with zlib's
+find_package(ZLIB)  # the benchmark (shared/bench/bench_bag.cpp) compares the CRC with zlib's
 if(ZLIB_FOUND)
-  holo_add_benchmark(bag SOURCES bag_bench.cpp DEPS holo::bag benchmark::benchmark ZLIB::ZLIB)
+  holo_add_benchmark(bag SOURCES ${CMAKE_SOURCE_DIR}/shared/bench/bench_bag.cpp DEPS holo::bag benchmark::benchmark ZLIB::ZLIB)
 endif()

@@ -191,14 +191,220 @@ void add_stability_jobs(const StabilityContext& ctx, const StabilityConfig& cfg,
     }
 }
 
+namespace {
+
+// The scenario's exhibit at the evaluation's view (and camera) size, written under ctx.work.
+Result<fs::path> write_scenario_variant(const StabilityContext& ctx, const StabilityConfig& cfg, const Scenario& s) {
+    fs::path exhibit = ctx.root / "configs/scenarios" / (s.exhibit + ".yaml");
+    if (!fs::exists(exhibit)) exhibit = ctx.root / "configs/exhibits" / (s.exhibit + ".yaml");
+    const fs::path variant = ctx.work / "exhibits" / ("stability_" + s.name + ".yaml");
+    VariantSpec spec;
+    spec.exhibit = exhibit;
+    spec.overrides = {{"views.width", std::to_string(cfg.view_size)}, {"views.height", std::to_string(cfg.view_size)}};
+    if (cfg.camera_width > 0) {
+        spec.overrides["cameras.width"] = std::to_string(cfg.camera_width);
+        spec.overrides["cameras.height"] = std::to_string(cfg.camera_height);
+    }
+    if (auto w = write_variant(spec, variant); !w) return w.error();
+    return variant;
+}
+
+// The ground truth of every frame of the scenario; nullopt, with the failure noted, when a frame's
+// cannot be had.
+std::optional<std::vector<GtFrame>> scenario_truth(const StabilityContext& ctx, const StabilityConfig& cfg,
+                                                   const Scenario& s, const fs::path& variant, Progress& progress,
+                                                   std::vector<std::string>& failures) {
+    const double px4 = 4.0 * cfg.view_size * cfg.view_size;
+    std::vector<GtFrame> gt(size_t(s.frames));
+    progress.start("gt", px4 * cfg.gt_spp * 3.0 * s.frames, fmt::format("gt {} ({} frames)", s.name, s.frames));
+    for (int f = 0; f < s.frames; ++f) {
+        GtRequest rq;
+        rq.exhibit = variant;
+        rq.frame = f;
+        rq.spp = cfg.gt_spp;
+        rq.threads = ctx.threads;
+        auto g = ensure_gt(ctx.holo_scene, rq, ctx.work / "gt" / ("stability_" + s.name) / fmt::format("f{:05d}", f),
+                           ctx.work / "logs" / fmt::format("gt_stability_{}.log", s.name));
+        if (!g) {
+            failures.push_back(fmt::format("stability {}: ground truth frame {}: {}", s.name, f, g.error().message));
+            progress.finish();
+            return std::nullopt;
+        }
+        gt[size_t(f)] = std::move(g).value();
+        progress.update(double(f + 1) / s.frames);
+    }
+    progress.finish();
+    return gt;
+}
+
+// The lockstep run of one method over the scenario's frames (frame f is seq bg + f).
+GraphRun scenario_run(const StabilityContext& ctx, const StabilityConfig& cfg, const Scenario& s,
+                      const fs::path& variant, const std::string& method, Progress& progress) {
+    GraphRun run;
+    run.holo_launch = ctx.holo_launch;
+    run.launch_file = ctx.root / ctx.graph.launch;
+    run.views_topic = ctx.graph.views_topic;
+    run.cloud_topic = ctx.graph.cloud_topic;
+    run.gate.cameras = ctx.graph.gate_cameras;
+    run.gate.after = ctx.graph.gate_after;
+    const std::map<std::string, std::string> vars = {{"exhibit", variant.string()},
+                                                     {"frames", std::to_string(s.frames)},
+                                                     {"start", "0"},
+                                                     {"bg", std::to_string(ctx.graph.background_frames)},
+                                                     {"size", std::to_string(cfg.view_size)}};
+    for (const auto& a : ctx.graph.args) run.args.push_back(substitute(a, vars));
+    if (ctx.graph.method_args.count(method))
+        for (const auto& a : ctx.graph.method_args.at(method)) run.args.push_back(substitute(a, vars));
+    run.prefix = fmt::format("st{}_{}_{}", ::getpid(), s.name, method);
+    const uint64_t bg = uint64_t(ctx.graph.background_frames);
+    for (int f = 0; f < s.frames; ++f) run.wanted.insert(bg + uint64_t(f));
+    run.last_seq = bg + uint64_t(s.frames - 1);
+    run.log = ctx.work / "logs" / fmt::format("graph_{}.log", run.prefix);
+    const int frames = s.frames;
+    run.on_frame = [&progress, bg, frames](uint64_t seq) {
+        progress.update(double(seq + 1 - std::min(seq + 1, bg)) / frames);
+    };
+    return run;
+}
+
+// The scenario's action (a signal to the writer of a topic at a frame), armed on a run's hooks;
+// `acted` and `note` say what was done and must outlive the run.
+struct ScenarioActionState {
+    pid_t acted = 0;
+    std::string note;
+};
+
+void arm_action(GraphRun& run, const Scenario& s, uint64_t bg, ScenarioActionState& a) {
+    if (s.action.at < 0) return;
+    run.on_frame_action = [&s, bg, &a](uint64_t seq, const std::string& prefix) {
+        if (a.acted || seq < bg + uint64_t(s.action.at)) return;
+        auto st = ring::topic_stats(prefix, s.action.topic);
+        if (!st || st->writer_pid <= 0) {
+            a.note = fmt::format("no writer on {} at frame {}", s.action.topic, seq - bg);
+            a.acted = -1;
+            return;
+        }
+        a.acted = st->writer_pid;  // a node this run's launcher started
+        ::kill(a.acted, signal_number(s.action.signal));
+        a.note = fmt::format("SIG{} to pid {} (writer of {}) at frame {}", s.action.signal, a.acted, s.action.topic,
+                             seq - bg);
+    };
+    run.before_stop = [&s, &a](const std::string&) {
+        if (a.acted > 0 && s.action.signal == "STOP") ::kill(a.acted, SIGCONT);
+    };
+}
+
+// Per frame of a run: the error over the whole object, over the frame's dynamic region (Table
+// 1's; NaN in frames without one) and the foreground points the merger produced (the cloud ring,
+// read live: a frame the reader missed is NaN).
+struct FrameSeries {
+    std::vector<double> error, region_error, points;
+};
+
+FrameSeries frame_series(const GraphResult& g, const std::vector<GtFrame>& gt, int frames, uint64_t bg) {
+    FrameSeries out;
+    out.error.assign(size_t(frames), std::nan(""));
+    out.region_error = out.points = out.error;
+    for (int f = 0; f < frames; ++f) {
+        if (auto it = g.cloud_points.find(bg + uint64_t(f)); it != g.cloud_points.end())
+            out.points[size_t(f)] = it->second;
+        auto it = g.views.find(bg + uint64_t(f));
+        if (it == g.views.end()) continue;
+        std::vector<RegionError> parts, region_parts;
+        for (size_t k = 0; k < 4; ++k)
+            if (it->second.radiance[k].size() == gt[size_t(f)].radiance[k].size()) {
+                cv::Mat shown = to_display(it->second.radiance[k]), truth = to_display(gt[size_t(f)].radiance[k]);
+                parts.push_back(mse_in_region(shown, truth, gt[size_t(f)].coverage[k]));
+                region_parts.push_back(mse_in_region(shown, truth, gt[size_t(f)].region[k]));
+            }
+        if (parts.size() == 4) out.error[size_t(f)] = pool(parts).mse;
+        if (region_parts.size() == 4) {
+            RegionError r = pool(region_parts);
+            if (r.pixels > 0) out.region_error[size_t(f)] = r.mse;
+        }
+    }
+    return out;
+}
+
+std::string run_note(const Scenario& s, const GraphResult& g, const FrameSeries& fs_, const std::string& action_note) {
+    std::string points_note;
+    if (s.event_frame > 0)
+        points_note = fmt::format("; foreground points per frame {:.0f} before frame {}, {:.0f} from it on",
+                                  mean_over(fs_.points, 0, s.event_frame), s.event_frame,
+                                  mean_over(fs_.points, s.event_frame, s.frames));
+    else
+        points_note = fmt::format("; foreground points per frame {:.0f}", mean_over(fs_.points, 0, s.frames));
+    return fmt::format("{} frames delivered, {} skipped by the lockstep reader{}{}", g.delivered.size(), g.views_missed,
+                       action_note.empty() ? "" : "; " + action_note, points_note);
+}
+
+// The scenario's check and its further checks over the methods' series.
+CheckResult scenario_verdict(const Scenario& s, const std::map<std::string, std::vector<double>>& series) {
+    CheckResult cr = evaluate_check(s.check, series);
+    for (const auto& extra : s.also) {
+        CheckResult e = evaluate_check(extra, series);
+        cr.holds = cr.holds && e.holds;
+        cr.detail += "; and " + e.detail + (e.holds ? "" : " (fails)");
+    }
+    return cr;
+}
+
+// One scenario: ground truth, each method's run, the verdict; its row of the table.
+Result<void> run_scenario(const StabilityContext& ctx, const StabilityConfig& cfg, const Scenario& s,
+                          Progress& progress, CsvTable& csv, std::vector<std::vector<std::string>>& rows,
+                          std::vector<std::string>& failures, std::vector<std::string>* verdicts) {
+    auto variant = write_scenario_variant(ctx, cfg, s);
+    if (!variant) return variant.error();
+    const auto gt = scenario_truth(ctx, cfg, s, *variant, progress, failures);
+    if (!gt) return {};
+    if (!ctx.graph_available) {
+        rows.push_back({s.name, s.holds, "not run", "graph not available"});
+        return {};
+    }
+    if (auto pf = prefill_camera_cache(ctx.holo_scene, *variant, 0, s.frames,
+                                       ctx.work / "logs" / fmt::format("cameras_stability_{}.log", s.name));
+        !pf) {
+        // Not fatal: the drivers render their frames themselves (the camera gate keeps them in step).
+    }
+    const uint64_t bg = uint64_t(ctx.graph.background_frames);
+    std::map<std::string, std::vector<double>> series;
+    std::map<std::string, std::string> run_notes;
+    for (const auto& method : s.methods.empty() ? cfg.methods : s.methods) {
+        progress.start("graph", s.frames, fmt::format("stability {} {}", s.name, method));
+        GraphRun run = scenario_run(ctx, cfg, s, *variant, method, progress);
+        ScenarioActionState action;
+        arm_action(run, s, bg, action);
+        auto g = run_graph(run);
+        progress.finish();
+        if (!g) {
+            failures.push_back(fmt::format("stability {} {}: {}", s.name, method, g.error().message));
+            continue;
+        }
+        const FrameSeries fsr = frame_series(*g, *gt, s.frames, bg);
+        for (int f = 0; f < s.frames; ++f)
+            csv.add_row({s.name, method, std::to_string(f), num(fsr.error[size_t(f)], 6), std::to_string(s.event_frame),
+                         num(fsr.points[size_t(f)], 8), num(fsr.region_error[size_t(f)], 6)});
+        series[method] = fsr.error;
+        series[method + "@region"] = fsr.region_error;
+        run_notes[method] = run_note(s, *g, fsr, action.note);
+    }
+    const CheckResult cr = scenario_verdict(s, series);
+    std::string notes;
+    for (const auto& [m, n] : run_notes) notes += m + ": " + n + ". ";
+    rows.push_back({s.name, s.holds, cr.holds ? "holds" : "DOES NOT HOLD", cr.detail + ". " + notes});
+    if (!cr.holds) failures.push_back(fmt::format("stability {}: does not hold: {}", s.name, cr.detail));
+    if (verdicts) verdicts->push_back(fmt::format("{}: {}: {}", s.name, cr.holds ? "holds" : "DOES NOT HOLD", cr.detail));
+    return {};
+}
+
+}  // namespace
+
 Result<void> run_stability(const StabilityContext& ctx, const StabilityConfig& cfg,
                            const std::vector<std::string>& only, Progress& progress,
                            std::vector<std::string>& failures, std::vector<std::string>* verdicts) {
-    std::vector<const Scenario*> todo = selected(cfg, only);
     for (const auto& n : only)
         if (std::none_of(cfg.scenarios.begin(), cfg.scenarios.end(), [&](const Scenario& s) { return s.name == n; }))
             failures.push_back(fmt::format("stability: no scenario '{}' in configs/scenarios/stability.yaml", n));
-    const double px4 = 4.0 * cfg.view_size * cfg.view_size;
     const double t0 = progress.elapsed_s();
     CsvTable csv({"scenario", "method", "frame", "error", "event_frame", "fg_points", "region_error"});
     std::string md = "# Stability scenarios\n\nGenerated by `holo eval` from "
@@ -207,154 +413,12 @@ Result<void> run_stability(const StabilityContext& ctx, const StabilityConfig& c
                      "path-traced ground truth of that frame. Charts: `stability_<scenario>.png`.\n\n";
     if (ctx.provenance) md += provenance_markdown(*ctx.provenance) + "\n";
     std::vector<std::vector<std::string>> rows;
-    for (const auto* s : todo) {
+    for (const auto* s : selected(cfg, only)) {
         if (stop_requested()) {
             failures.push_back("stopped by a signal");
             break;
         }
-        fs::path exhibit = ctx.root / "configs/scenarios" / (s->exhibit + ".yaml");
-        if (!fs::exists(exhibit)) exhibit = ctx.root / "configs/exhibits" / (s->exhibit + ".yaml");
-        fs::path variant = ctx.work / "exhibits" / ("stability_" + s->name + ".yaml");
-        VariantSpec spec;
-        spec.exhibit = exhibit;
-        spec.overrides = {{"views.width", std::to_string(cfg.view_size)}, {"views.height", std::to_string(cfg.view_size)}};
-        if (cfg.camera_width > 0) {
-            spec.overrides["cameras.width"] = std::to_string(cfg.camera_width);
-            spec.overrides["cameras.height"] = std::to_string(cfg.camera_height);
-        }
-        if (auto w = write_variant(spec, variant); !w) return w;
-        std::vector<GtFrame> gt(size_t(s->frames));
-        bool gt_ok = true;
-        progress.start("gt", px4 * cfg.gt_spp * 3.0 * s->frames, fmt::format("gt {} ({} frames)", s->name, s->frames));
-        for (int f = 0; f < s->frames && gt_ok; ++f) {
-            GtRequest rq;
-            rq.exhibit = variant;
-            rq.frame = f;
-            rq.spp = cfg.gt_spp;
-            rq.threads = ctx.threads;
-            auto g = ensure_gt(ctx.holo_scene, rq, ctx.work / "gt" / ("stability_" + s->name) / fmt::format("f{:05d}", f),
-                               ctx.work / "logs" / fmt::format("gt_stability_{}.log", s->name));
-            if (!g) {
-                failures.push_back(fmt::format("stability {}: ground truth frame {}: {}", s->name, f, g.error().message));
-                gt_ok = false;
-                break;
-            }
-            gt[size_t(f)] = std::move(g).value();
-            progress.update(double(f + 1) / s->frames);
-        }
-        progress.finish();
-        if (!gt_ok) continue;
-        if (!ctx.graph_available) {
-            rows.push_back({s->name, s->holds, "not run", "graph not available"});
-            continue;
-        }
-        if (auto pf = prefill_camera_cache(ctx.holo_scene, variant, 0, s->frames,
-                                           ctx.work / "logs" / fmt::format("cameras_stability_{}.log", s->name));
-            !pf) {
-            // Not fatal: the drivers render their frames themselves (the camera gate keeps them in step).
-        }
-        std::map<std::string, std::vector<double>> series;
-        std::map<std::string, std::string> run_notes;
-        for (const auto& method : s->methods.empty() ? cfg.methods : s->methods) {
-            progress.start("graph", s->frames, fmt::format("stability {} {}", s->name, method));
-            GraphRun run;
-            run.holo_launch = ctx.holo_launch;
-            run.launch_file = ctx.root / ctx.graph.launch;
-            run.views_topic = ctx.graph.views_topic;
-            run.cloud_topic = ctx.graph.cloud_topic;
-            run.gate.cameras = ctx.graph.gate_cameras;
-            run.gate.after = ctx.graph.gate_after;
-            std::map<std::string, std::string> vars = {{"exhibit", variant.string()},
-                                                       {"frames", std::to_string(s->frames)},
-                                                       {"start", "0"},
-                                                       {"bg", std::to_string(ctx.graph.background_frames)},
-                                                       {"size", std::to_string(cfg.view_size)}};
-            for (const auto& a : ctx.graph.args) run.args.push_back(substitute(a, vars));
-            if (ctx.graph.method_args.count(method))
-                for (const auto& a : ctx.graph.method_args.at(method)) run.args.push_back(substitute(a, vars));
-            run.prefix = fmt::format("st{}_{}_{}", ::getpid(), s->name, method);
-            const uint64_t bg = uint64_t(ctx.graph.background_frames);
-            for (int f = 0; f < s->frames; ++f) run.wanted.insert(bg + uint64_t(f));
-            run.last_seq = bg + uint64_t(s->frames - 1);
-            run.log = ctx.work / "logs" / fmt::format("graph_{}.log", run.prefix);
-            run.on_frame = [&](uint64_t seq) { progress.update(double(seq + 1 - std::min(seq + 1, bg)) / s->frames); };
-            pid_t acted = 0;
-            std::string action_note;
-            if (s->action.at >= 0) {
-                run.on_frame_action = [&](uint64_t seq, const std::string& prefix) {
-                    if (acted || seq < bg + uint64_t(s->action.at)) return;
-                    auto st = ring::topic_stats(prefix, s->action.topic);
-                    if (!st || st->writer_pid <= 0) {
-                        action_note = fmt::format("no writer on {} at frame {}", s->action.topic, seq - bg);
-                        acted = -1;
-                        return;
-                    }
-                    acted = st->writer_pid;  // a node this run's launcher started
-                    ::kill(acted, signal_number(s->action.signal));
-                    action_note = fmt::format("SIG{} to pid {} (writer of {}) at frame {}", s->action.signal, acted,
-                                              s->action.topic, seq - bg);
-                };
-                run.before_stop = [&](const std::string&) {
-                    if (acted > 0 && s->action.signal == "STOP") ::kill(acted, SIGCONT);
-                };
-            }
-            auto g = run_graph(run);
-            progress.finish();
-            if (!g) {
-                failures.push_back(fmt::format("stability {} {}: {}", s->name, method, g.error().message));
-                continue;
-            }
-            // Per frame: the error over the whole object, and over the frame's dynamic region
-            // (Table 1's; NaN in frames without one).
-            std::vector<double> err(size_t(s->frames), std::nan("")), err_region = err;
-            for (int f = 0; f < s->frames; ++f) {
-                auto it = g->views.find(bg + uint64_t(f));
-                if (it == g->views.end()) continue;
-                std::vector<RegionError> parts, region_parts;
-                for (size_t k = 0; k < 4; ++k)
-                    if (it->second.radiance[k].size() == gt[size_t(f)].radiance[k].size()) {
-                        cv::Mat shown = to_display(it->second.radiance[k]), truth = to_display(gt[size_t(f)].radiance[k]);
-                        parts.push_back(mse_in_region(shown, truth, gt[size_t(f)].coverage[k]));
-                        region_parts.push_back(mse_in_region(shown, truth, gt[size_t(f)].region[k]));
-                    }
-                if (parts.size() == 4) err[size_t(f)] = pool(parts).mse;
-                if (region_parts.size() == 4) {
-                    RegionError r = pool(region_parts);
-                    if (r.pixels > 0) err_region[size_t(f)] = r.mse;
-                }
-            }
-            // Foreground points the merger produced per frame (the cloud ring, read live: a frame
-            // the reader missed is left empty).
-            std::vector<double> pts(size_t(s->frames), std::nan(""));
-            for (int f = 0; f < s->frames; ++f)
-                if (auto it = g->cloud_points.find(bg + uint64_t(f)); it != g->cloud_points.end()) pts[size_t(f)] = it->second;
-            for (int f = 0; f < s->frames; ++f)
-                csv.add_row({s->name, method, std::to_string(f), num(err[size_t(f)], 6), std::to_string(s->event_frame),
-                             num(pts[size_t(f)], 8), num(err_region[size_t(f)], 6)});
-            series[method] = err;
-            series[method + "@region"] = err_region;
-            std::string points_note;
-            if (s->event_frame > 0)
-                points_note = fmt::format("; foreground points per frame {:.0f} before frame {}, {:.0f} from it on",
-                                          mean_over(pts, 0, s->event_frame), s->event_frame,
-                                          mean_over(pts, s->event_frame, s->frames));
-            else
-                points_note = fmt::format("; foreground points per frame {:.0f}", mean_over(pts, 0, s->frames));
-            run_notes[method] = fmt::format("{} frames delivered, {} skipped by the lockstep reader{}{}",
-                                            g->delivered.size(), g->views_missed,
-                                            action_note.empty() ? "" : "; " + action_note, points_note);
-        }
-        CheckResult cr = evaluate_check(s->check, series);
-        for (const auto& extra : s->also) {
-            CheckResult e = evaluate_check(extra, series);
-            cr.holds = cr.holds && e.holds;
-            cr.detail += "; and " + e.detail + (e.holds ? "" : " (fails)");
-        }
-        std::string notes;
-        for (const auto& [m, n] : run_notes) notes += m + ": " + n + ". ";
-        rows.push_back({s->name, s->holds, cr.holds ? "holds" : "DOES NOT HOLD", cr.detail + ". " + notes});
-        if (!cr.holds) failures.push_back(fmt::format("stability {}: does not hold: {}", s->name, cr.detail));
-        if (verdicts) verdicts->push_back(fmt::format("{}: {}: {}", s->name, cr.holds ? "holds" : "DOES NOT HOLD", cr.detail));
+        if (auto r = run_scenario(ctx, cfg, *s, progress, csv, rows, failures, verdicts); !r) return r;
     }
     md += markdown_table({"scenario", "what holds means", "verdict", "numbers"}, rows);
     md += fmt::format("\nWall time of these scenarios: {} (ground truth from the cache where present).\n",
