@@ -86,6 +86,7 @@ bool CompositorNode::take(const Received<msgs::HdrViews>& s) {
                                          : compositor::four_monitor_layout(view_w_, view_h_, cfg_.monitor_transforms);
         canvas_.assign(size_t(layout_.width) * layout_.height * 4, 0);
         clean_.clear();
+        spans_.clear();
         shown_ = nullptr;
         window_.reset();
         if (cfg_.display != "headless") {
@@ -219,11 +220,20 @@ void CompositorNode::compose_and_emit(const Received<msgs::HdrViews>* views) {
         // cleared every frame.
         const bool clean =
             !cfg_.overlay && std::find(clean_.begin(), clean_.end(), canvas) != clean_.end();
+        // Without the overlay, each canvas remembers what its last compose wrote (the pixels the
+        // object does not cover stay 0 from frame to frame and are not rewritten).
+        compositor::CanvasSpans* spans = nullptr;
+        if (!cfg_.overlay) {
+            auto it = std::find_if(spans_.begin(), spans_.end(), [&](const auto& e) { return e.first == canvas; });
+            if (it == spans_.end()) it = spans_.insert(spans_.end(), {canvas, compositor::CanvasSpans{}});
+            spans = &it->second;
+        }
         if (fresh) {
             const msgs::HdrViews& hv = views->msg();
             const glm::vec3* ptrs[4];
             for (int k = 0; k < 4; ++k) ptrs[k] = msgs::plane_row<glm::vec3>(views->data(), hv.views[k], 0);
-            compositor::compose(layout_, ptrs, hv.views[0].step, cfg_.exposure, cfg_.tone, canvas, stride, !clean);
+            compositor::compose(layout_, ptrs, hv.views[0].step, cfg_.exposure, cfg_.tone, canvas, stride, !clean,
+                                spans);
         } else if (cfg_.overlay) {
             const glm::vec3* ptrs[4];
             for (int k = 0; k < 4; ++k) ptrs[k] = last_[size_t(k)].data();
@@ -232,9 +242,11 @@ void CompositorNode::compose_and_emit(const Received<msgs::HdrViews>* views) {
             // No new views, a view turned stale: the last canvas, framed below. Its background is
             // clean, so this one's is too. (Views turn fresh again only with new views.)
             std::memcpy(canvas, shown_, stride * size_t(layout_.height));
+            if (spans) spans->invalidate();  // it holds another canvas's pixels now
         }
         if (!cfg_.overlay && !clean) clean_.push_back(canvas);
         // A stale view gets a red frame around its region so the exhibit shows it is frozen.
+        if (stale && spans) spans->invalidate();  // the red frames lie in the views' regions
         for (int k = 0; k < 4; ++k) {
             if (!(stale & (1u << k))) continue;
             for (int y = 0; y < view_h_; ++y)

@@ -69,6 +69,9 @@ private:
     uint32_t stale_mask_ = 0;
     std::vector<uint8_t> canvas_;  ///< the canvas when it does not fit a display slot or none is free
     std::vector<const uint8_t*> clean_;  ///< canvases (slots, canvas_) cleared outside the views for layout_
+    /// Per canvas (slot or canvas_), what the last compose left in its views' regions, so that the
+    /// next compose into it writes only the pixels that change (compositor::CanvasSpans).
+    std::vector<std::pair<const uint8_t*, compositor::CanvasSpans>> spans_;
     const uint8_t* shown_ = nullptr;     ///< the last canvas composed
     std::array<msgs::NodeTiming, 4> timings_{};
     double fps_ = 0.0;

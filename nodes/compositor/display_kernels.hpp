@@ -66,6 +66,8 @@ Layout four_monitor_layout(int view_w, int view_h, const std::array<IMat2, 4>& t
 /// `clear_background` false writes only the views' pixels and leaves the rest of the canvas as it
 /// is: the background between the views never changes, so a caller that cleared it once (and
 /// drew nothing else there since) skips rewriting most of a cross canvas (5/9 of it) per frame.
+/// Only the span of each view row between its first and last pixel of non-zero bytes is
+/// tone-mapped; the pixels outside it get the value of a zero radiance, computed once.
 /// The rows are tone-mapped eight floats at a time where the CPU has AVX2 (the same bytes);
 /// allow_avx2 false keeps them on SSE2 (bench_compositor's baseline, the tests' second path).
 void compose(const Layout& layout, std::span<const glm::vec3* const> views, float exposure,
@@ -75,6 +77,31 @@ void compose(const Layout& layout, std::span<const glm::vec3* const> views, floa
 /// read where they lie, e.g. in a ring slot.
 void compose(const Layout& layout, std::span<const glm::vec3* const> views, size_t view_stride, float exposure,
              ToneOperator op, uint8_t* canvas, size_t stride, bool clear_background = true,
+             bool allow_avx2 = true);
+
+/// What compose() last wrote into one canvas, so that the next compose() into the same canvas
+/// writes only what changes: per view row (4 x view height, view k's rows first), the span of
+/// pixels that compose() tone-mapped (the row's first to last pixel of non-zero bytes; lo > hi:
+/// none); every other pixel of the view's region then holds the value of a zero radiance. The
+/// next compose() tone-maps its own spans and writes the union of both spans per row, plus
+/// nothing else. Used only for the same view size, exposure and operator and without
+/// clear_background; call invalidate() when anything else writes into the views' regions (a red
+/// stale frame, a copy of another canvas). The tracer leaves every pixel the object does not
+/// cover at 0, about 80 % of a view, and the same pixels from frame to frame.
+struct CanvasSpans {
+    std::vector<int32_t> lo, hi;
+    int view_width = 0, view_height = 0;
+    float exposure = 0.0f;
+    ToneOperator op = ToneOperator::kAces;
+    bool valid = false;
+    void invalidate() { valid = false; }
+};
+
+/// compose() with view rows `view_stride` bytes apart that skips, with `spans`, the pixels of
+/// the canvas that keep their value (see CanvasSpans; nullptr: every view pixel is written). The
+/// canvas is the same, byte for byte, as compose() without spans would leave it.
+void compose(const Layout& layout, std::span<const glm::vec3* const> views, size_t view_stride, float exposure,
+             ToneOperator op, uint8_t* canvas, size_t stride, bool clear_background, CanvasSpans* spans,
              bool allow_avx2 = true);
 
 /// Where view pixel centre (x, y) lands on the canvas (pixel indices).

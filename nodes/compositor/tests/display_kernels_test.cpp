@@ -8,6 +8,7 @@
 #include <set>
 
 #include "nodes/compositor/tests/compose_reference.hpp"
+#include "nodes/compositor/tests/compose_whole_rows.hpp"
 
 namespace holo::compositor {
 namespace {
@@ -231,6 +232,91 @@ TEST(Layout, ComposeEqualsThePerPixelReferenceByteForByte) {
                                         << clear << " (SSE2 rows)";
                     }
     }
+}
+
+// Views as the tracer writes them: most pixels +0.0 (not covered by the object), rows entirely
+// zero, spans of radiance with zero pixels inside and at either end of a row, -0.0 and denormals
+// (not zero bytes) among the zeros. compose() tone-maps only each row's non-zero span; the canvas
+// equals the per-pixel reference and the kernel that tone-maps every pixel, byte for byte.
+TEST(Layout, ComposeOfMostlyZeroViewsEqualsTheReferenceByteForByte) {
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> u(-0.2f, 2.0f);
+    std::array<IMat2, 4> mons = {view_transform(0, true), view_transform(90, false), view_transform(180, true),
+                                 view_transform(270, true)};
+    const Layout layouts[] = {cross_layout(64, 64), cross_layout(37, 23), cross_layout(40, 40, 100, 30),
+                              four_monitor_layout(31, 17, mons), cross_layout(1, 1)};
+    for (const Layout& l : layouts) {
+        const int w = l.view_width, h = l.view_height;
+        std::vector<std::vector<glm::vec3>> views(4, std::vector<glm::vec3>(size_t(w) * h, glm::vec3(0.0f)));
+        for (size_t k = 0; k < 4; ++k) {
+            auto& v = views[k];
+            for (int y = 0; y < h; ++y) {
+                if (y % 5 == 1) continue;  // a zero row
+                // A span [a, b] of radiance, some zero pixels and channels inside it.
+                const int a = int(rng() % unsigned(w)), b = std::min(w - 1, a + int(rng() % unsigned(w)));
+                for (int x = a; x <= b; ++x) {
+                    glm::vec3& p = v[size_t(y) * w + size_t(x)];
+                    const unsigned r = rng() % 9;
+                    p = r == 0 ? glm::vec3(0.0f) : r == 1 ? glm::vec3(0.0f, u(rng), 0.0f) : glm::vec3(u(rng), u(rng), u(rng));
+                }
+                if (y % 7 == 3) v[size_t(y) * w + size_t(w - 1)] = glm::vec3(-0.0f, 0.0f, 0.0f);  // last pixel, -0
+                if (y % 11 == 4) v[size_t(y) * w] = glm::vec3(0.0f, 0.0f, 1e-40f);               // first, denormal
+            }
+        }
+        const glm::vec3* all[4] = {views[0].data(), views[1].data(), views[2].data(), views[3].data()};
+        const size_t stride = size_t(l.width) * 4 + 4;
+        for (ToneOperator op : {ToneOperator::kAces, ToneOperator::kReinhard, ToneOperator::kClamp})
+            for (float exposure : {1.0f, 0.37f})
+                for (bool clear : {true, false}) {
+                    std::vector<uint8_t> a(stride * l.height, 7), b(a), s(a), r(a);
+                    reference::compose(l, std::span(all, 4), exposure, op, a.data(), stride, clear);
+                    compose(l, std::span(all, 4), exposure, op, b.data(), stride, clear);
+                    compose(l, std::span(all, 4), exposure, op, s.data(), stride, clear, false);
+                    whole_rows::compose(l, std::span(all, 4), exposure, op, r.data(), stride, clear);
+                    ASSERT_EQ(a, b) << l.view_width << "x" << l.view_height << " op " << int(op) << " exposure "
+                                    << exposure << " clear " << clear;
+                    ASSERT_EQ(a, s) << l.view_width << "x" << l.view_height << " (SSE2 rows)";
+                    ASSERT_EQ(a, r) << l.view_width << "x" << l.view_height << " (whole rows)";
+                }
+    }
+}
+
+// compose() with CanvasSpans over a run of frames into one canvas: every frame's canvas equals the
+// reference composed into a canvas of its own over the same frames (views whose spans grow, shrink,
+// move, vanish and come back, a view missing in some frames, an exposure change, a clear), on
+// cross, clipped, overlapping and four-monitor layouts, on both row paths.
+TEST(Layout, ComposeWithSpansOverFramesEqualsTheReferenceByteForByte) {
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<float> u(-0.2f, 2.0f);
+    std::array<IMat2, 4> mons = {view_transform(0, true), view_transform(90, false), view_transform(180, true),
+                                 view_transform(270, true)};
+    const Layout layouts[] = {cross_layout(64, 64), cross_layout(37, 23), cross_layout(40, 40, 100, 30),
+                              cross_layout(33, 70, 0, 20), four_monitor_layout(31, 17, mons)};
+    for (const Layout& l : layouts)
+        for (bool avx2 : {true, false}) {
+            const int w = l.view_width, h = l.view_height;
+            const size_t stride = size_t(l.width) * 4 + 4;
+            std::vector<uint8_t> a(stride * l.height, 7), b(a);
+            CanvasSpans spans;
+            for (int frame = 0; frame < 24; ++frame) {
+                std::vector<std::vector<glm::vec3>> views(4, std::vector<glm::vec3>(size_t(w) * h, glm::vec3(0.0f)));
+                for (size_t k = 0; k < 4; ++k)
+                    for (int y = 0; y < h; ++y) {
+                        if (rng() % 4 == 0) continue;  // a zero row
+                        const int c = int(rng() % unsigned(w)), r = int(rng() % unsigned(w / 2 + 1));
+                        for (int x = std::max(0, c - r); x <= std::min(w - 1, c + r); ++x)
+                            views[k][size_t(y) * w + size_t(x)] =
+                                rng() % 6 == 0 ? glm::vec3(0.0f) : glm::vec3(u(rng), u(rng), u(rng));
+                    }
+                const glm::vec3* ptrs[4] = {views[0].data(), frame % 5 == 2 ? nullptr : views[1].data(), views[2].data(),
+                                            views[3].data()};
+                const float exposure = frame >= 16 && frame < 19 ? 0.5f : 1.0f;
+                const bool clear = frame == 0 || frame == 10;
+                reference::compose(l, std::span(ptrs, 4), exposure, ToneOperator::kAces, a.data(), stride, clear);
+                compose(l, std::span(ptrs, 4), 0, exposure, ToneOperator::kAces, b.data(), stride, clear, &spans, avx2);
+                ASSERT_EQ(a, b) << w << "x" << h << " canvas " << l.width << " frame " << frame << " avx2 " << avx2;
+            }
+        }
 }
 
 // A NaN or infinite radiance has no tone-mapped value (ACES of infinity is NaN): such a pixel is
