@@ -611,19 +611,10 @@ int cmd_check(const Args& a) {
     return rc;
 }
 
-}  // namespace
+const char* const kThreads = "worker threads (0: one per core)";
 
-int main(int argc, char** argv) {
-    CLI::App app{"Exhibits: check them, render camera frames, fill the frame cache, ground truth, the panorama and "
-                 "the documentation pictures.",
-                 "holo scene"};
-    holo::cli::configure(app);
-    app.require_subcommand(1);
-    Args a;
-    const char* kThreads = "worker threads (0: one per core)";
-    auto* render = holo::cli::add_verb(app, "render", "the four cameras' RGBD frames, into a folder or a bag");
-    Options(render, a)
-        .exhibits(false)
+void render_options(Options o) {
+    o.exhibits(false)
         .value("-o", "output folder, or FILE.mcap")
         .required()
         .whole("--frames", "frames to render (default: the timeline's)", 1)
@@ -631,17 +622,19 @@ int main(int argc, char** argv) {
         .flag("--ideal", "no sensor model: exact depth, no noise")
         .whole("--threads", kThreads, 0)
         .flag("--no-ros-mirror", "bag: raw slots only, no ROS 2 copies");
-    auto* cache = holo::cli::add_verb(app, "cache", "fill the four synthetic drivers' frame caches before a launch");
-    Options(cache, a)
-        .exhibits(false)
+}
+
+void cache_options(Options o) {
+    o.exhibits(false)
         .whole("--frames", "frames (default: the timeline's)", 1)
         .whole("--start", "first frame", 0)
         .flag("--ideal", "no sensor model")
         .whole("--threads", kThreads, 0)
         .value("--dir", "cache folder (default: the cache root's frames/<exhibit>-<hash>-...)");
-    auto* gt = holo::cli::add_verb(app, "gt", "path-traced ground-truth views of one frame");
-    Options(gt, a)
-        .exhibits(false)
+}
+
+void gt_options(Options o) {
+    o.exhibits(false)
         .whole("--frame", "the frame", 0)
         .whole("--spp", "samples per pixel", 1)
         .value("-o", "output folder")
@@ -653,47 +646,82 @@ int main(int argc, char** argv) {
         .whole("--threads", kThreads, 0)
         .flag("--no-cache", "render even when the cache holds the result")
         .flag("--progressive", "write the views after every pass");
-    auto* pano = holo::cli::add_verb(app, "panorama", "the 360-degree panorama theta of the static room");
-    Options(pano, a)
-        .exhibits(false)
+}
+
+void panorama_options(Options o) {
+    o.exhibits(false)
         .value("-o", "output file (theta.exr)")
         .required()
         .whole("--width", "pixels", 1)
         .whole("--height", "pixels", 1)
         .whole("--ss", "supersampling per axis", 1)
         .whole("--threads", kThreads, 0);
-    auto* docs = holo::cli::add_verb(app, "docs", "the documentation pictures of exhibits");
-    Options(docs, a)
-        .exhibits(true)
+}
+
+void docs_options(Options o) {
+    o.exhibits(true)
         .value("-o", "output folder")
         .required()
         .whole("--spp", "samples per pixel of the ground-truth picture", 1)
         .whole("--frame", "the frame (default: the timeline's middle)", 0)
         .whole("--threads", kThreads, 0);
-    auto* actors = holo::cli::add_verb(app, "actors", "which camera sees which actor: a Markdown table");
-    Options(actors, a)
-        .exhibits(true)
-        .whole("--samples", "frames sampled over the timeline", 1)
-        .value("--scale", "image scale in (0, 1] (default 0.25)",
-               CLI::Validator(
-                   [](std::string& v) {
-                       char* end = nullptr;
-                       const double x = std::strtod(v.c_str(), &end);
-                       return end != v.c_str() && !*end && x > 0 && x <= 1
-                                  ? std::string()
-                                  : "expected a number in (0, 1], found '" + v + "'";
-                   },
-                   "(0,1]", "scale"))
-        .whole("--threads", kThreads, 0);
-    auto* check = holo::cli::add_verb(app, "check", "load and validate exhibits only (errors name file:line)");
-    Options(check, a).exhibits(true);
+}
 
+CLI::Validator unit_interval() {
+    return CLI::Validator(
+        [](std::string& v) {
+            char* end = nullptr;
+            const double x = std::strtod(v.c_str(), &end);
+            return end != v.c_str() && !*end && x > 0 && x <= 1 ? std::string()
+                                                                 : "expected a number in (0, 1], found '" + v + "'";
+        },
+        "(0,1]", "scale");
+}
+
+void actors_options(Options o) {
+    o.exhibits(true)
+        .whole("--samples", "frames sampled over the timeline", 1)
+        .value("--scale", "image scale in (0, 1] (default 0.25)", unit_interval())
+        .whole("--threads", kThreads, 0);
+}
+
+void check_options(Options o) { o.exhibits(true); }
+
+// The verbs of `holo scene`: name, one line of help, options, what runs it.
+struct Verb {
+    const char* name;
+    const char* help;
+    void (*options)(Options);
+    int (*run)(const Args&);
+};
+
+const Verb kVerbs[] = {
+    {"render", "the four cameras' RGBD frames, into a folder or a bag", render_options, cmd_render},
+    {"cache", "fill the four synthetic drivers' frame caches before a launch", cache_options, cmd_cache},
+    {"gt", "path-traced ground-truth views of one frame", gt_options, cmd_gt},
+    {"panorama", "the 360-degree panorama theta of the static room", panorama_options, cmd_panorama},
+    {"docs", "the documentation pictures of exhibits", docs_options, cmd_docs},
+    {"actors", "which camera sees which actor: a Markdown table", actors_options, cmd_actors},
+    {"check", "load and validate exhibits only (errors name file:line)", check_options, cmd_check},
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    CLI::App app{"Exhibits: check them, render camera frames, fill the frame cache, ground truth, the panorama and "
+                 "the documentation pictures.",
+                 "holo scene"};
+    holo::cli::configure(app);
+    app.require_subcommand(1);
+    Args a;
+    std::vector<std::pair<CLI::App*, const Verb*>> subs;
+    for (const Verb& v : kVerbs) {
+        CLI::App* sub = holo::cli::add_verb(app, v.name, v.help);
+        v.options(Options(sub, a));
+        subs.emplace_back(sub, &v);
+    }
     if (auto code = holo::cli::parse(app, argc, argv)) return *code;
-    if (*render) return cmd_render(a);
-    if (*cache) return cmd_cache(a);
-    if (*gt) return cmd_gt(a);
-    if (*pano) return cmd_panorama(a);
-    if (*docs) return cmd_docs(a);
-    if (*actors) return cmd_actors(a);
-    return cmd_check(a);
+    for (const auto& [sub, v] : subs)
+        if (*sub) return v->run(a);
+    return usage();
 }
