@@ -291,7 +291,7 @@ private:
             node_command(n, opt_.prefix, c.status_name, c.params_fd >= 0 ? "/proc/self/fd/3" : "", c.overrides);
 
         // A fresh status record: the node fills it in.
-        std::memset(static_cast<void*>(c.status), 0, sizeof(node_status::Status));
+        node_status::clear_for_start(*c.status);
         init_status(*c.status);
 
         int out[2] = {-1, -1}, err[2] = {-1, -1};

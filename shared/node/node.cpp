@@ -6,8 +6,10 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cstddef>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -683,6 +685,21 @@ std::string read_note(const Status& st) {
         if (st.note_seq.load(std::memory_order_relaxed) == before) return std::string(text, strnlen(text, sizeof(text)));
     }
     return {};
+}
+
+void clear_for_start(Status& st) {
+    // Odd while the text is cleared, then the next even value: a reader that was copying the
+    // previous process's note sees the count move and reads again (a restart at 0 could bring the
+    // count back to the value it saw before and let a torn text through).
+    const uint32_t writing = st.note_seq.load(std::memory_order_relaxed) | 1u;
+    st.note_seq.store(writing, std::memory_order_relaxed);
+    std::atomic_thread_fence(std::memory_order_release);
+    static_assert(offsetof(Status, note_seq) + sizeof(Status::note_seq) == offsetof(Status, note) &&
+                      sizeof(Status) - offsetof(Status, note) - sizeof(Status::note) < alignof(Status),
+                  "note_seq and then the note are the last fields: everything before is cleared at once");
+    std::memset(static_cast<void*>(&st), 0, offsetof(Status, note_seq));
+    for (char& c : st.note) std::atomic_ref<char>(c).store(0, std::memory_order_relaxed);
+    st.note_seq.store(writing + 1, std::memory_order_release);
 }
 
 std::string segment_name(std::string_view prefix, std::string_view node) {

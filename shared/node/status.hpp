@@ -84,6 +84,9 @@ std::string segment_name(std::string_view prefix, std::string_view node);
 /// The node's note (NodeContext::set_note), read under its seqlock; "" when none was set or the
 /// node was writing it at each of three tries.
 std::string read_note(const Status& st);
+/// Zeroes the record for the next process of the node (a spawn or respawn), all but the note's
+/// seqlock count, which moves on to its next even value.
+void clear_for_start(Status& st);
 /// Bytes of the object (page-rounded sizeof(Status)).
 size_t segment_bytes();
 

@@ -1,11 +1,12 @@
 // A node process run by hand (no launcher): the command line, --describe, config errors, and the
 // bad-frame policy: a short, corrupt or out-of-bounds frame is dropped and counted, the node
-// keeps relaying good frames, and SIGTERM ends it cleanly.
+// keeps relaying good frames, and SIGTERM ends it cleanly; and the status record a spawn clears.
 
 #include <signal.h>
 
 #include <chrono>
 #include <cstring>
+#include <memory>
 
 #include <gtest/gtest.h>
 
@@ -21,6 +22,23 @@ namespace holo {
 namespace {
 
 using namespace std::chrono_literals;
+
+TEST(NodeStatus, ClearForStartMovesTheNoteCountOn) {
+    auto st = std::make_unique<node_status::Status>();
+    st->frames = 7;
+    std::strcpy(st->note, "quality level 3");
+    st->note_seq = 6;
+    ASSERT_EQ(node_status::read_note(*st), "quality level 3");
+    node_status::clear_for_start(*st);
+    // A reader that saw 6 before copying sees another even count after: it reads again.
+    EXPECT_EQ(st->note_seq.load(), 8u);
+    EXPECT_EQ(node_status::read_note(*st), "");
+    EXPECT_EQ(st->frames.load(), 0u);
+    // A process killed while writing its note left the count odd: the next one is even again.
+    st->note_seq = 9;
+    node_status::clear_for_start(*st);
+    EXPECT_EQ(st->note_seq.load(), 10u);
+}
 
 TEST(NodeProcess, DescribePrintsPorts) {
     auto [rc, out] = test::run(test::bin("holo_demo_relay") + " --describe");
