@@ -6,19 +6,14 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include "shared/testing/smooth_noise.hpp"
+
 namespace holo::bgs {
 namespace {
 
 constexpr int kW = 160, kH = 120;
 
-cv::Mat texture(int seed, int w = kW, int h = kH) {
-    cv::Mat small(h / 8, w / 8, CV_8UC3);
-    cv::RNG rng(seed);
-    rng.fill(small, cv::RNG::UNIFORM, 30, 220);
-    cv::Mat t;
-    cv::resize(small, t, cv::Size(w, h), 0, 0, cv::INTER_LINEAR);
-    return t;
-}
+cv::Mat texture(int seed, int w = kW, int h = kH) { return testing::smooth_noise(w, h, CV_8UC3, seed, 30, 220, 8); }
 
 // A textured wall at 3 m seen through a noisy sensor; a box can be pasted in front of it.
 struct Scene {

@@ -5,17 +5,12 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include "shared/testing/smooth_noise.hpp"
+
 namespace holo::tdf {
 namespace {
 
-cv::Mat textured_color(int w, int h, int seed = 1) {
-    cv::Mat noise(h / 4, w / 4, CV_8UC3);
-    cv::RNG rng(seed);
-    rng.fill(noise, cv::RNG::UNIFORM, 0, 256);
-    cv::Mat c;
-    cv::resize(noise, c, cv::Size(w, h), 0, 0, cv::INTER_LINEAR);
-    return c;
-}
+cv::Mat textured_color(int w, int h, int seed = 1) { return testing::smooth_noise(w, h, CV_8UC3, seed, 0, 256, 4); }
 
 TEST(Median, FillsAHoleWithTheMedianOfValidForegroundNeighbours) {
     cv::Mat d(5, 5, CV_32F, cv::Scalar(1.0f));

@@ -13,6 +13,7 @@
 #include "msgs/camera.hpp"
 #include "nodes/temporal_depth_filter/depth_filter.hpp"
 #include "shared/synth/sensor_model.hpp"
+#include "shared/testing/smooth_noise.hpp"
 
 namespace holo::tdf {
 namespace {
@@ -44,14 +45,7 @@ cv::Mat ideal_depth() {
     return d;
 }
 
-cv::Mat textured_radiance(int seed) {
-    cv::Mat small(kH / 4, kW / 4, CV_32FC3);
-    cv::RNG rng(seed);
-    rng.fill(small, cv::RNG::UNIFORM, 0.05, 0.9);
-    cv::Mat r;
-    cv::resize(small, r, cv::Size(kW, kH), 0, 0, cv::INTER_LINEAR);
-    return r;
-}
+cv::Mat textured_radiance(int seed) { return testing::smooth_noise(kW, kH, CV_32FC3, seed, 0.05, 0.9, 4); }
 
 cv::Mat figure_mask() {
     cv::Mat m = cv::Mat::zeros(kH, kW, CV_8U);
