@@ -28,33 +28,35 @@ struct Image {
 using ImageF = Image<float>;
 using Image3 = Image<glm::vec3>;
 
-/// Bilinear sample at continuous coordinates (x, y), clamped to the border.
-template <typename T>
-T sample_bilinear(const Image<T>& img, float x, float y) {
+namespace detail {
+// Bilinear sample at (x, y) with the columns mapped by `col` (clamp or wrap) and rows clamped.
+template <typename T, typename ColumnMap>
+T sample_bilinear_with(const Image<T>& img, float x, float y, ColumnMap col) {
     float fx = x - 0.5f, fy = y - 0.5f;
     float x0f = std::floor(fx), y0f = std::floor(fy);
     float ax = fx - x0f, ay = fy - y0f;
     int x0 = int(x0f), y0 = int(y0f);
-    int xa = std::clamp(x0, 0, img.width - 1), xb = std::clamp(x0 + 1, 0, img.width - 1);
+    int xa = col(x0), xb = col(x0 + 1);
     int ya = std::clamp(y0, 0, img.height - 1), yb = std::clamp(y0 + 1, 0, img.height - 1);
     T top = img.at(xa, ya) * (1.0f - ax) + img.at(xb, ya) * ax;
     T bot = img.at(xa, yb) * (1.0f - ax) + img.at(xb, yb) * ax;
     return top * (1.0f - ay) + bot * ay;
 }
+}  // namespace detail
+
+/// Bilinear sample at continuous coordinates (x, y), clamped to the border.
+template <typename T>
+T sample_bilinear(const Image<T>& img, float x, float y) {
+    return detail::sample_bilinear_with(img, x, y, [w = img.width](int v) { return std::clamp(v, 0, w - 1); });
+}
 
 /// Bilinear sample with wrap-around in x (longitude of an equirectangular map), clamp in y.
 template <typename T>
 T sample_bilinear_wrap_x(const Image<T>& img, float x, float y) {
-    float fx = x - 0.5f, fy = y - 0.5f;
-    float x0f = std::floor(fx), y0f = std::floor(fy);
-    float ax = fx - x0f, ay = fy - y0f;
-    int x0 = int(x0f), y0 = int(y0f);
-    auto wrap = [w = img.width](int v) { v %= w; return v < 0 ? v + w : v; };
-    int xa = wrap(x0), xb = wrap(x0 + 1);
-    int ya = std::clamp(y0, 0, img.height - 1), yb = std::clamp(y0 + 1, 0, img.height - 1);
-    T top = img.at(xa, ya) * (1.0f - ax) + img.at(xb, ya) * ax;
-    T bot = img.at(xa, yb) * (1.0f - ax) + img.at(xb, yb) * ax;
-    return top * (1.0f - ay) + bot * ay;
+    return detail::sample_bilinear_with(img, x, y, [w = img.width](int v) {
+        v %= w;
+        return v < 0 ? v + w : v;
+    });
 }
 
 /// sRGB transfer function decode of an 8-bit value to linear [0, 1].

@@ -116,6 +116,19 @@ void ensure_size(Image<T>& img, int w, int h) {
     img.px.resize(size_t(w) * size_t(h));
 }
 
+// Zeroes row y (w pixels of C floats at `out`) outside box b; false when the whole row is
+// outside (then it is all zero).
+template <int C>
+bool zero_outside(float* out, int w, int y, const Box& b) {
+    if (b.empty() || y < b.y0 || y > b.y1) {
+        std::fill(out, out + size_t(w) * C, 0.0f);
+        return false;
+    }
+    std::fill(out, out + size_t(b.x0) * C, 0.0f);
+    std::fill(out + size_t(b.x1 + 1) * C, out + size_t(w) * C, 0.0f);
+    return true;
+}
+
 // 2x2 box halving of the support of `s` (w x h, C floats per pixel) into d ((w+1)/2 x (h+1)/2),
 // zeros outside; returns d's support.
 template <int C>
@@ -125,12 +138,7 @@ Box halve_box(const float* s, int w, int h, Box sb, float* d) {
     if (!sb.empty()) db = {sb.x0 / 2, sb.y0 / 2, sb.x1 / 2, sb.y1 / 2};
     for (int y = 0; y < dh; ++y) {
         float* out = d + size_t(y) * size_t(dw) * C;
-        if (db.empty() || y < db.y0 || y > db.y1) {
-            std::fill(out, out + size_t(dw) * C, 0.0f);
-            continue;
-        }
-        std::fill(out, out + size_t(db.x0) * C, 0.0f);
-        std::fill(out + size_t(db.x1 + 1) * C, out + size_t(dw) * C, 0.0f);
+        if (!zero_outside<C>(out, dw, y, db)) continue;
         const float* r0 = s + size_t(2 * y) * size_t(w) * C;
         const float* r1 = s + size_t(std::min(2 * y + 1, h - 1)) * size_t(w) * C;
         // Pixels whose right source column exists; the last one of an odd width clamps.
@@ -183,12 +191,7 @@ Box kawase0_box(const float* s, int w, int h, Box sb, float* d, std::vector<floa
     };
     for (int y = 0; y < h; ++y) {
         float* out = d + size_t(y) * size_t(w) * C;
-        if (db.empty() || y < db.y0 || y > db.y1) {
-            std::fill(out, out + size_t(w) * C, 0.0f);
-            continue;
-        }
-        std::fill(out, out + size_t(db.x0) * C, 0.0f);
-        std::fill(out + size_t(db.x1 + 1) * C, out + size_t(w) * C, 0.0f);
+        if (!zero_outside<C>(out, w, y, db)) continue;
         const float* a = tmp_row(y - 1);
         const float* b = tmp_row(y);
         const float* e = tmp_row(y + 1);

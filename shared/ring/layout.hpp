@@ -64,6 +64,15 @@ struct alignas(64) ReaderEntry {
 };
 static_assert(sizeof(ReaderEntry) == 128);
 
+/// Clears an entry's pins, wait flag, lockstep claim and counters (relaxed stores; the caller
+/// owns the entry and publishes it with `active` or `owner`).
+inline void clear_reader_entry(ReaderEntry& e) {
+    for (auto& p : e.pins) p.store(0, std::memory_order_relaxed);
+    e.waiting.store(0, std::memory_order_relaxed);
+    e.taken.store(0, std::memory_order_relaxed);
+    for (auto* c : {&e.delivered, &e.missed, &e.torn, &e.timeouts, &e.faults}) c->store(0, std::memory_order_relaxed);
+}
+
 struct alignas(64) SlotMeta {
     std::atomic<uint64_t> seq;  ///< seq of the frame in the slot, 0 = empty, kWriting = filling
     std::atomic<uint64_t> size;

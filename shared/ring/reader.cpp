@@ -72,13 +72,7 @@ ReaderEntry* claim_entry(Header* h, Mode mode, uint64_t taken, uint32_t* index) 
         uint32_t high = h->reader_high.load();
         while (high < i + 1 && !h->reader_high.compare_exchange_weak(high, i + 1)) {
         }
-        for (auto& p : e.pins) p.store(0, std::memory_order_relaxed);
-        e.waiting.store(0, std::memory_order_relaxed);
-        e.delivered.store(0, std::memory_order_relaxed);
-        e.missed.store(0, std::memory_order_relaxed);
-        e.torn.store(0, std::memory_order_relaxed);
-        e.timeouts.store(0, std::memory_order_relaxed);
-        e.faults.store(0, std::memory_order_relaxed);
+        clear_reader_entry(e);
         e.mode.store(static_cast<uint32_t>(mode), std::memory_order_relaxed);
         e.taken.store(taken, std::memory_order_relaxed);
         e.active.store(1, std::memory_order_seq_cst);

@@ -217,14 +217,7 @@ uint32_t sweep_dead_readers(Header* h) {
         if (o == 0 || o == kReclaiming || owner_alive(o)) continue;
         if (!e.owner.compare_exchange_strong(o, kReclaiming)) continue;
         e.active.store(0, std::memory_order_relaxed);
-        e.waiting.store(0, std::memory_order_relaxed);
-        for (auto& p : e.pins) p.store(0, std::memory_order_relaxed);
-        e.taken.store(0, std::memory_order_relaxed);
-        e.delivered.store(0, std::memory_order_relaxed);
-        e.missed.store(0, std::memory_order_relaxed);
-        e.torn.store(0, std::memory_order_relaxed);
-        e.timeouts.store(0, std::memory_order_relaxed);
-        e.faults.store(0, std::memory_order_relaxed);
+        clear_reader_entry(e);
         e.owner.store(0, std::memory_order_release);
         ++n;
     }

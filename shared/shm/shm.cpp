@@ -125,13 +125,17 @@ Result<Mapping> Mapping::create(const std::string& name, size_t bytes, bool* exi
         return make_error("shm segment {}: cannot reserve {} bytes: {}", name, bytes,
                           errno_text(fe));
     }
-    void* p = ::mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_SHARED | MAP_POPULATE, fd, 0);
+    auto m = map(fd, name, bytes, PROT_READ | PROT_WRITE, MAP_SHARED | MAP_POPULATE);
+    if (!m) ::shm_unlink(name.c_str());
+    return m;
+}
+
+Result<Mapping> Mapping::map(int fd, const std::string& name, size_t bytes, int prot, int flags) {
+    void* p = ::mmap(nullptr, bytes, prot, flags, fd, 0);
     int e = errno;
     ::close(fd);
-    if (p == MAP_FAILED) {
-        ::shm_unlink(name.c_str());
+    if (p == MAP_FAILED)
         return make_error("shm segment {}: mmap of {} bytes failed: {}", name, bytes, errno_text(e));
-    }
     Mapping m;
     m.data_ = static_cast<std::byte*>(p);
     m.size_ = bytes;
@@ -160,17 +164,8 @@ Result<Mapping> Mapping::open(const std::string& name, bool writable) {
     // so its first frames do not pay a page fault per 4 KiB. A read-only one is a monitor's
     // (ring::topic_stats, list_topics, status segments), which reads a header and a table: it
     // maps lazily, as populating a 52 MiB views ring cost ~11 ms a look-up (bench_ring --stats-cost).
-    void* p = ::mmap(nullptr, bytes, writable ? PROT_READ | PROT_WRITE : PROT_READ,
-                     MAP_SHARED | (writable ? MAP_POPULATE : 0), fd, 0);
-    int e = errno;
-    ::close(fd);
-    if (p == MAP_FAILED)
-        return make_error("shm segment {}: mmap of {} bytes failed: {}", name, bytes, errno_text(e));
-    Mapping m;
-    m.data_ = static_cast<std::byte*>(p);
-    m.size_ = bytes;
-    m.name_ = name;
-    return m;
+    return map(fd, name, bytes, writable ? PROT_READ | PROT_WRITE : PROT_READ,
+               MAP_SHARED | (writable ? MAP_POPULATE : 0));
 }
 
 Mapping::Mapping(Mapping&& o) noexcept : data_(o.data_), size_(o.size_), name_(std::move(o.name_)) {

@@ -68,6 +68,9 @@ public:
     bool valid() const { return data_ != nullptr; }
 
 private:
+    /// Maps `bytes` of `fd` (closed here either way) as segment `name`.
+    static Result<Mapping> map(int fd, const std::string& name, size_t bytes, int prot, int flags);
+
     std::byte* data_ = nullptr;
     size_t size_ = 0;
     std::string name_;
