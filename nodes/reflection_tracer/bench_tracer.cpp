@@ -12,7 +12,11 @@
 //   trace_fg, composite (ours, steps 3 and 5): the covered pixels alone against the pass over
 //     every pixel of the view (tests/trace_reference.hpp);
 //   fg_input: a received frame's conversion into the pyramids' input over the masks' boxes
-//     against every pixel.
+//     against every pixel;
+//   publish: the four views into a views message, the covered rows only (write_view into a slot
+//     that holds the generation's output) against every row (the previous publish).
+// trace_fg runs on the four visitors (arg 0) and on one visitor of 5.4k discs (arg 1, the size of
+// the live exhibit's clouds).
 //
 //   build/bin/bench_tracer [EXHIBIT] [--benchmark_repetitions=6 ...]
 
@@ -38,6 +42,7 @@ struct World {
     Setup setup;
     std::array<HitBuffer, 4> hits;
     std::array<Foreground, 2> fg;  // the visitors, and the visitors 2 cm further round
+    Foreground fg_one;             // one visitor, discs 2 cm apart (the live exhibit's cloud size)
     std::vector<Image3> colors;
     std::vector<ImageF> masks;
     bool ok = false;
@@ -45,10 +50,11 @@ struct World {
 
 // Standing visitors as bench_reflection has them: discs on vertical cylinders 1.0-1.6 m from the
 // axis, shifted by `shift_m` along their tangent.
-void visitors(Foreground& fg, float shift_m) {
-    const float spacing = 0.0105f;
+// `visitors` of them (1..4) and disc spacing `spacing` (one at 2 cm: 5.4k discs, about the live
+// exhibit's clouds of 2-9k points after the voxel thinning and the d_bor expansion).
+void visitors(Foreground& fg, float shift_m, int count = 4, float spacing = 0.0105f) {
     const float cx[4] = {1.2f, 0.0f, -1.5f, 0.0f}, cy[4] = {0.0f, 1.0f, 0.0f, -1.3f};
-    for (int k = 0; k < 4; ++k)
+    for (int k = 0; k < count; ++k)
         for (float z = -0.9f; z < 0.8f; z += spacing)
             for (float a = 0; a < 6.2831f; a += spacing / 0.2f) {
                 glm::vec3 p(cx[k] + 0.2f * std::cos(a), cy[k] + 0.2f * std::sin(a), z);
@@ -65,8 +71,9 @@ void cameras(World& w) {
     for (int c = 0; c < 4; ++c)
         for (int y = 40; y < 330; ++y)
             for (int x = 200; x < 440; ++x) w.masks[size_t(c)].at(x, y) = 1.0f;
-    for (Foreground& fg : w.fg)
+    for (Foreground* fgp : {&w.fg[0], &w.fg[1], &w.fg_one})
         for (int c = 0; c < 4; ++c) {
+            Foreground& fg = *fgp;
             FgCamera& cam = fg.cameras[size_t(c)];
             cam.present = true;
             cam.fx = cam.fy = 224.0f;
@@ -100,6 +107,7 @@ World& world() {
         for (int k = 0; k < 4; ++k) mesh.hit_points(w.setup.views[size_t(k)], w.hits[size_t(k)], 2);
         visitors(w.fg[0], 0.0f);
         visitors(w.fg[1], 0.02f);
+        visitors(w.fg_one, 0.0f, 1, 0.02f);
         cameras(w);
         w.ok = true;
         return w;
@@ -213,13 +221,14 @@ void pyramids(benchmark::State& state) {
 }
 
 // ours: the frame's trace and composite of the four views (reflectance from shade_static).
+// range(0) (trace_fg): 0 = the four visitors, 1 = one visitor (fg_one).
 template <bool kCovered>
 void ours_step(benchmark::State& state, bool composite) {
     World& w = world();
     if (!w.ok) return state.SkipWithError("no exhibit");
     TraceOptions opt = options(w);
     opt.method = Method::kOurs;
-    Foreground& fg = w.fg[0];
+    Foreground& fg = !composite && state.range(0) == 1 ? w.fg_one : w.fg[0];
     std::array<ForegroundPyramid, 4> pyr;
     for (int c = 0; c < 4; ++c) {
         build_foreground_pyramid(w.colors[size_t(c)], w.masks[size_t(c)], 6, pyr[size_t(c)]);
@@ -247,6 +256,48 @@ void trace_fg_covered(benchmark::State& s) { ours_step<true>(s, false); }
 void trace_fg_every_pixel_reference(benchmark::State& s) { ours_step<false>(s, false); }
 void composite_covered(benchmark::State& s) { ours_step<true>(s, true); }
 void composite_every_pixel_reference(benchmark::State& s) { ours_step<false>(s, true); }
+
+// publish: the four views of ours (after composite_view) into the planes of a views message,
+// every row of psi_f and coverage (the previous publish) against the covered rows only into a
+// message that holds this generation's output already (a slot an earlier frame was written to).
+void publish_views(benchmark::State& state, bool covered_only) {
+    World& w = world();
+    if (!w.ok) return state.SkipWithError("no exhibit");
+    TraceOptions opt = options(w);
+    opt.method = Method::kOurs;
+    std::array<ViewBuffers, 4> buf;
+    std::array<CoveredRows, 4> rows;
+    for (int k = 0; k < 4; ++k) {
+        trace_foreground(w.hits[size_t(k)], w.setup.scene, w.fg[0], opt, buf[size_t(k)]);
+        shade_static(w.hits[size_t(k)], w.setup.scene, opt, buf[size_t(k)]);
+        composite_view(w.hits[size_t(k)], w.setup.scene, opt, buf[size_t(k)]);
+    }
+    const int vw = buf[0].psi_f.width, vh = buf[0].psi_f.height;
+    const size_t rad = size_t(vw) * vh * 12, cov = size_t(vw) * vh;
+    std::vector<uint8_t> slot(4 * (rad + cov)), check(slot.size());
+    auto write = [&](std::vector<uint8_t>& m, bool rows_only) {
+        for (int k = 0; k < 4; ++k)
+            write_view(buf[size_t(k)], &m[size_t(k) * rad], size_t(vw) * 12, &m[4 * rad + size_t(k) * cov], size_t(vw),
+                       rows_only ? &covered_rows(buf[size_t(k)], rows[size_t(k)]) : nullptr);
+    };
+    write(slot, false);  // the slot's first frame: everything
+    write(check, false);
+    for (auto _ : state) {
+        write(slot, covered_only);
+        benchmark::DoNotOptimize(slot.data());
+        benchmark::ClobberMemory();
+    }
+    if (slot != check) state.SkipWithError("the covered rows left a different message");
+    state.counters["covered_share"] = [&] {
+        if (!covered_only) return 1.0;
+        size_t n = 0;
+        for (int k = 0; k < 4; ++k)
+            for (int y = 0; y < vh; ++y) n += size_t(std::max(0, rows[size_t(k)].x1[size_t(y)] - rows[size_t(k)].x0[size_t(y)] + 1));
+        return double(n) / double(4 * size_t(vw) * vh);
+    }();
+}
+void publish_covered_rows(benchmark::State& s) { publish_views(s, true); }
+void publish_every_row_reference(benchmark::State& s) { publish_views(s, false); }
 
 // The pyramids' input of four received 640x360 frames (a 240x290 foreground block moving 4 px a
 // frame), converted over the masks' boxes against every pixel (the previous conversion).
@@ -291,8 +342,10 @@ void fg_input_every_pixel_reference(benchmark::State& s) { fg_input<false>(s); }
 
 BENCHMARK(fg_input_boxes)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 BENCHMARK(fg_input_every_pixel_reference)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
-BENCHMARK(trace_fg_covered)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
-BENCHMARK(trace_fg_every_pixel_reference)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+BENCHMARK(trace_fg_covered)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+BENCHMARK(trace_fg_every_pixel_reference)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+BENCHMARK(publish_covered_rows)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+BENCHMARK(publish_every_row_reference)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 BENCHMARK(composite_covered)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 BENCHMARK(composite_every_pixel_reference)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 BENCHMARK(env_map_incremental)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();

@@ -378,8 +378,26 @@ void ReflectionTracerNode::publish(const msgs::Header& header) {
     msgs::set_frame_id(m->header, "views");
     m->method = uint32_t(cfg_.trace.method);
     m->source_seq = uint32_t(header.seq);
+    auto rec = std::find_if(slot_views_.begin(), slot_views_.end(), [&](const SlotViews& e) { return e.slot == m; });
+    if (rec == slot_views_.end()) rec = slot_views_.insert(slot_views_.end(), SlotViews{m, {}});
     for (int k = 0; k < 4; ++k) {
         const rt::ViewBuffers& b = buffers_[size_t(k)];
+        m->eye_world[k][0] = views_[size_t(k)].eye.x;
+        m->eye_world[k][1] = views_[size_t(k)].eye.y;
+        m->eye_world[k][2] = views_[size_t(k)].eye.z;
+        uint8_t* rad = reinterpret_cast<uint8_t*>(msgs::plane_row<float>(m, m->views[k], 0));
+        uint8_t* cov = msgs::plane_row<uint8_t>(m, m->coverage[k], 0);
+        if (cfg_.supersample == 1 && b.psi_f.width == w && b.psi_f.height == h) {
+            // psi_f as composite_view left it: a slot that holds this generation's zeros and
+            // coverage (an earlier frame of the same psi_r in it) gets the covered rows only.
+            const uint64_t g = b.composite_cleared;
+            const bool holds = g != 0 && rec->generation[size_t(k)] == g;
+            rt::write_view(b, rad, m->views[k].step, cov, m->coverage[k].step,
+                           holds ? &rt::covered_rows(b, covered_rows_[size_t(k)]) : nullptr);
+            rec->generation[size_t(k)] = g;
+            continue;
+        }
+        rec->generation[size_t(k)] = 0;
         const rt::Image3* radiance = &b.psi_f;
         const std::vector<uint8_t>* coverage = &b.coverage;
         if (cfg_.supersample > 1) {
@@ -398,9 +416,6 @@ void ReflectionTracerNode::publish(const msgs::Header& header) {
             std::memcpy(msgs::plane_row<uint8_t>(m, m->coverage[k], uint32_t(y)), &(*coverage)[size_t(y) * w],
                         size_t(w));
         }
-        m->eye_world[k][0] = views_[size_t(k)].eye.x;
-        m->eye_world[k][1] = views_[size_t(k)].eye.y;
-        m->eye_world[k][2] = views_[size_t(k)].eye.z;
     }
     out_.commit(bytes);
 }

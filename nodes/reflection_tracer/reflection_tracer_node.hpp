@@ -98,6 +98,15 @@ private:
     rt::Image3 up_radiance_;               // publish: one view resampled (render_scale < 1)
     std::vector<uint8_t> up_coverage_;
     std::unique_ptr<rt::TruthSwap> truth_;  // only with `truth` (truth_swap.hpp)
+    // publish: per slot of the views ring (by address), the ViewBuffers::composite_cleared
+    // generation of each view whose zeros and coverage the slot's planes hold (0 = none known),
+    // so that a slot that holds them gets only the covered pixels' rows (rt::write_view).
+    struct SlotViews {
+        const void* slot = nullptr;
+        std::array<uint64_t, 4> generation{};
+    };
+    std::vector<SlotViews> slot_views_;
+    std::array<rt::CoveredRows, 4> covered_rows_;
     uint64_t frames_ = 0, pyramid_mismatch_ = 0;
     log::Throttle drop_throttle_;
     log::Throttle mismatch_throttle_;

@@ -228,6 +228,43 @@ void composite_view(const HitBuffer& hits, const StaticScene& scene, const Trace
     }, 1);
 }
 
+const CoveredRows& covered_rows(const ViewBuffers& b, CoveredRows& rows) {
+    if (rows.generation == b.composite_cleared && b.composite_cleared != 0 &&
+        rows.x0.size() == size_t(b.psi_f.height))
+        return rows;
+    const int w = b.psi_f.width, h = b.psi_f.height;
+    rows.x0.assign(size_t(h), 0);
+    rows.x1.assign(size_t(h), -1);
+    for (int y = 0; y < h; ++y) {
+        const uint8_t* c = &b.coverage[size_t(y) * size_t(w)];
+        int a = 0, z = w - 1;
+        while (a < w && !c[a]) ++a;
+        if (a == w) continue;
+        while (z > a && !c[z]) --z;
+        rows.x0[size_t(y)] = a;
+        rows.x1[size_t(y)] = z;
+    }
+    rows.generation = b.composite_cleared;
+    return rows;
+}
+
+void write_view(const ViewBuffers& b, uint8_t* radiance, size_t radiance_step, uint8_t* coverage,
+                size_t coverage_step, const CoveredRows* rows) {
+    const int w = b.psi_f.width, h = b.psi_f.height;
+    for (int y = 0; y < h; ++y) {
+        const glm::vec3* src = &b.psi_f.px[size_t(y) * size_t(w)];
+        uint8_t* dst = radiance + size_t(y) * radiance_step;
+        if (rows) {
+            const int x0 = rows->x0[size_t(y)], x1 = rows->x1[size_t(y)];
+            if (x1 >= x0)
+                std::memcpy(dst + size_t(x0) * sizeof(glm::vec3), src + x0, size_t(x1 - x0 + 1) * sizeof(glm::vec3));
+            continue;
+        }
+        std::memcpy(dst, src, size_t(w) * sizeof(glm::vec3));
+        std::memcpy(coverage + size_t(y) * coverage_step, &b.coverage[size_t(y) * size_t(w)], size_t(w));
+    }
+}
+
 void foreground_input(const uint8_t* rgb, size_t rgb_step, const uint8_t* m, size_t mask_step,
                       int width, int height, Image3& color, ImageF& mask, MaskBox& box) {
     if (color.width != width || color.height != height) color = Image3(width, height);

@@ -122,6 +122,24 @@ struct ViewBuffers {
     void resize(int w, int h);
 };
 
+/// Per row of a view, the first and last pixel with non-zero coverage (x1 < x0: none), for the
+/// ViewBuffers::composite_cleared generation it was made from.
+struct CoveredRows {
+    std::vector<int32_t> x0, x1;
+    uint64_t generation = 0;
+};
+/// The covered rows of `b` (b.coverage, as composite_view set it), rebuilt only when its
+/// composite_cleared generation changed.
+const CoveredRows& covered_rows(const ViewBuffers& b, CoveredRows& rows);
+
+/// One view into the planes of a message: psi_f into `radiance` (rows `radiance_step` bytes apart)
+/// and the coverage into `coverage`. With `rows` (covered_rows of these buffers), the planes are
+/// known to hold this generation's output already outside the covered pixels (psi_f 0 there and
+/// the same coverage everywhere, from an earlier write_view of the same composite_cleared
+/// generation): then only psi_f of each row's covered span is written. The planes end up the same.
+void write_view(const ViewBuffers& b, uint8_t* radiance, size_t radiance_step, uint8_t* coverage,
+                size_t coverage_step, const CoveredRows* rows);
+
 /// Box filter of an n x n supersampled view into `out` (width / n x height / n): linear radiance
 /// averaged with uncovered samples counted black (as the ground truth's jittered samples that miss
 /// the object add nothing), coverage = the covered share x 255.

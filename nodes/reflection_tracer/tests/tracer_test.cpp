@@ -717,6 +717,50 @@ TEST(Tracer, CoveredPixelsAloneGiveTheBuffersOfTheWholeViewPass) {
     }
 }
 
+// publish: write_view with the covered rows into planes written before from the same generation
+// (psi_r unchanged, a new foreground) leaves them as a full write does; after psi_r is filled
+// again (another eye), covered_rows is rebuilt, and the full write of the new generation that
+// the node does first is what the covered rows then build on. Padded rows are honoured.
+TEST(Tracer, WriteViewOfTheCoveredRowsEqualsTheFullWrite) {
+    StaticScene scene = mirror_scene(0.2f);
+    const ViewCamera views[2] = {side_view(48), ViewCamera::look_at({2.0f, 1.5f, 0.8f}, {0.0f, 0.0f, 0.0f}, 25.0f, 48, 48)};
+    TraceOptions opt;
+    ViewBuffers b;
+    CoveredRows rows;
+    const size_t rstep = 48 * 12 + 16, cstep = 48 + 5;
+    std::vector<uint8_t> slot_rad(rstep * 48, 0xab), slot_cov(cstep * 48, 0xcd);
+    for (int pass = 0; pass < 2; ++pass) {
+        HitBuffer hits;
+        hit_points_sphere(views[pass], {0, 0, 0}, 0.5f - 0.2f * float(pass), 0, hits);
+        for (int frame = 0; frame < 3; ++frame) {
+            Foreground fg;
+            for (float y = -1.5f; y <= 1.5f; y += 0.02f)
+                for (float z = -1.5f + 0.1f * float(frame); z <= 1.0f; z += 0.02f) {
+                    fg.discs.push_back({{1.5f, y, z}, 0.015f});
+                    fg.sources.push_back({0, glm::vec3(0.0f, 1.0f, 0.0f)});
+                }
+            fg.grid.build(fg.discs);
+            fg.cameras[0] = forward_camera(glm::vec3(0.2f, 1.0f, 0.4f), 16.0f);
+            trace_foreground(hits, scene, fg, opt, b);
+            if (frame == 0) shade_static(hits, scene, opt, b);
+            composite_view(hits, scene, opt, b);
+            std::vector<uint8_t> want_rad(slot_rad), want_cov(slot_cov);
+            write_view(b, want_rad.data(), rstep, want_cov.data(), cstep, nullptr);
+            // The node's rule: a slot that holds this generation gets the covered rows only.
+            write_view(b, slot_rad.data(), rstep, slot_cov.data(), cstep, frame == 0 ? nullptr : &covered_rows(b, rows));
+            ASSERT_EQ(slot_rad, want_rad) << "pass " << pass << " frame " << frame;
+            ASSERT_EQ(slot_cov, want_cov) << "pass " << pass << " frame " << frame;
+            if (frame > 0) {
+                EXPECT_EQ(rows.generation, b.composite_cleared);
+            }
+        }
+        size_t spanned = 0;
+        for (int y = 0; y < 48; ++y) spanned += size_t(std::max(0, rows.x1[size_t(y)] - rows.x0[size_t(y)] + 1));
+        EXPECT_GT(spanned, 100u);
+        EXPECT_LT(spanned, size_t(48 * 48));
+    }
+}
+
 // supersample: sample (i, j) of pixel (x, y) lies at (x + (i + 0.5) / n, y + (j + 0.5) / n), so
 // the n x n sample rays average to the pixel's own ray; the box filter averages linear radiance
 // with uncovered samples black and reports the covered share as coverage.
