@@ -42,6 +42,7 @@
 
 #include "msgs/test_pattern.hpp"
 #include "shared/core/fd_io.hpp"
+#include "shared/bench/bench_util.hpp"
 #include "shared/ring/ring.hpp"
 #include "shared/shm/shm.hpp"
 
@@ -52,17 +53,7 @@ using namespace std::chrono_literals;
 
 volatile uint64_t g_sink;
 
-uint64_t touch(const std::byte* p, size_t n) {
-    uint64_t s = 0;
-    size_t i = 0;
-    for (; i + 8 <= n; i += 8) {
-        uint64_t w;
-        std::memcpy(&w, p + i, 8);
-        s += w;
-    }
-    for (; i < n; ++i) s += static_cast<uint8_t>(p[i]);
-    return s;
-}
+using bench::touch;
 
 struct Case {
     size_t size;

@@ -42,6 +42,7 @@
 #include "nodes/dds_bridge/slot_codec.hpp"
 #include "shared/core/fd_io.hpp"
 #include "shared/ring/ring.hpp"
+#include "shared/bench/bench_util.hpp"
 #include "shared/shm/shm.hpp"
 
 namespace {
@@ -52,17 +53,7 @@ using Bytes = std::vector<uint8_t>;
 
 volatile uint64_t g_sink;
 
-uint64_t touch(const uint8_t* p, size_t n) {
-    uint64_t s = 0;
-    size_t i = 0;
-    for (; i + 8 <= n; i += 8) {
-        uint64_t w;
-        std::memcpy(&w, p + i, 8);
-        s += w;
-    }
-    for (; i < n; ++i) s += p[i];
-    return s;
-}
+using bench::touch;
 
 /// True when `fd` has a byte to read (the parent's "done" on the control pipe).
 bool readable(int fd) {
@@ -168,6 +159,17 @@ dds::Qos qos_of(Path p) {
         return got.size() >= expected ||
                (done && std::chrono::steady_clock::now() - idle_since > 1500ms);
     };
+    // A frame of n bytes at p: read all of it, then record its seq and latency.
+    auto arrived = [&](const uint8_t* p, size_t n) {
+        sum += touch(p, n);
+        const int64_t t = shm::now_ns();
+        uint64_t seq;
+        int64_t st;
+        std::memcpy(&seq, p + kSeqAt, 8);
+        std::memcpy(&st, p + kStampAt, 8);
+        got.push_back({seq, t - st, t});
+        idle_since = std::chrono::steady_clock::now();
+    };
     if (path == Path::kRing) {
         auto r = ring::Reader::open(prefix, kTopic, ring::TypeId{f.type.name, f.type.version, f.type.hash},
                                     ring::Mode::kLockstep);
@@ -179,15 +181,7 @@ dds::Qos qos_of(Path p) {
         while (!finished()) {
             auto s = r->wait(50ms);
             if (!s) continue;
-            const auto* p = reinterpret_cast<const uint8_t*>(s->data().data());
-            sum += touch(p, s->size());
-            const int64_t t = shm::now_ns();
-            uint64_t seq;
-            int64_t st;
-            std::memcpy(&seq, p + kSeqAt, 8);
-            std::memcpy(&st, p + kStampAt, 8);
-            got.push_back({seq, t - st, t});
-            idle_since = std::chrono::steady_clock::now();
+            arrived(reinterpret_cast<const uint8_t*>(s->data().data()), s->size());
         }
     } else {
         auto pp = dds::Participant::create(g_domain, g_config);
@@ -229,15 +223,7 @@ dds::Qos qos_of(Path p) {
                         std::fprintf(stderr, "decode: %s\n", n.error().message.c_str());
                         continue;
                     }
-                    const auto* p = reinterpret_cast<const uint8_t*>(slot.data());
-                    sum += touch(p, *n);
-                    const int64_t t = shm::now_ns();
-                    uint64_t seq;
-                    int64_t st;
-                    std::memcpy(&seq, p + kSeqAt, 8);
-                    std::memcpy(&st, p + kStampAt, 8);
-                    got.push_back({seq, t - st, t});
-                    idle_since = std::chrono::steady_clock::now();
+                    arrived(reinterpret_cast<const uint8_t*>(slot.data()), *n);
                 }
             }
         }
