@@ -45,7 +45,9 @@ shm_before="$(shm_snapshot)"
 start_exhibit "$@"
 "$HOLO" topic hz tracer/views --each --launch "$NAME" > "$VIEWS" &
 RECORDER=$!
-trap 'kill $RECORDER 2>/dev/null || true; kill -INT $LAUNCHER 2>/dev/null || true' INT TERM EXIT
+# SIGTERM (or SIGINT from a terminal) ends the run: the launcher stops every node and cleans up.
+trap 'kill $RECORDER 2>/dev/null || true; kill -INT $LAUNCHER 2>/dev/null || true' EXIT
+trap 'exit 143' INT TERM
 nodes=$(node_count)
 faults_before=$(faults_sum)
 : > "$EVENTS"

@@ -23,7 +23,8 @@ LOG="${LOG:-/tmp/holo-fault-stop-$$.log}"
 
 shm_before="$(shm_snapshot)"
 start_exhibit "$@"
-trap 'kill -INT $LAUNCHER 2>/dev/null || true' INT TERM EXIT
+trap 'kill -INT $LAUNCHER 2>/dev/null || true' EXIT
+trap 'exit 143' INT TERM
 nodes="${NODES:-$(node_list | awk 'NR > 1 { print $1 }' | tr '\n' ' ')}"
 sleep 5
 baseline=$(views_rate "$BASELINE_S")

@@ -4,8 +4,11 @@
 // camera's pose from the calibration file (`calibration`, or the exhibit's `calibration:` key) when
 // it has one for the camera, read at every open, so `holo calibrate` + a restart applies it.
 
+#include <algorithm>
 #include <chrono>
 #include <cstring>
+#include <deque>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <thread>
@@ -155,10 +158,13 @@ public:
             o = backend_->grab(out_.loaned_bytes(), std::chrono::milliseconds(100));
         }
         switch (o.status) {
-            case camera_driver::GrabStatus::kFrame:
+            case camera_driver::GrabStatus::kFrame: {
+                const int64_t stamp = m->header.stamp_ns;  // the slot is the ring's after commit
                 out_.commit(o.bytes);
                 ++published_;
+                sent(stamp);
                 break;
+            }
             case camera_driver::GrabStatus::kNoFrame:
                 if (!o.message.empty()) log::warn_throttled(warn_, "{}", o.message);
                 break;
@@ -176,13 +182,16 @@ public:
 
 private:
     // Demand pacing: a synthetic or bag camera that plays faster than the back end consumes makes
-    // every node between them process frames no view uses (docs/perf/graph.md). With
-    // a pace topic the driver holds its next frame while it has published pace_lead frames more
-    // than the pace topic has since the driver's first frame; after pace_timeout_ms without
-    // progress it publishes anyway, so a back end that drops frames cannot stall the camera.
-    // The driver attaches to the pace topic as a live reader and sleeps on it (futex) while it
-    // holds a frame; each frame it is woken for is released at once (the bytes are never read),
-    // so the slot stays pinned for microseconds. True when the frame must wait.
+    // every node between them process frames no view uses (docs/perf/graph.md). With a pace
+    // topic the driver holds its next frame while pace_lead of its frames are in flight: published,
+    // and newer than the capture stamp of the newest pace-topic message (the views' header stamp
+    // is the newest camera stamp of the capture set they were rendered from). A frame that a node
+    // dropped or that died with a node is covered by the next message built from a later frame, so
+    // no loss narrows the lead for good. After pace_timeout_ms without progress the oldest frame
+    // in flight counts as lost and the next goes out, so a back end that is still starting cannot
+    // stall the camera. The driver attaches to the pace topic as a live reader and sleeps on it
+    // (futex) while it holds a frame; each message it is woken for is released once its header is
+    // read, so the slot stays pinned for microseconds. True when the frame must wait.
     bool paced() {
         if (cfg_.pace_topic.empty() || pace_off_) return false;
         if (!pace_in_) {
@@ -196,21 +205,18 @@ private:
                 return false;
             }
             pace_in_ = std::make_unique<ring::Reader>(std::move(r.value()));
-            if (auto s = pace_in_->latest()) pace_base_ = pace_seen_ = s->seq();
+            if (auto s = pace_in_->latest()) see_pace_message(*s);
             pace_writer_ = pace_writer();
         }
-        // Unsigned wrap-around is intended: a re-based pace_base_ may lie above pace_seen_.
-        auto allowed = [&] { return (pace_seen_ - pace_base_) + uint64_t(cfg_.pace_lead); };
-        if (published_ < allowed()) return false;
+        drop_covered();
+        if (in_flight_.size() < static_cast<size_t>(cfg_.pace_lead)) return false;
         const auto start = std::chrono::steady_clock::now();
         const auto limit = std::chrono::duration<double, std::milli>(cfg_.pace_timeout_ms);
-        while (published_ >= allowed()) {
+        while (in_flight_.size() >= static_cast<size_t>(cfg_.pace_lead)) {
             const auto waited = std::chrono::steady_clock::now() - start;
             if (waited >= limit) {
-                // Let this frame go and count the lead from here, so a long stall (the tracer's
-                // start-up) does not leave the camera further ahead afterwards.
                 ++pace_timeouts_;
-                pace_base_ = pace_seen_ + uint64_t(cfg_.pace_lead) - (published_ + 1);
+                in_flight_.pop_front();
                 log::warn_throttled(pace_warn_, "{}: nothing new for {} ms, publishing anyway ({} times)",
                                     cfg_.pace_topic, cfg_.pace_timeout_ms, pace_timeouts_);
                 return false;
@@ -219,27 +225,48 @@ private:
             // At most 50 ms per wait, so a stop request is seen promptly.
             const auto left = std::chrono::duration_cast<std::chrono::nanoseconds>(limit - waited);
             if (auto s = pace_in_->wait(std::min<std::chrono::nanoseconds>(left, std::chrono::milliseconds(50)))) {
-                pace_seen_ = std::max(pace_seen_, s->seq());
+                see_pace_message(*s);
+                drop_covered();
                 continue;
             }
-            // The writer is looked up (ring::topic_stats: map, read the header, unmap) at most
-            // every 500 ms, not after every idle 50 ms slice: a respawned writer is seen well
-            // within the pace timeout either way.
+            // No message for a 50 ms slice: a respawned writer (the tracer) has no frame to work
+            // on, and the frames in flight went to the process that died. The look-up maps only
+            // the ring's header (ring::topic_stats, docs/perf/ring.md), so it runs every 100 ms.
             const auto now = std::chrono::steady_clock::now();
-            if (now - pace_writer_checked_ < std::chrono::milliseconds(500)) continue;
+            if (now - pace_writer_checked_ < std::chrono::milliseconds(100)) continue;
             pace_writer_checked_ = now;
             if (const int32_t w = pace_writer(); w != 0 && w != pace_writer_) {
-                // The pace topic's writer was restarted (a respawned tracer): it has no frame to
-                // work on, and the frames this driver led by went to the process that died. Lead
-                // afresh from here instead of holding until pace_timeout_ms, so the new writer
-                // gets frames as soon as it is ready.
                 pace_writer_ = w;
-                pace_base_ = pace_seen_ - published_;
+                in_flight_.clear();
                 log::info("{}: new writer (pid {}); pacing from here", cfg_.pace_topic, w);
                 return false;
             }
         }
         return false;
+    }
+
+    /// Takes the capture stamp of a pace-topic message (its Header, the first field of every
+    /// message). A stamp more than kPaceStampSlackNs past this driver's newest frame belongs to a
+    /// timeline the source has left (a bag that looped) and covers nothing.
+    void see_pace_message(const ring::Sample& s) {
+        if (s.data().size() < sizeof(msgs::Header)) return;
+        msgs::Header h;
+        std::memcpy(&h, s.data().data(), sizeof(h));
+        if (!in_flight_.empty() && h.stamp_ns > in_flight_.back() + kPaceStampSlackNs) return;
+        pace_stamp_ = std::max(pace_stamp_, h.stamp_ns);
+    }
+
+    void drop_covered() {
+        while (!in_flight_.empty() && in_flight_.front() <= pace_stamp_) in_flight_.pop_front();
+    }
+
+    /// A frame went out with this capture stamp: it is in flight until a pace-topic message covers
+    /// it. A stamp that goes back (a bag that looped) starts the count afresh.
+    void sent(int64_t stamp_ns) {
+        if (cfg_.pace_topic.empty() || pace_off_ || backend_->self_paced()) return;
+        if (!in_flight_.empty() && stamp_ns <= in_flight_.back()) in_flight_.clear();
+        if (stamp_ns <= pace_stamp_) pace_stamp_ = std::numeric_limits<int64_t>::min();
+        in_flight_.push_back(stamp_ns);
     }
 
     /// The header seq of the newest frame on this driver's own output ring (frames a previous
@@ -295,8 +322,10 @@ private:
     bool ended_ = false;
     uint64_t published_ = 0;          ///< frames this process committed
     std::unique_ptr<ring::Reader> pace_in_;  ///< the pace topic, attached on first use
-    uint64_t pace_base_ = 0;          ///< its publish counter when attached
-    uint64_t pace_seen_ = 0;          ///< the newest counter seen
+    /// A pace-topic stamp this far past the newest frame in flight is from an older timeline.
+    static constexpr int64_t kPaceStampSlackNs = 500'000'000;
+    std::deque<int64_t> in_flight_;   ///< capture stamps of frames sent and not yet covered
+    int64_t pace_stamp_ = std::numeric_limits<int64_t>::min();  ///< newest pace-topic stamp taken
     uint64_t pace_timeouts_ = 0;      ///< frames let through without progress
     int32_t pace_writer_ = 0;         ///< the pace topic's writer when last looked at
     std::chrono::steady_clock::time_point pace_writer_checked_{};  ///< when pace_writer() last ran

@@ -111,23 +111,28 @@ TEST(CameraDriverNode, BagBackendRepublishesRecordedSlots) {
     EXPECT_EQ(frames, recorded);
 }
 
-// Demand pacing (pace_topic): the driver publishes at most pace_lead frames more than the pace
-// topic has published since its first frame, and after pace_timeout_ms without progress one more.
+// Demand pacing (pace_topic): the driver holds its next frame while pace_lead of its frames are
+// newer than the capture stamp of the pace topic's newest message; a message built from a later
+// frame covers the frames before it (a frame lost on the way does not narrow the lead); after
+// pace_timeout_ms without progress one more goes out; a new writer of the pace topic releases the
+// lead at once.
 TEST(CameraDriverNode, PaceTopicHoldsFramesUntilTheBackEndCatchesUp) {
     testing::ShmPrefix prefix("camdrvp");
     testing::TempDir dir("camdrvp");
     const std::string path = dir.file("pace.mcap");
     const size_t bytes = msgs::rgbd_frame_size(16, 8);
+    // Frame i has capture stamp 1000 + 10 i ns.
+    const auto stamp = [](uint64_t i) { return static_cast<int64_t>(1000 + 10 * i); };
     {
         auto w = bag::BagWriter::create(path, {});
         ASSERT_TRUE(w.ok());
         auto t = (*w)->add_topic("cam0/rgbd", bag::slot_type_of<msgs::RgbdFrame>(), bytes);
         ASSERT_TRUE(t.ok());
         msgs::CameraInfo info = scene::make_camera_info("cam0", 16, 8, 90, 60, glm::mat4(1.0f), 0.2f, 20.0f);
-        for (int i = 0; i < 3; ++i) {
+        for (int i = 0; i < 16; ++i) {
             std::vector<std::byte> s(bytes);
             cv::Mat rgb(8, 16, CV_8UC3, cv::Scalar(i, 0, 0)), depth(8, 16, CV_32FC1, cv::Scalar(1.0));
-            s.resize(synth::pack_rgbd_frame(s, info, rgb, depth, uint64_t(i), 1000 + i, 0, 0));
+            s.resize(synth::pack_rgbd_frame(s, info, rgb, depth, uint64_t(i), stamp(i), 0, 0));
             ASSERT_TRUE((*w)->write_slot(*t, 10'000'000ull * (i + 1),
                                          {reinterpret_cast<const uint8_t*>(s.data()), s.size()}).ok());
         }
@@ -141,44 +146,49 @@ TEST(CameraDriverNode, PaceTopicHoldsFramesUntilTheBackEndCatchesUp) {
         auto st = ring::topic_stats(prefix.str(), "cam0/rgbd");
         return st ? st->published : uint64_t{0};
     };
-    auto view = [&] {
+    // A view set rendered from a capture whose newest frame had this stamp.
+    auto view = [&](int64_t capture_stamp) {
         msgs::NodeTiming t{};
+        t.header.stamp_ns = capture_stamp;
         ASSERT_TRUE(views->publish(&t, sizeof t));
     };
-    view();  // published before the driver starts: not counted
-    auto driver = NodeProcess::spawn({bin("holo_camera_driver"), "--name", "cam0", "--prefix", prefix.str(), "--remap",
-                                      "rgbd:=cam0/rgbd", "backend:=bag", "bag.path:=" + path, "bag.loop:=true",
-                                      "bag.realtime:=false", "rate_hz:=500", "pace_topic:=back/views", "pace_lead:=2",
-                                      "pace_timeout_ms:=100000"});
+    const auto driver_args = [&](const std::string& timeout_ms) {
+        return std::vector<std::string>{bin("holo_camera_driver"), "--name", "cam0", "--prefix", prefix.str(),
+                                        "--remap", "rgbd:=cam0/rgbd", "backend:=bag", "bag.path:=" + path,
+                                        "bag.loop:=false", "bag.realtime:=false", "rate_hz:=500",
+                                        "pace_topic:=back/views", "pace_lead:=2", "pace_timeout_ms:=" + timeout_ms};
+    };
+    view(0);  // published before the driver starts: covers none of its frames
+    auto driver = NodeProcess::spawn(driver_args("100000"));
     ASSERT_TRUE(driver.ok()) << driver.error().message;
     ASSERT_TRUE(testing::wait_until([&] { return published() >= 2; }, 30s));
     std::this_thread::sleep_for(500ms);
-    EXPECT_EQ(published(), 2u) << "two frames ahead of the pace topic, then held (500 Hz unpaced)";
-    for (int i = 0; i < 3; ++i) view();
+    EXPECT_EQ(published(), 2u) << "two frames in flight, then held (500 Hz unpaced)";
+    for (uint64_t i = 0; i < 3; ++i) view(stamp(i));
     EXPECT_TRUE(testing::wait_until([&] { return published() >= 5; }, 10s));
     std::this_thread::sleep_for(300ms);
-    EXPECT_EQ(published(), 5u) << "one frame per new view set";
+    EXPECT_EQ(published(), 5u) << "one frame per frame a view set covers";
+    view(stamp(4));  // frame 3 never reached a view (dropped on the way): frame 4's set covers it
+    EXPECT_TRUE(testing::wait_until([&] { return published() >= 7; }, 10s));
+    std::this_thread::sleep_for(300ms);
+    EXPECT_EQ(published(), 7u) << "the lead is whole again after a lost frame";
     EXPECT_EQ(driver->stop(SIGTERM, 10s), ExitStatus::exited(0)) << "a held driver stops promptly";
 
-    // Without progress for pace_timeout_ms a frame goes out anyway, and the lead counts from it.
-    auto timed = NodeProcess::spawn({bin("holo_camera_driver"), "--name", "cam0", "--prefix", prefix.str(), "--remap",
-                                     "rgbd:=cam0/rgbd", "backend:=bag", "bag.path:=" + path, "bag.loop:=true",
-                                     "bag.realtime:=false", "rate_hz:=500", "pace_topic:=back/views", "pace_lead:=2",
-                                     "pace_timeout_ms:=300"});
+    // Without progress for pace_timeout_ms a frame goes out anyway (the oldest in flight counts
+    // as lost). The new process replays the bag from its first frame: the pace topic's newest
+    // stamp (frame 4's) is of a timeline it has left and covers nothing.
+    auto timed = NodeProcess::spawn(driver_args("300"));
     ASSERT_TRUE(timed.ok()) << timed.error().message;
     const uint64_t before = published();
     ASSERT_TRUE(testing::wait_until([&] { return published() >= before + 4; }, 30s)) << "2 at once, then 1 per 300 ms";
     const uint64_t at4 = published();
-    view();
+    view(stamp(at4 - before - 2));  // the oldest frame still in flight
     EXPECT_TRUE(testing::wait_until([&] { return published() >= at4 + 1; }, 250ms)) << "a view releases one at once";
     EXPECT_EQ(timed->stop(SIGTERM, 10s), ExitStatus::exited(0));
 
     // A new writer of the pace topic (a respawned tracer) releases the lead at once, without
-    // waiting for pace_timeout_ms: the frames the driver led by went to the process that died.
-    auto held = NodeProcess::spawn({bin("holo_camera_driver"), "--name", "cam0", "--prefix", prefix.str(), "--remap",
-                                    "rgbd:=cam0/rgbd", "backend:=bag", "bag.path:=" + path, "bag.loop:=true",
-                                    "bag.realtime:=false", "rate_hz:=500", "pace_topic:=back/views", "pace_lead:=2",
-                                    "pace_timeout_ms:=100000"});
+    // waiting for pace_timeout_ms: the frames in flight went to the process that died.
+    auto held = NodeProcess::spawn(driver_args("100000"));
     ASSERT_TRUE(held.ok()) << held.error().message;
     const uint64_t start = published();
     ASSERT_TRUE(testing::wait_until([&] { return published() >= start + 2; }, 30s));
