@@ -13,6 +13,7 @@
 
 #include "shared/synth/image_io.hpp"
 #include "shared/synth/synthetic_camera.hpp"
+#include "tests/scene/test_scenes.hpp"
 
 namespace holo {
 namespace {
@@ -110,15 +111,7 @@ TEST_F(HoloSceneCli, CheckReportsLocatedErrors) {
 TEST_F(HoloSceneCli, GtOfALightingStepChangesTheViewsButNotTheRegion) {
     // No actors: the dynamic foreground region must stay empty although the lamp the mirror ball
     // reflects is dimmed from 0.2 s (the render without actors is made at the same time's lighting).
-    std::ofstream(dir_ / "lamp.yaml") << R"(name: lamp_gt
-timeline: {duration_s: 1.0, frame_rate_hz: 10}
-virtual_object:
-  name: ball
-  pose: {position: [0, 0, 0.12]}
-  parts:
-    - mesh: {type: sphere, radius: 0.1, segments: 32}
-      material: {f0: [0.9, 0.9, 0.9], roughness: 0.05}
-background:
+    std::ofstream(dir_ / "lamp.yaml") << "name: lamp_gt\n" << scene::testing::kMirrorBallYaml << R"(background:
   - name: room
     mesh: {type: box, size: [5, 5, 3], inward: true}
     pose: {position: [0, 0, 0.5]}

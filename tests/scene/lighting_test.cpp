@@ -7,6 +7,7 @@
 #include "shared/synth/renderer.hpp"
 #include "shared/synth/synthetic_camera.hpp"
 #include "tests/scene/camera_frames.hpp"
+#include "tests/scene/test_scenes.hpp"
 
 namespace holo::synth {
 namespace {
@@ -14,15 +15,7 @@ namespace {
 /// A dim room, a lamp in front of camera 0 (and reflected by the mirror ball), frames at 10 Hz;
 /// `steps` is the lighting_steps list (or "").
 std::string lamp_exhibit(const std::string& steps) {
-    return R"(name: lighting_test
-timeline: {duration_s: 1.0, frame_rate_hz: 10}
-virtual_object:
-  name: ball
-  pose: {position: [0, 0, 0.12]}
-  parts:
-    - mesh: {type: sphere, radius: 0.1, segments: 32}
-      material: {f0: [0.9, 0.9, 0.9], roughness: 0.05}
-cameras: {width: 96, height: 54, pitch_deg: 12}
+    return std::string("name: lighting_test\n") + scene::testing::kMirrorBallYaml + R"(cameras: {width: 96, height: 54, pitch_deg: 12}
 panorama: {width: 64, height: 32}
 views: {width: 32, height: 32}
 sensor: {seed: 3}

@@ -51,26 +51,39 @@ TEST(PathTracer, MirrorSphereInConstantEnvironmentIsFresnel) {
     EXPECT_EQ(img.radiance.at<glm::vec3>(0, 0), glm::vec3(0.0f));
 }
 
-TEST(PathTracer, ErrorFallsLikeOneOverSqrtSpp) {
-    auto ex = sphere_object_exhibit(0.3f, {0, 0, 0}, {glm::vec3(0.9f, 0.7f, 0.5f), 0.5f});
+// The RMSE of a sphere of `mat` (radius 0.3 m, constant environment 1) at 16, 64 and 256 spp
+// against a render at ref_spp, over the reference's coverage eroded by an erode x erode box;
+// each pooled over `seeds` renders (seed seed_step * i + k + 1 for render k of count i).
+void rmse_at_16_64_256(const ggx::Material& mat, int ref_spp, int erode, int seeds, int seed_step, double e[3]) {
+    e[0] = e[1] = e[2] = std::nan("");  // what the ratios see when the scene does not build
+    const auto ex = sphere_object_exhibit(0.3f, {0, 0, 0}, mat);  // the scene refers to it
     auto rs = scene::RayScene::build(ex);
     ASSERT_TRUE(rs.ok()) << rs.error().message;
     Options o;
     o.environment = glm::vec3(1.0f);
     o.threads = 2;
-    o.spp = 2048;
+    o.spp = ref_spp;
     o.seed = 99;
     ViewImage ref = render_view(**rs, view(), o);
-    // Interior pixels only: edge pixels also carry coverage (jitter) variance of another scale.
     cv::Mat interior;
-    cv::erode(ref.coverage, interior, cv::Mat::ones(3, 3, CV_8U));
-    double e[3];
-    int spps[3] = {16, 64, 256};
+    cv::erode(ref.coverage, interior, cv::Mat::ones(erode, erode, CV_8U));
+    const int spps[3] = {16, 64, 256};
     for (int i = 0; i < 3; ++i) {
-        o.spp = spps[i];
-        o.seed = 1 + i;
-        e[i] = rmse(render_view(**rs, view(), o).radiance, ref.radiance, interior);
+        double mse = 0.0;
+        for (int k = 0; k < seeds; ++k) {
+            o.spp = spps[i];
+            o.seed = uint64_t(seed_step * i + k + 1);
+            const double r = rmse(render_view(**rs, view(), o).radiance, ref.radiance, interior);
+            mse += r * r / seeds;
+        }
+        e[i] = std::sqrt(mse);
     }
+}
+
+TEST(PathTracer, ErrorFallsLikeOneOverSqrtSpp) {
+    // Interior pixels only: edge pixels also carry coverage (jitter) variance of another scale.
+    double e[3];
+    rmse_at_16_64_256({glm::vec3(0.9f, 0.7f, 0.5f), 0.5f}, 2048, 3, 1, 1, e);
     // 4x the samples halves the error (the reference's own noise is ~1/3 of e[2]).
     EXPECT_NEAR(e[0] / e[1], 2.0, 0.45) << e[0] << " " << e[1];
     EXPECT_NEAR(e[1] / e[2], 2.0, 0.5) << e[1] << " " << e[2];
@@ -81,32 +94,11 @@ TEST(PathTracer, MirrorSphereErrorFallsLikeOneOverSqrtSpp) {
     // A mirror (roughness 0) in a constant environment: every path is deterministic given its
     // position in the pixel, so the noise is that of the pixel-footprint integral (Fresnel varying
     // over the pixel). Interior pixels: the silhouette's partial coverage is a Bernoulli variable
-    // of another scale whose few pixels would dominate the RMSE.
-    auto ex = sphere_object_exhibit(0.3f, {0, 0, 0}, {glm::vec3(0.6f, 0.5f, 0.4f), 0.0f});
-    auto rs = scene::RayScene::build(ex);
-    ASSERT_TRUE(rs.ok()) << rs.error().message;
-    Options o;
-    o.environment = glm::vec3(1.0f);
-    o.threads = 2;
-    o.spp = 4096;
-    o.seed = 99;
-    ViewImage ref = render_view(**rs, view(), o);
-    // Away from the rim too: near grazing angles Fresnel changes fast and a few pixels would
-    // dominate; the RMSE is pooled over three seeds for the same reason.
-    cv::Mat interior;
-    cv::erode(ref.coverage, interior, cv::Mat::ones(5, 5, CV_8U));
+    // of another scale whose few pixels would dominate the RMSE. Away from the rim too (a 5 x 5
+    // erosion): near grazing angles Fresnel changes fast and a few pixels would dominate; the
+    // RMSE is pooled over three seeds for the same reason.
     double e[3];
-    int spps[3] = {16, 64, 256};
-    for (int i = 0; i < 3; ++i) {
-        double mse = 0.0;
-        for (int k = 0; k < 3; ++k) {
-            o.spp = spps[i];
-            o.seed = 10 * i + k + 1;
-            double r = rmse(render_view(**rs, view(), o).radiance, ref.radiance, interior);
-            mse += r * r / 3.0;
-        }
-        e[i] = std::sqrt(mse);
-    }
+    rmse_at_16_64_256({glm::vec3(0.6f, 0.5f, 0.4f), 0.0f}, 4096, 5, 3, 10, e);
     EXPECT_NEAR(e[0] / e[1], 2.0, 0.45) << e[0] << " " << e[1];
     EXPECT_NEAR(e[1] / e[2], 2.0, 0.5) << e[1] << " " << e[2];
     EXPECT_GT(e[0], 1e-5) << "a mirror still has pixel-footprint noise";

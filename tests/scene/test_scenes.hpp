@@ -5,6 +5,17 @@
 
 namespace holo::scene::testing {
 
+/// Exhibit YAML lines for the lighting tests: a 1 s timeline at 10 Hz and a mirror ball
+/// (radius 0.1 m, roughness 0.05) 0.12 m above the base; the test adds its name, room and lamp.
+inline constexpr const char* kMirrorBallYaml = R"(timeline: {duration_s: 1.0, frame_rate_hz: 10}
+virtual_object:
+  name: ball
+  pose: {position: [0, 0, 0.12]}
+  parts:
+    - mesh: {type: sphere, radius: 0.1, segments: 32}
+      material: {f0: [0.9, 0.9, 0.9], roughness: 0.05}
+)";
+
 /// A camera CameraInfo at `pos` looking at `target`, small resolution, square-ish pixels.
 inline msgs::CameraInfo test_camera(const glm::vec3& pos, const glm::vec3& target, uint32_t w = 64, uint32_t h = 48,
                                     float hfov = 70.0f, float vfov = 55.0f) {
