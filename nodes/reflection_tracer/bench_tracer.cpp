@@ -10,7 +10,9 @@
 //     (_uv_reference, the previous prepared path);
 //   pyramids: the source cameras' pyramids at the one layer ibl reads against all six layers;
 //   trace_fg, composite (ours, steps 3 and 5): the covered pixels alone against the pass over
-//     every pixel of the view (tests/trace_reference.hpp);
+//     every pixel of the view (tests/trace_reference.hpp); trace_fg also against the previous
+//     trace_foreground (trace_fg_previous: the hit points' box and the centre's direction mask
+//     computed again per view and frame);
 //   fg_input: a received frame's conversion into the pyramids' input over the masks' boxes
 //     against every pixel;
 //   publish: the four views into a views message, the covered rows only (write_view into a slot
@@ -221,9 +223,11 @@ void pyramids(benchmark::State& state) {
 }
 
 // ours: the frame's trace and composite of the four views (reflectance from shade_static).
-// range(0) (trace_fg): 0 = the four visitors, 1 = one visitor (fg_one).
-template <bool kCovered>
-void ours_step(benchmark::State& state, bool composite) {
+// range(0) (trace_fg): 0 = the four visitors, 1 = one visitor (fg_one). Each iteration is a new
+// frame's grid over the same discs (built with the timer paused), so what the grid keeps per
+// frame (the centre's direction mask) is computed once per iteration, as in the node.
+enum class Ours { kNow, kEveryPixel, kPrevious };
+void ours_step(benchmark::State& state, bool composite, Ours which) {
     World& w = world();
     if (!w.ok) return state.SkipWithError("no exhibit");
     TraceOptions opt = options(w);
@@ -239,23 +243,33 @@ void ours_step(benchmark::State& state, bool composite) {
         trace_foreground(w.hits[size_t(k)], w.setup.scene, fg, opt, buf[size_t(k)]);
         shade_static(w.hits[size_t(k)], w.setup.scene, opt, buf[size_t(k)]);
     }
-    for (auto _ : state)
+    for (auto _ : state) {
+        if (!composite) {
+            state.PauseTiming();
+            fg.grid.build(fg.discs);
+            state.ResumeTiming();
+        }
         for (int k = 0; k < 4; ++k) {
             const HitBuffer& h = w.hits[size_t(k)];
             if (composite) {
-                if (kCovered) composite_view(h, w.setup.scene, opt, buf[size_t(k)]);
+                if (which == Ours::kNow) composite_view(h, w.setup.scene, opt, buf[size_t(k)]);
                 else testing::composite_view_reference(h, w.setup.scene, opt, buf[size_t(k)]);
+            } else if (which == Ours::kNow) {
+                trace_foreground(h, w.setup.scene, fg, opt, buf[size_t(k)]);
+            } else if (which == Ours::kPrevious) {
+                testing::trace_foreground_previous(h, w.setup.scene, fg, opt, buf[size_t(k)]);
             } else {
-                if (kCovered) trace_foreground(h, w.setup.scene, fg, opt, buf[size_t(k)]);
-                else testing::trace_foreground_reference(h, w.setup.scene, fg, opt, buf[size_t(k)]);
+                testing::trace_foreground_reference(h, w.setup.scene, fg, opt, buf[size_t(k)]);
             }
         }
+    }
     for (int c = 0; c < 4; ++c) std::swap(fg.cameras[size_t(c)].pyramid, pyr[size_t(c)]);
 }
-void trace_fg_covered(benchmark::State& s) { ours_step<true>(s, false); }
-void trace_fg_every_pixel_reference(benchmark::State& s) { ours_step<false>(s, false); }
-void composite_covered(benchmark::State& s) { ours_step<true>(s, true); }
-void composite_every_pixel_reference(benchmark::State& s) { ours_step<false>(s, true); }
+void trace_fg_covered(benchmark::State& s) { ours_step(s, false, Ours::kNow); }
+void trace_fg_previous(benchmark::State& s) { ours_step(s, false, Ours::kPrevious); }
+void trace_fg_every_pixel_reference(benchmark::State& s) { ours_step(s, false, Ours::kEveryPixel); }
+void composite_covered(benchmark::State& s) { ours_step(s, true, Ours::kNow); }
+void composite_every_pixel_reference(benchmark::State& s) { ours_step(s, true, Ours::kEveryPixel); }
 
 // publish: the four views of ours (after composite_view) into the planes of a views message,
 // every row of psi_f and coverage (the previous publish) against the covered rows only into a
@@ -343,6 +357,7 @@ void fg_input_every_pixel_reference(benchmark::State& s) { fg_input<false>(s); }
 BENCHMARK(fg_input_boxes)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 BENCHMARK(fg_input_every_pixel_reference)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 BENCHMARK(trace_fg_covered)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+BENCHMARK(trace_fg_previous)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 BENCHMARK(trace_fg_every_pixel_reference)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 BENCHMARK(publish_covered_rows)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 BENCHMARK(publish_every_row_reference)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();

@@ -10,6 +10,7 @@
 namespace holo::rt {
 
 void PointGrid::build(std::span<const Disc> points, float target_per_cell, float cell_size_m) {
+    kept_mask_.valid = false;
     points_.assign(points.begin(), points.end());
     refs_.clear();
     blocks_.clear();
@@ -283,6 +284,16 @@ DirectionMask PointGrid::direction_mask(const glm::vec3& centre, float radius) c
             }
     mask.all = false;
     return mask;
+}
+
+const DirectionMask& PointGrid::direction_mask_kept(const glm::vec3& centre, float radius) const {
+    if (!kept_mask_.valid || kept_mask_.centre != centre || kept_mask_.radius != radius) {
+        kept_mask_.mask = direction_mask(centre, radius);
+        kept_mask_.centre = centre;
+        kept_mask_.radius = radius;
+        kept_mask_.valid = true;
+    }
+    return kept_mask_.mask;
 }
 
 bool PointGrid::clip(const glm::vec3& o, const glm::vec3& inv_d, float& t0, float& t1) const {

@@ -56,6 +56,9 @@ public:
 
     /// The direction mask of rays starting inside the ball (centre, radius).
     DirectionMask direction_mask(const glm::vec3& centre, float radius) const;
+    /// The same, kept until the next build() and returned again for the same ball (the tracer's
+    /// fallback rays of all four views share the object centre's). Not for concurrent callers.
+    const DirectionMask& direction_mask_kept(const glm::vec3& centre, float radius) const;
 
     bool empty() const { return points_.empty(); }
     glm::ivec3 dims() const { return dims_; }
@@ -96,6 +99,13 @@ private:
     // the walk leaves that whole cube in one slab test instead of one DDA step per macro cell
     // (rays that miss the cloud took ~10 macro steps each, the bulk of the walk).
     std::vector<uint8_t> distance_;
+    struct KeptMask {
+        bool valid = false;
+        glm::vec3 centre{0.0f};
+        float radius = 0.0f;
+        DirectionMask mask;
+    };
+    mutable KeptMask kept_mask_;
 };
 
 /// Ray versus ray-facing disc: t of the closest approach, if within the radius.

@@ -20,7 +20,7 @@ void ViewBuffers::resize(int w, int h) {
     ibl_ready = false;
     coverage.assign(size_t(w) * size_t(h), 0);
     covered.clear();
-    covered_generation = fg_cleared = composite_cleared = 0;
+    covered_generation = fg_cleared = composite_cleared = hit_box_generation = 0;
 }
 
 const std::vector<ViewBuffers::Covered>& ViewBuffers::covered_of(const HitBuffer& hits) {
@@ -123,23 +123,32 @@ void trace_foreground(const HitBuffer& hits, const StaticScene& scene, const For
     // The fallback rays all start at the object centre: with opt.centre_mask they get a mask of
     // their own (a ball of ~0 radius there, which culls far more directions than the hits' ball
     // grown to hold the centre); without it the one mask's ball holds the centre too.
-    DirectionMask mask, centre_mask;
+    // The box of the hit points depends on psi_r only: it is kept per fill of the hits. The
+    // centre's mask is the same for the four views: the grid keeps it for the frame.
+    DirectionMask mask;
+    static const DirectionMask kAll;
+    const DirectionMask* centre_mask = &kAll;
     const bool own_centre_mask = opt.miss_fallback && opt.centre_mask;
+    const std::vector<ViewBuffers::Covered>& cov = out.covered_of(hits);
     if (any) {
-        glm::vec3 lo(1e30f), hi(-1e30f);
-        for (size_t i = 0; i < hits.valid.size(); ++i)
-            if (hits.valid[i]) {
-                lo = glm::min(lo, hits.position[i]);
-                hi = glm::max(hi, hits.position[i]);
+        if (out.hit_box_generation != hits.generation || hits.generation == 0) {
+            glm::vec3 lo(1e30f), hi(-1e30f);
+            for (const ViewBuffers::Covered& c : cov) {
+                lo = glm::min(lo, hits.position[c.index]);
+                hi = glm::max(hi, hits.position[c.index]);
             }
+            out.hit_lo = lo;
+            out.hit_hi = hi;
+            out.hit_box_generation = hits.generation;
+        }
+        glm::vec3 lo = out.hit_lo, hi = out.hit_hi;
         if (opt.miss_fallback && !own_centre_mask) {
             lo = glm::min(lo, opt.object_centre);
             hi = glm::max(hi, opt.object_centre);
         }
         if (lo.x <= hi.x) mask = fg.grid.direction_mask(0.5f * (lo + hi), 0.5f * glm::length(hi - lo) * 1.001f + 1e-5f);
-        if (own_centre_mask) centre_mask = fg.grid.direction_mask(opt.object_centre, 1e-5f);
+        if (own_centre_mask) centre_mask = &fg.grid.direction_mask_kept(opt.object_centre, 1e-5f);
     }
-    const std::vector<ViewBuffers::Covered>& cov = out.covered_of(hits);
     if (out.fg_cleared != hits.generation || hits.generation == 0) {
         std::fill(out.psi_d.px.begin(), out.psi_d.px.end(), glm::vec3(0.0f));
         std::fill(out.phi_w.px.begin(), out.phi_w.px.end(), 0.0f);
@@ -165,7 +174,7 @@ void trace_foreground(const HitBuffer& hits, const StaticScene& scene, const For
             glm::vec3 from = o;
             float parallax = 0.0f;  // radians: how far off the centre's view of x may be
             if (!h && opt.miss_fallback &&
-                (!own_centre_mask || centre_mask.all || centre_mask.flag[cov[k].cell] != 0)) {
+                (!own_centre_mask || centre_mask->all || centre_mask->flag[cov[k].cell] != 0)) {
                 from = opt.object_centre;
                 h = fg.grid.intersect(from, d, 1e-4f, 1e4f);
                 if (h) parallax = glm::length(o - from) / std::max(h.t, 1e-3f);

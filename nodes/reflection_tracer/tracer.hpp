@@ -117,6 +117,10 @@ struct ViewBuffers {
     uint64_t covered_generation = 0;  ///< HitBuffer::generation `covered` was built from
     uint64_t fg_cleared = 0;          ///< generation whose uncovered psi_d, w are zero
     uint64_t composite_cleared = 0;   ///< generation whose coverage and uncovered psi_f are set
+    /// ours: the box of the covered pixels' hit points (the ball of the view's direction mask),
+    /// for the generation `hit_box_generation` (it depends on psi_r only).
+    glm::vec3 hit_lo{1e30f}, hit_hi{-1e30f};
+    uint64_t hit_box_generation = 0;
     /// `covered` for these hits (rebuilt when they were filled again).
     const std::vector<Covered>& covered_of(const HitBuffer& hits);
     void resize(int w, int h);

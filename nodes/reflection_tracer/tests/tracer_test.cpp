@@ -717,6 +717,43 @@ TEST(Tracer, CoveredPixelsAloneGiveTheBuffersOfTheWholeViewPass) {
     }
 }
 
+// The box of the hit points is kept per fill of psi_r and the centre's direction mask per grid:
+// over frames of a moving cloud (the grid rebuilt each frame, as the node does) and a refill of
+// psi_r from another eye, the buffers equal the previous trace (both computed per view and
+// frame) and the pass over every pixel, bit for bit, for two views sharing one grid.
+TEST(Tracer, KeptHitBoxAndCentreMaskGiveThePreviousBuffers) {
+    StaticScene scene = mirror_scene(0.2f);
+    const ViewCamera cams[2] = {side_view(40), ViewCamera::look_at({2.0f, 1.5f, 0.8f}, {0.0f, 0.0f, 0.0f}, 25.0f, 40, 40)};
+    TraceOptions opt;
+    std::array<ViewBuffers, 2> now, prev, ref;
+    std::array<HitBuffer, 2> hits;
+    for (int frame = 0; frame < 6; ++frame) {
+        if (frame == 0 || frame == 3)
+            for (int v = 0; v < 2; ++v) hit_points_sphere(cams[(v + frame / 3) % 2], {0, 0, 0}, 0.5f, 0, hits[size_t(v)]);
+        Foreground fg;
+        for (float y = -1.0f; y <= 1.0f; y += 0.02f)
+            for (float z = -1.2f; z <= 1.2f; z += 0.02f) {
+                if (std::abs(y - 0.1f * float(frame)) < 0.1f) continue;  // a gap that moves
+                fg.discs.push_back({{1.4f, y, z}, 0.015f});
+                fg.sources.push_back({0, glm::vec3(0.2f, 1.0f, 0.4f)});
+            }
+        fg.grid.build(fg.discs);
+        fg.cameras[0] = forward_camera(glm::vec3(0.2f, 1.0f, 0.4f), 16.0f);
+        for (int v = 0; v < 2; ++v) {
+            trace_foreground(hits[size_t(v)], scene, fg, opt, now[size_t(v)]);
+            testing::trace_foreground_previous(hits[size_t(v)], scene, fg, opt, prev[size_t(v)]);
+            testing::trace_foreground_reference(hits[size_t(v)], scene, fg, opt, ref[size_t(v)]);
+            ASSERT_EQ(now[size_t(v)].psi_d.px, prev[size_t(v)].psi_d.px) << "frame " << frame << " view " << v;
+            ASSERT_EQ(now[size_t(v)].phi_w.px, prev[size_t(v)].phi_w.px) << "frame " << frame << " view " << v;
+            ASSERT_EQ(now[size_t(v)].psi_d.px, ref[size_t(v)].psi_d.px) << "frame " << frame << " view " << v;
+            ASSERT_EQ(now[size_t(v)].phi_w.px, ref[size_t(v)].phi_w.px) << "frame " << frame << " view " << v;
+        }
+        int weighted = 0;
+        for (float w : now[0].phi_w.px) weighted += w > 0.0f ? 1 : 0;
+        EXPECT_GT(weighted, 10) << "frame " << frame;
+    }
+}
+
 // publish: write_view with the covered rows into planes written before from the same generation
 // (psi_r unchanged, a new foreground) leaves them as a full write does; after psi_r is filled
 // again (another eye), covered_rows is rebuilt, and the full write of the new generation that
