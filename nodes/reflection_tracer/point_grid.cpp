@@ -296,14 +296,6 @@ const DirectionMask& PointGrid::direction_mask_kept(const glm::vec3& centre, flo
     return kept_mask_.mask;
 }
 
-bool PointGrid::clip(const glm::vec3& o, const glm::vec3& inv_d, float& t0, float& t1) const {
-    glm::vec3 ta = (lo_ - o) * inv_d, tb = (hi_ - o) * inv_d;
-    glm::vec3 tn = glm::min(ta, tb), tf = glm::max(ta, tb);
-    t0 = std::max({t0, tn.x, tn.y, tn.z});
-    t1 = std::min({t1, tf.x, tf.y, tf.z});
-    return t0 <= t1;
-}
-
 bool PointGrid::ray_hits_bounds(const glm::vec3& o, const glm::vec3& d, float t_min,
                                 float t_max) const {
     if (points_.empty()) return false;
@@ -357,11 +349,10 @@ void dda(const glm::vec3& o, const glm::vec3& d, const glm::vec3& inv, const glm
 
 }  // namespace
 
-GridHit PointGrid::intersect(const glm::vec3& o, const glm::vec3& d, float t_min,
+GridHit PointGrid::intersect(const glm::vec3& o, const glm::vec3& d, const glm::vec3& inv, float t_min,
                              float t_max) const {
     GridHit best;
     if (points_.empty()) return best;
-    const glm::vec3 inv = 1.0f / d;
     float t0 = t_min, t1 = t_max;
     if (!clip(o, inv, t0, t1)) return best;
     float best_t = t_max;

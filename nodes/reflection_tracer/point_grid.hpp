@@ -9,6 +9,7 @@
 // nearest occupied one is left with the whole empty cube of radius k - 1 around it), a DDA over the
 // fine cells of each occupied one finds the discs, four per SSE2 test.
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <span>
@@ -49,7 +50,17 @@ public:
     void build(std::span<const Disc> points, float target_per_cell = 8.0f, float cell_size_m = 0.0f);
 
     /// First disc along o + t d (d unit) with t in (t_min, t_max).
-    GridHit intersect(const glm::vec3& o, const glm::vec3& d, float t_min, float t_max) const;
+    GridHit intersect(const glm::vec3& o, const glm::vec3& d, float t_min, float t_max) const {
+        return intersect(o, d, 1.0f / d, t_min, t_max);
+    }
+    /// The same with inv_d = 1 / d computed by the caller (a ray cast from two origins).
+    GridHit intersect(const glm::vec3& o, const glm::vec3& d, const glm::vec3& inv_d, float t_min,
+                      float t_max) const;
+    /// Whether o + t d, t in [t_min, t_max], meets the grid's bounds (intersect's own first test,
+    /// inline: most of the tracer's rays end here, and a call to intersect costs more than it).
+    bool reaches(const glm::vec3& o, const glm::vec3& inv_d, float t_min, float t_max) const {
+        return !points_.empty() && clip(o, inv_d, t_min, t_max);
+    }
 
     /// Whether the ray can reach the grid's bounds at all (cheap pre-test for skipping the cloud).
     bool ray_hits_bounds(const glm::vec3& o, const glm::vec3& d, float t_min, float t_max) const;
@@ -69,7 +80,13 @@ public:
 
 private:
     void build_distance();
-    bool clip(const glm::vec3& o, const glm::vec3& inv_d, float& t0, float& t1) const;
+    bool clip(const glm::vec3& o, const glm::vec3& inv_d, float& t0, float& t1) const {
+        glm::vec3 ta = (lo_ - o) * inv_d, tb = (hi_ - o) * inv_d;
+        glm::vec3 tn = glm::min(ta, tb), tf = glm::max(ta, tb);
+        t0 = std::max({t0, tn.x, tn.y, tn.z});
+        t1 = std::min({t1, tf.x, tf.y, tf.z});
+        return t0 <= t1;
+    }
 
     std::vector<Disc> points_;
     glm::vec3 lo_{0.0f}, hi_{0.0f};

@@ -168,15 +168,18 @@ void trace_foreground(const HitBuffer& hits, const StaticScene& scene, const For
             // The cell of d, computed once per fill of psi_r (DirectionMask::may_hit's own test).
             const bool may_hit = mask.all || mask.flag[cov[k].cell] != 0;
             if (!may_hit && !own_centre_mask) continue;  // the one mask covers the fallback too
-            // Rays that cannot reach the cloud's bounds cost one slab test (intersect's own clip;
-            // a separate ray_hits_bounds pre-test repeated it for every ray).
-            GridHit h = may_hit ? fg.grid.intersect(o, d, 1e-4f, 1e4f) : GridHit{};
+            // Rays that cannot reach the cloud's bounds cost one inline slab test (intersect's own
+            // first test) and no call; 1 / d serves both of the pixel's rays.
+            const glm::vec3 inv = 1.0f / d;
+            GridHit h = may_hit && fg.grid.reaches(o, inv, 1e-4f, 1e4f) ? fg.grid.intersect(o, d, inv, 1e-4f, 1e4f)
+                                                                        : GridHit{};
             glm::vec3 from = o;
             float parallax = 0.0f;  // radians: how far off the centre's view of x may be
             if (!h && opt.miss_fallback &&
-                (!own_centre_mask || centre_mask->all || centre_mask->flag[cov[k].cell] != 0)) {
+                (!own_centre_mask || centre_mask->all || centre_mask->flag[cov[k].cell] != 0) &&
+                fg.grid.reaches(opt.object_centre, inv, 1e-4f, 1e4f)) {
                 from = opt.object_centre;
-                h = fg.grid.intersect(from, d, 1e-4f, 1e4f);
+                h = fg.grid.intersect(from, d, inv, 1e-4f, 1e4f);
                 if (h) parallax = glm::length(o - from) / std::max(h.t, 1e-3f);
             }
             if (!h) continue;
