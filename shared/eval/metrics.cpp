@@ -5,6 +5,8 @@
 #include <limits>
 #include <numeric>
 
+#include <opencv2/imgproc.hpp>
+
 #include "shared/core/check.hpp"
 
 namespace holo::eval {
@@ -58,6 +60,29 @@ cv::Mat to_8bit(const cv::Mat& display) {
     cv::Mat out;
     display.convertTo(out, CV_8UC3, 255.0);  // saturating, rounds to nearest
     return out;
+}
+
+cv::Mat view_sheet(const std::vector<std::vector<cv::Mat>>& rows, int scale) {
+    std::vector<cv::Mat> lines;
+    for (const auto& row : rows) {
+        std::vector<cv::Mat> cells;
+        for (const cv::Mat& c : row) {
+            cv::Mat rgb;
+            if (c.type() == CV_8UC1)
+                cv::cvtColor(c, rgb, cv::COLOR_GRAY2RGB);
+            else
+                rgb = to_8bit(to_display(c));
+            cells.push_back(rgb);
+        }
+        cv::Mat line;
+        cv::hconcat(cells, line);
+        lines.push_back(line);
+    }
+    cv::Mat all, bgr;
+    cv::vconcat(lines, all);
+    cv::cvtColor(all, bgr, cv::COLOR_RGB2BGR);
+    cv::resize(bgr, bgr, {}, scale, scale, cv::INTER_NEAREST);
+    return bgr;
 }
 
 cv::Mat dynamic_region(const cv::Mat& gt, const cv::Mat& gt_static, const cv::Mat& coverage,

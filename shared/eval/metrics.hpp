@@ -32,6 +32,12 @@ cv::Mat to_display(const cv::Mat& linear, float exposure = 1.0f);
 /// Display CV_32FC3 in [0, 1] -> CV_8UC3 (rounded), for PNGs.
 cv::Mat to_8bit(const cv::Mat& display);
 
+/// A sheet for looking at views side by side: one row per entry of `rows`, its cells left to
+/// right, each linear HDR radiance (CV_32FC3, shown as to_8bit(to_display(.))) or a mask
+/// (CV_8UC1, grey); the cells of a row of one height, the rows of one width. Enlarged `scale`
+/// times (nearest neighbour); BGR CV_8UC3, as cv::imwrite takes it.
+cv::Mat view_sheet(const std::vector<std::vector<cv::Mat>>& rows, int scale = 3);
+
 /// Pixels where the Euclidean RGB distance between `gt` and `gt_static` (same scene without the
 /// dynamic foreground) is >= threshold, restricted to `coverage` (non-zero where the virtual
 /// object is) when it is not empty. CV_8UC1, 255 inside.

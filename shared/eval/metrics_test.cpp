@@ -203,5 +203,17 @@ TEST(Series, SummaryAndSettling) {
     EXPECT_FALSE(frames_until_settled(e, 2, 0.01, 1));
 }
 
+TEST(ViewSheet, CellsSideBySideRowsStackedEnlargedInBgr) {
+    cv::Mat red(2, 3, CV_32FC3, cv::Scalar(1.0f, 0.0f, 0.0f));  // linear RGB: display red
+    cv::Mat mask(2, 3, CV_8UC1, cv::Scalar(128));
+    const cv::Mat sheet = view_sheet({{red, mask}, {mask, red}}, 2);
+    ASSERT_EQ(sheet.type(), CV_8UC3);
+    EXPECT_EQ(sheet.cols, 2 * 6);
+    EXPECT_EQ(sheet.rows, 2 * 4);
+    EXPECT_EQ(sheet.at<cv::Vec3b>(0, 0), cv::Vec3b(0, 0, 255));        // red, as BGR
+    EXPECT_EQ(sheet.at<cv::Vec3b>(0, 6), cv::Vec3b(128, 128, 128));    // the mask, grey
+    EXPECT_EQ(sheet.at<cv::Vec3b>(7, 11), cv::Vec3b(0, 0, 255));       // second row, second cell
+}
+
 }  // namespace
 }  // namespace holo::eval

@@ -410,22 +410,12 @@ int main(int argc, char** argv) {
                         r.whole_ours / std::max(r.whole_ibl, 1e-12));
             std::fflush(stdout);
             if (!a.dump.empty()) {
-                std::vector<cv::Mat> rows;
-                for (int k = 0; k < 4; ++k) {
-                    cv::Mat reg;
-                    cv::cvtColor(gt->region[size_t(k)], reg, cv::COLOR_GRAY2RGB);
-                    std::vector<cv::Mat> row = {eval::to_8bit(eval::to_display(Backend::to_mat(img[size_t(k)]))),
-                                                eval::to_8bit(eval::to_display(Backend::to_mat(iimg[size_t(k)]))),
-                                                eval::to_8bit(eval::to_display(gt->radiance[size_t(k)])), reg};
-                    cv::Mat rr;
-                    cv::hconcat(row, rr);
-                    rows.push_back(rr);
-                }
-                cv::Mat all, bgr;
-                cv::vconcat(rows, all);
-                cv::cvtColor(all, bgr, cv::COLOR_RGB2BGR);
-                cv::resize(bgr, bgr, {}, 3, 3, cv::INTER_NEAREST);
-                cv::imwrite(a.dump + "/ours_" + v.mask + "_" + v.depth + (expand ? "_exp" : "_noexp") + ".png", bgr);
+                std::vector<std::vector<cv::Mat>> rows;
+                for (int k = 0; k < 4; ++k)
+                    rows.push_back({Backend::to_mat(img[size_t(k)]), Backend::to_mat(iimg[size_t(k)]),
+                                    gt->radiance[size_t(k)], gt->region[size_t(k)]});
+                cv::imwrite(a.dump + "/ours_" + v.mask + "_" + v.depth + (expand ? "_exp" : "_noexp") + ".png",
+                            eval::view_sheet(rows));
             }
         }
     }

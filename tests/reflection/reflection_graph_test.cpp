@@ -175,22 +175,11 @@ TEST_P(ReflectionGraph, WholeGraphAgainstGroundTruthInTheDynamicRegion) {
 
     // Side by side per view (ours | ibl | gt | region) for looking at a failure: work/compare.png.
     {
-        std::vector<cv::Mat> rows;
-        for (int k = 0; k < 4; ++k) {
-            cv::Mat reg;
-            cv::cvtColor(gt->region[size_t(k)], reg, cv::COLOR_GRAY2RGB);
-            std::vector<cv::Mat> row = {eval::to_8bit(eval::to_display(ours->radiance[size_t(k)])),
-                                        eval::to_8bit(eval::to_display(ibl->radiance[size_t(k)])),
-                                        eval::to_8bit(eval::to_display(gt->radiance[size_t(k)])), reg};
-            cv::Mat r;
-            cv::hconcat(row, r);
-            rows.push_back(r);
-        }
-        cv::Mat all, bgr;
-        cv::vconcat(rows, all);
-        cv::cvtColor(all, bgr, cv::COLOR_RGB2BGR);
-        cv::resize(bgr, bgr, {}, 3, 3, cv::INTER_NEAREST);
-        cv::imwrite((work / "compare.png").string(), bgr);
+        std::vector<std::vector<cv::Mat>> rows;
+        for (int k = 0; k < 4; ++k)
+            rows.push_back({ours->radiance[size_t(k)], ibl->radiance[size_t(k)], gt->radiance[size_t(k)],
+                            gt->region[size_t(k)]});
+        cv::imwrite((work / "compare.png").string(), eval::view_sheet(rows));
     }
     size_t px_ours = 0, px_ibl = 0;
     double mse_ours = region_mse(*ours, *gt, px_ours), mse_ibl = region_mse(*ibl, *gt, px_ibl);
