@@ -23,11 +23,7 @@
 namespace holo {
 namespace {
 
-#ifdef HOLO_OPENCV_SAMPLES_DIR
-const std::string kSamples = HOLO_OPENCV_SAMPLES_DIR;
-#else
-const std::string kSamples;
-#endif
+const std::string kSamples = eye::testing::opencv_samples_dir();
 
 using namespace std::chrono_literals;
 

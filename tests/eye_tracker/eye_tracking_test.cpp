@@ -17,11 +17,7 @@
 namespace holo::eye {
 namespace {
 
-#ifdef HOLO_OPENCV_SAMPLES_DIR
-const std::string kSamples = HOLO_OPENCV_SAMPLES_DIR;
-#else
-const std::string kSamples;
-#endif
+const std::string kSamples = eye::testing::opencv_samples_dir();
 
 // Side-0 camera: looks outwards along world +x from (0.3, 0, 0.05); camera y down = world -z.
 void set_side0_pose(msgs::CameraInfo& info) {

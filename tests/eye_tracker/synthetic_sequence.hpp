@@ -15,6 +15,16 @@
 
 namespace holo::eye::testing {
 
+/// opencv-doc's example data folder (HOLO_OPENCV_SAMPLES_DIR, set by tests/eye_tracker's CMake),
+/// "" where it is not installed.
+inline std::string opencv_samples_dir() {
+#ifdef HOLO_OPENCV_SAMPLES_DIR
+    return HOLO_OPENCV_SAMPLES_DIR;
+#else
+    return {};
+#endif
+}
+
 struct SyntheticFrame {
     cv::Mat bgr;
     cv::Mat depth;                        ///< CV_32F metres

@@ -163,6 +163,18 @@ std::pair<cv::Mat, cv::Mat> plane_pair(int w, int h, double disparity_px, uint32
     return {left, right};
 }
 
+// Depth (0.2-20 m) of a BGR pair: rectified, matched on grey, disparity to metres.
+cv::Mat rectified_depth(const StereoRectifier& rect, DisparityEstimator& est, const cv::Mat& left,
+                        const cv::Mat& right) {
+    cv::Mat lr, rr, lg, rg, disp, depth;
+    rect.rectify(left, right, lr, rr);
+    cv::cvtColor(lr, lg, cv::COLOR_BGR2GRAY);
+    cv::cvtColor(rr, rg, cv::COLOR_BGR2GRAY);
+    est.compute(lg, rg, disp);
+    disparity_to_depth(disp, rect.fx(), rect.baseline_m(), 0.2f, 20.f, depth);
+    return depth;
+}
+
 TEST(Stereo, PlaneAtKnownDepth) {
     const int w = 672, h = 376;
     const double f = 266.5, b = 0.12, d = 20.0;  // depth f*b/d = 1.599 m
@@ -177,12 +189,7 @@ TEST(Stereo, PlaneAtKnownDepth) {
         auto est = DisparityEstimator::create(p);
         ASSERT_TRUE(est.ok());
         auto [l, r] = plane_pair(w, h, d);
-        cv::Mat lr, rr, lg, rg, disp, depth;
-        rect->rectify(l, r, lr, rr);
-        cv::cvtColor(lr, lg, cv::COLOR_BGR2GRAY);
-        cv::cvtColor(rr, rg, cv::COLOR_BGR2GRAY);
-        est->compute(lg, rg, disp);
-        disparity_to_depth(disp, rect->fx(), rect->baseline_m(), 0.2f, 20.f, depth);
+        const cv::Mat depth = rectified_depth(*rect, *est, l, r);
         cv::Mat roi = depth(cv::Rect(100, 40, w - 140, h - 80));
         int valid = cv::countNonZero(roi);
         EXPECT_GT(valid, 0.9 * roi.total()) << (m == Matcher::kBm ? "bm" : "sgbm");
@@ -244,12 +251,7 @@ TEST(Stereo, RectifiesADistortedRotatedRig) {
     p.num_disparities = 64;
     auto est = DisparityEstimator::create(p);
     ASSERT_TRUE(est.ok());
-    cv::Mat lr, rr, lg, rg, disp, depth;
-    rect->rectify(left, right, lr, rr);
-    cv::cvtColor(lr, lg, cv::COLOR_BGR2GRAY);
-    cv::cvtColor(rr, rg, cv::COLOR_BGR2GRAY);
-    est->compute(lg, rg, disp);
-    disparity_to_depth(disp, rect->fx(), rect->baseline_m(), 0.2f, 20.f, depth);
+    const cv::Mat depth = rectified_depth(*rect, *est, left, right);
     cv::Mat roi = depth(cv::Rect(120, 60, calib->width - 200, calib->height - 120));
     const double valid = double(cv::countNonZero(roi)) / double(roi.total());
     const double mean = cv::mean(roi, roi > 0)[0];
