@@ -29,6 +29,7 @@
 #include <string>
 
 #include "nodes/reflection_tracer/embree_backend.hpp"
+#include "nodes/reflection_tracer/parallel.hpp"
 #include "nodes/reflection_tracer/scene_setup.hpp"
 #include "nodes/reflection_tracer/tests/ibl_reference.hpp"
 #include "nodes/reflection_tracer/tests/trace_reference.hpp"
@@ -313,6 +314,27 @@ void publish_views(benchmark::State& state, bool covered_only) {
 void publish_covered_rows(benchmark::State& s) { publish_views(s, true); }
 void publish_every_row_reference(benchmark::State& s) { publish_views(s, false); }
 
+// The kernels' parallel loop: a frame's worth of calls (twelve, as ours makes per frame) of 52
+// chunks of light work each, on two threads: rt::parallel_for (oneTBB's arena, whose threads
+// stay alive) against holo::parallel_rows (threads started and joined on every call, which
+// rt::parallel_for was before).
+void parallel_loop(benchmark::State& state, bool arena) {
+    std::vector<float> v(52 * 1024, 1.0f);
+    for (auto _ : state)
+        for (int call = 0; call < 12; ++call) {
+            auto body = [&](int b) {
+                for (size_t i = size_t(b) * 1024; i < size_t(b + 1) * 1024; ++i) v[i] = v[i] * 0.999f + 0.001f;
+            };
+            if (arena)
+                parallel_for(52, 2, body, 1);
+            else
+                holo::parallel_rows(52, 2, body, 1);
+            benchmark::DoNotOptimize(v.data());
+        }
+}
+void parallel_loop_arena(benchmark::State& s) { parallel_loop(s, true); }
+void parallel_loop_threads_per_call(benchmark::State& s) { parallel_loop(s, false); }
+
 // The pyramids' input of four received 640x360 frames (a 240x290 foreground block moving 4 px a
 // frame), converted over the masks' boxes against every pixel (the previous conversion).
 template <bool kBoxes>
@@ -359,6 +381,8 @@ BENCHMARK(fg_input_every_pixel_reference)->Unit(benchmark::kMillisecond)->Measur
 BENCHMARK(trace_fg_covered)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 BENCHMARK(trace_fg_previous)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 BENCHMARK(trace_fg_every_pixel_reference)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+BENCHMARK(parallel_loop_arena)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+BENCHMARK(parallel_loop_threads_per_call)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 BENCHMARK(publish_covered_rows)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 BENCHMARK(publish_every_row_reference)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 BENCHMARK(composite_covered)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
