@@ -245,4 +245,25 @@ Result<GraphResult> run_graph(const GraphRun& run) {
     return out;
 }
 
+GraphRun base_graph_run(const std::filesystem::path& holo_launch, const std::filesystem::path& launch_file,
+                        const GraphConfig& gc) {
+    GraphRun run;
+    run.holo_launch = holo_launch;
+    run.launch_file = launch_file;
+    run.views_topic = gc.views_topic;
+    run.cloud_topic = gc.cloud_topic;
+    run.gate.cameras = gc.gate_cameras;
+    run.gate.after = gc.gate_after;
+    return run;
+}
+
+std::map<std::string, std::string> graph_arg_values(const std::filesystem::path& exhibit, int frames, int start,
+                                                    const GraphConfig& gc, int view_size) {
+    return {{"exhibit", exhibit.string()},
+            {"frames", std::to_string(frames)},
+            {"start", std::to_string(start)},
+            {"bg", std::to_string(gc.background_frames)},
+            {"size", std::to_string(view_size)}};
+}
+
 }  // namespace holo::eval

@@ -18,6 +18,7 @@
 
 #include "msgs/render.hpp"
 #include "shared/core/result.hpp"
+#include "shared/eval/config.hpp"
 #include "shared/eval/views.hpp"
 
 namespace holo::eval {
@@ -89,5 +90,15 @@ struct GraphResult {
 /// Runs the graph as described; a launcher that fails to start, a views ring that never appears or
 /// a timeout before last_seq is an error carrying the tail of the launcher's log.
 Result<GraphResult> run_graph(const GraphRun& run);
+
+/// A run of the evaluation's graph (eval.yaml's `graph`): holo_launch, launch_file, the views and
+/// cloud topics and the camera gate from `gc`; its arguments, frames, prefix and log are the
+/// caller's.
+GraphRun base_graph_run(const std::filesystem::path& holo_launch, const std::filesystem::path& launch_file,
+                        const GraphConfig& gc);
+
+/// What the templates of gc.args substitute: {exhibit} {frames} {start} {bg} {size}.
+std::map<std::string, std::string> graph_arg_values(const std::filesystem::path& exhibit, int frames, int start,
+                                                    const GraphConfig& gc, int view_size);
 
 }  // namespace holo::eval

@@ -240,18 +240,8 @@ std::optional<std::vector<GtFrame>> scenario_truth(const StabilityContext& ctx, 
 // The lockstep run of one method over the scenario's frames (frame f is seq bg + f).
 GraphRun scenario_run(const StabilityContext& ctx, const StabilityConfig& cfg, const Scenario& s,
                       const fs::path& variant, const std::string& method, Progress& progress) {
-    GraphRun run;
-    run.holo_launch = ctx.holo_launch;
-    run.launch_file = ctx.root / ctx.graph.launch;
-    run.views_topic = ctx.graph.views_topic;
-    run.cloud_topic = ctx.graph.cloud_topic;
-    run.gate.cameras = ctx.graph.gate_cameras;
-    run.gate.after = ctx.graph.gate_after;
-    const std::map<std::string, std::string> vars = {{"exhibit", variant.string()},
-                                                     {"frames", std::to_string(s.frames)},
-                                                     {"start", "0"},
-                                                     {"bg", std::to_string(ctx.graph.background_frames)},
-                                                     {"size", std::to_string(cfg.view_size)}};
+    GraphRun run = base_graph_run(ctx.holo_launch, ctx.root / ctx.graph.launch, ctx.graph);
+    const auto vars = graph_arg_values(variant, s.frames, 0, ctx.graph, cfg.view_size);
     for (const auto& a : ctx.graph.args) run.args.push_back(substitute(a, vars));
     if (ctx.graph.method_args.count(method))
         for (const auto& a : ctx.graph.method_args.at(method)) run.args.push_back(substitute(a, vars));

@@ -662,19 +662,9 @@ void run_mcpt_sweep(Eval& ev) {
 GraphRun graph_run_of(Eval& ev, const GraphJob& job, int run_id) {
     const Variant& v = ev.variants[job.variant];
     const GraphConfig& gc = ev.cfg.graph;
-    GraphRun run;
-    run.holo_launch = ev.holo_launch;
-    run.launch_file = ev.launch_file;
-    run.views_topic = gc.views_topic;
-    run.cloud_topic = gc.cloud_topic;
-    run.gate.cameras = gc.gate_cameras;
-    run.gate.after = gc.gate_after;
+    GraphRun run = base_graph_run(ev.holo_launch, ev.launch_file, gc);
     const int frames = job.frame >= 0 ? job.frame - ev.prof.start_frame + 1 : ev.prof.frames;
-    const std::map<std::string, std::string> vars = {{"exhibit", v.file.string()},
-                                                     {"frames", std::to_string(frames)},
-                                                     {"start", std::to_string(ev.prof.start_frame)},
-                                                     {"bg", std::to_string(gc.background_frames)},
-                                                     {"size", std::to_string(ev.prof.view_size)}};
+    const auto vars = graph_arg_values(v.file, frames, ev.prof.start_frame, gc, ev.prof.view_size);
     std::string knob_arg;
     if (job.knob != "base" && job.knob != "sensor" && job.knob != "truth") knob_arg = substitute(gc.knob_args.at(job.knob), {{"value", job.value}});
     // A knob's template may set several launch arguments, separated by spaces.
