@@ -5,13 +5,15 @@
 //     figure cloud of the tests (1 cm spacing, 2 % flying pixels) and on the four figure cameras
 //     lifted and voxel-thinned as merge() does before the filter;
 //   expand: expand_border (the mask's box, reused buffers) against the whole-image expansion of
-//     tests/expand_reference.hpp, four 640x360 figure cameras, default options.
+//     tests/expand_reference.hpp and the previous expand_border (tests/expand_previous.hpp: the
+//     float mask converted over every pixel), four 640x360 figure cameras, default options.
 //
 //   build/bin/bench_merger [--benchmark_repetitions=5]
 
 #include <benchmark/benchmark.h>
 
 #include "nodes/point_cloud_merger/cloud_merge.hpp"
+#include "nodes/point_cloud_merger/tests/expand_previous.hpp"
 #include "nodes/point_cloud_merger/tests/expand_reference.hpp"
 #include "nodes/point_cloud_merger/tests/synthetic_cloud.hpp"
 
@@ -75,6 +77,7 @@ BENCHMARK(BM_Outliers<statistical_inliers_pcl>)->Name("outliers/pcl_kdtree_refer
 BENCHMARK(BM_Outliers<per_point_grid>)->Name("outliers/grid_per_point")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Outliers<statistical_inliers>)->Name("outliers/grid")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Expand<reference::expand_border>)->Name("expand/whole_image_reference")->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Expand<previous::expand_border>)->Name("expand/mask_box_previous")->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Expand<expand_border>)->Name("expand/mask_box")->Unit(benchmark::kMillisecond);
 
 }  // namespace

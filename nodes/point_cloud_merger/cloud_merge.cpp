@@ -457,17 +457,36 @@ void expand_border(std::span<const CameraFrame> frames, const MergeOptions& opt,
     static thread_local image::ImageF mask;  // reused: no allocation per cloud once sized
     static thread_local std::vector<image::ImageF> rho_g;
     static thread_local std::vector<uint8_t> row_live, col_live, u_live;
+    // Where `mask` may hold a 1 (the box of the last camera converted into it): outside the union
+    // of that box and this camera's, both the old and the new float mask are 0, so only the union
+    // is written (the same float mask as converting every pixel).
+    static thread_local MaskBox written;
     for (const CameraFrame& f : frames) {
         const MaskBox box = mask_box(f);
         const float d_bor = border_depth_in(f, box);
         if (f.camera_index < 4) d_bor_m[f.camera_index] = d_bor;
         if (d_bor <= 0.0f) continue;
-        if (mask.width != f.width || mask.height != f.height) mask = image::ImageF(f.width, f.height);
-        for (int v = 0; v < f.height; ++v) {
+        if (mask.width != f.width || mask.height != f.height) {
+            mask = image::ImageF(f.width, f.height);
+            written = MaskBox{};
+        }
+        MaskBox u = box;
+        if (!written.empty()) {
+            if (u.empty()) {
+                u = written;
+            } else {
+                u.x0 = std::min(u.x0, written.x0);
+                u.x1 = std::max(u.x1, written.x1);
+                u.y0 = std::min(u.y0, written.y0);
+                u.y1 = std::max(u.y1, written.y1);
+            }
+        }
+        for (int v = u.y0; v <= u.y1; ++v) {
             float* row = &mask.px[size_t(v) * size_t(f.width)];
             const uint8_t* m = f.mask + size_t(v) * f.mask_step;
-            for (int u = 0; u < f.width; ++u) row[u] = m[u] ? 1.0f : 0.0f;
+            for (int x = u.x0; x <= u.x1; ++x) row[x] = m[x] ? 1.0f : 0.0f;
         }
+        written = box;
         image::build_weight_pyramid(mask, opt.expand_levels, rho_g);
         const int top = int(rho_g.size()) - 1;
         const image::ImageF& layer = rho_g[size_t(top)];

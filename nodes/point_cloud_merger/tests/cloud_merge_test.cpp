@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "nodes/point_cloud_merger/tests/expand_previous.hpp"
 #include "nodes/point_cloud_merger/tests/expand_reference.hpp"
 #include "nodes/point_cloud_merger/tests/synthetic_cloud.hpp"
 #include "shared/image/kawase.hpp"
@@ -216,10 +217,11 @@ bool same_point(const msgs::CloudPoint& a, const msgs::CloudPoint& b) {
            a.b == b.b && a.camera == b.camera && a.u == b.u && a.v == b.v && a.expanded == b.expanded;
 }
 
-// expand_border (the mask's box, reused buffers, samples whose taps read only zero rows or
-// columns skipped) against the whole-image reference: the same points in the same order, for the
-// four figure cameras (one cut by the image border), strides 1 to 3, 4 and 6 layers, and a camera
-// without foreground.
+// expand_border (the mask's box, reused buffers, the float mask written over the union of this
+// camera's box and the previous one's, samples whose taps read only zero rows or columns skipped)
+// against the whole-image reference: the same points in the same order, for the four figure
+// cameras (one cut by the image border), strides 1 to 3, 4 and 6 layers, and a camera without
+// foreground; the float mask buffer is shared by the cameras of a call and kept between calls.
 TEST(ExpandBorder, AddsExactlyThePointsOfTheWholeImageExpansion) {
     testing::FigureCameras cams(5);
     testing::FigureCameras empty(6, 1);
@@ -236,6 +238,12 @@ TEST(ExpandBorder, AddsExactlyThePointsOfTheWholeImageExpansion) {
             float d_got[4] = {-1, -1, -1, -1}, d_want[4] = {-1, -1, -1, -1};
             expand_border(frames, o, got, d_got);
             reference::expand_border(frames, o, want, d_want);
+            // And the previous expand_border (the float mask converted over every pixel).
+            std::vector<msgs::CloudPoint> prev;
+            float d_prev[4];
+            previous::expand_border(frames, o, prev, d_prev);
+            ASSERT_EQ(prev.size(), want.size()) << "stride " << stride << " levels " << levels;
+            for (size_t i = 0; i < prev.size(); ++i) ASSERT_TRUE(same_point(prev[i], want[i])) << i;
             ASSERT_GT(want.size(), 1000u) << "stride " << stride << " levels " << levels;
             ASSERT_EQ(got.size(), want.size()) << "stride " << stride << " levels " << levels;
             size_t differ = 0;
