@@ -82,6 +82,8 @@ public:
         last_->required();
         return *this;
     }
+    /// --frames, --start, --ideal and --threads: the camera frames a verb renders.
+    Options& camera_frames();
     /// EXHIBIT (one) or EXHIBIT... (several).
     Options& exhibits(bool several) {
         auto* o = sub_->add_option("EXHIBIT", a_.positional,
@@ -613,24 +615,23 @@ int cmd_check(const Args& a) {
 
 const char* const kThreads = "worker threads (0: one per core)";
 
+Options& Options::camera_frames() {
+    return whole("--frames", "frames to render (default: the timeline's)", 1)
+        .whole("--start", "first frame", 0)
+        .flag("--ideal", "no sensor model: exact depth, no noise")
+        .whole("--threads", kThreads, 0);
+}
+
 void render_options(Options o) {
     o.exhibits(false)
         .value("-o", "output folder, or FILE.mcap")
         .required()
-        .whole("--frames", "frames to render (default: the timeline's)", 1)
-        .whole("--start", "first frame", 0)
-        .flag("--ideal", "no sensor model: exact depth, no noise")
-        .whole("--threads", kThreads, 0)
+        .camera_frames()
         .flag("--no-ros-mirror", "bag: raw slots only, no ROS 2 copies");
 }
 
 void cache_options(Options o) {
-    o.exhibits(false)
-        .whole("--frames", "frames (default: the timeline's)", 1)
-        .whole("--start", "first frame", 0)
-        .flag("--ideal", "no sensor model")
-        .whole("--threads", kThreads, 0)
-        .value("--dir", "cache folder (default: the cache root's frames/<exhibit>-<hash>-...)");
+    o.exhibits(false).camera_frames().value("--dir", "cache folder (default: the cache root's frames/<exhibit>-<hash>-...)");
 }
 
 void gt_options(Options o) {
