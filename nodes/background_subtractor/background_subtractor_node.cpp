@@ -3,6 +3,7 @@
 #include <cstring>
 
 #include "msgs/plane_mat.hpp"
+#include "shared/synth/truth_params.hpp"
 
 namespace holo {
 
@@ -33,15 +34,7 @@ Result<BackgroundSubtractorNode::Config> BackgroundSubtractorNode::Config::parse
                                                m.min_depth_m, m.max_depth_m));
     }
     // The error budget's swap (shared/synth/truth_frames.hpp; holo eval): off unless `truth` names mask.
-    if (auto on = synth::truth_names(p.get<std::string>("truth", ""), "mask"); !on)
-        p.add_error("truth", on.error().message);
-    else
-        c.truth_mask = *on;
-    c.truth.exhibit = p.get<std::string>("truth_exhibit", "");
-    c.truth.start_frame = p.get("truth_start_frame", c.truth.start_frame, Range<int>{0, 1 << 24});
-    c.truth.background_frames = p.get("truth_background_frames", c.truth.background_frames, Range<int>{0, 1 << 20});
-    if (c.truth_mask && c.truth.exhibit.empty())
-        p.add_error("truth_exhibit", "required with truth mask: the exhibit file the camera drivers play, found nothing");
+    c.truth_mask = synth::parse_truth_params(p, "mask", c.truth);
     return p.result(c);
 }
 

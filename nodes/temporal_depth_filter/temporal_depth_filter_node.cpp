@@ -3,6 +3,7 @@
 #include <string>
 
 #include "msgs/plane_mat.hpp"
+#include "shared/synth/truth_params.hpp"
 
 namespace holo {
 
@@ -66,15 +67,7 @@ Result<TemporalDepthFilterNode::Config> TemporalDepthFilterNode::Config::parse(P
     f.rs_persistence = p.get("rs_persistence", f.rs_persistence, Range<int>{0, 8});
     f.max_seq_gap = p.get("max_seq_gap", f.max_seq_gap, Range<uint64_t>{1, 1000000});
     // The error budget's swap (shared/synth/truth_frames.hpp; holo eval): off unless `truth` names depth.
-    if (auto on = synth::truth_names(p.get<std::string>("truth", ""), "depth"); !on)
-        p.add_error("truth", on.error().message);
-    else
-        c.truth_depth = *on;
-    c.truth.exhibit = p.get<std::string>("truth_exhibit", "");
-    c.truth.start_frame = p.get("truth_start_frame", c.truth.start_frame, Range<int>{0, 1 << 24});
-    c.truth.background_frames = p.get("truth_background_frames", c.truth.background_frames, Range<int>{0, 1 << 20});
-    if (c.truth_depth && c.truth.exhibit.empty())
-        p.add_error("truth_exhibit", "required with truth depth: the exhibit file the camera drivers play, found nothing");
+    c.truth_depth = synth::parse_truth_params(p, "depth", c.truth);
     return p.result(c);
 }
 

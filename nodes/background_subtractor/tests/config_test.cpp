@@ -2,14 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include "shared/testing/node_config.hpp"
+
 namespace holo {
 namespace {
 
-Result<BackgroundSubtractorNode::Config> parse(const char* yaml) {
-    auto p = Params::from_string(yaml, "launch/test.yaml");
-    EXPECT_TRUE(p.ok());
-    return BackgroundSubtractorNode::Config::parse(p.value());
-}
+Result<BackgroundSubtractorNode::Config> parse(const char* yaml) { return testing::parse_node_config<BackgroundSubtractorNode>(yaml); }
 
 // holo eval's error-budget swap: off by default, on for "mask" (with the exhibit it needs), and an
 // unknown stage or a missing exhibit is an error naming the key.

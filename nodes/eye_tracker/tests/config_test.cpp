@@ -2,14 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include "shared/testing/node_config.hpp"
+
 namespace holo {
 namespace {
 
-Result<EyeTrackerNode::Config> parse(const char* yaml) {
-    auto p = Params::from_string(yaml, "launch/test.yaml");
-    EXPECT_TRUE(p.ok());
-    return EyeTrackerNode::Config::parse(p.value());
-}
+Result<EyeTrackerNode::Config> parse(const char* yaml) { return testing::parse_node_config<EyeTrackerNode>(yaml); }
 
 TEST(EyeTrackerConfig, Defaults) {
     auto c = parse("");

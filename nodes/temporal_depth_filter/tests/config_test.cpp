@@ -2,14 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include "shared/testing/node_config.hpp"
+
 namespace holo {
 namespace {
 
-Result<TemporalDepthFilterNode::Config> parse(const char* yaml) {
-    auto p = Params::from_string(yaml, "launch/test.yaml");
-    EXPECT_TRUE(p.ok());
-    return TemporalDepthFilterNode::Config::parse(p.value());
-}
+Result<TemporalDepthFilterNode::Config> parse(const char* yaml) { return testing::parse_node_config<TemporalDepthFilterNode>(yaml); }
 
 TEST(TemporalDepthFilterConfig, DefaultsAreThePaperFilter) {
     auto c = parse("");
