@@ -6,9 +6,9 @@
 #include <limits>
 #include <vector>
 
-#include "shared/material/ggx.hpp"
 #include "shared/core/hash.hpp"
-#include "shared/scene/parallel.hpp"
+#include "shared/core/parallel.hpp"
+#include "shared/material/ggx.hpp"
 #include "shared/scene/projection.hpp"
 
 namespace holo::pathtracer {
@@ -122,7 +122,7 @@ ViewImage render_view(const scene::RayScene& rs, const msgs::CameraInfo& view, c
     glm::dmat4 wfc = scene::world_from_camera_d(view);
     glm::mat3 rot(wfc);
     glm::vec3 eye(wfc[3]);
-    const int threads = scene::resolve_threads(opt.threads);
+    const int threads = resolve_threads(opt.threads);
     std::vector<uint64_t> rays_per_row(h, 0);
     const uint64_t seed_key = splitmix(opt.seed);
     // Coverage from the pixel centre, independent of the jittered samples.
@@ -138,7 +138,7 @@ ViewImage render_view(const scene::RayScene& rs, const msgs::CameraInfo& view, c
     auto t0 = std::chrono::steady_clock::now();
     for (int s0 = 0; s0 < spp; s0 += pass) {
         const int s1 = std::min(spp, s0 + pass);
-        scene::parallel_rows(h, threads, [&](int v) {
+        parallel_rows(h, threads, [&](int v) {
             auto* row = sum.ptr<glm::dvec3>(v);
             const uint8_t* cov = img.coverage.ptr<uint8_t>(v);
             uint64_t rays = 0;

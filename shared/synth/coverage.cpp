@@ -4,7 +4,7 @@
 #include <limits>
 #include <mutex>
 
-#include "shared/scene/parallel.hpp"
+#include "shared/core/parallel.hpp"
 #include "shared/scene/projection.hpp"
 
 namespace holo::synth {
@@ -26,7 +26,7 @@ ActorCoverage actor_coverage(const scene::RayScene& rs, const msgs::CameraInfo& 
     const glm::vec3 org(wfc[3]);
     const std::vector<std::vector<long>> zero = out.pixels;  // counts of the right shape, all 0
     std::mutex mu;
-    scene::parallel_rows(h, threads, [&](int v) {
+    parallel_rows(h, threads, [&](int v) {
         std::vector<std::vector<long>> row = zero;
         scene::Hit hit;
         for (int u = 0; u < w; ++u) {

@@ -2,7 +2,7 @@
 
 #include <limits>
 
-#include "shared/scene/parallel.hpp"
+#include "shared/core/parallel.hpp"
 #include "shared/scene/projection.hpp"
 
 namespace holo::synth {
@@ -19,7 +19,7 @@ void render_camera(const scene::RayScene& rs, const msgs::CameraInfo& info, Rgbd
     const float inf = std::numeric_limits<float>::infinity();
     if (ss == 1) {
         // One ray per pixel: strips of 16 pixels go through Embree's packet path.
-        scene::parallel_rows(h, threads, [&](int v) {
+        parallel_rows(h, threads, [&](int v) {
             auto* rad = out.radiance.ptr<glm::vec3>(v);
             auto* dep = out.depth.ptr<float>(v);
             auto* kind = out.kind.ptr<uint8_t>(v);
@@ -50,7 +50,7 @@ void render_camera(const scene::RayScene& rs, const msgs::CameraInfo& info, Rgbd
         });
         return;
     }
-    scene::parallel_rows(h, threads, [&](int v) {
+    parallel_rows(h, threads, [&](int v) {
         auto* rad = out.radiance.ptr<glm::vec3>(v);
         auto* dep = out.depth.ptr<float>(v);
         auto* kind = out.kind.ptr<uint8_t>(v);
@@ -86,7 +86,7 @@ cv::Mat render_panorama(const scene::RayScene& rs, const glm::vec3& position, in
     cv::Mat out(height, width, CV_32FC3);
     ss = std::max(ss, 1);
     const float inf = std::numeric_limits<float>::infinity();
-    scene::parallel_rows(height, threads, [&](int v) {
+    parallel_rows(height, threads, [&](int v) {
         auto* row = out.ptr<glm::vec3>(v);
         scene::Hit hit;
         for (int u = 0; u < width; ++u) {
