@@ -481,20 +481,29 @@ TEST(PullPushFilter, ResetsOnSizeChange) {
 // warm-up (frame 0, the C gathering frames) and the corrected frames after it, with an empty
 // frame in the sequence and the figure across the image border, for the default reading and for
 // the fill push with the optional rules on.
+// The readings of Algorithm 1 the equality tests run: 0 the defaults (5 warm-up frames), 1 fill
+// push with holes from the precursor and a depth-jump bound, 2 keep-within with a fill-only
+// warm-up over 6 layers, 3 not recursive.
+PullPushParams variant_params(int variant) {
+    PullPushParams p;
+    p.warmup_frames = 5;
+    if (variant == 1) {
+        p.push_mode = PushMode::kFill;
+        p.hole_from_precursor = true;
+        p.max_depth_jump_m = 0.05f;
+    }
+    if (variant == 2) {
+        p.push_keep_within_m = 0.01f;
+        p.warmup_fill_only = true;
+        p.levels = 6;
+    }
+    if (variant == 3) p.recursive = false;
+    return p;
+}
+
 TEST(PullPushFilter, MaskBoxGivesTheOutputOfWholeLayers) {
     for (int variant = 0; variant < 3; ++variant) {
-        PullPushParams p;
-        p.warmup_frames = 5;
-        if (variant == 1) {
-            p.push_mode = PushMode::kFill;
-            p.hole_from_precursor = true;
-            p.max_depth_jump_m = 0.05f;
-        }
-        if (variant == 2) {
-            p.push_keep_within_m = 0.01f;
-            p.warmup_fill_only = true;
-            p.levels = 6;
-        }
+        const PullPushParams p = variant_params(variant);
         PullPushParams whole = p;
         whole.whole_layers = true;
         PullPushFilter box_filter(p), whole_filter(whole);
@@ -628,30 +637,9 @@ TEST(PrepareDepth, EqualsResolveThenSanitizeOnACopy) {
 // of Algorithm 1, with process() and with process_into() strided planes.
 TEST(PullPushFilter, EqualsThePreviousFilterFrameByFrame) {
     for (int variant = 0; variant < 4; ++variant) {
-        PullPushParams p;
-        p.warmup_frames = 5;
-        if (variant == 1) {
-            p.push_mode = PushMode::kFill;
-            p.hole_from_precursor = true;
-            p.max_depth_jump_m = 0.05f;
-        }
-        if (variant == 2) {
-            p.push_keep_within_m = 0.01f;
-            p.warmup_fill_only = true;
-            p.levels = 6;
-        }
-        if (variant == 3) p.recursive = false;
-        tdf_previous::PullPushParams q;
-        q.warmup_frames = p.warmup_frames;
-        q.push_mode = tdf_previous::PushMode(int(p.push_mode));
-        q.hole_from_precursor = p.hole_from_precursor;
-        q.max_depth_jump_m = p.max_depth_jump_m;
-        q.push_keep_within_m = p.push_keep_within_m;
-        q.warmup_fill_only = p.warmup_fill_only;
-        q.levels = p.levels;
-        q.recursive = p.recursive;
+        const PullPushParams p = variant_params(variant);  // the previous filter takes the same parameters
         PullPushFilter now(p), into(p);
-        tdf_previous::PullPushFilter before(q);
+        tdf_previous::PullPushFilter before(p);
         cv::Mat slot(360 + 4, 640 + 8, CV_32FC2, cv::Scalar(7.0f, 7.0f));  // two planes side by side, padded rows
         for (int i = 0; i < 14; ++i) {
             const testing::FigureFrame f = previous_check::live_frame(i, variant, variant >= 2);
