@@ -20,7 +20,8 @@ void ViewBuffers::resize(int w, int h) {
     ibl_ready = false;
     coverage.assign(size_t(w) * size_t(h), 0);
     covered.clear();
-    covered_generation = fg_cleared = composite_cleared = hit_box_generation = 0;
+    covered_generation = fg_cleared = composite_cleared = hit_box_generation = by_cell_generation = 0;
+    cell_zero.clear();
 }
 
 const std::vector<ViewBuffers::Covered>& ViewBuffers::covered_of(const HitBuffer& hits) {
@@ -149,25 +150,52 @@ void trace_foreground(const HitBuffer& hits, const StaticScene& scene, const For
         if (lo.x <= hi.x) mask = fg.grid.direction_mask(0.5f * (lo + hi), 0.5f * glm::length(hi - lo) * 1.001f + 1e-5f);
         if (own_centre_mask) centre_mask = &fg.grid.direction_mask_kept(opt.object_centre, 1e-5f);
     }
+    // The covered pixels grouped by the direction-mask cell of their reflected ray, once per fill
+    // of psi_r: a cell that neither mask flags sends no ray, so its pixels are 0, and a cell whose
+    // pixels are all 0 already (cell_zero) is skipped whole. Most cells are culled on a frame
+    // whose visitors fill a small part of the sky around the object.
+    constexpr uint32_t kCells = uint32_t(DirectionMask::kRes) * DirectionMask::kRes * 6;
+    if (out.by_cell_generation != hits.generation || hits.generation == 0) {
+        out.cell_start.assign(kCells + 1, 0);
+        for (const ViewBuffers::Covered& c : cov) ++out.cell_start[c.cell + 1];
+        for (uint32_t c = 0; c < kCells; ++c) out.cell_start[c + 1] += out.cell_start[c];
+        out.by_cell.resize(cov.size());
+        std::vector<uint32_t> fill(out.cell_start.begin(), out.cell_start.end() - 1);
+        for (const ViewBuffers::Covered& c : cov) out.by_cell[fill[c.cell]++] = c.index;
+        out.by_cell_generation = hits.generation;
+    }
     if (out.fg_cleared != hits.generation || hits.generation == 0) {
         std::fill(out.psi_d.px.begin(), out.psi_d.px.end(), glm::vec3(0.0f));
         std::fill(out.phi_w.px.begin(), out.phi_w.px.end(), 0.0f);
+        out.cell_zero.assign(kCells, 1);
         out.fg_cleared = hits.generation;
     }
-    constexpr int kBlock = 1024;
-    const int blocks = int((cov.size() + kBlock - 1) / kBlock);
-    parallel_for(blocks, opt.threads, [&](int b) {
-        const size_t end = std::min(cov.size(), size_t(b + 1) * kBlock);
-        for (size_t k = size_t(b) * kBlock; k < end; ++k) {
-            const size_t i = cov[k].index;
+    parallel_for(int(kCells), opt.threads, [&](int ci) {
+        const uint32_t c = uint32_t(ci);
+        const uint32_t b = out.cell_start[c], e = out.cell_start[c + 1];
+        if (b == e) return;
+        const bool may_hit = any && (mask.all || mask.flag[c] != 0);
+        // The fallback rays of this cell: the centre's own mask, or the one mask (which holds the
+        // centre then), as the previous per-pixel test decided.
+        const bool may_fall = any && opt.miss_fallback &&
+                              (own_centre_mask ? (centre_mask->all || centre_mask->flag[c] != 0) : may_hit);
+        if (!may_hit && !may_fall) {
+            if (!out.cell_zero[c]) {
+                for (uint32_t k = b; k < e; ++k) {
+                    out.psi_d.px[out.by_cell[k]] = glm::vec3(0.0f);
+                    out.phi_w.px[out.by_cell[k]] = 0.0f;
+                }
+                out.cell_zero[c] = 1;
+            }
+            return;
+        }
+        bool any_hit = false;
+        for (uint32_t k = b; k < e; ++k) {
+            const size_t i = out.by_cell[k];
             out.psi_d.px[i] = glm::vec3(0.0f);
             out.phi_w.px[i] = 0.0f;
-            if (!any) continue;
             const glm::vec3& o = hits.position[i];
             const glm::vec3& d = hits.reflected[i];
-            // The cell of d, computed once per fill of psi_r (DirectionMask::may_hit's own test).
-            const bool may_hit = mask.all || mask.flag[cov[k].cell] != 0;
-            if (!may_hit && !own_centre_mask) continue;  // the one mask covers the fallback too
             // Rays that cannot reach the cloud's bounds cost one inline slab test (intersect's own
             // first test) and no call; 1 / d serves both of the pixel's rays.
             const glm::vec3 inv = 1.0f / d;
@@ -175,21 +203,21 @@ void trace_foreground(const HitBuffer& hits, const StaticScene& scene, const For
                                                                         : GridHit{};
             glm::vec3 from = o;
             float parallax = 0.0f;  // radians: how far off the centre's view of x may be
-            if (!h && opt.miss_fallback &&
-                (!own_centre_mask || centre_mask->all || centre_mask->flag[cov[k].cell] != 0) &&
-                fg.grid.reaches(opt.object_centre, inv, 1e-4f, 1e4f)) {
+            if (!h && may_fall && fg.grid.reaches(opt.object_centre, inv, 1e-4f, 1e4f)) {
                 from = opt.object_centre;
                 h = fg.grid.intersect(from, d, inv, 1e-4f, 1e4f);
                 if (h) parallax = glm::length(o - from) / std::max(h.t, 1e-3f);
             }
             if (!h) continue;
+            any_hit = true;
             float rough = material_of(scene, hits.material[i]).roughness;
             FgSample s = foreground_radiance(fg, h.index, from + d * h.t, -1.0f, h.t, rough, opt,
                                              parallax);
             out.psi_d.px[i] = s.radiance;
             out.phi_w.px[i] = s.weight;
         }
-    }, 1);
+        out.cell_zero[c] = any_hit ? 0 : 1;
+    }, 4);
 }
 
 void shade_static(const HitBuffer& hits, const StaticScene& scene, const TraceOptions& opt,

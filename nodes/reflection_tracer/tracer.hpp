@@ -121,6 +121,12 @@ struct ViewBuffers {
     /// for the generation `hit_box_generation` (it depends on psi_r only).
     glm::vec3 hit_lo{1e30f}, hit_hi{-1e30f};
     uint64_t hit_box_generation = 0;
+    /// ours: the covered pixels (indices) grouped by the direction-mask cell of their reflected
+    /// ray, cell c's at [cell_start[c], cell_start[c + 1]) in index order (per fill of psi_r), and
+    /// per cell 1 when every one of its pixels has psi_d = 0 and w = 0 at present.
+    std::vector<uint32_t> by_cell, cell_start;
+    uint64_t by_cell_generation = 0;
+    std::vector<uint8_t> cell_zero;
     /// `covered` for these hits (rebuilt when they were filled again).
     const std::vector<Covered>& covered_of(const HitBuffer& hits);
     void resize(int w, int h);
