@@ -116,12 +116,7 @@ int pipeline(int argc, char** argv) {
     if (l.empty() || r.empty()) return 1;
     cv::resize(l, l, cv::Size(1280, 720), 0, 0, cv::INTER_AREA);
     cv::resize(r, r, cv::Size(1280, 720), 0, 0, cv::INTER_AREA);
-    StereoCalibration c;
-    c.resolution = Resolution::kHD;
-    c.width = 1280;
-    c.height = 720;
-    c.left = c.right = EyeIntrinsics{533.0, 533.0, 639.5, 359.5, {}};
-    c.baseline_m = 0.12;
+    const StereoCalibration c = ideal_calibration(Resolution::kHD, 1280, 720, 533.0, 0.12);
     cv::Mat yuyv;
     {
         cv::Mat sbs;

@@ -224,4 +224,14 @@ std::vector<std::string> default_calibration_dirs() {
     return dirs;
 }
 
+StereoCalibration ideal_calibration(Resolution res, int w, int h, double f, double baseline_m) {
+    StereoCalibration c;
+    c.resolution = res;
+    c.width = w;
+    c.height = h;
+    c.left = c.right = EyeIntrinsics{f, f, (w - 1) / 2.0, (h - 1) / 2.0, {}};
+    c.baseline_m = baseline_m;
+    return c;
+}
+
 }  // namespace holo::zed2

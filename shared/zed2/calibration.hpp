@@ -43,6 +43,11 @@ struct StereoCalibration {
     std::array<double, 3> rotation_rodrigues{}; ///< (RX, CV, RZ): right camera w.r.t. the left
 };
 
+/// An ideal rig of `res` (w x h per eye): both eyes with focal length f pixels, the principal
+/// point at the image centre, no distortion, no rotation, the right eye `baseline_m` along +x. For
+/// fake sources, tests and benchmarks.
+StereoCalibration ideal_calibration(Resolution res, int w, int h, double f, double baseline_m);
+
 /// Parses the text of an SN<serial>.conf. `source` names the file in error messages.
 /// Errors name source:line for syntax, or the missing section/key and what is expected.
 Result<StereoCalibration> parse_calibration(std::string_view text, Resolution res,

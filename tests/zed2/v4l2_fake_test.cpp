@@ -227,15 +227,7 @@ TEST_F(V4l2Fake, ShortFrameIsAnErrorAndStreamingGoesOn) {
     for (int i = 0; i < 6; ++i) EXPECT_EQ(src.grab(std::chrono::milliseconds(5)).status, GrabStatus::kOk);
 }
 
-StereoCalibration vga_rig() {
-    StereoCalibration c;
-    c.resolution = Resolution::kVGA;
-    c.width = 672;
-    c.height = 376;
-    c.left = c.right = EyeIntrinsics{266.5, 266.5, 335.5, 187.5, {}};
-    c.baseline_m = 0.12;
-    return c;
-}
+StereoCalibration vga_rig() { return ideal_calibration(Resolution::kVGA, 672, 376, 266.5, 0.12); }
 
 Zed2Backend::SourceFactory v4l2_factory() {
     return [] {

@@ -139,13 +139,7 @@ TEST(V4l2, OpenErrorsAreClear) {
 // A distortion-free rig whose rectification is the identity, and a textured fronto-parallel
 // plane at a known depth rendered into both eyes.
 StereoCalibration ideal_rig(int w, int h, double f, double baseline_m) {
-    StereoCalibration c;
-    c.resolution = Resolution::kVGA;
-    c.width = w;
-    c.height = h;
-    c.left = c.right = EyeIntrinsics{f, f, (w - 1) / 2.0, (h - 1) / 2.0, {}};
-    c.baseline_m = baseline_m;
-    return c;
+    return ideal_calibration(Resolution::kVGA, w, h, f, baseline_m);
 }
 
 std::pair<cv::Mat, cv::Mat> plane_pair(int w, int h, double disparity_px, uint32_t seed = 7) {
