@@ -115,7 +115,7 @@ bool PointCloudMergerNode::take(int camera, const Received<msgs::ForegroundFrame
         return false;
     }
     Stored& st = stored_[size_t(camera)];
-    st.bytes.assign(s.data(), s.data() + s.size());
+    st.sample = s;  // pinned, not copied (the planes are read where they lie in the slot)
     st.seq = f.header.seq;
     st.stamp_ns = f.header.stamp_ns;
     st.arrived_ns = now_ns();
@@ -262,17 +262,17 @@ void PointCloudMergerNode::merge_and_publish(const std::array<bool, 4>& chosen, 
             ++missing;
             continue;
         }
-        const auto* f = reinterpret_cast<const msgs::ForegroundFrame*>(st.bytes.data());
+        const auto* f = reinterpret_cast<const msgs::ForegroundFrame*>(st.data());
         merger::CameraFrame cf;
         cf.info = f->info;
         cf.camera_index = uint8_t(c);
         cf.width = int(f->color.width);
         cf.height = int(f->color.height);
-        cf.color = msgs::plane_row<uint8_t>(st.bytes.data(), f->color, 0);
+        cf.color = msgs::plane_row<uint8_t>(st.data(), f->color, 0);
         cf.color_step = f->color.step;
-        cf.depth = msgs::plane_row<float>(st.bytes.data(), f->depth, 0);
+        cf.depth = msgs::plane_row<float>(st.data(), f->depth, 0);
         cf.depth_step = f->depth.step;
-        cf.mask = msgs::plane_row<uint8_t>(st.bytes.data(), f->mask, 0);
+        cf.mask = msgs::plane_row<uint8_t>(st.data(), f->mask, 0);
         cf.mask_step = f->mask.step;
         frames.push_back(cf);
         mask |= 1u << c;
@@ -286,6 +286,12 @@ void PointCloudMergerNode::merge_and_publish(const std::array<bool, 4>& chosen, 
     }
     merger::MergeStats stats;
     merger::merge(frames, cfg_.merge, points_, stats);
+    // The frames are used (a capture is merged once): their ring slots are released.
+    for (int c = 0; c < 4; ++c)
+        if (chosen[size_t(c)] && expected_[size_t(c)]) {
+            stored_[size_t(c)].sample.reset();
+            stored_[size_t(c)].valid = false;
+        }
     ctx_.record_step("lift", stats.lift_ms);
     ctx_.record_step("voxel_grid", stats.voxel_ms);
     ctx_.record_step("outliers", stats.outlier_ms);

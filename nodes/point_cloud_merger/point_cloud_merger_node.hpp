@@ -7,6 +7,7 @@
 // cloud_merge.hpp.
 
 #include <array>
+#include <optional>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -46,7 +47,10 @@ private:
         uint64_t seq = 0;
         int64_t stamp_ns = 0;
         int64_t arrived_ns = 0;
-        std::vector<std::byte> bytes;
+        /// The frame itself, pinned in its ring slot until merged or replaced by the camera's
+        /// next frame (at most one slot per camera ring; the rings have readers + 4 slots).
+        std::optional<Received<msgs::ForegroundFrame>> sample;
+        const std::byte* data() const { return sample->data(); }
     };
     bool take(int camera, const Received<msgs::ForegroundFrame>& s);
     void spin_stamp();
