@@ -10,10 +10,13 @@
 
 #include "msgs/camera.hpp"
 #include "shared/launch/model.hpp"
+#include "shared/testing/expect_has.hpp"
 #include "tests/launch/launch_test_util.hpp"
 
 namespace holo {
 namespace {
+
+using holo::testing::expect_has;
 
 using test::data;
 
@@ -227,9 +230,7 @@ TEST(LaunchCheck, BadConditionValues) {
 TEST(LaunchCheck, NodeFlagsTakeOnlyTrueFalseOneZero) {
     const std::string f = data("bad_respawn_yes.yaml");
     const std::string e = check(f);
-    EXPECT_NE(e.find(f + ":4:"), std::string::npos) << e;
-    EXPECT_NE(e.find("launch[1].node.respawn: expected one of {true, false, 1, 0}, found 'yes'"), std::string::npos) << e;
-    EXPECT_NE(e.find(f + ":5:"), std::string::npos) << e;
+    expect_has(e, {f + ":4:", "launch[1].node.respawn: expected one of {true, false, 1, 0}, found 'yes'", f + ":5:"});
     EXPECT_NE(e.find("launch[2].node.wait_ready: expected one of {true, false, 1, 0}, found 'on'"), std::string::npos)
         << e;
     EXPECT_EQ(e.find("lockstep"), std::string::npos) << "1 is a boolean here\n" << e;
@@ -246,25 +247,21 @@ TEST(LaunchCheck, LaunchWithNothingIsAnError) {
 TEST(LaunchCheck, NulByteInArgsIsAnError) {
     const std::string f = data("bad_nul_arg.yaml");
     const std::string e = check(f);
-    EXPECT_NE(e.find(f + ":4:"), std::string::npos) << e;
-    EXPECT_NE(e.find("launch[1].node.args: argument 1 contains a NUL byte"), std::string::npos) << e;
-    EXPECT_NE(e.find("found 'rate_hz:=5'"), std::string::npos) << e;
+    expect_has(e, {f + ":4:", "launch[1].node.args: argument 1 contains a NUL byte", "found 'rate_hz:=5'"});
 }
 
 TEST(LaunchCheck, NulByteInAParameterIsAnError) {
     const std::string f = data("bad_nul_param.yaml");
     const std::string e = check(f);
-    EXPECT_NE(e.find(f + ":4:"), std::string::npos) << e;
-    EXPECT_NE(e.find("a parameter contains a NUL byte"), std::string::npos) << e;
-    EXPECT_NE(e.find("found 'ab'"), std::string::npos) << e;
+    expect_has(e, {f + ":4:", "a parameter contains a NUL byte", "found 'ab'"});
 }
 
 TEST(LaunchCheck, RingsLargerThanSharedMemoryAreAnError) {
     const std::string f = data("too_big.yaml");
     const std::string e = check(f);
-    EXPECT_NE(e.find(f + ":4:5: topic 't/huge': the launch's rings need"), std::string::npos) << e;
-    EXPECT_NE(e.find("1024 slots of 1073741824 bytes"), std::string::npos) << e;
-    EXPECT_NE(e.find("MiB /dev/shm holds; lower slot_size or slots"), std::string::npos) << e;
+    expect_has(e, {f + ":4:5: topic 't/huge': the launch's rings need",
+                     "1024 slots of 1073741824 bytes",
+                     "MiB /dev/shm holds; lower slot_size or slots"});
     auto [rc, out] = test::run(test::bin("holo-launch") + " --check " + f);
     EXPECT_EQ(rc, 1) << out;
 }
@@ -272,9 +269,9 @@ TEST(LaunchCheck, RingsLargerThanSharedMemoryAreAnError) {
 TEST(LaunchCheck, ShmGroupMustBeAGroupOfTheUser) {
     const std::string f = data("bad_shm_group.yaml");
     const std::string e = check(f);
-    EXPECT_NE(e.find(f + ":2:"), std::string::npos) << e;
-    EXPECT_NE(e.find("shm_group: expected a group this user belongs to (a name or a gid)"), std::string::npos) << e;
-    EXPECT_NE(e.find("holo-no-such-group-xyz"), std::string::npos) << e;
+    expect_has(e, {f + ":2:",
+                     "shm_group: expected a group this user belongs to (a name or a gid)",
+                     "holo-no-such-group-xyz"});
 }
 
 // The default exhibit starts an eye tracker per camera only when the views follow the eyes

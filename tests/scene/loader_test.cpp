@@ -3,9 +3,12 @@
 #include <gtest/gtest.h>
 
 #include "shared/scene/scene.hpp"
+#include "shared/testing/expect_has.hpp"
 
 namespace holo::scene {
 namespace {
+
+using holo::testing::expect_has;
 
 const std::filesystem::path kExhibits = std::filesystem::path(HOLO_SOURCE_DIR) / "configs/exhibits";
 
@@ -84,25 +87,21 @@ TEST(ExhibitLoader, UnknownKeyIsLocated) {
     std::string y = kMinimal;
     y.replace(y.find("      material"), 0, "      colour: red\n");
     std::string e = error_of(y);
-    EXPECT_NE(e.find("bad.yaml:6:7"), std::string::npos) << e;
-    EXPECT_NE(e.find("virtual_object.parts[0].colour: unknown key"), std::string::npos) << e;
+    expect_has(e, {"bad.yaml:6:7", "virtual_object.parts[0].colour: unknown key"});
 }
 
 TEST(ExhibitLoader, BadChoiceListsAllowedValues) {
     std::string y = kMinimal;
     y.replace(y.find("type: box"), 9, "type: cube");
     std::string e = error_of(y);
-    EXPECT_NE(e.find("bad.yaml:9:"), std::string::npos) << e;
-    EXPECT_NE(e.find("'cube' is not allowed"), std::string::npos) << e;
-    EXPECT_NE(e.find("box, plane, sphere"), std::string::npos) << e;
+    expect_has(e, {"bad.yaml:9:", "'cube' is not allowed", "box, plane, sphere"});
 }
 
 TEST(ExhibitLoader, OutOfRangeNumberIsLocated) {
     std::string y = kMinimal;
     y.replace(y.find("roughness: 0.1"), 14, "roughness: 1.5");
     std::string e = error_of(y);
-    EXPECT_NE(e.find("bad.yaml:6:"), std::string::npos) << e;
-    EXPECT_NE(e.find("roughness: 1.5 is out of range [0, 1]"), std::string::npos) << e;
+    expect_has(e, {"bad.yaml:6:", "roughness: 1.5 is out of range [0, 1]"});
 }
 
 TEST(ExhibitLoader, SyntaxErrorIsLocated) {
@@ -114,8 +113,7 @@ TEST(ExhibitLoader, MissingMeshFileNamesIt) {
     std::string y = kMinimal;
     y.replace(y.find("{type: sphere, radius: 0.1}"), 27, "{type: file, path: nowhere.obj}");
     std::string e = error_of(y);
-    EXPECT_NE(e.find("bad.yaml:5:"), std::string::npos) << e;
-    EXPECT_NE(e.find("nowhere.obj"), std::string::npos) << e;
+    expect_has(e, {"bad.yaml:5:", "nowhere.obj"});
 }
 
 TEST(ExhibitLoader, NonIncreasingKeyframesRejected) {
@@ -123,8 +121,7 @@ TEST(ExhibitLoader, NonIncreasingKeyframesRejected) {
                     "actors:\n  - name: a\n    path: [{t_s: 1}, {t_s: 1}]\n    parts:\n"
                     "      - {name: p, mesh: {type: sphere, radius: 0.1}, texture: {type: constant}}\n";
     std::string e = error_of(y);
-    EXPECT_NE(e.find("keyframe times must increase"), std::string::npos) << e;
-    EXPECT_NE(e.find("bad.yaml:13:"), std::string::npos) << e;
+    expect_has(e, {"keyframe times must increase", "bad.yaml:13:"});
 }
 
 
