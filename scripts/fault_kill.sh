@@ -10,7 +10,10 @@
 #   back_s   kill -> the new ready line in the launch log (the log is polled every 20 ms)
 # then checks that `holo node list` shows the node running with a new pid, and waits WINDOW_S
 # after its readiness and GAP_S more before the next kill. Every QUIET_EVERY kills it kills nothing
-# for QUIET_S seconds (the rate of the machine without kills, for comparison).
+# for QUIET_S seconds (the rate of the machine without kills, for comparison). With CONTROL_S it
+# first records that many seconds without kills: scripts/fault_views.py scores that stretch as if
+# a node had been killed every 4 s, which measures how often the views' own spread (the visitor's
+# reflection grows and shrinks over the exhibit's loop) fails the criterion without any fault.
 # scripts/fault_views.py then reads the view record: for each kill, the first moment from the
 # node's readiness on at which the views of the last second reach >= 80 % of their rate over the
 # 1.5 s before the kill (recover_s; the readiness is the earlier of the log's and kill + delay_s +
@@ -21,8 +24,9 @@
 # stops. One line per kill on stdout, then the summary of scripts/fault_views.py.
 #   scripts/fault_kill.sh                 # 1000 kills
 #   KILLS=40 scripts/fault_kill.sh        # a short run
+#   KILLS=0 CONTROL_S=600 scripts/fault_kill.sh   # no kills: the criterion's false failures
 # Environment: KILLS (1000), GAP_S (pause after a kill's window, 0.6), WINDOW_S (2.1),
-# QUIET_EVERY (100), QUIET_S (8), MAX_PER_MIN (4), SEED (random), OUT (fault_kill.tsv; the view
+# QUIET_EVERY (100), QUIET_S (8), CONTROL_S (0), MAX_PER_MIN (4), SEED (random), OUT (fault_kill.tsv; the view
 # record and the event list go beside it as OUT.views and OUT.events); extra arguments go to the
 # launch file.
 set -euo pipefail
@@ -33,6 +37,7 @@ GAP_S="${GAP_S:-0.6}"
 WINDOW_S="${WINDOW_S:-2.1}"
 QUIET_EVERY="${QUIET_EVERY:-100}"
 QUIET_S="${QUIET_S:-8}"
+CONTROL_S="${CONTROL_S:-0}"
 MAX_PER_MIN="${MAX_PER_MIN:-4}"
 OUT="${OUT:-fault_kill.tsv}"
 RANDOM="${SEED:-$$}"
@@ -59,6 +64,10 @@ quiet() {
 }
 sleep 3  # past the first views' warm-up
 quiet
+if [ "$CONTROL_S" != 0 ]; then  # the same exhibit without kills, for the views' own spread
+  a=$(now); sleep "$CONTROL_S"
+  printf "control\t%s\t%s\n" "$a" "$(now)" >> "$EVENTS"
+fi
 echo "exhibit up: $nodes nodes; log $LOG; views $VIEWS"
 printf "kill\tnode\tdelay_s\tready_s\tback_s\n" > "$OUT"
 
