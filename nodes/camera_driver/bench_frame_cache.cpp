@@ -21,6 +21,7 @@
 #include <opencv2/core.hpp>
 
 #include "msgs/camera.hpp"
+#include "msgs/plane_mat.hpp"
 #include "shared/synth/raw_frame.hpp"
 #include "shared/synth/rgbd_pack.hpp"
 #include "shared/synth/synthetic_camera.hpp"
@@ -113,8 +114,8 @@ bool time_grabs(CameraCache& cc) {
     info.height = uint32_t(cc.c2.rows);
     msgs::RgbdFrame layout{};
     std::vector<std::byte> slot(msgs::rgbd_frame_size(info.width, info.height, &layout)), slot2(slot.size());
-    cv::Mat in_rgb(cc.c2.rows, cc.c2.cols, CV_8UC3, slot2.data() + layout.color.offset, layout.color.step);
-    cv::Mat in_depth(cc.c2.rows, cc.c2.cols, CV_32FC1, slot2.data() + layout.depth.offset, layout.depth.step);
+    cv::Mat in_rgb = msgs::plane_mat(slot2.data(), layout.color, CV_8UC3);
+    cv::Mat in_depth = msgs::plane_mat(slot2.data(), layout.depth, CV_32FC1);
     std::printf("\n| grab of a raw copy into a ring slot | CPU ms per frame | wall ms per frame |\n| --- | ---: | ---: |\n");
     for (int pass = 0; pass < 2; ++pass) {
         double c0 = cpu_ms(), w0 = wall_ms();

@@ -17,6 +17,7 @@
 #include <opencv2/core.hpp>
 
 #include "msgs/foreground.hpp"
+#include "msgs/plane_mat.hpp"
 #include "shared/ring/ring.hpp"
 #include "shared/testing/node_process.hpp"
 #include "shared/testing/shm_prefix.hpp"
@@ -34,9 +35,9 @@ size_t fill_mask_frame(std::span<std::byte> slot, uint32_t w, uint32_t h, uint64
     m.info.width = w;
     m.info.height = h;
     std::memcpy(slot.data(), &m, sizeof(m));
-    cv::Mat color(int(h), int(w), CV_8UC3, slot.data() + m.color.offset, m.color.step);
-    cv::Mat depth(int(h), int(w), CV_32F, slot.data() + m.depth.offset, m.depth.step);
-    cv::Mat mask(int(h), int(w), CV_8U, slot.data() + m.mask.offset, m.mask.step);
+    cv::Mat color = msgs::plane_mat(slot.data(), m.color, CV_8UC3);
+    cv::Mat depth = msgs::plane_mat(slot.data(), m.depth, CV_32F);
+    cv::Mat mask = msgs::plane_mat(slot.data(), m.mask, CV_8U);
     cv::RNG rng(7);
     rng.fill(color, cv::RNG::UNIFORM, 0, 256);
     depth.setTo(3.0f);

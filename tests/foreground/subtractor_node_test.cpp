@@ -20,9 +20,11 @@
 #include <opencv2/imgproc.hpp>
 
 #include "msgs/foreground.hpp"
+#include "msgs/plane_mat.hpp"
 #include "shared/ring/ring.hpp"
 #include "shared/testing/node_process.hpp"
 #include "shared/testing/shm_prefix.hpp"
+#include "shared/testing/smooth_noise.hpp"
 
 namespace holo {
 namespace {
@@ -38,12 +40,9 @@ size_t fill_rgbd_frame(std::span<std::byte> slot, uint32_t w, uint32_t h, uint64
     m.info.height = h;
     m.flags = flags;
     std::memcpy(slot.data(), &m, sizeof(m));
-    cv::Mat color(int(h), int(w), CV_8UC3, slot.data() + m.color.offset, m.color.step);
-    cv::Mat depth(int(h), int(w), CV_32F, slot.data() + m.depth.offset, m.depth.step);
-    cv::RNG rng(7);
-    cv::Mat small(int(h) / 4, int(w) / 4, CV_8UC3);
-    rng.fill(small, cv::RNG::UNIFORM, 30, 220);
-    cv::resize(small, color, color.size());
+    cv::Mat color = msgs::plane_mat(slot.data(), m.color, CV_8UC3);
+    cv::Mat depth = msgs::plane_mat(slot.data(), m.depth, CV_32F);
+    testing::smooth_noise(int(w), int(h), CV_8UC3, 7, 30, 220, 4).copyTo(color);
     depth.setTo(3.0f);
     if (box) {
         const cv::Rect r(int(w) / 4, int(h) / 4, int(w) / 2, int(h) / 2);
