@@ -17,6 +17,14 @@ endif()
 # skips is no check.
 set(HOLO_PYTHON "${CMAKE_SOURCE_DIR}/.venv/bin/python" CACHE FILEPATH
     "Python with the PyPI packages mcap and mcap-ros2-support (tests/bag/check_bag.py)")
+# A check by one of the Python scripts here (run_python_check.cmake runs it on HOLO_PYTHON):
+# NAME, the script, its |-separated ARGS and the CTest TIMEOUT.
+function(_holo_bag_python_check name script args timeout)
+  add_test(NAME ${name}
+           COMMAND ${CMAKE_COMMAND} -DPY=${HOLO_PYTHON} -DSCRIPT=${CMAKE_CURRENT_SOURCE_DIR}/${script} "-DARGS=${args}"
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/run_python_check.cmake)
+  set_tests_properties(${name} PROPERTIES LABELS integration TIMEOUT ${timeout})
+endfunction()
 if(HOLO_BUILD_TESTS)
   add_test(NAME bag.python_reader
            COMMAND ${CMAKE_COMMAND} -DPY=${HOLO_PYTHON}
@@ -43,22 +51,15 @@ endif()
 # ros2-profile bags (holo_bag_recorder profile ros2, `holo bag export`) read with no topic filter
 # by the same Python packages (check_ros2_bag.py); needs the recorder, so only with the runtime.
 if(HOLO_BUILD_TESTS AND HOLO_BAG_VIA_RINGS)
-  add_test(NAME bag.ros2_reader
-           COMMAND ${CMAKE_COMMAND} -DPY=${HOLO_PYTHON}
-                   -DSCRIPT=${CMAKE_CURRENT_SOURCE_DIR}/check_ros2_bag.py
-                   "-DARGS=$<TARGET_FILE:bag_sample>|$<TARGET_FILE:holo-bag>|${CMAKE_CURRENT_BINARY_DIR}/ros2_reader"
-                   -P ${CMAKE_CURRENT_SOURCE_DIR}/run_python_check.cmake)
-  set_tests_properties(bag.ros2_reader PROPERTIES LABELS integration TIMEOUT 120)
+  _holo_bag_python_check(bag.ros2_reader check_ros2_bag.py
+                         "$<TARGET_FILE:bag_sample>|$<TARGET_FILE:holo-bag>|${CMAKE_CURRENT_BINARY_DIR}/ros2_reader" 120)
 endif()
 
 # A real graph (camera_driver, synthetic exhibit, live) recorded by an x-holo and a ros2 recorder
 # at once (ros2_graph.yaml); check_ros2_graph.py compares the two and the export of the first.
 if(HOLO_BUILD_TESTS AND HOLO_BAG_VIA_RINGS AND TARGET holo_camera_driver AND TARGET holo-launch
    AND TARGET holo-topic)
-  add_test(NAME bag.ros2_graph
-           COMMAND ${CMAKE_COMMAND} -DPY=${HOLO_PYTHON}
-                   -DSCRIPT=${CMAKE_CURRENT_SOURCE_DIR}/check_ros2_graph.py
-                   "-DARGS=$<TARGET_FILE:holo-launch>|$<TARGET_FILE:holo-bag>|$<TARGET_FILE:holo-topic>|${CMAKE_SOURCE_DIR}|${CMAKE_CURRENT_BINARY_DIR}/ros2_graph"
-                   -P ${CMAKE_CURRENT_SOURCE_DIR}/run_python_check.cmake)
-  set_tests_properties(bag.ros2_graph PROPERTIES LABELS integration TIMEOUT 300)
+  _holo_bag_python_check(bag.ros2_graph check_ros2_graph.py
+                         "$<TARGET_FILE:holo-launch>|$<TARGET_FILE:holo-bag>|$<TARGET_FILE:holo-topic>|${CMAKE_SOURCE_DIR}|${CMAKE_CURRENT_BINARY_DIR}/ros2_graph"
+                         300)
 endif()
