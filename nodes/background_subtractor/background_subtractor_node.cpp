@@ -63,30 +63,25 @@ void BackgroundSubtractorNode::apply_truth(const msgs::RgbdFrame& f, bgs::Backgr
     r.foreground_pixels = cv::countNonZero(mask_);
 }
 
-void BackgroundSubtractorNode::drop(const char* why, uint64_t seq) {
-    ctx_.count_dropped();
-    log::warn_throttled(drop_throttle_, "dropped frame seq {}: {}", seq, why);
-}
-
 void BackgroundSubtractorNode::spin_once() {
     auto s = in_.wait(std::chrono::milliseconds(100));
     if (!s) return;
     const msgs::RgbdFrame& f = s->msg();
     const uint64_t seq = f.header.seq;
     if (f.color.encoding != msgs::Encoding::kRgb8 || f.depth.encoding != msgs::Encoding::kDepth32F) {
-        return drop("color must be rgb8 and depth depth32f", seq);
+        return ctx_.drop_frame(drop_throttle_, seq, "color must be rgb8 and depth depth32f");
     }
     if (f.color.offset == 0 || f.depth.offset == 0 || !msgs::plane_fits(f.color, s->size()) ||
         !msgs::plane_fits(f.depth, s->size())) {
-        return drop("a plane is missing or lies outside the message", seq);
+        return ctx_.drop_frame(drop_throttle_, seq, "a plane is missing or lies outside the message");
     }
     if (f.color.width != f.depth.width || f.color.height != f.depth.height || f.color.width == 0 ||
         f.color.height == 0) {
-        return drop("color and depth sizes differ or are empty", seq);
+        return ctx_.drop_frame(drop_throttle_, seq, "color and depth sizes differ or are empty");
     }
     const uint32_t w = f.color.width, h = f.color.height;
     const size_t bytes = msgs::mask_frame_size(w, h);
-    if (bytes > out_.slot_size()) return drop("output slots are too small for this frame size", seq);
+    if (bytes > out_.slot_size()) return ctx_.drop_frame(drop_throttle_, seq, "output slots are too small for this frame size");
 
     const cv::Mat color = msgs::plane_mat(s->data(), f.color, CV_8UC3);
     const cv::Mat depth = msgs::plane_mat(s->data(), f.depth, CV_32F);

@@ -32,7 +32,6 @@ public:
     void spin_once();
 
 private:
-    void drop(const char* why, uint64_t seq);
     void apply_truth(const msgs::RgbdFrame& f, bgs::BackgroundSubtractor::Output& r);
 
     NodeContext& ctx_;

@@ -99,11 +99,6 @@ void TemporalDepthFilterNode::apply_truth(const msgs::MaskFrame& f, const cv::Ma
     true_depth.copyTo(depth, mask);
 }
 
-void TemporalDepthFilterNode::drop(const char* why, uint64_t seq) {
-    ctx_.count_dropped();
-    log::warn_throttled(drop_throttle_, "dropped frame seq {}: {}", seq, why);
-}
-
 void TemporalDepthFilterNode::spin_once() {
     auto s = in_.wait(std::chrono::milliseconds(100));
     if (!s) return;
@@ -113,10 +108,10 @@ void TemporalDepthFilterNode::spin_once() {
     if (w == 0 || h == 0 || !plane_ok(f.color, msgs::Encoding::kRgb8, w, h, s->size()) ||
         !plane_ok(f.depth, msgs::Encoding::kDepth32F, w, h, s->size()) ||
         !plane_ok(f.mask, msgs::Encoding::kMono8, w, h, s->size())) {
-        return drop("planes missing, of the wrong encoding or size, or outside the message", seq);
+        return ctx_.drop_frame(drop_throttle_, seq, "planes missing, of the wrong encoding or size, or outside the message");
     }
     const size_t bytes = msgs::foreground_frame_size(w, h);
-    if (bytes > out_.slot_size()) return drop("output slots are too small for this frame size", seq);
+    if (bytes > out_.slot_size()) return ctx_.drop_frame(drop_throttle_, seq, "output slots are too small for this frame size");
 
     const cv::Mat color = msgs::plane_mat(s->data(), f.color, CV_8UC3);
     const cv::Mat depth = msgs::plane_mat(s->data(), f.depth, CV_32F);

@@ -31,7 +31,6 @@ public:
     void spin_once();
 
 private:
-    void drop(const char* why, uint64_t seq);
     void apply_truth(const msgs::MaskFrame& f, const cv::Mat& mask, cv::Mat& depth);
 
     NodeContext& ctx_;

@@ -330,6 +330,11 @@ void NodeContext::fail_start(std::string reason) {
 
 bool NodeContext::start_failed() const { return rt_->state().start_failed; }
 
+void NodeContext::drop_frame(log::Throttle& throttle, uint64_t seq, std::string_view why) {
+    count_dropped();
+    log::warn_throttled(throttle, "dropped frame seq {}: {}", seq, why);
+}
+
 void NodeContext::count_dropped(uint64_t n) {
     auto& s = rt_->state();
     s.dropped += n;

@@ -68,6 +68,10 @@
 
 namespace holo {
 
+namespace log {
+class Throttle;
+}  // namespace log
+
 inline constexpr int kExitConfig = 78;    ///< sysexits EX_CONFIG: bad params or flags; not respawned
 inline constexpr int kExitResource = 71;  ///< EX_OSERR: a ring or status segment failed to open
 /// EX_TEMPFAIL: the node's constructor called NodeContext::fail_start (start-up failed; the
@@ -276,6 +280,8 @@ public:
     void record_step(std::string_view name, double ms);
     /// Counts a dropped bad frame (shown by `holo node list`); log it with a Throttle yourself.
     void count_dropped(uint64_t n = 1);
+    /// A bad frame, dropped: counts it and logs "dropped frame seq SEQ: WHY" through `throttle`.
+    void drop_frame(log::Throttle& throttle, uint64_t seq, std::string_view why);
     /// A one-line status of the node's own (at most 127 bytes), shown in the DETAIL column of
     /// `holo node list` while the node runs, e.g. the tracer's quality level. Cheap: call it per frame.
     void set_note(std::string_view note);
