@@ -42,6 +42,13 @@ void write_sample(const std::string& path, Compression c, uint64_t chunk_size = 
     ASSERT_TRUE((*w)->close().ok());
 }
 
+// The bytes of a sample bag of compression c, written as `name` in the test folder.
+Bytes sample_bytes(const std::string& name, Compression c) {
+    const std::string path = temp_path(name);
+    write_sample(path, c);
+    return testing::read_file(path);
+}
+
 class RoundTrip : public ::testing::TestWithParam<Compression> {};
 
 TEST_P(RoundTrip, EveryMessageComesBackWithIndexesAndStatistics) {
@@ -133,9 +140,7 @@ TEST_P(RoundTrip, BackgroundWriterWritesTheSameBytes) {
 }
 
 TEST(McapCrc, FlippedChunkByteIsDetected) {
-    std::string path = temp_path("crc_chunk.mcap");
-    write_sample(path, Compression::kNone);
-    Bytes file = testing::read_file(path);
+    Bytes file = sample_bytes("crc_chunk.mcap", Compression::kNone);
     auto r0 = Reader::from_memory(file);
     ASSERT_TRUE(r0.ok());
     // A byte in the middle of the third chunk's records (uncompressed, so the CRC is what notices).
@@ -153,9 +158,7 @@ TEST(McapCrc, FlippedChunkByteIsDetected) {
 }
 
 TEST(McapCrc, FlippedCompressedByteIsDetected) {
-    std::string path = temp_path("crc_zstd.mcap");
-    write_sample(path, Compression::kZstd);
-    Bytes file = testing::read_file(path);
+    Bytes file = sample_bytes("crc_zstd.mcap", Compression::kZstd);
     auto r0 = Reader::from_memory(file);
     ASSERT_TRUE(r0.ok());
     const ChunkIndex& ci = r0->summary().chunk_indexes.at(1);
@@ -167,9 +170,7 @@ TEST(McapCrc, FlippedCompressedByteIsDetected) {
 }
 
 TEST(McapCrc, FlippedSummaryByteIsDetected) {
-    std::string path = temp_path("crc_summary.mcap");
-    write_sample(path, Compression::kLz4);
-    Bytes file = testing::read_file(path);
+    Bytes file = sample_bytes("crc_summary.mcap", Compression::kLz4);
     auto r0 = Reader::from_memory(file);
     ASSERT_TRUE(r0.ok());
     Bytes bad = file;
@@ -180,9 +181,7 @@ TEST(McapCrc, FlippedSummaryByteIsDetected) {
 }
 
 TEST(McapCrc, FlippedAttachmentByteIsDetected) {
-    std::string path = temp_path("crc_att.mcap");
-    write_sample(path, Compression::kZstd);
-    Bytes file = testing::read_file(path);
+    Bytes file = sample_bytes("crc_att.mcap", Compression::kZstd);
     auto r0 = Reader::from_memory(file);
     ASSERT_TRUE(r0.ok());
     const AttachmentIndex& ai = r0->summary().attachment_indexes.at(0);
@@ -196,9 +195,7 @@ TEST(McapCrc, FlippedAttachmentByteIsDetected) {
 }
 
 TEST(McapCrc, FlippedDataSectionByteOutsideChunksIsDetectedByVerify) {
-    std::string path = temp_path("crc_data.mcap");
-    write_sample(path, Compression::kZstd);
-    Bytes file = testing::read_file(path);
+    Bytes file = sample_bytes("crc_data.mcap", Compression::kZstd);
     Bytes bad = file;
     // The Channel record for "/a" sits outside chunks; flip a byte of its metadata value "v".
     auto at = std::search(bad.begin(), bad.end(), std::begin("\x01\0\0\0v"), std::end("\x01\0\0\0v") - 1);
@@ -235,9 +232,7 @@ TEST(McapVerify, ReportSaysWhichChecksItMade) {
 TEST(McapVerify, ABagWithoutCrcsIsNotReportedAsCrcChecked) {
     // MCAP writers may store 0 for every CRC. Zero them all in a sample: the chunk CRCs, the
     // attachment CRC, the data section CRC (Data End) and the summary CRC (Footer).
-    std::string path = temp_path("verify_nocrc.mcap");
-    write_sample(path, Compression::kNone);
-    Bytes file = testing::read_file(path);
+    Bytes file = sample_bytes("verify_nocrc.mcap", Compression::kNone);
     auto r0 = Reader::from_memory(file);
     ASSERT_TRUE(r0.ok());
     auto zero = [&](uint64_t at) { std::fill_n(file.begin() + static_cast<std::ptrdiff_t>(at), 4, uint8_t{0}); };
@@ -264,9 +259,7 @@ TEST(McapVerify, ABagWithoutCrcsIsNotReportedAsCrcChecked) {
 }
 
 TEST(McapReader, TruncatedFileIsRefusedWithAHint) {
-    std::string path = temp_path("trunc.mcap");
-    write_sample(path, Compression::kZstd);
-    Bytes file = testing::read_file(path);
+    Bytes file = sample_bytes("trunc.mcap", Compression::kZstd);
     file.resize(file.size() - 100);
     auto r = Reader::from_memory(file);
     ASSERT_FALSE(r.ok());
