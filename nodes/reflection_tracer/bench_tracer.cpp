@@ -17,8 +17,8 @@
 //     against every pixel;
 //   publish: the four views into a views message, the covered rows only (write_view into a slot
 //     that holds the generation's output) against every row (the previous publish).
-// trace_fg runs on the four visitors (arg 0) and on one visitor of 5.4k discs (arg 1, the size of
-// the live exhibit's clouds).
+// trace_fg runs on the four visitors (arg 0), on one visitor of 5.4k discs (arg 1, the size of
+// the live exhibit's clouds) and on that visitor at 0.6 m from the axis (arg 2).
 //
 //   build/bin/bench_tracer [EXHIBIT] [--benchmark_repetitions=6 ...]
 
@@ -46,6 +46,7 @@ struct World {
     std::array<HitBuffer, 4> hits;
     std::array<Foreground, 2> fg;  // the visitors, and the visitors 2 cm further round
     Foreground fg_one;             // one visitor, discs 2 cm apart (the live exhibit's cloud size)
+    Foreground fg_near;            // the same visitor at 0.6 m from the axis
     std::vector<Image3> colors;
     std::vector<ImageF> masks;
     bool ok = false;
@@ -55,8 +56,11 @@ struct World {
 // axis, shifted by `shift_m` along their tangent.
 // `visitors` of them (1..4) and disc spacing `spacing` (one at 2 cm: 5.4k discs, about the live
 // exhibit's clouds of 2-9k points after the voxel thinning and the d_bor expansion).
-void visitors(Foreground& fg, float shift_m, int count = 4, float spacing = 0.0105f) {
-    const float cx[4] = {1.2f, 0.0f, -1.5f, 0.0f}, cy[4] = {0.0f, 1.0f, 0.0f, -1.3f};
+// `near` puts them at half the distance from the axis (the first at 0.6 m: an actor holding an
+// object out towards the pyramid, as the exhibits' actors do at 0.55-0.65 m).
+void visitors(Foreground& fg, float shift_m, int count = 4, float spacing = 0.0105f, bool near = false) {
+    const float f = near ? 0.5f : 1.0f;
+    const float cx[4] = {1.2f * f, 0.0f, -1.5f * f, 0.0f}, cy[4] = {0.0f, 1.0f * f, 0.0f, -1.3f * f};
     for (int k = 0; k < count; ++k)
         for (float z = -0.9f; z < 0.8f; z += spacing)
             for (float a = 0; a < 6.2831f; a += spacing / 0.2f) {
@@ -74,7 +78,7 @@ void cameras(World& w) {
     for (int c = 0; c < 4; ++c)
         for (int y = 40; y < 330; ++y)
             for (int x = 200; x < 440; ++x) w.masks[size_t(c)].at(x, y) = 1.0f;
-    for (Foreground* fgp : {&w.fg[0], &w.fg[1], &w.fg_one})
+    for (Foreground* fgp : {&w.fg[0], &w.fg[1], &w.fg_one, &w.fg_near})
         for (int c = 0; c < 4; ++c) {
             Foreground& fg = *fgp;
             FgCamera& cam = fg.cameras[size_t(c)];
@@ -111,6 +115,7 @@ World& world() {
         visitors(w.fg[0], 0.0f);
         visitors(w.fg[1], 0.02f);
         visitors(w.fg_one, 0.0f, 1, 0.02f);
+        visitors(w.fg_near, 0.0f, 1, 0.02f, true);
         cameras(w);
         w.ok = true;
         return w;
@@ -224,7 +229,7 @@ void pyramids(benchmark::State& state) {
 }
 
 // ours: the frame's trace and composite of the four views (reflectance from shade_static).
-// range(0) (trace_fg): 0 = the four visitors, 1 = one visitor (fg_one). Each iteration is a new
+// range(0) (trace_fg): 0 = the four visitors, 1 = one visitor (fg_one), 2 = it at 0.6 m (fg_near). Each iteration is a new
 // frame's grid over the same discs (built with the timer paused), so what the grid keeps per
 // frame (the centre's direction mask) is computed once per iteration, as in the node.
 enum class Ours { kNow, kEveryPixel, kPrevious };
@@ -233,7 +238,7 @@ void ours_step(benchmark::State& state, bool composite, Ours which) {
     if (!w.ok) return state.SkipWithError("no exhibit");
     TraceOptions opt = options(w);
     opt.method = Method::kOurs;
-    Foreground& fg = !composite && state.range(0) == 1 ? w.fg_one : w.fg[0];
+    Foreground& fg = composite ? w.fg[0] : state.range(0) == 1 ? w.fg_one : state.range(0) == 2 ? w.fg_near : w.fg[0];
     std::array<ForegroundPyramid, 4> pyr;
     for (int c = 0; c < 4; ++c) {
         build_foreground_pyramid(w.colors[size_t(c)], w.masks[size_t(c)], 6, pyr[size_t(c)]);
@@ -378,8 +383,8 @@ void fg_input_every_pixel_reference(benchmark::State& s) { fg_input<false>(s); }
 
 BENCHMARK(fg_input_boxes)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 BENCHMARK(fg_input_every_pixel_reference)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
-BENCHMARK(trace_fg_covered)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
-BENCHMARK(trace_fg_previous)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+BENCHMARK(trace_fg_covered)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+BENCHMARK(trace_fg_previous)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 BENCHMARK(trace_fg_every_pixel_reference)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 BENCHMARK(parallel_loop_arena)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 BENCHMARK(parallel_loop_threads_per_call)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
