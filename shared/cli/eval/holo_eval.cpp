@@ -537,21 +537,29 @@ std::optional<int> plan_progress(Eval& ev) {
 
 /// The error budget's noise floor of one frame (budget.hpp): the ground truth at spp_factor x
 /// gt_spp with another seed, scored against the gt_spp one like a method's views.
-void run_noise_floor(Eval& ev, Variant& v, int f) {
-    const Profile& prof = ev.prof;
-    ev.progress.start("gt", ev.view_px4() * prof.gt_spp * prof.budget_spp_factor * 3.0,
-                      fmt::format("noise floor {} {} f{}", v.exhibit, v.object, f));
+/// The ground truth of frame f of variant v at spp samples per pixel and seed, cached in
+/// work/gt/<exhibit>__<object>/<name> (log gt_<exhibit>__<object>_f<f><log_suffix>.log), timed as
+/// the progress job `what`.
+Result<GtFrame> variant_truth(Eval& ev, const Variant& v, int f, int spp, uint64_t seed, const std::string& name,
+                              const std::string& log_suffix, const std::string& what) {
+    ev.progress.start("gt", ev.view_px4() * spp * 3.0, what);
     GtRequest rq;
     rq.exhibit = v.file;
     rq.frame = f;
-    rq.spp = prof.gt_spp * prof.budget_spp_factor;
-    rq.seed = 2;
+    rq.spp = spp;
+    rq.seed = seed;
     rq.threads = ev.cli.threads;
-    const fs::path dir = ev.cli.work / "gt" / fmt::format("{}__{}", v.exhibit, v.object) /
-                         fmt::format("f{:05d}_x{}_seed2", f, prof.budget_spp_factor);
-    auto hi = ensure_gt(ev.holo_scene, rq, dir,
-                        ev.cli.work / "logs" / fmt::format("gt_{}__{}_f{}_floor.log", v.exhibit, v.object, f));
+    auto gt = ensure_gt(ev.holo_scene, rq, ev.cli.work / "gt" / fmt::format("{}__{}", v.exhibit, v.object) / name,
+                        ev.cli.work / "logs" / fmt::format("gt_{}__{}_f{}{}.log", v.exhibit, v.object, f, log_suffix));
     ev.progress.finish();
+    return gt;
+}
+
+void run_noise_floor(Eval& ev, Variant& v, int f) {
+    const Profile& prof = ev.prof;
+    auto hi = variant_truth(ev, v, f, prof.gt_spp * prof.budget_spp_factor, 2,
+                            fmt::format("f{:05d}_x{}_seed2", f, prof.budget_spp_factor), "_floor",
+                            fmt::format("noise floor {} {} f{}", v.exhibit, v.object, f));
     if (!hi) {
         ev.fail(fmt::format("noise floor {} {} frame {}: {}", v.exhibit, v.object, f, hi.error().message));
         return;
@@ -578,17 +586,8 @@ void run_ground_truth(Eval& ev) {
             continue;
         }
         for (int f : prof.eval_frames) {
-            ev.progress.start("gt", ev.view_px4() * prof.gt_spp * 3.0, fmt::format("gt {} {} f{}", v.exhibit, v.object, f));
-            GtRequest rq;
-            rq.exhibit = v.file;
-            rq.frame = f;
-            rq.spp = prof.gt_spp;
-            rq.threads = ev.cli.threads;
-            const fs::path dir =
-                ev.cli.work / "gt" / fmt::format("{}__{}", v.exhibit, v.object) / fmt::format("f{:05d}", f);
-            auto gt = ensure_gt(ev.holo_scene, rq, dir,
-                                ev.cli.work / "logs" / fmt::format("gt_{}__{}_f{}.log", v.exhibit, v.object, f));
-            ev.progress.finish();
+            auto gt = variant_truth(ev, v, f, prof.gt_spp, 1, fmt::format("f{:05d}", f), "",
+                                    fmt::format("gt {} {} f{}", v.exhibit, v.object, f));
             if (!gt) {
                 ev.fail(fmt::format("ground truth {} {} frame {}: {}", v.exhibit, v.object, f, gt.error().message));
                 continue;
