@@ -12,7 +12,8 @@
 //   trace_fg, composite (ours, steps 3 and 5): the covered pixels alone against the pass over
 //     every pixel of the view (tests/trace_reference.hpp); trace_fg also against the previous
 //     trace_foreground (trace_fg_previous: the hit points' box and the centre's direction mask
-//     computed again per view and frame);
+//     computed again per view and frame) and against itself with the grid's disc tests on SSE2
+//     (trace_fg_sse2_discs; AVX2 where the CPU has it otherwise);
 //   fg_input: a received frame's conversion into the pyramids' input over the masks' boxes
 //     against every pixel;
 //   publish: the four views into a views message, the covered rows only (write_view into a slot
@@ -232,7 +233,7 @@ void pyramids(benchmark::State& state) {
 // range(0) (trace_fg): 0 = the four visitors, 1 = one visitor (fg_one), 2 = it at 0.6 m (fg_near). Each iteration is a new
 // frame's grid over the same discs (built with the timer paused), so what the grid keeps per
 // frame (the centre's direction mask) is computed once per iteration, as in the node.
-enum class Ours { kNow, kEveryPixel, kPrevious };
+enum class Ours { kNow, kNowSse2Discs, kEveryPixel, kPrevious };
 void ours_step(benchmark::State& state, bool composite, Ours which) {
     World& w = world();
     if (!w.ok) return state.SkipWithError("no exhibit");
@@ -249,6 +250,7 @@ void ours_step(benchmark::State& state, bool composite, Ours which) {
         trace_foreground(w.hits[size_t(k)], w.setup.scene, fg, opt, buf[size_t(k)]);
         shade_static(w.hits[size_t(k)], w.setup.scene, opt, buf[size_t(k)]);
     }
+    PointGrid::allow_avx2(which != Ours::kNowSse2Discs);
     for (auto _ : state) {
         if (!composite) {
             state.PauseTiming();
@@ -260,7 +262,7 @@ void ours_step(benchmark::State& state, bool composite, Ours which) {
             if (composite) {
                 if (which == Ours::kNow) composite_view(h, w.setup.scene, opt, buf[size_t(k)]);
                 else testing::composite_view_reference(h, w.setup.scene, opt, buf[size_t(k)]);
-            } else if (which == Ours::kNow) {
+            } else if (which == Ours::kNow || which == Ours::kNowSse2Discs) {
                 trace_foreground(h, w.setup.scene, fg, opt, buf[size_t(k)]);
             } else if (which == Ours::kPrevious) {
                 testing::trace_foreground_previous(h, w.setup.scene, fg, opt, buf[size_t(k)]);
@@ -269,10 +271,12 @@ void ours_step(benchmark::State& state, bool composite, Ours which) {
             }
         }
     }
+    PointGrid::allow_avx2(true);
     for (int c = 0; c < 4; ++c) std::swap(fg.cameras[size_t(c)].pyramid, pyr[size_t(c)]);
 }
 void trace_fg_covered(benchmark::State& s) { ours_step(s, false, Ours::kNow); }
 void trace_fg_previous(benchmark::State& s) { ours_step(s, false, Ours::kPrevious); }
+void trace_fg_sse2_discs(benchmark::State& s) { ours_step(s, false, Ours::kNowSse2Discs); }
 void trace_fg_every_pixel_reference(benchmark::State& s) { ours_step(s, false, Ours::kEveryPixel); }
 void composite_covered(benchmark::State& s) { ours_step(s, true, Ours::kNow); }
 void composite_every_pixel_reference(benchmark::State& s) { ours_step(s, true, Ours::kEveryPixel); }
@@ -385,6 +389,7 @@ BENCHMARK(fg_input_boxes)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime(
 BENCHMARK(fg_input_every_pixel_reference)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 BENCHMARK(trace_fg_covered)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 BENCHMARK(trace_fg_previous)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+BENCHMARK(trace_fg_sse2_discs)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 BENCHMARK(trace_fg_every_pixel_reference)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 BENCHMARK(parallel_loop_arena)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 BENCHMARK(parallel_loop_threads_per_call)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();

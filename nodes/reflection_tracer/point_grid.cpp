@@ -6,6 +6,9 @@
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#endif
 
 namespace holo::rt {
 
@@ -349,6 +352,88 @@ void dda(const glm::vec3& o, const glm::vec3& d, const glm::vec3& inv, const glm
 
 }  // namespace
 
+namespace {
+
+#if defined(__x86_64__) && defined(__GNUC__)
+// test_cell's disc tests two blocks (eight discs) at a time, on AVX2: block k's lanes in the low
+// half, k + 1's in the high half, every lane's operations those of the SSE2 loop in the same
+// order (no FMA: each rounds as there), and the lanes' hits taken in order with the same strict
+// comparison, so the nearest hit and its ties come out the same. A block left over (a cell of an
+// odd number of blocks) goes through the SSE2 code. `blocks`: 16 floats per block (x[4], y[4],
+// z[4], r2[4]).
+// Component `off` (0 x, 4 y, 8 z, 12 r2) of the blocks at a and a + 16 floats, as one register.
+__attribute__((target("avx2"))) inline __m256 block_pair(const float* a, int off) {
+    return _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_load_ps(a + off)), _mm_load_ps(a + 16 + off), 1);
+}
+
+__attribute__((target("avx2"))) void test_blocks_avx2(const float* blocks, const uint32_t* refs, uint32_t b0,
+                                                      uint32_t b1, const glm::vec3& o, const glm::vec3& d,
+                                                      float t_min, float& best_t, GridHit& best) {
+    const __m256 ox = _mm256_set1_ps(o.x), oy = _mm256_set1_ps(o.y), oz = _mm256_set1_ps(o.z);
+    const __m256 dx = _mm256_set1_ps(d.x), dy = _mm256_set1_ps(d.y), dz = _mm256_set1_ps(d.z);
+    const __m256 tmin = _mm256_set1_ps(t_min);
+    uint32_t k = b0;
+    for (; k + 1 < b1; k += 2) {
+        const float* a = blocks + size_t(k) * 16;
+        __m256 px = _mm256_sub_ps(block_pair(a, 0), ox);
+        __m256 py = _mm256_sub_ps(block_pair(a, 4), oy);
+        __m256 pz = _mm256_sub_ps(block_pair(a, 8), oz);
+        __m256 t = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(px, dx), _mm256_mul_ps(py, dy)), _mm256_mul_ps(pz, dz));
+        __m256 qx = _mm256_sub_ps(px, _mm256_mul_ps(t, dx));
+        __m256 qy = _mm256_sub_ps(py, _mm256_mul_ps(t, dy));
+        __m256 qz = _mm256_sub_ps(pz, _mm256_mul_ps(t, dz));
+        __m256 qq = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(qx, qx), _mm256_mul_ps(qy, qy)), _mm256_mul_ps(qz, qz));
+        __m256 ok = _mm256_and_ps(_mm256_cmp_ps(qq, block_pair(a, 12), _CMP_LE_OQ),
+                                  _mm256_and_ps(_mm256_cmp_ps(t, tmin, _CMP_GT_OQ),
+                                                _mm256_cmp_ps(t, _mm256_set1_ps(best_t), _CMP_LT_OQ)));
+        int mask = _mm256_movemask_ps(ok);
+        if (mask == 0) continue;
+        alignas(32) float ts[8];
+        _mm256_store_ps(ts, t);
+        for (int l = 0; l < 8; ++l)
+            if (((mask >> l) & 1) && ts[l] < best_t) {
+                best_t = ts[l];
+                best.index = refs[size_t(k) * 4 + uint32_t(l)];
+                best.t = ts[l];
+            }
+    }
+    if (k < b1) {
+        const float* a = blocks + size_t(k) * 16;
+        const __m128 sx = _mm_set1_ps(o.x), sy = _mm_set1_ps(o.y), sz = _mm_set1_ps(o.z);
+        const __m128 ex = _mm_set1_ps(d.x), ey = _mm_set1_ps(d.y), ez = _mm_set1_ps(d.z);
+        __m128 px = _mm_sub_ps(_mm_load_ps(a), sx);
+        __m128 py = _mm_sub_ps(_mm_load_ps(a + 4), sy);
+        __m128 pz = _mm_sub_ps(_mm_load_ps(a + 8), sz);
+        __m128 t = _mm_add_ps(_mm_add_ps(_mm_mul_ps(px, ex), _mm_mul_ps(py, ey)), _mm_mul_ps(pz, ez));
+        __m128 qx = _mm_sub_ps(px, _mm_mul_ps(t, ex));
+        __m128 qy = _mm_sub_ps(py, _mm_mul_ps(t, ey));
+        __m128 qz = _mm_sub_ps(pz, _mm_mul_ps(t, ez));
+        __m128 qq = _mm_add_ps(_mm_add_ps(_mm_mul_ps(qx, qx), _mm_mul_ps(qy, qy)), _mm_mul_ps(qz, qz));
+        __m128 ok = _mm_and_ps(_mm_cmple_ps(qq, _mm_load_ps(a + 12)),
+                               _mm_and_ps(_mm_cmpgt_ps(t, _mm_set1_ps(t_min)), _mm_cmplt_ps(t, _mm_set1_ps(best_t))));
+        int mask = _mm_movemask_ps(ok);
+        if (mask != 0) {
+            alignas(16) float ts[4];
+            _mm_store_ps(ts, t);
+            for (int l = 0; l < 4; ++l)
+                if (((mask >> l) & 1) && ts[l] < best_t) {
+                    best_t = ts[l];
+                    best.index = refs[size_t(k) * 4 + uint32_t(l)];
+                    best.t = ts[l];
+                }
+        }
+    }
+}
+const bool kCpuAvx2 = __builtin_cpu_supports("avx2");
+#else
+const bool kCpuAvx2 = false;
+#endif
+bool g_allow_avx2 = true;
+
+}  // namespace
+
+void PointGrid::allow_avx2(bool on) { g_allow_avx2 = on; }
+
 GridHit PointGrid::intersect(const glm::vec3& o, const glm::vec3& d, const glm::vec3& inv, float t_min,
                              float t_max) const {
     GridHit best;
@@ -359,7 +444,16 @@ GridHit PointGrid::intersect(const glm::vec3& o, const glm::vec3& d, const glm::
 
     // The discs of blocks [b0, b1): the nearest hit with t in (t_min, best_t). Same arithmetic as
     // hit_disc, lane by lane, and ties go to the earlier reference, as in a scalar loop.
+    const bool avx2 = kCpuAvx2 && g_allow_avx2;
     auto test_cell = [&](uint32_t b0, uint32_t b1) {
+#if defined(__x86_64__) && defined(__GNUC__)
+        if (avx2 && b1 - b0 >= 2) {
+            static_assert(sizeof(DiscBlock) == 16 * sizeof(float), "a block is 16 floats");
+            test_blocks_avx2(reinterpret_cast<const float*>(blocks_.data()), refs_.data(), b0, b1, o, d, t_min,
+                             best_t, best);
+            return;
+        }
+#endif
 #if defined(__SSE2__)
         const __m128 ox = _mm_set1_ps(o.x), oy = _mm_set1_ps(o.y), oz = _mm_set1_ps(o.z);
         const __m128 dx = _mm_set1_ps(d.x), dy = _mm_set1_ps(d.y), dz = _mm_set1_ps(d.z);

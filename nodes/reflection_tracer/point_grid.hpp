@@ -62,6 +62,10 @@ public:
         return !points_.empty() && clip(o, inv_d, t_min, t_max);
     }
 
+    /// Whether intersect tests a cell's discs eight at a time on AVX2 where the CPU has it (true,
+    /// the default) or four at a time on SSE2 (the same hits; for tests and bench_tracer).
+    static void allow_avx2(bool on);
+
     /// Whether the ray can reach the grid's bounds at all (cheap pre-test for skipping the cloud).
     bool ray_hits_bounds(const glm::vec3& o, const glm::vec3& d, float t_min, float t_max) const;
 

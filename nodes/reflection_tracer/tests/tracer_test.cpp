@@ -167,6 +167,37 @@ TEST(PointGrid, FirstHitEqualsBruteForceAndEmbree) {
     EXPECT_GT(hits, 100);
 }
 
+// intersect's AVX2 disc tests (two blocks of four at a time) give the SSE2 path's hits bit for bit:
+// index and t of every ray, on a dense cloud (cells of many blocks, odd and even counts) and with
+// many equal discs (ties in t between lanes and blocks).
+TEST(PointGrid, Avx2DiscTestsGiveTheSse2Hits) {
+    std::mt19937 rng(21);
+    std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+    for (int cloud = 0; cloud < 2; ++cloud) {
+        std::vector<Disc> discs;
+        for (int i = 0; i < 20000; ++i) {
+            glm::vec3 p(u(rng), u(rng), 0.3f * u(rng));
+            if (cloud == 1) p = glm::round(p * 20.0f) / 20.0f;  // duplicates: ties
+            discs.push_back({p, 0.02f + 0.03f * (u(rng) + 1.0f)});
+        }
+        PointGrid grid;
+        grid.build(discs, 24.0f);
+        int hits = 0;
+        for (int r = 0; r < 4000; ++r) {
+            glm::vec3 o(u(rng) * 2, u(rng) * 2, u(rng) * 2);
+            glm::vec3 d = glm::normalize(glm::vec3(u(rng), u(rng), u(rng)));
+            PointGrid::allow_avx2(false);
+            const GridHit a = grid.intersect(o, d, 1e-4f, 1e30f);
+            PointGrid::allow_avx2(true);
+            const GridHit b = grid.intersect(o, d, 1e-4f, 1e30f);
+            ASSERT_EQ(a.index, b.index) << "cloud " << cloud << " ray " << r;
+            ASSERT_EQ(a.t, b.t) << "cloud " << cloud << " ray " << r;
+            hits += a ? 1 : 0;
+        }
+        EXPECT_GT(hits, 500) << cloud;
+    }
+}
+
 // A sparse cloud: small clusters far apart in a large box, so most of the grid is empty and the
 // walk leaves empty cubes of many macro cells at once (the distance skip). Rays start inside and
 // outside the box, some aimed at a cluster; the first hit must be brute force's, ray by ray.
