@@ -120,7 +120,7 @@ public:
         if (cfg_.backend == "synthetic") {
             camera_driver::SyntheticConfig sc = cfg_.synthetic;
             sc.should_stop = [this] { return ctx_.stop_requested(); };
-            sc.resume_after_seq = newest_published_seq();
+            sc.resume_after_seq = resume_after_seq();
             backend_ = std::make_unique<camera_driver::SyntheticBackend>(std::move(sc));
         }
         else if (cfg_.backend == "bag")
@@ -280,6 +280,27 @@ private:
         msgs::Header h;  // the first field of every message
         std::memcpy(&h, s->data().data(), sizeof(h));
         return h.seq;
+    }
+
+    /// Where a synthetic driver's timeline resumes (nothing: from its start). After its own newest
+    /// frame on its ring (a respawn continues the sequence), or, when the pace topic's newest
+    /// message carries a later seq, after that: the views' header seq is the newest camera seq of
+    /// the capture set they were rendered from, so a driver that was down while the other cameras
+    /// went on joins them at their timeline position (a real camera also resumes at "now")
+    /// instead of showing the visitor as they were when it died.
+    std::optional<uint64_t> resume_after_seq() const {
+        std::optional<uint64_t> after = newest_published_seq();
+        if (cfg_.pace_topic.empty()) return after;
+        auto st = ring::topic_stats(ctx_.shm_prefix(), cfg_.pace_topic);
+        if (!st) return after;
+        auto r = ring::Reader::open(ctx_.shm_prefix(), cfg_.pace_topic, st->type, ring::Mode::kLive);
+        if (!r) return after;
+        auto s = r->latest();
+        if (!s || s->data().size() < sizeof(msgs::Header)) return after;
+        msgs::Header h;
+        std::memcpy(&h, s->data().data(), sizeof(h));
+        if (!after || h.seq > *after) after = h.seq;
+        return after;
     }
 
     /// The pid of the pace topic's writer (0: none, or the topic cannot be read).

@@ -77,6 +77,58 @@ TEST(CameraDriverNode, SyntheticPublishesBackgroundThenSequence) {
     }
 }
 
+// A synthetic driver that starts while the pace topic already carries a later seq (it was down
+// while the other cameras went on) resumes after that seq, at the other cameras' position.
+TEST(CameraDriverNode, SyntheticJoinsThePaceTopicsTimelinePosition) {
+    testing::ShmPrefix prefix("camdrvj");
+    const size_t bytes = msgs::rgbd_frame_size(640, 360);
+    ASSERT_TRUE(prefix.create_ring({"cam2/rgbd", ring::type_id<msgs::RgbdFrame>(), bytes, 4}).ok());
+    ASSERT_TRUE(prefix.create_ring({"back/views", ring::type_id<msgs::NodeTiming>(), sizeof(msgs::NodeTiming), 4}).ok());
+    {
+        auto views = ring::Writer::open(prefix.str(), "back/views", ring::type_id<msgs::NodeTiming>());
+        ASSERT_TRUE(views.ok()) << views.error().message;
+        msgs::NodeTiming t{};
+        t.header.seq = 41;  // seq 0 was the background frame: sequence position 40
+        ASSERT_TRUE(views->publish(&t, sizeof t));
+    }
+    auto reader =
+        ring::Reader::open(prefix.str(), "cam2/rgbd", ring::type_id<msgs::RgbdFrame>(), ring::Mode::kLockstep);
+    ASSERT_TRUE(reader.ok()) << reader.error().message;
+    auto driver = NodeProcess::spawn({bin("holo_camera_driver"), "--name", "cam2", "--prefix", prefix.str(), "--remap",
+                                      "rgbd:=cam2/rgbd", "camera_index:=2", "rate_hz:=100",
+                                      "synthetic.exhibit:=" + kExhibit, "synthetic.mode:=live", "synthetic.threads:=2",
+                                      "synthetic.start_frame:=50", "synthetic.frames:=100", "synthetic.loop:=true",
+                                      "pace_topic:=back/views", "pace_timeout_ms:=100"});
+    ASSERT_TRUE(driver.ok()) << driver.error().message;
+    auto frames = testing::read_samples(*reader, 1, 60s);
+    EXPECT_EQ(driver->stop(SIGTERM, 10s), ExitStatus::exited(0));
+    ASSERT_EQ(frames.size(), 1u);
+    msgs::RgbdFrame f;
+    std::memcpy(&f, frames[0].data(), sizeof f);
+    EXPECT_EQ(f.header.seq, 42u) << "the frame after the pace topic's seq";
+    EXPECT_EQ(f.flags & msgs::kFlagBackground, 0u) << "no background frame when joining";
+
+    // It is timeline frame 50 + 41 of the exhibit, as a driver started there renders it.
+    SyntheticConfig c;
+    c.exhibit = kExhibit;
+    c.camera_index = 2;
+    c.mode = "live";
+    c.threads = 2;
+    c.start_frame = 50 + 41;
+    c.frames = 1;
+    c.background_frames = 0;
+    c.loop = false;
+    SyntheticBackend local(c);
+    ASSERT_TRUE(local.open().ok());
+    std::vector<std::byte> slot(local.frame_bytes());
+    ASSERT_EQ(local.grab(slot, 1s).status, GrabStatus::kFrame);
+    cv::Mat ca, da, cb, db;
+    ASSERT_TRUE(synth::unpack_rgbd_frame(frames[0].data(), frames[0].size(), ca, da).ok());
+    ASSERT_TRUE(synth::unpack_rgbd_frame(slot.data(), slot.size(), cb, db).ok());
+    EXPECT_EQ(cv::norm(ca, cb, cv::NORM_INF), 0.0);
+    EXPECT_EQ(cv::norm(da, db, cv::NORM_INF), 0.0);
+}
+
 TEST(CameraDriverNode, BagBackendRepublishesRecordedSlots) {
     testing::ShmPrefix prefix("camdrvb");
     testing::TempDir dir("camdrv");
@@ -164,8 +216,10 @@ TEST(CameraDriverNode, PaceTopicHoldsFramesUntilTheBackEndCatchesUp) {
     ASSERT_TRUE(testing::wait_until([&] { return published() >= 2; }, 30s));
     std::this_thread::sleep_for(500ms);
     EXPECT_EQ(published(), 2u) << "two frames in flight, then held (500 Hz unpaced)";
-    for (uint64_t i = 0; i < 3; ++i) view(stamp(i));
-    EXPECT_TRUE(testing::wait_until([&] { return published() >= 5; }, 10s));
+    for (uint64_t i = 0; i < 3; ++i) {  // each view set after the frame it covers went out
+        view(stamp(i));
+        EXPECT_TRUE(testing::wait_until([&] { return published() >= 3 + i; }, 10s)) << i;
+    }
     std::this_thread::sleep_for(300ms);
     EXPECT_EQ(published(), 5u) << "one frame per frame a view set covers";
     view(stamp(4));  // frame 3 never reached a view (dropped on the way): frame 4's set covers it
