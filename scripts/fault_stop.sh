@@ -3,7 +3,7 @@
 # and supervisor"): the launcher's watchdog (watchdog_s 10 in launch/include/*.yaml) must kill and
 # respawn it while it is stopped, and the views must come back. Per node:
 #   restarted_s  SIGSTOP -> the launcher shows it running with a new pid (blank: not within STOP_S)
-#   views        the view rate from 1 s to 3 s after that (as scripts/fault_kill.sh measures it),
+#   views        the view rate from 1 s to 3 s after that (the views ring's publish counter),
 #                / the baseline measured at the start
 #   local        the same rate / the rate over the 3 s before this node's SIGSTOP (the machine's
 #                load drifts while other work runs beside it)
