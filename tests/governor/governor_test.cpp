@@ -128,6 +128,14 @@ std::vector<double> levels(const std::vector<Sample>& v) {
     return out;
 }
 
+// The median of the samples' smoothed frame times (those that have one).
+double median_smoothed_ms(const std::vector<Sample>& v) {
+    std::vector<double> ms;
+    for (const Sample& s : v)
+        if (s.smoothed_ms > 0) ms.push_back(s.smoothed_ms);
+    return median(ms);
+}
+
 TEST(Governor, StepsDownUnderACpuHogHoldsTheBudgetAndStepsBackUp) {
     const char* trace = std::getenv("HOLO_GOVERNOR_TRACE");
     const double stretch = trace ? 2.0 : 1.0;  // longer phases for the chart
@@ -185,10 +193,7 @@ TEST(Governor, StepsDownUnderACpuHogHoldsTheBudgetAndStepsBackUp) {
         const std::vector<Sample> quiet = run.tail(quiet_phase, 0.4);
         ASSERT_GE(quiet.size(), 5u) << "the tracer's row never showed the governor's note:\n" << l.request("list").text;
         level_quiet = mean(levels(quiet));
-        std::vector<double> qms;
-        for (const Sample& s : quiet)
-            if (s.smoothed_ms > 0) qms.push_back(s.smoothed_ms);
-        quiet_ms = median(qms);
+        quiet_ms = median_smoothed_ms(quiet);
         if (level_quiet >= 1.0 && quiet_ms >= kStaleBelow * budget) break;
         std::printf("calibrated %.1f ms at level %zu (budget %.1f), but without the hog the governor held level %.2f "
                     "at %.1f ms: the machine's other load changed; measuring again\n",
@@ -210,10 +215,7 @@ TEST(Governor, StepsDownUnderACpuHogHoldsTheBudgetAndStepsBackUp) {
             const std::vector<Sample> quiet = run.tail("no_hog_before_2", 0.4);
             ASSERT_GE(quiet.size(), 5u);
             level_quiet = mean(levels(quiet));
-            std::vector<double> qms;
-            for (const Sample& q : quiet)
-                if (q.smoothed_ms > 0) qms.push_back(q.smoothed_ms);
-            quiet_ms = median(qms);
+            quiet_ms = median_smoothed_ms(quiet);
         }
         auto h = testing::NodeProcess::spawn_shell(kHog);
         ASSERT_TRUE(h.ok()) << h.error().message;
@@ -223,10 +225,7 @@ TEST(Governor, StepsDownUnderACpuHogHoldsTheBudgetAndStepsBackUp) {
         const std::vector<Sample> loaded = run.tail(phase, 0.4);
         ASSERT_GE(loaded.size(), 5u);
         level_hog = mean(levels(loaded));
-        std::vector<double> loaded_ms;
-        for (const Sample& q : loaded)
-            if (q.smoothed_ms > 0) loaded_ms.push_back(q.smoothed_ms);
-        ms_hog = median(loaded_ms);
+        ms_hog = median_smoothed_ms(loaded);
         if (level_hog < level_quiet || ms_hog > 1.1 * quiet_ms) break;
         std::printf("under the hog: level %.2f at %.1f ms, without it %.2f at %.1f ms: the hog showed nothing (the "
                     "machine's other load fell); once more\n", level_hog, ms_hog, level_quiet, quiet_ms);
