@@ -16,9 +16,10 @@ source scripts/fault_lib.sh
 CLIENTS="${CLIENTS:-100}"
 NODES="${NODES:-background_subtractor0 background_subtractor1 background_subtractor2 background_subtractor3 temporal_depth_filter0 temporal_depth_filter1 temporal_depth_filter2 temporal_depth_filter3 point_cloud_merger compositor}"
 
-# idle_clients SOCKET COUNT: holds COUNT idle connections until killed.
+# idle_clients SOCKET COUNT: holds COUNT idle connections until killed (run it in the background:
+# exec makes the background job the python process itself, so killing its pid ends the clients).
 idle_clients() {
-  python3 - "$1" "$2" <<'EOF'
+  exec python3 - "$1" "$2" <<'EOF'
 import socket, sys, time
 path, n = sys.argv[1], int(sys.argv[2])
 def conn():
