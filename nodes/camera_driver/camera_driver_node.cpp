@@ -161,7 +161,6 @@ public:
             case camera_driver::GrabStatus::kFrame: {
                 const int64_t stamp = m->header.stamp_ns;  // the slot is the ring's after commit
                 out_.commit(o.bytes);
-                ++published_;
                 sent(stamp);
                 break;
             }
@@ -269,37 +268,32 @@ private:
         in_flight_.push_back(stamp_ns);
     }
 
-    /// The header seq of the newest frame on this driver's own output ring (frames a previous
-    /// process of this node published before it died), if any.
-    std::optional<uint64_t> newest_published_seq() const {
-        auto r = ring::Reader::open(ctx_.shm_prefix(), ctx_.topic_of("rgbd"), ring::type_id<msgs::RgbdFrame>(),
-                                    ring::Mode::kLive);
+    /// The header (the first field of every message) of the newest message on `topic` of this
+    /// launch, if any.
+    std::optional<msgs::Header> newest_header(const std::string& topic) const {
+        auto st = ring::topic_stats(ctx_.shm_prefix(), topic);
+        if (!st) return std::nullopt;
+        auto r = ring::Reader::open(ctx_.shm_prefix(), topic, st->type, ring::Mode::kLive);
         if (!r) return std::nullopt;
         auto s = r->latest();
         if (!s || s->data().size() < sizeof(msgs::Header)) return std::nullopt;
-        msgs::Header h;  // the first field of every message
-        std::memcpy(&h, s->data().data(), sizeof(h));
-        return h.seq;
-    }
-
-    /// Where a synthetic driver's timeline resumes (nothing: from its start). After its own newest
-    /// frame on its ring (a respawn continues the sequence), or, when the pace topic's newest
-    /// message carries a later seq, after that: the views' header seq is the newest camera seq of
-    /// the capture set they were rendered from, so a driver that was down while the other cameras
-    /// went on joins them at their timeline position (a real camera also resumes at "now")
-    /// instead of showing the visitor as they were when it died.
-    std::optional<uint64_t> resume_after_seq() const {
-        std::optional<uint64_t> after = newest_published_seq();
-        if (cfg_.pace_topic.empty()) return after;
-        auto st = ring::topic_stats(ctx_.shm_prefix(), cfg_.pace_topic);
-        if (!st) return after;
-        auto r = ring::Reader::open(ctx_.shm_prefix(), cfg_.pace_topic, st->type, ring::Mode::kLive);
-        if (!r) return after;
-        auto s = r->latest();
-        if (!s || s->data().size() < sizeof(msgs::Header)) return after;
         msgs::Header h;
         std::memcpy(&h, s->data().data(), sizeof(h));
-        if (!after || h.seq > *after) after = h.seq;
+        return h;
+    }
+
+    /// Where a synthetic driver's timeline resumes (nothing: from its start). After the newest
+    /// frame on its own ring (a previous process of this node published it before it died: a
+    /// respawn continues the sequence), or, when the pace topic's newest message carries a later
+    /// seq, after that: the views' header seq is the newest camera seq of the capture set they
+    /// were rendered from, so a driver that was down while the other cameras went on joins them at
+    /// their timeline position (a real camera also resumes at "now") instead of showing the
+    /// visitor as they were when it died.
+    std::optional<uint64_t> resume_after_seq() const {
+        std::optional<uint64_t> after;
+        if (auto own = newest_header(ctx_.topic_of("rgbd"))) after = own->seq;
+        if (cfg_.pace_topic.empty()) return after;
+        if (auto pace = newest_header(cfg_.pace_topic); pace && (!after || pace->seq > *after)) after = pace->seq;
         return after;
     }
 
@@ -341,7 +335,6 @@ private:
     std::chrono::steady_clock::time_point next_;
     bool opened_ = false;
     bool ended_ = false;
-    uint64_t published_ = 0;          ///< frames this process committed
     std::unique_ptr<ring::Reader> pace_in_;  ///< the pace topic, attached on first use
     /// A pace-topic stamp this far past the newest frame in flight is from an older timeline.
     static constexpr int64_t kPaceStampSlackNs = 500'000'000;
